@@ -1,0 +1,12 @@
+"""diskxval: the shared contract of the reduced and FE models.
+
+``Case`` (what the drive is), ``Modes`` (what a model returns) and the exact
+reference solutions both models are checked against.  ``reduced`` and ``fem``
+import this package and never each other; ``compare`` imports all three.
+"""
+from .case import Case, CaseError, load_case, embedded_cases, SYSTEMS
+from .modes import Modes, ModeLabel, make_modes, PARTS
+
+__all__ = ["Case", "CaseError", "load_case", "embedded_cases", "SYSTEMS", "Modes", "ModeLabel",
+           "make_modes", "PARTS"]
+__version__ = "0.1.0"

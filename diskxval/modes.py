@@ -1,0 +1,361 @@
+"""``Modes``: the one result type both models return.
+
+A model hands :func:`make_modes` its eigenvalues, its mass-normalised
+displacement eigenvectors, an *observer* that maps its DOF vectors to
+physical displacements, and the kinetic energy each part carries.  This module
+then does, identically for every model:
+
+* sorting by frequency;
+* phase/sign normalisation on the *observed* field (largest observed value made
+  real positive), so two models are normalised by the same physical rule;
+* labels read off the observed field: nodal diameters ``n`` (dominant
+  circumferential harmonic), nodal circles ``s`` (sign changes of its radial
+  profile), whirl (forward/backward travelling-wave content) and the dominant
+  part (largest kinetic-energy share).
+
+Observed quantities (SI): disk ``w(r, theta)`` = absolute transverse
+displacement of the disk mid-plane in the space-fixed frame (rigid hub motion
+included); baseplate ``w(x, y)``; spindle ``(z, x, y, theta_x, theta_y)``.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Optional, Protocol, Sequence
+
+import numpy as np
+
+from .case import Case
+from .io import atomic_write_text
+
+PARTS = ("disk", "rocking", "axial", "baseplate")
+SPINDLE_DOFS = ("z", "x", "y", "theta_x", "theta_y")
+
+
+class Observer(Protocol):
+    """Maps a model's DOF vectors to physical displacements (linear maps).
+
+    Each method returns a dense array or scipy sparse matrix of shape
+    ``(npoints, ndof)``, or ``None`` when the system has no such part.
+    """
+
+    ndof: int
+
+    def disk(self, r: np.ndarray, theta: np.ndarray): ...
+
+    def base(self, x: np.ndarray, y: np.ndarray): ...
+
+    def spindle(self): ...
+
+
+@dataclass(frozen=True)
+class ModeLabel:
+    """What a person reads in the paper's Table 4 rows."""
+    n: int            #: nodal diameters of the disk's response
+    s: int            #: nodal circles of the disk's response
+    whirl: str        #: "forward", "backward" or "standing"
+    part: str         #: dominant part by kinetic energy: disk, rocking, axial, baseplate
+    plate_mn: Optional[tuple] = None  #: baseplate half-wave counts (m, n) along (x, y)
+
+    @property
+    def text(self) -> str:
+        if self.part == "baseplate" and self.plate_mn is not None:
+            return f"({self.plate_mn[0]},{self.plate_mn[1]}) baseplate"
+        if self.n == 0:
+            return f"({self.s},{self.n}) {self.part}"
+        return f"({self.s},{self.n}) {self.part} {self.whirl}"
+
+    def to_dict(self) -> dict:
+        return {"n": self.n, "s": self.s, "whirl": self.whirl, "part": self.part,
+                "plate_mn": list(self.plate_mn) if self.plate_mn else None, "label": self.text}
+
+
+def _apply(mat, vectors):
+    if mat is None:
+        return None
+    return np.asarray(mat @ vectors)
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Eigen-solution of one system at one speed, from one model.
+
+    Attributes
+    ----------
+    model : str
+        ``"reduced"`` or ``"fem"``.
+    system : str
+        ``"disk"``, ``"base"``, ``"rotor"`` or ``"full"``.
+    speed_rpm : float
+        Spin speed [rpm].
+    eigenvalues : ndarray of complex
+        ``lambda = -sigma + i omega`` [rad/s], ``omega >= 0``, sorted by ``omega``.
+    vectors : ndarray of complex, shape (ndof, nmodes)
+        Displacement eigenvectors, ``v^H M v = 1``, phase-normalised.
+    energy : ndarray, shape (nmodes, 4)
+        Kinetic-energy shares of disk (elastic), rocking (tilt and radial),
+        axial and baseplate; rows sum to 1.
+    labels : tuple of ModeLabel
+    frame : str
+        ``"space"`` (default) or ``"rotating"``.
+    info : dict
+        DOFs, settings and timings from the model.
+
+    Example
+    -------
+    >>> modes.frequency_hz[:4]          # doctest: +SKIP
+    >>> modes.disk_w(r, theta)          # (npoints, nmodes) complex
+    """
+    model: str
+    system: str
+    speed_rpm: float
+    eigenvalues: np.ndarray
+    vectors: np.ndarray
+    observer: Any = field(repr=False)
+    energy: np.ndarray = field(repr=False)
+    labels: tuple = ()
+    case: Optional[Case] = field(default=None, repr=False)
+    frame: str = "space"
+    info: Mapping = field(default_factory=dict)
+
+    # -- numbers -------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(self.eigenvalues)
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Damped natural frequencies [rad/s]."""
+        return self.eigenvalues.imag
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        """Damped natural frequencies [Hz]."""
+        return self.eigenvalues.imag / (2 * math.pi)
+
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        """Modal damping ratios ``-Re(lambda)/|lambda|``."""
+        mag = np.abs(self.eigenvalues)
+        return np.where(mag > 0, -self.eigenvalues.real / np.where(mag > 0, mag, 1), 0.0)
+
+    # -- shapes through the observer (never raw DOFs) --------------------------
+    def disk_w(self, r, theta) -> np.ndarray:
+        """Disk transverse displacement at points ``(r, theta)``, shape (npoints, nmodes)."""
+        r, theta = np.broadcast_arrays(np.asarray(r, float).ravel(), np.asarray(theta, float).ravel())
+        out = _apply(self.observer.disk(r, theta), self.vectors)
+        return np.zeros((len(r), len(self)), complex) if out is None else out
+
+    def base_w(self, x, y) -> np.ndarray:
+        """Baseplate transverse displacement at points ``(x, y)``, shape (npoints, nmodes)."""
+        x, y = np.broadcast_arrays(np.asarray(x, float).ravel(), np.asarray(y, float).ravel())
+        out = _apply(self.observer.base(x, y), self.vectors)
+        return np.zeros((len(x), len(self)), complex) if out is None else out
+
+    def spindle_q(self) -> np.ndarray:
+        """Spindle ``(z, x, y, theta_x, theta_y)``, shape (5, nmodes)."""
+        out = _apply(self.observer.spindle(), self.vectors)
+        return np.zeros((5, len(self)), complex) if out is None else out
+
+    def has_part(self, part: str) -> bool:
+        """Whether the system contains ``"disk"``, ``"base"`` or ``"spindle"``."""
+        return {"disk": self.system in ("disk", "rotor", "full"), "base": self.system in ("base", "full"),
+                "spindle": self.system in ("rotor", "full")}[part]
+
+    # -- selection and output ------------------------------------------------
+    def select(self, index) -> "Modes":
+        """A new ``Modes`` holding only the given mode indices (order kept)."""
+        idx = np.atleast_1d(np.arange(len(self))[index])
+        return Modes(self.model, self.system, self.speed_rpm, self.eigenvalues[idx], self.vectors[:, idx],
+                     self.observer, self.energy[idx], tuple(self.labels[i] for i in idx), self.case,
+                     self.frame, self.info)
+
+    def mode_dict(self, i: int) -> dict:
+        """One mode as the JSON item used by the CLI (``modes`` list)."""
+        lab = self.labels[i]
+        d = {"index": i, "frequency_hz": float(self.frequency_hz[i]),
+             "damping_ratio": float(self.damping_ratio[i])}
+        d.update(lab.to_dict())
+        d["energy"] = {p: float(e) for p, e in zip(PARTS, self.energy[i])}
+        return d
+
+    def to_dict(self) -> dict:
+        """Everything except the eigenvectors and the observer (JSON-able)."""
+        return {"model": self.model, "system": self.system, "speed_rpm": float(self.speed_rpm),
+                "frame": self.frame, "case": self.case.name if self.case else None,
+                "info": _jsonable(self.info), "modes": [self.mode_dict(i) for i in range(len(self))]}
+
+    def save(self, path) -> None:
+        """Write :meth:`to_dict` as JSON (atomically)."""
+        atomic_write_text(path, json.dumps(self.to_dict(), indent=2))
+
+    def table(self, fmax: float | None = None) -> str:
+        """A readable text table."""
+        head = f"{self.model} model, system {self.system}, {self.speed_rpm:g} rpm ({self.frame} frame)"
+        lines = [head, f"{'#':>3} {'f [Hz]':>11} {'zeta':>8}  {'label':<28} {'disk':>5} {'rock':>5} "
+                       f"{'axial':>5} {'base':>5}"]
+        for i in range(len(self)):
+            if fmax is not None and self.frequency_hz[i] > fmax:
+                break
+            e = self.energy[i]
+            lines.append(f"{i:>3} {self.frequency_hz[i]:>11.3f} {self.damping_ratio[i]:>8.2e}  "
+                         f"{self.labels[i].text:<28} {e[0]:>5.2f} {e[1]:>5.2f} {e[2]:>5.2f} {e[3]:>5.2f}")
+        return "\n".join(lines)
+
+
+def _jsonable(obj):
+    if isinstance(obj, Mapping):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    return obj
+
+
+# ----------------------------------------------------------------------------
+# construction: sorting, normalisation and labels shared by every model
+# ----------------------------------------------------------------------------
+LABEL_NR, LABEL_NT, PLATE_GRID = 24, 64, 41
+
+
+def label_grid(case: Case):
+    """Standard observation points used for phase normalisation and labels."""
+    a, b = case.disk.a, case.disk.b
+    r = a + (b - a) * np.arange(1, LABEL_NR + 1) / LABEL_NR
+    t = 2 * np.pi * np.arange(LABEL_NT) / LABEL_NT
+    R, T = np.meshgrid(r, t, indexing="ij")
+    p = case.baseplate
+    x = np.linspace(0, p.La, PLATE_GRID)
+    y = np.linspace(0, p.Lb, PLATE_GRID)
+    X, Y = np.meshgrid(x, y, indexing="ij")
+    return R, T, X, Y
+
+
+def make_modes(model: str, system: str, case: Case, speed_rpm: float, eigenvalues, vectors, observer,
+               kinetic, frame: str = "space", info: Mapping | None = None) -> Modes:
+    """Assemble a :class:`Modes` from a model's raw eigen-solution.
+
+    Parameters
+    ----------
+    model, system : str
+        Model and system names.
+    case : Case
+        The case both models read.
+    speed_rpm : float
+        Spin speed [rpm].
+    eigenvalues : array_like of complex, shape (m,)
+        ``lambda`` with ``Im(lambda) >= 0`` [rad/s].
+    vectors : array_like, shape (ndof, m)
+        Displacement parts of the eigenvectors, scaled so ``v^H M v = 1``.
+    observer : Observer
+        The model's map from DOFs to physical displacements.
+    kinetic : array_like, shape (m, 4)
+        Kinetic energy (any common scale) of disk elastic motion, rocking,
+        axial motion and baseplate, per mode.
+    frame : str
+        ``"space"`` or ``"rotating"``.
+    info : mapping, optional
+        Model details (DOFs, timings); stored as given.
+
+    Returns
+    -------
+    Modes
+    """
+    lam = np.asarray(eigenvalues, complex)
+    vec = np.asarray(vectors, complex)
+    kin = np.clip(np.asarray(kinetic, float).reshape(len(lam), 4), 0, None)
+    order = np.lexsort((np.round(lam.real, 9), np.round(lam.imag, 6)))
+    lam, vec, kin = lam[order], vec[:, order], kin[order]
+    energy = kin / np.where(kin.sum(1, keepdims=True) > 0, kin.sum(1, keepdims=True), 1.0)
+
+    R, T, X, Y = label_grid(case)
+    has_disk = system in ("disk", "rotor", "full")
+    has_base = system in ("base", "full")
+    blocks = []
+    Wd = _apply(observer.disk(R.ravel(), T.ravel()), vec) if has_disk else None
+    Wb = _apply(observer.base(X.ravel(), Y.ravel()), vec) if has_base else None
+    Qs = _apply(observer.spindle(), vec) if system in ("rotor", "full") else None
+    if Wd is not None:
+        blocks.append(Wd)
+    if Wb is not None:
+        blocks.append(Wb)
+    if Qs is not None:  # scale tilts by the disk radius so all entries are lengths
+        blocks.append(Qs * np.array([1, 1, 1, case.disk.b, case.disk.b])[:, None])
+    obs = np.vstack(blocks)
+    mag = np.abs(obs)
+    for j in range(vec.shape[1]):
+        k = int(np.flatnonzero(mag[:, j] >= (1 - 1e-6) * mag[:, j].max())[0])
+        phase = obs[k, j] / mag[k, j] if mag[k, j] > 0 else 1.0
+        vec[:, j] /= phase
+        if Wd is not None:
+            Wd[:, j] /= phase
+        if Wb is not None:
+            Wb[:, j] /= phase
+    labels = tuple(_label(Wd[:, j].reshape(R.shape) if Wd is not None else None,
+                          Wb[:, j].reshape(X.shape) if Wb is not None else None,
+                          energy[j], X, Y, case, lam[j]) for j in range(len(lam)))
+    return Modes(model, system, float(speed_rpm), lam, vec, observer, energy, labels, case, frame,
+                 dict(info or {}))
+
+
+def disk_harmonics(W: np.ndarray) -> np.ndarray:
+    """Fourier coefficients over theta of a (nr, ntheta) field: ``W = sum_k c_k e^{i k theta}``."""
+    return np.fft.fft(W, axis=1) / W.shape[1]
+
+
+def _label(Wd, Wb, energy, X, Y, case, lam) -> ModeLabel:
+    part = PARTS[int(np.argmax(energy))]
+    n = s = 0
+    whirl = "standing"
+    if Wd is not None and np.abs(Wd).max() > 0:
+        c = disk_harmonics(Wd)
+        nt = Wd.shape[1]
+        kmax = nt // 2 - 1
+        r = np.arange(1, Wd.shape[0] + 1)[:, None]  # area weight ~ r
+        power = [np.sum(r * (np.abs(c[:, k]) ** 2 + (np.abs(c[:, -k]) ** 2 if k else 0))) for k in range(kmax)]
+        n = int(np.argmax(power))
+        if n == 0:
+            prof = c[:, 0]
+        else:
+            fwd, bwd = c[:, -n], c[:, n]  # e^{i(wt - n theta)} travels with +theta: forward
+            af, ab = np.linalg.norm(fwd), np.linalg.norm(bwd)
+            rho = (af - ab) / (af + ab)
+            if abs(lam.imag) > 0 and abs(rho) > 0.3:
+                whirl = "forward" if rho > 0 else "backward"
+            prof = fwd if af >= ab else bwd
+        s = _sign_changes(prof)
+    plate_mn = None
+    if Wb is not None and np.abs(Wb).max() > 0:
+        plate_mn = _plate_mn(Wb, X, Y, case)
+    return ModeLabel(n=n, s=s, whirl=whirl, part=part, plate_mn=plate_mn)
+
+
+def _sign_changes(prof: np.ndarray) -> int:
+    phi = 0.5 * np.angle(np.sum(prof**2))
+    q = (prof * np.exp(-1j * phi)).real
+    q = q[np.abs(q) > 0.02 * np.abs(q).max()]
+    return int(np.count_nonzero(np.diff(np.sign(q))))
+
+
+def _plate_mn(Wb, X, Y, case):
+    p = case.baseplate
+    phi = 0.5 * np.angle(np.sum(Wb**2))
+    w = (Wb * np.exp(-1j * phi)).real
+    best, mn = -1.0, (1, 1)
+    for m in range(1, 9):
+        sx = np.sin(m * np.pi * X / p.La)
+        for k in range(1, 9):
+            proj = abs(np.sum(w * sx * np.sin(k * np.pi * Y / p.Lb)))
+            if proj > best * (1 + 1e-9):
+                best, mn = proj, (m, k)
+    return mn
+
+
+def mass_normalise(vectors: np.ndarray, M) -> np.ndarray:
+    """Scale columns so ``v^H M v = 1`` (helper for models)."""
+    vec = np.asarray(vectors, complex)
+    norms = np.sqrt(np.abs(np.einsum("ij,ij->j", vec.conj(), np.asarray(M @ vec))))
+    return vec / np.where(norms > 0, norms, 1.0)
