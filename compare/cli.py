@@ -1,0 +1,136 @@
+"""``diskxval`` command line: parse, build a Case, call the library, print or write.
+
+Every command is a thin wrapper over a library call.  User mistakes (bad case
+file, bad ``--set``, bad speed) print one line on stderr and exit with code 2.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from diskxval.case import SYSTEMS, CaseError, embedded_cases, load_case, parse_speed_range
+from diskxval.progress import Progress
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2, like every other user mistake
+        print(f"diskxval: error: {message} (see --help)", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def _common(p: argparse.ArgumentParser, system_default: str = "full") -> None:
+    p.add_argument("--case", default="paper", help=f"embedded case ({', '.join(embedded_cases())}) or TOML path")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                   help="override a case field, e.g. --set baseplate.edges=CCCC (repeatable)")
+    p.add_argument("--system", default=system_default, choices=SYSTEMS, help="which system to solve")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+
+def _case(args):
+    return load_case(args.case, args.overrides)
+
+
+def cmd_case(args) -> int:
+    print(_case(args).to_toml(), end="")
+    return 0
+
+
+def cmd_modes(args) -> int:
+    from .models import build_model
+    case = _case(args)
+    case.omega(args.speed)
+    progress = Progress(args.quiet)
+    with progress.step(f"{args.model} {args.system}: build"):
+        model = build_model(case, args.system, args.model, progress)
+    with progress.step(f"{args.model} {args.system}: solve"):
+        modes = model.solve(args.speed)
+    if args.json:
+        print(json.dumps(modes.to_dict(), indent=2))
+    else:
+        print(modes.table(fmax=args.fmax))
+    return 0
+
+
+def cmd_campbell(args) -> int:
+    from .campbell import run_campbell
+    case = _case(args)
+    speeds = parse_speed_range(args.speeds or case.speeds.campbell, max_rpm=case.speeds.max_rpm)
+    out = Path(args.out or f"reports/{case.name}")
+    result = run_campbell(case, args.system, args.model, speeds, progress=Progress(args.quiet))
+    paths = result.save(out, stem=f"campbell_{args.system}_{args.model}")
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2))
+    else:
+        print(result.summary())
+        for p in paths:
+            print(f"wrote {p}")
+    return 0
+
+
+def cmd_compare(args) -> int:
+    from .models import build_model
+    from .run import compare_modes
+    case = _case(args)
+    case.omega(args.speed)
+    progress = Progress(args.quiet)
+    results = []
+    for name in ("reduced", "fem"):
+        with progress.step(f"{name} {args.system}: build and solve"):
+            results.append(build_model(case, args.system, name, progress).solve(args.speed))
+    cmp = compare_modes(results[0], results[1], case)
+    if args.json:
+        print(json.dumps(cmp.to_dict(), indent=2))
+    else:
+        print(cmp.table(fmt=args.format))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="diskxval", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("case", help="print the resolved case as TOML")
+    _common(p)
+    p.set_defaults(func=cmd_case)
+
+    p = sub.add_parser("modes", help="natural frequencies and labelled modes of one model")
+    _common(p)
+    p.add_argument("--model", default="reduced", choices=("reduced", "fem"))
+    p.add_argument("--speed", type=float, default=0.0, help="spin speed [rpm]")
+    p.add_argument("--fmax", type=float, default=None, help="list modes up to this frequency [Hz]")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.set_defaults(func=cmd_modes)
+
+    p = sub.add_parser("campbell", help="Campbell diagram over a speed range (CSV + PNG)")
+    _common(p)
+    p.add_argument("--model", default="reduced", choices=("reduced", "fem", "both"))
+    p.add_argument("--speeds", default=None, help="start:stop:count [rpm], default from the case")
+    p.add_argument("--out", default=None, help="output folder (default reports/<case>)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_campbell)
+
+    p = sub.add_parser("compare", help="pair reduced and FE modes by MAC and tabulate errors")
+    _common(p)
+    p.add_argument("--speed", type=float, default=0.0, help="spin speed [rpm]")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--format", default="text", choices=("text", "md", "tex", "csv"))
+    p.set_defaults(func=cmd_compare)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except CaseError as exc:
+        print(f"diskxval: error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # e.g. piped into head
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
