@@ -1,0 +1,240 @@
+"""Convergence studies: a model solved on a ladder of settings, per-mode order and extrapolation.
+
+A *ladder* is a list of ``--set``-style override lists, coarse to fine.  Each
+rung is solved; modes are followed from rung to rung by their labels
+``(s, n, whirl, part)`` and order of appearance, so a cos/sin pair stays a
+pair.  For each followed mode the study reports the sequence, the observed
+order ``p`` in ``error ~ h^p`` with ``h = DOF^(-1/d)`` (``d = 2`` for the FE
+mesh ladder, ``d = 1`` for mode-count ladders), a Richardson-extrapolated value
+with an error estimate (distance between the last two extrapolations, or the
+last step when extrapolation is not possible) and, where an exact value
+exists, the distance to it.
+
+Example
+-------
+>>> from diskxval.case import load_case
+>>> from compare.convergence import run_convergence
+>>> study = run_convergence(load_case("paper"), "disk", "reduced",
+...                         [["reduced.radial=%d" % s] for s in (1, 2, 4, 8)])   # doctest: +SKIP
+>>> study.modes[0].order                                                       # doctest: +SKIP
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Optional, Sequence
+
+import numpy as np
+
+from diskxval.io import atomic_path, atomic_write_text
+from diskxval.progress import SILENT, Progress
+
+
+def observed_order(h: Sequence[float], f: Sequence[float]) -> float:
+    """Observed order ``p`` from the last three values of a sequence (any refinement ratios).
+
+    Solves ``(f1 - f2)/(f2 - f3) = (h1^p - h2^p)/(h2^p - h3^p)`` for ``p`` by bisection.
+    Returns ``nan`` when the sequence is not monotone (no asymptotic range yet).
+    """
+    h1, h2, h3 = (float(x) for x in h[-3:])
+    f1, f2, f3 = (float(x) for x in f[-3:])
+    d1, d2 = f1 - f2, f2 - f3
+    if d2 == 0 or d1 == 0 or d1 * d2 < 0:
+        return float("nan")
+    target = d1 / d2
+
+    def g(p):
+        return (h1**p - h2**p) / (h2**p - h3**p) - target
+
+    lo, hi = 1e-3, 40.0
+    if g(lo) * g(hi) > 0:
+        return float("nan")
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if g(lo) * g(mid) <= 0:
+            hi = mid
+        else:
+            lo = mid
+    return 0.5 * (lo + hi)
+
+
+def richardson(h: Sequence[float], f: Sequence[float], p: float) -> float:
+    """Richardson extrapolation of the last two values with order ``p``."""
+    h2, h3 = float(h[-2]), float(h[-1])
+    f2, f3 = float(f[-2]), float(f[-1])
+    ratio = (h2 / h3) ** p
+    return f3 + (f3 - f2) / (ratio - 1)
+
+
+def fitted_order(h: Sequence[float], err: Sequence[float]) -> float:
+    """Least-squares slope of ``log err`` against ``log h`` (the fitted convergence order)."""
+    h, err = np.asarray(h, float), np.abs(np.asarray(err, float))
+    keep = err > 0
+    if keep.sum() < 2:
+        return float("nan")
+    return float(np.polyfit(np.log(h[keep]), np.log(err[keep]), 1)[0])
+
+
+@dataclass(frozen=True)
+class ModeSequence:
+    """One mode followed over the ladder."""
+    label: str
+    key: tuple
+    values: tuple            #: frequency [Hz] on each rung (nan where not found)
+    order: float             #: observed order from the last three rungs
+    extrapolated: float      #: Richardson value [Hz]
+    error_estimate: float    #: |extrapolated - last| or |last - previous| [Hz]
+    exact: Optional[float] = None
+
+    @property
+    def error_to_exact(self) -> Optional[list]:
+        """Relative distance of each rung to the exact value."""
+        if self.exact is None:
+            return None
+        return [abs(v - self.exact) / self.exact for v in self.values]
+
+    def to_dict(self) -> dict:
+        return {"label": self.label, "values_hz": list(self.values), "order": _num(self.order),
+                "extrapolated_hz": _num(self.extrapolated), "error_estimate_hz": _num(self.error_estimate),
+                "exact_hz": self.exact, "relative_error_to_exact": self.error_to_exact}
+
+
+def _num(x):
+    return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else float(x)
+
+
+@dataclass(frozen=True)
+class Convergence:
+    """Result of :func:`run_convergence`."""
+    model: str
+    system: str
+    parameter: str
+    ladder: tuple
+    dofs: tuple
+    seconds: tuple
+    dim: int
+    modes: tuple = field(default=())
+
+    @property
+    def h(self) -> np.ndarray:
+        """Size measure ``DOF^(-1/dim)`` of each rung."""
+        return np.asarray(self.dofs, float) ** (-1.0 / self.dim)
+
+    def to_dict(self) -> dict:
+        return {"model": self.model, "system": self.system, "parameter": self.parameter,
+                "ladder": [list(r) for r in self.ladder], "dofs": list(self.dofs),
+                "seconds": list(self.seconds), "dim": self.dim, "modes": [m.to_dict() for m in self.modes]}
+
+    def save(self, path) -> None:
+        atomic_write_text(path, json.dumps(self.to_dict(), indent=2))
+
+    def table(self) -> str:
+        lines = [f"{self.model} / {self.system}: convergence over {self.parameter}",
+                 "rungs: " + ", ".join(f"{' '.join(r) or 'case'} ({d} DOF, {t:.2f} s)"
+                                        for r, d, t in zip(self.ladder, self.dofs, self.seconds)),
+                 f"{'mode':<26} {'last [Hz]':>11} {'order':>6} {'extrap [Hz]':>12} {'est err':>9} {'exact':>10} {'err':>9}"]
+        for m in self.modes:
+            exact = f"{m.exact:10.3f}" if m.exact else f"{'-':>10}"
+            err = f"{m.error_to_exact[-1]:9.2e}" if m.exact else f"{'-':>9}"
+            lines.append(f"{m.label:<26} {m.values[-1]:>11.3f} {m.order:>6.2f} {m.extrapolated:>12.3f} "
+                         f"{m.error_estimate:>9.2e} {exact} {err}")
+        return "\n".join(lines)
+
+    def plot(self, path, against: str = "dofs") -> None:
+        """Log-log relative error (to exact, else to the extrapolated value) vs DOFs or seconds."""
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        x = np.asarray(self.dofs if against == "dofs" else self.seconds, float)
+        fig, ax = plt.subplots(figsize=(6.4, 4.6))
+        for m in self.modes:
+            ref = m.exact if m.exact else m.extrapolated
+            if not ref or not math.isfinite(ref):
+                continue
+            err = np.abs(np.asarray(m.values) - ref) / abs(ref)
+            keep = err > 0
+            ax.loglog(x[keep], err[keep], "o-", ms=3, label=f"{m.label}" + ("" if m.exact else " (vs extrap.)"))
+        ax.set_xlabel("degrees of freedom" if against == "dofs" else "wall time [s]")
+        ax.set_ylabel("relative frequency error")
+        ax.set_title(f"{self.model} {self.system}: convergence over {self.parameter}")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=6, ncol=2)
+        fig.tight_layout()
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=120)
+        plt.close(fig)
+
+
+def mode_keys(modes) -> list:
+    """Label keys with an occurrence counter, so the k-th ``(0,2) disk`` on one rung meets the k-th on the next."""
+    seen: dict = {}
+    keys = []
+    for lab in modes.labels:
+        base = (lab.s, lab.n, lab.whirl, lab.part, lab.plate_mn if lab.part == "baseplate" else None)
+        seen[base] = seen.get(base, 0) + 1
+        keys.append(base + (seen[base],))
+    return keys
+
+
+def run_convergence(case, system: str, model: str, ladder: Sequence[Sequence[str]], n_track: int = 10,
+                    speed_rpm: float = 0.0, dim: Optional[int] = None, parameter: str = "",
+                    exact: Optional[Callable] = None, progress: Progress = SILENT, build=None) -> Convergence:
+    """Solve ``model`` for ``system`` on each rung of ``ladder`` and follow the lowest modes.
+
+    Parameters
+    ----------
+    case : Case
+        Base case; each rung's overrides are applied to it.
+    system, model : str
+        As for :func:`compare.models.build_model`.
+    ladder : sequence of sequence of str
+        Overrides per rung, coarse to fine.
+    n_track : int
+        How many of the finest rung's lowest modes to follow.
+    dim : int, optional
+        ``h = DOF^(-1/dim)``; default 2 for ``fem`` and 1 for ``reduced``.
+    exact : callable, optional
+        ``exact(label) -> Hz or None`` for the distance to an exact value.
+    build : callable, optional
+        ``build(case, system, model)``; default :func:`compare.models.build_model`.
+
+    Returns
+    -------
+    Convergence
+    """
+    if build is None:
+        from .models import build_model as build
+    dim = dim or (2 if model == "fem" else 1)
+    results, dofs, secs = [], [], []
+    for i, rung in enumerate(ladder):
+        c = case.with_overrides(list(rung))
+        t0 = time.perf_counter()
+        m = build(c, system, model)
+        modes = m.solve(speed_rpm)
+        secs.append(time.perf_counter() - t0)
+        dofs.append(int(m.ndof))
+        results.append(modes)
+        progress.say(f"convergence {model} {system} rung {i + 1}/{len(ladder)}: {dofs[-1]} DOF, {secs[-1]:.2f} s")
+    finest = results[-1]
+    keys_per_rung = [dict(zip(mode_keys(r), r.frequency_hz)) for r in results]
+    h = np.asarray(dofs, float) ** (-1.0 / dim)
+    seqs = []
+    for key, lab in list(zip(mode_keys(finest), finest.labels))[:n_track]:
+        vals = [kp.get(key, float("nan")) for kp in keys_per_rung]
+        good = [j for j, v in enumerate(vals) if math.isfinite(v)]
+        hv, fv = h[good], np.asarray(vals)[good]
+        p = observed_order(hv, fv) if len(good) >= 3 else float("nan")
+        if math.isfinite(p):
+            ext = richardson(hv, fv, p)
+            prev = richardson(hv[:-1], fv[:-1], p) if len(good) >= 4 else fv[-2]
+            est = max(abs(ext - fv[-1]), abs(ext - prev) if len(good) >= 4 else 0.0)
+        else:
+            ext = fv[-1]
+            est = abs(fv[-1] - fv[-2]) if len(good) >= 2 else float("nan")
+        ex = exact(lab) if exact else None
+        seqs.append(ModeSequence(lab.text, key, tuple(float(v) for v in vals), p, float(ext), float(est), ex))
+    name = parameter or ", ".join(sorted({o.split("=")[0] for r in ladder for o in r}))
+    return Convergence(model, system, name, tuple(tuple(r) for r in ladder), tuple(dofs), tuple(secs), dim,
+                       tuple(seqs))

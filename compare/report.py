@@ -1,0 +1,174 @@
+"""The validation report document: sections, tables, figures, checks -> index.html, report.md, results.json.
+
+This module only *renders*; :mod:`compare.validate` decides what goes in.
+Everything is written into a temporary folder that replaces the output folder
+whole at the end (:func:`diskxval.io.atomic_dir`), so an interrupted run leaves
+the previous report intact.
+"""
+from __future__ import annotations
+
+import html
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional, Sequence
+
+
+@dataclass(frozen=True)
+class Check:
+    """One PASS/FAIL statement: ``value`` compared with ``tolerance`` (``value <= tolerance`` passes)."""
+    name: str
+    description: str
+    value: float
+    tolerance: float
+    unit: str = ""
+
+    @property
+    def passed(self) -> bool:
+        return bool(math.isfinite(self.value) and self.value <= self.tolerance)
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "description": self.description,
+                "value": self.value if math.isfinite(self.value) else None, "tolerance": self.tolerance,
+                "unit": self.unit, "passed": self.passed}
+
+
+@dataclass
+class Table:
+    """A table with a header row; cells are already formatted strings."""
+    header: Sequence[str]
+    rows: Sequence[Sequence[str]]
+    caption: str = ""
+
+    def markdown(self) -> str:
+        out = [f"*{self.caption}*", ""] if self.caption else []
+        out.append("| " + " | ".join(self.header) + " |")
+        out.append("|" + "|".join("---" for _ in self.header) + "|")
+        out += ["| " + " | ".join(str(c) for c in r) + " |" for r in self.rows]
+        return "\n".join(out)
+
+    def html(self) -> str:
+        head = "".join(f"<th>{html.escape(str(h))}</th>" for h in self.header)
+        body = "".join("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in r) + "</tr>" for r in self.rows)
+        cap = f"<caption>{html.escape(self.caption)}</caption>" if self.caption else ""
+        return f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+@dataclass
+class Section:
+    title: str
+    text: str = ""                       #: paragraphs, blank-line separated (plain text)
+    tables: list = field(default_factory=list)
+    figures: list = field(default_factory=list)   #: (relative path, caption)
+    checks: list = field(default_factory=list)
+
+
+@dataclass
+class Report:
+    """Collects sections and results; :meth:`write` renders them."""
+    title: str
+    intro: str = ""
+    sections: list = field(default_factory=list)
+    results: dict = field(default_factory=dict)
+    timings: dict = field(default_factory=dict)
+
+    def add(self, section: Section) -> Section:
+        self.sections.append(section)
+        return section
+
+    @property
+    def checks(self) -> list:
+        return [c for s in self.sections for c in s.checks]
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.checks)
+
+    # -- rendering ------------------------------------------------------------
+    def summary_table(self) -> Table:
+        rows = [[c.name, "PASS" if c.passed else "FAIL", _fmt(c.value) + (f" {c.unit}" if c.unit else ""),
+                 _fmt(c.tolerance) + (f" {c.unit}" if c.unit else ""), c.description] for c in self.checks]
+        return Table(["check", "result", "value", "tolerance", "what"], rows)
+
+    def markdown(self) -> str:
+        out = [f"# {self.title}", "", f"**Overall: {'PASS' if self.passed else 'FAIL'}** "
+               f"({sum(c.passed for c in self.checks)}/{len(self.checks)} checks pass)", "", self.intro, "",
+               "## Checks", "", self.summary_table().markdown(), ""]
+        for s in self.sections:
+            out += [f"## {s.title}", ""]
+            if s.text:
+                out += [s.text, ""]
+            for t in s.tables:
+                out += [t.markdown(), ""]
+            for path, cap in s.figures:
+                out += [f"![{cap}]({path})", "", f"*{cap}*", ""]
+        if self.timings:
+            out += ["## Timings", "", Table(["step", "seconds"],
+                                           [[k, f"{v:.2f}"] for k, v in self.timings.items()]).markdown(), ""]
+        return "\n".join(out)
+
+    def html(self) -> str:
+        css = ("body{font-family:sans-serif;max-width:1200px;margin:2em auto;color:#222}"
+               "table{border-collapse:collapse;margin:1em 0;font-size:90%}td,th{border:1px solid #bbb;"
+               "padding:3px 7px;text-align:right}th{background:#eee}caption{text-align:left;font-style:italic}"
+               ".PASS{color:#070;font-weight:bold}.FAIL{color:#b00;font-weight:bold}"
+               "figure{display:inline-block;margin:0.5em;vertical-align:top}img{max-width:560px;border:1px solid #ddd}"
+               "figcaption{font-size:85%;max-width:560px}")
+        verdict = "PASS" if self.passed else "FAIL"
+        parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(self.title)}</title>"
+                 f"<style>{css}</style></head><body><h1>{html.escape(self.title)}</h1>",
+                 f"<p class='{verdict}'>Overall: {verdict} ({sum(c.passed for c in self.checks)}/"
+                 f"{len(self.checks)} checks pass)</p>", _paras(self.intro),
+                 "<h2>Checks</h2>", self.summary_table().html().replace("<td>PASS</td>", "<td class='PASS'>PASS</td>")
+                 .replace("<td>FAIL</td>", "<td class='FAIL'>FAIL</td>")]
+        for s in self.sections:
+            parts.append(f"<h2>{html.escape(s.title)}</h2>{_paras(s.text)}")
+            parts += [t.html() for t in s.tables]
+            parts += [f"<figure><img src='{html.escape(p)}' alt='{html.escape(c)}'><figcaption>{html.escape(c)}"
+                      "</figcaption></figure>" for p, c in s.figures]
+        if self.timings:
+            parts.append("<h2>Timings</h2>" + Table(["step", "seconds"],
+                                                    [[k, f"{v:.2f}"] for k, v in self.timings.items()]).html())
+        parts.append("</body></html>")
+        return "\n".join(parts)
+
+    def to_dict(self) -> dict:
+        return {"title": self.title, "passed": self.passed, "checks": [c.to_dict() for c in self.checks],
+                "results": _jsonable(self.results), "timings": self.timings,
+                "figures": [p for s in self.sections for p, _ in s.figures]}
+
+    def write(self, folder: Path) -> list:
+        """Write ``index.html``, ``report.md`` and ``results.json`` into ``folder`` (figures already there)."""
+        folder = Path(folder)
+        (folder / "index.html").write_text(self.html())
+        (folder / "report.md").write_text(self.markdown())
+        (folder / "results.json").write_text(json.dumps(self.to_dict(), indent=2))
+        return [folder / n for n in ("index.html", "report.md", "results.json")]
+
+
+def _paras(text: str) -> str:
+    return "".join(f"<p>{html.escape(p.strip())}</p>" for p in text.split("\n\n") if p.strip())
+
+
+def _fmt(x: Any) -> str:
+    if isinstance(x, float):
+        if not math.isfinite(x):
+            return "n/a"
+        return f"{x:.4g}"
+    return str(x)
+
+
+def _jsonable(obj):
+    import numpy as np
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
