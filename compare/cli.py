@@ -87,6 +87,21 @@ def cmd_compare(args) -> int:
     return 0
 
 
+def cmd_validate(args) -> int:
+    from .validate import run_validate
+    case = _case(args)
+    out = Path(args.out or f"reports/{case.name}")
+    steps = tuple(args.steps.split(",")) if args.steps else None
+    kwargs = {"steps": steps} if steps else {}
+    report = run_validate(case, out, progress=Progress(args.quiet), jobs=args.jobs, **kwargs)
+    failed = [c for c in report.checks if not c.passed]
+    print(f"{'PASS' if report.passed else 'FAIL'}: {len(report.checks) - len(failed)}/{len(report.checks)} checks "
+          f"pass; report in {out}/index.html")
+    for c in failed:
+        print(f"  FAIL {c.name}: {c.value:.4g} > {c.tolerance:.4g} {c.unit}")
+    return 0 if report.passed else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="diskxval", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -117,6 +132,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.add_argument("--format", default="text", choices=("text", "md", "tex", "csv"))
     p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("validate", help="run every study and write the validation report")
+    p.add_argument("--case", default="paper", help=f"embedded case ({', '.join(embedded_cases())}) or TOML path")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE")
+    p.add_argument("--out", default=None, help="output folder (default reports/<case>)")
+    p.add_argument("--jobs", type=int, default=1, help="worker processes")
+    p.add_argument("--steps", default=None, help="comma-separated subset of: at_rest, paper, campbell, "
+                   "thickness, pivot, convergence, images")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_validate)
     return parser
 
 

@@ -48,7 +48,7 @@ from diskxval.io import atomic_path
 # -- fixed drawing parameters (image_checks reads the geometry ones) ----------------
 CMAP = "coolwarm"          #: diverging colour map, blue < 0 < red
 N_COLORS = 256             #: colour-map entries (pyvista's default)
-DISK_VIEW_SCALE = 1.3      #: half the panel height / disk radius b (parallel projection)
+DISK_VIEW_SCALE = 1.45     #: half the panel height / disk radius b (parallel projection)
 PLATE_VIEW_SCALE = 1.25    #: half the panel extent / half the plate size that must fit
 WARP_FRACTION = 0.15       #: disk warp: largest |w| drawn as this fraction of b
 PLATE_WARP_FRACTION = 0.10  #: plate warp: largest |w| drawn as this fraction of max(La, Lb)
@@ -78,6 +78,57 @@ def ensure_offscreen() -> None:
 
 
 ensure_offscreen()
+
+
+_PROBE = """
+import sys
+from compare.images import ensure_offscreen
+ensure_offscreen()
+import pyvista as pv
+pl = pv.Plotter(off_screen=True, window_size=[64, 48])
+pl.add_mesh(pv.Sphere(), color="red")
+img = pl.screenshot(return_img=True)
+name = pl.render_window.GetClassName()
+pl.close()
+assert img.shape == (48, 64, 3) and img.std() > 0, "empty picture"
+print(name)
+"""
+
+
+def rendering_available(timeout: float = 120.0) -> tuple:
+    """Try a tiny off-screen render in a child process (a broken GL stack may crash it).
+
+    Parameters
+    ----------
+    timeout : float
+        Seconds allowed for the child process.
+
+    Returns
+    -------
+    ok : bool
+        Whether a picture was rendered.
+    detail : str
+        The VTK render-window class used (e.g. ``"vtkEGLRenderWindow"``), or
+        the reason it failed (last lines of the child's stderr).
+
+    Example
+    -------
+    >>> rendering_available()          # doctest: +SKIP
+    (True, 'vtkEGLRenderWindow')
+    """
+    import subprocess
+    import sys
+    try:
+        res = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True, timeout=timeout,
+                             env=dict(os.environ))
+    except subprocess.TimeoutExpired:
+        return False, f"off-screen render probe timed out after {timeout:g} s"
+    if res.returncode != 0:
+        import re
+        err = re.sub(r"\x1b\[[0-9;]*m", "", res.stderr).strip().splitlines()
+        tail = " | ".join(dict.fromkeys(line.strip() for line in err[-3:]))
+        return False, f"off-screen render probe failed (exit {res.returncode}): {tail}"
+    return True, res.stdout.strip().splitlines()[-1] if res.stdout.strip() else "unknown"
 
 
 # -- fields ---------------------------------------------------------------------------
@@ -133,8 +184,27 @@ def plate_grid(case, nx: int = PLATE_NX):
     return np.meshgrid(np.linspace(0, p.La, nx), np.linspace(0, p.Lb, ny), indexing="ij")
 
 
-def _parts(modes) -> tuple:
-    return tuple(p for p in ("disk", "base") if modes.has_part(p))
+def drawn_parts(modes, other=None) -> tuple:
+    """Parts drawn for one model, or for a pair (present in either model).
+
+    Parameters
+    ----------
+    modes : diskxval.Modes
+    other : diskxval.Modes, optional
+        The second model of a pair.
+
+    Returns
+    -------
+    tuple of str
+        ``("disk",)``, ``("base",)`` or ``("disk", "base")``.
+
+    Example
+    -------
+    >>> drawn_parts(full_modes)     # doctest: +SKIP
+    ('disk', 'base')
+    """
+    return tuple(p for p in ("disk", "base")
+                 if modes.has_part(p) or (other is not None and other.has_part(p)))
 
 
 def mode_fields(modes, i: int, parts: Optional[Sequence[str]] = None) -> dict:
@@ -156,11 +226,12 @@ def mode_fields(modes, i: int, parts: Optional[Sequence[str]] = None) -> dict:
 
     Example
     -------
-    >>> f = mode_fields(modes, 0)     # doctest: +SKIP
-    >>> f["disk"].shape
+    >>> mode_fields(modes, 0)["disk"].shape     # doctest: +SKIP
     (32, 181)
     """
-    parts = _parts(modes) if parts is None else tuple(parts)
+    if modes.case is None:
+        raise ValueError(f"{modes.model} modes have no case: images need its geometry (make_modes sets it)")
+    parts = drawn_parts(modes) if parts is None else tuple(parts)
     out = {}
     if "disk" in parts:
         R, T = disk_grid(modes.case)
@@ -194,7 +265,7 @@ def real_shapes(fields: dict, reference: Optional[dict] = None) -> dict:
     Example
     -------
     >>> w = {"disk": np.exp(-2j * np.linspace(0, 2 * np.pi, 9))[None, :]}
-    >>> np.round(real_shapes(w)["disk"][0, :3], 3)
+    >>> np.round(real_shapes(w)["disk"][0, :3], 3) + 0.0
     array([ 1.,  0., -1.])
     """
     keys = list(fields)
@@ -274,7 +345,7 @@ def view_scale(part: str, case, panel_aspect: float) -> float:
     -------
     >>> from diskxval import load_case
     >>> round(view_scale("disk", load_case("paper"), 1.0) / load_case("paper").disk.b, 2)
-    1.3
+    1.45
     """
     if part == "disk":
         return DISK_VIEW_SCALE * case.disk.b
@@ -314,24 +385,62 @@ def _surface(part: str, case, w: np.ndarray):
     return grid, peak
 
 
-def _camera(pl, part: str, case, view: str, aspect: float) -> None:
+ISO_ELEVATION, ISO_AZIMUTH = 35.0, -65.0  #: iso camera direction [deg]
+ISO_MARGIN = 1.45  #: iso view: half panel extent / half projected extent of the warped part
+
+
+def _camera(pl, part: str, case, view: str, aspect: float, points: np.ndarray) -> None:
+    """Fixed camera: top view from geometry alone; iso view fitted to the warped points."""
     cx, cy = view_center(part, case)
-    ps = view_scale(part, case, aspect)
     cam = pl.camera
     cam.parallel_projection = True
+    focal = np.array([cx, cy, 0.0])
     if view == "top":
-        cam.position = (cx, cy, 10 * ps)
-        cam.focal_point = (cx, cy, 0.0)
-        cam.up = (0.0, 1.0, 0.0)
-    else:  # iso: from the -y side, 35 degrees up, rotated 25 degrees about z
-        el, az = math.radians(35.0), math.radians(-65.0)
-        d = 10 * ps
-        cam.position = (cx + d * math.cos(el) * math.cos(az), cy + d * math.cos(el) * math.sin(az),
-                        d * math.sin(el))
-        cam.focal_point = (cx, cy, 0.0)
-        cam.up = (0.0, 0.0, 1.0)
-    cam.parallel_scale = ps
-    cam.clipping_range = (0.1 * ps, 30 * ps)
+        ps = view_scale(part, case, aspect)
+        direction, up = np.array([0.0, 0.0, 1.0]), (0.0, 1.0, 0.0)
+    else:
+        el, az = math.radians(ISO_ELEVATION), math.radians(ISO_AZIMUTH)
+        direction = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
+        up = (0.0, 0.0, 1.0)
+        right = np.cross(-direction, up)
+        right /= np.linalg.norm(right)
+        upv = np.cross(right, -direction)
+        rel = points - focal
+        ps = ISO_MARGIN * max(np.max(np.abs(rel @ upv)), np.max(np.abs(rel @ right)) / aspect)
+    d = 10 * ps
+    cam.focal_point = tuple(focal)
+    cam.position = tuple(focal + d * direction)
+    cam.up = up
+    cam.parallel_scale = float(ps)
+    cam.clipping_range = (d - 3 * ps, d + 3 * ps)
+
+
+def _on_outline(xy: np.ndarray, part: str, case) -> np.ndarray:
+    if part == "disk":
+        r = np.hypot(xy[:, 0], xy[:, 1])
+        tol = 1e-3 * case.disk.b
+        return (np.abs(r - case.disk.a) < tol) | (np.abs(r - case.disk.b) < tol)
+    p = case.baseplate
+    tol = 1e-3 * max(p.La, p.Lb)
+    return ((np.abs(xy[:, 0]) < tol) | (np.abs(xy[:, 0] - p.La) < tol) | (np.abs(xy[:, 1]) < tol)
+            | (np.abs(xy[:, 1] - p.Lb) < tol))
+
+
+def _interior(lines, part: str, case):
+    """Drop contour segments with all points on the outline (w = 0 there by the supports)."""
+    if lines.n_cells == 0:
+        return None
+    on = _on_outline(np.asarray(lines.points), part, case)
+    conn = np.asarray(lines.lines)
+    keep, k, cell = [], 0, 0
+    while k < conn.size:
+        npts = int(conn[k])
+        ids = conn[k + 1:k + 1 + npts]
+        if not np.all(on[ids]):
+            keep.append(cell)
+        k += npts + 1
+        cell += 1
+    return lines.extract_cells(np.array(keep, int)) if keep else None
 
 
 def _draw_panel(pl, part: str, case, w: np.ndarray, view: str, aspect: float, text: str):
@@ -340,35 +449,40 @@ def _draw_panel(pl, part: str, case, w: np.ndarray, view: str, aspect: float, te
     grid, peak = _surface(part, case, w)
     lit = view != "top"
     actor = pl.add_mesh(grid, scalars="w", cmap=CMAP, n_colors=N_COLORS, clim=(-1.0, 1.0), lighting=lit,
-                show_scalar_bar=False, smooth_shading=lit, interpolate_before_map=True)
-    # nodal lines: w = 0, lifted a little towards the camera so they are never hidden
+                        show_scalar_bar=False, smooth_shading=lit, interpolate_before_map=True)
+    lift = 0.004 * (case.disk.b if part == "disk" else max(case.baseplate.La, case.baseplate.Lb))
+    # nodal lines: w = 0, lifted a little so the surface never hides them
     if peak > 0:
-        lines = grid.contour([0.0], scalars="w")
-        if lines.n_points:
-            lift = 0.004 * view_scale(part, case, aspect)
+        lines = _interior(grid.contour([0.0], scalars="w"), part, case)
+        if lines is not None:
             lines.points = lines.points + np.array([0.0, 0.0, lift])
             pl.add_mesh(lines, color="black", line_width=3, lighting=False, show_scalar_bar=False)
-    if part == "base":  # where the spindle foot and the disk sit, thin grey outlines
-        j, b = case.joint, case.disk.b
-        h = j.foot / 2
-        z = 0.003 * view_scale(part, case, aspect)
-        sq = np.array([[j.xi - h, j.zeta - h, z], [j.xi + h, j.zeta - h, z], [j.xi + h, j.zeta + h, z],
-                       [j.xi - h, j.zeta + h, z], [j.xi - h, j.zeta - h, z]])
+    if part == "base":  # where the spindle foot and the disk sit: thin grey outlines on the surface
+        from scipy.interpolate import RegularGridInterpolator
+        X, Y = plate_grid(case)
+        zgrid = np.asarray(grid.points[:, 2]).reshape(X.shape, order="F")
+        zsurf = RegularGridInterpolator((X[:, 0], Y[0, :]), zgrid)
+        j, b, h = case.joint, case.disk.b, case.joint.foot / 2
+        p = case.baseplate
+        t = np.linspace(0, 2 * np.pi, 181)
+        outlines = [np.c_[np.clip(j.xi + b * np.cos(t), 0, p.La), np.clip(j.zeta + b * np.sin(t), 0, p.Lb)]]
         if h > 0:
-            pl.add_mesh(pv.lines_from_points(sq), color="dimgray", line_width=1, lighting=False)
-        t = np.linspace(0, 2 * np.pi, 121)
-        circ = np.c_[j.xi + b * np.cos(t), j.zeta + b * np.sin(t), np.full_like(t, z)]
-        pl.add_mesh(pv.lines_from_points(circ), color="dimgray", line_width=1, lighting=False)
-    pl.add_text(text, position="upper_left", font_size=10, color="black")
-    _camera(pl, part, case, view, aspect)
+            sq = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [-1, -1]], float) * h + [j.xi, j.zeta]
+            outlines.append(np.vstack([np.linspace(sq[k], sq[k + 1], 10) for k in range(4)]))
+        for xy in outlines:
+            pts = np.c_[xy, zsurf(xy) + 0.75 * lift]
+            pl.add_mesh(pv.lines_from_points(pts), color="dimgray", line_width=1, lighting=False)
+    txt = pl.add_text(text, position=(0.012, 0.985), viewport=True, font_size=10, color="black")
+    txt.prop.justification_vertical = "top"
+    _camera(pl, part, case, view, aspect, np.asarray(grid.points))
     return actor
 
 
 def _panel_text(modes, i: int, part: str, rel: float, extra: str = "") -> str:
     lab = modes.labels[i].text if modes.labels else f"mode {i}"
     name = "disk" if part == "disk" else "baseplate"
-    head = f"{modes.model} #{i}: {modes.frequency_hz[i]:.2f} Hz{extra}"
-    return f"{head}\n{lab}\n{name}, peak {100 * rel:.0f}% of mode max"
+    return (f"{modes.model} #{i}: {modes.frequency_hz[i]:.2f} Hz{extra}   {lab}\n"
+            f"{name}, peak {100 * rel:.0f}% of the mode's largest")
 
 
 def _relative_peaks(shapes: dict) -> dict:
@@ -389,8 +503,8 @@ def _plotter(shape, window):
 def _scalar_bar(pl, shape, actor) -> None:
     """One colour bar, at the right edge of the top-right panel (all panels share -1..1)."""
     pl.subplot(0, shape[1] - 1)
-    pl.add_scalar_bar(title="w/max|w|", n_labels=3, fmt="%.0f", vertical=True, position_x=0.91,
-                      position_y=0.3, width=0.035, height=0.4, color="black", title_font_size=11,
+    pl.add_scalar_bar(title="w / peak", n_labels=3, fmt="%.0f", vertical=True, position_x=0.93,
+                      position_y=0.3, width=0.03, height=0.4, color="black", title_font_size=11,
                       label_font_size=11, mapper=actor.mapper)
 
 
@@ -428,7 +542,7 @@ def render_mode(modes, i: int, path, title: Optional[str] = None, view: str = "i
     PosixPath('out/mode00.png')
     """
     _check_view(view)
-    parts = _parts(modes)
+    parts = drawn_parts(modes)
     shape, window, panels = layout(parts, pair=False)
     shapes = real_shapes(mode_fields(modes, i, parts))
     rel = _relative_peaks(shapes)
@@ -439,7 +553,7 @@ def render_mode(modes, i: int, path, title: Optional[str] = None, view: str = "i
             pl.subplot(*panels[(part, 0)])
             text = _panel_text(modes, i, part, rel[part])
             if title and k == 0:
-                text = title + "\n" + text.split("\n", 1)[1]
+                text = title + "\n" + text
             actor = _draw_panel(pl, part, modes.case, shapes[part], view, aspect, text)
             if panels[(part, 0)] == (0, shape[1] - 1):
                 bar = actor
@@ -481,7 +595,7 @@ def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = N
     PosixPath('out/pair02.png')
     """
     _check_view(view)
-    parts = tuple(p for p in ("disk", "base") if modes_a.has_part(p) or modes_b.has_part(p))
+    parts = drawn_parts(modes_a, modes_b)
     shape, window, panels = layout(parts, pair=True)
     sa = real_shapes(mode_fields(modes_a, i, parts))
     sb = real_shapes(mode_fields(modes_b, j, parts), reference=sa)
@@ -564,8 +678,8 @@ def render_pairs(modes_a, modes_b, pairs, outdir, view: str = "iso", prefix: str
     [PosixPath('out/pair_00_00.png'), PosixPath('out/pair_01_02.png')]
     """
     outdir = Path(outdir)
-    return [render_pair(modes_a, int(i), modes_b, int(j), outdir / f"{prefix}pair_{int(i):02d}_{int(j):02d}.png",
-                        view=view) for i, j in pairs]
+    return [render_pair(modes_a, int(i), modes_b, int(j),
+                        outdir / f"{prefix}pair_{int(i):02d}_{int(j):02d}.png", view=view) for i, j in pairs]
 
 
 def _check_view(view: str) -> None:

@@ -27,48 +27,51 @@ from scipy.special import ivp, jvp, kvp, yvp
 _DERIVS = (jvp, yvp, ivp, kvp)
 
 
-def _radial_derivatives(n: int, k: float, r: float) -> np.ndarray:
-    """Rows: W, W', W'', W''' at r for the four Bessel solutions (columns)."""
-    out = np.empty((4, 4))
+def _radial_derivatives(n: int, k, r: float) -> np.ndarray:
+    """Derivatives 0..3 of the four Bessel solutions at r: axis -2 = order, axis -1 = solution."""
+    k = np.asarray(k, float)
+    out = np.empty(k.shape + (4, 4))
     for c, f in enumerate(_DERIVS):
         for m in range(4):
-            out[m, c] = f(n, k * r, m) * k**m
+            out[..., m, c] = f(n, k * r, m) * k**m
     return out
 
 
-def _boundary_matrix(n: int, k: float, a: float, b: float, nu: float) -> np.ndarray:
+def _boundary_matrix(n: int, k, a: float, b: float, nu: float) -> np.ndarray:
     Wa = _radial_derivatives(n, k, a)
     Wb = _radial_derivatives(n, k, b)
-    w, w1, w2, w3 = Wb
+    w, w1, w2, w3 = (Wb[..., m, :] for m in range(4))
     n2 = n * n
     moment = w2 + nu * (w1 / b - n2 * w / b**2)                       # M_r / (-D) = 0
     lap_r = w3 + w2 / b - w1 / b**2 - n2 * w1 / b**2 + 2 * n2 * w / b**3  # d/dr (laplacian)
     shear = lap_r - (1 - nu) * n2 * (w1 / b**2 - w / b**3)          # Kirchhoff V_r / (-D) = 0
-    return np.vstack([Wa[0], Wa[1], moment, shear])
+    return np.stack([Wa[..., 0, :], Wa[..., 1, :], moment, shear], axis=-2)
 
 
 def _det(n, k, a, b, nu):
     mat = _boundary_matrix(n, k, a, b, nu)
-    return np.linalg.det(mat / np.abs(mat).max(axis=0))  # positive column scaling keeps the sign
+    return np.linalg.det(mat / np.abs(mat).max(axis=-2, keepdims=True))  # positive column scaling keeps the sign
 
 
 @lru_cache(maxsize=256)
 def annulus_roots(n: int, count: int, a: float, b: float, nu: float) -> tuple:
-    """First ``count`` roots ``k b`` of the clamped-free annulus determinant for ``n`` diameters."""
+    """First ``count`` roots ``k b`` of the clamped-free annulus determinant for ``n`` diameters.
+
+    The determinant is scanned on a grid of step 0.01 in ``k b`` (roots are about pi apart) and
+    each sign change is refined by Brent's method.
+    """
     roots = []
-    step = 0.005
-    x0 = 0.05
-    f0 = _det(n, x0 / b, a, b, nu)
+    lo = 0.05
     while len(roots) < count:
-        x1 = x0 + step
-        f1 = _det(n, x1 / b, a, b, nu)
-        if f0 == 0.0:
-            roots.append(x0)
-        elif f0 * f1 < 0:
-            roots.append(brentq(lambda x: _det(n, x / b, a, b, nu), x0, x1, xtol=1e-14, rtol=1e-15))
-        x0, f0 = x1, f1
-        if x0 > 200:
-            raise RuntimeError(f"annulus roots for n={n}: found only {len(roots)} below k b = 200")
+        x = np.arange(lo, lo + 20.0, 0.01)
+        f = _det(n, x / b, a, b, nu)
+        for j in np.flatnonzero(f[:-1] * f[1:] < 0):
+            roots.append(brentq(lambda t: float(_det(n, t / b, a, b, nu)), x[j], x[j + 1], xtol=1e-14, rtol=1e-15))
+            if len(roots) == count:
+                break
+        lo = x[-1]
+        if lo > 400:
+            raise RuntimeError(f"annulus roots for n={n}: found only {len(roots)} below k b = 400")
     return tuple(roots)
 
 
@@ -87,7 +90,7 @@ def annulus_frequency(disk, n: int, s: int) -> float:
     float
         Frequency in Hz (Omega = 0).
     """
-    kb = annulus_roots(int(n), int(s) + 1, disk.a, disk.b, disk.nu)[s]
+    kb = annulus_roots(int(n), max(int(s) + 1, 4), disk.a, disk.b, disk.nu)[s]  # one cached scan serves s < 4
     k = kb / disk.b
     return k**2 * math.sqrt(disk.D / (disk.rho * disk.h)) / (2 * math.pi)
 

@@ -137,7 +137,7 @@ class Modes:
     def damping_ratio(self) -> np.ndarray:
         """Modal damping ratios ``-Re(lambda)/|lambda|``."""
         mag = np.abs(self.eigenvalues)
-        return np.where(mag > 0, -self.eigenvalues.real / np.where(mag > 0, mag, 1), 0.0)
+        return np.where(mag > 0, -self.eigenvalues.real / np.where(mag > 0, mag, 1), 0.0) + 0.0  # no -0
 
     # -- shapes through the observer (never raw DOFs) --------------------------
     def disk_w(self, r, theta) -> np.ndarray:

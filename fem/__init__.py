@@ -1,0 +1,13 @@
+"""Independent scikit-fem Kirchhoff FE model of the disk / spindle / baseplate.
+
+Never imports ``reduced`` or ``compare``.  See ``docs/fem.md``.
+
+Example
+-------
+>>> import fem, diskxval
+>>> model = fem.build(diskxval.load_case("paper"), "disk")   # doctest: +SKIP
+>>> modes = model.solve(speed_rpm=0.0)                        # doctest: +SKIP
+"""
+from .model import FEModel, build
+
+__all__ = ["build", "FEModel"]

@@ -19,10 +19,6 @@ import math
 import numpy as np
 
 
-def _ring_counts(radii: np.ndarray, h: float, min_nodes: int) -> list[int]:
-    return [max(min_nodes, int(math.ceil(2 * math.pi * r / h))) for r in radii]
-
-
 def _strip(ia: np.ndarray, aa: np.ndarray, ib: np.ndarray, ab: np.ndarray) -> list[tuple[int, int, int]]:
     """Triangulate the strip between two closed rings (node ids and angles, ascending)."""
     na, nb = len(ia), len(ib)
@@ -41,7 +37,29 @@ def _strip(ia: np.ndarray, aa: np.ndarray, ib: np.ndarray, ab: np.ndarray) -> li
     return tris
 
 
-def annulus(a: float, b: float, h: float, min_nodes: int = 12) -> tuple[np.ndarray, np.ndarray]:
+def ring_radii(a: float, b: float, h: float, h_in: float, h_out: float, growth: float) -> np.ndarray:
+    """Ring radii with spacing h_in at r = a, h_out at r = b, growing by ``growth`` towards h.
+
+    Example
+    -------
+    >>> ring_radii(1.0, 2.0, 0.5, 0.5, 0.5, 1.0).tolist()
+    [1.0, 1.5, 2.0]
+    """
+    def size(r):
+        return min(h, h_in + (r - a) * (growth - 1), h_out + (b - r) * (growth - 1))
+
+    radii = [a]
+    while radii[-1] < b:
+        radii.append(radii[-1] + size(radii[-1]))
+    # stretch to end exactly at b, keeping the local spacing ratios
+    radii = np.array(radii)
+    if len(radii) > 2 and radii[-1] - b > 0.5 * (radii[-1] - radii[-2]):
+        radii = radii[:-1]
+    return a + (radii - a) * (b - a) / (radii[-1] - a)
+
+
+def annulus(a: float, b: float, h: float, min_nodes: int = 12, h_in: float | None = None,
+            h_out: float | None = None, growth: float = 1.3) -> tuple[np.ndarray, np.ndarray]:
     """Mesh the annulus a <= r <= b (centre at the origin) with elements of size about h.
 
     Parameters
@@ -52,6 +70,11 @@ def annulus(a: float, b: float, h: float, min_nodes: int = 12) -> tuple[np.ndarr
         Target element size [m] (radial spacing and circumferential spacing).
     min_nodes : int
         Fewest nodes on a ring.
+    h_in, h_out : float, optional
+        Element size at r = a and r = b (default h): finer rings there resolve the
+        circles, whose polygonal approximation limits the accuracy.
+    growth : float
+        Largest ratio of neighbouring ring spacings in the graded zones.
 
     Returns
     -------
@@ -68,10 +91,16 @@ def annulus(a: float, b: float, h: float, min_nodes: int = 12) -> tuple[np.ndarr
     """
     if not (0 < a < b) or not (0 < h < b - a + 1e-300):
         raise ValueError(f"annulus: expected 0 < a < b and 0 < h < b - a, got a={a}, b={b}, h={h}")
-    nr = max(1, int(math.ceil((b - a) / h)))
-    radii = a + (b - a) * np.arange(nr + 1) / nr
+    h_in = h if h_in is None else min(h_in, h)
+    h_out = h if h_out is None else min(h_out, h)
+    if h_in == h and h_out == h:
+        nr = max(1, int(math.ceil((b - a) / h)))
+        radii = a + (b - a) * np.arange(nr + 1) / nr
+    else:
+        radii = ring_radii(a, b, h, h_in, h_out, growth)
     radii[-1] = b
-    counts = _ring_counts(radii, h, min_nodes)
+    sizes = np.minimum(np.minimum(h, h_in + (radii - a) * (growth - 1)), h_out + (b - radii) * (growth - 1))
+    counts = [max(min_nodes, int(math.ceil(2 * math.pi * r / s))) for r, s in zip(radii, sizes)]
     xs, ys, rings = [], [], []
     start = 0
     for k, (r, n) in enumerate(zip(radii, counts)):

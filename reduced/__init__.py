@@ -1,0 +1,12 @@
+"""Reduced assumed-mode model of the spinning disk / spindle / baseplate (paper section 2).
+
+``reduced.build(case, system)`` returns a :class:`~reduced.model.ReducedModel` with
+``matrices(speed_rpm)``, ``solve(speed_rpm)`` and ``campbell(speeds_rpm)``.
+Modules, one idea each: ``polynomials`` (Jacobi, Gauss), ``disk_basis`` (R_n(r)),
+``membrane`` (sigma_r, sigma_theta), ``disk`` (disk energies), ``beam_functions`` and
+``baseplate`` (plate assumed modes), ``spindle``, ``joint``, ``assemble``, ``solve``,
+``energy``, ``observer``, ``model``.  Never imports ``fem`` or ``compare``.
+"""
+from .model import ReducedModel, build
+
+__all__ = ["ReducedModel", "build"]

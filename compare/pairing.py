@@ -1,0 +1,291 @@
+"""Pairing two mode sets: clusters, subspace assignment, Procrustes, gates, leftovers.
+
+Algorithm (all on weighted observation matrices, see :mod:`compare.observe`):
+
+1. **Clusters.**  Each side's modes are grouped by frequency: neighbours with
+   relative gap below ``cluster_tol`` form a cluster (a cos/sin pair at rest,
+   a nearly split pair, a dense group).
+2. **Cluster assignment.**  Every cluster of ``a`` is compared with every
+   cluster of ``b`` by the mean ``cos^2`` of their principal angles
+   (``scipy.linalg.subspace_angles``); ``scipy.optimize.linear_sum_assignment``
+   picks the one-to-one cluster assignment of least total cost
+   ``1 - similarity + 0.1 * gap / freq_tol``, with "unpaired" as an option
+   (:func:`compare.mac.assign`).  Pairs below ``mac_floor`` or farther apart
+   than ``freq_tol`` are forbidden.
+3. **Rotation.**  Inside a matched cluster pair the larger (or, if equal, the
+   ``b``) side's basis is rotated onto the other (orthogonal Procrustes), so
+   that each ``a`` vector gets the ``b`` combination that reproduces it.  The
+   rotated vector's frequency is the ``|T|^2``-weighted mean of the cluster's
+   frequencies (exact for a degenerate cluster).  Each rotated vector is
+   attributed to one original mode (assignment on ``|T|^2``).
+4. **Gates.**  Per mode, the rotated MAC must reach ``mac_floor`` and the
+   relative frequency error stay within ``freq_tol``.
+5. **Leftovers.**  Whatever is not paired (unmatched clusters, the extra
+   directions of a larger cluster, pairs that failed a gate) gets a second,
+   per-vector assignment under the same gates.  What still stays unpaired is
+   returned with a reason.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .mac import assign, find_clusters, mac_matrix, normalise_columns, procrustes, relative_gap, subspace_mac
+
+#: Weight of the frequency gap (in units of freq_tol) against 1 - MAC in the assignment costs.
+FREQ_WEIGHT = 0.1
+
+
+@dataclass(frozen=True)
+class Pair:
+    """One mode of ``a`` paired with one mode of ``b``.
+
+    Attributes
+    ----------
+    a_index, b_index : int
+        Mode indices in the two ``Modes`` (for a rotated cluster, the original
+        mode contributing most to the rotated vector).
+    freq_a, freq_b : float
+        Frequencies [Hz]; ``freq_b`` is that of the (rotated) ``b`` vector.
+    error_pct : float
+        ``100 (freq_b - freq_a) / freq_a``.
+    mac : float
+        MAC after rotation inside the cluster (the meaningful one).
+    mac_raw : float
+        MAC between the original modes ``a_index`` and ``b_index`` (before rotation).
+    cluster_a, cluster_b : int
+        Cluster ids (positions in ``clusters_a`` / ``clusters_b``).
+    cluster_mac : float
+        Mean ``cos^2`` of the principal angles between the two clusters.
+    rotated : str
+        ``""`` (no rotation), ``"a"`` or ``"b"``: the side whose basis was rotated.
+    stage : str
+        ``"cluster"`` (paired inside a matched cluster) or ``"leftover"``.
+    mix : tuple of (int, float)
+        Original modes of the rotated side and their weights ``|T|^2`` in this vector.
+    """
+    a_index: int
+    b_index: int
+    freq_a: float
+    freq_b: float
+    error_pct: float
+    mac: float
+    mac_raw: float
+    cluster_a: int
+    cluster_b: int
+    cluster_mac: float
+    rotated: str = ""
+    stage: str = "cluster"
+    mix: tuple = ()
+
+    def to_dict(self) -> dict:
+        return {"a_index": self.a_index, "b_index": self.b_index, "freq_a": self.freq_a,
+                "freq_b": self.freq_b, "error_pct": self.error_pct, "mac": self.mac, "mac_raw": self.mac_raw,
+                "cluster_a": self.cluster_a, "cluster_b": self.cluster_b, "cluster_mac": self.cluster_mac,
+                "rotated": self.rotated, "stage": self.stage,
+                "mix": [{"index": i, "weight": w} for i, w in self.mix]}
+
+
+@dataclass(frozen=True)
+class PairingResult:
+    """Output of :func:`pair_observed`.
+
+    Attributes
+    ----------
+    pairs : tuple of Pair
+        Sorted by ``freq_a``.
+    unpaired : tuple of dict
+        ``{"side", "index", "frequency_hz", "cluster", "reason", "best_mac", "best_index"}``.
+    clusters_a, clusters_b : tuple of tuple of int
+    mac : ndarray, shape (na, nb)
+        Raw (unrotated) MAC matrix.
+    """
+    pairs: tuple
+    unpaired: tuple
+    clusters_a: tuple
+    clusters_b: tuple
+    mac: np.ndarray = field(repr=False)
+
+
+@dataclass
+class _Cand:
+    """A vector waiting to be paired: an original mode or a rotated combination."""
+    side: str
+    index: int
+    vec: np.ndarray
+    freq: float
+    cluster: int
+    mix: tuple = ()
+
+
+def _cluster_of(clusters) -> dict:
+    return {int(i): c for c, idx in enumerate(clusters) for i in idx}
+
+
+def _rotate(big: np.ndarray, small: np.ndarray, idx_big, f_big):
+    """Rotate the ``big`` cluster's basis onto ``small``; return rotated vectors, freqs, indices, mixes."""
+    T = procrustes(small, big)
+    W = np.abs(T) ** 2                      # W[k, c]: share of original mode k in rotated vector c
+    vecs = big @ T
+    freqs = W.T @ f_big
+    # attribute each rotated vector to one original mode, one-to-one, by largest share
+    rows, cols = np.array(assign(-W, 1e3)).T if len(W) else (np.zeros(0, int), np.zeros(0, int))
+    owner = np.empty(W.shape[1], int)
+    owner[cols] = np.asarray(idx_big)[rows]
+    mixes = [tuple((int(idx_big[k]), float(W[k, c])) for k in np.argsort(-W[:, c], kind="stable")
+                   if W[k, c] > 1e-6) for c in range(W.shape[1])]
+    return vecs, freqs, owner, mixes
+
+
+def pair_observed(obs_a, freq_a, obs_b, freq_b, mac_floor: float = 0.6, freq_tol: float = 0.25,
+                  cluster_tol: float = 0.02) -> PairingResult:
+    """Pair the modes of two models from their observation matrices.
+
+    Parameters
+    ----------
+    obs_a, obs_b : ndarray of complex, shapes (nobs, na), (nobs, nb)
+        Weighted observations on the *same* points (:meth:`ObservationGrid.observe`).
+    freq_a, freq_b : array_like
+        Frequencies [Hz] of the columns.
+    mac_floor : float
+        Lowest MAC (after rotation) accepted for a pair.
+    freq_tol : float
+        Largest relative frequency difference ``|fb - fa| / max(fa, fb)`` for a pair.
+    cluster_tol : float
+        Relative gap below which neighbouring modes form a cluster.
+
+    Returns
+    -------
+    PairingResult
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> c, s = np.cos(0.4), np.sin(0.4)
+    >>> A = np.eye(3); B = A @ [[c, -s, 0], [s, c, 0], [0, 0, 1]]
+    >>> res = pair_observed(A, [10, 10, 20], B, [10, 10, 21])
+    >>> [round(p.mac, 6) for p in res.pairs]
+    [1.0, 1.0, 1.0]
+    """
+    A, B = normalise_columns(obs_a), normalise_columns(obs_b)
+    fa, fb = np.asarray(freq_a, float), np.asarray(freq_b, float)
+    na, nb = A.shape[1], B.shape[1]
+    if A.shape[0] != B.shape[0]:
+        raise ValueError(f"observation rows differ: {A.shape[0]} vs {B.shape[0]} (use one grid for both)")
+    ca, cb = find_clusters(fa, cluster_tol), find_clusters(fb, cluster_tol)
+    raw = mac_matrix(A, B)
+    u_cost = 0.5 * ((1 - mac_floor) + FREQ_WEIGHT)  # two unpaired items cost as much as the worst allowed pair
+
+    # -- 1-2. cluster-level assignment on principal angles ----------------------
+    S = np.array([[subspace_mac(A[:, I], B[:, J]) for J in cb] for I in ca]).reshape(len(ca), len(cb))
+    Fa = np.array([fa[I].mean() for I in ca])
+    Fb = np.array([fb[J].mean() for J in cb])
+    gap = relative_gap(Fa[:, None], Fb[None, :]) if len(ca) and len(cb) else np.zeros((len(ca), len(cb)))
+    forbid = (S < mac_floor) | (gap > freq_tol)
+    matches = assign(1 - S + FREQ_WEIGHT * gap / freq_tol, u_cost, forbid)
+
+    pairs: list[Pair] = []
+    left_a: list[_Cand] = []
+    left_b: list[_Cand] = []
+    matched_a = {i for i, _ in matches}
+    matched_b = {j for _, j in matches}
+    for i, I in enumerate(ca):
+        if i not in matched_a:
+            left_a += [_Cand("a", int(k), A[:, k], float(fa[k]), i) for k in I]
+    for j, J in enumerate(cb):
+        if j not in matched_b:
+            left_b += [_Cand("b", int(k), B[:, k], float(fb[k]), j) for k in J]
+
+    # -- 3-4. rotation inside matched clusters, per-mode gates ------------------
+    for i, j in matches:
+        I, J = ca[i], cb[j]
+        p, q = len(I), len(J)
+        if p == q == 1:
+            cand_a = [_Cand("a", int(I[0]), A[:, I[0]], float(fa[I[0]]), i)]
+            cand_b = [_Cand("b", int(J[0]), B[:, J[0]], float(fb[J[0]]), j)]
+            rotated = ""
+        elif p <= q:  # rotate b's basis onto a's vectors
+            vecs, freqs, owner, mixes = _rotate(B[:, J], A[:, I], J, fb[J])
+            cand_a = [_Cand("a", int(k), A[:, k], float(fa[k]), i) for k in I]
+            cand_b = [_Cand("b", int(owner[c]), vecs[:, c], float(freqs[c]), j, mixes[c]) for c in range(q)]
+            rotated = "b"
+        else:  # a has more vectors: rotate a onto b, the extra a directions are left over
+            vecs, freqs, owner, mixes = _rotate(A[:, I], B[:, J], I, fa[I])
+            cand_b = [_Cand("b", int(k), B[:, k], float(fb[k]), j) for k in J]
+            cand_a = [_Cand("a", int(owner[c]), vecs[:, c], float(freqs[c]), i, mixes[c]) for c in range(p)]
+            rotated = "a"
+        k = min(p, q)
+        for ta, tb in zip(cand_a[:k], cand_b[:k]):
+            pr = _make_pair(ta, tb, raw, S[i, j], rotated, "cluster", mac_floor, freq_tol)
+            if pr is None:
+                left_a.append(ta)
+                left_b.append(tb)
+            else:
+                pairs.append(pr)
+        left_a += cand_a[k:]
+        left_b += cand_b[k:]
+
+    # -- 5. leftovers: per-vector assignment under the same gates ---------------
+    unpaired = []
+    if left_a and left_b:
+        Va = np.column_stack([c.vec for c in left_a])
+        Vb = np.column_stack([c.vec for c in left_b])
+        M = mac_matrix(Va, Vb)
+        g = relative_gap(np.array([c.freq for c in left_a])[:, None], np.array([c.freq for c in left_b])[None, :])
+        done_a, done_b = set(), set()
+        for ia, ib in assign(1 - M + FREQ_WEIGHT * g / freq_tol, u_cost, (M < mac_floor) | (g > freq_tol)):
+            ta, tb = left_a[ia], left_b[ib]
+            sim = S[ta.cluster, tb.cluster] if S.size else 0.0
+            pr = _make_pair(ta, tb, raw, sim, "a" if ta.mix else ("b" if tb.mix else ""), "leftover",
+                            mac_floor, freq_tol)
+            if pr is not None:
+                pairs.append(pr)
+                done_a.add(ia)
+                done_b.add(ib)
+        left_a = [c for n, c in enumerate(left_a) if n not in done_a]
+        left_b = [c for n, c in enumerate(left_b) if n not in done_b]
+
+    paired_a = {p.a_index: p for p in pairs}
+    paired_b = {p.b_index: p for p in pairs}
+    for c in left_a:
+        unpaired.append(_why(c, raw[c.index, :], fb, paired_b, "b", mac_floor, freq_tol, c.freq))
+    for c in left_b:
+        unpaired.append(_why(c, raw[:, c.index], fa, paired_a, "a", mac_floor, freq_tol, c.freq))
+    pairs.sort(key=lambda p: (p.freq_a, p.a_index))
+    unpaired.sort(key=lambda u: (u["frequency_hz"], u["side"], u["index"]))
+    return PairingResult(tuple(pairs), tuple(unpaired), tuple(tuple(int(k) for k in c) for c in ca),
+                         tuple(tuple(int(k) for k in c) for c in cb), raw)
+
+
+def _make_pair(ta: _Cand, tb: _Cand, raw, sim, rotated, stage, mac_floor, freq_tol):
+    """A Pair if the two candidates pass the MAC floor and the frequency tolerance, else None."""
+    m = float(mac_matrix(ta.vec[:, None], tb.vec[:, None])[0, 0])
+    if m < mac_floor or relative_gap(ta.freq, tb.freq) > freq_tol:
+        return None
+    err = 100.0 * (tb.freq - ta.freq) / ta.freq if ta.freq > 0 else float("nan")
+    return Pair(ta.index, tb.index, ta.freq, tb.freq, float(err), m, float(raw[ta.index, tb.index]),
+                ta.cluster, tb.cluster, float(sim), rotated, stage, ta.mix or tb.mix)
+
+
+def _why(c: _Cand, raw_row, f_other, paired_other, other, mac_floor, freq_tol, freq) -> dict:
+    """Reason a candidate stayed unpaired, in words and numbers."""
+    near = np.flatnonzero(relative_gap(freq, f_other) <= freq_tol)
+    best_mac, best = (0.0, -1)
+    if len(near):
+        k = near[int(np.argmax(raw_row[near]))]
+        best_mac, best = float(raw_row[k]), int(k)
+    if not len(near):
+        reason = f"no {other} mode within freq_tol = {freq_tol:g}"
+    elif best_mac < mac_floor and not c.mix:
+        reason = f"best MAC {best_mac:.2f} with {other}#{best} < mac_floor = {mac_floor:g}"
+    elif best in paired_other:
+        mate = paired_other[best]
+        reason = (f"best match {other}#{best} (MAC {best_mac:.2f}) is paired with "
+                  f"{'a' if other == 'b' else 'b'}#{mate.a_index if other == 'b' else mate.b_index}")
+    elif c.mix:
+        reason = "direction left over in a cluster with more modes than its counterpart"
+    else:
+        reason = "no acceptable counterpart left"
+    return {"side": c.side, "index": int(c.index), "frequency_hz": float(freq), "cluster": int(c.cluster),
+            "reason": reason, "best_mac": best_mac, "best_index": best}

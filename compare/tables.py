@@ -1,0 +1,286 @@
+"""Frequency tables like the paper's: rows, reference values, and five renderings.
+
+A table has one row per paired mode (and one per unpaired mode, with the
+missing side blank, so nothing is dropped): label, the two models'
+frequencies, their difference, the MAC, and, where they exist, the paper's
+published Analytical / FEM / Experiment values and an exact value supplied by
+the caller.
+
+Reference matching.  The case's ``reference.rows`` of the same system are
+turned into *slots*: a row with a list value such as ``[414, 417]`` gives one
+slot per entry (a split pair, matched in frequency order); a scalar row of a
+disk family with ``n >= 1`` gives two slots with the same value (the two modes
+of a pair); other rows one slot.  A slot may take a table row whose label
+(either model's) has the same ``(n, s)`` — or the same ``plate_mn`` for
+baseplate rows — and whose frequency is within ``freq_tol`` of the slot's
+value; slots and rows are then assigned one-to-one by least relative
+frequency difference (``linear_sum_assignment``).  The paper's numbers are
+for a disk at rest, so they are attached only at 0 rpm.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from .mac import assign, relative_gap
+
+REF_COLUMNS = ("analytical", "fem", "experiment")
+FORMATS = ("text", "md", "tex", "csv", "json")
+
+
+def reference_slots(reference: Mapping, system: str) -> list:
+    """Reference slots of one system (see module docstring).
+
+    Parameters
+    ----------
+    reference : mapping
+        ``case.reference`` (a ``rows`` list of tables).
+    system : str
+
+    Returns
+    -------
+    list of dict
+        ``{"row", "table", "label", "key", "values", "freq"}`` per slot.
+
+    Example
+    -------
+    >>> ref = {"rows": [{"system": "full", "label": "Rocking", "n": 1, "s": 0, "analytical": [414.0, 417.0]}]}
+    >>> [s["values"]["analytical"] for s in reference_slots(ref, "full")]
+    [414.0, 417.0]
+    """
+    slots = []
+    for k, row in enumerate(reference.get("rows", []) if reference else []):
+        if row.get("system") != system:
+            continue
+        if row.get("plate_mn") is not None:
+            key = ("mn", tuple(int(v) for v in row["plate_mn"]))
+        else:
+            key = ("ns", (int(row.get("n", 0)), int(row.get("s", 0))))
+        lists = [len(row[c]) for c in REF_COLUMNS if isinstance(row.get(c), (list, tuple))]
+        count = max(lists) if lists else (2 if key[0] == "ns" and key[1][0] >= 1 else 1)
+        for j in range(count):
+            vals = {}
+            for c in REF_COLUMNS:
+                v = row.get(c)
+                if isinstance(v, (list, tuple)):
+                    v = v[min(j, len(v) - 1)] if len(v) else None
+                vals[c] = None if v is None else float(v)
+            freq = next((vals[c] for c in REF_COLUMNS if vals[c] is not None), None)
+            if freq is not None:
+                slots.append({"row": k, "table": row.get("table", ""), "label": row.get("label", ""),
+                              "key": key, "values": vals, "freq": freq})
+    return slots
+
+
+def _keys(row: Mapping) -> set:
+    keys = set()
+    for side in ("a", "b"):
+        lab = row.get(f"lab_{side}")
+        if lab is None:
+            continue
+        keys.add(("ns", (lab["n"], lab["s"])))
+        if lab.get("plate_mn"):
+            keys.add(("mn", tuple(lab["plate_mn"])))
+    return keys
+
+
+def attach_reference(rows: list, reference: Mapping, system: str, freq_tol: float) -> int:
+    """Fill the ``analytical``, ``fem``, ``experiment`` (and ``paper_*``) fields of table rows in place.
+
+    Returns the number of rows that received reference values.
+    """
+    slots = reference_slots(reference, system)
+    if not slots or not rows:
+        return 0
+    f = np.array([r["f_a"] if r["f_a"] is not None else r["f_b"] for r in rows], float)
+    keys = [_keys(r) for r in rows]
+    F = np.array([s["freq"] for s in slots])
+    gap = relative_gap(F[:, None], f[None, :])
+    ok = np.array([[s["key"] in k for k in keys] for s in slots]) & (gap <= freq_tol)
+    for i, j in assign(gap, 1.0, ~ok):
+        s = slots[i]
+        rows[j].update({c: s["values"][c] for c in REF_COLUMNS})
+        rows[j]["paper_table"], rows[j]["paper_label"] = s["table"], s["label"]
+    return sum(1 for r in rows if r.get("paper_label"))
+
+
+def _exact_value(exact, mode_dict: Mapping):
+    if exact is None:
+        return None
+    if callable(exact):
+        v = exact(mode_dict)
+    else:
+        v = exact.get(mode_dict["index"], exact.get(mode_dict["label"]))
+    return None if v is None else float(v)
+
+
+def build_rows(cmp, exact: Callable | Mapping | None = None, reference: bool = True) -> list:
+    """Table rows of a :class:`compare.run.Comparison`.
+
+    Parameters
+    ----------
+    cmp : Comparison
+    exact : callable or mapping, optional
+        Exact frequency [Hz] per mode: ``exact(mode_dict_of_a) -> float | None``,
+        or a dict keyed by ``a`` mode index (int) or label text such as
+        ``"(0,1) disk"`` (str).  For rows with no ``a`` mode the ``b`` mode is used.
+    reference : bool
+        Attach the case's published values (only at 0 rpm).
+
+    Returns
+    -------
+    list of dict
+        Keys: ``kind`` (``pair``, ``only_a``, ``only_b``), ``out_of_band``, ``a_index``,
+        ``b_index``, ``label``, ``label_b``, ``f_a``, ``f_b``, ``error_pct``,
+        ``mac``, ``analytical``, ``fem``, ``experiment``, ``paper_table``,
+        ``paper_label``, ``exact``, ``error_exact_a_pct``, ``error_exact_b_pct``,
+        ``note``; sorted by frequency.
+    """
+    ma, mb = cmp.modes_a, cmp.modes_b
+    rows = []
+    blank = {"analytical": None, "fem": None, "experiment": None, "paper_table": "", "paper_label": "",
+             "exact": None, "error_exact_a_pct": None, "error_exact_b_pct": None}
+    for p in cmp.pairs:
+        da, db = ma.mode_dict(p.a_index), mb.mode_dict(p.b_index)
+        note = ""
+        if da["label"] != db["label"]:
+            note = f"{mb.model} label {db['label']}"
+        if p.rotated:
+            note = (note + "; " if note else "") + f"{p.rotated} basis rotated (raw MAC {p.mac_raw:.2f})"
+        rows.append(dict(blank, kind="pair", out_of_band=False, a_index=p.a_index, b_index=p.b_index, label=da["label"],
+                         label_b=db["label"], lab_a=da, lab_b=db, f_a=p.freq_a, f_b=p.freq_b,
+                         error_pct=p.error_pct, mac=p.mac, note=note))
+    for u in cmp.unpaired:
+        side = u["side"]
+        d = (ma if side == "a" else mb).mode_dict(u["index"])
+        rows.append(dict(blank, kind=f"only_{side}", a_index=u["index"] if side == "a" else None,
+                         b_index=u["index"] if side == "b" else None, label=d["label"] if side == "a" else "",
+                         label_b=d["label"] if side == "b" else "", lab_a=d if side == "a" else None,
+                         lab_b=d if side == "b" else None, f_a=u["frequency_hz"] if side == "a" else None,
+                         f_b=u["frequency_hz"] if side == "b" else None, error_pct=None, mac=None,
+                         out_of_band=bool(u.get("out_of_band")), note="unpaired: " + u["reason"]))
+    rows.sort(key=lambda r: (r["f_a"] if r["f_a"] is not None else r["f_b"], r["kind"]))
+    if reference and ma.case is not None and abs(ma.speed_rpm) < 1e-9:
+        attach_reference(rows, ma.case.reference, ma.system, cmp.settings["freq_tol"])
+    for r in rows:
+        d = r["lab_a"] or r["lab_b"]
+        ex = _exact_value(exact, d)
+        r["exact"] = ex
+        if ex:
+            r["error_exact_a_pct"] = None if r["f_a"] is None else 100 * (r["f_a"] - ex) / ex
+            r["error_exact_b_pct"] = None if r["f_b"] is None else 100 * (r["f_b"] - ex) / ex
+    for r in rows:
+        for side in ("a", "b"):
+            lab = r.pop(f"lab_{side}")
+            r[f"whirl_{side}"] = lab["whirl"] if lab else None
+            r[f"part_{side}"] = lab["part"] if lab else None
+    return rows
+
+
+def _columns(rows, name_a: str, name_b: str):
+    cols = [("label", "mode", "s"), ("f_a", f"{name_a} [Hz]", ".2f"), ("f_b", f"{name_b} [Hz]", ".2f"),
+            ("error_pct", "diff [%]", "+.2f"), ("mac", "MAC", ".3f")]
+    if any(r.get(c) is not None for r in rows for c in REF_COLUMNS):
+        cols += [("analytical", "paper analyt.", ".0f"), ("fem", "paper FEM", ".0f"),
+                 ("experiment", "paper exp.", ".0f")]
+    if any(r.get("exact") is not None for r in rows):
+        cols += [("exact", "exact [Hz]", ".2f"), ("error_exact_a_pct", f"{name_a} vs exact [%]", "+.3f"),
+                 ("error_exact_b_pct", f"{name_b} vs exact [%]", "+.3f")]
+    cols.append(("note", "note", "s"))
+    return cols
+
+
+def _cell(v, fmt: str, dash: str = "-") -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return dash
+    return format(v, fmt)
+
+
+def render(rows: Sequence[Mapping], fmt: str = "text", name_a: str = "reduced", name_b: str = "fem",
+           title: str = "") -> str:
+    """Render table rows as ``text``, ``md`` (Markdown), ``tex`` (LaTeX), ``csv`` or ``json``.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        From :func:`build_rows`.
+    fmt : str
+        One of :data:`FORMATS`.
+    name_a, name_b : str
+        Model names for the column headers.
+    title : str
+        First line (text), heading (md), caption (tex); not written in csv/json.
+
+    Returns
+    -------
+    str
+
+    Example
+    -------
+    >>> print(render([{"label": "(0,0) disk", "f_a": 443.0, "f_b": 447.0, "error_pct": 0.9, "mac": 0.99,
+    ...                "note": ""}], "md"))
+    | mode | reduced [Hz] | fem [Hz] | diff [%] | MAC | note |
+    |---|---|---|---|---|---|
+    | (0,0) disk | 443.00 | 447.00 | +0.90 | 0.990 |  |
+    """
+    if fmt not in FORMATS:
+        raise ValueError(f"fmt = {fmt!r}: expected one of {', '.join(FORMATS)}")
+    if fmt == "json":
+        return json.dumps([dict(r) for r in rows], indent=2)
+    cols = _columns(rows, name_a, name_b)
+    if fmt == "csv":
+        keys_extra = ["out_of_band"]
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        keys = ["kind", *keys_extra, "a_index", "b_index", "label", "label_b", "f_a", "f_b", "error_pct", "mac",
+                *REF_COLUMNS, "paper_table", "paper_label", "exact", "error_exact_a_pct", "error_exact_b_pct",
+                "note"]
+        w.writerow(keys)
+        for r in rows:
+            w.writerow(["" if r.get(k) is None else (f"{r[k]:.6g}" if isinstance(r[k], float) else r[k])
+                        for k in keys])
+        return buf.getvalue()
+    # modes above the other model's band cannot be judged: one footer line instead of many empty rows
+    oob = [r for r in rows if r.get("out_of_band")]
+    rows = [r for r in rows if not r.get("out_of_band")]
+    cols = _columns(rows, name_a, name_b)
+    footer = []
+    for side, name, other in (("a", name_a, name_b), ("b", name_b, name_a)):
+        fs = [r[f"f_{side}"] for r in oob if r["kind"] == f"only_{side}"]
+        if fs:
+            footer.append(f"{len(fs)} {name} modes ({min(fs):.0f} to {max(fs):.0f} Hz) lie above {other}'s "
+                          "highest computed mode and were not compared.")
+    cells = [[_cell(r.get(k), f, "" if fmt == "md" and k == "note" else "-") for k, _, f in cols] for r in rows]
+    heads = [h for _, h, _ in cols]
+    if fmt == "md":
+        out = ([f"**{title}**", ""] if title else []) + ["| " + " | ".join(heads) + " |",
+                                                         "|" + "---|" * len(heads)]
+        out += ["| " + " | ".join(c) + " |" for c in cells]
+        out += ([""] + footer) if footer else []
+        return "\n".join(out)
+    if fmt == "tex":
+        esc = str.maketrans({"%": r"\%", "_": r"\_", "&": r"\&", "#": r"\#", "$": r"\$"})
+        spec = "l" + "r" * (len(cols) - 2) + "l"
+        out = [r"\begin{table}[htbp]", r"\centering"]
+        if title:
+            out.append(r"\caption{" + title.translate(esc) + "}")
+        out += [r"\begin{tabular}{" + spec + "}", r"\toprule", " & ".join(h.translate(esc) for h in heads)
+                + r" \\", r"\midrule"]
+        out += [" & ".join(c.translate(esc) for c in row) + r" \\" for row in cells]
+        out += [r"\bottomrule", r"\end{tabular}"]
+        out += [r"\par\footnotesize " + f.translate(esc) for f in footer]
+        out += [r"\end{table}"]
+        return "\n".join(out)
+    widths = [max(len(h), *(len(c[i]) for c in cells)) if cells else len(h) for i, h in enumerate(heads)]
+    left = {0, len(cols) - 1}
+
+    def line(vals):
+        return "  ".join(v.ljust(w) if i in left else v.rjust(w) for i, (v, w) in enumerate(zip(vals, widths)))
+    out = ([title] if title else []) + [line(heads).rstrip(), "  ".join("-" * w for w in widths)]
+    out += [line(c).rstrip() for c in cells]
+    return "\n".join(out + footer)

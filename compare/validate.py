@@ -1,0 +1,350 @@
+"""``diskxval validate``: every study for one case, PASS/FAIL per check, one report folder.
+
+Steps (each timed, progress on stderr): the four systems at rest with both
+models; the paper reading; a Campbell sweep of the full system with both
+models; the baseplate-thickness sweep (paper Fig. 5); the pivot-position check;
+convergence studies; mode-shape images.  Output (``index.html``,
+``report.md``, ``results.json``, figures) is written into a temporary folder
+that replaces ``out`` whole at the end, so an interrupted run keeps the old
+report.  Exit code: 0 all checks pass, 1 a check failed, 2 bad input.
+"""
+from __future__ import annotations
+
+import math
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from diskxval.case import SYSTEMS, Case
+from diskxval.io import atomic_dir, atomic_path
+from diskxval.progress import SILENT, Progress
+
+from . import studies
+from .report import Check, Report, Section, Table
+
+#: default tolerances; a case's ``[checks]`` table overrides any of them
+DEFAULT_CHECKS = {
+    "at_rest_error_pct": 1.0,      # reduced vs FE, every paired mode in band, %
+    "at_rest_mac": 0.1,            # 1 - smallest MAC of an in-band pair
+    "unpaired": 0.5,               # in-band modes left unpaired (count)
+    "exact_reduced_pct": 0.05,     # reduced disk vs exact Bessel annulus, %
+    "exact_fem_pct": 0.5,          # FE disk vs exact Bessel annulus, %
+    "paper_fit_pct": 1.0,          # paper-fit reading vs the paper's Analytical column, %
+    "campbell_error_pct": 2.0,     # reduced vs FE tracked branches over the sweep, %
+    "thick_base_pct": 0.5,         # thickest plate vs rigid base, %
+    "pivot_coupling": 1e-6,        # min(axial, rocking) energy share with a centre foot
+    "fem_order": 0.5,              # |observed Morley order - 2|
+    "image_mismatch": 0.5,         # images whose read-back nodal count differs from the label (count)
+}
+
+
+def tolerance(case: Case, name: str) -> float:
+    return float(case.checks.get(name, DEFAULT_CHECKS[name]))
+
+
+def _fmt(x, spec=".2f"):
+    return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, spec)
+
+
+# ----------------------------------------------------------------------------- steps
+def step_at_rest(case, report, results, progress):
+    sec = report.add(Section("Natural frequencies at rest: reduced vs FE, with the paper's columns"))
+    sec.text = ("Each system is solved at 0 rpm by both models; modes are paired by MAC on common observation "
+                "points (repeated cos/sin pairs as subspaces, see docs/compare.md). The paper's Analytical / FEM / "
+                "Experiment values are attached to the matching rows (Tables 3(a), 3(b), 4); 'exact' is the "
+                "Bessel-function annulus (system disk) or the closed-form simply supported plate. Checks apply "
+                "below the band limit, where both models represent every mode.")
+    results["at_rest"] = {}
+    out = {}
+    for system in SYSTEMS:
+        with progress.step(f"at rest: {system}"):
+            r = studies.at_rest(case, system, progress)
+        out[system] = r
+        results["at_rest"][system] = r.to_dict()
+        sec.tables.append(Table(*_comparison_table(r), caption=f"System {system} at rest (band <= {r.band_hz:.0f} Hz)"))
+        sec.checks += [
+            Check(f"{system}: frequency agreement", f"largest |FE - reduced| / reduced over {len(r.in_band())} "
+                  "in-band pairs", r.max_error_pct(), tolerance(case, "at_rest_error_pct"), "%"),
+            Check(f"{system}: shape agreement", "1 - smallest in-band pair MAC", 1 - r.min_mac(),
+                  tolerance(case, "at_rest_mac")),
+            Check(f"{system}: nothing unpaired", "in-band modes left unpaired", float(len(r.unpaired_in_band())),
+                  tolerance(case, "unpaired")),
+        ]
+        if system == "disk":
+            sec.checks += [
+                Check("disk: reduced vs exact", "largest error of the reduced disk vs the Bessel annulus",
+                      studies.max_abs(r.exact_errors_pct("a")), tolerance(case, "exact_reduced_pct"), "%"),
+                Check("disk: FE vs exact", "largest error of the FE disk vs the Bessel annulus",
+                      studies.max_abs(r.exact_errors_pct("b")), tolerance(case, "exact_fem_pct"), "%")]
+    return out
+
+
+def _comparison_table(r):
+    header = ["label", "reduced [Hz]", "FE [Hz]", "error %", "MAC", "exact [Hz]", "paper analytical", "paper FEM",
+              "paper exp."]
+    rows = []
+    for row in r.comparison.rows(r.exact):
+        if min(x for x in (row.get("f_a"), row.get("f_b")) if x is not None) > 1.5 * r.band_hz:
+            continue
+        rows.append([row.get("label", ""), _fmt(row.get("f_a")), _fmt(row.get("f_b")), _fmt(row.get("error_pct")),
+                     _fmt(row.get("mac"), ".4f"), _fmt(row.get("exact"), ".2f"), _fmt(row.get("analytical"), ".0f"),
+                     _fmt(row.get("fem"), ".0f"), _fmt(row.get("experiment"), ".0f")])
+    return header, rows
+
+
+def step_paper_reading(case, report, results, progress):
+    with progress.step("paper reading"):
+        pr = studies.paper_reading(progress)
+    results["paper_reading"] = pr
+    sec = report.add(Section("How the paper's Analytical column is reproduced (case paper-fit)"))
+    sec.text = ("The paper's Analytical column lies below the converged plate-theory values of the printed "
+                "properties (compare the exact column above: with E = 2.5 GPa the clamped-free annulus gives "
+                "(0,0) 448 Hz, (0,1) 428 Hz, where the paper prints 443 and 425). The embedded case paper-fit "
+                "reproduces it with E = 2.4 GPa, rotor totals that include the disk, the all-clamped plate "
+                "represented by its (1,1) and (2,1) modes only, a point foot at xi = zeta = Lb/2 and one radial "
+                "function per n (docs/reduced.md). Table 3(b)'s FEM and experiment columns are not reproduced by "
+                "any single support condition; its analytical (1,1) matches CCCC.")
+    sec.tables.append(Table(["table", "system", "row", "paper analytical [Hz]", "paper-fit reduced [Hz]", "our label",
+                             "error %"],
+                            [[r["table"], r["system"], r["label"], _fmt(r["paper_hz"], ".0f"), _fmt(r["ours_hz"]),
+                              r.get("ours_label", "-"), _fmt(r["error_pct"])] for r in pr["rows"]]))
+    t34 = [r["error_pct"] for r in pr["rows"] if r["table"] in ("3a", "4")]
+    sec.checks.append(Check("paper-fit reproduces Tables 3(a), 4", "largest |paper-fit - paper analytical| / paper",
+                            studies.max_abs(t34), tolerance(case, "paper_fit_pct"), "%"))
+
+
+def step_campbell(case, report, results, progress, folder, fem_speeds: int = 11):
+    from .campbell import run_campbell
+    from diskxval.case import parse_speed_range
+    speeds = parse_speed_range(case.speeds.campbell, "speeds.campbell", case.speeds.max_rpm)
+    sec = report.add(Section("Campbell diagram of the full system: reduced (solid) and FE (dashed)"))
+    with progress.step("campbell: reduced"):
+        red = run_campbell(case, "full", "reduced", speeds, progress=progress)
+    fspeeds = np.linspace(speeds[0], speeds[-1], fem_speeds)
+    with progress.step("campbell: FE"):
+        fe = run_campbell(case, "full", "fem", fspeeds, fmax=red.fmax, progress=progress)
+    both = type(red)(red.case_name, "full", red.tracked + fe.tracked, red.orders, red.critical + fe.critical, red.fmax)
+    both.plot(folder / "campbell_full.png")
+    (folder / "campbell_full.csv").write_text(both.csv())
+    results["campbell"] = both.to_dict()
+    sec.figures.append(("campbell_full.png", "Campbell diagram, system full: colour = dominant part, circles = "
+                        "veerings, x = crossings, dotted = excitation orders"))
+    err = _branch_agreement(red.tracked[0], fe.tracked[0])
+    results["campbell"]["branch_error_pct"] = err
+    lines = [red.summary(), fe.summary()]
+    sec.text = ("The reduced model is swept at every speed of speeds.campbell, the FE model at "
+                f"{fem_speeds} speeds; branches are followed by MAC between neighbouring speeds. "
+                "With the flexible base the axial mode and the backward rocking mode approach and exchange "
+                "character as speed rises (the paper's Fig. 4 circle): listed below as veerings.\n\n"
+                + "\n\n".join(lines))
+    sec.checks.append(Check("Campbell: reduced vs FE", "largest branch-to-branch frequency difference over the FE "
+                            "speeds (branches matched at rest)", err, tolerance(case, "campbell_error_pct"), "%"))
+
+
+def _branch_agreement(tr_a, tr_b) -> float:
+    """Match branches at the first speed by frequency order within label, compare at tr_b's speeds."""
+    fa = {tr_a.labels[b][0]: [] for b in range(tr_a.n_branches)}
+    for b in range(tr_a.n_branches):
+        fa[tr_a.labels[b][0]].append(b)
+    worst = 0.0
+    used = {}
+    for b in range(tr_b.n_branches):
+        lab = tr_b.labels[b][0]
+        k = used.get(lab, 0)
+        used[lab] = k + 1
+        if lab not in fa or k >= len(fa[lab]):
+            continue
+        a = fa[lab][k]
+        fa_i = np.interp(tr_b.speeds, tr_a.speeds, tr_a.freq[a])
+        rel = np.abs(tr_b.freq[b] - fa_i) / fa_i
+        if np.any(np.isfinite(rel)):
+            worst = max(worst, float(np.nanmax(rel)) * 100)
+    return worst
+
+
+def step_thickness(case, report, results, progress, folder):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    hs = [0.3e-3, 0.35e-3, 0.4e-3, 0.45e-3, 0.5e-3, 0.6e-3, 0.7e-3, 0.8e-3, 1.2e-3, 2e-3, 5e-3]
+    with progress.step("thickness sweep: reduced"):
+        red = studies.thickness_sweep(case, hs, progress=progress)
+    with progress.step("thickness sweep: FE"):
+        fe = studies.thickness_sweep(case, [0.3e-3, 0.4e-3, 0.6e-3, 0.8e-3, 5e-3], model="fem", progress=progress)
+    results["thickness_sweep"] = {"reduced": red, "fem": fe}
+    fig, ax = plt.subplots(figsize=(7, 4.8))
+    H = np.array(red["thickness_m"]) * 1e3
+    F = np.array(red["full_hz"])
+    for k in range(F.shape[1]):
+        ax.plot(H, F[:, k], "o-", ms=3, color="C0", label="reduced, flexible base" if k == 0 else None)
+    Hf = np.array(fe["thickness_m"]) * 1e3
+    Ff = np.array(fe["full_hz"])
+    for k in range(Ff.shape[1]):
+        ax.plot(Hf, Ff[:, k], "s", mfc="none", color="C3", label="FE, flexible base" if k == 0 else None)
+    for k, f in enumerate(red["rotor_hz"]):
+        ax.axhline(f, ls=":", color="0.4", lw=0.8, label="reduced, rigid base" if k == 0 else None)
+    ax.set_xscale("log")
+    ax.set_xlabel("baseplate thickness [mm]")
+    ax.set_ylabel("frequency [Hz]")
+    ax.set_title("Natural frequencies vs baseplate thickness at rest (paper Fig. 5)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    with atomic_path(folder / "thickness_sweep.png") as tmp:
+        fig.savefig(tmp, dpi=120)
+    plt.close(fig)
+    sec = report.add(Section("Baseplate thickness (paper Fig. 5)"))
+    sec.figures.append(("thickness_sweep.png", "Lowest frequencies of the full system vs baseplate thickness; dotted: "
+                        "rigid base"))
+    sec.text = ("Thin plates couple the axial and rocking modes to the plate; as the plate thickens every frequency "
+                "converges to its rigid-base value, as the paper states. Checked at 5 mm.")
+    sec.checks += [Check(f"thick plate -> rigid base ({m})", "largest |full - rotor| / rotor at h_B = 5 mm",
+                         studies.rigid_limit_error_pct(s), tolerance(case, "thick_base_pct"), "%")
+                   for m, s in (("reduced", red), ("FE", fe))]
+
+
+def step_pivot(case, report, results, progress):
+    sec = report.add(Section("Pivot position: a centre foot decouples axial and rocking motion"))
+    out = []
+    with progress.step("pivot check"):
+        for model in ("reduced", "fem"):
+            for rpm in (0.0, 5000.0):
+                out.append(studies.pivot_coupling(case, model, rpm))
+    results["pivot"] = out
+    sec.tables.append(Table(["model", "speed [rpm]", "coupling, centre foot", "coupling, case foot"],
+                            [[o["model"], f"{o['speed_rpm']:.0f}", f"{o['coupling_centre']:.2e}",
+                              f"{o['coupling_case']:.2e}"] for o in out],
+                            caption="coupling = largest min(axial, rocking) kinetic-energy share over the modes"))
+    sec.text = ("The paper: with the pivot on the plate's symmetry lines the plate slope under the foot vanishes "
+                "for the modes that move it, so the axial and rocking motions cannot couple.")
+    sec.checks += [Check(f"centre foot decouples ({o['model']}, {o['speed_rpm']:.0f} rpm)",
+                         "largest min(axial, rocking) energy share", o["coupling_centre"],
+                         tolerance(case, "pivot_coupling")) for o in out]
+
+
+def step_convergence(case, report, results, progress, folder):
+    from diskxval.exact import annulus_frequency
+    from .convergence import run_convergence
+    sec = report.add(Section("Convergence studies"))
+
+    def exact(lab):
+        return annulus_frequency(case.disk, lab.n, lab.s) if lab.part == "disk" else None
+
+    studies_ = []
+    with progress.step("convergence: reduced radial"):
+        studies_.append(run_convergence(case, "disk", "reduced", [[f"reduced.radial={s}"] for s in (1, 2, 3, 4, 6, 8)],
+                                        n_track=7, exact=exact, progress=progress))
+    with progress.step("convergence: reduced plate modes"):
+        studies_.append(run_convergence(case, "full", "reduced",
+                                        [[f"reduced.plate_modes={p}"] for p in (4, 8, 16, 32, 64)], n_track=8,
+                                        progress=progress))
+    h0 = case.fem.mesh_size
+    with progress.step("convergence: FE mesh (Morley)"):
+        studies_.append(run_convergence(case, "disk", "fem",
+                                        [["fem.element=morley", f"fem.mesh_size={h0 * f!r}"] for f in (2.0, 1.41, 1.0)],
+                                        n_track=7, exact=exact, progress=progress))
+    results["convergence"] = [s.to_dict() for s in studies_]
+    for k, s in enumerate(studies_):
+        name = f"convergence_{k}_{s.model}_{s.system}.png"
+        s.plot(folder / name)
+        sec.figures.append((name, f"{s.model} {s.system}: relative error vs DOFs over {s.parameter}"))
+        sec.tables.append(Table(["mode", "last [Hz]", "observed order", "extrapolated [Hz]", "error estimate [Hz]",
+                                 "exact [Hz]"],
+                                [[m.label, _fmt(m.values[-1], ".3f"), _fmt(m.order), _fmt(m.extrapolated, ".3f"),
+                                  _fmt(m.error_estimate, ".2e"), _fmt(m.exact, ".3f")] for m in s.modes],
+                                caption=f"{s.model} {s.system} over {s.parameter}: DOFs {list(s.dofs)}"))
+    morley = studies_[2]
+    orders = [m.order for m in morley.modes if math.isfinite(m.order)]
+    sec.text = ("Reduced model: radial functions per nodal diameter converge spectrally to the Bessel solution; plate "
+                "modes converge with a finite foot. FE: Morley eigenvalues converge at order 2 in h.")
+    sec.checks.append(Check("Morley order", "|median observed order - 2| over the tracked disk modes",
+                            abs(float(np.median(orders)) - 2) if orders else float("nan"),
+                            tolerance(case, "fem_order")))
+
+
+def step_images(case, report, results, progress, folder, at_rest):
+    from .image_checks import verify_mode_image
+    from .images import render_pair
+    sec = report.add(Section("Mode shapes: reduced (left) and FE (right)"))
+    checked = []
+    with progress.step("images"):
+        for system, limit in (("disk", 7), ("base", 4), ("full", 8)):
+            r = at_rest[system]
+            cmp = r.comparison
+            for p in r.in_band()[:limit]:
+                name = f"images/{system}_{p.a_index:02d}_{p.b_index:02d}.png"
+                render_pair(cmp.modes_a, p.a_index, cmp.modes_b, p.b_index, folder / name)
+                lab = cmp.modes_a.labels[p.a_index].text
+                sec.figures.append((name, f"{system}: {lab}, reduced {p.freq_a:.1f} Hz, FE {p.freq_b:.1f} Hz, "
+                                    f"MAC {p.mac:.3f}"))
+                top = folder / f"images/check_{system}_{p.a_index:02d}_{p.b_index:02d}.png"
+                render_pair(cmp.modes_a, p.a_index, cmp.modes_b, p.b_index, top, view="top")
+                v = verify_mode_image(top, cmp.modes_a, p.a_index, pair=True, column=0, other=cmp.modes_b)
+                checked.append({"system": system, "image": name, "check_image": str(top.relative_to(folder)),
+                                "label": lab, **{k: (list(x) if isinstance(x, tuple) else x) for k, x in v.items()}})
+    results["images"] = checked
+    bad = sum(not c["ok"] for c in checked)
+    sec.text = ("Each pair is drawn twice: an oblique view for people and a plan view that the report reads back "
+                "(colour -> sign of w) to count nodal diameters and plate half-waves, checked against the label.")
+    sec.checks.append(Check("images show the labelled mode", f"images whose read-back count differs from the label "
+                            f"(of {len(checked)})", float(bad), tolerance(case, "image_mismatch")))
+
+
+# ----------------------------------------------------------------------------- entry point
+def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1,
+                 steps=("at_rest", "paper", "campbell", "thickness", "pivot", "convergence", "images")) -> Report:
+    """Run every study for ``case`` and write the report folder ``out`` atomically.
+
+    Parameters
+    ----------
+    case : Case
+    out : str or Path
+        Output folder (replaced whole at the end).
+    progress : Progress
+    jobs : int
+        Worker processes (reserved; the studies run in this process today).
+    steps : sequence of str
+        Which studies to run (all by default).
+
+    Returns
+    -------
+    Report
+        ``report.passed`` decides the exit code.
+    """
+    report = Report(f"diskxval validation report: case {case.name}",
+                    intro=(f"{case.description} Reduced model: n = 0..{case.reduced.diameters}, "
+                           f"{case.reduced.radial} radial functions per n, {case.reduced.plate_modes} plate modes. "
+                           f"FE model: {case.fem.element}, mesh size {case.fem.mesh_size * 1e3:g} mm. "
+                           f"Baseplate edges {case.baseplate.edges} (x=0, y=0, x=La, y=Lb), foot "
+                           f"{case.joint.foot * 1e3:g} mm at ({case.joint.xi * 1e3:g}, {case.joint.zeta * 1e3:g}) mm."))
+    results: dict = {"case": case.to_dict()}
+    with atomic_dir(out) as folder:
+        (folder / "images").mkdir()
+        t_all = time.perf_counter()
+        at_rest = None
+        for step in steps:
+            t0 = time.perf_counter()
+            progress.say(f"step {step} ...")
+            if step == "at_rest":
+                at_rest = step_at_rest(case, report, results, progress)
+            elif step == "paper":
+                step_paper_reading(case, report, results, progress)
+            elif step == "campbell":
+                step_campbell(case, report, results, progress, folder)
+            elif step == "thickness":
+                step_thickness(case, report, results, progress, folder)
+            elif step == "pivot":
+                step_pivot(case, report, results, progress)
+            elif step == "convergence":
+                step_convergence(case, report, results, progress, folder)
+            elif step == "images" and at_rest is not None:
+                step_images(case, report, results, progress, folder, at_rest)
+            report.timings[step] = time.perf_counter() - t0
+        report.timings["total"] = time.perf_counter() - t_all
+        report.results = results
+        report.write(folder)
+    progress.say(f"report: {Path(out) / 'index.html'} ({'PASS' if report.passed else 'FAIL'}, "
+                 f"{report.timings['total']:.0f} s)")
+    return report

@@ -1,0 +1,214 @@
+"""The public FE model: ``fem.build(case, system)`` -> :class:`FEModel`.
+
+Example
+-------
+>>> import fem, diskxval
+>>> case = diskxval.load_case("paper", ["fem.mesh_size=3e-3"])
+>>> model = fem.build(case, "disk")
+>>> modes = model.solve(0.0, n_modes=4)
+>>> [round(f) for f in modes.frequency_hz]   # doctest: +SKIP
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.sparse as sp
+from skfem import MeshTri
+
+from diskxval import CaseError, make_modes
+from diskxval.modes import mass_normalise
+from diskxval.progress import SILENT, Progress
+
+from . import coupling, eigen
+from .baseplate import BasePart
+from .disk import DiskPart
+from .geometry import base_mesh, disk_mesh
+from .shapes import FemObserver
+
+FRAMES = ("space", "rotating")
+
+
+class FEModel:
+    """A built FE system of one case (see :func:`build`).
+
+    Attributes
+    ----------
+    case : diskxval.Case
+    system : str
+    frame : str
+    ndof : int
+    disk : fem.disk.DiskPart or None
+    base : fem.baseplate.BasePart or None
+    maps : dict
+        Part DOF vectors from global vectors (``"disk"`` gives absolute W).
+    info : dict
+        Element, DOFs, mesh sizes and timings.
+    """
+
+    def __init__(self, case, system, disk, base, frame, progress, info):
+        self.case, self.system, self.frame, self.disk, self.base = case, system, frame, disk, base
+        self.progress = progress
+        with progress.step(f"fem: coupling {system}"):
+            data = coupling.assemble(system, case, disk, base)
+        self._M, self._C, self._K0 = data["M"], data["C"], data["K0"]
+        self._spin = None  # (G1, K2), assembled on the first speed > 0
+        self.maps, self.layout, self.ndof, self.inertia = data["maps"], data["layout"], data["ndof"], data["inertia"]
+        self.info = dict(info, ndof=self.ndof)
+        self.observer = FemObserver(self)
+        self._floating = base is not None and len(base.fixed) == 0
+
+    def matrices(self, speed_rpm: float = 0.0):
+        """System matrices at a spin speed.
+
+        Parameters
+        ----------
+        speed_rpm : float
+            Spin speed [rpm].
+
+        Returns
+        -------
+        M, C, G, K : scipy.sparse.csr_matrix
+            ``M q'' + (C + G) q' + K q = 0``; G skew, the rest symmetric.
+
+        Example
+        -------
+        >>> M, C, G, K = model.matrices(3000.0)   # doctest: +SKIP
+        """
+        om = self.case.omega(speed_rpm)
+        if om == 0.0:  # no explicit zeros: solve() tests G.nnz to pick the symmetric solver
+            return self._M, self._C, sp.csr_matrix(self._M.shape), self._K0
+        if self._spin is None:
+            with self.progress.step("fem: spin terms and plane-stress solve"):
+                self._spin = coupling.spin_terms(self.system, self.case, self.disk, self.maps, self.ndof, self.frame)
+        G1, K2 = self._spin
+        return self._M, self._C, (om * G1).tocsr(), (self._K0 + om**2 * K2).tocsr()
+
+    def solve(self, speed_rpm: float = 0.0, n_modes: int | None = None):
+        """Lowest modes at a spin speed.
+
+        Parameters
+        ----------
+        speed_rpm : float
+            Spin speed [rpm].
+        n_modes : int, optional
+            Modes to report (default ``case.fem.n_modes``); more are computed so
+            that a repeated pair is never cut in half (its partner is kept).
+
+        Returns
+        -------
+        diskxval.Modes
+            ``model="fem"``; frequencies in the frame of :attr:`frame`.
+
+        Example
+        -------
+        >>> modes = fem.build(case, "rotor").solve(5000.0)   # doctest: +SKIP
+        """
+        n_modes = self.case.fem.n_modes if n_modes is None else n_modes
+        if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or not (
+                1 <= n_modes <= self.ndof - 3):
+            raise CaseError(f"n_modes = {n_modes!r}: expected an integer 1 <= n_modes <= {self.ndof - 3} (ndof - 3)")
+        M, C, G, K = self.matrices(speed_rpm)
+        n_req = min(n_modes + max(6, n_modes // 2), self.ndof - 2)
+        t0 = time.perf_counter()
+        with self.progress.step(f"fem: eigen {self.system} ({self.ndof} DOFs, {speed_rpm:g} rpm)"):
+            if G.nnz == 0 and C.nnz == 0:
+                w2, V = eigen.solve_symmetric(K, M, n_req)
+                lam = 1j * np.sqrt(np.clip(w2, 0, None)) + 0j
+                lam = np.where(w2 < 0, np.sqrt(np.abs(w2)) + 0j, lam)  # negative: unstable, real lambda
+            else:
+                sigma = -2 * np.pi * 10.0 if self._floating else 0.0
+                lam, V = eigen.solve_gyroscopic(M, C + G, K, n_req, sigma=sigma)
+        t_eig = time.perf_counter() - t0
+        order = np.argsort(lam.imag, kind="stable")
+        lam, V = lam[order], V[:, order]
+        m = min(n_modes, len(lam))
+        if m < len(lam) and abs(lam.imag[m] - lam.imag[m - 1]) <= 1e-6 * max(abs(lam.imag[m]), 1.0):
+            m += 1  # keep both members of a repeated pair
+        lam, V = lam[:m], mass_normalise(V[:, :m], M)
+        info = dict(self.info, t_eigen=t_eig, n_requested=n_req)
+        return make_modes("fem", self.system, self.case, speed_rpm, lam, V, self.observer, self.kinetic(V),
+                          frame=self.frame, info=info)
+
+    def kinetic(self, V: np.ndarray) -> np.ndarray:
+        """Kinetic-energy shares (disk elastic, rocking, axial, baseplate) of the columns of V.
+
+        Parameters
+        ----------
+        V : ndarray, shape (ndof, m)
+
+        Returns
+        -------
+        ndarray, shape (m, 4)
+        """
+        out = np.zeros((V.shape[1], 4))
+        if "disk" in self.layout:
+            s, k = self.layout["disk"]
+            Mff = self.disk.M[self.disk.free][:, self.disk.free]
+            w = V[s:s + k]
+            out[:, 0] = 0.5 * np.real(np.einsum("ij,ij->j", w.conj(), Mff @ w))
+        if "spindle" in self.layout:
+            s = self.layout["spindle"][0]
+            q = V[s:s + 5]
+            mt, It = self.inertia["m_total"], self.inertia["It_total"]
+            out[:, 1] = 0.5 * (It * (abs(q[3]) ** 2 + abs(q[4]) ** 2) + mt * (abs(q[1]) ** 2 + abs(q[2]) ** 2))
+            out[:, 2] = 0.5 * mt * abs(q[0]) ** 2
+        if "base" in self.layout:
+            s, k = self.layout["base"]
+            Mff = self.base.M[self.base.free][:, self.base.free]
+            b = V[s:s + k]
+            out[:, 3] = 0.5 * np.real(np.einsum("ij,ij->j", b.conj(), Mff @ b))
+        return out
+
+
+def build(case, system: str, progress: Progress = SILENT, frame: str = "space") -> FEModel:
+    """Build the FE model of a system.
+
+    Parameters
+    ----------
+    case : diskxval.Case
+        The case; FE settings from ``case.fem`` (element, mesh_size, mesh, n_modes).
+    system : str
+        ``"disk"``, ``"base"``, ``"rotor"`` or ``"full"``.
+    progress : diskxval.progress.Progress
+        Reports long steps on stderr.
+    frame : str
+        ``"space"`` (Eulerian, space-fixed frequencies) or ``"rotating"`` (disk system only:
+        no gyroscopic or spin-softening terms, frequencies seen by the spinning disk).
+
+    Returns
+    -------
+    FEModel
+
+    Raises
+    ------
+    CaseError
+        Bad system, frame, element or mesh file.
+
+    Example
+    -------
+    >>> model = build(case, "full")   # doctest: +SKIP
+    >>> M, C, G, K = model.matrices(3000.0)   # doctest: +SKIP
+    """
+    system = case.check_system(system)
+    if frame not in FRAMES:
+        raise CaseError(f"frame = {frame!r}: expected one of {', '.join(FRAMES)}")
+    if frame == "rotating" and system != "disk":
+        raise CaseError(f"frame = 'rotating' with system = {system!r}: the rotating frame is defined for "
+                        "system 'disk' only")
+    element = case.fem.element
+    info = {"element": element, "mesh_size": case.fem.mesh_size, "mesh": case.fem.mesh or None}
+    disk = base = None
+    t0 = time.perf_counter()
+    if system in ("disk", "rotor", "full"):
+        with progress.step("fem: disk mesh and matrices"):
+            p, t = disk_mesh(case)
+            disk = DiskPart(MeshTri(p, t), case.disk, element)
+        info.update(disk_cells=int(t.shape[1]), disk_dofs=int(disk.ndof))
+    if system in ("base", "full"):
+        with progress.step("fem: baseplate mesh and matrices"):
+            p, t = base_mesh(case)
+            base = BasePart(MeshTri(p, t), case.baseplate, element)
+        info.update(base_cells=int(t.shape[1]), base_dofs=int(base.ndof))
+    info["t_assembly"] = time.perf_counter() - t0
+    return FEModel(case, system, disk, base, frame, progress, info)

@@ -1,0 +1,125 @@
+"""Global matrices of a system (paper eqs. 24-29), assembled once per model.
+
+``q = [q_D, q_S, q_B]`` (eq. 24), keeping only the parts the system has.  The
+speed-independent pieces are stored so that, at a speed ``Omega``::
+
+    M,  C,  G = Omega G1,  K = K0 + Omega^2 K2
+
+``K2`` holds the membrane stiffening (eqs. 4-7) and the kinetic softening (eq. 14);
+``G1`` the disk's and hub's gyroscopic terms (eqs. 14-15).
+
+Harmonics ``n >= 2`` of the disk touch neither the hub nor the baseplate (the hub
+is rigid and the joint acts on ``z`` and the tilts only), so each forms its own
+exactly decoupled *group*; the eigen-solver works group by group.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .baseplate import build_plate
+from .disk import build_disk
+from .joint import joint_matrices
+from .spindle import hub_matrices
+
+
+@dataclass
+class Assembly:
+    """Speed-independent matrices, DOF layout and decoupled groups of one system."""
+    system: str
+    M: np.ndarray
+    G1: np.ndarray
+    K0: np.ndarray
+    K2: np.ndarray
+    C: np.ndarray
+    K2_stress: np.ndarray
+    disk: object = None       #: DiskBlocks or None
+    plate: object = None      #: PlateBasis or None
+    slices: dict = field(default_factory=dict)  #: "disk", "spindle", "base" -> slice
+    groups: list = field(default_factory=list)  #: index arrays of decoupled DOF groups
+    dof_names: list = field(default_factory=list)
+
+    @property
+    def ndof(self) -> int:
+        return self.M.shape[0]
+
+    def matrices(self, omega: float):
+        """``M, C, G, K`` at spin ``omega`` [rad/s]."""
+        return self.M, self.C, omega * self.G1, self.K0 + omega**2 * self.K2
+
+
+def assemble(case, system: str) -> Assembly:
+    """Build the system's matrices from the case.
+
+    Parameters
+    ----------
+    case : diskxval.Case
+    system : str
+        ``"disk"``, ``"base"``, ``"rotor"`` or ``"full"`` (already validated).
+
+    Returns
+    -------
+    Assembly
+    """
+    has_disk = system in ("disk", "rotor", "full")
+    has_spindle = system in ("rotor", "full")
+    has_base = system in ("base", "full")
+    st = case.reduced
+    db = build_disk(case.disk, st.diameters, st.radial) if has_disk else None
+    pb = build_plate(case.baseplate, st.plate_modes) if has_base else None
+    nd = db.nd if db else 0
+    ns = 5 if has_spindle else 0
+    P = pb.size if pb else 0
+    n = nd + ns + P
+    M, G1, K0, K2, C, K2s = (np.zeros((n, n)) for _ in range(6))
+    if db is not None:
+        sl = slice(0, nd + ns)
+        M[sl, sl] += db.M[:nd + ns, :nd + ns]
+        G1[sl, sl] += db.G1[:nd + ns, :nd + ns]
+        K0[sl, sl] += db.Kb[:nd + ns, :nd + ns]
+        K2[sl, sl] += db.K2[:nd + ns, :nd + ns]
+        K2s[sl, sl] += db.K2_stress[:nd + ns, :nd + ns]
+    if has_spindle:
+        sl = slice(nd, nd + 5)
+        Mh, Gh = hub_matrices(case.rotor, case.disk)
+        M[sl, sl] += Mh
+        G1[sl, sl] += Gh
+        avg = pb.patch_average(case.joint.xi, case.joint.zeta, case.joint.foot) if pb else None
+        Kj, Cj = joint_matrices(case.rotor, case.joint, avg)
+        sj = slice(nd, n)
+        K0[sj, sj] += Kj
+        C[sj, sj] += Cj
+    if pb is not None:
+        sl = slice(nd + ns, n)
+        M[sl, sl] += pb.M
+        K0[sl, sl] += pb.K
+    slices = {}
+    names = []
+    if db:
+        slices["disk"] = slice(0, nd)
+        names += [f"{'C' if d.trig == 'cos' else 'S'}{d.n},{d.k}" for d in db.dofs]
+    if has_spindle:
+        slices["spindle"] = slice(nd, nd + 5)
+        names += ["z", "x", "y", "theta_x", "theta_y"]
+    if pb:
+        slices["base"] = slice(nd + ns, n)
+        names += [f"B{i + 1},{j + 1}" for i, j in pb.pairs]
+    groups = _groups(db, nd, n, has_spindle)
+    return Assembly(system, M, G1, K0, K2, C, K2s, db, pb, slices, groups, names)
+
+
+def _groups(db, nd: int, n: int, has_spindle: bool) -> list:
+    """Exactly decoupled DOF groups: each disk harmonic, except that n = 0, 1 join the hub and plate."""
+    if db is None:
+        return [np.arange(n)]
+    harm = np.array([d.n for d in db.dofs])
+    groups = []
+    if has_spindle:
+        groups.append(np.concatenate([np.flatnonzero(harm <= 1), np.arange(nd, n)]))
+        start = 2
+    else:
+        start = 0
+    for h in range(start, int(harm.max()) + 1 if harm.size else 0):
+        groups.append(np.flatnonzero(harm == h))
+    return [g for g in groups if g.size]

@@ -1,0 +1,134 @@
+"""Baseplate assumed modes for any per-edge support (paper eqs. 2, 3, 9, 17-18).
+
+``w_B(x, y) = sum_p B_p(t) X_i(p)(x/La) Y_j(p)(y/Lb)`` with ``X`` the beam functions of
+the supports at ``x = 0`` / ``x = La`` (``edges[0]``, ``edges[2]``) and ``Y`` those at
+``y = 0`` / ``y = Lb`` (``edges[1]``, ``edges[3]``).  For ``SSSS`` these are the
+paper's sines (eq. 17) and the Ritz matrices are diagonal, so the closed form is
+reproduced exactly.  For other supports the products are admissible (they satisfy
+the geometric and, for the 1-D factors, natural conditions) and converge as
+``plate_modes`` grows.
+
+Order (deterministic): all candidate products are ranked by their Rayleigh
+quotient (estimated frequency) in the plate energy (eq. 2), ties by ``(i, j)``;
+the lowest ``case.reduced.plate_modes`` are kept.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .beam_functions import beam_functions, composite_rule
+
+
+@dataclass
+class PlateBasis:
+    """The kept products ``X_i(x) Y_j(y)`` and their Ritz matrices."""
+    plate: object
+    fx: tuple
+    fy: tuple
+    pairs: list           #: (i, j) indices into fx, fy, in DOF order
+    M: np.ndarray
+    K: np.ndarray
+
+    @property
+    def size(self) -> int:
+        return len(self.pairs)
+
+    def evaluate(self, x, y, dx: int = 0, dy: int = 0) -> np.ndarray:
+        """``d^(dx+dy) w / dx^dx dy^dy`` of every kept function at points, shape (npoints, size)."""
+        p = self.plate
+        x = np.asarray(x, float).ravel() / p.La
+        y = np.asarray(y, float).ravel() / p.Lb
+        ii = sorted({i for i, _ in self.pairs})
+        jj = sorted({j for _, j in self.pairs})
+        X = {i: self.fx[i](x, dx) / p.La**dx for i in ii}
+        Y = {j: self.fy[j](y, dy) / p.Lb**dy for j in jj}
+        return np.column_stack([X[i] * Y[j] for i, j in self.pairs]) if self.pairs else np.zeros((x.size, 0))
+
+    def patch_average(self, xc: float, yc: float, side: float, npts: int = 16) -> np.ndarray:
+        """Average of ``w, w_x, w_y`` over the square of side ``side`` centred at ``(xc, yc)``.
+
+        ``side = 0`` is the point value.  The products separate, so the 2-D average is
+        a product of 1-D Gauss averages (exact to ~1e-15 on a patch much shorter than a half-wave).
+
+        Returns
+        -------
+        ndarray, shape (3, size)
+            Rows ``w, dw/dx, dw/dy``.
+        """
+        p = self.plate
+        if side > 0:
+            t, w = np.polynomial.legendre.leggauss(npts)
+            xs, ys, wt = xc + 0.5 * side * t, yc + 0.5 * side * t, 0.5 * w
+        else:
+            xs, ys, wt = np.array([xc]), np.array([yc]), np.array([1.0])
+        out = np.zeros((3, self.size))
+        for col, (i, j) in enumerate(self.pairs):
+            X0 = wt @ self.fx[i](xs / p.La)
+            X1 = wt @ self.fx[i](xs / p.La, 1) / p.La
+            Y0 = wt @ self.fy[j](ys / p.Lb)
+            Y1 = wt @ self.fy[j](ys / p.Lb, 1) / p.Lb
+            out[:, col] = (X0 * Y0, X1 * Y0, X0 * Y1)
+        return out
+
+
+def _one_d(fns, L: float, lam_max: float):
+    """1-D integrals over [0, L]: ``A0 = int X X``, ``A1 = int X' X'``, ``A2 = int X'' X''``, ``A20 = int X'' X``."""
+    s, w = composite_rule(lam_max)
+    V = [np.vstack([f(s, o) for f in fns]) for o in range(3)]
+    A0 = (V[0] * w) @ V[0].T * L
+    A1 = (V[1] * w) @ V[1].T / L
+    A2 = (V[2] * w) @ V[2].T / L**3
+    A20 = (V[2] * w) @ V[0].T / L
+    return A0, A1, A2, A20
+
+
+def build_plate(plate, count: int) -> PlateBasis:
+    """Choose ``count`` products and assemble ``M_B`` (eq. 9) and ``K_B`` (eq. 2).
+
+    Parameters
+    ----------
+    plate : diskxval.case.Baseplate
+    count : int
+        ``case.reduced.plate_modes``.
+
+    Returns
+    -------
+    PlateBasis
+    """
+    e = plate.edges
+    # enough 1-D functions that the kept products never reach the last index in either direction
+    nfun = int(np.ceil(np.sqrt(count))) * 2 + 4
+    while True:
+        fx = beam_functions(e[0], e[2], nfun)
+        fy = beam_functions(e[1], e[3], nfun)
+        lam_max = max(fx[-1].lam, fy[-1].lam)
+        Ax = _one_d(fx, plate.La, lam_max)
+        Ay = _one_d(fy, plate.Lb, lam_max)
+        D, nu, rho_h = plate.D, plate.nu, plate.rho * plate.h
+        ii, jj = np.meshgrid(np.arange(nfun), np.arange(nfun), indexing="ij")
+        kdiag = D * (np.diag(Ax[2])[:, None] * np.diag(Ay[0])[None] + np.diag(Ax[0])[:, None] * np.diag(Ay[2])[None]
+                     + 2 * nu * np.diag(Ax[3])[:, None] * np.diag(Ay[3])[None]
+                     + 2 * (1 - nu) * np.diag(Ax[1])[:, None] * np.diag(Ay[1])[None])
+        mdiag = rho_h * np.diag(Ax[0])[:, None] * np.diag(Ay[0])[None]
+        est = np.sqrt(np.clip(kdiag / mdiag, 0, None))
+        scale = est.max()
+        order = np.lexsort((jj.ravel(), ii.ravel(), np.round(est.ravel() / scale, 12)))[:count]
+        pairs = [(int(ii.ravel()[k]), int(jj.ravel()[k])) for k in order]
+        if max(max(i for i, _ in pairs), max(j for _, j in pairs)) < nfun - 1:
+            break
+        nfun += 4
+    P = len(pairs)
+    pi = np.array([i for i, _ in pairs])
+    pj = np.array([j for _, j in pairs])
+    sx = lambda A: A[np.ix_(pi, pi)]
+    sy = lambda A: A[np.ix_(pj, pj)]
+    M = rho_h * sx(Ax[0]) * sy(Ay[0])
+    K = D * (sx(Ax[2]) * sy(Ay[0]) + sx(Ax[0]) * sy(Ay[2])
+             + nu * (sx(Ax[3]) * sy(Ay[3]).T + sx(Ax[3]).T * sy(Ay[3]))
+             + 2 * (1 - nu) * sx(Ax[1]) * sy(Ay[1]))
+    K = 0.5 * (K + K.T)
+    M = 0.5 * (M + M.T)
+    del P
+    return PlateBasis(plate, fx, fy, pairs, M, K)

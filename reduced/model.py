@@ -1,0 +1,150 @@
+"""The reduced assumed-mode model (paper section 2): ``reduced.build(case, system)``.
+
+Example
+-------
+>>> import reduced
+>>> from diskxval import load_case
+>>> model = reduced.build(load_case("paper-fit"), "full")
+>>> M, C, G, K = model.matrices(3000.0)
+>>> modes = model.solve(3000.0)               # diskxval.Modes, space-fixed frame
+>>> sweep = model.campbell([0, 1000, 2000])   # list of Modes
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from diskxval import CaseError, make_modes
+
+from .assemble import assemble
+from .energy import kinetic_shares
+from .blas_threads import single_thread
+from .observer import ReducedObserver
+from .solve import GroupSolver, Solver
+
+
+class ReducedModel:
+    """Assembled assumed-mode model of one system of a case.
+
+    Parameters
+    ----------
+    case : diskxval.Case
+    system : str
+        ``"disk"``, ``"base"``, ``"rotor"`` or ``"full"``.
+
+    Attributes
+    ----------
+    case, system, ndof
+    assembly : reduced.assemble.Assembly
+        Speed-independent blocks ``M, G1, K0, K2, C`` (built once).
+    observer : reduced.observer.ReducedObserver
+    """
+
+    def __init__(self, case, system: str):
+        self.case = case
+        self.system = case.check_system(system)
+        t0 = time.perf_counter()
+        with single_thread():
+            self.assembly = assemble(case, system)
+            self.observer = ReducedObserver(self.assembly)
+            self.solver = Solver(self.assembly)
+        self.assembly_time = time.perf_counter() - t0
+
+    @property
+    def ndof(self) -> int:
+        return self.assembly.ndof
+
+    @property
+    def settings(self) -> dict:
+        st = self.case.reduced
+        return dict(diameters=st.diameters, radial=st.radial, plate_modes=st.plate_modes,
+                    foot=self.case.joint.foot, edges=self.case.baseplate.edges)
+
+    def matrices(self, speed_rpm: float = 0.0, frame: str = "space"):
+        """``M, C, G, K`` (dense) at a speed.
+
+        Parameters
+        ----------
+        speed_rpm : float
+            Spin speed [rpm].
+        frame : str
+            ``"space"`` (default): Eulerian, ``G`` skew, ``K`` with membrane stiffening
+            and kinetic softening.  ``"rotating"`` (system ``disk`` only): the reference
+            frame turning with the disk, no Coriolis or softening, only membrane
+            stiffening (``G = 0``).
+
+        Returns
+        -------
+        M, C, G, K : ndarray
+        """
+        omega = self.case.omega(speed_rpm)
+        a = self.assembly
+        if frame == "space":
+            return a.matrices(omega)
+        if frame == "rotating":
+            if self.system != "disk":
+                raise CaseError(f"frame = 'rotating': only for system 'disk', not {self.system!r}")
+            return a.M, a.C, np.zeros_like(a.M), a.K0 + omega**2 * a.K2_stress
+        raise CaseError(f"frame = {frame!r}: expected 'space' or 'rotating'")
+
+    def _modes(self, speed_rpm, lam, V, frame, t_solve):
+        kin = kinetic_shares(self.assembly, self.case, V)
+        info = dict(ndof=self.ndof, settings=self.settings, assembly_s=self.assembly_time, solve_s=t_solve)
+        with single_thread():  # make_modes' (npoints x ndof) products are small too
+            return make_modes(model="reduced", system=self.system, case=self.case, speed_rpm=speed_rpm,
+                          eigenvalues=lam, vectors=V, observer=self.observer, kinetic=kin, frame=frame,
+                          info=info)
+
+    def eigen(self, speed_rpm: float = 0.0, frame: str = "space"):
+        """Raw eigen-solution (no labels): ``lam`` (Im >= 0) and ``V`` (``v^H M v = 1``), unsorted."""
+        omega = self.case.omega(speed_rpm)
+        with single_thread():
+            if frame == "space":
+                return self.solver.solve(omega)
+            M, C, G, K = self.matrices(speed_rpm, frame)
+            a = self.assembly
+            return GroupSolver(M, C, G, a.K0, a.K2_stress).solve(omega)
+
+    def solve(self, speed_rpm: float = 0.0, frame: str = "space"):
+        """All modes at one speed.
+
+        Parameters
+        ----------
+        speed_rpm : float
+            Spin speed [rpm].
+        frame : str
+            ``"space"`` or (system ``disk``) ``"rotating"``.
+
+        Returns
+        -------
+        diskxval.Modes
+        """
+        t0 = time.perf_counter()
+        lam, V = self.eigen(speed_rpm, frame)
+        return self._modes(speed_rpm, lam, V, frame, time.perf_counter() - t0)
+
+    def campbell(self, speeds_rpm) -> list:
+        """Modes at each speed (cached speed-independent blocks; only ``Omega`` combinations change).
+
+        Parameters
+        ----------
+        speeds_rpm : sequence of float
+
+        Returns
+        -------
+        list of diskxval.Modes
+        """
+        with single_thread():
+            return [self.solve(float(s)) for s in speeds_rpm]
+
+
+def build(case, system: str) -> ReducedModel:
+    """Build the reduced model of ``system`` (``disk``, ``base``, ``rotor``, ``full``) of ``case``.
+
+    Raises
+    ------
+    diskxval.CaseError
+        On an unknown system.
+    """
+    return ReducedModel(case, system)

@@ -1,0 +1,255 @@
+"""Off-screen mode-shape images: rendered headless, read back, checked.
+
+Synthetic modes (an analytic observer, no model needed):
+
+* disk ``W = R(r) cos(n theta)`` with ``R = ((r - a)/(b - a))^2`` (clamped at
+  ``a``, no nodal circle), n = 0..3, and the travelling wave
+  ``R(r) (cos n theta - i sin n theta)``;
+* baseplate ``sin(m pi x / La) sin(k pi y / Lb)``.
+
+Every check reads the PNG back (``compare.image_checks``) and compares numbers
+with a stated tolerance.
+"""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+from diskxval import load_case, make_modes
+
+from compare import image_checks as ic
+from compare import images
+
+# Colour read-back error: 256-entry colour map (step 2/256 = 0.008), 8-bit PNG
+# and nearest-pixel sampling give ~0.015 measured; 0.03 leaves a factor 2.
+DECODE_TOL = 0.03
+
+
+@pytest.fixture(scope="module")
+def backend():
+    ok, detail = images.rendering_available()
+    if not ok:
+        pytest.skip(f"off-screen rendering impossible here: {detail} "
+                    "(needs Debian libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1)")
+    return detail
+
+
+class AnalyticObserver:
+    """DOF k has disk shape ``fd[k](r, theta)`` and plate shape ``fb[k](x, y)``."""
+
+    def __init__(self, fd, fb):
+        self.fd, self.fb = fd, fb
+        self.ndof = len(fd)
+
+    def disk(self, r, t):
+        return np.stack([f(r, t) for f in self.fd], axis=1)
+
+    def base(self, x, y):
+        return np.stack([f(x, y) for f in self.fb], axis=1)
+
+    def spindle(self):
+        return np.zeros((5, self.ndof))
+
+
+def synthetic(system="disk", ns=(0, 1, 2, 3), plate=(), travelling=False, model="reduced", fscale=1.0,
+              nodal_circle=None):
+    """Modes: disk harmonics ``ns`` then plate modes ``plate`` [(m, k), ...] at 100, 200, ... Hz.
+
+    ``nodal_circle``: radius / b of one nodal circle in the radial profile (s = 1).
+    """
+    case = load_case("paper")
+    a, b = case.disk.a, case.disk.b
+    La, Lb = case.baseplate.La, case.baseplate.Lb
+
+    def R(r):
+        xi = (r - a) / (b - a)
+        if nodal_circle is None:
+            return xi**2
+        return xi**2 * (xi - (nodal_circle * b - a) / (b - a))
+
+    fd, fb, kin = [], [], []
+    for n in ns:
+        if travelling:
+            fd.append(lambda r, t, n=n: R(r) * (np.cos(n * t) - 1j * np.sin(n * t)))
+        else:
+            fd.append(lambda r, t, n=n: R(r) * np.cos(n * t) + 0j)
+        fb.append(lambda x, y: 0.0 * x)
+        kin.append([1, 0, 0, 0])
+    for m, k in plate:
+        fd.append(lambda r, t: 0.0 * r)
+        fb.append(lambda x, y, m=m, k=k: np.sin(m * np.pi * x / La) * np.sin(k * np.pi * y / Lb))
+        kin.append([0, 0, 0, 1])
+    nm = len(fd)
+    lam = 2j * np.pi * fscale * 100.0 * np.arange(1, nm + 1)
+    return make_modes(model, system, case, 0.0, lam, np.eye(nm), AnalyticObserver(fd, fb), kin)
+
+
+@pytest.fixture(scope="module")
+def disk_modes():
+    return synthetic("disk")
+
+
+@pytest.fixture(scope="module")
+def top_images(backend, disk_modes, tmp_path_factory):
+    out = tmp_path_factory.mktemp("top")
+    return images.render_modes(disk_modes, out, view="top")
+
+
+def test_backend_is_egl_without_display(backend):
+    if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
+        pytest.skip("a display is present; VTK may choose X")
+    assert backend == "vtkEGLRenderWindow"
+
+
+def test_render_modes_writes_one_png_per_mode(top_images, disk_modes):
+    assert [p.name for p in top_images] == [f"reduced_mode{i:02d}.png" for i in range(4)]
+    out = top_images[0].parent
+    assert sorted(p.name for p in out.iterdir()) == sorted(p.name for p in top_images)  # no temp files left
+    img = ic.read_png(top_images[0])
+    assert img.shape == (600, 800, 3)
+
+
+@pytest.mark.parametrize("n", [0, 1, 2, 3])
+def test_disk_image_not_blank_and_shows_n_diameters(top_images, disk_modes, n):
+    path = top_images[n]
+    st = ic.blank_stats(path)
+    a, b = disk_modes.case.disk.a, disk_modes.case.disk.b
+    px_per_m = 300 / (images.DISK_VIEW_SCALE * b)  # 800 x 600 image, half height 300 px
+    annulus = np.pi * (b**2 - a**2) * px_per_m**2 / (800 * 600)  # 0.264
+    assert not ic.is_blank(path)
+    # text and colour bar add ~0.01 of non-background pixels
+    assert st["fraction"] == pytest.approx(annulus + 0.01, abs=0.015)
+    assert ic.nodal_diameters_from_image(path, disk_modes.case) == n  # exact integer
+    assert disk_modes.labels[n].n == n
+
+
+@pytest.mark.parametrize("n", [0, 2, 3])
+def test_decoded_colours_equal_the_field(top_images, disk_modes, n):
+    case = disk_modes.case
+    a, b = case.disk.a, case.disk.b
+    t, v = ic.disk_circle_values(top_images[n], case, radius=0.8)
+    ok = np.isfinite(v)
+    assert ok.mean() > 0.95  # nodal lines and anti-aliasing reject < 5 % of the samples
+    expected = ((0.8 * b - a) / (b - a)) ** 2 * np.cos(n * t)  # w / max|w|, max at r = b
+    assert np.max(np.abs(v[ok] - expected[ok])) < DECODE_TOL
+
+
+def test_travelling_wave_reads_back_n(backend, tmp_path):
+    modes = synthetic("disk", ns=(3,), travelling=True)
+    assert modes.labels[0].whirl == "forward"
+    p = images.render_mode(modes, 0, tmp_path / "tw.png", view="top")
+    assert ic.nodal_diameters_from_image(p, modes.case) == 3
+    _, v = ic.disk_circle_values(p, modes.case)
+    a, b = modes.case.disk.a, modes.case.disk.b
+    assert np.nanmax(np.abs(v)) == pytest.approx(((0.8 * b - a) / (b - a)) ** 2, abs=DECODE_TOL)
+
+
+@pytest.mark.parametrize("mk", [(2, 1), (1, 3)])
+def test_plate_mode_reads_back_half_waves(backend, tmp_path, mk):
+    modes = synthetic("full", ns=(2,), plate=(mk,))
+    assert modes.labels[1].plate_mn == mk
+    p = images.render_mode(modes, 1, tmp_path / "plate.png", view="top")
+    assert ic.read_png(p).shape == (600, 1200, 3)  # disk | plate
+    assert ic.plate_half_waves_from_image(p, modes.case, parts=("disk", "base")) == mk
+    X, Y, V = ic.plate_values(p, modes.case, parts=("disk", "base"))
+    La, Lb = modes.case.baseplate.La, modes.case.baseplate.Lb
+    ref = np.sin(mk[0] * np.pi * X / La) * np.sin(mk[1] * np.pi * Y / Lb)
+    ok = np.isfinite(V)
+    assert ok.mean() > 0.9  # the nodal lines and the grey foot/disk outlines are rejected
+    assert np.max(np.abs(V[ok] - ref[ok])) < DECODE_TOL
+
+
+def test_pair_side_by_side_aligned(backend, tmp_path):
+    red = synthetic("full", ns=(2,), plate=((2, 1),))
+    fem = synthetic("full", ns=(2,), plate=((2, 1),), travelling=True, model="fem", fscale=1.01)
+    paths = images.render_pairs(red, fem, [(0, 0)], tmp_path, view="top")
+    assert [p.name for p in paths] == ["pair_00_00.png"]
+    img = ic.read_png(paths[0])
+    assert img.shape == (1000, 1200, 3)  # (2, 2): disk row, plate row
+    where = dict(parts=("disk", "base"), pair=True)
+    for col in (0, 1):
+        assert ic.nodal_diameters_from_image(paths[0], red.case, column=col, **where) == 2
+    # the FE travelling wave is phase-rotated onto the reduced standing wave: same picture
+    _, va = ic.disk_circle_values(paths[0], red.case, column=0, **where)
+    _, vb = ic.disk_circle_values(paths[0], red.case, column=1, **where)
+    ok = np.isfinite(va) & np.isfinite(vb)
+    assert ok.mean() > 0.95
+    assert np.max(np.abs(va[ok] - vb[ok])) < 2 * DECODE_TOL
+
+
+def test_iso_pair_not_blank_and_deterministic(backend, tmp_path):
+    red = synthetic("disk", ns=(1, 2))
+    fem = synthetic("disk", ns=(1, 2), model="fem", fscale=1.02)
+    p1 = images.render_pair(red, 1, fem, 1, tmp_path / "a.png", title="(0,2) check")
+    p2 = images.render_pair(red, 1, fem, 1, tmp_path / "b.png", title="(0,2) check")
+    assert ic.read_png(p1).shape == (600, 1200, 3)
+    assert not ic.is_blank(p1)
+    assert ic.blank_stats(p1)["coloured"] > 0.1  # measured 0.17: the coloured parts of two disks
+    assert np.array_equal(ic.read_png(p1), ic.read_png(p2))  # bit-identical pixels
+
+
+def test_verify_picks_a_circle_off_the_nodal_circle(backend, tmp_path):
+    modes = synthetic("disk", ns=(2,), nodal_circle=0.8)  # nodal circle right on the default 0.8 b
+    assert (modes.labels[0].s, modes.labels[0].n) == (1, 2)
+    p = images.render_mode(modes, 0, tmp_path / "s1n2.png", view="top")
+    _, v = ic.disk_circle_values(p, modes.case, radius=0.8)
+    assert np.isfinite(v).mean() < 0.2  # the circle runs along the black nodal line: nothing to read
+    assert ic.nodal_diameters_from_image(p, modes.case, radius=None) == 2
+    res = ic.verify_mode_image(p, modes, 0)
+    assert res == {"blank": False, "n_image": 2, "n_label": 2, "ok": True}
+
+
+def test_verify_pair_and_plate(backend, tmp_path):
+    red = synthetic("full", ns=(3,), plate=((2, 1),))
+    fem = synthetic("full", ns=(3,), plate=((2, 1),), travelling=True, model="fem")
+    p = images.render_pair(red, 1, fem, 1, tmp_path / "pair.png", view="top")
+    for col, m in ((0, red), (1, fem)):
+        res = ic.verify_mode_image(p, m, 1, pair=True, column=col, other=red if col else fem)
+        assert res == {"blank": False, "mn_image": (2, 1), "mn_label": (2, 1), "ok": True}
+    p = images.render_pair(red, 0, fem, 0, tmp_path / "pair0.png", view="top")
+    res = ic.verify_mode_image(p, fem, 0, pair=True, column=1, other=red)
+    assert res == {"blank": False, "n_image": 3, "n_label": 3, "ok": True}
+    # a wrong picture is caught: the n = 3 image checked against the plate mode's label
+    assert ic.verify_mode_image(p, fem, 1, pair=True, column=1, other=red)["ok"] is False
+
+
+def test_uniform_and_text_only_images_are_blank(tmp_path):
+    import matplotlib.image as mpimg
+    white = np.ones((60, 80, 3))
+    mpimg.imsave(tmp_path / "white.png", white)
+    grey = np.full((60, 80, 3), 0.4)
+    mpimg.imsave(tmp_path / "grey.png", grey)
+    text = white.copy()
+    text[5:8, 5:30] = 0.0  # a "title" covering 1.6 % of the image
+    mpimg.imsave(tmp_path / "text.png", text)
+    for name in ("white", "grey", "text"):
+        assert ic.is_blank(tmp_path / f"{name}.png"), name
+    assert ic.blank_stats(tmp_path / "text.png")["fraction"] == pytest.approx(75 / 4800, abs=1e-9)
+
+
+def test_sign_change_counter():
+    t = 2 * np.pi * np.arange(360) / 360
+    for n in range(5):
+        assert ic.count_sign_changes(np.cos(n * t + 0.1), cyclic=True) == 2 * n
+    v = np.cos(2 * t)
+    v[::7] = np.nan
+    assert ic.count_sign_changes(v, cyclic=True) == 4
+
+
+def test_real_shapes_phase_rules():
+    t = np.linspace(0, 2 * np.pi, 73)
+    w = {"disk": (-1j * np.cos(2 * t))[None, :]}  # standing wave with a phase of -90 degrees
+    out = images.real_shapes(w)["disk"][0]
+    assert np.max(np.abs(out - np.cos(2 * t))) < 1e-12  # rotated real, largest value positive
+    tw = {"disk": np.exp(-2j * t)[None, :]}
+    ref = {"disk": np.sin(2 * t)[None, :]}
+    aligned = images.real_shapes(tw, reference=ref)["disk"][0]
+    assert np.max(np.abs(aligned - np.sin(2 * t))) < 1e-12
+
+
+def test_bad_view_rejected(disk_modes, tmp_path):
+    with pytest.raises(ValueError, match="view"):
+        images.render_mode(disk_modes, 0, tmp_path / "x.png", view="side")
+    assert not (tmp_path / "x.png").exists()

@@ -1,0 +1,105 @@
+"""Reduced model: matrix properties, API, normalisation, SSSS plate, joint geometry."""
+import math
+
+import numpy as np
+import pytest
+
+import reduced
+from diskxval import Modes, load_case
+from diskxval import exact
+
+SYSTEMS = ("disk", "base", "rotor", "full")
+
+
+@pytest.mark.parametrize("system", SYSTEMS)
+def test_matrix_properties(system):
+    # assembled from symmetric quadratic forms: symmetry/skewness hold to round-off (1e-12 of the
+    # largest entry); M must factor by Cholesky (positive definite).
+    case = load_case("paper", ["reduced.radial=3", "reduced.plate_modes=12"])
+    model = reduced.build(case, system)
+    M, C, G, K = model.matrices(6000.0)
+    assert M.shape == (model.ndof, model.ndof) and model.system == system and model.case is case
+    np.linalg.cholesky(M)
+    for A, sign in ((M, 1), (K, 1), (C, 1), (G, -1)):
+        assert np.max(np.abs(A - sign * A.T)) <= 1e-12 * max(np.max(np.abs(A)), 1e-300)
+    if system in ("disk", "rotor", "full"):
+        assert np.max(np.abs(G)) > 0
+    # K at speed = K0 + Omega^2 K2 exactly (cached blocks, only combined per speed)
+    K0 = model.matrices(0.0)[3]
+    K2 = (K - K0) / case.omega(6000.0) ** 2
+    np.testing.assert_allclose(model.matrices(3000.0)[3], K0 + case.omega(3000.0) ** 2 * K2, rtol=1e-12,
+                               atol=1e-12 * np.max(np.abs(K0)))
+
+
+def test_solve_returns_normalised_modes():
+    # v^H M v = 1 to round-off; Im(lambda) >= 0; one root per DOF for an undamped gyroscopic system
+    case = load_case("paper-fit")
+    model = reduced.build(case, "full")
+    modes = model.solve(4000.0)
+    assert isinstance(modes, Modes) and modes.model == "reduced" and modes.frame == "space"
+    M = model.matrices(4000.0)[0]
+    V = modes.vectors
+    np.testing.assert_allclose(np.einsum("ij,ij->j", V.conj(), M @ V).real, 1.0, rtol=1e-12)
+    assert len(modes) == model.ndof and np.all(modes.eigenvalues.imag >= 0)
+    np.testing.assert_allclose(modes.energy.sum(1), 1.0, rtol=1e-12)
+    M_, C_, G_, K_ = model.matrices(4000.0)
+    for j in range(len(modes)):  # residual of the quadratic eigenproblem, 1e-9 of |K v|
+        lam, v = modes.eigenvalues[j], V[:, j]
+        assert np.linalg.norm((lam**2 * M_ + lam * (C_ + G_) + K_) @ v) < 1e-9 * np.linalg.norm(K_ @ v)
+    sweep = model.campbell([0.0, 2500.0])
+    assert [m.speed_rpm for m in sweep] == [0.0, 2500.0]
+    # deterministic: same numbers twice
+    again = reduced.build(case, "full").solve(4000.0)
+    np.testing.assert_array_equal(again.eigenvalues, modes.eigenvalues)
+
+
+def test_damped_state_space_path():
+    # with dampers the general first-order solve is used; damping ratios positive, and the
+    # frequencies move by O(zeta^2) only (zeta ~ 1e-3 here, so 1e-4 relative is generous)
+    case = load_case("paper-fit", ["rotor.cz=0.5", "rotor.ctheta=1e-5"])
+    model = reduced.build(case, "full")
+    lam, V = model.eigen(3000.0)
+    und = np.sort(reduced.build(load_case("paper-fit"), "full").eigen(3000.0)[0].imag)
+    assert len(lam) == model.ndof and np.all(lam.real <= 1e-9 * np.abs(lam))
+    assert np.any(lam.real < 0)
+    np.testing.assert_allclose(np.sort(lam.imag), und, rtol=1e-4)
+
+
+def test_ssss_plate_equals_closed_form():
+    # SSSS products of sines are the exact modes: the Ritz solution equals the closed form to
+    # round-off (1e-10), and the kept set is the lowest closed-form frequencies.
+    case = load_case("paper", ["baseplate.edges=SSSS", "reduced.plate_modes=30"])
+    model = reduced.build(case, "base")
+    f = np.sort(model.eigen(0.0)[0].imag) / (2 * math.pi)
+    ref = sorted(exact.ss_plate_frequency(case.baseplate, m, n) for m in range(1, 15) for n in range(1, 15))
+    np.testing.assert_allclose(f, ref[:30], rtol=1e-10)
+
+
+def test_cccc_plate_converges_from_above():
+    # Ritz bounds: adding plate functions can only lower each frequency (1e-12 round-off margin);
+    # 2 modes (Warburton-like products) vs 100 differ by < 0.5 % for the (1,1) mode.
+    case = load_case("paper")
+    f = {}
+    for P in (2, 20, 100):
+        f[P] = np.sort(reduced.build(case.with_overrides([f"reduced.plate_modes={P}"]), "base").eigen(0.0)[0].imag)
+    assert np.all(f[20][:2] <= f[2] * (1 + 1e-12)) and np.all(f[100][:20] <= f[20] * (1 + 1e-12))
+    assert f[2][0] == pytest.approx(f[100][0], rel=5e-3)
+
+
+def test_free_edges_give_rigid_plate_modes():
+    # FFFF: three rigid-body modes (heave, two rotations) at zero frequency (round-off: 1e-6 of f1)
+    case = load_case("paper", ["baseplate.edges=FFFF", "reduced.plate_modes=20"])
+    f = np.sort(reduced.build(case, "base").eigen(0.0)[0].imag)
+    assert np.all(f[:3] < 1e-6 * f[3]) and f[3] > 0
+
+
+def test_patch_average_tends_to_point_value():
+    # a patch average differs from the point value by O(foot^2): 1e-6 m foot -> 1e-9 relative
+    from reduced.baseplate import build_plate
+    p = load_case("paper").baseplate
+    pb = build_plate(p, 10)
+    point = pb.patch_average(0.03, 0.02, 0.0)
+    tiny = pb.patch_average(0.03, 0.02, 1e-6)
+    np.testing.assert_allclose(tiny, point, rtol=1e-8, atol=1e-8 * np.abs(point).max())
+    direct = np.vstack([pb.evaluate([0.03], [0.02], dx, dy)[0] for dx, dy in ((0, 0), (1, 0), (0, 1))])
+    np.testing.assert_allclose(point, direct, rtol=1e-12, atol=1e-12 * np.abs(point).max())
