@@ -107,6 +107,10 @@ class PairingResult:
     clusters_b: tuple
     mac: np.ndarray = field(repr=False)
 
+    def to_dict(self) -> dict:
+        return {"pairs": [p.to_dict() for p in self.pairs], "unpaired": [dict(u) for u in self.unpaired],
+                "clusters_a": [list(c) for c in self.clusters_a], "clusters_b": [list(c) for c in self.clusters_b]}
+
 
 @dataclass
 class _Cand:
@@ -170,7 +174,6 @@ def pair_observed(obs_a, freq_a, obs_b, freq_b, mac_floor: float = 0.6, freq_tol
     """
     A, B = normalise_columns(obs_a), normalise_columns(obs_b)
     fa, fb = np.asarray(freq_a, float), np.asarray(freq_b, float)
-    na, nb = A.shape[1], B.shape[1]
     if A.shape[0] != B.shape[0]:
         raise ValueError(f"observation rows differ: {A.shape[0]} vs {B.shape[0]} (use one grid for both)")
     ca, cb = find_clusters(fa, cluster_tol), find_clusters(fb, cluster_tol)
@@ -178,10 +181,13 @@ def pair_observed(obs_a, freq_a, obs_b, freq_b, mac_floor: float = 0.6, freq_tol
     u_cost = 0.5 * ((1 - mac_floor) + FREQ_WEIGHT)  # two unpaired items cost as much as the worst allowed pair
 
     # -- 1-2. cluster-level assignment on principal angles ----------------------
-    S = np.array([[subspace_mac(A[:, I], B[:, J]) for J in cb] for I in ca]).reshape(len(ca), len(cb))
     Fa = np.array([fa[I].mean() for I in ca])
     Fb = np.array([fb[J].mean() for J in cb])
     gap = relative_gap(Fa[:, None], Fb[None, :]) if len(ca) and len(cb) else np.zeros((len(ca), len(cb)))
+    # principal angles only where the frequency gate can pass (the rest is forbidden anyway)
+    S = np.zeros((len(ca), len(cb)))
+    for i, j in zip(*np.nonzero(gap <= freq_tol)):
+        S[i, j] = subspace_mac(A[:, ca[i]], B[:, cb[j]])
     forbid = (S < mac_floor) | (gap > freq_tol)
     matches = assign(1 - S + FREQ_WEIGHT * gap / freq_tol, u_cost, forbid)
 
@@ -236,7 +242,7 @@ def pair_observed(obs_a, freq_a, obs_b, freq_b, mac_floor: float = 0.6, freq_tol
         done_a, done_b = set(), set()
         for ia, ib in assign(1 - M + FREQ_WEIGHT * g / freq_tol, u_cost, (M < mac_floor) | (g > freq_tol)):
             ta, tb = left_a[ia], left_b[ib]
-            sim = S[ta.cluster, tb.cluster] if S.size else 0.0
+            sim = S[ta.cluster, tb.cluster] or subspace_mac(A[:, ca[ta.cluster]], B[:, cb[tb.cluster]])
             pr = _make_pair(ta, tb, raw, sim, "a" if ta.mix else ("b" if tb.mix else ""), "leftover",
                             mac_floor, freq_tol)
             if pr is not None:
@@ -248,10 +254,13 @@ def pair_observed(obs_a, freq_a, obs_b, freq_b, mac_floor: float = 0.6, freq_tol
 
     paired_a = {p.a_index: p for p in pairs}
     paired_b = {p.b_index: p for p in pairs}
+    # reasons use the candidate's own (possibly rotated) vector against every original mode of the other side
     for c in left_a:
-        unpaired.append(_why(c, raw[c.index, :], fb, paired_b, "b", mac_floor, freq_tol, c.freq))
+        row = mac_matrix(c.vec[:, None], B)[0]
+        unpaired.append(_why(c, row, fb, paired_b, "b", mac_floor, freq_tol, c.freq))
     for c in left_b:
-        unpaired.append(_why(c, raw[:, c.index], fa, paired_a, "a", mac_floor, freq_tol, c.freq))
+        row = mac_matrix(c.vec[:, None], A)[0]
+        unpaired.append(_why(c, row, fa, paired_a, "a", mac_floor, freq_tol, c.freq))
     pairs.sort(key=lambda p: (p.freq_a, p.a_index))
     unpaired.sort(key=lambda u: (u["frequency_hz"], u["side"], u["index"]))
     return PairingResult(tuple(pairs), tuple(unpaired), tuple(tuple(int(k) for k in c) for c in ca),
@@ -277,15 +286,15 @@ def _why(c: _Cand, raw_row, f_other, paired_other, other, mac_floor, freq_tol, f
         best_mac, best = float(raw_row[k]), int(k)
     if not len(near):
         reason = f"no {other} mode within freq_tol = {freq_tol:g}"
-    elif best_mac < mac_floor and not c.mix:
+    elif best_mac < mac_floor:
         reason = f"best MAC {best_mac:.2f} with {other}#{best} < mac_floor = {mac_floor:g}"
     elif best in paired_other:
         mate = paired_other[best]
         reason = (f"best match {other}#{best} (MAC {best_mac:.2f}) is paired with "
                   f"{'a' if other == 'b' else 'b'}#{mate.a_index if other == 'b' else mate.b_index}")
-    elif c.mix:
-        reason = "direction left over in a cluster with more modes than its counterpart"
     else:
         reason = "no acceptable counterpart left"
+    if c.mix:
+        reason += "; a direction left over in a cluster larger than its counterpart"
     return {"side": c.side, "index": int(c.index), "frequency_hz": float(freq), "cluster": int(c.cluster),
             "reason": reason, "best_mac": best_mac, "best_index": best}

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping
+from typing import Callable, Mapping
 
 import numpy as np
 
@@ -27,6 +27,8 @@ from .mac import automac
 from .observe import ObservationGrid, make_grid
 from .pairing import Pair, pair_observed
 from .tables import build_rows, render
+
+__all__ = ["compare_modes", "Comparison", "Pair"]
 
 
 @dataclass(frozen=True)
@@ -69,15 +71,25 @@ class Comparison:
     @property
     def summary(self) -> dict:
         """Counts and worst values: ``n_pairs``, ``n_unpaired_a/b`` (in band), ``n_out_of_band_a/b``,
-        ``max_abs_error_pct``, ``min_mac``."""
+        ``max_abs_error_pct``, ``min_mac``, and the largest off-diagonal AutoMAC of each side among
+        the modes both models computed (a grid check)."""
         errs = [abs(p.error_pct) for p in self.pairs if math.isfinite(p.error_pct)]
+
+        fa, fb = self.modes_a.frequency_hz, self.modes_b.frequency_hz
+        top = min(fa.max(initial=0.0), fb.max(initial=0.0))
+
+        def off(am, f):  # largest off-diagonal AutoMAC in band: near 1 means the grid cannot tell modes apart
+            k = np.flatnonzero(f <= top)
+            sub = am[np.ix_(k, k)]
+            return float((sub - np.diag(np.diag(sub))).max(initial=0.0)) if sub.size else None
         return {"n_pairs": len(self.pairs),
                 "n_unpaired_a": sum(u["side"] == "a" and not u["out_of_band"] for u in self.unpaired),
                 "n_unpaired_b": sum(u["side"] == "b" and not u["out_of_band"] for u in self.unpaired),
                 "n_out_of_band_a": sum(u["side"] == "a" and u["out_of_band"] for u in self.unpaired),
                 "n_out_of_band_b": sum(u["side"] == "b" and u["out_of_band"] for u in self.unpaired),
                 "max_abs_error_pct": max(errs) if errs else None,
-                "min_mac": min((p.mac for p in self.pairs), default=None)}
+                "min_mac": min((p.mac for p in self.pairs), default=None),
+                "automac_offdiag_max_a": off(self.automac_a, fa), "automac_offdiag_max_b": off(self.automac_b, fb)}
 
     def rows(self, exact: Callable | Mapping | None = None, reference: bool = True) -> list:
         """Table rows (see :func:`compare.tables.build_rows`)."""
@@ -148,6 +160,15 @@ def compare_modes(modes_a: Modes, modes_b: Modes, case: Case | None = None, *, m
     ------
     ValueError
         Different systems, speeds or frames.
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> from compare.toys import annulus_modes
+    >>> case = load_case("paper")
+    >>> cmp = compare_modes(annulus_modes(case), annulus_modes(case, angle=0.3, freq_scale=1.02), case)
+    >>> round(cmp.pairs[0].error_pct, 6), cmp.summary["n_unpaired_a"]
+    (2.0, 0)
     """
     case = case if case is not None else modes_a.case
     if case is None:

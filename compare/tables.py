@@ -23,7 +23,7 @@ import csv
 import io
 import json
 import math
-from typing import Any, Callable, Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -102,10 +102,18 @@ def attach_reference(rows: list, reference: Mapping, system: str, freq_tol: floa
     F = np.array([s["freq"] for s in slots])
     gap = relative_gap(F[:, None], f[None, :])
     ok = np.array([[s["key"] in k for k in keys] for s in slots]) & (gap <= freq_tol)
-    for i, j in assign(gap, 1.0, ~ok):
-        s = slots[i]
-        rows[j].update({c: s["values"][c] for c in REF_COLUMNS})
-        rows[j]["paper_table"], rows[j]["paper_label"] = s["table"], s["label"]
+    matched = assign(gap, 1.0, ~ok)
+    # a split row such as [414, 417] gives its values in frequency order, whatever the assignment's tie-break
+    by_row: dict = {}
+    for i, j in matched:
+        by_row.setdefault(slots[i]["row"], []).append((i, j))
+    for items in by_row.values():
+        slot_ids = sorted(i for i, _ in items)
+        row_ids = sorted((j for _, j in items), key=lambda j: f[j])
+        for i, j in zip(slot_ids, row_ids):
+            s = slots[i]
+            rows[j].update({c: s["values"][c] for c in REF_COLUMNS})
+            rows[j]["paper_table"], rows[j]["paper_label"] = s["table"], s["label"]
     return sum(1 for r in rows if r.get("paper_label"))
 
 
@@ -136,7 +144,8 @@ def build_rows(cmp, exact: Callable | Mapping | None = None, reference: bool = T
     -------
     list of dict
         Keys: ``kind`` (``pair``, ``only_a``, ``only_b``), ``out_of_band``, ``a_index``,
-        ``b_index``, ``label``, ``label_b``, ``f_a``, ``f_b``, ``error_pct``,
+        ``b_index``, ``label``, ``label_b``, ``n``, ``s``, ``whirl``, ``part``, ``plate_mn`` (of the
+        ``a`` mode, or ``b`` for rows without one), ``whirl_a/b``, ``part_a/b``, ``f_a``, ``f_b``, ``error_pct``,
         ``mac``, ``analytical``, ``fem``, ``experiment``, ``paper_table``,
         ``paper_label``, ``exact``, ``error_exact_a_pct``, ``error_exact_b_pct``,
         ``note``; sorted by frequency.
@@ -150,7 +159,7 @@ def build_rows(cmp, exact: Callable | Mapping | None = None, reference: bool = T
         note = ""
         if da["label"] != db["label"]:
             note = f"{mb.model} label {db['label']}"
-        if p.rotated:
+        if p.rotated and p.mix and p.mix[0][1] < 0.98:  # a real mixing, not a mere re-ordering or phase
             note = (note + "; " if note else "") + f"{p.rotated} basis rotated (raw MAC {p.mac_raw:.2f})"
         rows.append(dict(blank, kind="pair", out_of_band=False, a_index=p.a_index, b_index=p.b_index, label=da["label"],
                          label_b=db["label"], lab_a=da, lab_b=db, f_a=p.freq_a, f_b=p.freq_b,
@@ -159,7 +168,7 @@ def build_rows(cmp, exact: Callable | Mapping | None = None, reference: bool = T
         side = u["side"]
         d = (ma if side == "a" else mb).mode_dict(u["index"])
         rows.append(dict(blank, kind=f"only_{side}", a_index=u["index"] if side == "a" else None,
-                         b_index=u["index"] if side == "b" else None, label=d["label"] if side == "a" else "",
+                         b_index=u["index"] if side == "b" else None, label=d["label"],
                          label_b=d["label"] if side == "b" else "", lab_a=d if side == "a" else None,
                          lab_b=d if side == "b" else None, f_a=u["frequency_hz"] if side == "a" else None,
                          f_b=u["frequency_hz"] if side == "b" else None, error_pct=None, mac=None,
@@ -175,6 +184,9 @@ def build_rows(cmp, exact: Callable | Mapping | None = None, reference: bool = T
             r["error_exact_a_pct"] = None if r["f_a"] is None else 100 * (r["f_a"] - ex) / ex
             r["error_exact_b_pct"] = None if r["f_b"] is None else 100 * (r["f_b"] - ex) / ex
     for r in rows:
+        lab = r["lab_a"] or r["lab_b"]
+        r.update(n=lab["n"], s=lab["s"], whirl=lab["whirl"], part=lab["part"],
+                 plate_mn=list(lab["plate_mn"]) if lab.get("plate_mn") else None)
         for side in ("a", "b"):
             lab = r.pop(f"lab_{side}")
             r[f"whirl_{side}"] = lab["whirl"] if lab else None
@@ -237,7 +249,7 @@ def render(rows: Sequence[Mapping], fmt: str = "text", name_a: str = "reduced", 
         keys_extra = ["out_of_band"]
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
-        keys = ["kind", *keys_extra, "a_index", "b_index", "label", "label_b", "f_a", "f_b", "error_pct", "mac",
+        keys = ["kind", *keys_extra, "a_index", "b_index", "label", "label_b", "n", "s", "whirl", "part", "f_a", "f_b", "error_pct", "mac",
                 *REF_COLUMNS, "paper_table", "paper_label", "exact", "error_exact_a_pct", "error_exact_b_pct",
                 "note"]
         w.writerow(keys)
@@ -264,7 +276,7 @@ def render(rows: Sequence[Mapping], fmt: str = "text", name_a: str = "reduced", 
         out += ([""] + footer) if footer else []
         return "\n".join(out)
     if fmt == "tex":
-        esc = str.maketrans({"%": r"\%", "_": r"\_", "&": r"\&", "#": r"\#", "$": r"\$"})
+        esc = str.maketrans({"%": r"\%", "_": r"\_", "&": r"\&", "#": r"\#", "$": r"\$", "<": r"$<$", ">": r"$>$"})
         spec = "l" + "r" * (len(cols) - 2) + "l"
         out = [r"\begin{table}[htbp]", r"\centering"]
         if title:

@@ -78,7 +78,7 @@ def radial(case: Case, s: int) -> Callable:
 
     def R(r):
         u = (np.asarray(r) - a) / (b - a)
-        return np.sin((s + 0.5) * math.pi * u) * (1 + 0 * u)
+        return np.sin((s + 0.5) * math.pi * u)
     return R
 
 

@@ -31,122 +31,22 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment, minimize_scalar
+from scipy.optimize import linear_sum_assignment
 
 from diskxval.io import atomic_path
 from diskxval.modes import PARTS, Modes
 
-from .mac import find_clusters, mac_matrix, normalise_columns, procrustes
+from .events import Ambiguity, Crossing, Veering, find_crossings, find_veerings, match_events
+from .mac import find_clusters, mac_matrix, normalise_columns, procrustes, relative_gap
 from .observe import ObservationGrid, make_grid
 
+__all__ = ["track", "Tracked", "Veering", "Crossing", "Ambiguity", "match_events"]
+
 PART_COLORS = {"disk": "tab:blue", "rocking": "tab:orange", "axial": "tab:green", "baseplate": "tab:red"}
-
-
-@dataclass(frozen=True)
-class Veering:
-    """A veering (or, with low ``exchange``, a close approach) of two branches.
-
-    Attributes
-    ----------
-    branches : tuple of int
-        Lower and upper branch at the minimum.
-    speed_rpm, gap_hz : float
-        Speed of the minimum gap and the gap [Hz] (refined when ``refined``).
-    freq_hz : float
-        Mean frequency of the two at the minimum.
-    gap_rel : float
-        ``gap / freq``.
-    zone_rpm : tuple of float
-        Speeds where the gap is back to ``zone_factor`` times its minimum.
-    exchange : float
-        Mean MAC of each branch after the zone with the other branch before
-        it: ~1 for a full exchange of character, ~0 for none.
-    mixing : float
-        At the minimum, ``2 min(a, b) / (a + b)`` with ``a, b`` the MACs of the
-        lower branch with the two incoming shapes: 1 = half/half.
-    labels_before, labels_after : tuple of str
-        Labels of (lower, upper) at the zone edges.
-    refined, partial : bool
-        Minimum refined with extra solves; zone cut by the end of the sweep.
-    """
-    branches: tuple
-    speed_rpm: float
-    gap_hz: float
-    freq_hz: float
-    gap_rel: float
-    zone_rpm: tuple
-    exchange: float
-    mixing: float
-    labels_before: tuple = ()
-    labels_after: tuple = ()
-    refined: bool = False
-    partial: bool = False
-
-    def to_dict(self) -> dict:
-        return {"branches": list(self.branches), "speed_rpm": self.speed_rpm, "gap_hz": self.gap_hz,
-                "freq_hz": self.freq_hz, "gap_rel": self.gap_rel, "zone_rpm": list(self.zone_rpm),
-                "exchange": self.exchange, "mixing": self.mixing, "labels_before": list(self.labels_before),
-                "labels_after": list(self.labels_after), "refined": self.refined, "partial": self.partial}
-
-
-@dataclass(frozen=True)
-class Crossing:
-    """Two branches whose frequencies cross while each keeps its shape.
-
-    Attributes
-    ----------
-    branches : tuple of int
-    speed_rpm, freq_hz : float
-        Linear interpolation of the zero of the frequency difference.
-    mac_own : float
-        Smallest step MAC of the two branches across the crossing (~1 if clean).
-    mac_cross : float
-        MAC of one branch before with the other after (~0 if clean).
-    clean : bool
-        ``mac_own >= mac_min``; otherwise the crossing may be an unresolved veering.
-    labels : tuple of str
-    """
-    branches: tuple
-    speed_rpm: float
-    freq_hz: float
-    mac_own: float
-    mac_cross: float
-    clean: bool
-    labels: tuple = ()
-
-    def to_dict(self) -> dict:
-        return {"branches": list(self.branches), "speed_rpm": self.speed_rpm, "freq_hz": self.freq_hz,
-                "mac_own": self.mac_own, "mac_cross": self.mac_cross, "clean": self.clean,
-                "labels": list(self.labels)}
-
-
-@dataclass(frozen=True)
-class Ambiguity:
-    """A speed step whose assignment stayed uncertain after refinement.
-
-    Attributes
-    ----------
-    speed_from, speed_to : float
-    branches : tuple of int
-    macs : tuple of float
-        Assigned MACs of those branches.
-    rivals : tuple of float
-        Best alternative MAC of each.
-    reason : str
-    """
-    speed_from: float
-    speed_to: float
-    branches: tuple
-    macs: tuple
-    rivals: tuple
-    reason: str
-
-    def to_dict(self) -> dict:
-        return {"speed_from": self.speed_from, "speed_to": self.speed_to, "branches": list(self.branches),
-                "macs": list(self.macs), "rivals": list(self.rivals), "reason": self.reason}
 
 
 @dataclass(frozen=True)
@@ -234,6 +134,10 @@ class Tracked:
         Returns
         -------
         Path
+
+        Example
+        -------
+        >>> tr_red.plot("reports/campbell_full.png", other=tr_fem, fmax=1200, orders=(1,))  # doctest: +SKIP
         """
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
@@ -265,7 +169,8 @@ class Tracked:
         for k in orders:
             s = np.array([self.speeds[0], self.speeds[-1]])
             ax.plot(s, k * s / 60.0, ":", color="0.5", lw=0.8)
-        handles += [Line2D([], [], color=c, label=p) for p, c in PART_COLORS.items()]
+        used = {p for tr in (self, other) if tr is not None for b in range(tr.n_branches) for p in tr.branch_part(b)}
+        handles += [Line2D([], [], color=c, label=p) for p, c in PART_COLORS.items() if p in used]
         ax.legend(handles=handles, fontsize=8, loc="best")
         ax.set_xlabel("speed [rpm]")
         ax.set_ylabel("frequency [Hz]")
@@ -276,7 +181,6 @@ class Tracked:
         fig.tight_layout()
         with atomic_path(path) as tmp:
             fig.savefig(tmp, dpi=120)
-        from pathlib import Path
         return Path(path)
 
 
@@ -290,8 +194,8 @@ class _Step:
 
 def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: int | None = None,
           grid: ObservationGrid | None = None, mac_min: float = 0.8, margin: float = 0.3, max_refine: int = 4,
-          degenerate_tol: float = 1e-4, mac_lost: float = 0.3, veer_tol: float = 0.1, exchange_min: float = 0.5,
-          zone_factor: float = 3.0, refine_veering: bool = True) -> Tracked:
+          degenerate_tol: float = 1e-3, mac_lost: float = 0.3, veer_tol: float = 0.1, exchange_min: float = 0.5,
+          zone_factor: float = 3.0, refine_veering: bool = True, verify_crossings: bool = True) -> Tracked:
     """Track modes across speed.
 
     Parameters
@@ -304,7 +208,8 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
     case : Case, optional
         For the observation grid; defaults to the first Modes' case.
     n_branches : int, optional
-        Branches to follow: the lowest modes at the first speed (default all).
+        Branches to follow: the lowest modes at the first speed (default all),
+        extended so that no group closer than ``case.compare.cluster_tol`` is cut.
         Ask the model for a few more modes than this so branches rising out of
         the window are not forced onto wrong modes.
     grid : ObservationGrid, optional
@@ -316,7 +221,11 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
         Largest number of halvings of an ambiguous step.
     degenerate_tol : float
         Relative gap below which a group's basis is arbitrary and is rotated
-        onto the next speed's modes.
+        onto the neighbouring speed's modes (a cos/sin pair at rest, an FE
+        pair split by mesh asymmetry, ~2e-4 at a 3 mm mesh).  This is the
+        resolution of the tracker: two modes closer than this are followed by
+        character, so a veering whose minimum gap is below it (e.g. an FE
+        mesh coupling n = 1 to n = 2) is reported as a crossing.
     mac_lost : float
         Below this assigned MAC a branch is declared lost (its continuation is
         not among the next speed's modes).
@@ -328,6 +237,10 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
         The zone ends where the gap is back to this multiple of its minimum.
     refine_veering : bool
         Refine the speed and gap of each veering with extra solves.
+    verify_crossings : bool
+        Check each crossing with one solve at the interpolated crossing speed
+        (a narrow veering skipped by a coarse step looks like a crossing); if
+        the shapes there are mixed, split the step at that speed.
 
     Returns
     -------
@@ -361,6 +274,10 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
 
     d0 = data(speeds[0], first)
     nb = min(n_branches or len(d0.freq), len(d0.freq))
+    # never cut a (near-)repeated group in half: its other member would be an untracked rival
+    f_sorted = d0.freq
+    while 0 < nb < len(f_sorted) and relative_gap(f_sorted[nb - 1], f_sorted[nb]) < case.compare.cluster_tol:
+        nb += 1
     rec_s, rec_idx, rec_shape, rec_mac = [float(speeds[0])], [np.arange(nb)], [d0.obs[:, :nb].copy()], [np.ones(nb)]
     ambiguous: list[Ambiguity] = []
     refined: list[float] = []
@@ -378,7 +295,7 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
         M = mac_matrix(shapes0[:, active], d1.obs)
         new_idx = np.full(nb, -1)
         new_mac = np.full(nb, np.nan)
-        flagged, rivals = [], []
+        flagged = []
         if len(active) and d1.obs.shape[1]:
             rows, cols = linear_sum_assignment(1 - M)
             for r, c in zip(rows, cols):
@@ -390,11 +307,13 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
                 if m >= mac_lost:
                     new_idx[b], new_mac[b] = c, m
         lost = [b for b in active if new_idx[b] < 0]
-        if (flagged or lost) and depth < max_refine:
-            mid = 0.5 * (s0 + s1)
-            refined.append(mid)
-            advance(s0, mid, depth + 1)
-            advance(mid, s1, depth + 1)
+        split = 0.5 * (s0 + s1) if (flagged or lost) and depth < max_refine else None
+        if split is None and depth < max_refine and verify_crossings:
+            split = _check_swaps(s0, s1, f0, shapes0, new_idx, d1.freq)
+        if split is not None:
+            refined.append(split)
+            advance(s0, split, depth + 1)
+            advance(split, s1, depth + 1)
             return
         if flagged or lost:
             reason = "lost (no mode at the next speed resembles it)" if lost else "assignment uncertain"
@@ -411,6 +330,40 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
         rec_shape.append(shapes1)
         rec_mac.append(new_mac)
 
+    def _check_swaps(s0, s1, f0, shapes0, new_idx, f1_all):
+        """Verify each frequency-order swap in a step with one solve at the interpolated crossing.
+
+        Modes of one symmetry do not cross; a narrow veering skipped by a coarse
+        step looks like a crossing with MAC ~1 on both sides.  At the crossing
+        speed a true crossing still shows both branch shapes (MAC ~1), a veering
+        shows mixed ones.  Returns the speed to split the step at, or None.
+        """
+        f1 = np.where(new_idx >= 0, f1_all[np.maximum(new_idx, 0)], np.nan)
+        d0, d1_ = f0[:, None] - f0[None, :], f1[:, None] - f1[None, :]
+        # a degenerate pair at either end is a tie, not an order: leaving it cannot be a crossing
+        tie = degenerate_tol * 0.5 * np.abs(f0[:, None] + f0[None, :])
+        d0 = np.where(np.abs(d0) <= tie, 0.0, d0)
+        d1_ = np.where(np.abs(d1_) <= degenerate_tol * 0.5 * np.abs(f1[:, None] + f1[None, :]), 0.0, d1_)
+        for b1, b2 in zip(*np.nonzero(np.triu(d0 * d1_ < 0))):
+            t = d0[b1, b2] / (d0[b1, b2] - d1_[b1, b2])
+            sx = float(s0 + t * (s1 - s0))
+            if not s0 < sx < s1:
+                continue
+            key = (int(b1), int(b2), round(sx, 9))
+            if key in verified:
+                continue
+            dx = data(sx)
+            pair = shapes0[:, [b1, b2]]
+            dx.obs = _rotate_degenerate(dx.obs, dx.freq, np.arange(len(dx.freq)), pair, degenerate_tol)
+            Mx = mac_matrix(pair, dx.obs)
+            r, c = linear_sum_assignment(1 - Mx)
+            macs = Mx[r, c]
+            verified[key] = float(macs.min())
+            if macs.min() < mac_min:
+                return sx
+        return None
+
+    verified: dict = {}
     for s0, s1 in zip(speeds[:-1], speeds[1:]):
         advance(float(s0), float(s1), 0)
 
@@ -429,8 +382,8 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
                 labels[b][k] = st.labels[idx[b, k]]
     shapes = rec_shape  # list over speeds of (nobs, nb)
 
-    crossings = _crossings(S, freq, mac_step, shapes, labels, mac_min)
-    veer, appr = _veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_factor,
+    crossings = find_crossings(S, freq, mac_step, shapes, labels, mac_min, verified, degenerate_tol)
+    veer, appr = find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_factor,
                            data if refine_veering else None)
     settings = {"mac_min": mac_min, "margin": margin, "max_refine": max_refine, "degenerate_tol": degenerate_tol,
                 "mac_lost": mac_lost, "veer_tol": veer_tol, "exchange_min": exchange_min,
@@ -465,105 +418,3 @@ def _rotate_degenerate(shapes, freq, cols_in, targets, tol):
         r, c = linear_sum_assignment(-mac_matrix(C, rot))
         shapes[:, cols[r]] = rot[:, c]
     return shapes
-
-
-def _crossings(S, freq, mac_step, shapes, labels, mac_min):
-    out = []
-    nb = freq.shape[0]
-    for i in range(nb):
-        for j in range(i + 1, nb):
-            d = freq[i] - freq[j]
-            nz = np.flatnonzero(np.isfinite(d) & (d != 0))  # an exact tie at a sample is bridged over
-            for p, q in zip(nz[:-1], nz[1:]):
-                if d[p] * d[q] > 0:
-                    continue
-                t = d[p] / (d[p] - d[q])
-                s = S[p] + t * (S[q] - S[p])
-                f = freq[i, p] + t * (freq[i, q] - freq[i, p])
-                own = float(np.nanmin(np.r_[mac_step[i, p + 1:q + 1], mac_step[j, p + 1:q + 1]]))
-                cross = float(mac_matrix(shapes[p][:, [i]], shapes[q][:, [j]])[0, 0])
-                out.append(Crossing((i, j), float(s), float(f), own, cross, own >= mac_min,
-                                    (labels[i][p], labels[j][p])))
-    out.sort(key=lambda c: (c.speed_rpm, c.freq_hz))
-    return out
-
-
-def _zone(g, d, k, factor):
-    """Indices (L, R) around ``k`` where the gap is back to ``factor`` times ``g[k]`` (or the sweep ends)."""
-    L = R = k
-    while L > 0 and np.isfinite(g[L - 1]) and g[L] < factor * g[k] and d[L - 1] * d[k] > 0:
-        L -= 1
-    while R < len(g) - 1 and np.isfinite(g[R + 1]) and g[R] < factor * g[k] and d[R + 1] * d[k] > 0:
-        R += 1
-    return L, R
-
-
-def _veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_factor, data):
-    veer, appr = [], []
-    nb, ns = freq.shape
-
-    def mac(a, ka, b, kb):
-        return float(mac_matrix(shapes[ka][:, [a]], shapes[kb][:, [b]])[0, 0])
-
-    for i in range(nb):
-        for j in range(i + 1, nb):
-            fi, fj = freq[i], freq[j]
-            d = fi - fj
-            g = np.abs(d) / (0.5 * (fi + fj))
-            for k in range(1, ns - 1):
-                gk = g[k]
-                if not (np.isfinite(g[k - 1:k + 2]).all() and gk < veer_tol and gk <= g[k - 1]
-                        and gk <= g[k + 1] and (gk < g[k - 1] or gk < g[k + 1]) and d[k - 1] * d[k + 1] > 0):
-                    continue  # not an interior minimum, too wide, or the two cross (sign change)
-                lo_f, hi_f = sorted((fi[k], fj[k]))
-                others = np.delete(freq[:, k], [i, j])
-                if np.any((others > lo_f) & (others < hi_f)):
-                    continue  # not adjacent: a third branch lies between
-                L, R = _zone(g, d, k, zone_factor)
-                partial = bool(g[L] < zone_factor * gk or g[R] < zone_factor * gk)
-                lo, hi = (i, j) if fi[k] < fj[k] else (j, i)
-                # characters are read farther out than the zone, where the two are least mixed
-                L2, R2 = _zone(g, d, k, 10 * zone_factor)
-                exchange = 0.5 * (mac(lo, R2, hi, L2) + mac(hi, R2, lo, L2))
-                mixing = _mixing(shapes[L2][:, lo], shapes[L2][:, hi], shapes[k][:, lo])
-                s_min, gap, fmid, refined = float(S[k]), float(abs(d[k])), float(0.5 * (fi[k] + fj[k])), False
-                if data is not None and abs(int(idx[i, k]) - int(idx[j, k])) == 1:
-                    s_min, gap, fmid, refined = _refine_gap(data, S[k - 1], S[k + 1], min(idx[i, k], idx[j, k]),
-                                                            s_min, gap, fmid)
-                v = Veering((int(lo), int(hi)), s_min, gap, fmid, gap / fmid, (float(S[L]), float(S[R])),
-                            float(exchange), float(mixing), (labels[lo][L2], labels[hi][L2]),
-                            (labels[lo][R2], labels[hi][R2]), refined, partial)
-                (veer if exchange >= exchange_min else appr).append(v)
-    veer.sort(key=lambda v: v.speed_rpm)
-    appr.sort(key=lambda v: v.speed_rpm)
-    return veer, appr
-
-
-def _mixing(u, v, w) -> float:
-    """How evenly ``w`` mixes the characters ``u`` and ``v``: 0 = pure, 1 = half/half.
-
-    ``u, v`` are orthonormalised (Gram-Schmidt) so that their overlap on the
-    observation grid does not count as mixing.
-    """
-    e1 = u / np.linalg.norm(u)
-    v2 = v - e1 * (e1.conj() @ v)
-    if np.linalg.norm(v2) < 1e-12:
-        return 0.0
-    e2 = v2 / np.linalg.norm(v2)
-    a, b = abs(e1.conj() @ w) ** 2, abs(e2.conj() @ w) ** 2
-    return float(2 * min(a, b) / (a + b)) if a + b > 0 else 0.0
-
-
-def _refine_gap(data, s_lo, s_hi, lower, s0, gap0, f0):
-    """Minimise the gap between sorted modes ``lower`` and ``lower + 1`` on ``[s_lo, s_hi]``."""
-    def gap(s):
-        f = data(s).freq
-        return float(f[lower + 1] - f[lower]) if lower + 1 < len(f) else math.inf
-    res = minimize_scalar(gap, bounds=(float(s_lo), float(s_hi)), method="bounded",
-                          options={"xatol": 1e-5 * max(float(s_hi - s_lo), 1e-9)})
-    if not res.success:
-        return s0, gap0, f0, False
-    if res.fun > gap0:  # the sample itself was the better minimum; it has been checked
-        return s0, gap0, f0, True
-    f = data(res.x).freq
-    return float(res.x), float(res.fun), float(0.5 * (f[lower] + f[lower + 1])), True

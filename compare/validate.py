@@ -49,15 +49,16 @@ def _fmt(x, spec=".2f"):
 
 
 # ----------------------------------------------------------------------------- steps
-def step_at_rest(case, report, results, progress):
-    sec = report.add(Section("Natural frequencies at rest: reduced vs FE, with the paper's columns"))
+def step_at_rest(case, progress, folder, state):
+    results = {}
+    sec = (Section("Natural frequencies at rest: reduced vs FE, with the paper's columns"))
     sec.text = ("Each system is solved at 0 rpm by both models; modes are paired by MAC on common observation "
                 "points (repeated cos/sin pairs as subspaces, see docs/compare.md). The paper's Analytical / FEM / "
                 "Experiment values are attached to the matching rows (Tables 3(a), 3(b), 4); 'exact' is the "
                 "Bessel-function annulus (system disk) or the closed-form simply supported plate. Checks apply "
                 "below the band limit, where both models represent every mode.")
     results["at_rest"] = {}
-    out = {}
+    out = state.setdefault("at_rest", {})
     for system in SYSTEMS:
         with progress.step(f"at rest: {system}"):
             r = studies.at_rest(case, system, progress)
@@ -78,7 +79,7 @@ def step_at_rest(case, report, results, progress):
                       studies.max_abs(r.exact_errors_pct("a")), tolerance(case, "exact_reduced_pct"), "%"),
                 Check("disk: FE vs exact", "largest error of the FE disk vs the Bessel annulus",
                       studies.max_abs(r.exact_errors_pct("b")), tolerance(case, "exact_fem_pct"), "%")]
-    return out
+    return [sec], results
 
 
 def _comparison_table(r):
@@ -94,11 +95,11 @@ def _comparison_table(r):
     return header, rows
 
 
-def step_paper_reading(case, report, results, progress):
+def step_paper_reading(case, progress, folder, state):
     with progress.step("paper reading"):
         pr = studies.paper_reading(progress)
-    results["paper_reading"] = pr
-    sec = report.add(Section("How the paper's Analytical column is reproduced (case paper-fit)"))
+    results = {"paper_reading": pr}
+    sec = (Section("How the paper's Analytical column is reproduced (case paper-fit)"))
     sec.text = ("The paper's Analytical column lies below the converged plate-theory values of the printed "
                 "properties (compare the exact column above: with E = 2.5 GPa the clamped-free annulus gives "
                 "(0,0) 448 Hz, (0,1) 428 Hz, where the paper prints 443 and 425). The embedded case paper-fit "
@@ -113,13 +114,15 @@ def step_paper_reading(case, report, results, progress):
     t34 = [r["error_pct"] for r in pr["rows"] if r["table"] in ("3a", "4")]
     sec.checks.append(Check("paper-fit reproduces Tables 3(a), 4", "largest |paper-fit - paper analytical| / paper",
                             studies.max_abs(t34), tolerance(case, "paper_fit_pct"), "%"))
+    return [sec], results
 
 
-def step_campbell(case, report, results, progress, folder, fem_speeds: int = 11):
+def step_campbell(case, progress, folder, state, fem_speeds: int = 11):
     from .campbell import run_campbell
     from diskxval.case import parse_speed_range
     speeds = parse_speed_range(case.speeds.campbell, "speeds.campbell", case.speeds.max_rpm)
-    sec = report.add(Section("Campbell diagram of the full system: reduced (solid) and FE (dashed)"))
+    results = {}
+    sec = (Section("Campbell diagram of the full system: reduced (solid) and FE (dashed)"))
     with progress.step("campbell: reduced"):
         red = run_campbell(case, "full", "reduced", speeds, progress=progress)
     fspeeds = np.linspace(speeds[0], speeds[-1], fem_speeds)
@@ -141,6 +144,7 @@ def step_campbell(case, report, results, progress, folder, fem_speeds: int = 11)
                 + "\n\n".join(lines))
     sec.checks.append(Check("Campbell: reduced vs FE", "largest branch-to-branch frequency difference over the FE "
                             "speeds (branches matched at rest)", err, tolerance(case, "campbell_error_pct"), "%"))
+    return [sec], results
 
 
 def _branch_agreement(tr_a, tr_b) -> float:
@@ -164,7 +168,7 @@ def _branch_agreement(tr_a, tr_b) -> float:
     return worst
 
 
-def step_thickness(case, report, results, progress, folder):
+def step_thickness(case, progress, folder, state):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -173,7 +177,7 @@ def step_thickness(case, report, results, progress, folder):
         red = studies.thickness_sweep(case, hs, progress=progress)
     with progress.step("thickness sweep: FE"):
         fe = studies.thickness_sweep(case, [0.3e-3, 0.4e-3, 0.6e-3, 0.8e-3, 5e-3], model="fem", progress=progress)
-    results["thickness_sweep"] = {"reduced": red, "fem": fe}
+    results = {"thickness_sweep": {"reduced": red, "fem": fe}}
     fig, ax = plt.subplots(figsize=(7, 4.8))
     H = np.array(red["thickness_m"]) * 1e3
     F = np.array(red["full_hz"])
@@ -195,7 +199,7 @@ def step_thickness(case, report, results, progress, folder):
     with atomic_path(folder / "thickness_sweep.png") as tmp:
         fig.savefig(tmp, dpi=120)
     plt.close(fig)
-    sec = report.add(Section("Baseplate thickness (paper Fig. 5)"))
+    sec = Section("Baseplate thickness (paper Fig. 5)")
     sec.figures.append(("thickness_sweep.png", "Lowest frequencies of the full system vs baseplate thickness; dotted: "
                         "rigid base"))
     sec.text = ("Thin plates couple the axial and rocking modes to the plate; as the plate thickens every frequency "
@@ -203,16 +207,17 @@ def step_thickness(case, report, results, progress, folder):
     sec.checks += [Check(f"thick plate -> rigid base ({m})", "largest |full - rotor| / rotor at h_B = 5 mm",
                          studies.rigid_limit_error_pct(s), tolerance(case, "thick_base_pct"), "%")
                    for m, s in (("reduced", red), ("FE", fe))]
+    return [sec], results
 
 
-def step_pivot(case, report, results, progress):
-    sec = report.add(Section("Pivot position: a centre foot decouples axial and rocking motion"))
+def step_pivot(case, progress, folder, state):
+    sec = Section("Pivot position: a centre foot decouples axial and rocking motion")
     out = []
     with progress.step("pivot check"):
         for model in ("reduced", "fem"):
             for rpm in (0.0, 5000.0):
                 out.append(studies.pivot_coupling(case, model, rpm))
-    results["pivot"] = out
+    results = {"pivot": out}
     sec.tables.append(Table(["model", "speed [rpm]", "coupling, centre foot", "coupling, case foot"],
                             [[o["model"], f"{o['speed_rpm']:.0f}", f"{o['coupling_centre']:.2e}",
                               f"{o['coupling_case']:.2e}"] for o in out],
@@ -222,12 +227,13 @@ def step_pivot(case, report, results, progress):
     sec.checks += [Check(f"centre foot decouples ({o['model']}, {o['speed_rpm']:.0f} rpm)",
                          "largest min(axial, rocking) energy share", o["coupling_centre"],
                          tolerance(case, "pivot_coupling")) for o in out]
+    return [sec], results
 
 
-def step_convergence(case, report, results, progress, folder):
+def step_convergence(case, progress, folder, state):
     from diskxval.exact import annulus_frequency
     from .convergence import run_convergence
-    sec = report.add(Section("Convergence studies"))
+    sec = Section("Convergence studies")
 
     def exact(lab):
         return annulus_frequency(case.disk, lab.n, lab.s) if lab.part == "disk" else None
@@ -245,7 +251,7 @@ def step_convergence(case, report, results, progress, folder):
         studies_.append(run_convergence(case, "disk", "fem",
                                         [["fem.element=morley", f"fem.mesh_size={h0 * f!r}"] for f in (2.0, 1.41, 1.0)],
                                         n_track=7, exact=exact, progress=progress))
-    results["convergence"] = [s.to_dict() for s in studies_]
+    results = {"convergence": [s.to_dict() for s in studies_]}
     for k, s in enumerate(studies_):
         name = f"convergence_{k}_{s.model}_{s.system}.png"
         s.plot(folder / name)
@@ -262,12 +268,16 @@ def step_convergence(case, report, results, progress, folder):
     sec.checks.append(Check("Morley order", "|median observed order - 2| over the tracked disk modes",
                             abs(float(np.median(orders)) - 2) if orders else float("nan"),
                             tolerance(case, "fem_order")))
+    return [sec], results
 
 
-def step_images(case, report, results, progress, folder, at_rest):
+def step_images(case, progress, folder, state):
     from .image_checks import verify_mode_image
     from .images import render_pair
-    sec = report.add(Section("Mode shapes: reduced (left) and FE (right)"))
+    sec = Section("Mode shapes: reduced (left) and FE (right)")
+    if "at_rest" not in state:  # images draw the pairs found at rest
+        step_at_rest(case, progress, folder, state)
+    at_rest = state["at_rest"]
     checked = []
     with progress.step("images"):
         for system, limit in (("disk", 7), ("base", 4), ("full", 8)):
@@ -284,17 +294,37 @@ def step_images(case, report, results, progress, folder, at_rest):
                 v = verify_mode_image(top, cmp.modes_a, p.a_index, pair=True, column=0, other=cmp.modes_b)
                 checked.append({"system": system, "image": name, "check_image": str(top.relative_to(folder)),
                                 "label": lab, **{k: (list(x) if isinstance(x, tuple) else x) for k, x in v.items()}})
-    results["images"] = checked
+    results = {"images": checked}
     bad = sum(not c["ok"] for c in checked)
     sec.text = ("Each pair is drawn twice: an oblique view for people and a plan view that the report reads back "
                 "(colour -> sign of w) to count nodal diameters and plate half-waves, checked against the label.")
     sec.checks.append(Check("images show the labelled mode", f"images whose read-back count differs from the label "
                             f"(of {len(checked)})", float(bad), tolerance(case, "image_mismatch")))
+    return [sec], results
 
 
 # ----------------------------------------------------------------------------- entry point
-def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1,
-                 steps=("at_rest", "paper", "campbell", "thickness", "pivot", "convergence", "images")) -> Report:
+STEPS = {"at_rest": step_at_rest, "paper": step_paper_reading, "campbell": step_campbell,
+         "thickness": step_thickness, "pivot": step_pivot, "convergence": step_convergence, "images": step_images}
+#: with --jobs 2 the second group runs in a worker process; images need the at-rest pairs of their own group
+GROUPS = (("at_rest", "images", "paper"), ("campbell", "thickness", "pivot", "convergence"))
+
+
+def run_steps(case: Case, steps, folder, quiet: bool = False) -> dict:
+    """Run ``steps`` in order in this process; returns ``{step: (sections, results, seconds)}``."""
+    progress = Progress(quiet)
+    state: dict = {}
+    out = {}
+    for step in steps:
+        t0 = time.perf_counter()
+        progress.say(f"step {step} ...")
+        sections, results = STEPS[step](case, progress, Path(folder), state)
+        out[step] = (sections, results, time.perf_counter() - t0)
+        progress.say(f"step {step}: {out[step][2]:.1f} s")
+    return out
+
+
+def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, steps=tuple(STEPS)) -> Report:
     """Run every study for ``case`` and write the report folder ``out`` atomically.
 
     Parameters
@@ -304,15 +334,22 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1,
         Output folder (replaced whole at the end).
     progress : Progress
     jobs : int
-        Worker processes (reserved; the studies run in this process today).
+        1: everything in this process; 2: the Campbell/thickness/pivot/convergence group runs in a
+        second process alongside the at-rest/images/paper group.
     steps : sequence of str
-        Which studies to run (all by default).
+        Which studies to run (all by default), from ``STEPS``.
 
     Returns
     -------
     Report
         ``report.passed`` decides the exit code.
     """
+    from diskxval.case import CaseError
+    unknown = [s for s in steps if s not in STEPS]
+    if unknown:
+        raise CaseError(f"--steps {','.join(unknown)}: expected a subset of {', '.join(STEPS)}")
+    if jobs < 1:
+        raise CaseError(f"--jobs = {jobs}: expected >= 1")
     report = Report(f"diskxval validation report: case {case.name}",
                     intro=(f"{case.description} Reduced model: n = 0..{case.reduced.diameters}, "
                            f"{case.reduced.radial} radial functions per n, {case.reduced.plate_modes} plate modes. "
@@ -320,28 +357,25 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1,
                            f"Baseplate edges {case.baseplate.edges} (x=0, y=0, x=La, y=Lb), foot "
                            f"{case.joint.foot * 1e3:g} mm at ({case.joint.xi * 1e3:g}, {case.joint.zeta * 1e3:g}) mm."))
     results: dict = {"case": case.to_dict()}
+    groups = [[s for s in g if s in steps] for g in GROUPS]
     with atomic_dir(out) as folder:
         (folder / "images").mkdir()
         t_all = time.perf_counter()
-        at_rest = None
-        for step in steps:
-            t0 = time.perf_counter()
-            progress.say(f"step {step} ...")
-            if step == "at_rest":
-                at_rest = step_at_rest(case, report, results, progress)
-            elif step == "paper":
-                step_paper_reading(case, report, results, progress)
-            elif step == "campbell":
-                step_campbell(case, report, results, progress, folder)
-            elif step == "thickness":
-                step_thickness(case, report, results, progress, folder)
-            elif step == "pivot":
-                step_pivot(case, report, results, progress)
-            elif step == "convergence":
-                step_convergence(case, report, results, progress, folder)
-            elif step == "images" and at_rest is not None:
-                step_images(case, report, results, progress, folder, at_rest)
-            report.timings[step] = time.perf_counter() - t0
+        done: dict = {}
+        if jobs >= 2 and all(groups):
+            with ProcessPoolExecutor(max_workers=1) as pool:
+                fut = pool.submit(run_steps, case, groups[1], folder, progress.quiet)
+                done.update(run_steps(case, groups[0], folder, progress.quiet))
+                done.update(fut.result())
+        else:
+            done.update(run_steps(case, [s for s in STEPS if s in steps], folder, progress.quiet))
+        for step in STEPS:
+            if step in done:
+                sections, res, secs = done[step]
+                for sec in sections:
+                    report.add(sec)
+                results.update(res)
+                report.timings[step] = secs
         report.timings["total"] = time.perf_counter() - t_all
         report.results = results
         report.write(folder)

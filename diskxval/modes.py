@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import json
 import math
+import weakref
+from functools import lru_cache
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Optional, Protocol, Sequence
 
@@ -74,6 +76,9 @@ class ModeLabel:
 def _apply(mat, vectors):
     if mat is None:
         return None
+    if isinstance(mat, np.ndarray) and not np.iscomplexobj(mat) and np.iscomplexobj(vectors):
+        # real map, complex vectors: two real products are ~2x cheaper than promoting the map to complex
+        return mat @ vectors.real + 1j * (mat @ vectors.imag)
     return np.asarray(mat @ vectors)
 
 
@@ -218,7 +223,7 @@ def _jsonable(obj):
 # ----------------------------------------------------------------------------
 # construction: sorting, normalisation and labels shared by every model
 # ----------------------------------------------------------------------------
-LABEL_NR, LABEL_NT, PLATE_GRID = 24, 64, 41
+LABEL_NR, LABEL_NT, PLATE_GRID = 16, 64, 25
 
 
 def label_grid(case: Case):
@@ -232,6 +237,29 @@ def label_grid(case: Case):
     y = np.linspace(0, p.Lb, PLATE_GRID)
     X, Y = np.meshgrid(x, y, indexing="ij")
     return R, T, X, Y
+
+
+def _label_matrices(observer, system: str, case: Case):
+    """Observation matrices on the label grid, cached per observer (a sweep reuses one observer)."""
+    key = (system, case.disk.a, case.disk.b, case.baseplate.La, case.baseplate.Lb)
+    try:
+        cached = _LABEL_CACHE.get(observer)
+    except TypeError:  # observer not weak-referenceable/hashable: no cache
+        cached = None
+    if cached is not None and cached[0] == key:
+        return cached[1]
+    R, T, X, Y = label_grid(case)
+    mats = (observer.disk(R.ravel(), T.ravel()) if system in ("disk", "rotor", "full") else None,
+            observer.base(X.ravel(), Y.ravel()) if system in ("base", "full") else None,
+            observer.spindle() if system in ("rotor", "full") else None)
+    try:
+        _LABEL_CACHE[observer] = (key, mats)
+    except TypeError:
+        pass
+    return mats
+
+
+_LABEL_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
 def make_modes(model: str, system: str, case: Case, speed_rpm: float, eigenvalues, vectors, observer,
@@ -265,93 +293,102 @@ def make_modes(model: str, system: str, case: Case, speed_rpm: float, eigenvalue
     Modes
     """
     lam = np.asarray(eigenvalues, complex)
-    vec = np.asarray(vectors, complex)
+    vec = np.array(vectors, complex)
     kin = np.clip(np.asarray(kinetic, float).reshape(len(lam), 4), 0, None)
     order = np.lexsort((np.round(lam.real, 9), np.round(lam.imag, 6)))
     lam, vec, kin = lam[order], vec[:, order], kin[order]
     energy = kin / np.where(kin.sum(1, keepdims=True) > 0, kin.sum(1, keepdims=True), 1.0)
 
-    R, T, X, Y = label_grid(case)
-    has_disk = system in ("disk", "rotor", "full")
-    has_base = system in ("base", "full")
-    blocks = []
-    Wd = _apply(observer.disk(R.ravel(), T.ravel()), vec) if has_disk else None
-    Wb = _apply(observer.base(X.ravel(), Y.ravel()), vec) if has_base else None
-    Qs = _apply(observer.spindle(), vec) if system in ("rotor", "full") else None
-    if Wd is not None:
-        blocks.append(Wd)
-    if Wb is not None:
-        blocks.append(Wb)
+    Md, Mb, Ms = _label_matrices(observer, system, case)
+    Wd, Wb, Qs = _apply(Md, vec), _apply(Mb, vec), _apply(Ms, vec)
+    blocks = [w for w in (Wd, Wb) if w is not None]
     if Qs is not None:  # scale tilts by the disk radius so all entries are lengths
         blocks.append(Qs * np.array([1, 1, 1, case.disk.b, case.disk.b])[:, None])
     obs = np.vstack(blocks)
     mag = np.abs(obs)
-    for j in range(vec.shape[1]):
-        k = int(np.flatnonzero(mag[:, j] >= (1 - 1e-6) * mag[:, j].max())[0])
-        phase = obs[k, j] / mag[k, j] if mag[k, j] > 0 else 1.0
-        vec[:, j] /= phase
-        if Wd is not None:
-            Wd[:, j] /= phase
-        if Wb is not None:
-            Wb[:, j] /= phase
-    labels = tuple(_label(Wd[:, j].reshape(R.shape) if Wd is not None else None,
-                          Wb[:, j].reshape(X.shape) if Wb is not None else None,
-                          energy[j], X, Y, case, lam[j]) for j in range(len(lam)))
+    top = mag.max(axis=0)
+    k = np.argmax(mag >= (1 - 1e-6) * top, axis=0)  # first entry within 1e-6 of the largest
+    cols = np.arange(vec.shape[1])
+    phase = np.where(top > 0, obs[k, cols] / np.where(top > 0, mag[k, cols], 1), 1.0)
+    vec /= phase
+    labels = _labels(None if Wd is None else Wd / phase, None if Wb is None else Wb / phase, energy, lam, case)
     return Modes(model, system, float(speed_rpm), lam, vec, observer, energy, labels, case, frame,
                  dict(info or {}))
 
 
 def disk_harmonics(W: np.ndarray) -> np.ndarray:
-    """Fourier coefficients over theta of a (nr, ntheta) field: ``W = sum_k c_k e^{i k theta}``."""
+    """Fourier coefficients over theta (axis 1): ``W = sum_k c_k e^{i k theta}``."""
     return np.fft.fft(W, axis=1) / W.shape[1]
 
 
-def _label(Wd, Wb, energy, X, Y, case, lam) -> ModeLabel:
-    part = PARTS[int(np.argmax(energy))]
-    n = s = 0
-    whirl = "standing"
-    if Wd is not None and np.abs(Wd).max() > 0:
-        c = disk_harmonics(Wd)
-        nt = Wd.shape[1]
-        kmax = nt // 2 - 1
-        r = np.arange(1, Wd.shape[0] + 1)[:, None]  # area weight ~ r
-        power = [np.sum(r * (np.abs(c[:, k]) ** 2 + (np.abs(c[:, -k]) ** 2 if k else 0))) for k in range(kmax)]
-        n = int(np.argmax(power))
-        if n == 0:
-            prof = c[:, 0]
-        else:
-            fwd, bwd = c[:, -n], c[:, n]  # e^{i(wt - n theta)} travels with +theta: forward
-            af, ab = np.linalg.norm(fwd), np.linalg.norm(bwd)
-            rho = (af - ab) / (af + ab)
-            if abs(lam.imag) > 0 and abs(rho) > 0.3:
-                whirl = "forward" if rho > 0 else "backward"
-            prof = fwd if af >= ab else bwd
+def _labels(Wd, Wb, energy, lam, case) -> tuple:
+    """Labels of all modes at once (vectorised over modes: a sweep labels thousands)."""
+    m = len(lam)
+    parts = np.argmax(energy, axis=1) if m else np.zeros(0, int)
+    n = np.zeros(m, int)
+    s = np.zeros(m, int)
+    whirl = np.array(["standing"] * m, dtype=object)
+    if Wd is not None and m:
+        W = Wd.reshape(LABEL_NR, LABEL_NT, m)
+        c = disk_harmonics(W)                                  # (nr, nt, m)
+        kmax = LABEL_NT // 2 - 1
+        r = np.arange(1, LABEL_NR + 1)[:, None, None]          # area weight ~ r
+        p = np.sum(r * np.abs(c) ** 2, axis=0)                 # (nt, m)
+        power = p[:kmax].copy()
+        power[1:] += p[:-kmax:-1]                              # harmonics -1 .. -(kmax-1)
+        n = np.argmax(power, axis=0)
+        cols = np.arange(m)
+        fwd = c[:, (-n) % LABEL_NT, cols]                      # e^{i(wt - n theta)}: forward wave
+        bwd = c[:, n, cols]
+        af, ab = np.linalg.norm(fwd, axis=0), np.linalg.norm(bwd, axis=0)
+        rho = np.where(af + ab > 0, (af - ab) / np.where(af + ab > 0, af + ab, 1), 0.0)
+        moving = (n > 0) & (np.abs(lam.imag) > 0) & (np.abs(rho) > 0.3)
+        whirl[moving & (rho > 0)] = "forward"
+        whirl[moving & (rho < 0)] = "backward"
+        prof = np.where((n == 0) | (af >= ab), fwd, bwd)       # n = 0: fwd is c_0
         s = _sign_changes(prof)
-    plate_mn = None
-    if Wb is not None and np.abs(Wb).max() > 0:
-        plate_mn = _plate_mn(Wb, X, Y, case)
-    return ModeLabel(n=n, s=s, whirl=whirl, part=part, plate_mn=plate_mn)
+        live = np.abs(W).reshape(-1, m).max(axis=0) > 0
+        n, s = np.where(live, n, 0), np.where(live, s, 0)
+    plate_mn = [None] * m
+    if Wb is not None and m:
+        plate_mn = _plate_mn(Wb, case)
+    return tuple(ModeLabel(n=int(n[j]), s=int(s[j]), whirl=str(whirl[j]), part=PARTS[int(parts[j])],
+                           plate_mn=plate_mn[j]) for j in range(m))
 
 
-def _sign_changes(prof: np.ndarray) -> int:
-    phi = 0.5 * np.angle(np.sum(prof**2))
+def _sign_changes(prof: np.ndarray) -> np.ndarray:
+    """Sign changes down each column of a complex (nr, m) profile after its best real rotation."""
+    phi = 0.5 * np.angle(np.sum(prof**2, axis=0))
     q = (prof * np.exp(-1j * phi)).real
-    q = q[np.abs(q) > 0.02 * np.abs(q).max()]
-    return int(np.count_nonzero(np.diff(np.sign(q))))
+    keep = np.abs(q) > 0.02 * np.abs(q).max(axis=0)
+    out = np.zeros(q.shape[1], int)
+    for j in range(q.shape[1]):
+        out[j] = np.count_nonzero(np.diff(np.sign(q[keep[:, j], j])))
+    return out
 
 
-def _plate_mn(Wb, X, Y, case):
-    p = case.baseplate
-    phi = 0.5 * np.angle(np.sum(Wb**2))
-    w = (Wb * np.exp(-1j * phi)).real
-    best, mn = -1.0, (1, 1)
-    for m in range(1, 9):
-        sx = np.sin(m * np.pi * X / p.La)
-        for k in range(1, 9):
-            proj = abs(np.sum(w * sx * np.sin(k * np.pi * Y / p.Lb)))
-            if proj > best * (1 + 1e-9):
-                best, mn = proj, (m, k)
-    return mn
+PLATE_WAVES = 8
+
+
+@lru_cache(maxsize=16)
+def _sine_tables(La: float, Lb: float):
+    """sin(m pi x / La) on the label grid's x (rows m-1) and likewise for y: projections are two products."""
+    x = np.linspace(0, La, PLATE_GRID)
+    y = np.linspace(0, Lb, PLATE_GRID)
+    k = np.arange(1, PLATE_WAVES + 1)[:, None]
+    return np.sin(k * np.pi * x / La), np.sin(k * np.pi * y / Lb)
+
+
+def _plate_mn(Wb, case) -> list:
+    """Half-wave counts (m, n) of each column: the sine product with the largest projection."""
+    m = Wb.shape[1]
+    phi = 0.5 * np.angle(np.sum(Wb**2, axis=0))
+    w = (Wb * np.exp(-1j * phi)).real.reshape(PLATE_GRID, PLATE_GRID, m)
+    sx, sy = _sine_tables(case.baseplate.La, case.baseplate.Lb)
+    proj = np.abs(np.einsum("ax,xyj,by->jab", sx, w, sy, optimize=True)).reshape(m, -1)
+    best = np.argmax(proj, axis=1)  # first maximum in (m, n) order
+    live = np.abs(w).reshape(-1, m).max(axis=0) > 0
+    return [(int(b // PLATE_WAVES) + 1, int(b % PLATE_WAVES) + 1) if live[j] else None for j, b in enumerate(best)]
 
 
 def mass_normalise(vectors: np.ndarray, M) -> np.ndarray:

@@ -7,7 +7,9 @@ Example
 >>> import fem, diskxval
 >>> model = fem.build(diskxval.load_case("paper"), "disk")   # doctest: +SKIP
 >>> modes = model.solve(speed_rpm=0.0)                        # doctest: +SKIP
+>>> fem.export.write_vtu(modes, "disk.vtu")                   # doctest: +SKIP
 """
+from . import export
 from .model import FEModel, build
 
-__all__ = ["build", "FEModel"]
+__all__ = ["build", "FEModel", "export"]

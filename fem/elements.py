@@ -26,8 +26,8 @@ Example
 >>> from skfem import MeshTri, Basis
 >>> from fem.elements import Argyris
 >>> basis = Basis(MeshTri().refined(2), Argyris())
->>> basis.N
-249
+>>> int(basis.N)
+206
 """
 from __future__ import annotations
 
@@ -192,7 +192,7 @@ class Morley(_LocalGlobal, ElementTriMorley):
     Example
     -------
     >>> from skfem import MeshTri, Basis
-    >>> Basis(MeshTri(), Morley()).N
+    >>> int(Basis(MeshTri(), Morley()).N)
     9
     """
 
@@ -208,7 +208,7 @@ class Argyris(_LocalGlobal, ElementTriArgyris):
     Example
     -------
     >>> from skfem import MeshTri, Basis
-    >>> Basis(MeshTri(), Argyris()).N
+    >>> int(Basis(MeshTri(), Argyris()).N)
     29
     """
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from diskxval import CaseError
-from meshes.annulus import annulus
+from meshes.annulus import standard_annulus
 from meshes.check import check_annulus, check_rectangle, read_mesh, snap_to_circles
 from meshes.rectangle import foot_cells, rectangle
 
@@ -53,9 +53,7 @@ def disk_mesh(case):
     user = _user_mesh(case)
     if user is not None and user[0] == "disk":
         return user[1], user[2]
-    h = case.fem.mesh_size
-    # the polygonal circles limit the accuracy (error ~ h_boundary^2, the clamp most): grade towards them
-    return annulus(case.disk.a, case.disk.b, h, h_in=h / 4, h_out=h / 2)
+    return standard_annulus(case.disk.a, case.disk.b, case.fem.mesh_size)
 
 
 def base_mesh(case):

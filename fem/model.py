@@ -25,6 +25,7 @@ from .baseplate import BasePart
 from .disk import DiskPart
 from .geometry import base_mesh, disk_mesh
 from .shapes import FemObserver
+from .threads import single_threaded_blas
 
 FRAMES = ("space", "rotating")
 
@@ -53,6 +54,7 @@ class FEModel:
             data = coupling.assemble(system, case, disk, base)
         self._M, self._C, self._K0 = data["M"], data["C"], data["K0"]
         self._spin = None  # (G1, K2), assembled on the first speed > 0
+        self._basis = None  # (n, RestBasis) for spinning solves
         self.maps, self.layout, self.ndof, self.inertia = data["maps"], data["layout"], data["ndof"], data["inertia"]
         self.info = dict(info, ndof=self.ndof)
         self.observer = FemObserver(self)
@@ -84,7 +86,16 @@ class FEModel:
         G1, K2 = self._spin
         return self._M, self._C, (om * G1).tocsr(), (self._K0 + om**2 * K2).tocsr()
 
-    def solve(self, speed_rpm: float = 0.0, n_modes: int | None = None):
+    def rest_basis(self, n_req: int):
+        """The cached :class:`fem.eigen.RestBasis` for at least ``n_req`` modes."""
+        if self._basis is None or self._basis[0] < n_req:
+            self.matrices(1.0)  # make sure the spin terms exist
+            G1, K2 = self._spin
+            with self.progress.step(f"fem: rest-mode basis {self.system} ({self.ndof} DOFs)"):
+                self._basis = (n_req, eigen.RestBasis(self._M, self._C, self._K0, K2, G1, n_req))
+        return self._basis[1]
+
+    def solve(self, speed_rpm: float = 0.0, n_modes: int | None = None, method: str = "auto"):
         """Lowest modes at a spin speed.
 
         Parameters
@@ -94,6 +105,11 @@ class FEModel:
         n_modes : int, optional
             Modes to report (default ``case.fem.n_modes``); more are computed so
             that a repeated pair is never cut in half (its partner is kept).
+        method : str
+            For spinning or damped systems: ``"projection"`` (default with ``"auto"``;
+            Rayleigh-Ritz on rest modes plus static corrections, built once and reused for
+            every speed, relative frequency error < 1e-6 measured against ``"direct"``)
+            or ``"direct"`` (sparse shift-invert Arnoldi on the linearised problem).
 
         Returns
         -------
@@ -108,25 +124,33 @@ class FEModel:
         if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or not (
                 1 <= n_modes <= self.ndof - 3):
             raise CaseError(f"n_modes = {n_modes!r}: expected an integer 1 <= n_modes <= {self.ndof - 3} (ndof - 3)")
+        if method not in ("auto", "projection", "direct"):
+            raise CaseError(f"method = {method!r}: expected auto, projection or direct")
         M, C, G, K = self.matrices(speed_rpm)
         n_req = min(n_modes + max(6, n_modes // 2), self.ndof - 2)
         t0 = time.perf_counter()
-        with self.progress.step(f"fem: eigen {self.system} ({self.ndof} DOFs, {speed_rpm:g} rpm)"):
+        with self.progress.step(f"fem: eigen {self.system} ({self.ndof} DOFs, {speed_rpm:g} rpm)"), \
+                single_threaded_blas():
             if G.nnz == 0 and C.nnz == 0:
                 w2, V = eigen.solve_symmetric(K, M, n_req)
                 lam = 1j * np.sqrt(np.clip(w2, 0, None)) + 0j
                 lam = np.where(w2 < 0, np.sqrt(np.abs(w2)) + 0j, lam)  # negative: unstable, real lambda
-            else:
+            elif method == "direct":
                 sigma = -2 * np.pi * 10.0 if self._floating else 0.0
                 lam, V = eigen.solve_gyroscopic(M, C + G, K, n_req, sigma=sigma)
+            else:
+                lam, V = self.rest_basis(n_req).solve(self.case.omega(speed_rpm), n_req)
         t_eig = time.perf_counter() - t0
         order = np.argsort(lam.imag, kind="stable")
         lam, V = lam[order], V[:, order]
         m = min(n_modes, len(lam))
-        if m < len(lam) and abs(lam.imag[m] - lam.imag[m - 1]) <= 1e-6 * max(abs(lam.imag[m]), 1.0):
-            m += 1  # keep both members of a repeated pair
+        tol = self.case.compare.cluster_tol  # the comparison's notion of a repeated cluster
+        while m < len(lam) and abs(lam.imag[m] - lam.imag[m - 1]) <= tol * max(abs(lam.imag[m]), 1.0):
+            m += 1  # keep every member of a repeated pair/cluster
         lam, V = lam[:m], mass_normalise(V[:, :m], M)
-        info = dict(self.info, t_eigen=t_eig, n_requested=n_req)
+        info = dict(self.info, t_eigen=t_eig, n_requested=n_req,
+                    solver="symmetric" if G.nnz == 0 and C.nnz == 0 else ("direct" if method == "direct" else
+                                                                           "projection"))
         return make_modes("fem", self.system, self.case, speed_rpm, lam, V, self.observer, self.kinetic(V),
                           frame=self.frame, info=info)
 
@@ -198,6 +222,11 @@ def build(case, system: str, progress: Progress = SILENT, frame: str = "space") 
                         "system 'disk' only")
     element = case.fem.element
     info = {"element": element, "mesh_size": case.fem.mesh_size, "mesh": case.fem.mesh or None}
+    with single_threaded_blas():
+        return _build(case, system, progress, frame, element, info)
+
+
+def _build(case, system, progress, frame, element, info):
     disk = base = None
     t0 = time.perf_counter()
     if system in ("disk", "rotor", "full"):

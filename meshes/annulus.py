@@ -131,3 +131,18 @@ def orient(p: np.ndarray, t: np.ndarray) -> np.ndarray:
     neg = d1[0] * d2[1] - d1[1] * d2[0] < 0
     t[1, neg], t[2, neg] = t[2, neg], t[1, neg].copy()
     return t
+
+
+def standard_annulus(a: float, b: float, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """The FE model's disk mesh for a size h: rings graded to h/4 at the clamp and h/2 at the rim.
+
+    The polygonal circles limit the accuracy (error ~ (boundary spacing)^2, the clamp the
+    most), so the boundary rings are finer than the interior.
+
+    Example
+    -------
+    >>> p, t = standard_annulus(5.5e-3, 23e-3, 3e-3)
+    >>> int(np.isclose(np.hypot(*p), 5.5e-3).sum())  # ceil(2 pi a / (h/4)) nodes on the clamp
+    47
+    """
+    return annulus(a, b, h, h_in=h / 4, h_out=h / 2)

@@ -19,6 +19,8 @@ True
 """
 from __future__ import annotations
 
+import contextlib
+import io
 from pathlib import Path
 
 import numpy as np
@@ -78,9 +80,12 @@ def read_mesh(path) -> tuple[np.ndarray, np.ndarray]:
     if not path.exists():
         raise CaseError(f"mesh {path}: no such file")
     try:
-        m = meshio.read(str(path))
-    except Exception as exc:  # meshio raises many types; the user needs one line
-        raise CaseError(f"mesh {path}: meshio cannot read it ({type(exc).__name__}: {exc})".splitlines()[0]) from None
+        # meshio prints its own messages and calls sys.exit() on some unreadable files
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            m = meshio.read(str(path))
+    except (Exception, SystemExit) as exc:  # many types; the user needs one line
+        text = f"{type(exc).__name__}: {exc}" if not isinstance(exc, SystemExit) else "unreadable file"
+        raise CaseError(f"mesh {path}: meshio cannot read it ({text})".splitlines()[0]) from None
     kinds = sorted({c.type for c in m.cells} - IGNORED - {"triangle"})
     if kinds:
         raise CaseError(f"mesh {path}: expected triangles only, found {', '.join(kinds)} cells")

@@ -42,6 +42,7 @@ class Assembly:
 
     @property
     def ndof(self) -> int:
+        """Number of generalised coordinates."""
         return self.M.shape[0]
 
     def matrices(self, omega: float):

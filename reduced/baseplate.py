@@ -33,6 +33,7 @@ class PlateBasis:
 
     @property
     def size(self) -> int:
+        """Number of kept plate functions."""
         return len(self.pairs)
 
     def evaluate(self, x, y, dx: int = 0, dy: int = 0) -> np.ndarray:
@@ -119,7 +120,6 @@ def build_plate(plate, count: int) -> PlateBasis:
         if max(max(i for i, _ in pairs), max(j for _, j in pairs)) < nfun - 1:
             break
         nfun += 4
-    P = len(pairs)
     pi = np.array([i for i, _ in pairs])
     pj = np.array([j for _, j in pairs])
     sx = lambda A: A[np.ix_(pi, pi)]
@@ -130,5 +130,4 @@ def build_plate(plate, count: int) -> PlateBasis:
              + 2 * (1 - nu) * sx(Ax[1]) * sy(Ay[1]))
     K = 0.5 * (K + K.T)
     M = 0.5 * (M + M.T)
-    del P
     return PlateBasis(plate, fx, fy, pairs, M, K)

@@ -32,12 +32,14 @@ def _basis(lam: float, s: np.ndarray, order: int) -> np.ndarray:
 
 
 def _boundary_matrix(lam: float, left: str, right: str) -> np.ndarray:
+    """4x4 rows of the vanishing derivatives at s = 0 (``left``) and s = 1 (``right``)."""
     rows = [_basis(lam, np.array([0.0]), o)[:, 0] for o in _BC[left]]
     rows += [_basis(lam, np.array([1.0]), o)[:, 0] for o in _BC[right]]
     return np.array(rows)
 
 
 def _det(lam, left, right):
+    """Frequency determinant; its roots are the beam wavenumbers ``lam``."""
     return np.linalg.det(_boundary_matrix(lam, left, right))
 
 

@@ -56,6 +56,7 @@ class DiskBlocks:
 
     @property
     def nd(self) -> int:
+        """Number of disk elastic coordinates."""
         return len(self.dofs)
 
 

@@ -24,6 +24,11 @@ from .observer import ReducedObserver
 from .solve import GroupSolver, Solver
 
 
+def _rpm(speed_rpm):
+    """Python number from a numpy scalar (``Case.omega`` accepts only int/float)."""
+    return speed_rpm.item() if isinstance(speed_rpm, np.generic) else speed_rpm
+
+
 class ReducedModel:
     """Assembled assumed-mode model of one system of a case.
 
@@ -53,10 +58,12 @@ class ReducedModel:
 
     @property
     def ndof(self) -> int:
+        """Number of generalised coordinates."""
         return self.assembly.ndof
 
     @property
     def settings(self) -> dict:
+        """The settings that define the discretisation (stored in ``Modes.info``)."""
         st = self.case.reduced
         return dict(diameters=st.diameters, radial=st.radial, plate_modes=st.plate_modes,
                     foot=self.case.joint.foot, edges=self.case.baseplate.edges)
@@ -78,7 +85,7 @@ class ReducedModel:
         -------
         M, C, G, K : ndarray
         """
-        omega = self.case.omega(speed_rpm)
+        omega = self.case.omega(_rpm(speed_rpm))
         a = self.assembly
         if frame == "space":
             return a.matrices(omega)
@@ -89,8 +96,10 @@ class ReducedModel:
         raise CaseError(f"frame = {frame!r}: expected 'space' or 'rotating'")
 
     def _modes(self, speed_rpm, lam, V, frame, t_solve):
+        """Energy shares and ``make_modes`` (labels, phase) for a raw solution."""
         kin = kinetic_shares(self.assembly, self.case, V)
-        info = dict(ndof=self.ndof, settings=self.settings, assembly_s=self.assembly_time, solve_s=t_solve)
+        info = dict(ndof=self.ndof, settings=self.settings, groups=[len(g) for g in self.assembly.groups],
+                    assembly_s=self.assembly_time, solve_s=t_solve)
         with single_thread():  # make_modes' (npoints x ndof) products are small too
             return make_modes(model="reduced", system=self.system, case=self.case, speed_rpm=speed_rpm,
                           eigenvalues=lam, vectors=V, observer=self.observer, kinetic=kin, frame=frame,
@@ -98,7 +107,7 @@ class ReducedModel:
 
     def eigen(self, speed_rpm: float = 0.0, frame: str = "space"):
         """Raw eigen-solution (no labels): ``lam`` (Im >= 0) and ``V`` (``v^H M v = 1``), unsorted."""
-        omega = self.case.omega(speed_rpm)
+        omega = self.case.omega(_rpm(speed_rpm))
         with single_thread():
             if frame == "space":
                 return self.solver.solve(omega)
@@ -136,7 +145,7 @@ class ReducedModel:
         list of diskxval.Modes
         """
         with single_thread():
-            return [self.solve(float(s)) for s in speeds_rpm]
+            return [self.solve(_rpm(s)) for s in speeds_rpm]
 
 
 def build(case, system: str) -> ReducedModel:

@@ -27,6 +27,7 @@ class ReducedObserver:
         self._cache = {}
 
     def _cached(self, key, make):
+        """Evaluate ``make()`` once per point set; results are read-only."""
         key = (key[0],) + tuple(np.ascontiguousarray(k).tobytes() for k in key[1:])
         if key not in self._cache:
             if len(self._cache) > 16:

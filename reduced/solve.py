@@ -26,6 +26,13 @@ import scipy.linalg as sla
 ZERO_TOL = 1e-7
 
 
+def _undamped(w):
+    """``lambda = -sigma + i omega`` with ``sigma = +0`` exactly (so damping ratios print as 0, not -0)."""
+    lam = np.empty(len(w), complex)
+    lam.real, lam.imag = -0.0, w
+    return lam
+
+
 class GroupSolver:
     """Eigen-solver of one decoupled group with its mass factorisation cached.
 
@@ -57,9 +64,9 @@ class GroupSolver:
         K = self.K0 + omega**2 * self.K2
         if not self.damped and (omega == 0 or not self.gyro):
             mu, U = np.linalg.eigh(K)
-            lam = np.where(mu >= 0, 1j * np.sqrt(np.abs(mu)), np.sqrt(np.abs(mu)) + 0j)
+            lam = np.where(mu >= 0, _undamped(np.sqrt(np.abs(mu))), np.sqrt(np.abs(mu)) + 0j)
             scale = np.abs(lam).max() if n else 1.0
-            lam = np.where(np.abs(lam) < ZERO_TOL * scale, 0j, lam)
+            lam = np.where(np.abs(lam) < ZERO_TOL * scale, _undamped(np.zeros(n)), lam)
             return lam, (self.T @ U).astype(complex)
         G = omega * self.G1
         if not self.damped:
@@ -72,7 +79,7 @@ class GroupSolver:
                 w, X = np.linalg.eigh(-1j * A)
                 keep = w > 0
                 U = sla.solve_triangular(Lk.T, X[:n, keep], lower=False)
-                return 1j * w[keep], self._vectors(U)
+                return _undamped(w[keep]), self._vectors(U)
         A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -(self.C + G)]])
         ev, X = np.linalg.eig(A)
         return self._select(ev, X[:n])
@@ -83,6 +90,7 @@ class GroupSolver:
         return self.T @ U
 
     def _select(self, ev, U):
+        """Keep one root per mode from a general eigen-solution (module docstring)."""
         scale = np.abs(ev).max() if ev.size else 1.0
         tol = ZERO_TOL * scale
         zero = np.abs(ev) < tol

@@ -79,10 +79,12 @@ def test_unmatched_family_is_reported_not_dropped(case):
     assert [u["label"] for u in miss] == ["(0,2) disk standing"] * 2
     # the nearest b modes (540 and 1310 Hz) are 44 % and 27 % away from 960 Hz, beyond freq_tol = 25 %
     assert all(u["reason"] == "no b mode within freq_tol = 0.25" for u in miss)
-    # with a looser tolerance the reason becomes the shape: (0,2) is orthogonal to the rest, best MAC < 1e-6
+    # with a looser tolerance the reason becomes the shape: only the (1,2) family shares n = 2, and the toy's
+    # radial profiles R_0, R_1 overlap weakly (MAC 0.041), far below the floor
     loose = compare_modes(a, b, case, freq_tol=0.6)
     miss = [u for u in loose.unpaired if u["side"] == "a"]
-    assert len(miss) == 2 and max(u["best_mac"] for u in miss) < 1e-6
+    assert len(miss) == 2 and max(u["best_mac"] for u in miss) == pytest.approx(0.0408, abs=1e-3)
+    assert {b.labels[u["best_index"]].text for u in miss} == {"(1,2) disk standing"}
     assert all("mac_floor" in u["reason"] for u in miss)
     assert cmp.summary["n_unpaired_a"] == 2
     # and the table shows them, with the missing side blank

@@ -103,3 +103,31 @@ def test_patch_average_tends_to_point_value():
     np.testing.assert_allclose(tiny, point, rtol=1e-8, atol=1e-8 * np.abs(point).max())
     direct = np.vstack([pb.evaluate([0.03], [0.02], dx, dy)[0] for dx, dy in ((0, 0), (1, 0), (0, 1))])
     np.testing.assert_allclose(point, direct, rtol=1e-12, atol=1e-12 * np.abs(point).max())
+
+
+def test_observer_contract_and_clamp_kinematics():
+    # physics.md sign conventions, exact to round-off: at r = a, W = z + a(sin θ θx − cos θ θy) and
+    # dW/dr = sin θ θx − cos θ θy (elastic part clamped); None for parts a system lacks.
+    case = load_case("paper", ["reduced.radial=3", "reduced.plate_modes=6"])
+    model = reduced.build(case, "full")
+    obs = model.observer
+    sl = model.assembly.slices["spindle"]
+    rng = np.random.default_rng(1)
+    q = rng.standard_normal(model.ndof)
+    th = np.linspace(0, 2 * np.pi, 7)
+    a = case.disk.a
+    z, x, y, tx, ty = q[sl]
+    W = obs.disk(np.full_like(th, a), th) @ q
+    np.testing.assert_allclose(W, z + a * (np.sin(th) * tx - np.cos(th) * ty), rtol=1e-12, atol=1e-14)
+    h = 1e-10  # one-sided difference: w_D ~ (r-a)^2 gives an O(h/(b-a)^2) ~ 1e-5 error, round-off ~1e-6
+    dW = (obs.disk(np.full_like(th, a + h), th) @ q - W) / h
+    np.testing.assert_allclose(dW, np.sin(th) * tx - np.cos(th) * ty, atol=1e-4 * np.abs(q).max())
+    S = obs.spindle()
+    assert S.shape == (5, model.ndof)
+    np.testing.assert_array_equal(S @ q, q[sl])
+    assert obs.base(np.array([0.0, case.baseplate.La]), np.array([0.01, 0.02])).shape == (2, model.ndof)
+    # clamped edges: the plate does not move on its boundary
+    assert np.max(np.abs(obs.base(np.array([0.0, case.baseplate.La]), np.array([0.01, 0.02])) @ q)) < 1e-10
+    disk_only = reduced.build(case, "disk").observer
+    assert disk_only.base(np.array([0.01]), np.array([0.01])) is None and disk_only.spindle() is None
+    assert reduced.build(case, "base").observer.disk(np.array([0.01]), np.array([0.0])) is None

@@ -1,0 +1,160 @@
+"""Benchmark of the FE model: size and time tables, and time to reach an accuracy.
+
+Run ``python benchmarks/bench_fem.py`` (a few minutes; up to ~300k DOFs) or
+``python benchmarks/bench_fem.py --quick`` (under a minute, up to ~30k DOFs).
+
+Tables printed:
+
+1. scaling -- DOFs vs mesh size for the disk system, assembly, factorisation
+   (SuperLU, MMD_AT_PLUS_A vs the default COLAMD ordering while small enough),
+   and eigen-solve times (10 modes at rest);
+2. accuracy -- worst relative error of the ten lowest disk frequencies against
+   the exact annulus (diskxval.exact), per mesh, and with Richardson
+   extrapolation over two meshes h, h/2; wall time includes both;
+3. full system -- worst relative error of the twelve lowest ``full`` frequencies
+   against a fine Argyris reference, and time;
+4. paper defaults -- build + solve at rest of every system with ``case.fem``.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import fem  # noqa: E402
+from diskxval import load_case  # noqa: E402
+from diskxval.exact import annulus_frequency  # noqa: E402
+from fem import eigen  # noqa: E402
+from fem.extrapolate import richardson  # noqa: E402
+from fem.threads import single_threaded_blas  # noqa: E402
+
+
+def exact_ten(disk) -> np.ndarray:
+    """The ten lowest exact frequencies with their cos/sin multiplicity."""
+    rows = []
+    for n in range(10):
+        for s in range(3):
+            f = annulus_frequency(disk, n, s)
+            rows += [f] if n == 0 else [f, f]
+    return np.sort(rows)[:10]
+
+
+def timed(fn):
+    t0 = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t0
+
+
+def scaling(case, max_dofs: int) -> list[str]:
+    lines = ["Table 1: scaling, system disk, 10 modes at rest (times in s)",
+             f"{'element':<8} {'h [mm]':>7} {'DOFs':>8} {'assembly':>9} {'factor':>7} {'colamd':>7} "
+             f"{'eigen':>7} {'nnz(LU)/n':>9}"]
+    for element, sizes in (("morley", (1.5e-3, 0.75e-3, 0.4e-3, 0.2e-3, 0.15e-3)),
+                           ("argyris", (3e-3, 1.5e-3, 0.75e-3, 0.5e-3, 0.3e-3))):
+        for h in sizes:
+            c = case.with_overrides([f"fem.element={element}", f"fem.mesh_size={h}"])
+            model, t_asm = timed(lambda: fem.build(c, "disk"))
+            M, _, _, K = model.matrices(0.0)
+            S = eigen._scaling(K)
+            A = (S @ K @ S - eigen.SHIFT * (S @ M @ S)).tocsc()
+            import scipy.sparse.linalg as sla
+            with single_threaded_blas():
+                lu, t_fac = timed(lambda: sla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+                                                   options=dict(SymmetricMode=True)))
+                t_col = timed(lambda: sla.splu(A, permc_spec="COLAMD"))[1] if model.ndof < 60000 else float("nan")
+                _, t_eig = timed(lambda: model.solve(0.0, n_modes=10))
+            lines.append(f"{element:<8} {h * 1e3:>7.2f} {model.ndof:>8d} {t_asm:>9.2f} {t_fac:>7.2f} {t_col:>7.2f} "
+                         f"{t_eig:>7.2f} {(lu.L.nnz + lu.U.nnz) / model.ndof:>9.0f}")
+            print(lines[-1], flush=True)
+            del lu, A, model
+            if model_too_big(M.shape[0], max_dofs):
+                break
+    return lines
+
+
+def model_too_big(ndof: int, max_dofs: int) -> bool:
+    return ndof >= max_dofs
+
+
+def accuracy(case, quick: bool) -> list[str]:
+    ref = exact_ten(case.disk)
+    lines = ["Table 2: ten lowest disk frequencies vs the exact annulus (worst relative error)",
+             f"{'element':<8} {'h [mm]':>7} {'DOFs':>8} {'time [s]':>9} {'error':>9} {'Richardson':>11} {'time [s]':>9}"]
+    for element, sizes in (("morley", (1.5e-3, 0.75e-3) if quick else (1.5e-3, 0.75e-3, 0.375e-3)),
+                           ("argyris", (3e-3, 1.5e-3, 1.2e-3) if quick else (3e-3, 1.5e-3, 1.2e-3, 0.75e-3))):
+        prev = None
+        for h in sizes:
+            c = case.with_overrides([f"fem.element={element}", f"fem.mesh_size={h}"])
+
+            def run():
+                return fem.build(c, "disk").solve(0.0, n_modes=10)
+            modes, t = timed(run)
+            f = modes.frequency_hz[:10]
+            err = np.abs(f / ref - 1).max()
+            rich, t_rich = "", ""
+            if prev is not None and abs(prev[0] / h - 2) < 1e-9:
+                fr = richardson(prev[1], f)
+                rich, t_rich = f"{np.abs(fr / ref - 1).max():>11.2e}", f"{prev[2] + t:>9.2f}"
+            lines.append(f"{element:<8} {h * 1e3:>7.2f} {len(modes.vectors):>8d} {t:>9.2f} {err:>9.2e} "
+                         f"{rich:>11} {t_rich:>9}")
+            print(lines[-1], flush=True)
+            prev = (h, f, t)
+    return lines
+
+
+def full_system(case, quick: bool) -> list[str]:
+    ref_h = 1.0e-3 if quick else 0.75e-3
+    c = case.with_overrides(["fem.element=argyris", f"fem.mesh_size={ref_h}"])
+    ref, t_ref = timed(lambda: fem.build(c, "full").solve(0.0, n_modes=12).frequency_hz[:12])
+    lines = [f"Table 3: system full, twelve lowest frequencies vs Argyris h = {ref_h * 1e3:g} mm ({t_ref:.1f} s)",
+             f"{'element':<8} {'h [mm]':>7} {'DOFs':>8} {'time [s]':>9} {'error':>9}"]
+    for element, h in (("morley", 1.5e-3), ("morley", 0.75e-3), ("argyris", 4e-3), ("argyris", 3e-3),
+                       ("argyris", 1.5e-3)):
+        cc = case.with_overrides([f"fem.element={element}", f"fem.mesh_size={h}"])
+        modes, t = timed(lambda: fem.build(cc, "full").solve(0.0, n_modes=12))
+        err = np.abs(modes.frequency_hz[:12] / ref - 1).max()
+        lines.append(f"{element:<8} {h * 1e3:>7.2f} {len(modes.vectors):>8d} {t:>9.2f} {err:>9.2e}")
+        print(lines[-1], flush=True)
+    return lines
+
+
+def defaults(case) -> list[str]:
+    lines = [f"Table 4: paper defaults (element {case.fem.element}, mesh_size {case.fem.mesh_size * 1e3:g} mm, "
+             f"{case.fem.n_modes} modes)",
+             f"{'system':<7} {'DOFs':>8} {'build [s]':>10} {'rest [s]':>9} {'5000 rpm [s]':>13} {'next speed [s]':>15}"]
+    for system in ("disk", "base", "rotor", "full"):
+        model, t_b = timed(lambda: fem.build(case, system))
+        _, t_0 = timed(lambda: model.solve(0.0))
+        _, t_5 = timed(lambda: model.solve(5000.0))
+        _, t_6 = timed(lambda: model.solve(6000.0))
+        lines.append(f"{system:<7} {model.ndof:>8d} {t_b:>10.2f} {t_0:>9.2f} {t_5:>13.2f} {t_6:>15.2f}")
+        print(lines[-1], flush=True)
+    return lines
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="stop at ~30k DOFs; coarser references")
+    ap.add_argument("--only", choices=("scaling", "accuracy", "full", "defaults"), help="one table")
+    args = ap.parse_args(argv)
+    case = load_case("paper")
+    tables = {"scaling": lambda: scaling(case, 30000 if args.quick else 300000),
+              "accuracy": lambda: accuracy(case, args.quick),
+              "full": lambda: full_system(case, args.quick),
+              "defaults": lambda: defaults(case)}
+    out = []
+    for name, fn in tables.items():
+        if args.only and name != args.only:
+            continue
+        out += fn() + [""]
+    print("\n".join(out))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,302 @@
+"""Events along tracked Campbell branches: crossings and veerings (and what they are made of).
+
+Used by :func:`compare.tracking.track` once the branches are known:
+
+* a **crossing** is a sign change of the frequency difference of two branches
+  (ties at a sample are bridged over);
+* a **veering** is an interior local minimum of the relative gap of two
+  frequency-adjacent branches, below ``veer_tol``, whose characters are
+  exchanged across it; its speed and gap are refined by a bounded scalar
+  minimisation of the gap between the two sorted modes, with extra solves.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from .mac import mac_matrix
+
+
+@dataclass(frozen=True)
+class Veering:
+    """A veering (or, with low ``exchange``, a close approach) of two branches.
+
+    Attributes
+    ----------
+    branches : tuple of int
+        Lower and upper branch at the minimum.
+    speed_rpm, gap_hz : float
+        Speed of the minimum gap and the gap [Hz] (refined when ``refined``).
+    freq_hz : float
+        Mean frequency of the two at the minimum.
+    gap_rel : float
+        ``gap / freq``.
+    zone_rpm : tuple of float
+        Speeds where the gap is back to ``zone_factor`` times its minimum.
+    exchange : float
+        Mean MAC of each branch after the zone with the other branch before
+        it: ~1 for a full exchange of character, ~0 for none.
+    mixing : float
+        At the minimum, ``2 min(a, b) / (a + b)`` with ``a, b`` the MACs of the
+        lower branch with the two incoming shapes: 1 = half/half.
+    labels_before, labels_after : tuple of str
+        Labels of (lower, upper) at the zone edges.
+    refined, partial : bool
+        Minimum refined with extra solves; zone cut by the end of the sweep.
+    """
+    branches: tuple
+    speed_rpm: float
+    gap_hz: float
+    freq_hz: float
+    gap_rel: float
+    zone_rpm: tuple
+    exchange: float
+    mixing: float
+    labels_before: tuple = ()
+    labels_after: tuple = ()
+    refined: bool = False
+    partial: bool = False
+
+    def to_dict(self) -> dict:
+        return {"branches": list(self.branches), "speed_rpm": self.speed_rpm, "gap_hz": self.gap_hz,
+                "freq_hz": self.freq_hz, "gap_rel": self.gap_rel, "zone_rpm": list(self.zone_rpm),
+                "exchange": self.exchange, "mixing": self.mixing, "labels_before": list(self.labels_before),
+                "labels_after": list(self.labels_after), "refined": self.refined, "partial": self.partial}
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """Two branches whose frequencies cross while each keeps its shape.
+
+    Attributes
+    ----------
+    branches : tuple of int
+    speed_rpm, freq_hz : float
+        Linear interpolation of the zero of the frequency difference.
+    mac_own : float
+        Smallest step MAC of the two branches across the crossing (~1 if clean).
+    mac_cross : float
+        MAC of one branch before with the other after (~0 if clean).
+    clean : bool
+        ``mac_own >= mac_min`` and, if verified, ``mac_at_crossing >= mac_min``;
+        otherwise the crossing may be an unresolved veering.
+    labels : tuple of str
+    mac_at_crossing : float
+        Smaller MAC of the two branches with the modes solved at the crossing
+        speed (NaN if not verified).
+    """
+    branches: tuple
+    speed_rpm: float
+    freq_hz: float
+    mac_own: float
+    mac_cross: float
+    clean: bool
+    labels: tuple = ()
+    mac_at_crossing: float = float("nan")
+
+    def to_dict(self) -> dict:
+        return {"branches": list(self.branches), "speed_rpm": self.speed_rpm, "freq_hz": self.freq_hz,
+                "mac_own": self.mac_own, "mac_cross": self.mac_cross, "clean": self.clean,
+                "labels": list(self.labels),
+                "mac_at_crossing": None if math.isnan(self.mac_at_crossing) else self.mac_at_crossing}
+
+
+@dataclass(frozen=True)
+class Ambiguity:
+    """A speed step whose assignment stayed uncertain after refinement.
+
+    Attributes
+    ----------
+    speed_from, speed_to : float
+    branches : tuple of int
+    macs : tuple of float
+        Assigned MACs of those branches.
+    rivals : tuple of float
+        Best alternative MAC of each.
+    reason : str
+    """
+    speed_from: float
+    speed_to: float
+    branches: tuple
+    macs: tuple
+    rivals: tuple
+    reason: str
+
+    def to_dict(self) -> dict:
+        return {"speed_from": self.speed_from, "speed_to": self.speed_to, "branches": list(self.branches),
+                "macs": list(self.macs), "rivals": list(self.rivals), "reason": self.reason}
+
+
+def find_crossings(S, freq, mac_step, shapes, labels, mac_min, verified, tie_tol):
+    out = []
+    nb = freq.shape[0]
+    for i in range(nb):
+        for j in range(i + 1, nb):
+            d = freq[i] - freq[j]
+            # a tie at a sample (a degenerate pair, or a crossing landing on a sample) is bridged over
+            d = np.where(np.abs(d) <= tie_tol * 0.5 * np.abs(freq[i] + freq[j]), 0.0, d)
+            nz = np.flatnonzero(np.isfinite(d) & (d != 0))
+            for p, q in zip(nz[:-1], nz[1:]):
+                if d[p] * d[q] > 0:
+                    continue
+                t = d[p] / (d[p] - d[q])
+                s = S[p] + t * (S[q] - S[p])
+                f = freq[i, p] + t * (freq[i, q] - freq[i, p])
+                own = float(np.nanmin(np.r_[mac_step[i, p + 1:q + 1], mac_step[j, p + 1:q + 1]]))
+                cross = float(mac_matrix(shapes[p][:, [i]], shapes[q][:, [j]])[0, 0])
+                at = [m for (b1, b2, sx), m in verified.items() if {b1, b2} == {i, j} and S[p] <= sx <= S[q]]
+                mac_at = float(min(at)) if at else float("nan")
+                clean = own >= mac_min and (not at or mac_at >= mac_min)
+                out.append(Crossing((i, j), float(s), float(f), own, cross, bool(clean),
+                                    (labels[i][p], labels[j][p]), mac_at))
+    out.sort(key=lambda c: (c.speed_rpm, c.freq_hz))
+    return out
+
+
+def _zone(g, d, k, factor):
+    """Indices (L, R) around ``k`` where the gap is back to ``factor`` times ``g[k]`` (or the sweep ends)."""
+    L = R = k
+    while L > 0 and np.isfinite(g[L - 1]) and g[L] < factor * g[k] and d[L - 1] * d[k] > 0:
+        L -= 1
+    while R < len(g) - 1 and np.isfinite(g[R + 1]) and g[R] < factor * g[k] and d[R + 1] * d[k] > 0:
+        R += 1
+    return L, R
+
+
+def find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_factor, data):
+    veer, appr = [], []
+    nb, ns = freq.shape
+
+    def mac(a, ka, b, kb):
+        return float(mac_matrix(shapes[ka][:, [a]], shapes[kb][:, [b]])[0, 0])
+
+    for i in range(nb):
+        for j in range(i + 1, nb):
+            fi, fj = freq[i], freq[j]
+            d = fi - fj
+            g = np.abs(d) / (0.5 * (fi + fj))
+            for k in range(1, ns - 1):
+                gk = g[k]
+                if not (np.isfinite(g[k - 1:k + 2]).all() and gk < veer_tol and gk <= g[k - 1]
+                        and gk <= g[k + 1] and (gk < g[k - 1] or gk < g[k + 1]) and d[k - 1] * d[k + 1] > 0):
+                    continue  # not an interior minimum, too wide, or the two cross (sign change)
+                lo_f, hi_f = sorted((fi[k], fj[k]))
+                others = np.delete(freq[:, k], [i, j])
+                if np.any((others > lo_f) & (others < hi_f)):
+                    continue  # not adjacent: a third branch lies between
+                L, R = _zone(g, d, k, zone_factor)
+                partial = bool(g[L] < zone_factor * gk or g[R] < zone_factor * gk)
+                lo, hi = (i, j) if fi[k] < fj[k] else (j, i)
+                # characters are read farther out than the zone, where the two are least mixed
+                L2, R2 = _zone(g, d, k, 10 * zone_factor)
+                exchange = 0.5 * (mac(lo, R2, hi, L2) + mac(hi, R2, lo, L2))
+                mixing = _mixing(shapes[L2][:, lo], shapes[L2][:, hi], shapes[k][:, lo])
+                s_min, gap, fmid, refined = float(S[k]), float(abs(d[k])), float(0.5 * (fi[k] + fj[k])), False
+                if data is not None and abs(int(idx[i, k]) - int(idx[j, k])) == 1:
+                    s_min, gap, fmid, refined = _refine_gap(data, S[k - 1], S[k + 1], min(idx[i, k], idx[j, k]),
+                                                            s_min, gap, fmid)
+                v = Veering((int(lo), int(hi)), s_min, gap, fmid, gap / fmid, (float(S[L]), float(S[R])),
+                            float(exchange), float(mixing), (labels[lo][L2], labels[hi][L2]),
+                            (labels[lo][R2], labels[hi][R2]), refined, partial)
+                (veer if exchange >= exchange_min else appr).append(v)
+    veer.sort(key=lambda v: v.speed_rpm)
+    appr.sort(key=lambda v: v.speed_rpm)
+    return veer, appr
+
+
+def _mixing(u, v, w) -> float:
+    """How evenly ``w`` mixes the characters ``u`` and ``v``: 0 = pure, 1 = half/half.
+
+    ``u, v`` are orthonormalised (Gram-Schmidt) so that their overlap on the
+    observation grid does not count as mixing.
+    """
+    e1 = u / np.linalg.norm(u)
+    v2 = v - e1 * (e1.conj() @ v)
+    if np.linalg.norm(v2) < 1e-12:
+        return 0.0
+    e2 = v2 / np.linalg.norm(v2)
+    a, b = abs(e1.conj() @ w) ** 2, abs(e2.conj() @ w) ** 2
+    return float(2 * min(a, b) / (a + b)) if a + b > 0 else 0.0
+
+
+def _refine_gap(data, s_lo, s_hi, lower, s0, gap0, f0):
+    """Minimise the gap between sorted modes ``lower`` and ``lower + 1`` on ``[s_lo, s_hi]``."""
+    def gap(s):
+        f = data(s).freq
+        return float(f[lower + 1] - f[lower]) if lower + 1 < len(f) else math.inf
+    res = minimize_scalar(gap, bounds=(float(s_lo), float(s_hi)), method="bounded",
+                          options={"xatol": 1e-5 * max(float(s_hi - s_lo), 1e-9)})
+    if not res.success:
+        return s0, gap0, f0, False
+    if res.fun > gap0:  # the sample itself was the better minimum; it has been checked
+        return s0, gap0, f0, True
+    f = data(res.x).freq
+    return float(res.x), float(res.fun), float(0.5 * (f[lower] + f[lower + 1])), True
+
+
+
+def match_events(ta, tb, speed_tol: float | None = None) -> list:
+    """Pair the crossings and veerings of two tracked models (e.g. reduced vs FE).
+
+    Events pair when they are of the same kind and involve the same two labels
+    (read before the event, so a veering's exchange does not matter), nearest
+    in speed first; what has no counterpart is listed with ``None`` on the
+    missing side, never dropped.
+
+    Parameters
+    ----------
+    ta, tb : Tracked
+    speed_tol : float, optional
+        Largest speed difference [rpm] for a pair; default a quarter of the sweep.
+
+    Returns
+    -------
+    list of dict
+        ``{"kind", "labels", "speed_a", "speed_b", "freq_a", "freq_b", "gap_a", "gap_b"}`` sorted by speed.
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> from compare.toys import two_dof_modes
+    >>> from compare.tracking import track
+    >>> case = load_case("paper")
+    >>> a = track(range(0, 10001, 1000), lambda s: two_dof_modes(case, s, coupling=10.0))
+    >>> b = track(range(0, 10001, 1000), lambda s: two_dof_modes(case, s, coupling=12.0))
+    >>> [(e["kind"], round(e["gap_a"], 3), round(e["gap_b"], 3)) for e in match_events(a, b)]
+    [('veering', 20.0, 24.0)]
+    """
+    if speed_tol is None:
+        speed_tol = 0.25 * float(max(ta.speeds[-1] - ta.speeds[0], tb.speeds[-1] - tb.speeds[0]))
+
+    def items(tr):
+        out = [("crossing", frozenset(c.labels), c.speed_rpm, c.freq_hz, 0.0) for c in tr.crossings]
+        out += [("veering", frozenset(v.labels_before), v.speed_rpm, v.freq_hz, v.gap_hz) for v in tr.veerings]
+        return out
+
+    ea, eb = items(ta), items(tb)
+    used_b, out = set(), []
+    cand = sorted(((abs(x[2] - y[2]), i, j) for i, x in enumerate(ea) for j, y in enumerate(eb)
+                   if x[0] == y[0] and x[1] == y[1] and abs(x[2] - y[2]) <= speed_tol))
+    used_a = set()
+    for _, i, j in cand:  # nearest-in-speed first: deterministic, and each event used once
+        if i in used_a or j in used_b:
+            continue
+        used_a.add(i)
+        used_b.add(j)
+        x, y = ea[i], eb[j]
+        out.append({"kind": x[0], "labels": sorted(x[1]), "speed_a": x[2], "speed_b": y[2], "freq_a": x[3],
+                    "freq_b": y[3], "gap_a": x[4] if x[0] == "veering" else None,
+                    "gap_b": y[4] if y[0] == "veering" else None})
+    for i, x in enumerate(ea):
+        if i not in used_a:
+            out.append({"kind": x[0], "labels": sorted(x[1]), "speed_a": x[2], "speed_b": None, "freq_a": x[3],
+                        "freq_b": None, "gap_a": x[4] if x[0] == "veering" else None, "gap_b": None})
+    for j, y in enumerate(eb):
+        if j not in used_b:
+            out.append({"kind": y[0], "labels": sorted(y[1]), "speed_a": None, "speed_b": y[2], "freq_a": None,
+                        "freq_b": y[3], "gap_a": None, "gap_b": y[4] if y[0] == "veering" else None})
+    out.sort(key=lambda e: (e["speed_a"] if e["speed_a"] is not None else e["speed_b"]))
+    return out

@@ -1,0 +1,88 @@
+"""Campbell tracking on toys with known answers: veering, crossing, hidden veering, travelling waves."""
+import json
+
+import numpy as np
+import pytest
+
+from diskxval import load_case
+from compare.toys import annulus_modes, two_dof_frequencies, two_dof_modes
+from compare.tracking import match_events, track
+
+# the toy frequency matrix [[400 + 0.02 rpm, c], [c, 500]]: diagonal entries meet at 5000 rpm, gap there 2c
+V_RPM = 5000.0
+SPEEDS = np.linspace(0, 10000, 8)        # 1428.6 rpm steps: 5000 is not a sample, refinement must find it
+
+
+@pytest.fixture(scope="module")
+def case():
+    return load_case("paper")
+
+
+def test_veering_speed_and_gap_match_analytic(case):
+    c = 10.0
+    tr = track(SPEEDS, lambda s: two_dof_modes(case, s, coupling=c))
+    assert len(tr.veerings) == 1 and not tr.crossings and not tr.approaches
+    v = tr.veerings[0]
+    # bounded minimisation with xatol = 1e-5 of the bracket (~3000 rpm): speed to < 1 rpm, gap to 1e-6 Hz
+    assert v.speed_rpm == pytest.approx(V_RPM, abs=1.0)
+    assert v.gap_hz == pytest.approx(2 * c, abs=1e-6)
+    f = two_dof_frequencies(v.speed_rpm, coupling=c)
+    assert v.freq_hz == pytest.approx(f.mean(), rel=1e-9)
+    # the two branches swap character: (0,0) below -> above, and vice versa (exchange MAC ~0.96, limited by
+    # the sweep ends where the modes are still 6 % mixed)
+    assert v.labels_before == ("(0,0) disk", "(1,0) disk") and v.labels_after == ("(1,0) disk", "(0,0) disk")
+    assert v.exchange > 0.9
+    # frequency-continuous branches: the lower branch stays the lower one everywhere
+    assert np.all(tr.freq[0] < tr.freq[1])
+    json.dumps(tr.to_dict())
+
+
+def test_crossing_of_different_symmetry(case):
+    tr = track(SPEEDS, lambda s: two_dof_modes(case, s, coupling=0.0, same_symmetry=False))
+    assert not tr.veerings and not tr.approaches and not tr.ambiguous
+    (cx,) = tr.crossings
+    # frequencies are linear in speed, so linear interpolation of the sign change is exact (round-off)
+    assert cx.speed_rpm == pytest.approx(V_RPM, abs=1e-6)
+    assert cx.freq_hz == pytest.approx(500.0, abs=1e-9)
+    # each branch keeps its own shape (MAC 1), the two are orthogonal (MAC 0), also at the crossing speed
+    assert cx.clean and cx.mac_own == pytest.approx(1.0, abs=1e-9) and cx.mac_cross < 1e-9
+    assert cx.mac_at_crossing == pytest.approx(1.0, abs=1e-9)
+
+
+def test_narrow_veering_is_not_taken_for_a_crossing(case):
+    # c = 0.5 Hz: the veering is ~50 rpm wide, 30 times narrower than the step; MAC across the step is
+    # ~0.995 with the *character*, so only the check at the would-be crossing speed reveals the mixing
+    c = 0.5
+    tr = track(SPEEDS, lambda s: two_dof_modes(case, s, coupling=c))
+    assert not tr.crossings
+    (v,) = tr.veerings
+    assert v.speed_rpm == pytest.approx(V_RPM, abs=1.0) and v.gap_hz == pytest.approx(2 * c, abs=1e-6)
+    # the refined step (4 halvings: 89 rpm) is still wider than the veering: flagged, not forced
+    assert tr.ambiguous and all(a.speed_from <= V_RPM + 90 and a.speed_to >= V_RPM - 90 for a in tr.ambiguous)
+
+
+def test_travelling_waves_from_rest_and_their_crossings(case):
+    speeds = np.arange(0, 12001, 1000.0)
+    tr = track(speeds, lambda s: annulus_modes(case, s, angle=0.3))
+    # degenerate cos/sin pairs at rest are re-based onto the travelling waves: no ambiguity, no veering
+    assert not tr.ambiguous and not tr.veerings
+    # (0,1) backward falls as 540 - rpm/60 and crosses the (0,0) mode at 430 Hz, i.e. at 6600 rpm
+    cx = [c for c in tr.crossings if set(c.labels) == {"(0,0) disk", "(0,1) disk backward"}]
+    assert len(cx) == 1 and cx[0].speed_rpm == pytest.approx(6600.0, abs=1e-6)
+    assert all(c.clean for c in tr.crossings) and len(tr.crossings) == 14
+    # each rest pair splits into one forward and one backward branch, slopes +-n/60 Hz per rpm
+    b = [k for k in range(tr.n_branches) if tr.labels[k][0] == "(0,3) disk standing"]
+    slopes = sorted((tr.freq[k, -1] - tr.freq[k, 0]) / 12000 for k in b)
+    assert slopes == pytest.approx([-3 / 60, 3 / 60], abs=1e-12)
+
+
+def test_plot_writes_one_figure_atomically(case, tmp_path):
+    a = track(SPEEDS, lambda s: two_dof_modes(case, s, coupling=10.0))
+    b = track(SPEEDS, lambda s: two_dof_modes(case, s, coupling=12.0, model="fem"))
+    out = a.plot(tmp_path / "campbell.png", other=b, orders=(1,))
+    assert out.exists() and out.stat().st_size > 10_000            # a real PNG, not an empty canvas
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["campbell.png"]   # no temporary left behind
+    # the two models' events pair up: one veering, same speed, gaps 2c = 20 and 24 Hz
+    (e,) = match_events(a, b)
+    assert e["kind"] == "veering" and e["speed_a"] == pytest.approx(e["speed_b"], abs=1.0)
+    assert (e["gap_a"], e["gap_b"]) == pytest.approx((20.0, 24.0), abs=1e-6)

@@ -1,0 +1,54 @@
+"""Eigen-solvers: projection against the direct sparse solve, dense checks, damping, pairs."""
+import numpy as np
+import pytest
+import scipy.linalg as la
+
+import fem
+from diskxval import load_case
+from fem import eigen
+
+CASE = load_case("paper", ["fem.element=morley", "fem.mesh_size=4e-3"])
+
+
+def test_projection_matches_the_direct_gyroscopic_solve():
+    model = fem.build(CASE, "full")
+    for rpm in (5000.0, 10000.0):
+        proj = model.solve(rpm, n_modes=16)
+        direct = model.solve(rpm, n_modes=16, method="direct")
+        assert proj.info["solver"] == "projection" and direct.info["solver"] == "direct"
+        # rest modes + static corrections of K2, G1: measured 1e-7 at 10000 rpm
+        assert proj.frequency_hz == pytest.approx(direct.frequency_hz, rel=1e-5)
+
+
+def test_direct_solve_matches_a_dense_solve():
+    model = fem.build(CASE.with_overrides(["fem.mesh_size=10e-3"]), "rotor")
+    M, C, G, K = model.matrices(8000.0)
+    n = M.shape[0]
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-la.solve(M.toarray(), K.toarray()), -la.solve(M.toarray(), G.toarray())]])
+    lam = la.eigvals(A)
+    dense = np.sort(lam.imag[lam.imag > 0])[:10] / (2 * np.pi)
+    sparse = model.solve(8000.0, n_modes=10, method="direct").frequency_hz[:10]
+    assert sparse == pytest.approx(dense, rel=1e-9)  # same matrices, exact arithmetic up to rounding
+
+
+def test_factorisation_backends_agree():
+    model = fem.build(CASE, "disk")
+    M, C, G, K = model.matrices(0.0)
+    w_mmd, _ = eigen.solve_symmetric(K, M, 6, backend="superlu")
+    w_col, _ = eigen.solve_symmetric(K, M, 6, backend="superlu-colamd")
+    assert w_mmd == pytest.approx(w_col, rel=1e-10)
+
+
+def test_dampers_give_positive_damping_and_both_solvers_agree():
+    case = CASE.with_overrides(["rotor.cz=20.0", "rotor.cr=20.0", "rotor.ctheta=1e-4"])
+    model = fem.build(case, "rotor")
+    proj, direct = model.solve(0.0, n_modes=10), model.solve(0.0, n_modes=10, method="direct")
+    assert np.all(proj.damping_ratio >= -1e-12) and proj.damping_ratio.max() > 1e-3
+    assert proj.frequency_hz == pytest.approx(direct.frequency_hz, rel=1e-6)
+    assert proj.damping_ratio == pytest.approx(direct.damping_ratio, rel=1e-4, abs=1e-9)
+
+
+def test_a_repeated_pair_is_never_cut_in_half():
+    modes = fem.build(CASE, "disk").solve(0.0, n_modes=1)
+    # the lowest disk mode is the (0,1) cos/sin pair: asking for one returns both
+    assert len(modes) == 2 and modes.labels[0].n == 1 == modes.labels[1].n
