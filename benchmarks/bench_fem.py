@@ -54,8 +54,8 @@ def scaling(case, max_dofs: int) -> list[str]:
     lines = ["Table 1: scaling, system disk, 10 modes at rest (times in s)",
              f"{'element':<8} {'h [mm]':>7} {'DOFs':>8} {'assembly':>9} {'factor':>7} {'colamd':>7} "
              f"{'eigen':>7} {'nnz(LU)/n':>9}"]
-    for element, sizes in (("morley", (1.5e-3, 0.75e-3, 0.4e-3, 0.2e-3, 0.15e-3)),
-                           ("argyris", (3e-3, 1.5e-3, 0.75e-3, 0.5e-3, 0.3e-3))):
+    for element, sizes in (("morley", (1.5e-3, 0.75e-3, 0.4e-3, 0.2e-3, 0.14e-3)),
+                           ("argyris", (3e-3, 1.5e-3, 0.75e-3, 0.4e-3, 0.22e-3))):
         for h in sizes:
             c = case.with_overrides([f"fem.element={element}", f"fem.mesh_size={h}"])
             model, t_asm = timed(lambda: fem.build(c, "disk"))

@@ -2,10 +2,16 @@
 
 ``run_campbell`` returns a :class:`Campbell` result (``.to_dict()``,
 ``.save()``, ``.summary()``).  Branches come from :func:`compare.tracking.track`
-(MAC between neighbouring speeds, crossings vs veerings).  *Critical speeds*
-are where a branch meets an excitation line ``f = k Omega / 2 pi``
-(``k = 0`` is a stationary load: a backward wave whose space-fixed frequency
-falls to zero; ``k >= 1`` are spin harmonics).
+(MAC between neighbouring speeds, crossings vs veerings).  Excitation lines
+``f = k Omega / 2 pi`` are drawn for reference; a *critical speed* is marked
+where a branch can actually be driven by one (frequencies in the space-fixed
+frame):
+
+* order 0 — a stationary load (a head or slider) drives an n-diameter
+  backward wave when its space-fixed frequency falls to zero, i.e. where the
+  rotating-frame frequency equals ``n Omega``;
+* order 1 — spin-synchronous excitation (mass or moment unbalance) drives the
+  forward whirl of one-diameter (rocking) branches where they meet ``1X``.
 """
 from __future__ import annotations
 
@@ -41,23 +47,37 @@ class CriticalSpeed:
         return dict(self.__dict__)
 
 
-def critical_speeds(tr: Tracked, orders: Sequence[int]) -> list:
-    """Linear interpolation of each branch's crossings with each excitation line.
+def _drivable(label: str, order: int) -> bool:
+    """Whether an excitation of ``order`` drives a branch with this label (see the module docstring)."""
+    if order == 0:
+        return "backward" in label
+    return order == 1 and label.startswith("(") and label.split(",")[1].startswith("1)") and "forward" in label
 
-    Order 0 (a stationary load) is detected where a branch's frequency falls
-    below 1 % of its value at rest (the eigen-solution reflects at 0 Hz).
+
+def critical_speeds(tr: Tracked, orders: Sequence[int] = (0, 1)) -> list:
+    """Speeds where a branch meets an excitation line that can drive it (linear interpolation).
+
+    Order 0 (a stationary load) is detected where a backward branch's signed
+    frequency changes sign (the solver reports the continuation as a forward wave).
     """
     out = []
     s = tr.speeds
     for b in range(tr.n_branches):
         f = tr.freq[b]
         for k in orders:
+            if not any(_drivable(lab, k) for lab in tr.labels[b]):
+                continue
             if k == 0:
-                f0 = f[0]
-                hit = np.flatnonzero(np.isfinite(f) & (f < 0.01 * f0))
-                if len(hit):
-                    j = int(hit[0])
-                    out.append(CriticalSpeed(tr.model, b, tr.labels[b][j], 0, float(s[j]), float(f[j])))
+                # past the critical speed the backward wave's frequency changes sign: the solver reports
+                # it with positive frequency as a *forward* wave, so the signed frequency crosses zero
+                sign = np.array([1.0 if "backward" in lab else -1.0 if "forward" in lab else np.nan
+                                 for lab in tr.labels[b]])
+                fs = sign * f
+                for j in range(len(s) - 1):
+                    if np.isfinite(fs[j]) and np.isfinite(fs[j + 1]) and fs[j] > 0 > fs[j + 1]:
+                        t = fs[j] / (fs[j] - fs[j + 1])
+                        rpm = s[j] + t * (s[j + 1] - s[j])
+                        out.append(CriticalSpeed(tr.model, b, tr.labels[b][j], 0, float(rpm), 0.0))
                 continue
             d = f - k * s / 60.0
             for j in range(len(s) - 1):
@@ -79,11 +99,41 @@ class Campbell:
     critical: tuple = ()
     fmax: Optional[float] = None
     info: dict = field(default_factory=dict)
+    end: tuple = field(default=(), repr=False)   #: each model's Modes at the last speed
+
+    def branch_pairs(self) -> list:
+        """``(branch of model 0, branch of model 1)`` paired by MAC at the last speed (both models only).
+
+        The last speed, not the first: at rest cos/sin pairs are degenerate and which member of a pair
+        becomes the forward wave is arbitrary; at speed they are distinct travelling waves.
+        """
+        if len(self.tracked) < 2 or len(self.end) < 2:
+            return []
+        from .run import compare_modes
+        ta, tb = self.tracked
+        cmp = compare_modes(self.end[0], self.end[1])
+        a_of = {int(i): b for b, i in enumerate(ta.mode_index[:, -1]) if i >= 0}
+        b_of = {int(i): b for b, i in enumerate(tb.mode_index[:, -1]) if i >= 0}
+        return [(a_of[p.a_index], b_of[p.b_index]) for p in cmp.pairs if p.a_index in a_of and p.b_index in b_of]
+
+    def branch_errors_pct(self) -> list:
+        """Per paired branch: largest relative frequency difference [%] over the second model's speeds."""
+        if len(self.tracked) < 2:
+            return []
+        ta, tb = self.tracked
+        out = []
+        for a, b in self.branch_pairs():
+            fa = np.interp(tb.speeds, ta.speeds, ta.freq[a])
+            rel = np.abs(tb.freq[b] - fa) / fa
+            out.append({"branches": [a, b], "label": ta.labels[a][0],
+                        "max_error_pct": float(np.nanmax(rel) * 100) if np.any(np.isfinite(rel)) else None})
+        return out
 
     def to_dict(self) -> dict:
         return {"case": self.case_name, "system": self.system, "orders": list(self.orders), "fmax_hz": self.fmax,
                 "critical_speeds": [c.to_dict() for c in self.critical],
-                "models": [t.to_dict() for t in self.tracked], "info": self.info}
+                "models": [t.to_dict() for t in self.tracked], "branch_agreement": self.branch_errors_pct(),
+                "info": self.info}
 
     def csv(self) -> str:
         """Long format: model, branch, speed, frequency, label, dominant part."""
@@ -128,7 +178,7 @@ class Campbell:
             lines += [f"  {c.model} {c.label} meets {c.order}X at {c.speed_rpm:.0f} rpm ({c.frequency_hz:.1f} Hz)"
                       for c in self.critical]
         else:
-            lines.append(f"no critical speed in range (excitation orders {', '.join(map(str, self.orders))})")
+            lines.append("no critical speed in range (no backward wave reaches 0 Hz, no forward rocking whirl meets 1X)")
         return "\n".join(lines)
 
 
@@ -146,7 +196,7 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
     speeds_rpm : array_like
         Increasing speeds [rpm]; each validated against ``case.speeds.max_rpm``.
     orders : sequence of int, optional
-        Excitation orders (default ``0 .. max(n)+1``, with ``n`` the largest nodal-diameter count tracked).
+        Excitation lines drawn (default ``1 .. max(n)+1``, ``n`` the largest nodal-diameter count tracked).
     n_branches : int, optional
         Branches to follow (default: modes below ``fmax``).
     fmax : float, optional
@@ -161,7 +211,7 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
     names = ("reduced", "fem") if model == "both" else (model,)
     if model not in ("reduced", "fem", "both"):
         raise CaseError(f"model = {model!r}: expected reduced, fem or both")
-    tracked, nmax = [], 0
+    tracked, ends, nmax = [], [], 0
     for name in names:
         m = build_model(case, system, name, progress)
         first = m.solve(float(speeds_rpm[0]))
@@ -175,9 +225,12 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
                 cache.update({float(s): r for s, r in zip(speeds_rpm, m.campbell(list(map(float, speeds_rpm))))})
 
             def solve(rpm, m=m, cache=cache):
-                return cache[rpm] if rpm in cache else m.solve(rpm)
+                if rpm not in cache:
+                    cache[rpm] = m.solve(rpm)
+                return cache[rpm]
             tracked.append(track(speeds_rpm, solve, case, n_branches=nb))
+            ends.append(solve(float(tracked[-1].speeds[-1])))
     if orders is None:
-        orders = tuple(range(0, nmax + 2))
-    crit = tuple(c for t in tracked for c in critical_speeds(t, orders))
-    return Campbell(case.name, system, tuple(tracked), tuple(orders), crit, fmax)
+        orders = tuple(range(1, nmax + 2))
+    crit = tuple(c for t in tracked for c in critical_speeds(t))
+    return Campbell(case.name, system, tuple(tracked), tuple(orders), crit, fmax, end=tuple(ends))

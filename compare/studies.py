@@ -39,7 +39,7 @@ def band_limit(modes_b, diameters: int) -> float:
     f = modes_b.frequency_hz
     top = 0.95 * float(f.max())
     beyond = [float(fi) for fi, lab in zip(f, modes_b.labels) if lab.n > diameters and lab.part == "disk"]
-    return min([top] + beyond)
+    return min([top] + [0.999 * fi for fi in beyond])  # strictly below the first mode the basis lacks
 
 
 @dataclass

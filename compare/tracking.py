@@ -112,7 +112,7 @@ class Tracked:
                 "ambiguous": [a.to_dict() for a in self.ambiguous]}
 
     def plot(self, path, other: "Tracked | None" = None, fmax: float | None = None, title: str | None = None,
-             orders: Sequence[float] = ()):
+             orders: Sequence[float] = (), critical: Sequence[tuple] = (), branch_labels: bool = False):
         """Campbell diagram of this model (solid) and optionally another (dashed) on one figure.
 
         Line colour follows each branch's dominant part at each speed, so a
@@ -129,7 +129,11 @@ class Tracked:
             Upper frequency limit [Hz].
         title : str, optional
         orders : sequence of float
-            Engine orders ``k`` drawn as ``f = k rpm / 60``.
+            Engine orders ``k`` drawn as ``f = k rpm / 60`` (labelled ``kX``).
+        critical : sequence of (speed_rpm, freq_hz, text)
+            Critical speeds, drawn as red diamonds with their text.
+        branch_labels : bool
+            Write each branch's label at its right end (this model's branches).
 
         Returns
         -------
@@ -166,9 +170,28 @@ class Tracked:
             for a in tr.ambiguous:
                 ax.axvspan(a.speed_from, a.speed_to, color="red", alpha=0.08, lw=0)
             handles.append(Line2D([], [], color="k", ls=ls, label=tr.model))
+        s_end = np.array([self.speeds[0], self.speeds[-1]])
         for k in orders:
-            s = np.array([self.speeds[0], self.speeds[-1]])
-            ax.plot(s, k * s / 60.0, ":", color="0.5", lw=0.8)
+            if k == 0:
+                continue
+            ax.plot(s_end, k * s_end / 60.0, ":", color="0.5", lw=0.8)
+            ax.annotate(f"{k:g}X", (s_end[1], k * s_end[1] / 60.0), fontsize=7, color="0.4",
+                        xytext=(2, 0), textcoords="offset points")
+        for rpm, f, text in critical:
+            ax.plot([rpm], [f], "D", color="crimson", ms=5)
+            ax.annotate(text, (rpm, f), fontsize=7, color="crimson", xytext=(3, 3), textcoords="offset points")
+        if branch_labels:  # one label per distinct end point: pairs at the same frequency share it
+            seen = []
+            for b in range(self.n_branches):
+                good = np.flatnonzero(np.isfinite(self.freq[b]))
+                if not len(good) or (fmax is not None and self.freq[b, good[-1]] > fmax):
+                    continue
+                f_end = self.freq[b, good[-1]]
+                if any(abs(f_end - f) < 0.012 * (fmax or f_end) for f in seen):
+                    continue
+                seen.append(f_end)
+                ax.annotate(self.labels[b][good[-1]], (self.speeds[good[-1]], f_end), fontsize=6,
+                            xytext=(2, 0), textcoords="offset points", va="center")
         used = {p for tr in (self, other) if tr is not None for b in range(tr.n_branches) for p in tr.branch_part(b)}
         handles += [Line2D([], [], color=c, label=p) for p, c in PART_COLORS.items() if p in used]
         ax.legend(handles=handles, fontsize=8, loc="best")

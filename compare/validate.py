@@ -128,44 +128,27 @@ def step_campbell(case, progress, folder, state, fem_speeds: int = 11):
     fspeeds = np.linspace(speeds[0], speeds[-1], fem_speeds)
     with progress.step("campbell: FE"):
         fe = run_campbell(case, "full", "fem", fspeeds, fmax=red.fmax, progress=progress)
-    both = type(red)(red.case_name, "full", red.tracked + fe.tracked, red.orders, red.critical + fe.critical, red.fmax)
+    both = type(red)(red.case_name, "full", red.tracked + fe.tracked, red.orders, red.critical + fe.critical, red.fmax,
+                     end=red.end + fe.end)
     both.plot(folder / "campbell_full.png")
     (folder / "campbell_full.csv").write_text(both.csv())
     results["campbell"] = both.to_dict()
     sec.figures.append(("campbell_full.png", "Campbell diagram, system full: colour = dominant part, circles = "
                         "veerings, x = crossings, dotted = excitation orders"))
-    err = _branch_agreement(red.tracked[0], fe.tracked[0])
-    results["campbell"]["branch_error_pct"] = err
+    errs = [e["max_error_pct"] for e in results["campbell"]["branch_agreement"] if e["max_error_pct"] is not None]
+    err = max(errs) if errs else float("nan")
     lines = [red.summary(), fe.summary()]
     sec.text = ("The reduced model is swept at every speed of speeds.campbell, the FE model at "
                 f"{fem_speeds} speeds; branches are followed by MAC between neighbouring speeds. "
                 "With the flexible base the axial mode and the backward rocking mode approach and exchange "
                 "character as speed rises (the paper's Fig. 4 circle): listed below as veerings.\n\n"
                 + "\n\n".join(lines))
-    sec.checks.append(Check("Campbell: reduced vs FE", "largest branch-to-branch frequency difference over the FE "
-                            "speeds (branches matched at rest)", err, tolerance(case, "campbell_error_pct"), "%"))
+    sec.tables.append(Table(["branch (label at rest)", "largest |FE - reduced| / reduced over the sweep [%]"],
+                            [[e["label"], _fmt(e["max_error_pct"], ".3f")] for e in results["campbell"]["branch_agreement"]]))
+    sec.checks.append(Check("Campbell: reduced vs FE", f"largest branch-to-branch frequency difference over the FE "
+                            f"speeds ({len(errs)} branches paired by MAC at the top speed)", err,
+                            tolerance(case, "campbell_error_pct"), "%"))
     return [sec], results
-
-
-def _branch_agreement(tr_a, tr_b) -> float:
-    """Match branches at the first speed by frequency order within label, compare at tr_b's speeds."""
-    fa = {tr_a.labels[b][0]: [] for b in range(tr_a.n_branches)}
-    for b in range(tr_a.n_branches):
-        fa[tr_a.labels[b][0]].append(b)
-    worst = 0.0
-    used = {}
-    for b in range(tr_b.n_branches):
-        lab = tr_b.labels[b][0]
-        k = used.get(lab, 0)
-        used[lab] = k + 1
-        if lab not in fa or k >= len(fa[lab]):
-            continue
-        a = fa[lab][k]
-        fa_i = np.interp(tr_b.speeds, tr_a.speeds, tr_a.freq[a])
-        rel = np.abs(tr_b.freq[b] - fa_i) / fa_i
-        if np.any(np.isfinite(rel)):
-            worst = max(worst, float(np.nanmax(rel)) * 100)
-    return worst
 
 
 def step_thickness(case, progress, folder, state):
