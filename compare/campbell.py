@@ -220,13 +220,17 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
         nb = n_branches or int(np.count_nonzero(first.frequency_hz <= fmax))
         nmax = max([nmax] + [lab.n for lab in first.labels[:nb]])
         with progress.step(f"campbell {name} {system}: {len(speeds_rpm)} speeds"):
-            cache = {float(speeds_rpm[0]): first}
+            cache = {}
+            # ask for modes well above fmax (branches rising out of the window must find their continuation)
+            kw = {"fmax": 2.0 * fmax} if name == "reduced" else {}
             if hasattr(m, "campbell"):
-                cache.update({float(s): r for s, r in zip(speeds_rpm, m.campbell(list(map(float, speeds_rpm))))})
+                cache.update({float(s): r for s, r in zip(speeds_rpm, m.campbell(list(map(float, speeds_rpm)), **kw))})
+            else:
+                cache[float(speeds_rpm[0])] = first
 
-            def solve(rpm, m=m, cache=cache):
+            def solve(rpm, m=m, cache=cache, kw=kw):
                 if rpm not in cache:
-                    cache[rpm] = m.solve(rpm)
+                    cache[rpm] = m.solve(rpm, **kw)
                 return cache[rpm]
             tracked.append(track(speeds_rpm, solve, case, n_branches=nb))
             ends.append(solve(float(tracked[-1].speeds[-1])))

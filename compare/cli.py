@@ -102,6 +102,57 @@ def cmd_validate(args) -> int:
     return 0 if report.passed else 1
 
 
+def cmd_converge(args) -> int:
+    from diskxval.exact import annulus_frequency
+    from .convergence import default_ladders, run_convergence
+    case = _case(args)
+    out = Path(args.out or f"reports/{case.name}/convergence")
+    progress = Progress(args.quiet)
+    models = ("reduced", "fem") if args.model == "both" else (args.model,)
+
+    def exact(lab):  # the clamped-free annulus is exact only for the disk on a fixed hub
+        return annulus_frequency(case.disk, lab.n, lab.s) if args.system == "disk" and lab.part == "disk" else None
+    results = []
+    for model in models:
+        for k, (name, ladder) in enumerate(default_ladders(case, args.system, model)):
+            study = run_convergence(case, args.system, model, ladder, n_track=args.modes, exact=exact,
+                                    parameter=name, progress=progress)
+            stem = f"{args.system}_{model}_{k}"
+            study.save(out / f"{stem}.json")
+            study.plot(out / f"{stem}_dofs.png", against="dofs")
+            study.plot(out / f"{stem}_seconds.png", against="seconds")
+            results.append(study.to_dict())
+            if not args.json:
+                print(study.table())
+                print(f"wrote {out}/{stem}.json, {stem}_dofs.png, {stem}_seconds.png\n")
+    if args.json:
+        print(json.dumps(results, indent=2))
+    return 0
+
+
+def cmd_shapes(args) -> int:
+    from .images import render_modes, render_pairs
+    from .models import build_model
+    from .run import compare_modes
+    case = _case(args)
+    case.omega(args.speed)
+    out = Path(args.out or f"reports/{case.name}/shapes")
+    progress = Progress(args.quiet)
+    if args.model == "both":
+        red, fe = (build_model(case, args.system, m, progress).solve(args.speed) for m in ("reduced", "fem"))
+        pairs = [(p.a_index, p.b_index) for p in compare_modes(red, fe, case).pairs][:args.count]
+        with progress.step(f"rendering {len(pairs)} pairs"):
+            paths = render_pairs(red, fe, pairs, out, view=args.view, prefix=f"{args.system}_")
+    else:
+        modes = build_model(case, args.system, args.model, progress).solve(args.speed)
+        with progress.step(f"rendering {min(args.count, len(modes))} modes"):
+            paths = render_modes(modes, out, indices=range(min(args.count, len(modes))), view=args.view,
+                                 prefix=f"{args.system}_{args.model}_")
+    for p in paths:
+        print(f"wrote {p}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="diskxval", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -132,6 +183,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.add_argument("--format", default="text", choices=("text", "md", "tex", "csv"))
     p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("converge", help="convergence studies over mode count / mesh (tables, JSON, log-log plots)")
+    _common(p, system_default="disk")
+    p.add_argument("--model", default="both", choices=("reduced", "fem", "both"))
+    p.add_argument("--modes", type=int, default=8, help="how many of the lowest modes to follow")
+    p.add_argument("--out", default=None, help="output folder (default reports/<case>/convergence)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_converge)
+
+    p = sub.add_parser("shapes", help="off-screen mode-shape images (pairs side by side with --model both)")
+    _common(p)
+    p.add_argument("--model", default="both", choices=("reduced", "fem", "both"))
+    p.add_argument("--speed", type=float, default=0.0, help="spin speed [rpm]")
+    p.add_argument("--count", type=int, default=8, help="how many modes or pairs")
+    p.add_argument("--view", default="iso", choices=("iso", "top"))
+    p.add_argument("--out", default=None, help="output folder (default reports/<case>/shapes)")
+    p.set_defaults(func=cmd_shapes)
 
     p = sub.add_parser("validate", help="run every study and write the validation report")
     p.add_argument("--case", default="paper", help=f"embedded case ({', '.join(embedded_cases())}) or TOML path")

@@ -238,3 +238,23 @@ def run_convergence(case, system: str, model: str, ladder: Sequence[Sequence[str
     name = parameter or ", ".join(sorted({o.split("=")[0] for r in ladder for o in r}))
     return Convergence(model, system, name, tuple(tuple(r) for r in ladder), tuple(dofs), tuple(secs), dim,
                        tuple(seqs))
+
+
+def default_ladders(case, system: str, model: str) -> list:
+    """The standard ladders ``[(parameter, ladder), ...]`` for a system and model.
+
+    Reduced: radial functions per n (systems with a disk) and plate modes (systems with a plate).
+    FE: the mesh ladder h0 x (2, 1.41, 1, 0.71) for each element type.
+    """
+    out = []
+    if model == "reduced":
+        if system in ("disk", "rotor", "full"):
+            out.append(("reduced.radial", [[f"reduced.radial={s}"] for s in (1, 2, 3, 4, 6, 8, 10)]))
+        if system in ("base", "full"):
+            out.append(("reduced.plate_modes", [[f"reduced.plate_modes={p}"] for p in (4, 8, 16, 32, 64, 128)]))
+    elif model == "fem":
+        h0 = case.fem.mesh_size
+        for element in ("morley", "argyris"):
+            out.append((f"fem.mesh_size ({element})",
+                        [[f"fem.element={element}", f"fem.mesh_size={h0 * f!r}"] for f in (2.0, 1.41, 1.0, 0.71)]))
+    return out

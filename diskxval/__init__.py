@@ -5,8 +5,8 @@ reference solutions both models are checked against.  ``reduced`` and ``fem``
 import this package and never each other; ``compare`` imports all three.
 """
 from .case import Case, CaseError, load_case, embedded_cases, SYSTEMS
-from .modes import Modes, ModeLabel, make_modes, PARTS
+from .modes import Modes, ModeLabel, make_modes, make_modes_many, PARTS
 
 __all__ = ["Case", "CaseError", "load_case", "embedded_cases", "SYSTEMS", "Modes", "ModeLabel",
-           "make_modes", "PARTS"]
+           "make_modes", "make_modes_many", "PARTS"]
 __version__ = "0.1.0"

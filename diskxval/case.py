@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 import re
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -215,7 +216,7 @@ class Case:
 
     def omega(self, speed_rpm: float) -> float:
         """Spin speed in rad/s from rpm, validated against ``speeds.max_rpm``."""
-        if not (isinstance(speed_rpm, (int, float)) and math.isfinite(speed_rpm)) or not (
+        if isinstance(speed_rpm, bool) or not isinstance(speed_rpm, numbers.Real) or not math.isfinite(speed_rpm) or not (
                 0 <= speed_rpm <= self.speeds.max_rpm):
             raise CaseError(f"speed = {speed_rpm!r} rpm: expected 0 <= speed <= {self.speeds.max_rpm:g} rpm "
                             "(speeds.max_rpm)")

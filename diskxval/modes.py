@@ -292,28 +292,60 @@ def make_modes(model: str, system: str, case: Case, speed_rpm: float, eigenvalue
     -------
     Modes
     """
-    lam = np.asarray(eigenvalues, complex)
-    vec = np.array(vectors, complex)
-    kin = np.clip(np.asarray(kinetic, float).reshape(len(lam), 4), 0, None)
-    order = np.lexsort((np.round(lam.real, 9), np.round(lam.imag, 6)))
-    lam, vec, kin = lam[order], vec[:, order], kin[order]
-    energy = kin / np.where(kin.sum(1, keepdims=True) > 0, kin.sum(1, keepdims=True), 1.0)
+    return make_modes_many(model, system, case, [speed_rpm], [eigenvalues], [vectors], observer, [kinetic],
+                           frame, [info])[0]
+
+
+def make_modes_many(model: str, system: str, case: Case, speeds_rpm, eigenvalues, vectors, observer, kinetic,
+                    frame: str = "space", infos=None) -> list:
+    """:func:`make_modes` for many speeds of one model at once (one observation product, one labelling pass).
+
+    Parameters are those of :func:`make_modes`, each given as a list with one entry per speed
+    (``infos`` optional). Returns a list of :class:`Modes`, one per speed.
+    """
+    lams, vecs, energies = [], [], []
+    for lam, vec, kin in zip(eigenvalues, vectors, kinetic):
+        lam = np.asarray(lam, complex)
+        vec = np.array(vec, complex)
+        kin = np.clip(np.asarray(kin, float).reshape(len(lam), 4), 0, None)
+        order = np.lexsort((np.round(lam.real, 9), np.round(lam.imag, 6)))
+        total = kin[order].sum(1, keepdims=True)
+        lams.append(lam[order])
+        vecs.append(vec[:, order])
+        energies.append(kin[order] / np.where(total > 0, total, 1.0))
+    lam, vec, energy = np.concatenate(lams), np.hstack(vecs), np.vstack(energies)
 
     Md, Mb, Ms = _label_matrices(observer, system, case)
     Wd, Wb, Qs = _apply(Md, vec), _apply(Mb, vec), _apply(Ms, vec)
-    blocks = [w for w in (Wd, Wb) if w is not None]
     if Qs is not None:  # scale tilts by the disk radius so all entries are lengths
-        blocks.append(Qs * np.array([1, 1, 1, case.disk.b, case.disk.b])[:, None])
-    obs = np.vstack(blocks)
-    mag = np.abs(obs)
-    top = mag.max(axis=0)
-    k = np.argmax(mag >= (1 - 1e-6) * top, axis=0)  # first entry within 1e-6 of the largest
-    cols = np.arange(vec.shape[1])
-    phase = np.where(top > 0, obs[k, cols] / np.where(top > 0, mag[k, cols], 1), 1.0)
-    vec /= phase
-    labels = _labels(None if Wd is None else Wd / phase, None if Wb is None else Wb / phase, energy, lam, case)
-    return Modes(model, system, float(speed_rpm), lam, vec, observer, energy, labels, case, frame,
-                 dict(info or {}))
+        Qs = Qs * np.array([1, 1, 1, case.disk.b, case.disk.b])[:, None]
+    vec /= _phases([w for w in (Wd, Wb, Qs) if w is not None])
+    # labels are invariant to each column's phase, so the observed fields need no rescaling
+    labels = _labels(Wd, Wb, energy, lam, case)
+    out, start = [], 0
+    infos = infos if infos is not None else [None] * len(lams)
+    for speed, l, info in zip(speeds_rpm, lams, infos):
+        sl = slice(start, start + len(l))
+        out.append(Modes(model, system, float(speed), lam[sl], vec[:, sl], observer, energy[sl], labels[sl], case,
+                         frame, dict(info or {})))
+        start += len(l)
+    return out
+
+
+def _phases(blocks) -> np.ndarray:
+    """Per column: the phase of the first observed value within 1e-6 of the column's largest (blocks in order)."""
+    mags = [np.abs(b) for b in blocks]
+    top = np.max([m.max(axis=0) for m in mags], axis=0)
+    phase = np.ones(len(top), complex)
+    todo = top > 0
+    for b, m in zip(blocks, mags):
+        hit = (m >= (1 - 1e-6) * top) & todo
+        cols = np.flatnonzero(hit.any(axis=0))
+        if len(cols):
+            rows = np.argmax(hit[:, cols], axis=0)
+            phase[cols] = b[rows, cols] / m[rows, cols]
+            todo[cols] = False
+    return phase
 
 
 def disk_harmonics(W: np.ndarray) -> np.ndarray:

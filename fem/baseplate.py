@@ -24,6 +24,7 @@ import scipy.sparse as sp
 from skfem import Basis
 
 from meshes.rectangle import foot_cells
+from .assembly import assemble
 from .elements import make_element
 from .forms import bending, integral, integral_dx, integral_dy, mass
 
@@ -55,8 +56,8 @@ class BasePart:
         self.mesh, self.plate, self.element = mesh, plate, element
         self.elem = make_element(element)
         self.basis = Basis(mesh, self.elem, intorder=INTORDER[element])
-        self.K = bending.assemble(self.basis, D=plate.D, nu=plate.nu)
-        self.M = mass.assemble(self.basis, rho_h=plate.rho * plate.h)
+        self.K = assemble(bending, self.basis, D=plate.D, nu=plate.nu)
+        self.M = assemble(mass, self.basis, rho_h=plate.rho * plate.h)
         self.fixed = self._fixed()
         self.free = np.setdiff1d(np.arange(self.basis.N), self.fixed)
 

@@ -25,6 +25,7 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import Basis
 
+from .assembly import assemble
 from .elements import facet_normals, make_element
 from .forms import bending, mass, prestress, spin, spin_softening
 from .plane_stress import SpinStress
@@ -60,8 +61,8 @@ class DiskPart:
         self.mesh, self.disk, self.element = mesh, disk, element
         self.basis = Basis(mesh, make_element(element), intorder=INTORDER[element])
         rho_h = disk.rho * disk.h
-        self.K = bending.assemble(self.basis, D=disk.D, nu=disk.nu)
-        self.M = mass.assemble(self.basis, rho_h=rho_h)
+        self.K = assemble(bending, self.basis, D=disk.D, nu=disk.nu)
+        self.M = assemble(mass, self.basis, rho_h=rho_h)
         self._spin = None
         self.rigid = self._rigid()
         self.clamped = self._clamped()
@@ -72,9 +73,9 @@ class DiskPart:
         if self._spin is None:
             rho_h = self.disk.rho * self.disk.h
             self.stress = SpinStress(self.mesh, self.disk)
-            self._spin = (spin.assemble(self.basis, rho_h=rho_h),
-                          spin_softening.assemble(self.basis, rho_h=rho_h),
-                          prestress.assemble(self.basis, h=self.disk.h, **self.stress.stress(self.basis)))
+            self._spin = (assemble(spin, self.basis, rho_h=rho_h),
+                          assemble(spin_softening, self.basis, rho_h=rho_h),
+                          assemble(prestress, self.basis, h=self.disk.h, **self.stress.stress(self.basis)))
         return self._spin
 
     @property

@@ -129,21 +129,29 @@ class _LocalGlobal:
             self._all = np.arange(mapping.mesh.t.shape[1])
         if tind is None:
             tind = self._all  # one object, so the cache below hits
-        cX, ct, cached = self._cache
+        cX, ct, U = self._cache
         if cX is not X or ct is not tind:
-            # evaluate every monomial derivative once for all basis functions (the expensive part)
-            x = mapping.F(X, tind=tind)
-            xi, eta, s = self._local(x, tind)
-            cached = [self._monomials(xi, eta, s, a, b) for a, b in self._derivs]
-            self._cache = (X, tind, cached)
-        C = self._coef[tind][:, :, i]  # (nt, N)
-        u = [np.einsum("tn,nt...->t...", C, P) for P in cached]
-        value = u[0]
-        grad = np.array([u[1], u[2]])
-        hess = np.array([[u[3], u[4]], [u[4], u[5]]])
-        if i == len(self._mono) - 1 or i == self.refdom.nnodes * self.nodal_dofs + 3 * self.facet_dofs - 1:
-            self._cache = (None, None, None)  # last basis function: free the monomial tables
-        return (DiscreteField(value=value, grad=grad, hess=hess),)
+            U = self._all_basis(mapping.F(X, tind=tind), tind)
+            self._cache = (X, tind, U)
+        if i == U.shape[0] - 1:
+            self._cache = (None, None, None)  # last basis function: drop the reference
+        u = U[i]  # (7, nt, ...): value, x, y, xx, xy, yx, yy -- views, no copies
+        return (DiscreteField(value=u[0], grad=u[1:3], hess=u[3:7].reshape((2, 2) + u.shape[1:])),)
+
+    def _all_basis(self, x, tind):
+        """Every basis function and derivative at the points x (2, nt, ...): shape (nbasis, 7, nt, ...)."""
+        xi, eta, s = self._local(x, tind)
+        C = np.ascontiguousarray(self._coef[tind].transpose(0, 2, 1))  # (nt, nbasis, N)
+        nt = C.shape[0]
+        rest = x.shape[2:]
+        U = np.empty((C.shape[1], 7, nt) + rest)
+        slots = {0: (0,), 1: (1,), 2: (2,), 3: (3,), 4: (4, 5), 5: (6,)}
+        for k, (a, b) in enumerate(self._derivs):
+            P = self._monomials(xi, eta, s, a, b).reshape(len(self._mono), nt, -1).transpose(1, 0, 2)
+            R = np.matmul(C, P).transpose(1, 0, 2).reshape((C.shape[1], nt) + rest)  # batched over elements
+            for slot in slots[k]:
+                U[:, slot] = R
+        return U
 
     def evaluate(self, mesh, x, cells):
         """Values and gradients of all local basis functions at global points.

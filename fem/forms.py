@@ -29,9 +29,14 @@ def dtheta(u, w):
 
 @BilinearForm
 def bending(u, v, w):
-    """Kirchhoff bending: D [nu tr(H_u) tr(H_v) + (1 - nu) H_u : H_v] (paper eq. 4)."""
-    Hu, Hv = u.hess, v.hess
-    return w.D * (w.nu * trace(Hu) * trace(Hv) + (1 - w.nu) * ddot(Hu, Hv))
+    """Kirchhoff bending D [nu tr(H_u) tr(H_v) + (1 - nu) H_u : H_v] (paper eq. 4), written out.
+
+    = D [lap u lap v - (1 - nu)(u_xx v_yy + u_yy v_xx - 2 u_xy v_xy)]; explicit products are
+    cheaper than the einsum behind ``ddot``.
+    """
+    (uxx, uxy), (_, uyy) = u.hess
+    (vxx, vxy), (_, vyy) = v.hess
+    return w.D * ((uxx + uyy) * (vxx + vyy) - (1 - w.nu) * (uxx * vyy + uyy * vxx - 2 * uxy * vxy))
 
 
 @BilinearForm

@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from diskxval import CaseError, make_modes
+from diskxval import CaseError, make_modes, make_modes_many
 
 from .assemble import assemble
 from .energy import kinetic_shares
@@ -98,12 +98,15 @@ class ReducedModel:
     def _modes(self, speed_rpm, lam, V, frame, t_solve):
         """Energy shares and ``make_modes`` (labels, phase) for a raw solution."""
         kin = kinetic_shares(self.assembly, self.case, V)
-        info = dict(ndof=self.ndof, settings=self.settings, groups=[len(g) for g in self.assembly.groups],
-                    assembly_s=self.assembly_time, solve_s=t_solve)
+        info = self._info(t_solve)
         with single_thread():  # make_modes' (npoints x ndof) products are small too
             return make_modes(model="reduced", system=self.system, case=self.case, speed_rpm=speed_rpm,
                           eigenvalues=lam, vectors=V, observer=self.observer, kinetic=kin, frame=frame,
                           info=info)
+
+    def _info(self, t_solve: float) -> dict:
+        return dict(ndof=self.ndof, settings=self.settings, groups=[len(g) for g in self.assembly.groups],
+                    assembly_s=self.assembly_time, solve_s=t_solve)
 
     def eigen(self, speed_rpm: float = 0.0, frame: str = "space"):
         """Raw eigen-solution (no labels): ``lam`` (Im >= 0) and ``V`` (``v^H M v = 1``), unsorted."""
@@ -115,8 +118,8 @@ class ReducedModel:
             a = self.assembly
             return GroupSolver(M, C, G, a.K0, a.K2_stress).solve(omega)
 
-    def solve(self, speed_rpm: float = 0.0, frame: str = "space"):
-        """All modes at one speed.
+    def solve(self, speed_rpm: float = 0.0, frame: str = "space", fmax: float | None = None):
+        """All modes at one speed (or those up to ``fmax``).
 
         Parameters
         ----------
@@ -124,6 +127,9 @@ class ReducedModel:
             Spin speed [rpm].
         frame : str
             ``"space"`` or (system ``disk``) ``"rotating"``.
+        fmax : float, optional
+            Keep only modes up to this frequency [Hz]: labelling is most of the cost of a sweep,
+            and the basis's highest modes are its least accurate anyway.
 
         Returns
         -------
@@ -131,21 +137,45 @@ class ReducedModel:
         """
         t0 = time.perf_counter()
         lam, V = self.eigen(speed_rpm, frame)
+        if fmax is not None:
+            keep = lam.imag <= 2 * np.pi * fmax
+            lam, V = lam[keep], V[:, keep]
         return self._modes(speed_rpm, lam, V, frame, time.perf_counter() - t0)
 
-    def campbell(self, speeds_rpm) -> list:
+    def campbell(self, speeds_rpm, fmax: float | None = None) -> list:
         """Modes at each speed (cached speed-independent blocks; only ``Omega`` combinations change).
 
         Parameters
         ----------
         speeds_rpm : sequence of float
+        fmax : float, optional
+            As for :meth:`solve`.
 
         Returns
         -------
         list of diskxval.Modes
         """
+        lams, vecs, kins, infos, rpms = [], [], [], [], []
         with single_thread():
-            return [self.solve(_rpm(s)) for s in speeds_rpm]
+            for s in speeds_rpm:
+                t0 = time.perf_counter()
+                lam, V = self.eigen(_rpm(s))
+                if fmax is not None:
+                    keep = lam.imag <= 2 * np.pi * fmax
+                    lam, V = lam[keep], V[:, keep]
+                lams.append(lam)
+                vecs.append(V)
+                kins.append(kinetic_shares(self.assembly, self.case, V))
+                infos.append(self._info(time.perf_counter() - t0))
+                rpms.append(_rpm(s))
+            # labelling in passes of ~2000 modes: per-speed overheads dominate small models,
+            # memory traffic dominates beyond that
+            out, chunk = [], max(1, 2000 // max(1, max(len(l) for l in lams)))
+            for i in range(0, len(rpms), chunk):
+                sl = slice(i, i + chunk)
+                out += make_modes_many("reduced", self.system, self.case, rpms[sl], lams[sl], vecs[sl],
+                                       self.observer, kins[sl], "space", infos[sl])
+            return out
 
 
 def build(case, system: str) -> ReducedModel:
