@@ -22,6 +22,9 @@ from diskxval import load_case
 from diskxval.case import parse_speed_range
 
 
+FMAX = 2500.0  # Hz: twice the default Campbell window of the paper case
+
+
 def _time(fn, repeat=1):
     t0 = time.perf_counter()
     for _ in range(repeat):
@@ -40,11 +43,12 @@ def bench(name: str, labelled_speeds: int | None = None) -> dict:
     sub = speeds if not labelled_speeds or labelled_speeds >= len(speeds) else np.linspace(
         speeds[0], speeds[-1], labelled_speeds)
     t_camp, _ = _time(lambda: model.campbell(sub))
+    t_band, _ = _time(lambda: model.campbell(speeds, fmax=FMAX))  # what `diskxval campbell` asks for
     scale = len(speeds) / len(sub)
     st = case.reduced
     return dict(case=name, settings=f"N={st.diameters} S={st.radial} P={st.plate_modes} foot={case.joint.foot * 1e3:g}mm",
                 dofs=f"{model.ndof} [{max(len(g) for g in model.assembly.groups)}]", asm=t_asm, eig1=t_eig1,
-                sol1=t_sol1, sweep=t_sweep, camp=t_camp * scale, labels=(t_camp - t_sweep / scale) * scale,
+                sol1=t_sol1, sweep=t_sweep, camp=t_camp * scale, band=t_band, labels=(t_camp - t_sweep / scale) * scale,
                 est="" if scale == 1 else f" (est. from {len(sub)})")
 
 
@@ -54,13 +58,14 @@ def main(argv=None):
     args = p.parse_args(argv)
     rows = [bench("paper-fit"), bench("paper", 21 if args.quick else None)]
     head = (f"{'case':<10} {'settings':<28} {'DOFs':>9} {'assembly':>9} {'solve':>7} {'solve+lab':>9} "
-            f"{'201 eig+vec':>11} {'201 campbell':>12} {'of which make_modes':>20}")
+            f"{'201 eig+vec':>11} {'201 campbell':>12} {'of which make_modes':>20} {'201 campbell f<2.5kHz':>22}")
     print(head)
     print("-" * len(head))
     for r in rows:
         print(f"{r['case']:<10} {r['settings']:<28} {r['dofs']:>9} {r['asm']:>9.3f} {r['eig1']:>7.4f} {r['sol1']:>9.3f} "
-              f"{r['sweep']:>11.3f} {r['camp']:>12.2f} {r['labels']:>20.2f}{r['est']}")
-    print("times in seconds; 'make_modes' = campbell minus the eigen sweep (labels, phase, observation)")
+              f"{r['sweep']:>11.3f} {r['camp']:>12.2f} {r['labels']:>20.2f} {r['band']:>22.3f}{r['est']}")
+    print("times in seconds; 'make_modes' = campbell minus the eigen sweep (labels, phase, observation);")
+    print(f"'f<2.5kHz': campbell(speeds, fmax={FMAX:g}) labels only the modes below 2.5 kHz (the Campbell band)")
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ report.  Exit code: 0 all checks pass, 1 a check failed, 2 bad input.
 from __future__ import annotations
 
 import math
+import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -95,18 +96,48 @@ def _comparison_table(r):
     return header, rows
 
 
+def _pct(ref, n, ex) -> str:
+    v = ref.get(("disk", n, 0), {}).get("fem")
+    return "-" if v is None else f"{100 * (v - ex[n]) / ex[n]:+.1f} %"
+
+
+def _paper_differences(case, pr) -> str:
+    """What differs from the paper and why, in words, with this run's numbers."""
+    from diskxval.exact import annulus_frequency
+    d = case.disk
+    ex = {n: annulus_frequency(d, n, 0) for n in range(4)}
+    ref = {(r.get("system"), r.get("n"), r.get("s")): r for r in case.reference.get("rows", []) if "n" in r}
+    def col(n, c):
+        v = ref.get(("disk", n, 0), {}).get(c)
+        return f"{v:.0f}" if v is not None else "-"
+    fit_err = studies.max_abs([r["error_pct"] for r in pr["rows"] if r["table"] in ("3a", "4")])
+    return (
+        f"Disk (Table 3(a)). With the printed properties (E = {d.E / 1e9:g} GPa) the exact clamped-free annulus gives "
+        f"(0,0) {ex[0]:.1f}, (0,1) {ex[1]:.1f}, (0,2) {ex[2]:.1f}, (0,3) {ex[3]:.1f} Hz, and both our models converge to "
+        f"these. The paper's FEM column ({col(0, 'fem')}, {col(1, 'fem')}, {col(2, 'fem')}, {col(3, 'fem')}) agrees for "
+        f"n <= 1 and is {_pct(ref, 2, ex)} and {_pct(ref, 3, ex)} off for n = 2, 3 (its mesh is unknown). Its Analytical column ({col(0, 'analytical')}, "
+        f"{col(1, 'analytical')}, {col(2, 'analytical')}, {col(3, 'analytical')}) lies below the converged plate-theory "
+        "values: a one-function Ritz estimate is an upper bound, so the paper cannot have used E = 2.5 GPa there. "
+        f"The case paper-fit (E = 2.4 GPa, rotor totals including the disk, the CCCC plate by its (1,1) and (2,1) "
+        f"modes only, a point foot at xi = zeta = Lb/2, one radial function per n) reproduces every Table 3(a) and "
+        f"Table 4 Analytical number within {fit_err:.2f} % (table below; docs/reduced.md).\n\n"
+        "Baseplate (Table 3(b)). The paper's eq. 17 names simply supported sines, but its Analytical (1,1) = 972 Hz "
+        "is an all-clamped plate (ours: CCCC, see the base table above). Its FEM and experiment rows for the higher "
+        "modes belong to the real plate, clamped on its long sides in a jig, which the case does not model "
+        "(edges can be set per side: --set baseplate.edges=...); those rows are shown, not checked.\n\n"
+        "Flexible base (Table 4). The paper's rocking and axial frequencies on the flexible plate (414, 417, 402, 583) "
+        "come from a 2-mode plate with a point foot: refining either model with a point foot lowers the rocking "
+        "frequency without limit (a moment on a Kirchhoff plate point has no finite stiffness, see the convergence "
+        "study). With the converged 60-mode plate and the case's finite foot the numbers above are what plate "
+        f"theory gives; they depend on the foot size ({case.joint.foot * 1e3:g} mm here), which the paper does not state.")
+
+
 def step_paper_reading(case, progress, folder, state):
     with progress.step("paper reading"):
         pr = studies.paper_reading(progress)
     results = {"paper_reading": pr}
     sec = (Section("How the paper's Analytical column is reproduced (case paper-fit)"))
-    sec.text = ("The paper's Analytical column lies below the converged plate-theory values of the printed "
-                "properties (compare the exact column above: with E = 2.5 GPa the clamped-free annulus gives "
-                "(0,0) 448 Hz, (0,1) 428 Hz, where the paper prints 443 and 425). The embedded case paper-fit "
-                "reproduces it with E = 2.4 GPa, rotor totals that include the disk, the all-clamped plate "
-                "represented by its (1,1) and (2,1) modes only, a point foot at xi = zeta = Lb/2 and one radial "
-                "function per n (docs/reduced.md). Table 3(b)'s FEM and experiment columns are not reproduced by "
-                "any single support condition; its analytical (1,1) matches CCCC.")
+    sec.text = _paper_differences(case, pr)
     sec.tables.append(Table(["table", "system", "row", "paper analytical [Hz]", "paper-fit reduced [Hz]", "our label",
                              "error %"],
                             [[r["table"], r["system"], r["label"], _fmt(r["paper_hz"], ".0f"), _fmt(r["ours_hz"]),
@@ -173,6 +204,9 @@ def step_thickness(case, progress, folder, state):
     for k, f in enumerate(red["rotor_hz"]):
         ax.axhline(f, ls=":", color="0.4", lw=0.8, label="reduced, rigid base" if k == 0 else None)
     ax.set_xscale("log")
+    ticks = [0.3, 0.4, 0.5, 0.6, 0.8, 1.2, 2, 5]
+    ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
+    ax.minorticks_off()
     ax.set_xlabel("baseplate thickness [mm]")
     ax.set_ylabel("frequency [Hz]")
     ax.set_title("Natural frequencies vs baseplate thickness at rest (paper Fig. 5)")
@@ -262,7 +296,8 @@ def step_images(case, progress, folder, state):
         step_at_rest(case, progress, folder, state)
     at_rest = state["at_rest"]
     checked = []
-    with progress.step("images"):
+    with tempfile.TemporaryDirectory() as scratch, progress.step("images"):
+        scratch = Path(scratch)
         for system, limit in (("disk", 7), ("base", 4), ("full", 8)):
             r = at_rest[system]
             cmp = r.comparison
@@ -272,11 +307,12 @@ def step_images(case, progress, folder, state):
                 lab = cmp.modes_a.labels[p.a_index].text
                 sec.figures.append((name, f"{system}: {lab}, reduced {p.freq_a:.1f} Hz, FE {p.freq_b:.1f} Hz, "
                                     f"MAC {p.mac:.3f}"))
-                top = folder / f"images/check_{system}_{p.a_index:02d}_{p.b_index:02d}.png"
+                # the plan view is only read back, not published: it lives in a scratch folder
+                top = scratch / f"check_{system}_{p.a_index:02d}_{p.b_index:02d}.png"
                 render_pair(cmp.modes_a, p.a_index, cmp.modes_b, p.b_index, top, view="top")
                 v = verify_mode_image(top, cmp.modes_a, p.a_index, pair=True, column=0, other=cmp.modes_b)
-                checked.append({"system": system, "image": name, "check_image": str(top.relative_to(folder)),
-                                "label": lab, **{k: (list(x) if isinstance(x, tuple) else x) for k, x in v.items()}})
+                checked.append({"system": system, "image": name, "label": lab,
+                                **{k: (list(x) if isinstance(x, tuple) else x) for k, x in v.items()}})
     results = {"images": checked}
     bad = sum(not c["ok"] for c in checked)
     sec.text = ("Each pair is drawn twice: an oblique view for people and a plan view that the report reads back "

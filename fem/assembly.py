@@ -34,7 +34,7 @@ NCOMP = 7
 
 def _components(field) -> np.ndarray:
     """(7, nt, nq) components of one basis function's DiscreteField."""
-    return np.concatenate([field.value[None], field.grad, field.hess.reshape((4,) + field.value.shape)])
+    return np.concatenate([np.asarray(field)[None], field.grad, field.hess.reshape((4,) + field.shape)])
 
 
 def _probe(a: int, shape) -> DiscreteField:
@@ -47,7 +47,7 @@ def _element_major(basis) -> np.ndarray:
     """All basis components as (7, nt, nbasis, nq), cached on the basis (built once)."""
     phi = getattr(basis, "_fem_phi", None)
     if phi is None:
-        first = basis.basis[0][0].value
+        first = np.asarray(basis.basis[0][0])
         phi = np.empty((NCOMP, first.shape[0], len(basis.basis), first.shape[1]))
         for i, b in enumerate(basis.basis):
             phi[:, :, i, :] = _components(b[0])

@@ -52,3 +52,20 @@ def test_a_repeated_pair_is_never_cut_in_half():
     modes = fem.build(CASE, "disk").solve(0.0, n_modes=1)
     # the lowest disk mode is the (0,1) cos/sin pair: asking for one returns both
     assert len(modes) == 2 and modes.labels[0].n == 1 == modes.labels[1].n
+
+
+def test_fast_assembly_equals_scikit_fem_assembly():
+    from skfem import Basis, MeshTri
+    from fem.assembly import assemble
+    from fem.elements import Argyris, Morley
+    from fem.forms import bending, mass, prestress, spin, spin_softening
+    from meshes.annulus import standard_annulus
+    mesh = MeshTri(*standard_annulus(5.5e-3, 23e-3, 6e-3))
+    for elem, order in ((Morley(), 4), (Argyris(), 10)):
+        b = Basis(mesh, elem, intorder=order)
+        s = np.linspace(1.0, 2.0, b.dx.size).reshape(b.dx.shape)  # a varying stress field
+        for form, kw in ((bending, dict(D=2.0, nu=0.3)), (mass, dict(rho_h=1.5)), (spin, dict(rho_h=1.5)),
+                         (spin_softening, dict(rho_h=1.5)), (prestress, dict(h=1.0, sxx=s, syy=2 * s, sxy=0.5 * s))):
+            ref = form.assemble(b, **kw)
+            # same sums in a different order: equal to rounding
+            assert abs(assemble(form, b, **kw) - ref).max() <= 1e-12 * abs(ref).max()
