@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
+from diskxval.io import jsonable
+
 
 @dataclass(frozen=True)
 class Check:
@@ -135,7 +137,7 @@ class Report:
 
     def to_dict(self) -> dict:
         return {"title": self.title, "passed": self.passed, "checks": [c.to_dict() for c in self.checks],
-                "results": _jsonable(self.results), "timings": self.timings,
+                "results": jsonable(self.results), "timings": self.timings,
                 "figures": [p for s in self.sections for p, _ in s.figures]}
 
     def write(self, folder: Path) -> list:
@@ -157,18 +159,3 @@ def _fmt(x: Any) -> str:
             return "n/a"
         return f"{x:.4g}"
     return str(x)
-
-
-def _jsonable(obj):
-    import numpy as np
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj

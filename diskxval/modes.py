@@ -29,7 +29,7 @@ from typing import Any, Mapping, Optional, Protocol, Sequence
 import numpy as np
 
 from .case import Case
-from .io import atomic_write_text
+from .io import atomic_write_text, jsonable
 
 PARTS = ("disk", "rocking", "axial", "baseplate")
 SPINDLE_DOFS = ("z", "x", "y", "theta_x", "theta_y")
@@ -188,7 +188,7 @@ class Modes:
         """Everything except the eigenvectors and the observer (JSON-able)."""
         return {"model": self.model, "system": self.system, "speed_rpm": float(self.speed_rpm),
                 "frame": self.frame, "case": self.case.name if self.case else None,
-                "info": _jsonable(self.info), "modes": [self.mode_dict(i) for i in range(len(self))]}
+                "info": jsonable(self.info), "modes": [self.mode_dict(i) for i in range(len(self))]}
 
     def save(self, path) -> None:
         """Write :meth:`to_dict` as JSON (atomically)."""
@@ -206,18 +206,6 @@ class Modes:
             lines.append(f"{i:>3} {self.frequency_hz[i]:>11.3f} {self.damping_ratio[i]:>8.2e}  "
                          f"{self.labels[i].text:<28} {e[0]:>5.2f} {e[1]:>5.2f} {e[2]:>5.2f} {e[3]:>5.2f}")
         return "\n".join(lines)
-
-
-def _jsonable(obj):
-    if isinstance(obj, Mapping):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    return obj
 
 
 # ----------------------------------------------------------------------------
