@@ -22,7 +22,6 @@ Example
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 from skfem import Basis
 
 from .assembly import assemble

@@ -4,12 +4,12 @@ Both scale the DOFs by ``1/sqrt(diag K)`` first (Argyris derivative DOFs
 differ by many orders of magnitude from the value DOFs) and factorise one
 sparse matrix, chosen by :func:`factorize`:
 
-* ``cholmod`` -- scikit-sparse's CHOLMOD, when importable and the matrix is
-  symmetric positive definite (optional extra, fastest);
-* ``superlu`` -- SciPy's SuperLU with the symmetric ``MMD_AT_PLUS_A``
-  ordering and diagonal pivoting preference (default install; measured
-  several times faster than the default ``COLAMD`` ordering on plate
-  matrices, see docs/fem.md).
+* ``superlu`` (default) -- SciPy's SuperLU with the symmetric ``MMD_AT_PLUS_A``
+  ordering and diagonal pivoting preference; 1.5-2.5x faster and less fill
+  than the default ``COLAMD`` ordering on these plate matrices (docs/fem.md);
+* ``cholmod`` -- scikit-sparse's CHOLMOD for symmetric positive definite
+  matrices (opt-in with ``DISKXVAL_FEM_SOLVER=cholmod``; falls back to SuperLU
+  if the matrix is not positive definite).
 
 Example
 -------
@@ -32,12 +32,8 @@ SHIFT = -(2 * np.pi * 10.0) ** 2  # rad^2/s^2: below every wanted eigenvalue, sa
 
 def _backend(name: str | None) -> str:
     name = name or os.environ.get("DISKXVAL_FEM_SOLVER", "auto")
-    if name == "auto":
-        try:
-            import sksparse.cholmod  # noqa: F401
-            return "cholmod"
-        except ImportError:
-            return "superlu"
+    if name == "auto":  # measured: CHOLMOD (scikit-sparse 0.4.16, SuiteSparse 5.12) is no faster below
+        return "superlu"  # ~50k DOFs and 1.3x at 100k, so SuperLU stays the default (docs/fem.md)
     if name not in ("cholmod", "superlu", "superlu-colamd"):
         raise ValueError(f"DISKXVAL_FEM_SOLVER = {name!r}: expected auto, cholmod, superlu, superlu-colamd")
     return name
@@ -52,8 +48,8 @@ def factorize(A, symmetric: bool = True, backend: str | None = None):
     symmetric : bool
         A is symmetric positive definite (allows CHOLMOD and a symmetric ordering).
     backend : str, optional
-        ``"auto"`` (default; env ``DISKXVAL_FEM_SOLVER``), ``"cholmod"``, ``"superlu"``,
-        ``"superlu-colamd"``.
+        ``"auto"`` (default: env ``DISKXVAL_FEM_SOLVER``, else ``"superlu"``), ``"cholmod"``,
+        ``"superlu"``, ``"superlu-colamd"``.
 
     Returns
     -------
@@ -69,9 +65,11 @@ def factorize(A, symmetric: bool = True, backend: str | None = None):
     name = _backend(backend)
     A = sp.csc_matrix(A)
     if name == "cholmod" and symmetric:
-        from sksparse.cholmod import cholesky
-        f = cholesky(A)
-        return f
+        from sksparse.cholmod import CholmodError, cholesky
+        try:
+            return cholesky(A)
+        except CholmodError:  # not positive definite (e.g. past a critical speed): fall back to LU
+            pass
     if name == "superlu-colamd":
         return sla.splu(A, permc_spec="COLAMD").solve
     lu = sla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1 if symmetric else 1.0,

@@ -21,6 +21,10 @@ from meshes.check import check_annulus, check_rectangle, read_mesh, snap_to_circ
 from meshes.rectangle import foot_cells, rectangle
 
 
+# interior size / clamp-ring spacing: Argyris's error is nearly all polygon geometry (docs/fem.md)
+BOUNDARY_REFINE = {"morley": 4.0, "argyris": 8.0}
+
+
 def _user_mesh(case):
     """(role, p, t) of case.fem.mesh, role 'disk' or 'base'; None if unset."""
     path = case.fem.mesh
@@ -53,7 +57,7 @@ def disk_mesh(case):
     user = _user_mesh(case)
     if user is not None and user[0] == "disk":
         return user[1], user[2]
-    return standard_annulus(case.disk.a, case.disk.b, case.fem.mesh_size)
+    return standard_annulus(case.disk.a, case.disk.b, case.fem.mesh_size, refine=BOUNDARY_REFINE[case.fem.element])
 
 
 def base_mesh(case):

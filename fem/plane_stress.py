@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.sparse.linalg import spsolve
-from skfem import Basis, ElementTriP2, ElementVector, condense
+from skfem import Basis, ElementTriP2, ElementVector
 
 from .forms import centrifugal, plane_stress
 
@@ -51,7 +51,6 @@ class SpinStress:
         bf = mesh.boundary_facets()
         inner = bf[np.hypot(*mid[:, bf]) < 0.5 * (disk.a + disk.b)]
         fixed = self.basis.get_dofs(facets=inner).all()
-        self.u = np.zeros(self.basis.N)
         self.u = _solve(K, f, fixed, self.basis.N)
 
     def stress(self, basis) -> dict:

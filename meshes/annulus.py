@@ -133,11 +133,24 @@ def orient(p: np.ndarray, t: np.ndarray) -> np.ndarray:
     return t
 
 
-def standard_annulus(a: float, b: float, h: float) -> tuple[np.ndarray, np.ndarray]:
-    """The FE model's disk mesh for a size h: rings graded to h/4 at the clamp and h/2 at the rim.
+def standard_annulus(a: float, b: float, h: float, refine: float = 4.0) -> tuple[np.ndarray, np.ndarray]:
+    """The FE model's disk mesh for a size h: rings graded to h/refine at the clamp and 2h/refine at the rim.
 
     The polygonal circles limit the accuracy (error ~ (boundary spacing)^2, the clamp the
-    most), so the boundary rings are finer than the interior.
+    most), so the boundary rings are finer than the interior.  The FE model uses
+    ``refine = 4`` for Morley (whose own error needs the interior resolved too) and 8 for
+    Argyris (whose error is almost all boundary geometry).
+
+    Parameters
+    ----------
+    a, b, h : float
+        Radii and interior element size [m].
+    refine : float
+        Interior size over the clamp-ring spacing.
+
+    Returns
+    -------
+    p, t : ndarray
 
     Example
     -------
@@ -145,4 +158,4 @@ def standard_annulus(a: float, b: float, h: float) -> tuple[np.ndarray, np.ndarr
     >>> int(np.isclose(np.hypot(*p), 5.5e-3).sum())  # ceil(2 pi a / (h/4)) nodes on the clamp
     47
     """
-    return annulus(a, b, h, h_in=h / 4, h_out=h / 2)
+    return annulus(a, b, h, h_in=h / refine, h_out=2 * h / refine)

@@ -36,7 +36,13 @@ def test_factorisation_backends_agree():
     M, C, G, K = model.matrices(0.0)
     w_mmd, _ = eigen.solve_symmetric(K, M, 6, backend="superlu")
     w_col, _ = eigen.solve_symmetric(K, M, 6, backend="superlu-colamd")
-    assert w_mmd == pytest.approx(w_col, rel=1e-10)
+    assert w_mmd == pytest.approx(w_col, rel=1e-10)  # orderings change speed, not answers
+    try:
+        import sksparse.cholmod  # noqa: F401  (optional backend)
+    except ImportError:
+        return
+    w_chol, _ = eigen.solve_symmetric(K, M, 6, backend="cholmod")
+    assert w_chol == pytest.approx(w_mmd, rel=1e-10)
 
 
 def test_dampers_give_positive_damping_and_both_solvers_agree():

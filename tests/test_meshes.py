@@ -55,7 +55,13 @@ def test_ladder_files_exist_pass_the_checks_and_halve():
         p, t = read_mesh(ladder_path("disk", h))
         check_annulus(p, t, d.a, d.b, "ladder")
         cells.append(t.shape[1])
-        assert read_mesh(ladder_path("base", h))[1].shape[1] > 0
+        p, t = read_mesh(ladder_path("base", h))
+        j = load_case("paper").joint
+        c = foot_cells(p, t, j.xi, j.zeta, j.foot)
+        e1, e2 = p[:, t[1, c]] - p[:, t[0, c]], p[:, t[2, c]] - p[:, t[0, c]]
+        # the stored plate meshes resolve the paper case's foot patch (regenerate if the case changes:
+        # python -m meshes.ladder)
+        assert 0.5 * np.abs(e1[0] * e2[1] - e1[1] * e2[0]).sum() == pytest.approx(j.foot**2, rel=1e-9)
     # halving h multiplies the cell count by 2.4, 2.9, 3.3 (measured): the graded boundary rings are
     # a large share of the coarse meshes, the ratio tends to 4 as the interior takes over
     ratios = np.array(cells[1:]) / np.array(cells[:-1])
