@@ -55,7 +55,7 @@ def scaling(case, max_dofs: int) -> list[str]:
              f"{'element':<8} {'h [mm]':>7} {'DOFs':>8} {'assembly':>9} {'factor':>7} {'colamd':>7} "
              f"{'eigen':>7} {'nnz(LU)/n':>9}"]
     for element, sizes in (("morley", (1.5e-3, 0.75e-3, 0.4e-3, 0.2e-3, 0.14e-3)),
-                           ("argyris", (3e-3, 1.5e-3, 0.75e-3, 0.4e-3, 0.22e-3))):
+                           ("argyris", (3e-3, 1.5e-3, 0.75e-3, 0.4e-3, 0.27e-3))):
         for h in sizes:
             c = case.with_overrides([f"fem.element={element}", f"fem.mesh_size={h}"])
             model, t_asm = timed(lambda: fem.build(c, "disk"))
@@ -86,8 +86,8 @@ def accuracy(case, quick: bool) -> list[str]:
     lines = ["Table 2: ten lowest disk frequencies vs the exact annulus (worst relative error)",
              f"{'element':<8} {'h [mm]':>7} {'DOFs':>8} {'time [s]':>9} {'error':>9} {'Richardson':>11} {'time [s]':>9}"]
     for element, sizes in (("morley", (1.5e-3, 0.75e-3) if quick else (1.5e-3, 0.75e-3, 0.375e-3)),
-                           ("argyris", (3e-3, 1.5e-3, 1.2e-3) if quick else (3e-3, 1.5e-3, 1.2e-3, 0.75e-3))):
-        prev = None
+                           ("argyris", (4e-3, 2e-3) if quick else (6e-3, 4e-3, 3e-3, 2e-3, 1.5e-3))):
+        done = []
         for h in sizes:
             c = case.with_overrides([f"fem.element={element}", f"fem.mesh_size={h}"])
 
@@ -97,13 +97,14 @@ def accuracy(case, quick: bool) -> list[str]:
             f = modes.frequency_hz[:10]
             err = np.abs(f / ref - 1).max()
             rich, t_rich = "", ""
-            if prev is not None and abs(prev[0] / h - 2) < 1e-9:
-                fr = richardson(prev[1], f)
-                rich, t_rich = f"{np.abs(fr / ref - 1).max():>11.2e}", f"{prev[2] + t:>9.2f}"
+            half = [p for p in done if abs(p[0] / h - 2) < 1e-9]  # the mesh twice as coarse, if run
+            if half:
+                fr = richardson(half[0][1], f)
+                rich, t_rich = f"{np.abs(fr / ref - 1).max():>11.2e}", f"{half[0][2] + t:>9.2f}"
             lines.append(f"{element:<8} {h * 1e3:>7.2f} {len(modes.vectors):>8d} {t:>9.2f} {err:>9.2e} "
                          f"{rich:>11} {t_rich:>9}")
             print(lines[-1], flush=True)
-            prev = (h, f, t)
+            done.append((h, f, t))
     return lines
 
 
@@ -114,7 +115,7 @@ def full_system(case, quick: bool) -> list[str]:
     lines = [f"Table 3: system full, twelve lowest frequencies vs Argyris h = {ref_h * 1e3:g} mm ({t_ref:.1f} s)",
              f"{'element':<8} {'h [mm]':>7} {'DOFs':>8} {'time [s]':>9} {'error':>9}"]
     for element, h in (("morley", 1.5e-3), ("morley", 0.75e-3), ("argyris", 4e-3), ("argyris", 3e-3),
-                       ("argyris", 1.5e-3)):
+                       ("argyris", 2e-3)):
         cc = case.with_overrides([f"fem.element={element}", f"fem.mesh_size={h}"])
         modes, t = timed(lambda: fem.build(cc, "full").solve(0.0, n_modes=12))
         err = np.abs(modes.frequency_hz[:12] / ref - 1).max()

@@ -14,7 +14,9 @@ matrix per element.  Two properties of the stock implementation matter here:
 The subclasses below keep the same polynomial spaces, DOF sets and DOF order
 (so ``Basis``, ``get_dofs`` and the assemblers work unchanged) but use
 monomials in element-local scaled coordinates ``((x - x_c)/s, (y - y_c)/s)``
-and evaluate them once per quadrature set for all basis functions.
+and evaluate them once per quadrature set for all basis functions (one batched
+matrix product per derivative).  Basis construction: 0.10 ms per Argyris element
+against 2.1 ms for the stock element (docs/fem.md).
 
 Facet normals: DOF ``u_n`` on facet ``f`` is the derivative along
 :func:`facet_normals` ``(mesh)[:, f]``, the left normal of the facet's
@@ -116,11 +118,6 @@ class _LocalGlobal:
         rows = self._dof_rows(p, t, normals)
         A = np.stack(rows, axis=1)  # (nt, ndof_local, N)
         self._coef = np.linalg.inv(A)  # columns: basis functions in monomial coefficients
-
-    def _eval_at(self, x, i, kind, tind):
-        """Value/derivatives of local basis function ``i`` at global points (2, nt, ...)."""
-        xi, eta, s = self._local(x, tind)
-        return self._monomials(xi, eta, s, *kind), self._coef[tind][:, :, i]
 
     # -- skfem interface --------------------------------------------------------
     def gbasis(self, mapping, X, i, tind=None):

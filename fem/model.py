@@ -25,7 +25,7 @@ from .baseplate import BasePart
 from .disk import DiskPart
 from .geometry import base_mesh, disk_mesh
 from .shapes import FemObserver
-from .threads import single_threaded_blas
+from diskxval.threads import single_threaded_blas
 
 FRAMES = ("space", "rotating")
 

@@ -1,8 +1,9 @@
 """The standard refinement ladder of the paper case, stored under ``meshes/ladder/``.
 
-``disk_<h_um>um.vtu`` (annulus, :func:`meshes.annulus.standard_annulus`) and
+``disk_<h_um>um.vtu`` (annulus graded for Morley, :func:`meshes.annulus.standard_annulus`
+with refine 4), ``disk_argyris_<h_um>um.vtu`` (graded for Argyris, refine 8) and
 ``base_<h_um>um.vtu`` (baseplate with the paper's foot patch) for the sizes in
-:data:`SIZES`.  Any of them can be given as ``case.fem.mesh``.  Regenerate with
+:data:`SIZES` -- the meshes ``fem.build`` generates for ``fem.mesh_size = h``.  Any of them can be given as ``case.fem.mesh``.  Regenerate with
 ``python -m meshes.ladder``.
 
 Example
@@ -24,8 +25,11 @@ LADDER_DIR = Path(__file__).with_name("ladder")
 SIZES = (6e-3, 3e-3, 1.5e-3, 0.75e-3)  # [m]: each halves the last
 
 
+REFINE = {"disk": 4.0, "disk_argyris": 8.0}
+
+
 def ladder_path(kind: str, h: float) -> Path:
-    """File of the ladder mesh ``kind`` (``"disk"`` or ``"base"``) of size h [m]."""
+    """File of the ladder mesh ``kind`` (``"disk"``, ``"disk_argyris"`` or ``"base"``) of size h [m]."""
     return LADDER_DIR / f"{kind}_{round(h * 1e6)}um.vtu"
 
 
@@ -46,9 +50,10 @@ def write_ladder(case=None, folder: Path = LADDER_DIR) -> list[Path]:
     d, b, j = case.disk, case.baseplate, case.joint
     out = []
     for h in SIZES:
-        path = folder / ladder_path("disk", h).name
-        write_mesh(path, *standard_annulus(d.a, d.b, h))
-        out.append(path)
+        for kind, refine in REFINE.items():
+            path = folder / ladder_path(kind, h).name
+            write_mesh(path, *standard_annulus(d.a, d.b, h, refine=refine))
+            out.append(path)
         path = folder / ladder_path("base", h).name
         write_mesh(path, *rectangle(b.La, b.Lb, h, foot=(j.xi, j.zeta, j.foot)))
         out.append(path)

@@ -19,7 +19,7 @@ from diskxval import CaseError, make_modes, make_modes_many
 
 from .assemble import assemble
 from .energy import kinetic_shares
-from .blas_threads import single_thread
+from diskxval.threads import single_threaded_blas
 from .observer import ReducedObserver
 from .solve import GroupSolver, Solver
 
@@ -50,7 +50,7 @@ class ReducedModel:
         self.case = case
         self.system = case.check_system(system)
         t0 = time.perf_counter()
-        with single_thread():
+        with single_threaded_blas():
             self.assembly = assemble(case, system)
             self.observer = ReducedObserver(self.assembly)
             self.solver = Solver(self.assembly)
@@ -99,7 +99,7 @@ class ReducedModel:
         """Energy shares and ``make_modes`` (labels, phase) for a raw solution."""
         kin = kinetic_shares(self.assembly, self.case, V)
         info = self._info(t_solve)
-        with single_thread():  # make_modes' (npoints x ndof) products are small too
+        with single_threaded_blas():  # make_modes' (npoints x ndof) products are small too
             return make_modes(model="reduced", system=self.system, case=self.case, speed_rpm=speed_rpm,
                           eigenvalues=lam, vectors=V, observer=self.observer, kinetic=kin, frame=frame,
                           info=info)
@@ -111,7 +111,7 @@ class ReducedModel:
     def eigen(self, speed_rpm: float = 0.0, frame: str = "space"):
         """Raw eigen-solution (no labels): ``lam`` (Im >= 0) and ``V`` (``v^H M v = 1``), unsorted."""
         omega = self.case.omega(_rpm(speed_rpm))
-        with single_thread():
+        with single_threaded_blas():
             if frame == "space":
                 return self.solver.solve(omega)
             M, C, G, K = self.matrices(speed_rpm, frame)
@@ -156,7 +156,7 @@ class ReducedModel:
         list of diskxval.Modes
         """
         lams, vecs, kins, infos, rpms = [], [], [], [], []
-        with single_thread():
+        with single_threaded_blas():
             for s in speeds_rpm:
                 t0 = time.perf_counter()
                 lam, V = self.eigen(_rpm(s))

@@ -48,10 +48,10 @@ def test_argyris_disk_converges_from_above_at_order_two():
     err = _disk_errors("argyris", sizes)
     # Argyris is conforming (stiffer than the exact plate): every frequency above (DESIGN 3.8)
     assert np.all(err > 0)
-    # the polygonal circles cap the order at 2 (the graded boundary rings halve with h); measured 2.2
+    # the polygonal circles cap the order at 2 (the graded boundary rings halve with h); measured 2.1
     assert _order(sizes, np.abs(err[:, 2])) == pytest.approx(2.0, abs=0.4)
-    # finest mesh (mesh_size 1.5 mm, the paper default): within 1.5e-4 (measured 1.05e-4)
-    assert np.abs(err[-1]).max() < 1.5e-4
+    # finest mesh (1.5 mm, clamp rings at 0.19 mm): within 5e-5 (measured 2.5e-5)
+    assert np.abs(err[-1]).max() < 5e-5
 
 
 def test_morley_ss_plate_converges_at_order_two():

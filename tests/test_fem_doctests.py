@@ -6,7 +6,7 @@ import pytest
 
 MODULES = ["fem.elements", "fem.forms", "fem.plane_stress", "fem.disk", "fem.baseplate", "fem.coupling",
            "fem.eigen", "fem.shapes", "fem.export", "fem.model", "fem.geometry", "fem.extrapolate",
-           "fem.threads", "meshes.annulus", "meshes.rectangle", "meshes.check", "meshes.ladder"]
+           "meshes.annulus", "meshes.rectangle", "meshes.check", "meshes.ladder"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -54,6 +54,7 @@ def test_ladder_files_exist_pass_the_checks_and_halve():
     for h in SIZES:
         p, t = read_mesh(ladder_path("disk", h))
         check_annulus(p, t, d.a, d.b, "ladder")
+        check_annulus(*read_mesh(ladder_path("disk_argyris", h)), d.a, d.b, "ladder")
         cells.append(t.shape[1])
         p, t = read_mesh(ladder_path("base", h))
         j = load_case("paper").joint
@@ -66,13 +67,15 @@ def test_ladder_files_exist_pass_the_checks_and_halve():
     # a large share of the coarse meshes, the ratio tends to 4 as the interior takes over
     ratios = np.array(cells[1:]) / np.array(cells[:-1])
     assert np.all((ratios > 2.0) & (ratios < 4.5)) and np.all(np.diff(ratios) > 0)
-    assert sum(ladder_path(k, h).stat().st_size for k in ("disk", "base") for h in SIZES) < 3e6
+    assert sum(ladder_path(k, h).stat().st_size for k in ("disk", "disk_argyris", "base") for h in SIZES) < 3e6
 
 
 def test_a_ladder_mesh_gives_the_same_model_as_the_generator():
-    gen = fem.build(CASE.with_overrides(["fem.mesh_size=3e-3"]), "disk").solve(0.0, n_modes=4)
-    lad = fem.build(CASE.with_overrides([f"fem.mesh={ladder_path('disk', 3e-3)}"]), "disk").solve(0.0, n_modes=4)
-    assert lad.frequency_hz == pytest.approx(gen.frequency_hz, rel=1e-12)  # same mesh, same numbers
+    for element, kind in (("morley", "disk"), ("argyris", "disk_argyris")):
+        case = CASE.with_overrides([f"fem.element={element}", "fem.mesh_size=6e-3"])
+        gen = fem.build(case, "disk").solve(0.0, n_modes=4)
+        lad = fem.build(case.with_overrides([f"fem.mesh={ladder_path(kind, 6e-3)}"]), "disk").solve(0.0, n_modes=4)
+        assert lad.frequency_hz == pytest.approx(gen.frequency_hz, rel=1e-12)  # same mesh, same numbers
 
 
 def _bad(tmp_path, name, points, cells):

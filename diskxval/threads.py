@@ -1,16 +1,21 @@
-"""Run the reduced model's many *small* dense LAPACK calls on one BLAS thread.
+"""Run BLAS single-threaded inside the models' many small or thin dense operations.
 
 Measured on the 2-core shared machine: 201 eigen-solutions of ``paper-fit``
 (groups of 2-10 DOFs) took 5.7 s with OpenBLAS' default threads and 0.06 s with
-one thread -- waking threads costs far more than a 20x20 factorisation.
-:func:`single_thread` sets every loaded OpenBLAS (numpy's and scipy's copies) to
-one thread for the duration of a ``with`` block and restores the previous count.
-Without OpenBLAS (or without ``/proc``) it does nothing.
+one thread, and ARPACK's thin BLAS-2 work on an Argyris rotor (10k DOFs) 9.5 s
+against 1.8 s -- waking threads costs more than the work.  The context manager
+sets every loaded OpenBLAS (numpy's and scipy's copies) to one thread and
+restores the previous counts; without OpenBLAS (or ``/proc``) it does nothing.
+
+Example
+-------
+>>> with single_threaded_blas():
+...     pass
 """
 from __future__ import annotations
 
-import contextlib
 import ctypes
+from contextlib import contextmanager
 
 _SETTERS = ("scipy_openblas_set_num_threads64_", "scipy_openblas_set_num_threads",
             "openblas_set_num_threads64_", "openblas_set_num_threads")
@@ -18,7 +23,7 @@ _LIBS = None
 
 
 def _libs():
-    """``(get, set)`` pairs of the OpenBLAS libraries loaded in this process."""
+    """``(get, set)`` pairs of the OpenBLAS libraries loaded in this process (found once)."""
     global _LIBS
     if _LIBS is not None:
         return _LIBS
@@ -26,7 +31,7 @@ def _libs():
     try:
         with open("/proc/self/maps") as fh:
             paths = sorted({line.split()[-1] for line in fh if "openblas" in line.lower() and "/" in line})
-    except OSError:
+    except OSError:  # not Linux: leave BLAS alone
         paths = []
     for path in paths:
         try:
@@ -44,15 +49,18 @@ def _libs():
     return found
 
 
-@contextlib.contextmanager
-def single_thread():
-    """Context manager: OpenBLAS on one thread inside, previous counts restored after."""
-    libs = _libs()
-    before = [get() for get, _ in libs]
-    try:
-        for _, set_ in libs:
+@contextmanager
+def single_threaded_blas():
+    """OpenBLAS on one thread inside the block, previous counts restored after."""
+    saved = []
+    for get, set_ in _libs():
+        try:
+            saved.append((set_, int(get())))
             set_(1)
+        except Exception:  # an unexpected ABI: do nothing rather than fail a solve
+            pass
+    try:
         yield
     finally:
-        for (_, set_), n in zip(libs, before):
+        for set_, n in saved:
             set_(n)
