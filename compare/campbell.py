@@ -173,6 +173,12 @@ class Campbell:
             for v in tr.veerings:
                 lines.append(f"  veering {v.labels_before} near {v.speed_rpm:.0f} rpm: min gap {v.gap_hz:.2f} Hz at "
                              f"{v.freq_hz:.1f} Hz, exchange {v.exchange:.2f}, mixing {v.mixing:.2f}")
+        agreement = self.branch_errors_pct()
+        if agreement:
+            worst = max((e for e in agreement if e["max_error_pct"] is not None), key=lambda e: e["max_error_pct"])
+            lines.append(f"{self.tracked[1].model} vs {self.tracked[0].model}: {len(agreement)} branches paired by MAC at "
+                         f"{self.tracked[0].speeds[-1]:g} rpm; largest difference {worst['max_error_pct']:.3f} % "
+                         f"({worst['label']})")
         if self.critical:
             lines.append("critical speeds:")
             lines += [f"  {c.model} {c.label} meets {c.order}X at {c.speed_rpm:.0f} rpm ({c.frequency_hz:.1f} Hz)"

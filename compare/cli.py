@@ -41,6 +41,8 @@ def cmd_modes(args) -> int:
     from .models import build_model
     case = _case(args)
     case.omega(args.speed)
+    if args.vtu and args.model != "fem":
+        raise CaseError(f"--vtu {args.vtu}: mode shapes are exported from the FE mesh; use --model fem")
     progress = Progress(args.quiet)
     with progress.step(f"{args.model} {args.system}: build"):
         model = build_model(case, args.system, args.model, progress)
@@ -49,7 +51,10 @@ def cmd_modes(args) -> int:
     if args.json:
         print(json.dumps(modes.to_dict(), indent=2))
     else:
-        print(modes.table(fmax=args.fmax))
+        print(modes.table(fmax=args.fmax, count=args.count))
+    if args.vtu:
+        from fem.export import write_vtu
+        print(f"wrote {write_vtu(modes, args.vtu)}", file=sys.stderr if args.json else sys.stdout)
     return 0
 
 
@@ -166,7 +171,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--model", default="reduced", choices=("reduced", "fem"))
     p.add_argument("--speed", type=float, default=0.0, help="spin speed [rpm]")
     p.add_argument("--fmax", type=float, default=None, help="list modes up to this frequency [Hz]")
+    p.add_argument("--count", type=int, default=30, help="list at most this many modes (JSON lists all)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--vtu", default=None, metavar="PATH", help="(FE) write the mode shapes to a .vtu file for ParaView")
     p.set_defaults(func=cmd_modes)
 
     p = sub.add_parser("campbell", help="Campbell diagram over a speed range (CSV + PNG)")
