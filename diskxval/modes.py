@@ -6,8 +6,9 @@ physical displacements, and the kinetic energy each part carries.  This module
 then does, identically for every model:
 
 * sorting by frequency;
-* phase/sign normalisation on the *observed* field (largest observed value made
-  real positive), so two models are normalised by the same physical rule;
+* phase/sign normalisation on the *observed* field (the largest value on a fixed
+  subset of the label grid made real positive), so two models are normalised by
+  the same physical rule;
 * labels read off the observed field: nodal diameters ``n`` (dominant
   circumferential harmonic), nodal circles ``s`` (sign changes of its radial
   profile), whirl (forward/backward travelling-wave content) and the dominant
@@ -215,7 +216,7 @@ class Modes:
 # ----------------------------------------------------------------------------
 # construction: sorting, normalisation and labels shared by every model
 # ----------------------------------------------------------------------------
-LABEL_NR, LABEL_NT, PLATE_GRID = 16, 64, 25
+LABEL_NR, LABEL_NT, PLATE_GRID = 12, 64, 25
 
 
 def label_grid(case: Case):
@@ -231,9 +232,50 @@ def label_grid(case: Case):
     return R, T, X, Y
 
 
-def _label_matrices(observer, system: str, case: Case):
-    """Observation matrices on the label grid, cached per observer (a sweep reuses one observer)."""
-    key = (system, case.disk.a, case.disk.b, case.baseplate.La, case.baseplate.Lb)
+#: rows of the label grid used for the phase rule (a fixed subset: cheap, and the same for every model):
+#: disk radii 4, 8, 12, 16 of 16 at every other angle; plate every third point in x and y
+_PHASE_DISK = (np.arange(3, LABEL_NR, 4)[:, None] * LABEL_NT + np.arange(0, LABEL_NT, 2)[None, :]).ravel()
+_PHASE_BASE = (np.arange(0, PLATE_GRID, 3)[:, None] * PLATE_GRID + np.arange(0, PLATE_GRID, 3)[None, :]).ravel()
+PLATE_WAVES = 8
+_DENSE_LIMIT = 4000  # DOFs up to which dense observation maps are precomposed with the FFT / projections
+
+
+@lru_cache(maxsize=16)
+def _sine_tables(La: float, Lb: float):
+    """sin(m pi x / La) on the label grid's x (rows m-1) and likewise for y: projections are two products."""
+    x = np.linspace(0, La, PLATE_GRID)
+    y = np.linspace(0, Lb, PLATE_GRID)
+    k = np.arange(1, PLATE_WAVES + 1)[:, None]
+    return np.sin(k * np.pi * x / La), np.sin(k * np.pi * y / Lb)
+
+
+def _project_plate(W, La: float, Lb: float):
+    """Sine-product projections of plate fields (npoints, cols) -> (PLATE_WAVES^2, cols), (m, n) row order."""
+    sx, sy = _sine_tables(La, Lb)
+    return np.einsum("ax,by,xyj->abj", sx, sy, W.reshape(PLATE_GRID, PLATE_GRID, -1),
+                     optimize=True).reshape(PLATE_WAVES**2, -1)
+
+
+@dataclass
+class _LabelMaps:
+    """Linear maps from DOFs to what the labels need, built once per observer."""
+    disk: Any = None          #: (nr*nt, ndof) observation
+    base: Any = None          #: (nplate, ndof) observation
+    spindle: Any = None       #: (5, ndof), tilts scaled by the disk radius
+    harmonics: Any = None     #: theta-FFT of ``disk`` (small dense models only)
+    projections: Any = None   #: sine-product projections of ``base`` (small dense models only)
+    lengths: tuple = ()       #: (La, Lb)
+
+
+def _label_matrices(observer, system: str, case: Case) -> _LabelMaps:
+    """Observation maps on the label grid, cached per observer (a sweep reuses one observer).
+
+    For small dense models the theta-FFT and the plate projections are composed with the maps once,
+    so each sweep step costs one product per quantity; large (sparse) models observe, then transform.
+    Both orders compute the same quantities.
+    """
+    p = case.baseplate
+    key = (system, case.disk.a, case.disk.b, p.La, p.Lb)
     try:
         cached = _LABEL_CACHE.get(observer)
     except TypeError:  # observer not weak-referenceable/hashable: no cache
@@ -241,17 +283,54 @@ def _label_matrices(observer, system: str, case: Case):
     if cached is not None and cached[0] == key:
         return cached[1]
     R, T, X, Y = label_grid(case)
-    mats = (observer.disk(R.ravel(), T.ravel()) if system in ("disk", "rotor", "full") else None,
-            observer.base(X.ravel(), Y.ravel()) if system in ("base", "full") else None,
-            observer.spindle() if system in ("rotor", "full") else None)
+    maps = _LabelMaps(lengths=(p.La, p.Lb))
+    if system in ("disk", "rotor", "full"):
+        maps.disk = observer.disk(R.ravel(), T.ravel())
+        if isinstance(maps.disk, np.ndarray) and maps.disk.shape[1] <= _DENSE_LIMIT:
+            maps.harmonics = disk_harmonics(maps.disk.reshape(LABEL_NR, LABEL_NT, -1)).reshape(LABEL_NR * LABEL_NT, -1)
+    if system in ("base", "full"):
+        maps.base = observer.base(X.ravel(), Y.ravel())
+        if isinstance(maps.base, np.ndarray) and maps.base.shape[1] <= _DENSE_LIMIT:
+            maps.projections = _project_plate(maps.base, p.La, p.Lb)
+    if system in ("rotor", "full"):
+        Ms = observer.spindle()
+        Ms = Ms.toarray() if hasattr(Ms, "toarray") else np.asarray(Ms)
+        maps.spindle = Ms * np.array([1, 1, 1, case.disk.b, case.disk.b])[:, None]  # all entries lengths
     try:
-        _LABEL_CACHE[observer] = (key, mats)
+        _LABEL_CACHE[observer] = (key, maps)
     except TypeError:
         pass
-    return mats
+    return maps
 
 
 _LABEL_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _observe_for_labels(maps: _LabelMaps, vec: np.ndarray):
+    """Disk harmonics (nr, nt, m), |plate projections| (m, PLATE_WAVES^2) and the phase-rule blocks."""
+    m = vec.shape[1]
+    c = proj = None
+    blocks = []
+    if maps.disk is not None:
+        if maps.harmonics is not None:
+            c = (maps.harmonics @ vec).reshape(LABEL_NR, LABEL_NT, m)
+            blocks.append(_apply(maps.disk[_PHASE_DISK], vec))
+        else:
+            W = _apply(maps.disk, vec)
+            c = disk_harmonics(W.reshape(LABEL_NR, LABEL_NT, m))
+            blocks.append(W[_PHASE_DISK])
+    if maps.base is not None:
+        if maps.projections is not None:
+            proj = maps.projections @ vec
+            blocks.append(_apply(maps.base[_PHASE_BASE], vec))
+        else:
+            Wb = _apply(maps.base, vec)
+            proj = _project_plate(Wb, *maps.lengths)
+            blocks.append(Wb[_PHASE_BASE])
+        proj = np.abs(proj).T
+    if maps.spindle is not None:
+        blocks.append(_apply(maps.spindle, vec))
+    return c, proj, blocks
 
 
 def make_modes(model: str, system: str, case: Case, speed_rpm: float, eigenvalues, vectors, observer,
@@ -307,13 +386,9 @@ def make_modes_many(model: str, system: str, case: Case, speeds_rpm, eigenvalues
         energies.append(kin[order] / np.where(total > 0, total, 1.0))
     lam, vec, energy = np.concatenate(lams), np.hstack(vecs), np.vstack(energies)
 
-    Md, Mb, Ms = _label_matrices(observer, system, case)
-    Wd, Wb, Qs = _apply(Md, vec), _apply(Mb, vec), _apply(Ms, vec)
-    if Qs is not None:  # scale tilts by the disk radius so all entries are lengths
-        Qs = Qs * np.array([1, 1, 1, case.disk.b, case.disk.b])[:, None]
-    vec /= _phases([w for w in (Wd, Wb, Qs) if w is not None])
-    # labels are invariant to each column's phase, so the observed fields need no rescaling
-    labels = _labels(Wd, Wb, energy, lam, case)
+    c, proj, blocks = _observe_for_labels(_label_matrices(observer, system, case), vec)
+    vec /= _phases(blocks)
+    labels = _labels(c, proj, energy, lam)  # labels are invariant to each column's phase
     out, start = [], 0
     infos = infos if infos is not None else [None] * len(lams)
     for speed, l, info in zip(speeds_rpm, lams, infos):
@@ -345,19 +420,17 @@ def disk_harmonics(W: np.ndarray) -> np.ndarray:
     return np.fft.fft(W, axis=1) / W.shape[1]
 
 
-def _labels(Wd, Wb, energy, lam, case) -> tuple:
-    """Labels of all modes at once (vectorised over modes: a sweep labels thousands)."""
+def _labels(c, proj, energy, lam) -> tuple:
+    """Labels of all modes at once from disk harmonics ``c`` and plate projections (vectorised over modes)."""
     m = len(lam)
     parts = np.argmax(energy, axis=1) if m else np.zeros(0, int)
     n = np.zeros(m, int)
     s = np.zeros(m, int)
     whirl = np.array(["standing"] * m, dtype=object)
-    if Wd is not None and m:
-        W = Wd.reshape(LABEL_NR, LABEL_NT, m)
-        c = disk_harmonics(W)                                  # (nr, nt, m)
+    if c is not None and m:
         kmax = LABEL_NT // 2 - 1
         r = np.arange(1, LABEL_NR + 1)[:, None, None]          # area weight ~ r
-        p = np.sum(r * np.abs(c) ** 2, axis=0)                 # (nt, m)
+        p = np.sum(r * (c.real**2 + c.imag**2), axis=0)        # (nt, m)
         power = p[:kmax].copy()
         power[1:] += p[:-kmax:-1]                              # harmonics -1 .. -(kmax-1)
         n = np.argmax(power, axis=0)
@@ -371,48 +444,38 @@ def _labels(Wd, Wb, energy, lam, case) -> tuple:
         whirl[moving & (rho < 0)] = "backward"
         prof = np.where((n == 0) | (af >= ab), fwd, bwd)       # n = 0: fwd is c_0
         s = _sign_changes(prof)
-        live = np.abs(W).reshape(-1, m).max(axis=0) > 0
+        live = power.max(axis=0) > 0
         n, s = np.where(live, n, 0), np.where(live, s, 0)
     plate_mn = [None] * m
-    if Wb is not None and m:
-        plate_mn = _plate_mn(Wb, case)
-    return tuple(ModeLabel(n=int(n[j]), s=int(s[j]), whirl=str(whirl[j]), part=PARTS[int(parts[j])],
-                           plate_mn=plate_mn[j]) for j in range(m))
+    if proj is not None and m:
+        best = np.argmax(proj, axis=1)  # first maximum in (m, n) order
+        live = proj.max(axis=1) > 0
+        plate_mn = [(int(b // PLATE_WAVES) + 1, int(b % PLATE_WAVES) + 1) if live[j] else None
+                    for j, b in enumerate(best)]
+    return tuple(_mode_label(int(n[j]), int(s[j]), str(whirl[j]), PARTS[int(parts[j])], plate_mn[j])
+                 for j in range(m))
+
+
+@lru_cache(maxsize=4096)
+def _mode_label(n, s, whirl, part, plate_mn) -> ModeLabel:
+    """Shared immutable labels: a sweep repeats a few dozen distinct ones thousands of times."""
+    return ModeLabel(n=n, s=s, whirl=whirl, part=part, plate_mn=plate_mn)
 
 
 def _sign_changes(prof: np.ndarray) -> np.ndarray:
-    """Sign changes down each column of a complex (nr, m) profile after its best real rotation."""
+    """Sign changes down each column of a complex (nr, m) profile after its best real rotation.
+
+    Values below 2 % of the column's largest are skipped (they carry no sign), vectorised by carrying
+    the last kept sign forward.
+    """
     phi = 0.5 * np.angle(np.sum(prof**2, axis=0))
     q = (prof * np.exp(-1j * phi)).real
-    keep = np.abs(q) > 0.02 * np.abs(q).max(axis=0)
-    out = np.zeros(q.shape[1], int)
-    for j in range(q.shape[1]):
-        out[j] = np.count_nonzero(np.diff(np.sign(q[keep[:, j], j])))
-    return out
-
-
-PLATE_WAVES = 8
-
-
-@lru_cache(maxsize=16)
-def _sine_tables(La: float, Lb: float):
-    """sin(m pi x / La) on the label grid's x (rows m-1) and likewise for y: projections are two products."""
-    x = np.linspace(0, La, PLATE_GRID)
-    y = np.linspace(0, Lb, PLATE_GRID)
-    k = np.arange(1, PLATE_WAVES + 1)[:, None]
-    return np.sin(k * np.pi * x / La), np.sin(k * np.pi * y / Lb)
-
-
-def _plate_mn(Wb, case) -> list:
-    """Half-wave counts (m, n) of each column: the sine product with the largest projection."""
-    m = Wb.shape[1]
-    phi = 0.5 * np.angle(np.sum(Wb**2, axis=0))
-    w = (Wb * np.exp(-1j * phi)).real.reshape(PLATE_GRID, PLATE_GRID, m)
-    sx, sy = _sine_tables(case.baseplate.La, case.baseplate.Lb)
-    proj = np.abs(np.einsum("ax,xyj,by->jab", sx, w, sy, optimize=True)).reshape(m, -1)
-    best = np.argmax(proj, axis=1)  # first maximum in (m, n) order
-    live = np.abs(w).reshape(-1, m).max(axis=0) > 0
-    return [(int(b // PLATE_WAVES) + 1, int(b % PLATE_WAVES) + 1) if live[j] else None for j, b in enumerate(best)]
+    sign = np.where(np.abs(q) > 0.02 * np.abs(q).max(axis=0), np.sign(q), 0.0)
+    idx = np.where(sign != 0, np.arange(len(q))[:, None], 0)
+    np.maximum.accumulate(idx, axis=0, out=idx)                # row of the last kept value so far
+    carried = np.take_along_axis(sign, idx, axis=0)
+    changes = (carried[1:] * carried[:-1] < 0) & (sign[1:] != 0)
+    return changes.sum(axis=0).astype(int)
 
 
 def mass_normalise(vectors: np.ndarray, M) -> np.ndarray:

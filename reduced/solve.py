@@ -75,12 +75,18 @@ class GroupSolver:
             except np.linalg.LinAlgError:  # K not positive definite: general form below
                 Lk = None
             if Lk is not None:
-                A = np.block([[np.zeros((n, n)), Lk.T], [-Lk, -G]])  # real skew
-                w, X = np.linalg.eigh(-1j * A)
+                H = np.zeros((2 * n, 2 * n), complex)  # H = -i A, A = [[0, Lk^T], [-Lk, -G]] real skew
+                H[:n, n:] = -1j * Lk.T
+                H[n:, :n] = 1j * Lk
+                H[n:, n:] = 1j * G
+                w, X = np.linalg.eigh(H)
                 keep = w > 0
-                U = sla.solve_triangular(Lk.T, X[:n, keep], lower=False)
+                U = sla.solve_triangular(Lk.T, X[:n, keep], lower=False, check_finite=False)
                 return _undamped(w[keep]), self._vectors(U)
-        A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -(self.C + G)]])
+        A = np.zeros((2 * n, 2 * n))
+        A[:n, n:] = np.eye(n)
+        A[n:, :n] = -K
+        A[n:, n:] = -(self.C + G)
         ev, X = np.linalg.eig(A)
         return self._select(ev, X[:n])
 
