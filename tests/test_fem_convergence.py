@@ -54,33 +54,31 @@ def test_argyris_disk_converges_from_above_at_order_two():
     assert np.abs(err[-1]).max() < 5e-5
 
 
-def test_morley_ss_plate_converges_at_order_two():
+def _ss_plate_errors(element: str, divisions):
+    """Element sizes and signed relative errors of the SSSS plate's (1,1) frequency."""
     plate = CASE.with_overrides(["baseplate.edges=SSSS"]).baseplate
     ref = ss_plate_frequency(plate, 1, 1)
     hs, err = [], []
-    for n in (10, 20, 40):
+    for n in divisions:
         p, t = rectangle(plate.La, plate.Lb, plate.La / n)
-        part = BasePart(MeshTri(p, t), plate, "morley")
+        part = BasePart(MeshTri(p, t), plate, element)
         f = part.free
         w2, _ = eigen.solve_symmetric(part.K[f][:, f], part.M[f][:, f], 3)
         hs.append(plate.La / n)
         err.append(np.sqrt(w2[0]) / (2 * np.pi) / ref - 1)
-    assert np.all(np.array(err) < 0)  # Morley: from below
+    return hs, np.array(err)
+
+
+def test_morley_ss_plate_converges_at_order_two():
+    hs, err = _ss_plate_errors("morley", (10, 20, 40))
+    assert np.all(err < 0)  # Morley: from below
     # Morley eigenvalues converge at O(h^2) (measured 1.95 on these meshes)
     assert _order(hs, np.abs(err)) == pytest.approx(2.0, abs=0.25)
 
 
 def test_argyris_ss_plate_converges_at_high_order():
-    plate = CASE.with_overrides(["baseplate.edges=SSSS"]).baseplate
-    ref = ss_plate_frequency(plate, 1, 1)
-    hs, err = [], []
-    for n in (2, 4, 8):
-        p, t = rectangle(plate.La, plate.Lb, plate.La / n)
-        part = BasePart(MeshTri(p, t), plate, "argyris")
-        f = part.free
-        w2, _ = eigen.solve_symmetric(part.K[f][:, f], part.M[f][:, f], 3)
-        hs.append(plate.La / n)
-        err.append(abs(np.sqrt(w2[0]) / (2 * np.pi) / ref - 1))
+    hs, err = _ss_plate_errors("argyris", (2, 4, 8))
+    err = np.abs(err)
     # quintic elements on straight edges: eigenvalue error O(h^8) asymptotically; the fit
     # over 2, 4, 8 elements gives 4.8 (ratios 9, 89), still far above Morley's 2
     assert _order(hs, err) > 4.0
