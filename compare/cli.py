@@ -136,7 +136,7 @@ def cmd_converge(args) -> int:
 
 
 def cmd_shapes(args) -> int:
-    from .images import render_modes, render_pairs
+    from .images import render_modes, render_pair
     from .models import build_model
     from .run import compare_modes
     case = _case(args)
@@ -145,9 +145,11 @@ def cmd_shapes(args) -> int:
     progress = Progress(args.quiet)
     if args.model == "both":
         red, fe = (build_model(case, args.system, m, progress).solve(args.speed) for m in ("reduced", "fem"))
-        pairs = [(p.a_index, p.b_index) for p in compare_modes(red, fe, case).pairs][:args.count]
-        with progress.step(f"rendering {len(pairs)} pairs"):
-            paths = render_pairs(red, fe, pairs, out, view=args.view, prefix=f"{args.system}_")
+        cmp = compare_modes(red, fe, case)
+        with progress.step(f"rendering {min(args.count, len(cmp.pairs))} pairs"):
+            paths = [render_pair(red, p.a_index, cmp.aligned_b(p), 0,
+                                 out / f"{args.system}_pair_{p.a_index:02d}_{p.b_index:02d}.png", view=args.view)
+                     for p in cmp.pairs[:args.count]]
     else:
         modes = build_model(case, args.system, args.model, progress).solve(args.speed)
         with progress.step(f"rendering {min(args.count, len(modes))} modes"):

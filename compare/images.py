@@ -481,7 +481,8 @@ def _draw_panel(pl, part: str, case, w: np.ndarray, view: str, aspect: float, te
 def _panel_text(modes, i: int, part: str, rel: float, extra: str = "") -> str:
     lab = modes.labels[i].text if modes.labels else f"mode {i}"
     name = "disk" if part == "disk" else "baseplate"
-    return (f"{modes.model} #{i}: {modes.frequency_hz[i]:.2f} Hz{extra}   {lab}\n"
+    number = modes.info.get("mode_numbers", {}).get(i, i)  # a re-combined mode keeps its source's number
+    return (f"{modes.model} #{number}: {modes.frequency_hz[i]:.2f} Hz{extra}   {lab}\n"
             f"{name}, peak {100 * rel:.0f}% of the mode's largest")
 
 

@@ -91,6 +91,39 @@ class Comparison:
                 "min_mac": min((p.mac for p in self.pairs), default=None),
                 "automac_offdiag_max_a": off(self.automac_a, fa), "automac_offdiag_max_b": off(self.automac_b, fb)}
 
+    def aligned_b(self, pair: Pair) -> Modes:
+        """The ``b`` side of a pair as a one-mode ``Modes``, rotated inside its cluster onto the ``a`` mode.
+
+        Inside a repeated cluster (a cos/sin pair) the FE basis is arbitrary; the least-squares
+        combination of the cluster's ``b`` modes that best matches ``a``'s observed shape is what the pair's
+        MAC was computed for, and what a side-by-side picture should show.
+
+        Parameters
+        ----------
+        pair : Pair
+            One of ``self.pairs``.
+
+        Returns
+        -------
+        Modes
+            One mode: the combination, scaled like its members (``v^H M v = 1`` when they are
+            M-orthonormal), with ``pair.b_index``'s frequency and label.
+        """
+        b = self.modes_b
+        members = list(self.clusters_b[pair.cluster_b]) if pair.rotated == "b" else [pair.b_index]
+        j = pair.b_index
+        if len(members) > 1:
+            obs_a = self.grid.observe(self.modes_a.select([pair.a_index]))[:, 0]
+            obs_b = self.grid.observe(b.select(members))
+            t = np.linalg.lstsq(obs_b, obs_a, rcond=None)[0]
+            t = t / np.linalg.norm(t)
+            vec = b.vectors[:, members] @ t
+        else:
+            vec = b.vectors[:, j]
+        info = dict(b.info, mode_numbers={0: j}, combined_from=members)
+        return Modes(b.model, b.system, b.speed_rpm, b.eigenvalues[[j]], vec[:, None], b.observer,
+                     b.energy[[j]], (b.labels[j],), b.case, b.frame, info)
+
     def rows(self, exact: Callable | Mapping | None = None, reference: bool = True) -> list:
         """Table rows (see :func:`compare.tables.build_rows`)."""
         return build_rows(self, exact=exact, reference=reference)

@@ -303,14 +303,15 @@ def step_images(case, progress, folder, state):
             cmp = r.comparison
             for p in r.in_band()[:limit]:
                 name = f"images/{system}_{p.a_index:02d}_{p.b_index:02d}.png"
-                render_pair(cmp.modes_a, p.a_index, cmp.modes_b, p.b_index, folder / name)
+                fe = cmp.aligned_b(p)  # the FE member of a repeated pair turned onto the reduced shape
+                render_pair(cmp.modes_a, p.a_index, fe, 0, folder / name)
                 lab = cmp.modes_a.labels[p.a_index].text
                 sec.figures.append((name, f"{system}: {lab}, reduced {p.freq_a:.1f} Hz, FE {p.freq_b:.1f} Hz, "
                                     f"MAC {p.mac:.3f}"))
                 # the plan view is only read back, not published: it lives in a scratch folder
                 top = scratch / f"check_{system}_{p.a_index:02d}_{p.b_index:02d}.png"
-                render_pair(cmp.modes_a, p.a_index, cmp.modes_b, p.b_index, top, view="top")
-                v = verify_mode_image(top, cmp.modes_a, p.a_index, pair=True, column=0, other=cmp.modes_b)
+                render_pair(cmp.modes_a, p.a_index, fe, 0, top, view="top")
+                v = verify_mode_image(top, cmp.modes_a, p.a_index, pair=True, column=0, other=fe)
                 checked.append({"system": system, "image": name, "label": lab,
                                 **{k: (list(x) if isinstance(x, tuple) else x) for k, x in v.items()}})
     results = {"images": checked}

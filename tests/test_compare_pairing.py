@@ -122,3 +122,22 @@ def test_symmetric_and_validates_inputs(case):
     assert ba.pairs[0].error_pct == pytest.approx(100 * (1 / 0.97 - 1), abs=1e-9)
     with pytest.raises(ValueError, match="speeds differ"):
         compare_modes(a, annulus_modes(case, 100.0), case)
+
+
+def test_aligned_b_turns_a_rotated_pair_onto_a():
+    # the "FE" annulus turned by pi/8: its n = 2 pair is rotated by pi/4 against the reduced one, so the
+    # best single FE member has MAC cos^2(pi/4) = 0.5; the aligned combination matches to round-off
+    from compare.mac import mac_matrix as mac
+    from compare.run import compare_modes
+    from compare.toys import annulus_modes
+    from diskxval import load_case
+    case = load_case("paper")
+    a = annulus_modes(case, model="reduced")
+    b = annulus_modes(case, angle=np.pi / 8, model="fem")
+    cmp = compare_modes(a, b, case)
+    pair = next(p for p in cmp.pairs if p.rotated == "b" and a.labels[p.a_index].n == 2)
+    obs_a = cmp.grid.observe(a.select([pair.a_index]))
+    raw = float(mac(obs_a, cmp.grid.observe(b.select([pair.b_index])))[0, 0])
+    aligned = float(mac(obs_a, cmp.grid.observe(cmp.aligned_b(pair)))[0, 0])
+    assert aligned > 1 - 1e-9
+    assert abs(raw - 0.5) < 1e-6
