@@ -31,7 +31,7 @@ from diskxval import load_case  # noqa: E402
 from diskxval.exact import annulus_frequency  # noqa: E402
 from fem import eigen  # noqa: E402
 from fem.extrapolate import richardson  # noqa: E402
-from fem.threads import single_threaded_blas  # noqa: E402
+from diskxval.threads import single_threaded_blas  # noqa: E402
 
 
 def exact_ten(disk) -> np.ndarray:
