@@ -429,8 +429,8 @@ def _labels(c, proj, energy, lam) -> tuple:
     whirl = np.array(["standing"] * m, dtype=object)
     if c is not None and m:
         kmax = LABEL_NT // 2 - 1
-        r = np.arange(1, LABEL_NR + 1)[:, None, None]          # area weight ~ r
-        p = np.sum(r * (c.real**2 + c.imag**2), axis=0)        # (nt, m)
+        r = np.arange(1.0, LABEL_NR + 1)                      # area weight ~ r
+        p = np.tensordot(r, c.real**2 + c.imag**2, axes=(0, 0))  # (nt, m)
         power = p[:kmax].copy()
         power[1:] += p[:-kmax:-1]                              # harmonics -1 .. -(kmax-1)
         n = np.argmax(power, axis=0)

@@ -81,7 +81,7 @@ class GroupSolver:
                 H[n:, n:] = 1j * G
                 w, X = np.linalg.eigh(H)
                 keep = w > 0
-                U = sla.solve_triangular(Lk.T, X[:n, keep], lower=False, check_finite=False)
+                U = np.linalg.solve(Lk.T, X[:n, keep])  # tiny groups: scipy's wrapper costs more than the solve
                 return _undamped(w[keep]), self._vectors(U)
         A = np.zeros((2 * n, 2 * n))
         A[:n, n:] = np.eye(n)
