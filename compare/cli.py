@@ -161,7 +161,15 @@ def cmd_shapes(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="diskxval", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="diskxval", formatter_class=argparse.RawDescriptionHelpFormatter,
+                     description="Cross-validate a reduced assumed-mode model and an independent scikit-fem "
+                                 "Kirchhoff FE model\nof a spinning disk on a spindle on a flexible baseplate "
+                                 "(SI units, speeds in rpm).",
+                     epilog="examples:\n  diskxval validate                      # the report of the paper case\n"
+                            "  diskxval modes --system disk --json\n"
+                            "  diskxval compare --system full --format md\n"
+                            "  diskxval campbell --model both --speeds 0:10000:51\n"
+                            "user mistakes exit with code 2 and one line on stderr")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("case", help="print the resolved case as TOML")
