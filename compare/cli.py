@@ -75,16 +75,10 @@ def cmd_campbell(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    from .models import build_model
-    from .run import compare_modes
+    from .models import compare_both
     case = _case(args)
     case.omega(args.speed)
-    progress = Progress(args.quiet)
-    results = []
-    for name in ("reduced", "fem"):
-        with progress.step(f"{name} {args.system}: build and solve"):
-            results.append(build_model(case, args.system, name, progress).solve(args.speed))
-    cmp = compare_modes(results[0], results[1], case)
+    cmp, _ = compare_both(case, args.system, args.speed, Progress(args.quiet))
     if args.json:
         print(json.dumps(cmp.to_dict(), indent=2))
     else:
@@ -137,15 +131,14 @@ def cmd_converge(args) -> int:
 
 def cmd_shapes(args) -> int:
     from .images import render_modes, render_pair
-    from .models import build_model
-    from .run import compare_modes
+    from .models import build_model, compare_both
     case = _case(args)
     case.omega(args.speed)
     out = Path(args.out or f"reports/{case.name}/shapes")
     progress = Progress(args.quiet)
     if args.model == "both":
-        red, fe = (build_model(case, args.system, m, progress).solve(args.speed) for m in ("reduced", "fem"))
-        cmp = compare_modes(red, fe, case)
+        cmp, _ = compare_both(case, args.system, args.speed, progress)
+        red = cmp.modes_a
         with progress.step(f"rendering {min(args.count, len(cmp.pairs))} pairs"):
             paths = [render_pair(red, p.a_index, cmp.aligned_b(p), 0,
                                  out / f"{args.system}_pair_{p.a_index:02d}_{p.b_index:02d}.png", view=args.view)

@@ -1,6 +1,8 @@
 """Build either model by name: the one place that imports both ``reduced`` and ``fem``."""
 from __future__ import annotations
 
+import time
+
 from diskxval.case import Case, CaseError
 from diskxval.progress import SILENT, Progress
 
@@ -36,13 +38,21 @@ def build_model(case: Case, system: str, model: str, progress: Progress = SILENT
     raise CaseError(f"model = {model!r}: expected one of {', '.join(MODELS)}")
 
 
-def sweep(model, speeds_rpm, progress: Progress = SILENT, label: str = "speed"):
-    """Solve ``model`` at each speed; uses ``model.campbell`` when the model has a fast path."""
-    if hasattr(model, "campbell"):
-        with progress.step(f"{label}: {len(speeds_rpm)} speeds"):
-            return list(model.campbell(list(speeds_rpm)))
-    out = []
-    for i, rpm in enumerate(speeds_rpm):
-        out.append(model.solve(float(rpm)))
-        progress.count(i, len(speeds_rpm), label)
-    return out
+def compare_both(case: Case, system: str, speed_rpm: float = 0.0, progress: Progress = SILENT):
+    """Solve ``system`` with both models at one speed and pair them.
+
+    Returns
+    -------
+    comparison : compare.run.Comparison
+        Reduced (``a``) vs FE (``b``).
+    seconds : dict
+        Build-and-solve wall time of each model.
+    """
+    from .run import compare_modes
+    modes, seconds = [], {}
+    for name in MODELS:
+        t0 = time.perf_counter()
+        with progress.step(f"{name} {system}: build and solve"):
+            modes.append(build_model(case, system, name, progress).solve(speed_rpm))
+        seconds[name] = time.perf_counter() - t0
+    return compare_modes(modes[0], modes[1], case), seconds

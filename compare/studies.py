@@ -8,7 +8,6 @@
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -17,8 +16,7 @@ from diskxval.case import Case, load_case
 from diskxval.exact import annulus_frequency, ss_plate_frequency
 from diskxval.progress import SILENT, Progress
 
-from .models import build_model
-from .run import compare_modes
+from .models import build_model, compare_both
 
 
 def exact_for(case: Case, system: str):
@@ -88,14 +86,8 @@ class AtRest:
 
 def at_rest(case: Case, system: str, progress: Progress = SILENT) -> AtRest:
     """Solve ``system`` at 0 rpm with both models and pair the modes."""
-    t = {}
-    modes = []
-    for name in ("reduced", "fem"):
-        t0 = time.perf_counter()
-        modes.append(build_model(case, system, name, progress).solve(0.0))
-        t[name] = time.perf_counter() - t0
-    cmp = compare_modes(modes[0], modes[1], case)
-    return AtRest(system, cmp, band_limit(modes[1], case.reduced.diameters), exact_for(case, system), t)
+    cmp, t = compare_both(case, system, 0.0, progress)
+    return AtRest(system, cmp, band_limit(cmp.modes_b, case.reduced.diameters), exact_for(case, system), t)
 
 
 def thickness_sweep(case: Case, thicknesses, n_modes: int = 8, model: str = "reduced",

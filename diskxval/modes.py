@@ -25,7 +25,7 @@ import math
 import weakref
 from functools import lru_cache
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Optional, Protocol, Sequence
+from typing import Any, Mapping, Optional, Protocol
 
 import numpy as np
 

@@ -34,13 +34,5 @@ class Progress:
         if dt > 1.0:
             self.say(f"{text}: {dt:.1f} s")
 
-    def count(self, i: int, n: int, text: str, every: float = 2.0) -> None:
-        """Report item ``i`` of ``n`` at most every ``every`` seconds."""
-        now = time.perf_counter()
-        last = getattr(self, "_last", 0.0)
-        if i + 1 == n or now - last > every:
-            self._last = now
-            self.say(f"{text} {i + 1}/{n}")
-
 
 SILENT = Progress(quiet=True)

@@ -2,7 +2,6 @@
 import math
 
 import numpy as np
-import pytest
 
 from diskxval.case import load_case
 from diskxval.exact import annulus_frequency, annulus_mode, ss_plate_frequency
