@@ -7,7 +7,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from compare.validate import run_validate
+from workflows.validate import run_validate
 from diskxval.case import load_case
 
 

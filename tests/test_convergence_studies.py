@@ -3,8 +3,8 @@ import math
 
 import numpy as np
 
-from compare.cli import main
-from compare.convergence import run_convergence
+from workflows.cli import main
+from workflows.convergence import run_convergence
 from diskxval.case import load_case
 from diskxval.exact import annulus_frequency
 

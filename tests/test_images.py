@@ -7,7 +7,7 @@ Synthetic modes (an analytic observer, no model needed):
   ``R(r) (cos n theta - i sin n theta)``;
 * baseplate ``sin(m pi x / La) sin(k pi y / Lb)``.
 
-Every check reads the PNG back (``compare.image_checks``) and compares numbers
+Every check reads the PNG back (``workflows.image_checks``) and compares numbers
 with a stated tolerance.
 """
 from __future__ import annotations
@@ -19,8 +19,8 @@ import pytest
 
 from diskxval import load_case, make_modes
 
-from compare import image_checks as ic
-from compare import images
+from workflows import image_checks as ic
+from workflows import images
 
 # Colour read-back error: 256-entry colour map (step 2/256 = 0.008), 8-bit PNG
 # and nearest-pixel sampling give ~0.015 measured; 0.03 leaves a factor 2.

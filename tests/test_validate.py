@@ -6,8 +6,8 @@ import sys
 
 import pytest
 
-from compare import validate
-from compare.image_checks import is_blank
+from workflows import validate
+from workflows.image_checks import is_blank
 from diskxval.case import load_case
 
 COARSE = ["fem.mesh_size=3e-3", "fem.n_modes=14", "reduced.radial=4", "reduced.plate_modes=16"]
@@ -71,7 +71,7 @@ def test_interrupted_run_keeps_the_old_report(tmp_path, monkeypatch):
 
 
 def test_exit_code_follows_the_checks(tmp_path):
-    base = [sys.executable, "-m", "compare.cli", "validate", "--case", "paper-fit", "--steps", "paper", "--quiet"]
+    base = [sys.executable, "-m", "workflows.cli", "validate", "--case", "paper-fit", "--steps", "paper", "--quiet"]
     ok = subprocess.run(base + ["--out", str(tmp_path / "a")], capture_output=True, text=True, timeout=300)
     assert ok.returncode == 0, ok.stdout + ok.stderr
     bad = subprocess.run(base + ["--out", str(tmp_path / "b"), "--set", "checks.paper_fit_pct=1e-9"],

@@ -16,7 +16,7 @@ from diskxval.case import Case, load_case
 from diskxval.exact import annulus_frequency, ss_plate_frequency
 from diskxval.progress import SILENT, Progress
 
-from .models import build_model, compare_both
+from compare.models import build_model, compare_both
 
 
 def exact_for(case: Case, system: str):

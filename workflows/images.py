@@ -25,12 +25,12 @@ instead of first trying X.  Every plotter is created with
 Two views: ``"iso"`` (default, oblique, lit, the warp visible) for people,
 and ``"top"`` (looking down ``-z``, parallel projection, unlit so pixel
 colours are exact colour-map entries) for machine checks in
-:mod:`compare.image_checks`.  Both cameras are fixed by the geometry alone,
+:mod:`workflows.image_checks`.  Both cameras are fixed by the geometry alone,
 so the same input gives the same picture.
 
 Example
 -------
->>> from compare.images import render_mode, render_pair
+>>> from workflows.images import render_mode, render_pair
 >>> render_mode(modes, 3, "out/mode03.png")                    # doctest: +SKIP
 >>> render_pair(red, 3, fem, 4, "out/pair03.png", view="top")  # doctest: +SKIP
 """
@@ -82,7 +82,7 @@ ensure_offscreen()
 
 _PROBE = """
 import sys
-from compare.images import ensure_offscreen
+from workflows.images import ensure_offscreen
 ensure_offscreen()
 import pyvista as pv
 pl = pv.Plotter(off_screen=True, window_size=[64, 48])

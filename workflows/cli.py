@@ -6,12 +6,17 @@ file, bad ``--set``, bad speed) print one line on stderr and exit with code 2.
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import sys
 from pathlib import Path
 
 from diskxval.case import SYSTEMS, CaseError, embedded_cases, load_case, parse_speed_range
 from diskxval.progress import Progress
+
+
+#: modules with ``register(subparsers, common)`` adding one command each (keeps this file small)
+COMMAND_MODULES: tuple = ()
 
 
 class _Parser(argparse.ArgumentParser):
@@ -38,7 +43,7 @@ def cmd_case(args) -> int:
 
 
 def cmd_modes(args) -> int:
-    from .models import build_model
+    from compare.models import build_model
     case = _case(args)
     case.omega(args.speed)
     if args.vtu and args.model != "fem":
@@ -75,7 +80,7 @@ def cmd_campbell(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    from .models import compare_both
+    from compare.models import compare_both
     case = _case(args)
     case.omega(args.speed)
     cmp, _ = compare_both(case, args.system, args.speed, Progress(args.quiet))
@@ -131,7 +136,7 @@ def cmd_converge(args) -> int:
 
 def cmd_shapes(args) -> int:
     from .images import render_modes, render_pair
-    from .models import build_model, compare_both
+    from compare.models import build_model, compare_both
     case = _case(args)
     case.omega(args.speed)
     out = Path(args.out or f"reports/{case.name}/shapes")
@@ -220,6 +225,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "thickness, pivot, convergence, images")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_validate)
+    for name in COMMAND_MODULES:  # commands that live in their own module register themselves
+        importlib.import_module(name).register(sub, _common)
     return parser
 
 

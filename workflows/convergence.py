@@ -13,7 +13,7 @@ exists, the distance to it.
 Example
 -------
 >>> from diskxval.case import load_case
->>> from compare.convergence import run_convergence
+>>> from workflows.convergence import run_convergence
 >>> study = run_convergence(load_case("paper"), "disk", "reduced",
 ...                         [["reduced.radial=%d" % s] for s in (1, 2, 4, 8)])   # doctest: +SKIP
 >>> study.modes[0].order                                                       # doctest: +SKIP
@@ -205,7 +205,7 @@ def run_convergence(case, system: str, model: str, ladder: Sequence[Sequence[str
     Convergence
     """
     if build is None:
-        from .models import build_model as build
+        from compare.models import build_model as build
     dim = dim or (2 if model == "fem" else 1)
     results, dofs, secs = [], [], []
     for i, rung in enumerate(ladder):

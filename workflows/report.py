@@ -1,6 +1,6 @@
 """The validation report document: sections, tables, figures, checks -> index.html, report.md, results.json.
 
-This module only *renders*; :mod:`compare.validate` decides what goes in.
+This module only *renders*; :mod:`workflows.validate` decides what goes in.
 Everything is written into a temporary folder that replaces the output folder
 whole at the end (:func:`diskxval.io.atomic_dir`), so an interrupted run leaves
 the previous report intact.

@@ -2,11 +2,11 @@
 
 The checks need no renderer: the PNG is read with ``matplotlib.image`` and
 pixel colours are mapped back to ``w / max|w|`` by the nearest entry of the
-colour map :data:`compare.images.CMAP` (only pixels within ``max_dist`` of a
+colour map :data:`workflows.images.CMAP` (only pixels within ``max_dist`` of a
 map entry count; background, text, nodal lines and anti-aliased edges are
 rejected).  That is exact for ``view="top"`` images, which are unlit; the
 panel geometry (centre and metres per pixel) follows from the layout rules
-in :mod:`compare.images` alone.
+in :mod:`workflows.images` alone.
 
 * :func:`is_blank` - an image with (almost) nothing but background;
 * :func:`disk_circle_values` / :func:`nodal_diameters_from_image` - sample
@@ -17,8 +17,8 @@ in :mod:`compare.images` alone.
 
 Example
 -------
->>> from compare.images import render_mode
->>> from compare.image_checks import is_blank, nodal_diameters_from_image
+>>> from workflows.images import render_mode
+>>> from workflows.image_checks import is_blank, nodal_diameters_from_image
 >>> p = render_mode(modes, 2, "m2.png", view="top")      # doctest: +SKIP
 >>> is_blank(p), nodal_diameters_from_image(p)           # doctest: +SKIP
 (False, 2)
@@ -165,7 +165,7 @@ def colours_to_values(rgb: np.ndarray, cmap: str = CMAP, n_colors: int = N_COLOR
 
 def panel_geometry(image_shape, case, part: str, panel: Optional[tuple] = None,
                    parts: Sequence[str] = ("disk",), pair: bool = False, column: int = 0) -> dict:
-    """Where a part's panel lies in an image drawn by :mod:`compare.images`.
+    """Where a part's panel lies in an image drawn by :mod:`workflows.images`.
 
     Parameters
     ----------
@@ -176,7 +176,7 @@ def panel_geometry(image_shape, case, part: str, panel: Optional[tuple] = None,
     part : str
         ``"disk"`` or ``"base"``.
     panel : tuple of int, optional
-        ``(row, col)``; default from :func:`compare.images.layout` with
+        ``(row, col)``; default from :func:`workflows.images.layout` with
         ``parts``, ``pair`` and ``column``.
     parts : sequence of str
         Parts drawn (``modes.has_part``), in order ``disk``, ``base``.
@@ -189,7 +189,7 @@ def panel_geometry(image_shape, case, part: str, panel: Optional[tuple] = None,
     -------
     dict
         ``center`` (row, col) [px] of the world point
-        :func:`compare.images.view_center`, ``px_per_m`` and the panel box
+        :func:`workflows.images.view_center`, ``px_per_m`` and the panel box
         ``rows``, ``cols`` (slices).
 
     Example
@@ -410,7 +410,7 @@ def verify_mode_image(path, modes, i: int, pair: bool = False, column: int = 0, 
     Parameters
     ----------
     path : str or Path
-        PNG from :func:`compare.images.render_mode` or ``render_pair``
+        PNG from :func:`workflows.images.render_mode` or ``render_pair``
         (``view="top"``).
     modes : diskxval.Modes
         The model drawn in ``column``.

@@ -29,8 +29,8 @@ from diskxval.case import Case, CaseError
 from diskxval.io import atomic_write_text
 from diskxval.progress import SILENT, Progress
 
-from .models import build_model
-from .tracking import Tracked, track
+from compare.models import build_model
+from compare.tracking import Tracked, track
 
 
 @dataclass(frozen=True)
@@ -109,7 +109,7 @@ class Campbell:
         """
         if len(self.tracked) < 2 or len(self.end) < 2:
             return []
-        from .run import compare_modes
+        from compare.run import compare_modes
         ta, tb = self.tracked
         cmp = compare_modes(self.end[0], self.end[1])
         a_of = {int(i): b for b, i in enumerate(ta.mode_index[:, -1]) if i >= 0}
