@@ -41,8 +41,7 @@ CASES_DIR = Path(__file__).with_name("cases")
 SYSTEMS = ("disk", "base", "rotor", "full")
 
 
-class CaseError(ValueError):
-    """A user mistake in a case file or an override (CLI exit code 2)."""
+from .errors import CaseError  # noqa: E402  (re-exported: ``from diskxval.case import CaseError``)
 
 
 def _f(default, lo=None, hi=None, *, lo_open=False, hi_open=False, kind=float, choices=None, doc=""):

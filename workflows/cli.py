@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from diskxval.case import SYSTEMS, CaseError, embedded_cases, load_case, parse_speed_range
+from diskxval.errors import NumericalError
 from diskxval.progress import Progress
 
 
@@ -238,6 +239,9 @@ def main(argv=None) -> int:
     except CaseError as exc:
         print(f"diskxval: error: {exc}", file=sys.stderr)
         return 2
+    except NumericalError as exc:
+        print(f"diskxval: numerical failure: {exc}", file=sys.stderr)
+        return 3
     except BrokenPipeError:  # e.g. piped into head
         return 0
 

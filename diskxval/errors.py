@@ -1,0 +1,17 @@
+"""The two kinds of failure a user can meet, and their CLI exit codes.
+
+* :class:`CaseError` (exit 2) -- bad input: one line naming the field, the value and the allowed range;
+* :class:`NumericalError` (exit 3) -- the numerics failed (a solver did not converge, a spectrum-completeness
+  check found a missing mode): one line with the reason and the numbers.
+
+A failed *check* (models disagree beyond a tolerance) is neither: it is a result, exit 1.
+"""
+from __future__ import annotations
+
+
+class CaseError(ValueError):
+    """A user mistake in a case file, an override or a command-line option (CLI exit code 2)."""
+
+
+class NumericalError(RuntimeError):
+    """A numerical failure with a one-line reason (CLI exit code 3)."""
