@@ -23,6 +23,7 @@ Example
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 import numbers
 import re
@@ -43,21 +44,31 @@ SYSTEMS = ("disk", "base", "rotor", "full")
 
 from .errors import CaseError  # noqa: E402  (re-exported: ``from diskxval.case import CaseError``)
 
+#: names a case's ``[checks]`` table may set: the checks of ``workflows.validate.DEFAULT_CHECKS``
+#: (kept here so diskxval never imports the application layer; a test keeps the two equal)
+CHECK_NAMES = ("at_rest_error_pct", "at_rest_mac", "unpaired", "exact_reduced_pct", "exact_fem_pct",
+               "paper_fit_pct", "campbell_error_pct", "thick_base_pct", "pivot_coupling", "fem_order",
+               "image_mismatch")
+
+
+#: a field without a default: a case file (or its ``base``) must give it
+REQUIRED = dataclasses.MISSING
+
 
 def _f(default, lo=None, hi=None, *, lo_open=False, hi_open=False, kind=float, choices=None, doc=""):
-    """A field with a range; the range is checked by :func:`_check`."""
-    return field(default=default, metadata=dict(lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open,
-                                                kind=kind, choices=choices, doc=doc))
+    """A field with a range; the range is checked by :func:`_check`; ``default=REQUIRED``: no default."""
+    md = dict(lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, kind=kind, choices=choices, doc=doc)
+    return field(metadata=md) if default is REQUIRED else field(default=default, metadata=md)
 
 
 @dataclass(frozen=True)
 class Disk:
-    a: float = _f(5.5e-3, 0, None, lo_open=True, doc="inner (clamped) radius [m]")
-    b: float = _f(23e-3, 0, None, lo_open=True, doc="outer (free) radius [m]")
-    h: float = _f(0.6e-3, 0, None, lo_open=True, doc="thickness [m]")
-    rho: float = _f(1200.0, 0, None, lo_open=True, doc="density [kg/m^3]")
-    E: float = _f(2.5e9, 0, None, lo_open=True, doc="Young's modulus [Pa]")
-    nu: float = _f(0.3, 0, 0.5, hi_open=True, doc="Poisson's ratio [-]")
+    a: float = _f(REQUIRED, 0, None, lo_open=True, doc="inner (clamped) radius [m]")
+    b: float = _f(REQUIRED, 0, None, lo_open=True, doc="outer (free) radius [m]")
+    h: float = _f(REQUIRED, 0, None, lo_open=True, doc="thickness [m]")
+    rho: float = _f(REQUIRED, 0, None, lo_open=True, doc="density [kg/m^3]")
+    E: float = _f(REQUIRED, 0, None, lo_open=True, doc="Young's modulus [Pa]")
+    nu: float = _f(REQUIRED, 0, 0.5, hi_open=True, doc="Poisson's ratio [-]")
 
     @property
     def D(self) -> float:
@@ -82,16 +93,16 @@ class Disk:
 
 @dataclass(frozen=True)
 class Rotor:
-    mass: float = _f(5.96e-3, 0, None, lo_open=True, doc="rotor mass [kg]")
-    It: float = _f(0.327e-6, 0, None, lo_open=True, doc="transverse inertia about the centre of mass [kg m^2]")
-    Ip: float = _f(0.40e-6, 0, None, doc="polar inertia [kg m^2]")
-    includes_disk: bool = _f(True, kind=bool, doc="mass, It, Ip are totals that include the disk")
-    kz: float = _f(6.27e6, 0, None, lo_open=True, doc="axial bearing stiffness [N/m]")
-    kr: float = _f(7.6e6, 0, None, lo_open=True, doc="radial bearing stiffness [N/m]")
+    mass: float = _f(REQUIRED, 0, None, lo_open=True, doc="rotor mass [kg]")
+    It: float = _f(REQUIRED, 0, None, lo_open=True, doc="transverse inertia about the centre of mass [kg m^2]")
+    Ip: float = _f(REQUIRED, 0, None, doc="polar inertia [kg m^2]")
+    includes_disk: bool = _f(REQUIRED, kind=bool, doc="mass, It, Ip are totals that include the disk")
+    kz: float = _f(REQUIRED, 0, None, lo_open=True, doc="axial bearing stiffness [N/m]")
+    kr: float = _f(REQUIRED, 0, None, lo_open=True, doc="radial bearing stiffness [N/m]")
     ktheta: float = _f(float("nan"), 0, None, lo_open=True,
                        doc="tilt bearing stiffness [N m/rad]; if absent, kr (d1^2 + d2^2) by eq. 1")
-    d1: float = _f(1.3e-3, 0, None, doc="centre of mass to bearing 1 [m] (eq. 1)")
-    d2: float = _f(1.3e-3, 0, None, doc="centre of mass to bearing 2 [m] (eq. 1)")
+    d1: float = _f(float("nan"), 0, None, doc="centre of mass to bearing 1 [m] (eq. 1)")
+    d2: float = _f(float("nan"), 0, None, doc="centre of mass to bearing 2 [m] (eq. 1)")
     cz: float = _f(0.0, 0, None, doc="axial damper [N s/m]")
     cr: float = _f(0.0, 0, None, doc="radial damper [N s/m]")
     ctheta: float = _f(0.0, 0, None, doc="tilt damper [N m s/rad]")
@@ -115,13 +126,13 @@ class Rotor:
 
 @dataclass(frozen=True)
 class Baseplate:
-    La: float = _f(74e-3, 0, None, lo_open=True, doc="length along x [m]")
-    Lb: float = _f(53e-3, 0, None, lo_open=True, doc="length along y [m]")
-    h: float = _f(0.4e-3, 0, None, lo_open=True, doc="thickness [m]")
-    rho: float = _f(8200.0, 0, None, lo_open=True, doc="density [kg/m^3]")
-    E: float = _f(210e9, 0, None, lo_open=True, doc="Young's modulus [Pa]")
-    nu: float = _f(0.3, 0, 0.5, hi_open=True, doc="Poisson's ratio [-]")
-    edges: str = _f("CCCC", kind=str, doc="supports S/C/F at x=0, y=0, x=La, y=Lb")
+    La: float = _f(REQUIRED, 0, None, lo_open=True, doc="length along x [m]")
+    Lb: float = _f(REQUIRED, 0, None, lo_open=True, doc="length along y [m]")
+    h: float = _f(REQUIRED, 0, None, lo_open=True, doc="thickness [m]")
+    rho: float = _f(REQUIRED, 0, None, lo_open=True, doc="density [kg/m^3]")
+    E: float = _f(REQUIRED, 0, None, lo_open=True, doc="Young's modulus [Pa]")
+    nu: float = _f(REQUIRED, 0, 0.5, hi_open=True, doc="Poisson's ratio [-]")
+    edges: str = _f(REQUIRED, kind=str, doc="supports S/C/F at x=0, y=0, x=La, y=Lb")
 
     @property
     def D(self) -> float:
@@ -131,25 +142,30 @@ class Baseplate:
 
 @dataclass(frozen=True)
 class Joint:
-    xi: float = _f(26.5e-3, 0, None, lo_open=True, doc="foot x position [m]")
-    zeta: float = _f(26.5e-3, 0, None, lo_open=True, doc="foot y position [m]")
-    l: float = _f(5e-3, 0, None, doc="lever arm, plate to rotor centre of mass [m]")
-    foot: float = _f(4e-3, 0, None, doc="side of the square foot patch [m]; 0 = point")
+    xi: float = _f(REQUIRED, 0, None, lo_open=True, doc="foot x position [m]")
+    zeta: float = _f(REQUIRED, 0, None, lo_open=True, doc="foot y position [m]")
+    l: float = _f(REQUIRED, 0, None, doc="lever arm, plate to rotor centre of mass [m]")
+    foot: float = _f(REQUIRED, 0, None, doc="side of the square foot patch [m]; 0 = point")
 
 
 @dataclass(frozen=True)
 class ReducedSettings:
-    diameters: int = _f(3, 0, 30, kind=int, doc="nodal diameters n = 0..N")
-    radial: int = _f(1, 1, 40, kind=int, doc="radial functions per n (1 = paper's R_n)")
-    plate_modes: int = _f(2, 1, 900, kind=int, doc="baseplate assumed modes")
+    # defaults = the converged settings of the embedded paper case (docs/cases.md), not the paper-fit reading
+    diameters: int = _f(4, 0, 30, kind=int, doc="nodal diameters n = 0..N")
+    radial: int = _f(8, 1, 40, kind=int, doc="radial functions per n (1 = paper's R_n)")
+    plate_modes: int = _f(60, 1, 900, kind=int, doc="baseplate assumed modes")
+    max_dofs: int = _f(0, 0, None, kind=int, doc="refuse a model above this many DOFs; 0 = from this machine's memory")
 
 
 @dataclass(frozen=True)
 class FemSettings:
-    element: str = _f("morley", kind=str, choices=("morley", "argyris"), doc="Kirchhoff element")
-    mesh_size: float = _f(1.5e-3, 0, None, lo_open=True, doc="target element size [m]")
-    mesh: str = _f("", kind=str, doc="path of a triangle mesh to use instead of generating one")
+    # defaults = the converged settings of the embedded paper case (Argyris 2 mm, docs/fem.md)
+    element: str = _f("argyris", kind=str, choices=("morley", "argyris"), doc="Kirchhoff element")
+    mesh_size: float = _f(2e-3, 0, None, lo_open=True, doc="target element size [m]")
+    mesh: str = _f("", kind=str, doc="path of a triangle mesh to use instead of generating one "
+                   "(relative paths: from the case file's folder)")
     n_modes: int = _f(20, 1, 500, kind=int, doc="modes to compute")
+    max_dofs: int = _f(0, 0, None, kind=int, doc="refuse a model above this many DOFs; 0 = from this machine's memory")
 
 
 @dataclass(frozen=True)
@@ -173,10 +189,10 @@ class Case:
     """
     name: str = "custom"
     description: str = ""
-    disk: Disk = field(default_factory=Disk)
-    rotor: Rotor = field(default_factory=Rotor)
-    baseplate: Baseplate = field(default_factory=Baseplate)
-    joint: Joint = field(default_factory=Joint)
+    disk: Disk = field(kw_only=True)            # the drive itself has no defaults: a case gives it
+    rotor: Rotor = field(kw_only=True)
+    baseplate: Baseplate = field(kw_only=True)
+    joint: Joint = field(kw_only=True)
     reduced: ReducedSettings = field(default_factory=ReducedSettings)
     fem: FemSettings = field(default_factory=FemSettings)
     compare: CompareSettings = field(default_factory=CompareSettings)
@@ -270,8 +286,8 @@ def _check(section: str, f: dataclasses.Field, value):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise CaseError(f"{name} = {value!r}: expected a number {_range_text(md)} (SI units)")
         value = float(value)
-        if math.isnan(value) and f.name == "ktheta":
-            return value
+        if math.isnan(value) and isinstance(f.default, float) and math.isnan(f.default):
+            return value  # NaN = absent (rotor.ktheta, d1, d2)
         if not math.isfinite(value):
             raise CaseError(f"{name} = {value!r}: expected a finite number {_range_text(md)}")
     lo, hi = md["lo"], md["hi"]
@@ -289,14 +305,25 @@ def _build_section(section: str, cls, data: Mapping):
     for key in data:
         if key not in known:
             raise CaseError(f"{section}.{key}: unknown field; allowed: {', '.join(known)}")
+    missing = [f"{section}.{k}" for k, f in known.items() if k not in data and _required(f)]
+    if missing:
+        raise CaseError(f"{', '.join(missing)}: required field{'s' if len(missing) > 1 else ''} missing "
+                        f"({known[missing[0].split('.')[1]].metadata['doc']}{', ...' if len(missing) > 1 else ''})")
     kwargs = {k: _check(section, f, data[k]) for k, f in known.items() if k in data}
     return cls(**kwargs)
+
+
+def _required(f: dataclasses.Field) -> bool:
+    return f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
 
 
 def _cross_checks(case: Case) -> None:
     d, r, p, j = case.disk, case.rotor, case.baseplate, case.joint
     if d.b <= d.a:
-        raise CaseError(f"disk.b = {d.b!r}: expected > disk.a = {d.a!r}")
+        raise CaseError(f"disk.a = {d.a!r}, disk.b = {d.b!r}: expected disk.a < disk.b (inner < outer radius)")
+    if math.isnan(r.ktheta) and (math.isnan(r.d1) or math.isnan(r.d2)):
+        raise CaseError("rotor.ktheta: required field missing (tilt bearing stiffness [N m/rad]); "
+                        "or give rotor.d1 and rotor.d2 for eq. 1, k_theta = kr (d1^2 + d2^2)")
     if d.h >= d.b - d.a:
         raise CaseError(f"disk.h = {d.h!r}: expected < disk.b - disk.a = {d.b - d.a:g} (thin plate)")
     if not re.fullmatch(r"[SCF]{4}", p.edges):
@@ -305,6 +332,9 @@ def _cross_checks(case: Case) -> None:
     if p.h >= min(p.La, p.Lb) / 5:
         raise CaseError(f"baseplate.h = {p.h!r}: expected < min(La, Lb)/5 = {min(p.La, p.Lb) / 5:g} (thin plate)")
     half = j.foot / 2
+    if j.foot >= min(p.La, p.Lb):
+        raise CaseError(f"joint.foot = {j.foot!r}: expected 0 <= foot < min(baseplate.La, baseplate.Lb) = "
+                        f"{min(p.La, p.Lb):g} (the square foot patch must fit on the plate)")
     if not (half < j.xi < p.La - half):
         raise CaseError(f"joint.xi = {j.xi!r}: expected {half:g} < xi < La - foot/2 = {p.La - half:g}")
     if not (half < j.zeta < p.Lb - half):
@@ -319,6 +349,10 @@ def _cross_checks(case: Case) -> None:
         raise CaseError(f"fem.mesh_size = {case.fem.mesh_size!r}: expected < disk.b - disk.a = {d.b - d.a:g}")
     parse_speed_range(case.speeds.campbell, field_name="speeds.campbell", max_rpm=case.speeds.max_rpm)
     for key, val in case.checks.items():
+        if key not in CHECK_NAMES:
+            near = difflib.get_close_matches(key, CHECK_NAMES, n=1)
+            hint = f"did you mean {near[0]!r}? " if near else ""
+            raise CaseError(f"checks.{key}: unknown check; {hint}allowed: {', '.join(CHECK_NAMES)}")
         if isinstance(val, bool) or not isinstance(val, (int, float)) or not (val > 0 and math.isfinite(val)):
             raise CaseError(f"checks.{key} = {val!r}: expected a tolerance > 0")
 
@@ -329,12 +363,17 @@ def case_from_dict(data: Mapping, source: str = "<dict>") -> Case:
         raise CaseError(f"{source}: expected a TOML table at top level")
     allowed = {"name", "description", "checks", "reference", *SECTIONS}
     for key in data:
+        if key == "base":
+            raise CaseError(f"{source}: base = {data[key]!r} is resolved by load_case (a case file), not here")
         if key not in allowed:
             raise CaseError(f"{key}: unknown section; allowed: {', '.join(sorted(allowed))}")
     kwargs = {sec: _build_section(sec, cls, data.get(sec, {})) for sec, cls in SECTIONS.items()}
     for key in ("name", "description"):
         if key in data and not isinstance(data[key], str):
             raise CaseError(f"{key} = {data[key]!r}: expected a string")
+    if "name" in data and not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.+-]{0,63}", data["name"]):
+        # the name becomes a folder of the default output path reports/<name>/
+        raise CaseError(f"name = {data['name']!r}: expected 1-64 letters, digits, _ . + - (not starting with '.')")
     checks = data.get("checks", {})
     if not isinstance(checks, Mapping):
         raise CaseError(f"[checks]: expected a table, got {checks!r}")
@@ -355,7 +394,9 @@ def load_case(name_or_path: str | Path = "paper", overrides: Sequence[str] = ())
     Parameters
     ----------
     name_or_path : str or Path
-        ``"paper"``, ``"paper-fit"`` or a path to a ``.toml`` file.
+        ``"paper"``, ``"paper-fit"`` or a path to a ``.toml`` file (UTF-8, a BOM is accepted).
+        A partial file names the case it extends: ``base = "paper"`` (an embedded
+        name or a path relative to the file); see :mod:`diskxval.casefile`.
     overrides : sequence of str
         ``"section.key=value"`` items; values are TOML literals or bare strings.
 
@@ -369,16 +410,9 @@ def load_case(name_or_path: str | Path = "paper", overrides: Sequence[str] = ())
     CaseError
         One line naming the field, the value and the allowed range.
     """
-    path = Path(name_or_path)
-    if not path.suffix and (CASES_DIR / f"{name_or_path}.toml").exists():
-        path = CASES_DIR / f"{name_or_path}.toml"
-    if not path.exists():
-        raise CaseError(f"case = {str(name_or_path)!r}: no such file; embedded cases: {', '.join(embedded_cases())}")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise CaseError(f"{path}: not valid TOML ({exc})") from None
-    case = case_from_dict(data, source=str(path))
+    from .casefile import find_case, read_case_file
+    path = find_case(name_or_path)
+    case = case_from_dict(read_case_file(path), source=str(path))
     return case.with_overrides(overrides) if overrides else case
 
 

@@ -8,9 +8,9 @@ Example
 -------
 >>> from skfem import MeshTri
 >>> from meshes.annulus import annulus
->>> from diskxval.case import Disk
+>>> from diskxval.case import load_case
 >>> mesh = MeshTri(*annulus(5.5e-3, 23e-3, 3e-3))
->>> sol = SpinStress(mesh, Disk())
+>>> sol = SpinStress(mesh, load_case("paper").disk)
 >>> s = sol.stress(sol.basis)
 >>> sorted(s)
 ['sxx', 'sxy', 'syy']

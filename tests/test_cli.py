@@ -51,6 +51,6 @@ def test_user_mistakes_exit_2_with_one_line(args, words):
 
 def test_bad_case_file_exit_2(tmp_path):
     bad = tmp_path / "bad.toml"
-    bad.write_text('[disk]\nnu = 0.7\n')
+    bad.write_text('base = "paper"\n[disk]\nnu = 0.7\n')
     code, _, err = run("modes", "--case", str(bad))
     assert code == 2 and "disk.nu = 0.7" in err and len(err.strip().splitlines()) == 1

@@ -1,0 +1,200 @@
+"""Reading case files: text decoding, ``base = ...`` inheritance, paths relative to the file.
+
+A case file is UTF-8 TOML (a byte-order mark is accepted).  A complete file
+gives every required field (``docs/cases.md``).  A partial file names the case
+it extends, ``base = "paper"`` (an embedded case) or ``base = "../drive.toml"``
+(a path relative to the file), and gives only what differs: each section's
+fields are taken from the base and replaced field by field.  A partial file
+without ``base`` is refused with a line saying how to start.
+
+Rules that keep a derived case honest:
+
+* ``name`` is never inherited: it is the file's own ``name`` or its stem
+  (the name picks the default output folder ``reports/<name>/``);
+* ``reference`` (published numbers of one physical drive) is inherited only if
+  the file changes no field of ``disk``, ``rotor``, ``baseplate`` or ``joint``;
+* ``fem.mesh`` given as a relative path is resolved from the folder of the file
+  that gives it (on the command line, ``--set fem.mesh=...`` is relative to the
+  working folder).
+
+Example
+-------
+>>> import pathlib, tempfile
+>>> from diskxval.case import load_case
+>>> with tempfile.TemporaryDirectory() as tmp:      # doctest: +SKIP
+...     p = pathlib.Path(tmp, "soft.toml")
+...     _ = p.write_text('base = "paper"\\n[disk]\\nE = 2.0e9\\n')
+...     load_case(p).disk.E, load_case(p).name
+(2000000000.0, 'soft')
+"""
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+from typing import Mapping
+
+try:  # Python >= 3.11
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover
+    import tomli as tomllib
+
+from .errors import CaseError
+
+CASES_DIR = Path(__file__).with_name("cases")
+#: sections that describe the physical drive (a change there drops inherited reference numbers)
+DRIVE_SECTIONS = ("disk", "rotor", "baseplate", "joint")
+START_HINT = ('start from an embedded case: `diskxval case --case paper > mine.toml`, '
+              'or add base = "paper" at the top to extend it')
+
+
+def find_case(name_or_path) -> Path:
+    """The file of an embedded case name or a path, checked to be a readable regular file.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    CaseError
+        No such case, a folder, or not readable.
+    """
+    path = Path(name_or_path)
+    if not path.suffix and (CASES_DIR / f"{name_or_path}.toml").exists():
+        return CASES_DIR / f"{name_or_path}.toml"
+    embedded = ", ".join(sorted(p.stem for p in CASES_DIR.glob("*.toml")))
+    if path.is_dir():
+        raise CaseError(f"case = {str(name_or_path)!r}: is a folder, expected a TOML file or an embedded case "
+                        f"({embedded})")
+    if not path.exists():
+        raise CaseError(f"case = {str(name_or_path)!r}: no such file; embedded cases: {embedded}")
+    return path
+
+
+def _read_toml(path: Path) -> dict:
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise CaseError(f"case = {str(path)!r}: cannot read ({exc.strerror or exc})") from None
+    try:
+        text = raw.decode("utf-8-sig")  # a BOM (as some editors write) is accepted
+    except UnicodeDecodeError as exc:
+        raise CaseError(f"{path}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); "
+                        "save the case file as UTF-8") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"{path}: not valid TOML ({str(exc).splitlines()[0]})") from None
+
+
+def _missing_required(data: Mapping) -> list:
+    from dataclasses import fields
+
+    from .case import SECTIONS, _required
+    out = []
+    for sec, cls in SECTIONS.items():
+        given = data.get(sec, {})
+        given = given if isinstance(given, Mapping) else {}
+        out += [f"{sec}.{f.name}" for f in fields(cls) if _required(f) and f.name not in given]
+    return out
+
+
+def _refuse_unknown(data: Mapping) -> None:
+    from dataclasses import fields
+
+    from .case import SECTIONS
+    allowed = {"name", "description", "checks", "reference", *SECTIONS}
+    for key, val in data.items():
+        if key not in allowed:
+            raise CaseError(f"{key}: unknown section; allowed: {', '.join(sorted(allowed))}")
+        if key in SECTIONS and isinstance(val, Mapping):
+            known = [f.name for f in fields(SECTIONS[key])]
+            for name in val:
+                if name not in known:
+                    raise CaseError(f"{key}.{name}: unknown field; allowed: {', '.join(known)}")
+
+
+def _relative_paths(data: dict, folder: Path) -> dict:
+    fem = data.get("fem")
+    if isinstance(fem, dict) and isinstance(fem.get("mesh"), str) and fem["mesh"]:
+        mesh = Path(fem["mesh"]).expanduser()
+        if not mesh.is_absolute():  # a file's paths are relative to the file, not the working folder
+            fem["mesh"] = os.path.normpath(folder.absolute() / mesh)
+    return data
+
+
+def _merge(base: dict, top: dict) -> dict:
+    out = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.items() if k not in ("name", "reference")}
+    for key, val in top.items():
+        if isinstance(val, dict) and isinstance(out.get(key), dict) and key != "reference":
+            out[key].update(val)
+        else:
+            out[key] = val
+    changed = any(isinstance(top.get(sec), Mapping) and any(
+        base.get(sec, {}).get(k) != v for k, v in top[sec].items()) for sec in DRIVE_SECTIONS)
+    if "reference" not in top and "reference" in base and not changed:
+        out["reference"] = base["reference"]  # same drive, other settings: its published numbers still apply
+    return out
+
+
+def _resolve(path: Path, chain: tuple) -> dict:
+    real = path.resolve()
+    if real in chain:
+        raise CaseError(f"{path}: base cycle ({' -> '.join(str(p) for p in (*chain, real))})")
+    if len(chain) > 8:
+        raise CaseError(f"{path}: base chain deeper than 8 files")
+    data = _relative_paths(_read_toml(path), path.parent)
+    if "base" not in data:
+        return data
+    base = data.pop("base")
+    if not isinstance(base, str) or not base.strip():
+        raise CaseError(f"{path}: base = {base!r}: expected an embedded case name or a path to a TOML file")
+    embedded = CASES_DIR / f"{base}.toml"
+    target = embedded if (not Path(base).suffix and embedded.exists()) else path.parent / Path(base).expanduser()
+    if not target.is_file():
+        names = ", ".join(sorted(p.stem for p in CASES_DIR.glob("*.toml")))
+        raise CaseError(f"{path}: base = {base!r}: no such embedded case ({names}) or file "
+                        f"(relative to {path.parent})")
+    merged = _merge(_resolve(target, (*chain, real)), data)
+    merged.setdefault("description", f"Extends case {base!r}.")
+    return merged
+
+
+def read_case_file(path) -> dict:
+    """The case dict of a file with its ``base`` chain merged in (not yet validated).
+
+    Parameters
+    ----------
+    path : Path
+        From :func:`find_case`.
+
+    Returns
+    -------
+    dict
+        Ready for :func:`diskxval.case.case_from_dict`; ``name`` defaults to the file stem.
+
+    Raises
+    ------
+    CaseError
+        Unreadable, not UTF-8, not TOML, a bad ``base``, or a partial file without ``base``.
+    """
+    path = Path(path)
+    top = _read_toml(path)
+    has_base = "base" in top
+    data = _resolve(path, ())
+    _refuse_unknown(data)  # a misspelled key is a clearer message than the fields it leaves missing
+    if not has_base:
+        missing = _missing_required(data)
+        if missing:
+            what = "is empty" if not top else (f"misses {len(missing)} required field"
+                                                f"{'s' if len(missing) > 1 else ''} ({', '.join(missing[:4])}"
+                                                f"{', ...' if len(missing) > 4 else ''})")
+            raise CaseError(f"case file {str(path)!r} {what} and names no base; {START_HINT}")
+    if "name" not in data:  # the stem, made a valid name (it becomes the folder reports/<name>/)
+        data["name"] = re.sub(r"^[.]", "_", re.sub(r"[^A-Za-z0-9_.+-]", "_", path.stem))[:64] or "custom"
+    return data
