@@ -260,13 +260,12 @@ def match_events(ta, tb, speed_tol: float | None = None) -> list:
     Example
     -------
     >>> from diskxval import load_case
-    >>> from compare.toys import two_dof_modes
+    >>> from compare.models import build_model
     >>> from compare.tracking import track
-    >>> case = load_case("paper")
-    >>> a = track(range(0, 10001, 1000), lambda s: two_dof_modes(case, s, coupling=10.0))
-    >>> b = track(range(0, 10001, 1000), lambda s: two_dof_modes(case, s, coupling=12.0))
-    >>> [(e["kind"], round(e["gap_a"], 3), round(e["gap_b"], 3)) for e in match_events(a, b)]
-    [('veering', 20.0, 24.0)]
+    >>> model = build_model(load_case("paper-fit"), "full", "reduced")
+    >>> a = track(range(0, 3001, 500), model.solve, n_branches=4)
+    >>> [(e["kind"], e["speed_a"] == e["speed_b"]) for e in match_events(a, a)]   # a model against itself
+    [('veering', True), ('crossing', True)]
     """
     if speed_tol is None:
         speed_tol = 0.25 * float(max(ta.speeds[-1] - ta.speeds[0], tb.speeds[-1] - tb.speeds[0]))

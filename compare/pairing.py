@@ -123,10 +123,6 @@ class _Cand:
     mix: tuple = ()
 
 
-def _cluster_of(clusters) -> dict:
-    return {int(i): c for c, idx in enumerate(clusters) for i in idx}
-
-
 def _rotate(big: np.ndarray, small: np.ndarray, idx_big, f_big):
     """Rotate the ``big`` cluster's basis onto ``small``; return rotated vectors, freqs, indices, mixes."""
     T = procrustes(small, big)
@@ -172,99 +168,143 @@ def pair_observed(obs_a, freq_a, obs_b, freq_b, mac_floor: float = 0.6, freq_tol
     >>> [round(p.mac, 6) for p in res.pairs]
     [1.0, 1.0, 1.0]
     """
+    P = _problem(obs_a, freq_a, obs_b, freq_b, mac_floor, freq_tol, cluster_tol)
+    matches = _match_clusters(P)
+    pairs, left_a, left_b = [], _unmatched(P, "a", {i for i, _ in matches}), _unmatched(P, "b", {j for _, j in matches})
+    for i, j in matches:
+        got, la, lb = _pair_inside_clusters(P, i, j)
+        pairs += got
+        left_a += la
+        left_b += lb
+    got, left_a, left_b = _pair_leftovers(P, left_a, left_b)
+    pairs += got
+    unpaired = _unpaired_reasons(P, pairs, left_a, left_b)
+    pairs.sort(key=lambda p: (p.freq_a, p.a_index))
+    return PairingResult(tuple(pairs), tuple(unpaired), tuple(tuple(int(k) for k in c) for c in P.ca),
+                         tuple(tuple(int(k) for k in c) for c in P.cb), P.raw)
+
+
+@dataclass
+class _Problem:
+    """Both sides' normalised observations, frequencies, clusters and the gates (shared by the steps)."""
+    A: np.ndarray
+    B: np.ndarray
+    fa: np.ndarray
+    fb: np.ndarray
+    ca: list
+    cb: list
+    raw: np.ndarray
+    mac_floor: float
+    freq_tol: float
+    u_cost: float
+    S: np.ndarray = None  #: cluster similarities (mean cos^2 of principal angles), set by _match_clusters
+
+    def cand(self, side: str, k: int, cluster: int) -> _Cand:
+        """An original (unrotated) mode as a candidate."""
+        X, f = (self.A, self.fa) if side == "a" else (self.B, self.fb)
+        return _Cand(side, int(k), X[:, k], float(f[k]), cluster)
+
+
+def _problem(obs_a, freq_a, obs_b, freq_b, mac_floor, freq_tol, cluster_tol) -> _Problem:
+    """Step 0: normalise the columns, cluster each side by frequency, raw MAC matrix."""
     A, B = normalise_columns(obs_a), normalise_columns(obs_b)
     fa, fb = np.asarray(freq_a, float), np.asarray(freq_b, float)
     if A.shape[0] != B.shape[0]:
         raise ValueError(f"observation rows differ: {A.shape[0]} vs {B.shape[0]} (use one grid for both)")
-    ca, cb = find_clusters(fa, cluster_tol), find_clusters(fb, cluster_tol)
-    raw = mac_matrix(A, B)
     u_cost = 0.5 * ((1 - mac_floor) + FREQ_WEIGHT)  # two unpaired items cost as much as the worst allowed pair
+    return _Problem(A, B, fa, fb, find_clusters(fa, cluster_tol), find_clusters(fb, cluster_tol),
+                    mac_matrix(A, B), mac_floor, freq_tol, u_cost)
 
-    # -- 1-2. cluster-level assignment on principal angles ----------------------
-    Fa = np.array([fa[I].mean() for I in ca])
-    Fb = np.array([fb[J].mean() for J in cb])
+
+def _match_clusters(P: _Problem) -> list:
+    """Steps 1-2: one-to-one cluster assignment on principal angles and frequency gap; sets ``P.S``."""
+    ca, cb = P.ca, P.cb
+    Fa = np.array([P.fa[I].mean() for I in ca])
+    Fb = np.array([P.fb[J].mean() for J in cb])
     gap = relative_gap(Fa[:, None], Fb[None, :]) if len(ca) and len(cb) else np.zeros((len(ca), len(cb)))
     # principal angles only where the frequency gate can pass (the rest is forbidden anyway)
     S = np.zeros((len(ca), len(cb)))
-    for i, j in zip(*np.nonzero(gap <= freq_tol)):
-        S[i, j] = subspace_mac(A[:, ca[i]], B[:, cb[j]])
-    forbid = (S < mac_floor) | (gap > freq_tol)
-    matches = assign(1 - S + FREQ_WEIGHT * gap / freq_tol, u_cost, forbid)
+    for i, j in zip(*np.nonzero(gap <= P.freq_tol)):
+        S[i, j] = subspace_mac(P.A[:, ca[i]], P.B[:, cb[j]])
+    P.S = S
+    forbid = (S < P.mac_floor) | (gap > P.freq_tol)
+    return assign(1 - S + FREQ_WEIGHT * gap / P.freq_tol, P.u_cost, forbid)
 
-    pairs: list[Pair] = []
-    left_a: list[_Cand] = []
-    left_b: list[_Cand] = []
-    matched_a = {i for i, _ in matches}
-    matched_b = {j for _, j in matches}
-    for i, I in enumerate(ca):
-        if i not in matched_a:
-            left_a += [_Cand("a", int(k), A[:, k], float(fa[k]), i) for k in I]
-    for j, J in enumerate(cb):
-        if j not in matched_b:
-            left_b += [_Cand("b", int(k), B[:, k], float(fb[k]), j) for k in J]
 
-    # -- 3-4. rotation inside matched clusters, per-mode gates ------------------
-    for i, j in matches:
-        I, J = ca[i], cb[j]
-        p, q = len(I), len(J)
-        if p == q == 1:
-            cand_a = [_Cand("a", int(I[0]), A[:, I[0]], float(fa[I[0]]), i)]
-            cand_b = [_Cand("b", int(J[0]), B[:, J[0]], float(fb[J[0]]), j)]
-            rotated = ""
-        elif p <= q:  # rotate b's basis onto a's vectors
-            vecs, freqs, owner, mixes = _rotate(B[:, J], A[:, I], J, fb[J])
-            cand_a = [_Cand("a", int(k), A[:, k], float(fa[k]), i) for k in I]
-            cand_b = [_Cand("b", int(owner[c]), vecs[:, c], float(freqs[c]), j, mixes[c]) for c in range(q)]
-            rotated = "b"
-        else:  # a has more vectors: rotate a onto b, the extra a directions are left over
-            vecs, freqs, owner, mixes = _rotate(A[:, I], B[:, J], I, fa[I])
-            cand_b = [_Cand("b", int(k), B[:, k], float(fb[k]), j) for k in J]
-            cand_a = [_Cand("a", int(owner[c]), vecs[:, c], float(freqs[c]), i, mixes[c]) for c in range(p)]
-            rotated = "a"
-        k = min(p, q)
-        for ta, tb in zip(cand_a[:k], cand_b[:k]):
-            pr = _make_pair(ta, tb, raw, S[i, j], rotated, "cluster", mac_floor, freq_tol)
-            if pr is None:
-                left_a.append(ta)
-                left_b.append(tb)
-            else:
-                pairs.append(pr)
-        left_a += cand_a[k:]
-        left_b += cand_b[k:]
+def _unmatched(P: _Problem, side: str, matched: set) -> list:
+    """The modes of the clusters of one side that found no cluster partner, as leftover candidates."""
+    clusters = P.ca if side == "a" else P.cb
+    return [P.cand(side, k, c) for c, idx in enumerate(clusters) if c not in matched for k in idx]
 
-    # -- 5. leftovers: per-vector assignment under the same gates ---------------
-    unpaired = []
-    if left_a and left_b:
-        Va = np.column_stack([c.vec for c in left_a])
-        Vb = np.column_stack([c.vec for c in left_b])
-        M = mac_matrix(Va, Vb)
-        g = relative_gap(np.array([c.freq for c in left_a])[:, None], np.array([c.freq for c in left_b])[None, :])
-        done_a, done_b = set(), set()
-        for ia, ib in assign(1 - M + FREQ_WEIGHT * g / freq_tol, u_cost, (M < mac_floor) | (g > freq_tol)):
-            ta, tb = left_a[ia], left_b[ib]
-            sim = S[ta.cluster, tb.cluster] or subspace_mac(A[:, ca[ta.cluster]], B[:, cb[tb.cluster]])
-            pr = _make_pair(ta, tb, raw, sim, "a" if ta.mix else ("b" if tb.mix else ""), "leftover",
-                            mac_floor, freq_tol)
-            if pr is not None:
-                pairs.append(pr)
-                done_a.add(ia)
-                done_b.add(ib)
-        left_a = [c for n, c in enumerate(left_a) if n not in done_a]
-        left_b = [c for n, c in enumerate(left_b) if n not in done_b]
 
+def _pair_inside_clusters(P: _Problem, i: int, j: int) -> tuple:
+    """Steps 3-4: rotate inside the matched clusters ``(i, j)``, pair under the per-mode gates.
+
+    Returns ``(pairs, leftover a candidates, leftover b candidates)``.
+    """
+    A, B, fa, fb = P.A, P.B, P.fa, P.fb
+    I, J = P.ca[i], P.cb[j]
+    p, q = len(I), len(J)
+    if p == q == 1:
+        cand_a, cand_b, rotated = [P.cand("a", I[0], i)], [P.cand("b", J[0], j)], ""
+    elif p <= q:  # rotate b's basis onto a's vectors
+        vecs, freqs, owner, mixes = _rotate(B[:, J], A[:, I], J, fb[J])
+        cand_a = [P.cand("a", k, i) for k in I]
+        cand_b = [_Cand("b", int(owner[c]), vecs[:, c], float(freqs[c]), j, mixes[c]) for c in range(q)]
+        rotated = "b"
+    else:  # a has more vectors: rotate a onto b, the extra a directions are left over
+        vecs, freqs, owner, mixes = _rotate(A[:, I], B[:, J], I, fa[I])
+        cand_b = [P.cand("b", k, j) for k in J]
+        cand_a = [_Cand("a", int(owner[c]), vecs[:, c], float(freqs[c]), i, mixes[c]) for c in range(p)]
+        rotated = "a"
+    k = min(p, q)
+    pairs, left_a, left_b = [], [], []
+    for ta, tb in zip(cand_a[:k], cand_b[:k]):
+        pr = _make_pair(ta, tb, P.raw, P.S[i, j], rotated, "cluster", P.mac_floor, P.freq_tol)
+        if pr is None:
+            left_a.append(ta)
+            left_b.append(tb)
+        else:
+            pairs.append(pr)
+    return pairs, left_a + cand_a[k:], left_b + cand_b[k:]
+
+
+def _pair_leftovers(P: _Problem, left_a: list, left_b: list) -> tuple:
+    """Step 5: per-vector assignment of what is left, under the same gates.
+
+    Returns ``(pairs, still-left a candidates, still-left b candidates)``.
+    """
+    if not (left_a and left_b):
+        return [], left_a, left_b
+    Va = np.column_stack([c.vec for c in left_a])
+    Vb = np.column_stack([c.vec for c in left_b])
+    M = mac_matrix(Va, Vb)
+    g = relative_gap(np.array([c.freq for c in left_a])[:, None], np.array([c.freq for c in left_b])[None, :])
+    pairs, done_a, done_b = [], set(), set()
+    for ia, ib in assign(1 - M + FREQ_WEIGHT * g / P.freq_tol, P.u_cost, (M < P.mac_floor) | (g > P.freq_tol)):
+        ta, tb = left_a[ia], left_b[ib]
+        sim = P.S[ta.cluster, tb.cluster] or subspace_mac(P.A[:, P.ca[ta.cluster]], P.B[:, P.cb[tb.cluster]])
+        pr = _make_pair(ta, tb, P.raw, sim, "a" if ta.mix else ("b" if tb.mix else ""), "leftover",
+                        P.mac_floor, P.freq_tol)
+        if pr is not None:
+            pairs.append(pr)
+            done_a.add(ia)
+            done_b.add(ib)
+    return (pairs, [c for n, c in enumerate(left_a) if n not in done_a],
+            [c for n, c in enumerate(left_b) if n not in done_b])
+
+
+def _unpaired_reasons(P: _Problem, pairs: list, left_a: list, left_b: list) -> list:
+    """What stays unpaired, each with its reason, sorted by frequency."""
     paired_a = {p.a_index: p for p in pairs}
     paired_b = {p.b_index: p for p in pairs}
     # reasons use the candidate's own (possibly rotated) vector against every original mode of the other side
-    for c in left_a:
-        row = mac_matrix(c.vec[:, None], B)[0]
-        unpaired.append(_why(c, row, fb, paired_b, "b", mac_floor, freq_tol, c.freq))
-    for c in left_b:
-        row = mac_matrix(c.vec[:, None], A)[0]
-        unpaired.append(_why(c, row, fa, paired_a, "a", mac_floor, freq_tol, c.freq))
-    pairs.sort(key=lambda p: (p.freq_a, p.a_index))
+    unpaired = [_why(c, mac_matrix(c.vec[:, None], P.B)[0], P.fb, paired_b, "b", P.mac_floor, P.freq_tol, c.freq)
+                for c in left_a]
+    unpaired += [_why(c, mac_matrix(c.vec[:, None], P.A)[0], P.fa, paired_a, "a", P.mac_floor, P.freq_tol, c.freq)
+                 for c in left_b]
     unpaired.sort(key=lambda u: (u["frequency_hz"], u["side"], u["index"]))
-    return PairingResult(tuple(pairs), tuple(unpaired), tuple(tuple(int(k) for k in c) for c in ca),
-                         tuple(tuple(int(k) for k in c) for c in cb), raw)
+    return unpaired
 
 
 def _make_pair(ta: _Cand, tb: _Cand, raw, sim, rotated, stage, mac_floor, freq_tol):

@@ -3,14 +3,14 @@
 Example
 -------
 >>> from diskxval import load_case
->>> from compare.toys import annulus_modes
+>>> from compare.models import build_model
 >>> from compare.run import compare_modes
->>> case = load_case("paper")
->>> a = annulus_modes(case, model="reduced")
->>> b = annulus_modes(case, angle=0.4, freq_scale=1.01, model="fem")
+>>> case = load_case("paper-fit")
+>>> a = build_model(case, "disk", "reduced").solve(0.0)
+>>> b = build_model(case.with_overrides(["disk.E=2.6e9"]), "disk", "reduced").solve(0.0)
 >>> cmp = compare_modes(a, b, case)
->>> len(cmp.pairs), len(cmp.unpaired), round(min(p.mac for p in cmp.pairs), 6)
-(14, 0, 1.0)
+>>> len(cmp.pairs) == len(a), len(cmp.unpaired), round(min(p.mac for p in cmp.pairs), 6)
+(True, 0, 1.0)
 """
 from __future__ import annotations
 
@@ -197,9 +197,11 @@ def compare_modes(modes_a: Modes, modes_b: Modes, case: Case | None = None, *, m
     Example
     -------
     >>> from diskxval import load_case
-    >>> from compare.toys import annulus_modes
-    >>> case = load_case("paper")
-    >>> cmp = compare_modes(annulus_modes(case), annulus_modes(case, angle=0.3, freq_scale=1.02), case)
+    >>> from compare.models import build_model
+    >>> case = load_case("paper-fit")
+    >>> stiffer = case.with_overrides([f"disk.E={case.disk.E * 1.02**2!r}"])   # f ~ sqrt(E): +2 %
+    >>> a = build_model(case, "disk", "reduced").solve(0.0)
+    >>> cmp = compare_modes(a, build_model(stiffer, "disk", "reduced").solve(0.0), case)
     >>> round(cmp.pairs[0].error_pct, 6), cmp.summary["n_unpaired_a"]
     (2.0, 0)
     """

@@ -244,52 +244,73 @@ def render(rows: Sequence[Mapping], fmt: str = "text", name_a: str = "reduced", 
         raise ValueError(f"fmt = {fmt!r}: expected one of {', '.join(FORMATS)}")
     if fmt == "json":
         return json.dumps([dict(r) for r in rows], indent=2)
-    cols = _columns(rows, name_a, name_b)
     if fmt == "csv":
-        keys_extra = ["out_of_band"]
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        keys = ["kind", *keys_extra, "a_index", "b_index", "label", "label_b", "n", "s", "whirl", "part", "f_a", "f_b", "error_pct", "mac",
-                *REF_COLUMNS, "paper_table", "paper_label", "exact", "error_exact_a_pct", "error_exact_b_pct",
-                "note"]
-        w.writerow(keys)
-        for r in rows:
-            w.writerow(["" if r.get(k) is None else (f"{r[k]:.6g}" if isinstance(r[k], float) else r[k])
-                        for k in keys])
-        return buf.getvalue()
+        return _render_csv(rows)
     # modes above the other model's band cannot be judged: one footer line instead of many empty rows
-    oob = [r for r in rows if r.get("out_of_band")]
+    footer = _out_of_band_footer(rows, name_a, name_b)
     rows = [r for r in rows if not r.get("out_of_band")]
     cols = _columns(rows, name_a, name_b)
+    cells = [[_cell(r.get(k), f, "" if fmt == "md" and k == "note" else "-") for k, _, f in cols] for r in rows]
+    heads = [h for _, h, _ in cols]
+    draw = {"md": _render_md, "tex": _render_tex, "text": _render_text}[fmt]
+    return draw(heads, cells, footer, title)
+
+
+#: CSV columns, in order (every row has all of them; blank where a value does not apply).
+CSV_KEYS = ["kind", "out_of_band", "a_index", "b_index", "label", "label_b", "n", "s", "whirl", "part", "f_a",
+            "f_b", "error_pct", "mac", *REF_COLUMNS, "paper_table", "paper_label", "exact", "error_exact_a_pct",
+            "error_exact_b_pct", "note"]
+
+
+def _render_csv(rows) -> str:
+    """All rows (out-of-band ones too) with every key of :data:`CSV_KEYS`, floats to 6 significant digits."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(CSV_KEYS)
+    for r in rows:
+        w.writerow(["" if r.get(k) is None else (f"{r[k]:.6g}" if isinstance(r[k], float) else r[k])
+                    for k in CSV_KEYS])
+    return buf.getvalue()
+
+
+def _out_of_band_footer(rows, name_a: str, name_b: str) -> list:
+    """One line per side for the modes above the other model's highest computed mode."""
+    oob = [r for r in rows if r.get("out_of_band")]
     footer = []
     for side, name, other in (("a", name_a, name_b), ("b", name_b, name_a)):
         fs = [r[f"f_{side}"] for r in oob if r["kind"] == f"only_{side}"]
         if fs:
             footer.append(f"{len(fs)} {name} modes ({min(fs):.0f} to {max(fs):.0f} Hz) lie above {other}'s "
                           "highest computed mode and were not compared.")
-    cells = [[_cell(r.get(k), f, "" if fmt == "md" and k == "note" else "-") for k, _, f in cols] for r in rows]
-    heads = [h for _, h, _ in cols]
-    if fmt == "md":
-        out = ([f"**{title}**", ""] if title else []) + ["| " + " | ".join(heads) + " |",
-                                                         "|" + "---|" * len(heads)]
-        out += ["| " + " | ".join(c) + " |" for c in cells]
-        out += ([""] + footer) if footer else []
-        return "\n".join(out)
-    if fmt == "tex":
-        esc = str.maketrans({"%": r"\%", "_": r"\_", "&": r"\&", "#": r"\#", "$": r"\$", "<": r"$<$", ">": r"$>$"})
-        spec = "l" + "r" * (len(cols) - 2) + "l"
-        out = [r"\begin{table}[htbp]", r"\centering"]
-        if title:
-            out.append(r"\caption{" + title.translate(esc) + "}")
-        out += [r"\begin{tabular}{" + spec + "}", r"\toprule", " & ".join(h.translate(esc) for h in heads)
-                + r" \\", r"\midrule"]
-        out += [" & ".join(c.translate(esc) for c in row) + r" \\" for row in cells]
-        out += [r"\bottomrule", r"\end{tabular}"]
-        out += [r"\par\footnotesize " + f.translate(esc) for f in footer]
-        out += [r"\end{table}"]
-        return "\n".join(out)
+    return footer
+
+
+def _render_md(heads, cells, footer, title) -> str:
+    out = ([f"**{title}**", ""] if title else []) + ["| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
+    out += ["| " + " | ".join(c) + " |" for c in cells]
+    out += ([""] + footer) if footer else []
+    return "\n".join(out)
+
+
+def _render_tex(heads, cells, footer, title) -> str:
+    esc = str.maketrans({"%": r"\%", "_": r"\_", "&": r"\&", "#": r"\#", "$": r"\$", "<": r"$<$", ">": r"$>$"})
+    spec = "l" + "r" * (len(heads) - 2) + "l"
+    out = [r"\begin{table}[htbp]", r"\centering"]
+    if title:
+        out.append(r"\caption{" + title.translate(esc) + "}")
+    out += [r"\begin{tabular}{" + spec + "}", r"\toprule", " & ".join(h.translate(esc) for h in heads) + r" \\",
+            r"\midrule"]
+    out += [" & ".join(c.translate(esc) for c in row) + r" \\" for row in cells]
+    out += [r"\bottomrule", r"\end{tabular}"]
+    out += [r"\par\footnotesize " + f.translate(esc) for f in footer]
+    out += [r"\end{table}"]
+    return "\n".join(out)
+
+
+def _render_text(heads, cells, footer, title) -> str:
+    """Fixed-width columns: first and last (label, note) left-aligned, numbers right-aligned."""
     widths = [max(len(h), *(len(c[i]) for c in cells)) if cells else len(h) for i, h in enumerate(heads)]
-    left = {0, len(cols) - 1}
+    left = {0, len(heads) - 1}
 
     def line(vals):
         return "  ".join(v.ljust(w) if i in left else v.rjust(w) for i, (v, w) in enumerate(zip(vals, widths)))

@@ -272,12 +272,11 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
     Example
     -------
     >>> from diskxval import load_case
-    >>> from compare.toys import two_dof_modes
-    >>> case = load_case("paper")
-    >>> tr = track(range(0, 10001, 1000), lambda s: two_dof_modes(case, s, coupling=10.0))
-    >>> v = tr.veerings[0]
-    >>> round(v.speed_rpm), round(v.gap_hz, 3)
-    (5000, 20.0)
+    >>> from compare.models import build_model
+    >>> model = build_model(load_case("paper-fit"), "full", "reduced")
+    >>> tr = track(range(0, 3001, 500), model.solve, n_branches=4)
+    >>> [round(v.speed_rpm, -2) for v in tr.veerings]   # axial and backward rocking veer (Fig. 4)
+    [600.0]
     """
     speeds = np.unique(np.asarray(speeds, float))
     if len(speeds) < 2:

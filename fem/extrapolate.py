@@ -1,4 +1,7 @@
-"""Richardson extrapolation over a mesh ladder.
+"""Richardson extrapolation over a mesh ladder (the project's one implementation).
+
+``workflows.convergence.richardson`` applies it to any ladder (meshes or mode
+counts, any refinement ratio and observed order).
 
 On the standard annulus meshes the Argyris error is dominated by the
 polygonal circles and behaves like C h^2 (tests/test_fem_convergence.py), so

@@ -4,12 +4,20 @@ import importlib
 
 import pytest
 
+import toys
+
 MODULES = ["compare.mac", "compare.observe", "compare.pairing", "compare.tables", "compare.run",
-           "compare.events", "compare.tracking", "compare.toys"]
+           "compare.events", "compare.tracking"]
 
 
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples(name):
     res = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     # every example runs (attempted > 0) and none fails
+    assert res.attempted > 0 and res.failed == 0
+
+
+def test_test_fixture_examples():
+    # the analytic fixtures (tests/toys.py, not shipped) document themselves the same way
+    res = doctest.testmod(toys, optionflags=doctest.ELLIPSIS)
     assert res.attempted > 0 and res.failed == 0

@@ -6,7 +6,7 @@ import pytest
 
 from diskxval import load_case
 from compare.observe import make_grid
-from compare.toys import FieldObserver, annulus_modes, plate_modes
+from toys import FieldObserver, annulus_modes, plate_modes
 from diskxval.modes import make_modes
 
 

@@ -8,7 +8,7 @@ import pytest
 
 from diskxval import load_case
 from compare.run import compare_modes
-from compare.toys import annulus_modes
+from toys import annulus_modes
 
 
 @pytest.fixture(scope="module")
@@ -129,7 +129,7 @@ def test_aligned_b_turns_a_rotated_pair_onto_a():
     # best single FE member has MAC cos^2(pi/4) = 0.5; the aligned combination matches to round-off
     from compare.mac import mac_matrix as mac
     from compare.run import compare_modes
-    from compare.toys import annulus_modes
+    from toys import annulus_modes
     from diskxval import load_case
     case = load_case("paper")
     a = annulus_modes(case, model="reduced")

@@ -8,7 +8,7 @@ import pytest
 from diskxval import load_case
 from compare.run import compare_modes
 from compare.tables import attach_reference, reference_slots
-from compare.toys import annulus_frequency, annulus_modes
+from toys import annulus_frequency, annulus_modes
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from diskxval import load_case
-from compare.toys import annulus_modes, two_dof_frequencies, two_dof_modes
+from toys import annulus_modes, two_dof_frequencies, two_dof_modes
 from compare.tracking import match_events, track
 
 # the toy frequency matrix [[400 + 0.02 rpm, c], [c, 500]]: diagonal entries meet at 5000 rpm, gap there 2c

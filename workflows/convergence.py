@@ -61,11 +61,29 @@ def observed_order(h: Sequence[float], f: Sequence[float]) -> float:
 
 
 def richardson(h: Sequence[float], f: Sequence[float], p: float) -> float:
-    """Richardson extrapolation of the last two values with order ``p``."""
-    h2, h3 = float(h[-2]), float(h[-1])
-    f2, f3 = float(f[-2]), float(f[-1])
-    ratio = (h2 / h3) ** p
-    return f3 + (f3 - f2) / (ratio - 1)
+    """Richardson extrapolation of the last two values of a ladder with order ``p``.
+
+    The arithmetic is :func:`fem.extrapolate.richardson` (the project's one
+    implementation), applied with ``ratio = h[-2] / h[-1]``.
+
+    Parameters
+    ----------
+    h, f : sequence of float
+        Size measures and values, coarse to fine.
+    p : float
+        Convergence order.
+
+    Returns
+    -------
+    float
+
+    Example
+    -------
+    >>> round(richardson([0.2, 0.1], [100.12, 100.03], 2.0), 9)   # f = 100 + 3 h^2
+    100.0
+    """
+    from fem.extrapolate import richardson as extrapolate
+    return float(extrapolate(float(f[-2]), float(f[-1]), ratio=float(h[-2]) / float(h[-1]), order=p))
 
 
 def fitted_order(h: Sequence[float], err: Sequence[float]) -> float:

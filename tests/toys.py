@@ -1,4 +1,4 @@
-"""Synthetic ``Modes`` with known answers, for tests, docs and debugging the comparison.
+"""Test fixtures (not shipped with the library): synthetic ``Modes`` with known answers.
 
 Nothing here models the drive; these are analytic mode sets built through the
 real :func:`diskxval.make_modes`, so they are phase-normalised and labelled
