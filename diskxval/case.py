@@ -361,7 +361,7 @@ def case_from_dict(data: Mapping, source: str = "<dict>") -> Case:
     """Validate a nested dict (as read from TOML) into a :class:`Case`."""
     if not isinstance(data, Mapping):
         raise CaseError(f"{source}: expected a TOML table at top level")
-    allowed = {"name", "description", "checks", "reference", *SECTIONS}
+    allowed = {"name", "description", "checks", "reference", "sweep", *SECTIONS}  # [sweep]: read by workflows.sweep
     for key in data:
         if key == "base":
             raise CaseError(f"{source}: base = {data[key]!r} is resolved by load_case (a case file), not here")

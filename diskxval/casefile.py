@@ -108,7 +108,7 @@ def _refuse_unknown(data: Mapping) -> None:
     from dataclasses import fields
 
     from .case import SECTIONS
-    allowed = {"name", "description", "checks", "reference", *SECTIONS}
+    allowed = {"name", "description", "checks", "reference", "sweep", *SECTIONS}  # [sweep]: workflows.sweep
     for key, val in data.items():
         if key not in allowed:
             raise CaseError(f"{key}: unknown section; allowed: {', '.join(sorted(allowed))}")
