@@ -1,24 +1,87 @@
-"""Atomic file output: nothing is ever half-written."""
+"""Safe file output: nothing half-written, nothing of the user's ever deleted or hidden.
+
+* :func:`atomic_write_bytes` / :func:`atomic_write_text` / :func:`atomic_path` write one file
+  through a temporary file beside it and rename it into place;
+* :func:`check_out_dir` / :func:`check_out_file` refuse an unusable output path (a regular file,
+  an unwritable place, the working folder or one of its parents) *before* any work is done;
+* :class:`OwnedFolder` publishes a set of files into a folder file by file and remembers them in a
+  manifest, so the next run replaces (or removes) only files it wrote itself and a user's file in the
+  folder survives;
+* :func:`remove_stale` removes the temporaries of runs that were killed.
+
+Temporaries are named ``.<name>.diskxval-tmp.<pid>.<random>``: a leftover is recognised by the prefix
+and removed when its process is gone (or it is older than a day, in case the PID was reused).
+File modes follow the umask, like any other program's output.
+
+Example
+-------
+>>> import tempfile, pathlib
+>>> with tempfile.TemporaryDirectory() as tmp:   # doctest: +SKIP
+...     atomic_write_text(pathlib.Path(tmp) / "a.txt", "hello").read_text()
+'hello'
+"""
 from __future__ import annotations
 
+import hashlib
+import json
 import os
+import re
 import shutil
 import tempfile
+import time
 from contextlib import contextmanager
 from pathlib import Path
 
+from .errors import CaseError
+
+TMP_TAG = "diskxval-tmp"
+_TMP_RE = re.compile(rf"^\..*\.{TMP_TAG}\.(\d+)\.")
+STALE_AGE_S = 86400.0   # a temporary older than a day is stale whatever its PID (PIDs are reused)
+
+
+def _file_mode() -> int:
+    """0666 minus the umask: the mode ``open()`` would give a new file."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def _tmp_prefix(name: str) -> str:
+    return f".{name}.{TMP_TAG}.{os.getpid()}."
+
 
 def atomic_write_text(path, text: str) -> Path:
-    """Write ``text`` to a temporary file beside ``path`` and rename it into place."""
+    """Write ``text`` (UTF-8) to a temporary file beside ``path`` and rename it into place.
+
+    Parameters
+    ----------
+    path : str or Path
+    text : str
+
+    Returns
+    -------
+    Path
+    """
     return atomic_write_bytes(path, text.encode())
 
 
 def atomic_write_bytes(path, data: bytes) -> Path:
-    """Write ``data`` to a temporary file beside ``path`` and rename it into place."""
+    """Write ``data`` to a temporary file beside ``path`` and rename it into place (mode from the umask).
+
+    Parameters
+    ----------
+    path : str or Path
+    data : bytes
+
+    Returns
+    -------
+    Path
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=_tmp_prefix(path.name), suffix=".tmp")
     try:
+        os.fchmod(fd, _file_mode())  # mkstemp creates 0600
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
         os.replace(tmp, path)
@@ -37,36 +100,228 @@ def atomic_path(path):
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.tmp.", suffix=path.suffix)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=_tmp_prefix(path.stem), suffix=path.suffix)
     os.close(fd)
     try:
         yield Path(tmp)
+        os.chmod(tmp, _file_mode())
         os.replace(tmp, path)
     finally:
         Path(tmp).unlink(missing_ok=True)
 
 
-@contextmanager
-def atomic_dir(path):
-    """Yield a temporary folder beside ``path``; on success it replaces ``path`` whole.
-
-    An interrupted run leaves the previous folder untouched.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.tmp."))
+def _alive(pid: int) -> bool:
     try:
-        yield tmp
-        old = None
-        if path.exists():
-            old = path.with_name(f".{path.name}.old.{os.getpid()}")
-            os.replace(path, old)
-        os.replace(tmp, path)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's live process
+        return True
+    return True
+
+
+def remove_stale(folder) -> list:
+    """Remove the temporaries (files or folders) of killed runs in ``folder`` (not recursive).
+
+    A temporary is stale when the process in its name is gone, or it is older than a day.
+
+    Returns
+    -------
+    list of Path
+        What was removed.
+    """
+    folder = Path(folder)
+    removed = []
+    if not folder.is_dir():
+        return removed
+    now = time.time()
+    for entry in folder.iterdir():
+        m = _TMP_RE.match(entry.name)
+        if not m:
+            continue
+        pid = int(m.group(1))
+        try:
+            old = now - entry.lstat().st_mtime > STALE_AGE_S
+        except FileNotFoundError:
+            continue
+        if pid == os.getpid() or (_alive(pid) and not old):
+            continue
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry, ignore_errors=True)
+        else:
+            entry.unlink(missing_ok=True)
+        removed.append(entry)
+    return removed
+
+
+def _nearest_existing(path: Path) -> Path:
+    p = path
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    return p
+
+
+def _check_place(path: Path, option: str) -> None:
+    anchor = _nearest_existing(path)
+    if not anchor.is_dir():
+        raise CaseError(f"{option} {str(path)!r}: {str(anchor)!r} is a file, not a folder")
+    if not os.access(anchor, os.W_OK | os.X_OK):
+        raise CaseError(f"{option} {str(path)!r}: cannot write in {str(anchor)!r} (permission denied or read-only)")
+
+
+def check_out_dir(path, option: str = "--out") -> Path:
+    """Refuse an unusable output folder before any work: exit 2 instead of a late traceback.
+
+    Refused: an existing non-folder, a place that cannot be written, the working folder or one of its
+    parents, the home folder and the file-system root (a report does not belong spread over them).
+    Nothing is created here.
+
+    Parameters
+    ----------
+    path : str or Path
+    option : str
+        How the user named it (for the message).
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    CaseError
+    """
+    text = str(path)
+    if not text.strip():
+        raise CaseError(f"{option} {text!r}: expected a folder path")
+    path = Path(text).expanduser()
+    if path.exists() and not path.is_dir():
+        raise CaseError(f"{option} {text!r}: is an existing file, expected a folder")
+    real = path.resolve()
+    cwd = Path.cwd().resolve()
+    if real == cwd or real in cwd.parents or real == Path.home().resolve() or real == Path(real.anchor):
+        raise CaseError(f"{option} {text!r}: is the working folder, one of its parents, home or root; "
+                        "expected a folder of its own, e.g. reports/mine")
+    _check_place(path, option)
+    return path
+
+
+def check_out_file(path, option: str, suffix: str) -> Path:
+    """Refuse an unusable output file path (a folder, a wrong suffix, an unwritable place).
+
+    Parameters
+    ----------
+    path : str or Path
+    option : str
+    suffix : str
+        Required suffix, e.g. ``".vtu"``.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    CaseError
+    """
+    text = str(path)
+    path = Path(text).expanduser()
+    if not text.strip() or path.name in ("", ".", ".."):
+        raise CaseError(f"{option} {text!r}: expected a file path ending in {suffix}")
+    if path.is_dir():
+        raise CaseError(f"{option} {text!r}: is a folder, expected a file path ending in {suffix}")
+    if path.suffix.lower() != suffix:
+        raise CaseError(f"{option} {text!r}: expected a file name ending in {suffix}")
+    _check_place(path, option)
+    return path
+
+
+def _digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+class OwnedFolder:
+    """A folder into which one command publishes its set of files, never touching anything else.
+
+    Files are produced in a staging folder inside ``folder`` (``stage``), then :meth:`publish` moves
+    each into place with one atomic rename, removes the files of the previous run's manifest that this
+    run did not produce (only if still unchanged since written), and records the new set in the
+    manifest ``.diskxval-<owner>.json``.  An interrupted run leaves the previous files intact and its
+    staging folder is removed (or, if killed, by the next run).
+
+    Parameters
+    ----------
+    folder : str or Path
+    owner : str
+        Names the manifest, e.g. ``"validate"``.
+
+    Example
+    -------
+    >>> with OwnedFolder("reports/x/validate", "validate") as own:   # doctest: +SKIP
+    ...     _ = (own.stage / "a.txt").write_text("a")
+    ...     own.publish()
+    """
+
+    def __init__(self, folder, owner: str):
+        self.folder = Path(folder)
+        self.manifest = self.folder / f".diskxval-{owner}.json"
+        self.stage = None
+
+    def __enter__(self) -> "OwnedFolder":
+        self.folder.mkdir(parents=True, exist_ok=True)
+        remove_stale(self.folder)
+        self.stage = Path(tempfile.mkdtemp(dir=self.folder, prefix=_tmp_prefix(self.manifest.stem[1:])))
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.stage is not None and self.stage.exists():
+            shutil.rmtree(self.stage, ignore_errors=True)
+
+    def _previous(self) -> dict:
+        try:
+            data = json.loads(self.manifest.read_text())
+            return {str(k): str(v) for k, v in data.get("files", {}).items()}
+        except (OSError, ValueError, AttributeError):
+            return {}
+
+    def publish(self) -> list:
+        """Move the staged files into place; forget (and remove) the previous run's files not made again.
+
+        Returns
+        -------
+        list of Path
+            The published files.
+        """
+        mode = _file_mode()
+        staged = sorted(p for p in self.stage.rglob("*") if p.is_file() and not _TMP_RE.match(p.name))
+        files, out = {}, []
+        for src in staged:
+            rel = src.relative_to(self.stage)
+            dst = self.folder / rel
+            if dst.is_dir():
+                raise CaseError(f"{dst}: a folder is in the way of an output file; move it elsewhere")
+            dst.parent.mkdir(parents=True, exist_ok=True)
+            os.chmod(src, mode)
+            files[rel.as_posix()] = _digest(src)
+            os.replace(src, dst)
+            out.append(dst)
+        for rel, digest in self._previous().items():
+            old = self.folder / rel
+            if rel in files or not old.is_file():
+                continue
+            if _digest(old) == digest:  # ours and unchanged since: remove; edited by the user: keep
+                old.unlink()
+                _prune_empty(old.parent, self.folder)
+        atomic_write_text(self.manifest, json.dumps({"files": files}, indent=1, sort_keys=True))
+        return out
+
+
+def _prune_empty(folder: Path, top: Path) -> None:
+    while folder != top and top in folder.parents:
+        try:
+            folder.rmdir()  # only if empty
+        except OSError:
+            return
+        folder = folder.parent
 
 
 def jsonable(obj):
@@ -86,3 +341,48 @@ def jsonable(obj):
     if isinstance(obj, float) and not math.isfinite(obj):
         return None
     return obj
+
+
+#: keys that hold wall-clock times (model info ``t_eigen``/``assembly_s``, study ``seconds``)
+TIMING_KEY = re.compile(r"^(t_\w+|\w*seconds\w*|\w+_s|\w+_time)$")
+
+
+def split_timings(obj, path: str = ""):
+    """Separate wall-clock times from results, so results depend on the inputs alone.
+
+    Parameters
+    ----------
+    obj : nested dicts and lists
+    path : str
+        Prefix of the keys in the returned timings.
+
+    Returns
+    -------
+    clean : same structure without the timing keys (:data:`TIMING_KEY`)
+    timings : dict
+        ``{"a.b.t_eigen": value}`` for every removed key.
+
+    Example
+    -------
+    >>> split_timings({"f": 1.0, "info": {"t_eigen": 0.2}})
+    ({'f': 1.0, 'info': {}}, {'info.t_eigen': 0.2})
+    """
+    timings = {}
+    if isinstance(obj, dict):
+        clean = {}
+        for k, v in obj.items():
+            key = f"{path}.{k}" if path else str(k)
+            if isinstance(k, str) and TIMING_KEY.match(k):
+                timings[key] = v
+                continue
+            clean[k], sub = split_timings(v, key)
+            timings.update(sub)
+        return clean, timings
+    if isinstance(obj, list):
+        clean = []
+        for i, v in enumerate(obj):
+            c, sub = split_timings(v, f"{path}[{i}]")
+            clean.append(c)
+            timings.update(sub)
+        return clean, timings
+    return obj, timings

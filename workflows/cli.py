@@ -1,41 +1,110 @@
 """``diskxval`` command line: parse, build a Case, call the library, print or write.
 
-Every command is a thin wrapper over a library call.  User mistakes (bad case
-file, bad ``--set``, bad speed) print one line on stderr and exit with code 2.
+Every command is a thin wrapper over a library call.  One exit-code contract for
+every command (:data:`EXIT_CODES`, also in each ``--help``): 0 success, 1 a check
+failed, 2 bad input (one line naming the field, the value and the allowed
+range; nothing written), 3 a numerical failure (one line), 130 interrupted.
+Output paths are checked before any work; each writing command has its own
+default folder ``reports/<case>/<command>/`` and replaces only files of its own.
 """
 from __future__ import annotations
 
 import argparse
 import importlib
 import json
+import math
 import sys
 from pathlib import Path
 
 from diskxval.case import SYSTEMS, CaseError, embedded_cases, load_case, parse_speed_range
 from diskxval.errors import NumericalError
+from diskxval.io import check_out_dir, check_out_file, remove_stale, split_timings
 from diskxval.progress import Progress
+
+EXIT_CODES = ("exit codes: 0 success (all checks pass), 1 a check failed, 2 bad input (one line naming the field,\n"
+              "  its value and the allowed range; nothing written), 3 numerical failure (one line), 130 interrupted")
 
 
 #: modules with ``register(subparsers, common)`` adding one command each (keeps this file small)
 COMMAND_MODULES: tuple = ()
 
 
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """Shows each option's default (unless its help states it) and keeps the epilog's line breaks."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if "default" in text or action.default in (None, False, [], argparse.SUPPRESS):
+            return text
+        return super()._get_help_string(action)
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):  # every (sub)command: defaults shown, the exit-code contract in --help
+        kwargs.setdefault("formatter_class", _Formatter)
+        epilog = kwargs.get("epilog")
+        kwargs["epilog"] = f"{epilog}\n{EXIT_CODES}" if epilog else EXIT_CODES
+        super().__init__(*args, **kwargs)
+
     def error(self, message):  # one line, exit 2, like every other user mistake
-        print(f"diskxval: error: {message} (see --help)", file=sys.stderr)
+        print(f"diskxval: error: {' '.join(message.split())} (see --help)", file=sys.stderr)
         raise SystemExit(2)
 
 
-def _common(p: argparse.ArgumentParser, system_default: str = "full") -> None:
+def _number(kind, lo, *, lo_open=False, allow_none=False):
+    """argparse type: a finite number of ``kind`` above ``lo`` (the message names value and range)."""
+    def parse(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected {'an integer' if kind is int else 'a number'} "
+                                             f"{'>' if lo_open else '>='} {lo:g}") from None
+        if not math.isfinite(value) or (value <= lo if lo_open else value < lo):
+            raise argparse.ArgumentTypeError(f"{text!r}: expected {'an integer' if kind is int else 'a finite number'} "
+                                             f"{'>' if lo_open else '>='} {lo:g}")
+        return value
+    parse.__name__ = kind.__name__
+    return parse
+
+
+POSITIVE_INT = _number(int, 1)
+POSITIVE = _number(float, 0, lo_open=True)
+SPEED = _number(float, 0)
+
+
+def _case_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--case", default="paper", help=f"embedded case ({', '.join(embedded_cases())}) or TOML path")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
-                   help="override a case field, e.g. --set baseplate.edges=CCCC (repeatable)")
-    p.add_argument("--system", default=system_default, choices=SYSTEMS, help="which system to solve")
+                   help="override a case field, e.g. --set baseplate.edges=CCCC or --set fem.mesh_size=3e-3 "
+                        "(values are TOML literals or bare strings; repeatable; see docs/cases.md)")
+    p.add_argument("--max-dofs", type=POSITIVE_INT, default=None, metavar="N",
+                   help="refuse to build a model above N degrees of freedom (default: fem.max_dofs, "
+                        "reduced.max_dofs, or a limit from this machine's memory)")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
 
+def _common(p: argparse.ArgumentParser, system_default: str = "full") -> None:
+    _case_options(p)
+    p.add_argument("--system", default=system_default, choices=SYSTEMS, help="which system to solve")
+
+
 def _case(args):
-    return load_case(args.case, args.overrides)
+    overrides = list(args.overrides)
+    if getattr(args, "max_dofs", None) is not None:
+        overrides += [f"fem.max_dofs={args.max_dofs}", f"reduced.max_dofs={args.max_dofs}"]
+    return load_case(args.case, overrides)
+
+
+def _out_dir(args, case, command: str) -> Path:
+    """``--out`` or ``reports/<case>/<command>``, checked before any work; stale temporaries removed."""
+    out = check_out_dir(args.out if args.out is not None else Path("reports") / case.name / command)
+    remove_stale(out)
+    return out
+
+
+def _json(data: dict, timings: bool = False) -> str:
+    """JSON text; wall-clock times left out unless asked for (identical inputs, identical bytes)."""
+    return json.dumps(data if timings else split_timings(data)[0], indent=2)
 
 
 def cmd_case(args) -> int:
@@ -47,15 +116,17 @@ def cmd_modes(args) -> int:
     from compare.models import build_model
     case = _case(args)
     case.omega(args.speed)
-    if args.vtu and args.model != "fem":
-        raise CaseError(f"--vtu {args.vtu}: mode shapes are exported from the FE mesh; use --model fem")
+    if args.vtu is not None:
+        if args.model != "fem":
+            raise CaseError(f"--vtu {args.vtu}: mode shapes are exported from the FE mesh; use --model fem")
+        check_out_file(args.vtu, "--vtu", ".vtu")
     progress = Progress(args.quiet)
     with progress.step(f"{args.model} {args.system}: build"):
         model = build_model(case, args.system, args.model, progress)
     with progress.step(f"{args.model} {args.system}: solve"):
         modes = model.solve(args.speed)
     if args.json:
-        print(json.dumps(modes.to_dict(), indent=2))
+        print(_json(modes.to_dict(), args.timings))
     else:
         print(modes.table(fmax=args.fmax, count=args.count))
     if args.vtu:
@@ -68,11 +139,11 @@ def cmd_campbell(args) -> int:
     from .campbell import run_campbell
     case = _case(args)
     speeds = parse_speed_range(args.speeds or case.speeds.campbell, max_rpm=case.speeds.max_rpm)
-    out = Path(args.out or f"reports/{case.name}")
+    out = _out_dir(args, case, "campbell")
     result = run_campbell(case, args.system, args.model, speeds, progress=Progress(args.quiet))
     paths = result.save(out, stem=f"campbell_{args.system}_{args.model}")
     if args.json:
-        print(json.dumps(result.to_dict(), indent=2))
+        print(_json(result.to_dict()))
     else:
         print(result.summary())
         for p in paths:
@@ -86,17 +157,29 @@ def cmd_compare(args) -> int:
     case.omega(args.speed)
     cmp, _ = compare_both(case, args.system, args.speed, Progress(args.quiet))
     if args.json:
-        print(json.dumps(cmp.to_dict(), indent=2))
+        print(_json(cmp.to_dict()))
     else:
         print(cmp.table(fmt=args.format))
     return 0
 
 
+def _steps(text):
+    """``--steps`` as a tuple of known step names (None: all)."""
+    from .validate import STEPS
+    if text is None:
+        return None
+    steps = tuple(s.strip() for s in text.split(","))
+    bad = [s for s in steps if s not in STEPS]
+    if bad or not steps:
+        raise CaseError(f"--steps {text!r}: expected a comma-separated subset of {', '.join(STEPS)}")
+    return steps
+
+
 def cmd_validate(args) -> int:
     from .validate import run_validate
     case = _case(args)
-    out = Path(args.out or f"reports/{case.name}")
-    steps = tuple(args.steps.split(",")) if args.steps else None
+    steps = _steps(args.steps)
+    out = _out_dir(args, case, "validate")
     kwargs = {"steps": steps} if steps else {}
     report = run_validate(case, out, progress=Progress(args.quiet), jobs=args.jobs, **kwargs)
     failed = [c for c in report.checks if not c.passed]
@@ -111,7 +194,7 @@ def cmd_converge(args) -> int:
     from diskxval.exact import annulus_frequency
     from .convergence import default_ladders, run_convergence
     case = _case(args)
-    out = Path(args.out or f"reports/{case.name}/convergence")
+    out = _out_dir(args, case, "converge")
     progress = Progress(args.quiet)
     models = ("reduced", "fem") if args.model == "both" else (args.model,)
 
@@ -131,7 +214,7 @@ def cmd_converge(args) -> int:
                 print(study.table())
                 print(f"wrote {out}/{stem}.json, {stem}_dofs.png, {stem}_seconds.png\n")
     if args.json:
-        print(json.dumps(results, indent=2))
+        print(_json(results, args.timings))
     return 0
 
 
@@ -140,7 +223,7 @@ def cmd_shapes(args) -> int:
     from compare.models import build_model, compare_both
     case = _case(args)
     case.omega(args.speed)
-    out = Path(args.out or f"reports/{case.name}/shapes")
+    out = _out_dir(args, case, "shapes")
     progress = Progress(args.quiet)
     if args.model == "both":
         cmp, _ = compare_both(case, args.system, args.speed, progress)
@@ -160,71 +243,84 @@ def cmd_shapes(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="diskxval", formatter_class=argparse.RawDescriptionHelpFormatter,
+    parser = _Parser(prog="diskxval",
                      description="Cross-validate a reduced assumed-mode model and an independent scikit-fem "
                                  "Kirchhoff FE model\nof a spinning disk on a spindle on a flexible baseplate "
                                  "(SI units, speeds in rpm).",
-                     epilog="examples:\n  diskxval validate                      # the report of the paper case\n"
+                     epilog="examples:\n  diskxval validate                      # report in reports/paper/validate/\n"
                             "  diskxval modes --system disk --json\n"
                             "  diskxval compare --system full --format md\n"
                             "  diskxval campbell --model both --speeds 0:10000:51\n"
-                            "user mistakes exit with code 2 and one line on stderr")
+                            "  diskxval case --case paper > mine.toml   # start a case of your own\n"
+                            "outputs: each writing command has its own folder reports/<case>/<command>/ (--out to\n"
+                            "  change it); it replaces only files it wrote itself")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    p = sub.add_parser("case", help="print the resolved case as TOML")
+    p = sub.add_parser("case", help="print the resolved case as TOML", description="Print the resolved case "
+                       "(base, file and --set merged and validated) as TOML.")
     _common(p)
     p.set_defaults(func=cmd_case)
 
-    p = sub.add_parser("modes", help="natural frequencies and labelled modes of one model")
+    p = sub.add_parser("modes", help="natural frequencies and labelled modes of one model",
+                       description="Natural frequencies and labelled modes of one model at one speed.")
     _common(p)
-    p.add_argument("--model", default="reduced", choices=("reduced", "fem"))
-    p.add_argument("--speed", type=float, default=0.0, help="spin speed [rpm]")
-    p.add_argument("--fmax", type=float, default=None, help="list modes up to this frequency [Hz]")
-    p.add_argument("--count", type=int, default=30, help="list at most this many modes (JSON lists all)")
+    p.add_argument("--model", default="reduced", choices=("reduced", "fem"), help="which model")
+    p.add_argument("--speed", type=SPEED, default=0.0, help="spin speed [rpm]")
+    p.add_argument("--fmax", type=POSITIVE, default=None, help="list modes up to this frequency [Hz] (default: all)")
+    p.add_argument("--count", type=POSITIVE_INT, default=30, help="list at most this many modes (JSON lists all)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--timings", action="store_true", help="with --json: include wall-clock times (t_eigen, ...)")
     p.add_argument("--vtu", default=None, metavar="PATH", help="(FE) write the mode shapes to a .vtu file for ParaView")
     p.set_defaults(func=cmd_modes)
 
-    p = sub.add_parser("campbell", help="Campbell diagram over a speed range (CSV + PNG)")
+    p = sub.add_parser("campbell", help="Campbell diagram over a speed range (CSV + PNG + JSON)",
+                       description="Campbell diagram over a speed range; writes CSV, PNG and JSON.")
     _common(p)
-    p.add_argument("--model", default="reduced", choices=("reduced", "fem", "both"))
-    p.add_argument("--speeds", default=None, help="start:stop:count [rpm], default from the case")
-    p.add_argument("--out", default=None, help="output folder (default reports/<case>)")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--model", default="reduced", choices=("reduced", "fem", "both"), help="which model(s)")
+    p.add_argument("--speeds", default=None, help="start:stop:count [rpm] (default: the case's speeds.campbell)")
+    p.add_argument("--out", default=None, help="output folder (default: reports/<case>/campbell)")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a summary")
     p.set_defaults(func=cmd_campbell)
 
-    p = sub.add_parser("compare", help="pair reduced and FE modes by MAC and tabulate errors")
+    p = sub.add_parser("compare", help="pair reduced and FE modes by MAC and tabulate errors",
+                       description="Pair reduced and FE modes by MAC and tabulate the frequency errors.")
     _common(p)
-    p.add_argument("--speed", type=float, default=0.0, help="spin speed [rpm]")
-    p.add_argument("--json", action="store_true")
-    p.add_argument("--format", default="text", choices=("text", "md", "tex", "csv"))
+    p.add_argument("--speed", type=SPEED, default=0.0, help="spin speed [rpm]")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--format", default="text", choices=("text", "md", "tex", "csv"), help="table format")
     p.set_defaults(func=cmd_compare)
 
-    p = sub.add_parser("converge", help="convergence studies over mode count / mesh (tables, JSON, log-log plots)")
+    p = sub.add_parser("converge", help="convergence studies over mode count / mesh (tables, JSON, log-log plots)",
+                       description="Convergence studies over mode count (reduced) and mesh size (FE).")
     _common(p, system_default="disk")
-    p.add_argument("--model", default="both", choices=("reduced", "fem", "both"))
-    p.add_argument("--modes", type=int, default=8, help="how many of the lowest modes to follow")
-    p.add_argument("--out", default=None, help="output folder (default reports/<case>/convergence)")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--model", default="both", choices=("reduced", "fem", "both"), help="which model(s)")
+    p.add_argument("--modes", type=POSITIVE_INT, default=8, help="how many of the lowest modes to follow")
+    p.add_argument("--out", default=None, help="output folder (default: reports/<case>/converge)")
+    p.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    p.add_argument("--timings", action="store_true", help="with --json: include wall-clock times")
     p.set_defaults(func=cmd_converge)
 
-    p = sub.add_parser("shapes", help="off-screen mode-shape images (pairs side by side with --model both)")
+    p = sub.add_parser("shapes", help="off-screen mode-shape images (pairs side by side with --model both)",
+                       description="Off-screen mode-shape images (reduced and FE side by side with --model both).")
     _common(p)
-    p.add_argument("--model", default="both", choices=("reduced", "fem", "both"))
-    p.add_argument("--speed", type=float, default=0.0, help="spin speed [rpm]")
-    p.add_argument("--count", type=int, default=8, help="how many modes or pairs")
-    p.add_argument("--view", default="iso", choices=("iso", "top"))
-    p.add_argument("--out", default=None, help="output folder (default reports/<case>/shapes)")
+    p.add_argument("--model", default="both", choices=("reduced", "fem", "both"), help="which model(s)")
+    p.add_argument("--speed", type=SPEED, default=0.0, help="spin speed [rpm]")
+    p.add_argument("--count", type=POSITIVE_INT, default=8, help="how many modes or pairs")
+    p.add_argument("--view", default="iso", choices=("iso", "top"), help="camera")
+    p.add_argument("--out", default=None, help="output folder (default: reports/<case>/shapes)")
     p.set_defaults(func=cmd_shapes)
 
-    p = sub.add_parser("validate", help="run every study and write the validation report")
-    p.add_argument("--case", default="paper", help=f"embedded case ({', '.join(embedded_cases())}) or TOML path")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE")
-    p.add_argument("--out", default=None, help="output folder (default reports/<case>)")
-    p.add_argument("--jobs", type=int, default=1, help="worker processes")
+    p = sub.add_parser("validate", help="run every study and write the validation report",
+                       description="Run every study of the case with both models and write the validation "
+                                   "report\n(index.html, report.md, results.json; step times in timings.json).",
+                       epilog="the report's files replace those of the previous run in the same folder (manifest\n"
+                              "  .diskxval-validate.json); other files there are left alone.\n"
+                              "  the committed example is regenerated on purpose only: --out reports/examples/paper")
+    _case_options(p)
+    p.add_argument("--out", default=None, help="output folder (default: reports/<case>/validate)")
+    p.add_argument("--jobs", type=POSITIVE_INT, default=1, help="worker processes (1 or 2)")
     p.add_argument("--steps", default=None, help="comma-separated subset of: at_rest, paper, campbell, "
-                   "thickness, pivot, convergence, images")
-    p.add_argument("--quiet", action="store_true")
+                   "thickness, pivot, convergence, images (default: all)")
     p.set_defaults(func=cmd_validate)
     for name in COMMAND_MODULES:  # commands that live in their own module register themselves
         importlib.import_module(name).register(sub, _common)
@@ -232,18 +328,31 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """Run one command; returns the exit code of :data:`EXIT_CODES`."""
     try:
+        args = build_parser().parse_args(argv)
         return args.func(args)
+    except SystemExit as exc:  # argparse: --help (0) or a usage error (2, already one line)
+        return exc.code if isinstance(exc.code, int) else 2
     except CaseError as exc:
-        print(f"diskxval: error: {exc}", file=sys.stderr)
+        print(f"diskxval: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
     except NumericalError as exc:
-        print(f"diskxval: numerical failure: {exc}", file=sys.stderr)
+        print(f"diskxval: numerical failure: {' '.join(str(exc).split())}", file=sys.stderr)
         return 3
+    except MemoryError:
+        print("diskxval: numerical failure: out of memory (lower the model size: fem.mesh_size, reduced.*)",
+              file=sys.stderr)
+        return 3
+    except KeyboardInterrupt:
+        print("diskxval: interrupted", file=sys.stderr)
+        return 130
     except BrokenPipeError:  # e.g. piped into head
         return 0
+    except OSError as exc:  # writing an output failed after the checks (disk full, removed folder, ...)
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"diskxval: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

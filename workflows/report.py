@@ -1,9 +1,9 @@
 """The validation report document: sections, tables, figures, checks -> index.html, report.md, results.json.
 
 This module only *renders*; :mod:`workflows.validate` decides what goes in.
-Everything is written into a temporary folder that replaces the output folder
-whole at the end (:func:`diskxval.io.atomic_dir`), so an interrupted run leaves
-the previous report intact.
+Everything is written into a staging folder whose files are then renamed one by
+one into the output folder (:class:`diskxval.io.OwnedFolder`), so an interrupted
+run leaves the previous report intact and a user's own files are never touched.
 """
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
 
-from diskxval.io import jsonable
+from diskxval.io import atomic_write_text, jsonable, split_timings
 
 
 @dataclass(frozen=True)
@@ -141,12 +141,31 @@ class Report:
                 "figures": [p for s in self.sections for p, _ in s.figures]}
 
     def write(self, folder: Path) -> list:
-        """Write ``index.html``, ``report.md`` and ``results.json`` into ``folder`` (figures already there)."""
+        """Write ``index.html``, ``report.md``, ``results.json`` and ``timings.json`` into ``folder``.
+
+        Timings go to ``timings.json`` only: the other three files depend on the inputs alone, so
+        identical inputs give byte-identical files (a committed example report does not change on re-runs).
+
+        Parameters
+        ----------
+        folder : Path
+            Figures already written there.
+
+        Returns
+        -------
+        list of Path
+        """
+        import dataclasses
         folder = Path(folder)
-        (folder / "index.html").write_text(self.html())
-        (folder / "report.md").write_text(self.markdown())
-        (folder / "results.json").write_text(json.dumps(self.to_dict(), indent=2))
-        return [folder / n for n in ("index.html", "report.md", "results.json")]
+        timeless = dataclasses.replace(self, timings={})
+        data = timeless.to_dict()
+        data.pop("timings", None)
+        data, inner = split_timings(data)  # model and study times (t_eigen, seconds, ...) too
+        timings = {"steps": dict(self.timings), "results": inner}
+        texts = {"index.html": timeless.html(), "report.md": timeless.markdown(),
+                 "results.json": json.dumps(data, indent=2) + "\n",
+                 "timings.json": json.dumps(jsonable(timings), indent=2) + "\n"}
+        return [atomic_write_text(folder / name, text) for name, text in texts.items()]
 
 
 def _paras(text: str) -> str:
