@@ -4,9 +4,11 @@ Steps (each timed, progress on stderr): the four systems at rest with both
 models; the paper reading; a Campbell sweep of the full system with both
 models; the baseplate-thickness sweep (paper Fig. 5); the pivot-position check;
 convergence studies; mode-shape images.  Output (``index.html``,
-``report.md``, ``results.json``, figures) is written into a temporary folder
-that replaces ``out`` whole at the end, so an interrupted run keeps the old
-report.  Exit code: 0 all checks pass, 1 a check failed, 2 bad input.
+``report.md``, ``results.json``, ``timings.json``, figures) is staged, then each
+file is renamed into ``out``; files of the previous run not made again are
+removed, a user's own files are never touched (:class:`diskxval.io.OwnedFolder`),
+and an interrupted run keeps the old report.  Exit code: 0 all checks pass,
+1 a check failed, 2 bad input, 3 a numerical failure.
 """
 from __future__ import annotations
 
@@ -19,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from diskxval.case import SYSTEMS, Case
-from diskxval.io import atomic_dir, atomic_path
+from diskxval.io import OwnedFolder, atomic_path
 from diskxval.progress import SILENT, Progress
 
 from . import studies
@@ -345,13 +347,15 @@ def run_steps(case: Case, steps, folder, quiet: bool = False) -> dict:
 
 
 def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, steps=tuple(STEPS)) -> Report:
-    """Run every study for ``case`` and write the report folder ``out`` atomically.
+    """Run every study for ``case`` and publish the report's files into ``out``, file by file.
 
     Parameters
     ----------
     case : Case
     out : str or Path
-        Output folder (replaced whole at the end).
+        Output folder: this run's files replace the previous run's (manifest ``.diskxval-validate.json``);
+        files it did not write are never touched.  ``timings.json`` holds the step times (kept out of
+        ``results.json`` and the report so identical inputs give identical bytes).
     progress : Progress
     jobs : int
         1: everything in this process; 2: the Campbell/thickness/pivot/convergence group runs in a
@@ -378,7 +382,8 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
                            f"{case.joint.foot * 1e3:g} mm at ({case.joint.xi * 1e3:g}, {case.joint.zeta * 1e3:g}) mm."))
     results: dict = {"case": case.to_dict()}
     groups = [[s for s in g if s in steps] for g in GROUPS]
-    with atomic_dir(out) as folder:
+    with OwnedFolder(out, "validate") as owned:  # replaces only its own files, file by file
+        folder = owned.stage
         (folder / "images").mkdir()
         t_all = time.perf_counter()
         done: dict = {}
@@ -399,6 +404,7 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
         report.timings["total"] = time.perf_counter() - t_all
         report.results = results
         report.write(folder)
+        owned.publish()
     progress.say(f"report: {Path(out) / 'index.html'} ({'PASS' if report.passed else 'FAIL'}, "
                  f"{report.timings['total']:.0f} s)")
     return report
