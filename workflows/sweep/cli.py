@@ -1,0 +1,112 @@
+"""``diskxval sweep``: a design sweep with both models and its trust map.
+
+Example
+-------
+>>> import argparse
+>>> sub = argparse.ArgumentParser().add_subparsers()
+>>> def common(p, system_default="full"):
+...     p.add_argument("--case", default="paper"); p.add_argument("--set", dest="overrides", default=[])
+...     p.add_argument("--system", default=system_default); p.add_argument("--quiet", action="store_true")
+>>> register(sub, common)
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from diskxval.case import CaseError, load_case
+from diskxval.errors import NumericalError
+
+
+def register(sub, common) -> None:
+    """Add the ``sweep`` command to the ``diskxval`` sub-parsers."""
+    from .embedded import EMBEDDED
+    p = sub.add_parser("sweep", help="design sweep: reduced model everywhere, FE where asked, the trust map",
+                       description="Sweep case fields (and speed) with both models, on a Dask LocalCluster or an "
+                                   "existing cluster; write a resumable Zarr store, sweep.json and a trust map "
+                                   "(index.html + PNGs). See docs/sweeps.md.")
+    common(p)
+    p.add_argument("--param", action="append", default=[], metavar="KEY=SPEC",
+                   help="swept field and values: start:stop:count, log:start:stop:count, v1,v2,..., lhs:lo:hi or "
+                        "sobol:lo:hi; KEY = section.key, speed [rpm] or joint.diagonal (repeatable)")
+    p.add_argument("--embedded", default=None, choices=tuple(EMBEDDED),
+                   help="one of the paper's design questions instead of --param")
+    p.add_argument("--fe", default=None, help="FE at all points, none, or every:K (every K-th value of each "
+                                              "dimension); default all")
+    p.add_argument("--samples", type=int, default=None, help="points of an lhs/sobol design (default 16)")
+    p.add_argument("--seed", type=int, default=None, help="seed of the sampled design (default 0)")
+    p.add_argument("--speed", type=float, default=None, help="speed of every point [rpm] when speed is not swept")
+    p.add_argument("--modes", type=int, default=None, help="lowest reduced modes recorded (default fem.n_modes)")
+    p.add_argument("--fmax", type=float, default=None, help="record modes up to this frequency [Hz]")
+    p.add_argument("--tol", type=float, default=1.0, help="trust tolerance on |reduced - FE| / FE [%%]")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: cores; 0 = serial, "
+                                                             "no Dask)")
+    g.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="use an existing Dask cluster")
+    p.add_argument("--skip-invalid", action="store_true", help="record invalid points as failed instead of "
+                                                                "refusing the sweep")
+    p.add_argument("--netcdf", action="store_true", help="also write sweep.nc (the gridded Dataset)")
+    p.add_argument("--out", default=None, help="output folder (default reports/<case>/sweep)")
+    p.add_argument("--json", action="store_true", help="print the summary JSON on stdout")
+    p.set_defaults(func=cmd_sweep)
+
+
+def _definition(args, section):
+    from .definition import SweepDefinition, from_section
+    from .embedded import embedded_sweep
+    if args.embedded and args.param:
+        raise CaseError("--embedded and --param: give one of them")
+    if args.embedded:
+        d, system = embedded_sweep(args.embedded, fe=args.fe or "all")
+        return d, system
+    if args.param:
+        base = SweepDefinition
+        return base.from_specs(args.param, fe=args.fe or "all", samples=16 if args.samples is None else args.samples,
+                               seed=0 if args.seed is None else args.seed,
+                               speed_rpm=0.0 if args.speed is None else args.speed), None
+    if section is not None:
+        d = from_section(section, fe=args.fe)
+        if args.samples is not None or args.seed is not None or args.speed is not None:
+            d = SweepDefinition(d.params, d.fe, args.samples or d.samples, d.seed if args.seed is None else args.seed,
+                                d.speed_rpm if args.speed is None else args.speed)
+        return d, None
+    raise CaseError("sweep: no parameter; give --param KEY=SPEC, --embedded NAME, or a [sweep] section in the "
+                    "case file")
+
+
+def _sweep_section(case_arg):
+    """The ``[sweep]`` table of the case file (with its ``base`` chain), or None."""
+    from diskxval.casefile import find_case, read_case_file
+    return read_case_file(find_case(case_arg)).get("sweep")
+
+
+def cmd_sweep(args) -> int:
+    from .engine import run_sweep
+    out = Path(args.out) if args.out else None
+    if out is not None and out.exists() and not out.is_dir():
+        raise CaseError(f"--out = {str(out)!r}: is an existing file, expected a folder")
+    case = load_case(args.case, args.overrides)
+    definition, system = _definition(args, _sweep_section(args.case))
+    system = args.system  # every embedded sweep is of the full system, the default
+    out = out or Path("reports") / case.name / "sweep"
+    zstore = out / "sweep.zarr"
+    if zstore.exists() and not (zstore / "zarr.json").exists():
+        raise CaseError(f"--out = {str(out)!r}: holds a sweep.zarr that is not a diskxval sweep store; "
+                        "choose another --out")
+    try:
+        res = run_sweep(case, definition, system, out=out, n_modes=args.modes, fmax=args.fmax,
+                        workers=args.workers, scheduler=args.scheduler, skip_invalid=args.skip_invalid,
+                        tol_pct=args.tol, netcdf=args.netcdf, quiet=args.quiet)
+    except KeyboardInterrupt:
+        print(f"diskxval: interrupted; finished points are kept in {zstore} (run again to resume)", file=sys.stderr)
+        return 130
+    paths = res.save(out) + res.plot(out)
+    if args.json:
+        print(json.dumps(res.to_dict(), indent=2, allow_nan=False))
+    else:
+        print(res.summary())
+        print(f"wrote {zstore}, " + ", ".join(str(p) for p in paths))
+    if res.points and len(res.failed()) == len(res.points):
+        raise NumericalError(f"every one of the {len(res.points)} points failed; first: {res.failed()[0][1]}")
+    return 0

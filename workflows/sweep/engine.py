@@ -1,0 +1,236 @@
+"""Run a sweep: resolve and check every point, skip the stored ones, solve the rest on Dask, store as they finish.
+
+One Dask task per point (:func:`workflows.sweep.point.solve_point`).  By default a
+``dask.distributed.LocalCluster`` with one single-threaded worker process per core; ``scheduler=
+"tcp://HOST:PORT"`` uses an existing cluster (its workers need diskxval installed); ``workers=0`` solves
+in this process, one point after the other (no Dask; what validate and the tests use for small sweeps).
+
+Example
+-------
+>>> from diskxval import load_case
+>>> from workflows.sweep.definition import SweepDefinition
+>>> case = load_case("paper", ["fem.element=morley", "fem.mesh_size=4e-3"])
+>>> d = SweepDefinition.from_specs(["disk.E=2e9,3e9"], fe="none")
+>>> res = run_sweep(case, d, "disk", workers=0, n_modes=3)
+>>> [p["status"] for p in res.to_dict()["points"]]
+['ok', 'ok']
+"""
+from __future__ import annotations
+
+import hashlib
+import logging
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+import diskxval
+from diskxval.case import CaseError
+
+from . import store
+from .point import empty_record, point_key, solve_point
+from .result import SweepResult
+
+FLUSH_SECONDS = 1.0  #: finished points reach the store at least this often (what a kill can lose)
+
+
+def default_workers() -> int:
+    """Cores this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+class Eta:
+    """``[diskxval] sweep: 12/40 points (1 failed), 3.1 points/s, ETA 9 s`` on stderr, at most once a second."""
+
+    def __init__(self, total: int, quiet: bool = False, stream=None):
+        self.total, self.quiet, self.stream = total, quiet, stream or sys.stderr
+        self.done = self.failed = 0
+        self.t0 = self._last = time.perf_counter()
+
+    def tick(self, failed: bool) -> None:
+        self.done += 1
+        self.failed += failed
+        now = time.perf_counter()
+        if self.quiet or (now - self._last < 1.0 and self.done < self.total):
+            return
+        self._last = now
+        rate = self.done / max(now - self.t0, 1e-9)
+        eta = (self.total - self.done) / rate if rate > 0 else math.inf
+        print(f"[diskxval] sweep: {self.done}/{self.total} points ({self.failed} failed), {rate:.2f} points/s, "
+              f"ETA {_hms(eta)}", file=self.stream, flush=True)
+
+
+def _hms(s: float) -> str:
+    if not math.isfinite(s):
+        return "?"
+    s = int(round(s))
+    return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else (f"{s // 60}m{s % 60:02d}s" if s >= 60 else f"{s} s")
+
+
+def resolve(case, definition, skip_invalid: bool = False):
+    """Each point's resolved case, or the refusal; refuse the whole sweep unless ``skip_invalid``.
+
+    Returns
+    -------
+    list of (Point, Case or None, str)
+        The refusal message where the point is invalid (then the case is None).
+
+    Raises
+    ------
+    CaseError
+        ``sweep point 3 (baseplate.h=0.02): baseplate.h = 0.02: expected < ...`` -- the first bad point.
+    """
+    out = []
+    for p in definition.points():
+        try:
+            c = case.with_overrides(p.overrides(case))
+            c.omega(p.speed_rpm)
+            out.append((p, c, ""))
+        except CaseError as exc:
+            msg = f"sweep point {p.flat} ({p.describe()}): {exc}"
+            if not skip_invalid:
+                raise CaseError(msg) from None
+            out.append((p, None, f"refused: {exc}"))
+    return out
+
+
+def run_sweep(case, definition, system: str = "full", *, out=None, n_modes: int | None = None,
+              fmax: float | None = None, workers: int | None = None, scheduler: str | None = None,
+              skip_invalid: bool = False, tol_pct: float = 1.0, netcdf: bool = False, quiet: bool = True,
+              on_point=None) -> SweepResult:
+    """Run (or resume) a sweep and return its results.
+
+    Parameters
+    ----------
+    case : diskxval.Case
+        The base case every point overrides.
+    definition : workflows.sweep.definition.SweepDefinition
+    system : str
+        ``disk``, ``base``, ``rotor`` or ``full``.
+    out : path, optional
+        Folder of the store ``sweep.zarr`` (resumed if it exists); no store when None.
+    n_modes : int, optional
+        Lowest reduced modes recorded per point (default ``case.fem.n_modes``).
+    fmax : float, optional
+        Record modes up to this frequency [Hz] only.
+    workers : int, optional
+        LocalCluster worker processes (default: the cores); 0 = solve here, serially.
+    scheduler : str, optional
+        ``tcp://HOST:PORT`` of an existing Dask scheduler (``workers`` is then ignored).
+    skip_invalid : bool
+        Record invalid points as failed instead of refusing the sweep.
+    tol_pct : float
+        Trust tolerance on |error| [%] for the trust map and its words.
+    netcdf : bool
+        Also write ``sweep.nc`` (the gridded Dataset) in ``out``.
+    quiet : bool
+        No progress on stderr.
+    on_point : callable, optional
+        ``on_point(point, record)`` after each finished point is stored.
+
+    Returns
+    -------
+    SweepResult
+    """
+    case.check_system(system)
+    n_modes = case.fem.n_modes if n_modes is None else n_modes
+    if isinstance(n_modes, bool) or not isinstance(n_modes, int) or not 1 <= n_modes <= 500:
+        raise CaseError(f"--modes = {n_modes!r}: expected an integer 1 <= modes <= 500")
+    if fmax is not None and not (math.isfinite(fmax) and fmax > 0):
+        raise CaseError(f"--fmax = {fmax!r}: expected a frequency > 0 Hz")
+    if not (math.isfinite(tol_pct) and tol_pct > 0):
+        raise CaseError(f"--tol = {tol_pct!r}: expected a tolerance > 0 %")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
+        raise CaseError(f"--workers = {workers!r}: expected an integer >= 0")
+    resolved = resolve(case, definition, skip_invalid)
+    path = Path(out) / "sweep.zarr" if out is not None else None
+    attrs = {"case_toml": case.to_toml(), "definition": definition.to_json(), "system": system,
+             "n_modes": n_modes, "fmax": fmax if fmax is not None else "none",
+             "diskxval_version": diskxval.__version__}
+    log = store.read_log(path) if path is not None else {}
+    records, todo, pending = {}, [], []
+    for p, c, refusal in resolved:
+        if c is None:
+            key = "refused-" + hashlib.sha256(p.describe().encode()).hexdigest()[:16]
+            records[p.flat] = dict(empty_record(n_modes, "failed", refusal), key=key)
+            continue
+        key = point_key(c, system, p.speed_rpm, p.fe, n_modes, fmax)
+        if key in log:
+            records[p.flat] = log[key]
+        else:
+            todo.append((p, c, key))
+    reused = len(records)
+    eta = Eta(len(todo), quiet)
+    last = [time.perf_counter()]
+
+    def finished(p, key, rec, force=False):
+        rec = dict(rec, key=key)
+        records[p.flat] = rec
+        pending.append(rec)
+        eta.tick(rec["status"] != "ok")
+        if path is not None and (force or time.perf_counter() - last[0] >= FLUSH_SECONDS):
+            store.append(path, pending, attrs)
+            pending.clear()
+            last[0] = time.perf_counter()
+        if on_point is not None:
+            on_point(p, rec)
+
+    t0 = time.perf_counter()
+    try:
+        if todo and (workers == 0 and scheduler is None):
+            for p, c, key in todo:
+                finished(p, key, solve_point(c, system, p.speed_rpm, p.fe, n_modes, fmax), force=True)
+        elif todo:
+            _run_dask(todo, system, n_modes, fmax, workers, scheduler, finished)
+    finally:  # what finished is kept, even on Ctrl-C
+        if path is not None:
+            store.append(path, pending, attrs)
+    wall = time.perf_counter() - t0
+    if path is not None and (path / "zarr.json").exists():
+        store.update_attrs(path, attrs)  # the store records the latest definition it was run with
+    result = SweepResult(case, definition, system, [p for p, _, _ in resolved], records, n_modes, tol_pct,
+                         store=path, attrs=attrs, computed=len(todo), reused=reused, seconds=wall)
+    if path is not None:
+        store.write_grid(path, result.dataset)
+        if netcdf:
+            store.write_netcdf(Path(out) / "sweep.nc", result.dataset)
+    return result
+
+
+def _run_dask(todo, system, n_modes, fmax, workers, scheduler, finished):
+    """Submit one task per point and store each as it completes (any order)."""
+    from dask.distributed import Client, LocalCluster, as_completed
+    cluster = None
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            raise CaseError(f"--scheduler = {scheduler!r}: no Dask scheduler answers there ({exc})") from None
+    else:
+        n = default_workers() if workers is None else workers
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                               silence_logs=logging.ERROR)
+        client = Client(cluster)
+    try:
+        futures, where = [], {}
+        for p, c, key in todo:
+            fut = client.submit(solve_point, c, system, p.speed_rpm, p.fe, n_modes, fmax, key=f"diskxval-{key}",
+                                pure=False)
+            futures.append(fut)
+            where[fut.key] = (p, key)
+        for fut in as_completed(futures):
+            p, key = where[fut.key]
+            if fut.status == "error":  # the worker itself failed (e.g. killed): the point is a failure
+                exc = fut.exception()
+                rec = empty_record(n_modes, "failed", f"{type(exc).__name__}: {' '.join(str(exc).split())}")
+            else:
+                rec = fut.result()
+            finished(p, key, rec)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

@@ -1,0 +1,152 @@
+"""One sweep point: resolved case -> both models -> pairing -> per-mode numbers (the task a worker runs).
+
+The result is a plain dict of fixed-length lists (``n_modes`` entries, NaN / ``""`` padded), so that any
+point can be stored beside any other and sent between processes cheaply.  Error is
+``100 (reduced - FE) / FE``: the reduced model judged against the FE reference.
+
+Example
+-------
+>>> from diskxval import load_case
+>>> case = load_case("paper", ["fem.element=morley", "fem.mesh_size=4e-3"])
+>>> rec = solve_point(case, "disk", 0.0, fe=True, n_modes=4)
+>>> rec["status"], len(rec["reduced_hz"]), bool(abs(rec["error_pct"][0]) < 10)
+('ok', 4, True)
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+from collections import OrderedDict
+
+import numpy as np
+
+import diskxval
+from diskxval.io import jsonable
+from diskxval.threads import single_threaded_blas
+
+#: bump when the record layout or what a point computes changes (old stores are then recomputed)
+RECORD_VERSION = 1
+_CACHE: OrderedDict = OrderedDict()  # per worker process: built models of the last few geometries
+_CACHE_SIZE = 2
+
+PER_MODE = ("reduced_hz", "reduced_label", "reduced_part", "fem_hz", "pair_fem_hz", "error_pct", "mac",
+            "paired", "in_band")
+PER_POINT = ("status", "message", "fe", "n_unpaired_reduced", "n_unpaired_fem", "max_abs_error_pct", "min_mac")
+TIMINGS = ("seconds_reduced", "seconds_fem")
+
+
+def point_key(case, system: str, speed_rpm: float, fe: bool, n_modes: int, fmax: float | None) -> str:
+    """Hash of everything a point's numbers depend on (the resolved case, system, speed, FE flag, band)."""
+    blob = json.dumps({"case": jsonable(case.to_dict()), "system": system, "speed_rpm": float(speed_rpm),
+                       "fe": bool(fe), "n_modes": int(n_modes), "fmax": fmax, "version": diskxval.__version__,
+                       "record": RECORD_VERSION}, sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:24]
+
+
+def _built(case, system: str, model: str):
+    """The built model of this case, reused across speeds (and points) of the same geometry."""
+    from compare.models import build_model
+    key = (case.to_toml(), system, model)
+    if key in _CACHE:
+        _CACHE.move_to_end(key)
+        return _CACHE[key]
+    m = build_model(case, system, model)
+    _CACHE[key] = m
+    while len(_CACHE) > _CACHE_SIZE:
+        _CACHE.popitem(last=False)
+    return m
+
+
+def empty_record(n_modes: int, status: str = "failed", message: str = "") -> dict:
+    """A record with every per-mode entry missing (NaN, ``""`` or False)."""
+    nan = [math.nan] * n_modes
+    return {"status": status, "message": message, "fe": False,
+            "reduced_hz": list(nan), "reduced_label": [""] * n_modes, "reduced_part": [""] * n_modes,
+            "fem_hz": list(nan), "pair_fem_hz": list(nan), "error_pct": list(nan), "mac": list(nan),
+            "paired": [False] * n_modes, "in_band": [False] * n_modes,
+            "n_unpaired_reduced": -1, "n_unpaired_fem": -1, "max_abs_error_pct": math.nan, "min_mac": math.nan,
+            "seconds_reduced": math.nan, "seconds_fem": math.nan}
+
+
+def _pad(values, n, fill):
+    values = list(values)[:n]
+    return values + [fill] * (n - len(values))
+
+
+def solve_point(case, system: str, speed_rpm: float, fe: bool, n_modes: int, fmax: float | None = None) -> dict:
+    """Solve one point; a failure becomes a ``status="failed"`` record with its one-line message.
+
+    Parameters
+    ----------
+    case : diskxval.Case
+        The resolved case of the point.
+    system : str
+    speed_rpm : float
+    fe : bool
+        Also solve the FE model and pair.
+    n_modes : int
+        How many of the lowest reduced modes to record (the ``mode`` dimension).
+    fmax : float, optional
+        Record only modes up to this frequency [Hz].
+
+    Returns
+    -------
+    dict
+        See :data:`PER_MODE`, :data:`PER_POINT`, :data:`TIMINGS`.
+    """
+    try:
+        with single_threaded_blas():
+            return _solve(case, system, speed_rpm, fe, n_modes, fmax)
+    except Exception as exc:  # a failing point is a result: stored with its message, the sweep goes on
+        msg = " ".join(str(exc).split()) or type(exc).__name__
+        if not isinstance(exc, (diskxval.CaseError, diskxval.NumericalError)):
+            msg = f"{type(exc).__name__}: {msg}"
+        return empty_record(n_modes, "failed", msg)
+
+
+def _solve(case, system, speed_rpm, fe, n_modes, fmax):
+    from compare.run import compare_modes
+    from workflows.studies import band_limit
+    rec = empty_record(n_modes, "ok")
+    t0 = time.perf_counter()
+    red = _built(case, system, "reduced").solve(speed_rpm)
+    rec["seconds_reduced"] = time.perf_counter() - t0
+    f = red.frequency_hz
+    keep = [i for i in range(min(n_modes, len(f))) if fmax is None or f[i] <= fmax]
+    rec["reduced_hz"] = _pad([float(f[i]) for i in keep], n_modes, math.nan)
+    rec["reduced_label"] = _pad([red.labels[i].text for i in keep], n_modes, "")
+    rec["reduced_part"] = _pad([red.labels[i].part for i in keep], n_modes, "")
+    if not fe:
+        return rec
+    t0 = time.perf_counter()
+    femm = _built(case, system, "fem").solve(speed_rpm)
+    rec["seconds_fem"] = time.perf_counter() - t0
+    cmp = compare_modes(red, femm, case)
+    band = band_limit(femm, case.reduced.diameters)
+    if fmax is not None:
+        band = min(band, fmax)
+    fb = femm.frequency_hz
+    rec["fe"] = True
+    rec["fem_hz"] = _pad([float(x) for x in fb[:n_modes] if x <= (fmax if fmax is not None else np.inf)],
+                         n_modes, math.nan)
+    slot = {i: k for k, i in enumerate(keep)}
+    for p in cmp.pairs:
+        k = slot.get(p.a_index)
+        if k is None:
+            continue
+        rec["pair_fem_hz"][k] = float(p.freq_b)
+        rec["error_pct"][k] = 100.0 * (p.freq_a - p.freq_b) / p.freq_b
+        rec["mac"][k] = float(p.mac)
+        rec["paired"][k] = True
+    rec["in_band"] = _pad([bool(f[i] <= band) for i in keep], n_modes, False)
+    judged = [k for k in range(len(keep)) if rec["in_band"][k]]
+    rec["n_unpaired_reduced"] = sum(not rec["paired"][k] for k in judged)
+    rec["n_unpaired_fem"] = sum(u["side"] == "b" and not u["out_of_band"] and u["frequency_hz"] <= band
+                                for u in cmp.unpaired)
+    errs = [abs(rec["error_pct"][k]) for k in judged if rec["paired"][k]]
+    macs = [rec["mac"][k] for k in judged if rec["paired"][k]]
+    rec["max_abs_error_pct"] = max(errs) if errs else math.nan
+    rec["min_mac"] = min(macs) if macs else math.nan
+    return rec

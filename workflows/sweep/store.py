@@ -1,0 +1,192 @@
+"""The results store: an append-only Zarr log of point records, and the gridded ``xarray.Dataset``.
+
+Layout of ``<out>/sweep.zarr``:
+
+* root group -- the log: dimensions ``point`` x ``mode``; one row per finished point, appended as points
+  finish (so a killed sweep keeps what it finished); ``key`` (hash of the resolved case, see
+  :func:`workflows.sweep.point.point_key`) says which design point a row is.  Attributes: the resolved
+  base case (TOML), the sweep definition (JSON), the system and the diskxval version.
+* group ``grid`` -- the same numbers on the sweep's own dimensions (parameters (+ speed) x mode), written
+  when the sweep ends.
+
+Example
+-------
+>>> import tempfile, pathlib
+>>> from workflows.sweep.point import empty_record
+>>> d = pathlib.Path(tempfile.mkdtemp()) / "s.zarr"
+>>> append(d, [dict(empty_record(3), key="k1")], {"system": "disk"})
+>>> sorted(read_log(d))
+['k1']
+"""
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from .point import PER_MODE, PER_POINT, TIMINGS
+
+_STRING = {"reduced_label", "reduced_part", "status", "message", "key"}
+_BOOL = {"paired", "in_band", "fe"}
+
+
+def _column(name, values):
+    if name in _STRING:
+        return np.array(values, dtype=object)
+    if name in _BOOL:
+        return np.array(values, dtype=bool)
+    if name.startswith("n_"):
+        return np.array(values, dtype=np.int64)
+    return np.array(values, dtype=float)
+
+
+def log_dataset(records: list, attrs: dict | None = None):
+    """Flat ``point`` x ``mode`` Dataset of records (each with a ``key``)."""
+    import xarray as xr
+    data = {}
+    for name in PER_MODE:
+        data[name] = (("point", "mode"), _column(name, [r[name] for r in records]))
+    for name in PER_POINT + TIMINGS:
+        data[name] = (("point",), _column(name, [r[name] for r in records]))
+    ds = xr.Dataset(data, coords={"key": ("point", _column("key", [r["key"] for r in records]))})
+    ds.attrs.update(attrs or {})
+    return ds
+
+
+def append(path, records: list, attrs: dict) -> None:
+    """Append finished points to the log at ``path`` (created with ``attrs`` on first use)."""
+    if not records:
+        return
+    path = Path(path)
+    ds = log_dataset(records, attrs)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # zarr-format-3 notes about consolidated metadata, not ours
+        if (path / "zarr.json").exists():
+            ds.attrs = {}
+            ds.to_zarr(path, append_dim="point", consolidated=False)
+        else:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            ds.to_zarr(path, mode="w-", consolidated=False)
+
+
+def update_attrs(path, attrs: dict) -> None:
+    """Record the latest definition on the log (a resumed or extended sweep)."""
+    import zarr
+    g = zarr.open_group(str(path), mode="r+")
+    g.attrs.update(attrs)
+
+
+def read_log(path) -> dict:
+    """``{key: record}`` of every point in the log (empty if there is no store yet).
+
+    A key stored twice (a point re-run after a failure) keeps its last row.
+    """
+    path = Path(path)
+    if not (path / "zarr.json").exists():
+        return {}
+    import xarray as xr
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ds = xr.open_zarr(path, consolidated=False).load()
+    n = ds.sizes["point"]
+    cols = {name: ds[name].values for name in PER_MODE + PER_POINT + TIMINGS if name in ds}
+    keys = ds["key"].values
+    out = {}
+    for i in range(n):
+        rec = {"key": str(keys[i])}
+        for name, col in cols.items():
+            v = col[i]
+            if name in PER_MODE:
+                rec[name] = [_py(name, x) for x in v]
+            else:
+                rec[name] = _py(name, v)
+        out[rec["key"]] = rec
+    return out
+
+
+def _py(name, x):
+    if name in _STRING:
+        return str(x)
+    if name in _BOOL:
+        return bool(x)
+    if name.startswith("n_"):
+        return int(x)
+    return float(x)
+
+
+def grid_dataset(definition, points, records: dict, attrs: dict):
+    """The gridded Dataset: the definition's dims (+ ``mode``); one cell per point.
+
+    Parameters
+    ----------
+    definition : workflows.sweep.definition.SweepDefinition
+    points : list of Point
+    records : dict
+        ``{flat index: record}`` for the points (missing ones stay NaN / ``""``).
+    attrs : dict
+    """
+    import xarray as xr
+    shape = definition.shape
+    n_modes = len(next(iter(records.values()))["reduced_hz"]) if records else 0
+    dims = definition.dims
+    data = {}
+    for name in PER_MODE + PER_POINT + TIMINGS:
+        per_mode = name in PER_MODE
+        full = shape + ((n_modes,) if per_mode else ())
+        if name in _STRING:
+            arr = np.full(full, "", dtype=object)
+        elif name in _BOOL:
+            arr = np.zeros(full, dtype=bool)
+        elif name.startswith("n_"):
+            arr = np.full(full, -1, dtype=np.int64)
+        else:
+            arr = np.full(full, math.nan)
+        for p in points:
+            r = records.get(p.flat)
+            if r is not None:
+                arr[p.index] = r[name]
+        data[name] = (dims + (("mode",) if per_mode else ()), arr)
+    keys = np.full(shape, "", dtype=object)
+    for p in points:
+        if p.flat in records:
+            keys[p.index] = records[p.flat]["key"]
+    data["key"] = (dims, keys)
+    ds = xr.Dataset(data, coords=definition.coords())
+    ds = ds.assign_coords(mode=np.arange(n_modes))
+    ds["fe_planned"] = (dims, _planned(definition, points))
+    ds.attrs.update(attrs)
+    return ds
+
+
+def _planned(definition, points):
+    out = np.zeros(definition.shape, dtype=bool)
+    for p in points:
+        out[p.index] = p.fe
+    return out
+
+
+def write_grid(path, ds) -> None:
+    """Write the gridded Dataset as group ``grid`` of the store (replacing an older one)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ds.to_zarr(path, group="grid", mode="w", consolidated=False)
+
+
+def write_netcdf(path, ds) -> Path:
+    """The gridded Dataset as NetCDF3 (scipy writer; booleans stored as 0/1 bytes), atomically."""
+    from diskxval.io import atomic_path
+    out = ds.copy()
+    for name in list(out.data_vars):
+        if out[name].dtype == bool:
+            out[name] = out[name].astype("i1")
+        elif out[name].dtype == object:
+            out[name] = out[name].astype(str)
+    for name in ("case_toml", "definition"):
+        if name in out.attrs and not isinstance(out.attrs[name], str):
+            out.attrs[name] = json.dumps(out.attrs[name])
+    with atomic_path(path) as tmp:
+        out.to_netcdf(tmp, engine="scipy")
+    return Path(path)

@@ -1,0 +1,253 @@
+"""The trust map: where the reduced model's error against the FE passes the tolerance, in pictures and words.
+
+* 1-D sweep: per mode family (disk, axial, rocking, baseplate) the worst |error| and lowest MAC against
+  the parameter, the tolerance as a dashed line;
+* 2-D sweep: per family a heatmap of the worst |error| on the FE points with the tolerance contour, beside
+  the reduced model's lowest frequency of that family on every point (the cheap map the FE checks);
+* more dimensions: the 2-D picture for each value of the third dimension (the rest at their first value);
+* sampled designs: |error| against each sampled parameter (scatter).
+
+The words are computed from the same numbers (:func:`answer`).
+
+Example
+-------
+>>> _ranges(np.array([1., 2., 3., 4.]), np.array([False, False, True, True]), "h")
+'for h >= 3'
+"""
+from __future__ import annotations
+
+import html
+import math
+from pathlib import Path
+
+import numpy as np
+
+from diskxval.io import atomic_path, atomic_write_text
+
+
+def _g(v: float) -> str:
+    return f"{v:.4g}"
+
+
+def _ranges(x, ok, name: str) -> str:
+    """Where ``ok`` holds along a sorted axis ``x``, in words (a threshold when it is one)."""
+    order = np.argsort(x)
+    x, ok = np.asarray(x)[order], np.asarray(ok)[order]
+    if ok.all():
+        return f"over the whole range {name} = {_g(x[0])} .. {_g(x[-1])}"
+    if not ok.any():
+        return f"nowhere in {name} = {_g(x[0])} .. {_g(x[-1])}"
+    first, last = np.flatnonzero(ok)[[0, -1]]
+    if ok[first:].all():
+        return f"for {name} >= {_g(x[first])}"
+    if ok[:last + 1].all():
+        return f"for {name} <= {_g(x[last])}"
+    runs, start = [], None
+    for i, v in enumerate(ok):
+        if v and start is None:
+            start = i
+        if start is not None and (not v or i == len(ok) - 1):
+            end = i if v else i - 1
+            runs.append(f"{_g(x[start])} .. {_g(x[end])}" if end > start else _g(x[start]))
+            start = None
+    return f"for {name} in " + ", ".join(runs)
+
+
+def _fe_axes(res):
+    """Index arrays, one per dimension, of the values where any FE point lies (the FE sub-grid)."""
+    fe = res.dataset["fe"].values
+    return [np.flatnonzero(fe.any(axis=tuple(j for j in range(fe.ndim) if j != i))) for i in range(fe.ndim)]
+
+
+def answer(res) -> list:
+    """The answer in words: overall, then per family; computed from the stored numbers."""
+    tol = res.tol_pct
+    fams = res.family_errors()
+    fe = res.dataset["fe"].values
+    if not fe.any():
+        return [f"no FE point: the reduced model is not judged (use --fe all or every:K)"]
+    lines = []
+    worst = {f: np.where(np.isfinite(e), e, -1.0) for f, (e, _, _) in fams.items()}
+    bad_unpaired = sum(int((u > 0).sum()) for _, (_, _, u) in fams.items())
+    all_ok = np.ones(fe.shape, bool)
+    for f, (e, _, u) in fams.items():
+        all_ok &= ~(np.isfinite(e) & (e > tol)) & ~(u > 0)
+    n_fe = int(fe.sum())
+    n_ok = int((all_ok & fe).sum())
+    lines.append(f"the reduced model is within {tol:g} % of the FE at {n_ok} of {n_fe} FE points"
+                 + (f" ({bad_unpaired} in-band reduced modes without an FE partner)" if bad_unpaired else ""))
+    if fams:
+        f_w, e_w = max(((f, w.max()) for f, w in worst.items()), key=lambda t: t[1])
+        if e_w >= 0:
+            idx = np.unravel_index(int(np.argmax(worst[f_w])), fe.shape)
+            lines.append(f"worst: {e_w:.3g} % ({f_w} family) at {_where(res, idx)}")
+    dims = res.definition.dims
+    if len(dims) == 1 and dims[0] != "sample":
+        x = _axis_values(res, 0)
+        k = np.flatnonzero(fe)
+        lines.append(f"all families: within {tol:g} % " + _ranges(x[k], all_ok[k], dims[0]))
+        for f, (e, _, u) in fams.items():
+            kk = k[np.isfinite(e[k])]
+            if len(kk):
+                ok = (e[kk] <= tol) & ~(u[kk] > 0)
+                lines.append(f"{f}: within {tol:g} % " + _ranges(x[kk], ok, dims[0]))
+    else:
+        for f, (e, _, u) in fams.items():
+            m = fe & np.isfinite(e)
+            if not m.any():
+                continue
+            bad = m & ((e > tol) | (u > 0))
+            text = f"{f}: within {tol:g} % at {int((m & ~bad).sum())} of {int(m.sum())} FE points"
+            if bad.any():
+                text += "; breaks where " + _box(res, bad)
+            lines.append(text)
+    return lines
+
+
+def _axis_values(res, i):
+    d = res.definition
+    if d.dims[i] == "sample":
+        return np.arange(d.samples, dtype=float)
+    return np.asarray(d.grid[i - (1 if d.sampled else 0)].values, dtype=float)
+
+
+def _where(res, idx) -> str:
+    p = next(p for p in res.points if p.index == tuple(int(i) for i in idx))
+    return p.describe() or "the base case"
+
+
+def _box(res, mask) -> str:
+    """The smallest box of parameter values holding every masked point, in words."""
+    vals = {}
+    for p in res.points:
+        if mask[p.index]:
+            for k, v in p.values.items():
+                vals.setdefault(k, []).append(v)
+    parts = []
+    for k, v in vals.items():
+        lo, hi = min(v), max(v)
+        parts.append(f"{k} = {_g(lo)}" if lo == hi else f"{_g(lo)} <= {k} <= {_g(hi)}")
+    return ", ".join(parts)
+
+
+def _savefig(fig, path: Path) -> Path:
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
+    return path
+
+
+def write_trust_map(res, out) -> list:
+    """PNGs of the trust map and ``index.html`` showing them with the answer in words."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    fams = res.family_errors()
+    d = res.definition
+    pngs = []
+    if not fams:
+        pass
+    elif d.sampled:
+        pngs += _plot_sampled(plt, res, fams, out)
+    elif len(d.dims) == 1:
+        pngs.append(_plot_1d(plt, res, fams, out))
+    else:
+        n3 = d.shape[2] if len(d.shape) > 2 else 1
+        for s in range(min(n3, 6)):
+            pngs.append(_plot_2d(plt, res, fams, out, s))
+    page = _html(res, pngs)
+    return pngs + [atomic_write_text(out / "index.html", page)]
+
+
+def _plot_1d(plt, res, fams, out):
+    x = _axis_values(res, 0)
+    name = res.definition.dims[0]
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    for f, (e, mac, _) in fams.items():
+        k = np.isfinite(e)
+        ax1.plot(x[k], e[k], "o-", label=f)
+        ax2.plot(x[k], mac[k], "o-", label=f)
+    ax1.axhline(res.tol_pct, ls="--", c="k", lw=1, label=f"tolerance {res.tol_pct:g} %")
+    ax1.set_ylabel("worst |reduced - FE| / FE [%]")
+    ax2.set_ylabel("lowest MAC")
+    ax2.set_xlabel(name)
+    if res.definition.grid[0].spec.startswith("log:"):
+        ax1.set_xscale("log")
+    ax1.legend(fontsize=8)
+    ax1.set_title(f"trust map: {res.case.name}, system {res.system}")
+    fig.tight_layout()
+    path = _savefig(fig, out / "trust_1d.png")
+    plt.close(fig)
+    return path
+
+
+def _plot_2d(plt, res, fams, out, s3):
+    d = res.definition
+    xv, yv = _axis_values(res, 0), _axis_values(res, 1)
+    ax_fe = _fe_axes(res)
+    sl = (slice(None), slice(None)) + (s3,) + (0,) * max(len(d.shape) - 3, 0)
+    sl = sl[:len(d.shape)]
+    ds = res.dataset
+    part = ds["reduced_part"].values[sl].astype(str)
+    fred = ds["reduced_hz"].values[sl]
+    fig, axes = plt.subplots(len(fams), 2, figsize=(10, 3.6 * len(fams)), squeeze=False)
+    for row, (f, (e, _, _)) in zip(axes, fams.items()):
+        with np.errstate(all="ignore"):
+            lowest = np.nanmin(np.where(part == f, fred, np.nan), axis=-1)
+        m = row[0].pcolormesh(yv, xv, lowest, shading="nearest")
+        fig.colorbar(m, ax=row[0], label="Hz")
+        row[0].set_title(f"reduced: lowest {f} mode")
+        ex, ey = ax_fe[0], ax_fe[1]
+        sub = e[sl][np.ix_(ex, ey)]
+        m = row[1].pcolormesh(yv[ey], xv[ex], sub, shading="nearest", cmap="magma_r")
+        fig.colorbar(m, ax=row[1], label="|error| %")
+        if len(ex) > 1 and len(ey) > 1 and np.isfinite(sub).sum() > 3 and np.nanmin(sub) < res.tol_pct < np.nanmax(sub):
+            row[1].contour(yv[ey], xv[ex], sub, levels=[res.tol_pct], colors="c", linewidths=2)
+        row[1].set_title(f"{f}: worst |reduced - FE| / FE, contour {res.tol_pct:g} %")
+        for ax in row:
+            ax.set_xlabel(d.dims[1])
+            ax.set_ylabel(d.dims[0])
+    extra = f", {d.dims[2]} = {_g(_axis_values(res, 2)[s3])}" if len(d.dims) > 2 else ""
+    fig.suptitle(f"trust map: {res.case.name}, system {res.system}{extra}")
+    fig.tight_layout()
+    path = _savefig(fig, out / f"trust_2d_{s3}.png")
+    plt.close(fig)
+    return path
+
+
+def _plot_sampled(plt, res, fams, out):
+    d = res.definition
+    fig, axes = plt.subplots(1, len(d.sampled), figsize=(5 * len(d.sampled), 4), squeeze=False)
+    for ax, prm in zip(axes[0], d.sampled):
+        x = np.asarray(res.dataset[prm.dim].values)
+        for f, (e, _, _) in fams.items():
+            e2 = e.reshape(len(x), -1)
+            for j in range(e2.shape[1]):
+                k = np.isfinite(e2[:, j])
+                ax.plot(x[k], e2[k, j], "o", label=f if j == 0 else None, alpha=0.7)
+        ax.axhline(res.tol_pct, ls="--", c="k", lw=1)
+        ax.set_xlabel(prm.key)
+        ax.set_ylabel("worst |error| [%]")
+    axes[0][0].legend(fontsize=8)
+    fig.tight_layout()
+    path = _savefig(fig, out / "trust_sampled.png")
+    plt.close(fig)
+    return [path]
+
+
+def _html(res, pngs) -> str:
+    words = "".join(f"<li>{html.escape(s)}</li>" for s in answer(res))
+    imgs = "".join(f'<p><img src="{html.escape(p.name)}" style="max-width:100%"></p>' for p in pngs)
+    d = res.definition
+    rows = "".join(f"<tr><td>{html.escape(p.key)}</td><td>{html.escape(p.spec)}</td></tr>" for p in d.params)
+    fails = "".join(f"<li>point {p.flat} ({html.escape(p.describe())}): {html.escape(m)}</li>"
+                    for p, m in res.failed())
+    return (f"<!doctype html><html><head><meta charset='utf-8'><title>diskxval sweep: {html.escape(res.case.name)}"
+            f"</title></head><body style='font-family:sans-serif;max-width:1100px'>"
+            f"<h1>Trust map: {html.escape(res.case.name)}, system {html.escape(res.system)}</h1>"
+            f"<h2>Answer</h2><ul>{words}</ul>"
+            f"<h2>Sweep</h2><table border=1 cellpadding=3><tr><th>parameter</th><th>spec</th></tr>{rows}</table>"
+            f"<p>FE: {html.escape(d.fe)}; {len(res.points)} points; tolerance {res.tol_pct:g} %; "
+            f"store <code>sweep.zarr</code>, summary <code>sweep.json</code>.</p>{imgs}"
+            + (f"<h2>Failed points</h2><ul>{fails}</ul>" if fails else "") + "</body></html>\n")
