@@ -68,7 +68,7 @@ def assemble(case, system: str) -> Assembly:
     has_base = system in ("base", "full")
     st = case.reduced
     db = build_disk(case.disk, st.diameters, st.radial) if has_disk else None
-    pb = build_plate(case.baseplate, st.plate_modes) if has_base else None
+    pb = build_plate(case.baseplate, st.plate_modes, st.plate_basis, case.joint) if has_base else None
     nd = db.nd if db else 0
     ns = 5 if has_spindle else 0
     P = pb.size if pb else 0
@@ -105,7 +105,7 @@ def assemble(case, system: str) -> Assembly:
         names += ["z", "x", "y", "theta_x", "theta_y"]
     if pb:
         slices["base"] = slice(nd + ns, n)
-        names += [f"B{i + 1},{j + 1}" for i, j in pb.pairs]
+        names += list(pb.names)
     groups = _groups(db, nd, n, has_spindle)
     return Assembly(system, M, G1, K0, K2, C, K2s, db, pb, slices, groups, names)
 

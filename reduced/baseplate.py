@@ -36,6 +36,11 @@ class PlateBasis:
         """Number of kept plate functions."""
         return len(self.pairs)
 
+    @property
+    def names(self) -> list:
+        """DOF names ``B{i},{j}`` (1-based beam-function indices along x, y)."""
+        return [f"B{i + 1},{j + 1}" for i, j in self.pairs]
+
     def evaluate(self, x, y, dx: int = 0, dy: int = 0) -> np.ndarray:
         """``d^(dx+dy) w / dx^dx dy^dy`` of every kept function at points, shape (npoints, size)."""
         p = self.plate
@@ -85,8 +90,35 @@ def _one_d(fns, L: float, lam_max: float):
     return A0, A1, A2, A20
 
 
-def build_plate(plate, count: int) -> PlateBasis:
-    """Choose ``count`` products and assemble ``M_B`` (eq. 9) and ``K_B`` (eq. 2).
+def build_plate(plate, count: int, basis: str = "beam", joint=None):
+    """The baseplate basis of ``case.reduced.plate_basis`` with its ``M_B`` (eq. 9) and ``K_B`` (eq. 2).
+
+    Parameters
+    ----------
+    plate : diskxval.case.Baseplate
+    count : int
+        ``case.reduced.plate_modes`` (plate DOFs).
+    basis : str
+        ``"beam"``: beam-function products (this module, the paper's eqs. 17-18);
+        ``"legendre"``: Legendre products and static foot shapes (:mod:`reduced.plate_ritz`).
+    joint : diskxval.case.Joint, optional
+        The foot (needed by ``"legendre"``).
+
+    Returns
+    -------
+    PlateBasis or reduced.plate_ritz.LegendrePlateBasis
+        Both give ``size``, ``names``, ``M``, ``K``, ``evaluate`` and ``patch_average``.
+    """
+    if basis == "legendre":
+        from .plate_ritz import build_legendre_plate
+        return build_legendre_plate(plate, count, joint)
+    if basis != "beam":
+        raise ValueError(f"plate_basis = {basis!r}: expected 'beam' or 'legendre'")
+    return build_beam_plate(plate, count)
+
+
+def build_beam_plate(plate, count: int) -> PlateBasis:
+    """Choose ``count`` beam-function products and assemble ``M_B`` (eq. 9) and ``K_B`` (eq. 2).
 
     Parameters
     ----------

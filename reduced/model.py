@@ -66,7 +66,7 @@ class ReducedModel:
         """The settings that define the discretisation (stored in ``Modes.info``)."""
         st = self.case.reduced
         return dict(diameters=st.diameters, radial=st.radial, plate_modes=st.plate_modes,
-                    foot=self.case.joint.foot, edges=self.case.baseplate.edges)
+                    plate_basis=st.plate_basis, foot=self.case.joint.foot, edges=self.case.baseplate.edges)
 
     def matrices(self, speed_rpm: float = 0.0, frame: str = "space"):
         """``M, C, G, K`` (dense) at a speed.

@@ -74,7 +74,7 @@ def test_rocking_converges_with_finite_foot_and_not_with_point():
     # docs/physics.md 6: with a 10 mm foot, doubling the plate modes 100 -> 200 changes the
     # rocking frequency by < 0.05 % and each doubling changes it less; with a point foot a
     # moment on a Kirchhoff plate has no finite stiffness, so it keeps falling by > 0.5 % per doubling.
-    base = load_case("paper", ["reduced.radial=3"])
+    base = load_case("paper", ["reduced.radial=3", "reduced.plate_basis=beam"])  # the beam basis's mode-count behaviour
     foot = [_rocking(base.with_overrides([f"reduced.plate_modes={P}", "joint.foot=10e-3"])) for P in (25, 50, 100, 200)]
     point = [_rocking(base.with_overrides([f"reduced.plate_modes={P}", "joint.foot=0.0"])) for P in (25, 50, 100, 200)]
     d_foot = -np.diff(foot)

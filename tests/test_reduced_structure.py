@@ -68,7 +68,7 @@ def test_damped_state_space_path():
 def test_ssss_plate_equals_closed_form():
     # SSSS products of sines are the exact modes: the Ritz solution equals the closed form to
     # round-off (1e-10), and the kept set is the lowest closed-form frequencies.
-    case = load_case("paper", ["baseplate.edges=SSSS", "reduced.plate_modes=30"])
+    case = load_case("paper", ["baseplate.edges=SSSS", "reduced.plate_modes=30", "reduced.plate_basis=beam"])
     model = reduced.build(case, "base")
     f = np.sort(model.eigen(0.0)[0].imag) / (2 * math.pi)
     ref = sorted(exact.ss_plate_frequency(case.baseplate, m, n) for m in range(1, 15) for n in range(1, 15))
