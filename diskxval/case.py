@@ -180,7 +180,8 @@ class CompareSettings:
 @dataclass(frozen=True)
 class Speeds:
     campbell: str = _f("0:10000:201", kind=str, doc="Campbell sweep start:stop:count [rpm]")
-    max_rpm: float = _f(20000.0, 0, None, lo_open=True, doc="largest speed accepted [rpm]")
+    max_rpm: float = _f(40000.0, 0, None, lo_open=True,
+                        doc="largest speed accepted [rpm]; 40000 covers the paper disk's critical speeds (25200, 26500)")
 
 
 @dataclass(frozen=True)

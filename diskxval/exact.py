@@ -7,6 +7,11 @@
   ``omega = k^2 sqrt(D / rho h)``.
 * The simply supported rectangle: ``omega = pi^2 ((m/La)^2 + (n/Lb)^2) sqrt(D / rho h)``
   (Leissa §4.1).
+* The *spinning* clamped-free annulus on a fixed hub: centrifugal plane-stress prestress in closed
+  form (paper eqs. 6-7), rotating-frame frequencies of the prestressed plate by two independent
+  methods (Rayleigh-Ritz on integrated Legendre polynomials; shooting on the strong-form ODE with a
+  free-edge determinant), space-frame forward/backward waves ``f_rot +- n Omega / 2 pi`` and the
+  critical speeds where the backward wave stands still (``f_rot = n Omega / 2 pi``).
 
 Example
 -------
@@ -136,3 +141,208 @@ def ss_plate_frequency(plate, m: int, n: int) -> float:
 def rigid_rocking_frequency(k_theta: float, inertia: float) -> float:
     """Rigid rocking frequency [Hz] of a non-spinning rotor: sqrt(k_theta / I_t) / 2 pi."""
     return math.sqrt(k_theta / inertia) / (2 * math.pi)
+
+
+# ----------------------------------------------------------------------------
+# the spinning clamped-free annulus (rotating frame, centrifugal prestress)
+# ----------------------------------------------------------------------------
+#: Rayleigh-Ritz degree: the lowest modes agree with the shooting solution to ~1e-10 in omega^2 at degrees
+#: 16-18; beyond ~20 round-off in the mass matrix grows (tests/test_exact_spinning.py checks both)
+GALERKIN_DEGREE = 18
+
+
+def spin_stress(disk, omega: float):
+    """Centrifugal plane stress of the annulus, ``u(a) = 0``, ``sigma_r(b) = 0`` (paper eqs. 6-7).
+
+    Solves ``d(r sigma_r)/dr - sigma_theta + rho Omega^2 r^2 = 0`` with Hooke's law in plane stress:
+    ``u = C1 r + C2 / r - (1 - nu^2) rho Omega^2 r^3 / (8 E)``.
+
+    Parameters
+    ----------
+    disk : diskxval.case.Disk
+    omega : float
+        Spin speed [rad/s].
+
+    Returns
+    -------
+    sigma_r, sigma_theta : callable
+        ``r -> stress`` [Pa].
+
+    Example
+    -------
+    >>> from diskxval.case import load_case
+    >>> disk = load_case("paper").disk
+    >>> sr, st = spin_stress(disk, 1000.0)
+    >>> abs(float(sr(disk.b))) < 1e-6
+    True
+    """
+    a, b, nu, E = disk.a, disk.b, disk.nu, disk.E
+    c = (1 - nu**2) * disk.rho * omega**2 / (8 * E)
+    # u(a) = C1 a + C2/a - c a^3 = 0;  sigma_r(b) ~ (1+nu) C1 - (1-nu) C2/b^2 - (3+nu) c b^2 = 0
+    C1, C2 = np.linalg.solve([[a, 1 / a], [1 + nu, -(1 - nu) / b**2]], [c * a**3, (3 + nu) * c * b**2])
+    s = E / (1 - nu**2)
+
+    def sigma_r(r):
+        r = np.asarray(r, float)
+        return s * ((1 + nu) * C1 - (1 - nu) * C2 / r**2 - (3 + nu) * c * r**2)
+
+    def sigma_t(r):
+        r = np.asarray(r, float)
+        return s * ((1 + nu) * C1 + (1 - nu) * C2 / r**2 - (1 + 3 * nu) * c * r**2)
+    return sigma_r, sigma_t
+
+
+def _omega2_galerkin(disk, n: int, omega: float, P: int = GALERKIN_DEGREE) -> np.ndarray:
+    """Rotating-frame omega^2 of harmonic n by Rayleigh-Ritz (weak form), ascending.
+
+    Basis: Legendre polynomials integrated twice from the clamp (``W = W' = 0`` at a, the
+    bending energy's ``R''`` is then a Legendre series: well conditioned).  Energy: bending with
+    ``kappa_r = R''``, ``kappa_t = R'/r - n^2 R / r^2``, twist ``n (R/r)'`` plus the prestress
+    ``h (sigma_r R'^2 + sigma_t n^2 R^2 / r^2)``; the free-edge conditions are natural.
+    """
+    from numpy.polynomial import legendre as L
+    import scipy.linalg as sla
+    a, b, nu, h = disk.a, disk.b, disk.nu, disk.h
+    t, wq = L.leggauss(P + 40)                       # the 1/r factors are smooth on [a, b]: Gauss converges fast
+    r = a + 0.5 * (b - a) * (t + 1)
+    wq = wq * 0.5 * (b - a) * r                      # dr and the polar area weight r
+    dt = 2 / (b - a)
+    coef = [L.legint(np.eye(P + 1)[k], m=2, lbnd=-1) for k in range(P + 1)]
+    f = np.array([L.legval(t, c) for c in coef])
+    f1 = np.array([L.legval(t, L.legder(c)) * dt for c in coef])
+    f2 = np.array([L.legval(t, L.legder(c, 2)) * dt**2 for c in coef])
+    n2 = n * n
+    kr, kt, tw = f2, f1 / r - n2 * f / r**2, n * (f1 / r - f / r**2)
+    sr, st = spin_stress(disk, omega)
+    ip = lambda u, v, w=1.0: (u * (w * wq)) @ v.T
+    K = disk.D * (ip(kr, kr) + ip(kt, kt) + nu * (ip(kr, kt) + ip(kt, kr)) + 2 * (1 - nu) * ip(tw, tw))
+    K += h * (ip(f1, f1, sr(r)) + n2 * ip(f, f, st(r) / r**2))
+    M = disk.rho * h * ip(f, f)
+    sc = 1 / np.sqrt(np.diag(K))                     # unit stiffness diagonal: less round-off in the Cholesky of M
+    K, M = sc[:, None] * K * sc[None], sc[:, None] * M * sc[None]
+    return np.sort(sla.eigh(K, M, eigvals_only=True))
+
+
+def _shooting_det(disk, n: int, omega: float, w2: float) -> float:
+    """Free-edge determinant of the strong-form ODE integrated from the clamp (DOP853, rtol 1e-13).
+
+    Two solutions start at ``r = a`` with W = W' = 0 and (W'', W''') = (1, 0) or (0, 1);
+    ``det [[M_r], [V_r]]`` at ``r = b`` vanishes at an eigenvalue ``omega^2``.
+    """
+    from scipy.integrate import solve_ivp
+    a, b, nu, h, D = disk.a, disk.b, disk.nu, disk.h, disk.D
+    rho = disk.rho
+    sr, st = spin_stress(disk, omega)
+    n2 = n * n
+
+    def rhs(r, y):
+        W, W1, W2, W3 = y.reshape(4, -1)
+        Sr, St = sr(r), st(r)
+        # D L_n^2 W - h (sigma_r W'' + (sigma_r' + sigma_r/r) W') + h sigma_t n^2 W / r^2 = rho h w2 W, where
+        # the radial equilibrium (r sigma_r)' = sigma_t - rho Omega^2 r^2 gives sigma_r' + sigma_r / r
+        memb = h * (Sr * W2 + (St - rho * omega**2 * r**2) / r * W1 - St * n2 * W / r**2)
+        rest = 2 * W3 / r - (1 + 2 * n2) * W2 / r**2 + (1 + 2 * n2) * W1 / r**3 + (n2**2 - 4 * n2) * W / r**4
+        W4 = (rho * h * w2 * W + memb) / D - rest
+        return np.concatenate([W1, W2, W3, W4])
+
+    y0 = np.array([[0, 0], [0, 0], [1, 0], [0, 1 / (b - a)]], float).ravel()
+    sol = solve_ivp(rhs, (a, b), y0, method="DOP853", rtol=1e-13, atol=1e-20, first_step=1e-6 * (b - a))
+    W, W1, W2, W3 = sol.y[:, -1].reshape(4, 2)
+    moment = W2 + nu * (W1 / b - n2 * W / b**2)
+    shear = W3 + W2 / b - (1 + (2 - nu) * n2) * W1 / b**2 + (3 - nu) * n2 * W / b**3
+    return float(moment[0] * shear[1] - moment[1] * shear[0])
+
+
+def _omega2_shooting(disk, n: int, omega: float, s: int) -> float:
+    """omega^2 of mode (s, n) as the root of :func:`_shooting_det` (bracket +-0.2 % of a crude estimate)."""
+    est = _omega2_galerkin(disk, n, omega, 10)[s]     # a low-degree estimate only places the bracket
+    lo, hi = 0.998 * est, 1.002 * est
+    g = lambda x: _shooting_det(disk, n, omega, x)
+    if g(lo) * g(hi) > 0:
+        raise RuntimeError(f"shooting: no sign change near omega^2 = {est:.6g} for n = {n}, s = {s}")
+    return brentq(g, lo, hi, xtol=1e-14 * est, rtol=1e-14)
+
+
+def spinning_annulus_frequency(disk, n: int, s: int, speed_rpm: float, frame: str = "rotating",
+                               method: str = "galerkin") -> float:
+    """Frequency [Hz] of mode (s, n) of the spinning clamped-free annulus (disk on a fixed hub).
+
+    In the rotating frame the disk is prestressed by the centrifugal plane stress
+    (:func:`spin_stress`); seen from the space-fixed frame each n-diameter mode is a
+    forward wave ``f_rot + n Omega / 2 pi`` and a backward wave ``f_rot - n Omega / 2 pi``
+    (signed: negative past the critical speed, where the backward wave is seen reflected).
+
+    Parameters
+    ----------
+    disk : diskxval.case.Disk
+    n, s : int
+        Nodal diameters and nodal circles.
+    speed_rpm : float
+        Spin speed [rpm] (no range check: this is a reference, not a model).
+    frame : str
+        ``"rotating"``, ``"forward"`` or ``"backward"`` (space frame, signed).
+    method : str
+        ``"galerkin"`` (weak form, Rayleigh-Ritz, default) or ``"shooting"`` (strong form, ODE
+        integrated from the clamp, free-edge determinant): two independent methods for the same
+        equations, agreeing to ~1e-10.
+
+    Returns
+    -------
+    float
+
+    Example
+    -------
+    >>> from diskxval.case import load_case
+    >>> disk = load_case("paper").disk
+    >>> f0 = spinning_annulus_frequency(disk, 2, 0, 0.0)
+    >>> abs(f0 / annulus_frequency(disk, 2, 0) - 1) < 1e-9
+    True
+    """
+    omega = float(speed_rpm) * 2 * math.pi / 60
+    if method == "galerkin":
+        w2 = _omega2_galerkin(disk, int(n), omega)[int(s)]
+    elif method == "shooting":
+        w2 = _omega2_shooting(disk, int(n), omega, int(s))
+    else:
+        raise ValueError(f"method = {method!r}: expected galerkin or shooting")
+    f_rot = math.sqrt(w2) / (2 * math.pi)
+    shift = n * omega / (2 * math.pi)
+    return {"rotating": f_rot, "forward": f_rot + shift, "backward": f_rot - shift}[frame]
+
+
+def annulus_critical_speed(disk, n: int, s: int = 0, method: str = "galerkin", max_rpm: float = 1e6):
+    """Critical speed [rpm] of mode (s, n): the backward wave stands still, ``f_rot = n Omega / 2 pi``.
+
+    Found by Brent's method on ``f_rot(Omega) - n Omega / 2 pi`` (relative tolerance 1e-13).
+
+    Parameters
+    ----------
+    disk : diskxval.case.Disk
+    n, s : int
+    method : str
+        As for :func:`spinning_annulus_frequency`.
+    max_rpm : float
+        Search limit.
+
+    Returns
+    -------
+    float or None
+        ``None`` when the backward wave never reaches 0 Hz below ``max_rpm`` (n = 0 always,
+        n = 1 for the clamped annulus: its rotating frequency stays above Omega).
+
+    Example
+    -------
+    >>> from diskxval.case import load_case
+    >>> round(annulus_critical_speed(load_case("paper").disk, 2))   # doctest: +SKIP
+    """
+    if n == 0:
+        return None
+    g = lambda rpm: spinning_annulus_frequency(disk, n, s, rpm, "backward", method)
+    lo, glo = 0.0, g(0.0)
+    hi = 60 * spinning_annulus_frequency(disk, n, s, 0.0) / n   # the unstiffened estimate: g(hi) < g(0)
+    while hi <= max_rpm:
+        ghi = g(hi)
+        if ghi < 0:
+            return brentq(g, lo, hi, xtol=1e-10, rtol=1e-13)
+        lo, glo, hi = hi, ghi, 1.5 * hi
+    return None

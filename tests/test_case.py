@@ -55,7 +55,7 @@ def test_hub_properties_remove_the_disk():
     ("disk.zz=1", ["disk.zz", "unknown field"]),
     ("nosection.x=1", ["nosection.x", "section"]),
     ("reduced.radial", ["reduced.radial", "section.key=value"]),
-    ("speeds.campbell=0:1e9:3", ["speeds.campbell", "20000 rpm"]),
+    ("speeds.campbell=0:1e9:3", ["speeds.campbell", "40000 rpm"]),
     ("reduced.diameters=2.5", ["reduced.diameters", "integer"]),
 ])
 def test_bad_values_name_field_value_and_range(override, words):
