@@ -74,6 +74,16 @@ class ModeLabel:
                 "plate_mn": list(self.plate_mn) if self.plate_mn else None, "label": self.text}
 
 
+#: relative tolerance on the part's edges (mesh nodes computed by hypot sit within round-off of them)
+EDGE_TOL = 1e-9
+
+
+def _observed_or(zeros, mat, vectors):
+    """The observer's field, or ``zeros`` where the system has no such part."""
+    out = _apply(mat, vectors)
+    return zeros if out is None else out
+
+
 def _apply(mat, vectors):
     if mat is None:
         return None
@@ -111,7 +121,7 @@ class Modes:
     Example
     -------
     >>> modes.frequency_hz[:4]          # doctest: +SKIP
-    >>> modes.disk_w(r, theta)          # (npoints, nmodes) complex
+    >>> modes.disk_w(r, theta)          # doctest: +SKIP
     """
     model: str
     system: str
@@ -147,16 +157,92 @@ class Modes:
 
     # -- shapes through the observer (never raw DOFs) --------------------------
     def disk_w(self, r, theta) -> np.ndarray:
-        """Disk transverse displacement at points ``(r, theta)``, shape (npoints, nmodes)."""
+        """Absolute transverse displacement ``W`` at points ``(r, theta)`` of the disk and its hub.
+
+        Parameters
+        ----------
+        r, theta : array_like
+            Polar coordinates [m, rad] about the shaft (broadcast together, flattened).
+
+        Returns
+        -------
+        ndarray of complex, shape (npoints, nmodes)
+            ``a <= r <= b``: the model's disk field (``docs/physics.md``).  ``0 <= r < a``: the
+            clamped hub, which is rigid and moves with the spindle, so
+            ``W = z + r sin(theta) theta_x - r cos(theta) theta_y``; exactly 0 where the hub is
+            fixed (system ``disk``).  All zeros for a system without a disk.
+
+        Raises
+        ------
+        ValueError
+            A point off the disk (``r > b``, ``r < 0``) or a NaN/inf coordinate: a shape is not
+            extrapolated.
+
+        Example
+        -------
+        >>> modes.disk_w([3e-3, 23e-3], [0.0, 0.0]).shape   # doctest: +SKIP
+        (2, 30)
+        """
         r, theta = np.broadcast_arrays(np.asarray(r, float).ravel(), np.asarray(theta, float).ravel())
-        out = _apply(self.observer.disk(r, theta), self.vectors)
-        return np.zeros((len(r), len(self)), complex) if out is None else out
+        out = np.zeros((len(r), len(self)), complex)
+        if self.case is None:  # no geometry to check against: the observer's field as it is
+            return _observed_or(out, self.observer.disk(r, theta), self.vectors)
+        if not self.has_part("disk"):
+            return out
+        a, b = self.case.disk.a, self.case.disk.b
+        bad = ~(np.isfinite(r) & np.isfinite(theta)) | (r < 0) | (r > b * (1 + EDGE_TOL))
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            raise ValueError(f"disk_w: {int(bad.sum())} point(s) off the disk, e.g. (r, theta) = "
+                             f"({float(r[k])!r}, {float(theta[k])!r}): expected finite 0 <= r <= disk.b = {b:g} m")
+        hub = r < a * (1 - EDGE_TOL)  # mesh nodes on the clamp circle stay with the disk field
+        on = ~hub
+        if on.any():
+            out[on] = _observed_or(out[on], self.observer.disk(r[on], theta[on]), self.vectors)
+        if hub.any() and self.has_part("spindle"):  # rigid hub: the spindle's heave and tilt, no elastic part
+            q = self.spindle_q()
+            rh, th = r[hub][:, None], theta[hub][:, None]
+            out[hub] = q[0] + rh * np.sin(th) * q[3] - rh * np.cos(th) * q[4]
+        return out
 
     def base_w(self, x, y) -> np.ndarray:
-        """Baseplate transverse displacement at points ``(x, y)``, shape (npoints, nmodes)."""
+        """Baseplate transverse displacement at points ``(x, y)``.
+
+        Parameters
+        ----------
+        x, y : array_like
+            Plate coordinates [m], origin at a corner (broadcast together, flattened).
+
+        Returns
+        -------
+        ndarray of complex, shape (npoints, nmodes)
+            All zeros for a system without a baseplate (a rigid base does not move).
+
+        Raises
+        ------
+        ValueError
+            A point outside ``[0, La] x [0, Lb]`` or a NaN/inf coordinate.
+
+        Example
+        -------
+        >>> modes.base_w([0.0, 0.074], [0.0, 0.053]).shape   # doctest: +SKIP
+        (2, 30)
+        """
         x, y = np.broadcast_arrays(np.asarray(x, float).ravel(), np.asarray(y, float).ravel())
-        out = _apply(self.observer.base(x, y), self.vectors)
-        return np.zeros((len(x), len(self)), complex) if out is None else out
+        out = np.zeros((len(x), len(self)), complex)
+        if self.case is None:  # no geometry to check against: the observer's field as it is
+            return _observed_or(out, self.observer.base(x, y), self.vectors)
+        if not self.has_part("base"):
+            return out
+        La, Lb = self.case.baseplate.La, self.case.baseplate.Lb
+        tol_x, tol_y = EDGE_TOL * La, EDGE_TOL * Lb
+        bad = ~(np.isfinite(x) & np.isfinite(y)) | (x < -tol_x) | (x > La + tol_x) | (y < -tol_y) | (y > Lb + tol_y)
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            raise ValueError(f"base_w: {int(bad.sum())} point(s) off the baseplate, e.g. (x, y) = "
+                             f"({float(x[k])!r}, {float(y[k])!r}): expected finite 0 <= x <= La = {La:g} m, "
+                             f"0 <= y <= Lb = {Lb:g} m")
+        return _observed_or(out, self.observer.base(x, y), self.vectors)
 
     def spindle_q(self) -> np.ndarray:
         """Spindle ``(z, x, y, theta_x, theta_y)``, shape (5, nmodes)."""

@@ -25,6 +25,7 @@ from .baseplate import BasePart
 from .disk import DiskPart
 from .geometry import base_mesh, disk_mesh
 from .shapes import FemObserver
+from .estimate import check_size
 from diskxval.threads import single_threaded_blas
 
 FRAMES = ("space", "rotating")
@@ -220,6 +221,7 @@ def build(case, system: str, progress: Progress = SILENT, frame: str = "space") 
     if frame == "rotating" and system != "disk":
         raise CaseError(f"frame = 'rotating' with system = {system!r}: the rotating frame is defined for "
                         "system 'disk' only")
+    check_size(case, system)  # refuse before meshing: estimated DOFs and memory against the limit
     element = case.fem.element
     info = {"element": element, "mesh_size": case.fem.mesh_size, "mesh": case.fem.mesh or None}
     with single_threaded_blas():

@@ -22,6 +22,7 @@ from .energy import kinetic_shares
 from diskxval.threads import single_threaded_blas
 from .observer import ReducedObserver
 from .solve import GroupSolver, Solver
+from .estimate import check_size
 
 
 def _rpm(speed_rpm):
@@ -184,6 +185,7 @@ def build(case, system: str) -> ReducedModel:
     Raises
     ------
     diskxval.CaseError
-        On an unknown system.
+        On an unknown system, or a model larger than the size limit (``reduced.max_dofs``).
     """
+    check_size(case, case.check_system(system))  # refuse before assembling anything
     return ReducedModel(case, system)

@@ -1,0 +1,65 @@
+"""How big the reduced model of a case will be, known before anything is assembled.
+
+Generalised coordinates: ``radial`` functions for ``n = 0`` and twice as many
+(cos and sin) for each ``n = 1..diameters``, five spindle DOFs, ``plate_modes``
+baseplate functions.  The largest cost is the dense state-space eigenproblem of
+size ``2 ndof`` (complex, ``numpy.linalg.eig`` keeps several copies): counted as
+eight complex ``(2 ndof)^2`` arrays, treating the system as one coupled group
+(an upper bound: the assembly splits it into decoupled groups).
+
+Example
+-------
+>>> from diskxval import load_case
+>>> estimate(load_case("paper"), "full")["dofs"]     # 8 x 9 disk + 5 spindle + 60 plate
+137
+"""
+from __future__ import annotations
+
+from diskxval.limits import refuse_if_too_big
+
+ARRAYS, BYTES_COMPLEX, BYTES_BASE = 8, 16, 100e6
+
+
+def estimate(case, system: str) -> dict:
+    """Estimated DOFs and peak memory of the reduced model of ``system``.
+
+    Parameters
+    ----------
+    case : diskxval.Case
+    system : str
+
+    Returns
+    -------
+    dict
+        ``dofs`` (exact count) and ``memory`` [bytes] (upper estimate).
+    """
+    st = case.reduced
+    dofs = 0
+    if system in ("disk", "rotor", "full"):
+        dofs += st.radial * (2 * st.diameters + 1)
+    if system in ("rotor", "full"):
+        dofs += 5
+    if system in ("base", "full"):
+        dofs += st.plate_modes
+    return {"dofs": dofs, "memory": BYTES_BASE + ARRAYS * BYTES_COMPLEX * (2 * dofs) ** 2}
+
+
+def check_size(case, system: str) -> dict:
+    """Refuse (``CaseError``, exit 2) a reduced model too large for the limit, before assembly.
+
+    Parameters
+    ----------
+    case : diskxval.Case
+    system : str
+
+    Returns
+    -------
+    dict
+        The estimate (:func:`estimate`).
+    """
+    est = estimate(case, system)
+    st = case.reduced
+    what = (f"reduced.diameters = {st.diameters}, reduced.radial = {st.radial}, "
+            f"reduced.plate_modes = {st.plate_modes} (system {system})")
+    refuse_if_too_big("reduced", "reduced.max_dofs", est["dofs"], est["memory"], st.max_dofs, what)
+    return est
