@@ -15,7 +15,7 @@ import json
 import sys
 from pathlib import Path
 
-from diskxval.case import CaseError, load_case
+from diskxval.case import CaseError
 from diskxval.errors import NumericalError
 
 
@@ -82,14 +82,15 @@ def _sweep_section(case_arg):
 
 
 def cmd_sweep(args) -> int:
+    from diskxval.io import check_out_dir
+    from workflows.cli import _case, _out_dir
     from .engine import run_sweep
-    out = Path(args.out) if args.out else None
-    if out is not None and out.exists() and not out.is_dir():
-        raise CaseError(f"--out = {str(out)!r}: is an existing file, expected a folder")
-    case = load_case(args.case, args.overrides)
+    if args.out is not None:
+        check_out_dir(args.out)  # an existing file, or an unwritable place: refused before anything loads
+    case = _case(args)
     definition, system = _definition(args, _sweep_section(args.case))
     system = args.system  # every embedded sweep is of the full system, the default
-    out = out or Path("reports") / case.name / "sweep"
+    out = _out_dir(args, case, "sweep")
     zstore = out / "sweep.zarr"
     if zstore.exists() and not (zstore / "zarr.json").exists():
         raise CaseError(f"--out = {str(out)!r}: holds a sweep.zarr that is not a diskxval sweep store; "

@@ -23,6 +23,7 @@ import math
 import os
 import sys
 import time
+from contextlib import ExitStack
 from pathlib import Path
 
 import diskxval
@@ -203,19 +204,28 @@ def run_sweep(case, definition, system: str = "full", *, out=None, n_modes: int 
 
 def _run_dask(todo, system, n_modes, fmax, workers, scheduler, finished):
     """Submit one task per point and store each as it completes (any order)."""
+    import dask
     from dask.distributed import Client, LocalCluster, as_completed
-    cluster = None
-    if scheduler is not None:
-        try:
-            client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError) as exc:
-            raise CaseError(f"--scheduler = {scheduler!r}: no Dask scheduler answers there ({exc})") from None
-    else:
-        n = default_workers() if workers is None else workers
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               silence_logs=logging.ERROR)
-        client = Client(cluster)
-    try:
+    with ExitStack() as stack:
+        if scheduler is not None:
+            try:
+                client = stack.enter_context(Client(scheduler, timeout="10s"))
+            except (OSError, TimeoutError) as exc:
+                raise CaseError(f"--scheduler = {scheduler!r}: no Dask scheduler answers there ({exc})") from None
+        else:
+            n = default_workers() if workers is None else workers
+            # Dask starts workers with OPENBLAS/OMP/MKL_NUM_THREADS=1; OpenBLAS initialised that way rounds
+            # differently (1e-14) from this process, which goes single-threaded at run time
+            # (diskxval.threads). Workers inherit this process's environment instead, so a LocalCluster run
+            # is identical to the serial one; each task still runs BLAS on one thread.
+            env = {k: v for k, v in dask.config.get("distributed.nanny.pre-spawn-environ").items()
+                   if not k.endswith("_NUM_THREADS")}
+            stack.enter_context(dask.config.set({"distributed.nanny.pre-spawn-environ": env}))
+            # loopback only, any free port for its status page (8787 may be taken by another cluster)
+            cluster = stack.enter_context(LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                                       host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                                       silence_logs=logging.ERROR))
+            client = stack.enter_context(Client(cluster))
         futures, where = [], {}
         for p, c, key in todo:
             fut = client.submit(solve_point, c, system, p.speed_rpm, p.fe, n_modes, fmax, key=f"diskxval-{key}",
@@ -230,7 +240,3 @@ def _run_dask(todo, system, n_modes, fmax, workers, scheduler, finished):
             else:
                 rec = fut.result()
             finished(p, key, rec)
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
