@@ -1,0 +1,153 @@
+"""``diskxval correlate``: a modal test beside both models -- tables, MAC plots, the report section.
+
+The test file (UFF or CSV, geometry TOML beside it) is read and mapped first, so a bad file stops the
+command (exit 2) before any model is built or any file written.  Then both models are solved at the
+test's speed and paired with the test on its DOFs (:mod:`measured.correlation`).  Written into
+``--out`` (default ``reports/<case>/correlate/``), each file atomically: ``correlate.json`` (what
+``--json`` prints), ``correlate.md`` (the report section), ``correlate.txt``, ``mac_reduced.png``,
+``mac_fem.png`` and ``automac_test.png``.
+
+Example
+-------
+>>> from workflows.cli import main
+>>> from measured import SYNTHETIC
+>>> import tempfile
+>>> main(["correlate", "--test", str(SYNTHETIC), "--system", "full", "--set", "fem.element=morley",
+...       "--set", "fem.mesh_size=4e-3", "--out", tempfile.mkdtemp(), "--quiet", "--json"])  # doctest: +ELLIPSIS
+{...
+0
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from diskxval.io import OwnedFolder, atomic_path, atomic_write_text, check_out_dir
+from diskxval.progress import Progress
+
+MODELS = ("reduced", "fem")
+
+
+def _plot_mac(mac, f_rows, f_cols, title, xlabel, ylabel, path) -> Path:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(1.2 + 0.42 * len(f_cols), 1.2 + 0.42 * len(f_rows)), dpi=110)
+    im = ax.imshow(mac, vmin=0, vmax=1, cmap="viridis", origin="upper")
+    ax.set_xticks(range(len(f_cols)), [f"{f:.0f}" for f in f_cols], rotation=90, fontsize=7)
+    ax.set_yticks(range(len(f_rows)), [f"{f:.0f}" for f in f_rows], fontsize=7)
+    for i in range(mac.shape[0]):
+        for j in range(mac.shape[1]):
+            if mac[i, j] >= 0.1:
+                ax.text(j, i, f"{mac[i, j]:.2f}", ha="center", va="center", fontsize=5,
+                        color="black" if mac[i, j] > 0.6 else "white")
+    ax.set_xlabel(xlabel, fontsize=8)
+    ax.set_ylabel(ylabel, fontsize=8)
+    ax.set_title(title, fontsize=8)
+    fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, metadata={"Software": None})
+    plt.close(fig)
+    return Path(path)
+
+
+def write_outputs(cor, out: Path) -> list:
+    """Write JSON, the report section, the text table and the MAC plots; return the paths."""
+    out = Path(out)
+    data = cor.to_dict()
+    paths = [atomic_write_text(out / "correlate.json", json.dumps(data, indent=2) + "\n"),
+             atomic_write_text(out / "correlate.txt", cor.table("text") + "\n")]
+    t = cor.test.modes
+    ft = t.frequency_hz
+    for name, cmp in cor.comparisons.items():
+        fm = cmp.modes_b.frequency_hz
+        cols = np.flatnonzero(fm <= 1.25 * ft.max())          # the model's modes in and near the test band
+        paths.append(_plot_mac(cmp.mac[:, cols], ft, fm[cols], f"cross-MAC test vs {name} (test DOFs)",
+                               f"{name} [Hz]", "test [Hz]", out / f"mac_{name}.png"))
+    paths.append(_plot_mac(cor.automac, ft, ft, "test AutoMAC", "test [Hz]", "test [Hz]", out / "automac_test.png"))
+    s = data["test"]
+    lines = [f"## Test-analysis correlation: {Path(s['file']).name}", "",
+             f"Test `{s['file']}` ({s['format']}, {s['units']}): {s['nodes']} nodes, {s['dofs']} DOFs on system "
+             f"{data['system']} (disk {s['dofs_by_part']['disk']}, baseplate {s['dofs_by_part']['base']}, "
+             f"spindle {s['dofs_by_part']['spindle']}), {len(s['modes'])} modes, {data['speed_rpm']:g} rpm. "
+             f"Paired on the test DOFs ({cor.test.grid.weighting} weights) with the case's gates "
+             f"(MAC >= {next(iter(cor.comparisons.values())).settings['mac_floor']:g}).", ""]
+    if s["unmapped_points"] or s["off_system_points"]:
+        lines += [f"Points left out: on no part {s['unmapped_points'] or 'none'}; on parts outside the system "
+                  f"{s['off_system_points'] or 'none'}.", ""]
+    lines += [cor.table("md"), ""]
+    for name in cor.comparisons:
+        d = data[name]
+        miss = [f"{u['label']} at {u['frequency_hz']:.1f} Hz ({u['side']} #{u['index']})" for u in d["unpaired"]]
+        lines.append(f"- {name}: {d['summary']['n_pairs']} pairs, largest |error| "
+                     f"{_fmt(d['summary']['max_abs_error_pct'], '.2f')} %, lowest MAC {_fmt(d['summary']['min_mac'], '.3f')}; "
+                     f"unpaired: {'; '.join(miss) or 'none'}.")
+    lines += [f"- Test AutoMAC: largest off-diagonal {data['automac_max_offdiag']:.3f} (near 1: these sensors "
+              "cannot tell two modes apart).", ""]
+    lines += [f"![cross-MAC {n}](mac_{n}.png)" for n in cor.comparisons] + ["![test AutoMAC](automac_test.png)", ""]
+    paths.insert(1, atomic_write_text(out / "correlate.md", "\n".join(lines)))
+    return paths
+
+
+def _fmt(v, f):
+    return "-" if v is None else format(v, f)
+
+
+def run_correlate(case, system: str, test_path, geometry=None, weighting: str = "unit", models=MODELS,
+                  progress: Progress | None = None):
+    """Load the test, solve the models at its speed and correlate; returns a :class:`Correlation`."""
+    from compare.models import build_model
+    from measured.correlation import correlate
+    from measured.source import load_test
+    progress = progress or Progress(True)
+    test = load_test(test_path, case, system, geometry, weighting)
+    case.omega(test.modes.speed_rpm)
+    solved = {}
+    for name in models:
+        with progress.step(f"{name} {system}: build and solve at {test.modes.speed_rpm:g} rpm"):
+            solved[name] = build_model(case, system, name, progress).solve(test.modes.speed_rpm)
+    return correlate(test, solved, case)
+
+
+def cmd_correlate(args) -> int:
+    from .cli import _case
+    case = _case(args)
+    out = check_out_dir(args.out if args.out is not None else Path("reports") / case.name / "correlate")
+    cor = run_correlate(case, args.system, args.test, args.geometry, args.weighting, progress=Progress(args.quiet))
+    s = cor.test.summary()
+    if s["unmapped_points"]:
+        print(f"diskxval: warning: {args.test}: points on no part of the case were left out: "
+              f"{', '.join(map(str, s['unmapped_points']))}", file=sys.stderr)
+    if s["off_system_points"]:
+        print(f"diskxval: warning: {args.test}: points on parts outside system {args.system} were left out: "
+              f"{', '.join(map(str, s['off_system_points']))}", file=sys.stderr)
+    with OwnedFolder(out, "correlate") as own:   # replaces only this command's own earlier files
+        write_outputs(cor, own.stage)
+        paths = own.publish()
+    if args.json:
+        print(json.dumps(cor.to_dict(), indent=2))
+    else:
+        print(cor.table("text"))
+        for name in cor.comparisons:
+            for u in cor.model_dict(name)["unpaired"]:
+                print(f"unpaired ({name}, {u['side']} #{u['index']}, {u['frequency_hz']:.1f} Hz {u['label']}): "
+                      f"{u['reason']}")
+    for p in paths:
+        print(f"wrote {p}", file=sys.stderr if args.json else sys.stdout)
+    return 0
+
+
+def register(sub, common) -> None:
+    """Add ``correlate`` to the CLI."""
+    p = sub.add_parser("correlate", help="correlate a modal test (UFF/CSV) with both models: MAC, errors, AutoMAC")
+    common(p)
+    p.add_argument("--test", required=True, metavar="FILE", help="UFF (.uff/.unv) or CSV modal test")
+    p.add_argument("--geometry", default=None, metavar="TOML", help="geometry TOML (default <test stem>.toml beside it)")
+    p.add_argument("--weighting", default="unit", choices=("unit", "mass"), help="sensor weights in the MAC")
+    p.add_argument("--out", default=None, help="output folder (default reports/<case>/correlate)")
+    p.add_argument("--json", action="store_true", help="print the JSON result")
+    p.set_defaults(func=cmd_correlate)

@@ -1,0 +1,224 @@
+"""``diskxval export``: a model's modes at test points as UFF 15 + 55 or CSV, for modal-test software.
+
+Points: ``--points FILE`` (a CSV ``point,x,y,z[,direction]`` in metres unless it has a
+``# length_unit = mm`` line, or a UFF/CSV test file whose geometry TOML places it), else the default
+set of :func:`measured.planning.default_points` (24 disk + 12 plate points).  ``--sensors N`` first picks
+the N best of the candidates (``--points`` or :func:`measured.planning.candidate_points`) for the lowest
+``--modes`` modes by effective independence and reports their AutoMAC.
+
+Example
+-------
+>>> from workflows.cli import main
+>>> import tempfile, os
+>>> out = os.path.join(tempfile.mkdtemp(), "disk.csv")
+>>> main(["export", "--model", "reduced", "--system", "disk", "--format", "csv", "--out", out, "--quiet"])
+... # doctest: +ELLIPSIS
+wrote ...disk.csv: 24 points, 20 reduced modes (system disk, 0 rpm, m)
+0
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from diskxval.case import CaseError
+from diskxval.io import check_out_file
+from diskxval.progress import Progress
+
+FORMATS = ("uff", "csv")
+UNITS = ("m", "mm", "cm", "in", "ft")
+
+
+def read_points(path, case, system):
+    """Node ids, model-frame coordinates [m] and directions of a points file (CSV or a test file)."""
+    from measured.data import parse_direction
+    from measured.geometry import find_geometry, transform
+    from measured.source import UFF_SUFFIXES, read_test
+    from measured.units import length_factor
+    path = Path(path)
+    if not path.is_file():
+        raise CaseError(f"--points {path}: no such file")
+    if path.suffix.lower() in UFF_SUFFIXES:
+        geom = find_geometry(path)
+        data = read_test(path, geom)
+        R, t, _ = transform(case, data.node_ids, data.coords, geom, str(path))
+        dirs = np.tile([0.0, 0.0, 1.0], (len(data.node_ids), 1))
+        return data.node_ids, data.coords @ R.T + t, dirs
+    lines = path.read_text(errors="replace").splitlines()
+    unit = next((ln.split("=", 1)[1].strip() for ln in lines if ln.strip().startswith("#") and "length_unit" in ln
+                 and "=" in ln), "m")
+    f = length_factor(unit, f"{path}: length_unit")
+    rows = list(csv.DictReader(io.StringIO("\n".join(ln for ln in lines if not ln.lstrip().startswith("#")))))
+    head = {h.strip().lower() for h in (rows[0].keys() if rows else [])}
+    missing = [c for c in ("point", "x", "y", "z") if c not in head]
+    if missing:
+        raise CaseError(f"{path}: missing columns {', '.join(missing)}; expected point,x,y,z[,direction]")
+    seen, ids, xyz, dirs = set(), [], [], []
+    for n, row in enumerate(rows, start=2):
+        row = {k.strip().lower(): (v or "").strip() for k, v in row.items() if k}
+        try:
+            pid = int(float(row["point"]))
+            p = [float(row[c]) / f for c in ("x", "y", "z")]
+        except ValueError:
+            raise CaseError(f"{path}: line {n}: point, x, y, z must be numbers") from None
+        if not np.all(np.isfinite(p)):
+            raise CaseError(f"{path}: line {n}: coordinates must be finite")
+        if pid in seen:      # several directions of one point: the points file lists positions once each
+            continue
+        seen.add(pid)
+        ids.append(pid)
+        xyz.append(p)
+        dirs.append(parse_direction(row.get("direction") or "+z", f"{path}: line {n}: direction"))
+    if not ids:
+        raise CaseError(f"{path}: no points")
+    return np.array(ids, int), np.array(xyz, float), np.array(dirs, float)
+
+
+def choose_sensors(modes, case, ids, xyz, n_sensors: int, k: int):
+    """Effective-independence choice of ``n_sensors`` of the points for the lowest ``k`` modes.
+
+    Returns
+    -------
+    keep : ndarray of int
+        Rows of ``ids`` chosen.
+    automac : ndarray (k, k)
+        AutoMAC of the ``k`` modes on the chosen sensors.
+    """
+    from compare.mac import automac
+    from measured.planning import effective_independence, model_data
+    data, _ = model_data(modes.select(np.arange(k)), case, ids, xyz)
+    keep_rows = effective_independence(data.shapes, n_sensors)
+    chosen = set(data.node_ids[keep_rows].tolist())
+    keep = np.array([i for i, n in enumerate(ids) if int(n) in chosen], int)
+    return keep, automac(data.shapes[keep_rows])
+
+
+def run_export(case, model: str, system: str, speed: float, fmt: str, out, points=None, units: str = "m",
+               n_modes: int | None = None, sensors: int | None = None, progress: Progress | None = None) -> dict:
+    """Solve one model and write its lowest modes at the points; returns a JSON-able summary.
+
+    Parameters
+    ----------
+    case : Case
+    model, system : str
+    speed : float
+        Spin speed [rpm].
+    fmt : str
+        ``"uff"`` or ``"csv"``.
+    out : path
+    points : path, optional
+        Points file; default points otherwise.
+    units : str
+        Length unit written.
+    n_modes : int, optional
+        Lowest modes written (default ``case.fem.n_modes``, at most all computed).
+    sensors : int, optional
+        Choose this many points by effective independence first.
+    progress : Progress, optional
+
+    Returns
+    -------
+    dict
+    """
+    from compare.models import build_model
+    from measured.csvio import write_csv
+    from measured.planning import candidate_points, default_points, model_data
+    from measured.uff import quantise, write_uff
+    progress = progress or Progress(True)
+    case.check_system(system)
+    case.omega(speed)
+    if fmt not in FORMATS:
+        raise CaseError(f"--format {fmt!r}: expected one of {', '.join(FORMATS)}")
+    suffixes = {"uff": (".uff", ".unv", ".uf"), "csv": (".csv",)}[fmt]
+    suffix = Path(out).suffix.lower()
+    out = check_out_file(out, "--out", suffix if suffix in suffixes else suffixes[0])
+    if points is not None:
+        ids, xyz, dirs = read_points(points, case, system)
+    else:
+        ids, xyz = (candidate_points if sensors else default_points)(case, system)
+        dirs = np.tile([0.0, 0.0, 1.0], (len(ids), 1))
+    if n_modes is not None and n_modes < 1:
+        raise CaseError(f"--modes {n_modes}: expected >= 1")
+    with progress.step(f"{model} {system}: build and solve"):
+        modes = build_model(case, system, model, progress).solve(speed)
+    k = min(len(modes), n_modes or case.fem.n_modes)
+    modes = modes.select(np.arange(k))
+    result = {"model": model, "system": system, "speed_rpm": speed, "modes": k, "format": fmt, "units": units}
+    if sensors:
+        keep, am = choose_sensors(modes, case, ids, xyz, sensors, k)
+        ids, xyz, dirs = ids[keep], xyz[keep], dirs[keep]
+        result["sensors"] = [int(i) for i in ids]
+        result["automac_max_offdiag"] = float((am - np.diag(np.diag(am))).max(initial=0.0))
+    if fmt == "uff":
+        xyz = quantise(xyz, units)   # the shapes must belong to the coordinates as the file stores them
+    pieces = []
+    for d in np.unique(dirs, axis=0):  # one direction per point: evaluate each direction's points together
+        sel = np.all(dirs == d, axis=1)
+        pieces.append(model_data(modes, case, ids[sel], xyz[sel], d, source=f"{model} model"))
+    data = _merge([p[0] for p in pieces])
+    result["dropped_points"] = sorted(i for p in pieces for i in p[1])
+    result["points"] = int(len(data.node_ids))
+    header = {"model_name": f"diskxval {case.name} {model}", "description": f"system {system}, {speed:g} rpm"}
+    if fmt == "uff":
+        write_uff(out, data, units=units, header=header)
+    else:
+        write_csv(out, data, units=units, comment=f"diskxval export: case {case.name}, {model} model, "
+                                                  f"system {system}, {speed:g} rpm")
+    result["out"] = str(out)
+    return result
+
+
+def _merge(parts):
+    """One MeasuredData from per-direction pieces (same modes), points in id order."""
+    from measured.data import MeasuredData
+    if len(parts) == 1:
+        return parts[0]
+    ids = np.concatenate([p.node_ids for p in parts])
+    order = np.argsort(ids, kind="stable")
+    cat = lambda name: np.concatenate([getattr(p, name) for p in parts])[order]  # noqa: E731
+    p0 = parts[0]
+    return MeasuredData(p0.source, ids[order], cat("coords"), np.arange(len(ids)), cat("dof_dir"),
+                        np.vstack([p.shapes for p in parts])[order], p0.frequency_hz, p0.damping, p0.mode_ids,
+                        p0.info)
+
+
+def cmd_export(args) -> int:
+    from .cli import _case
+    case = _case(args)
+    res = run_export(case, args.model, args.system, args.speed, args.format, args.out, args.points, args.units,
+                     args.modes, args.sensors, Progress(args.quiet))
+    if res["dropped_points"]:
+        print(f"diskxval: warning: points on no part of system {args.system} were left out: "
+              f"{', '.join(map(str, res['dropped_points']))}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(res, indent=2))
+    else:
+        print(f"wrote {res['out']}: {res['points']} points, {res['modes']} {args.model} modes "
+              f"(system {args.system}, {args.speed:g} rpm, {args.units})")
+        if "sensors" in res:
+            print(f"effective-independence sensors ({len(res['sensors'])}): {', '.join(map(str, res['sensors']))}; "
+                  f"AutoMAC max off-diagonal {res['automac_max_offdiag']:.3f}")
+    return 0
+
+
+def register(sub, common) -> None:
+    """Add ``export`` to the CLI."""
+    p = sub.add_parser("export", help="a model's modes at test points as UFF 15 + 55 or CSV (pre-test planning)")
+    common(p)
+    p.add_argument("--model", required=True, choices=("reduced", "fem"))
+    p.add_argument("--speed", type=float, default=0.0, help="spin speed [rpm]")
+    p.add_argument("--points", default=None, metavar="FILE",
+                   help="points CSV (point,x,y,z[,direction], metres) or a test file; default 24 disk + 12 plate points")
+    p.add_argument("--format", required=True, choices=FORMATS)
+    p.add_argument("--out", required=True, metavar="FILE")
+    p.add_argument("--units", default="m", choices=UNITS, help="length unit written (default m)")
+    p.add_argument("--modes", type=int, default=None, help="lowest modes written (default fem.n_modes)")
+    p.add_argument("--sensors", type=int, default=None, metavar="N",
+                   help="choose N of the points by effective independence for the written modes")
+    p.add_argument("--json", action="store_true", help="print a JSON summary")
+    p.set_defaults(func=cmd_export)
