@@ -127,7 +127,7 @@ def _mode(path: str, k: int, s: dict):
         lam = complex(s["eig"])
         if not np.isfinite(lam) or lam.imag <= 0:
             raise CaseError(f"{where}: mode {mode} eigenvalue {lam!r}: expected Im(lambda) > 0 [rad/s]")
-        f, zeta = lam.imag / (2 * np.pi), -lam.real / abs(lam)
+        f, zeta = lam.imag / (2 * np.pi), -lam.real / abs(lam) + 0.0
     vec = np.column_stack([np.asarray(s[c]) for c in ("r1", "r2", "r3")])
     return mode, f, zeta, np.asarray(s["node_nums"], int), vec
 
@@ -241,7 +241,7 @@ def write_uff(path, data: MeasuredData, units: str = "m", header: dict | None = 
             w = 2 * np.pi * data.frequency_hz[j]
             z = data.damping[j]
             mag = w / np.sqrt(1 - z * z)           # |lambda| from the damped frequency and the ratio
-            s.update(analysis_type=3, eig=complex(-z * mag, w))
+            s.update(analysis_type=3, eig=complex(-z * mag + 0.0, w))   # + 0.0: no '-0.00000e+00'
         else:
             s.update(analysis_type=2, freq=float(data.frequency_hz[j]), modal_m=0.0,
                      modal_damp_vis=float(data.damping[j]), modal_damp_his=0.0)
