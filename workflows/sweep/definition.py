@@ -126,7 +126,7 @@ def parse_param(text: str) -> Param:
         vals = [_num(v, key) for v in spec.split(",") if v.strip()]
         if not vals:
             raise CaseError(f"--param {key}={spec}: no values")
-    vals = tuple(float(v) for v in vals)
+    vals = tuple(float(f"{float(v):.15g}") for v in vals)  # 0.0006, not linspace's 0.0006000000000000001
     if len(set(vals)) != len(vals):
         raise CaseError(f"--param {key}={spec}: repeated values")
     return Param(key, spec, values=vals)
