@@ -153,7 +153,7 @@ class ReducedSettings:
     # defaults = the converged settings of the embedded paper case (docs/cases.md), not the paper-fit reading
     diameters: int = _f(4, 0, 30, kind=int, doc="nodal diameters n = 0..N")
     radial: int = _f(8, 1, 40, kind=int, doc="radial functions per n (1 = paper's R_n)")
-    plate_modes: int = _f(60, 1, 900, kind=int, doc="baseplate assumed modes")
+    plate_modes: int = _f(40, 1, 900, kind=int, doc="baseplate assumed modes (plate DOFs)")
     plate_basis: str = _f("legendre", kind=str, choices=("legendre", "beam"),
                           doc="baseplate basis: Legendre products + static foot shapes, or beam-function products")
     max_dofs: int = _f(0, 0, None, kind=int, doc="refuse a model above this many DOFs; 0 = from this machine's memory")

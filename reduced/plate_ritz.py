@@ -21,12 +21,19 @@ rules with enough points to be exact for the polynomial integrands.
   as the beam-function basis, :mod:`reduced.baseplate`), and
 * three *static correction* (attachment) shapes: the plate's static deflection under the
   generalised loads of the foot patch, i.e. the loads conjugate to the foot averages
-  ``w, w_x, w_y`` the joint acts on (docs/physics.md), computed in a rich product space of
-  ``RICH`` products (which contains the kept ones), made orthogonal to the kept products
-  and orthonormalised (mass = identity: plain Gram-Schmidt, done twice).  They carry the
-  local flexibility under the foot that a global modal basis reaches only with many
-  functions.  Rigid-body products (free plates) are removed from the loads first
-  (inertia relief), so the shapes are defined for every edge combination.
+  ``w, w_x, w_y`` the joint acts on (docs/physics.md).  They carry the local flexibility
+  under the foot that a global modal basis reaches only with hundreds of functions.
+
+The patch loads are a pressure and line forces on the patch edges, so the static shapes have
+kinks (jumps of the third derivative) along those lines, which global polynomials resolve only
+algebraically.  They are therefore solved in a *rich* space: products of 1-D functions that
+add, to the polynomials, a C1 piecewise space of degree ``PIECE_DEGREE`` with knots at the
+patch edges (:mod:`reduced.c1_space`; its part orthogonal to the polynomials is orthonormalised
+from the eigen-decomposition of its residual Gram matrix, so the rich mass matrix is the
+identity).  The shapes are then made M-orthogonal to the kept products and to each other
+(Gram-Schmidt, twice), so ``M_B`` is ``rho h La Lb`` times the identity to round-off.
+Rigid-body products (free plates) are removed from the loads first (inertia relief), so the
+shapes exist for every edge combination.  ``plate_modes <= 3``: products only.
 
 Example
 -------
@@ -40,16 +47,17 @@ Example
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 from scipy.special import gammaln
 
+from .c1_space import C1Space
 from .polynomials import gauss_legendre, jacobi_with_derivatives
 
 _ORDER = {"F": 0, "S": 1, "C": 2}   #: derivatives that vanish at an edge (w; w and w_n)
-RICH = 900                           #: products of the space the static corrections are solved in
+RICH = 3600                          #: most products of the space the static corrections are solved in
+PIECE_DEGREE = 10                    #: polynomial degree per element of that space's C1 1-D functions
 N_STATIC = 3                         #: static correction shapes (foot loads on w, w_x, w_y)
 
 
@@ -107,18 +115,6 @@ def legendre_functions(left: str, right: str, count: int, s, order: int = 0) -> 
     return _norms(count, al, be)[:, None] * out
 
 
-@lru_cache(maxsize=32)
-def _one_d(left: str, right: str, count: int, L: float):
-    """1-D integrals over [0, L]: ``int X X``, ``int X' X'``, ``int X'' X''``, ``int X'' X`` (Gauss, exact)."""
-    s, w = gauss_legendre(0.0, 1.0, count + 6)   # integrands are polynomials of degree <= 2 count + 6
-    V = [legendre_functions(left, right, count, s, o) for o in range(3)]
-    A0 = (V[0] * w) @ V[0].T * L
-    A1 = (V[1] * w) @ V[1].T / L
-    A2 = (V[2] * w) @ V[2].T / L**3
-    A20 = (V[2] * w) @ V[0].T / L
-    return A0, A1, A2, A20
-
-
 def _ranked_pairs(Ax, Ay, D, nu, rho_h, count):
     """The ``count`` products of lowest single-product Rayleigh quotient, ties by (i, j)."""
     nx, ny = Ax[0].shape[0], Ay[0].shape[0]
@@ -142,18 +138,77 @@ def _product_matrices(Ax, Ay, pi, pj, D, nu, rho_h):
     return 0.5 * (M + M.T), 0.5 * (K + K.T)
 
 
+class Family1D:
+    """1-D functions on ``[0, 1]``: the global Legendre ``X_0 .. X_{n-1}``, then ``Z_1 .. Z_m``.
+
+    ``Z`` is an orthonormal basis of the part of a C1 piecewise space (:class:`reduced.c1_space.C1Space`,
+    knots at the foot edges) that polynomials miss: ``Z = E^T (P - C X)``, ``P`` the piecewise
+    functions, ``C`` their projections on the ``q`` polynomials the two spaces share
+    (``X_0 .. X_{q-1}``, ``q = degree + 1 -`` number of end conditions), done twice.  The ``m``
+    directions are the largest eigenvectors of the residual Gram matrix; the other ``q`` vanish to
+    round-off (checked).  ``rich`` indexes the orthonormal set ``X_0 .. X_{q-1}, Z`` (the space the
+    static shapes are solved in); ``X_q .. X_{n-1}`` serve the kept products only.
+    """
+
+    def __init__(self, left, right, n, pieces=None):
+        self.left, self.right, self.n = left, right, n
+        self.space, self.E, self.C = pieces, None, None
+        if pieces is None:
+            self.size, self.rich = n, np.arange(n)
+            return
+        q = pieces.degree + 1 - _ORDER[left] - _ORDER[right]
+        if n < q:
+            raise ValueError(f"n = {n}: the global functions must hold the C1 space's {q} polynomials")
+        s, w = pieces.rule(pieces.degree + 2)   # exact for products of the piecewise functions
+        X = legendre_functions(left, right, q, s)
+        P = pieces(s)
+        C = (P * w) @ X.T
+        R = P - C @ X
+        C2 = (R * w) @ X.T
+        R -= C2 @ X
+        C += C2
+        lam, V = np.linalg.eigh((R * w) @ R.T)
+        m = pieces.size - q
+        if m <= 0 or lam[-m] <= 1e8 * max(abs(lam[:-m]).max(), 1e-300):
+            raise ValueError(f"C1 space: no clean complement (m = {m}, eigenvalue {lam[-m]:.3g} "
+                             f"vs round-off {abs(lam[:-m]).max():.3g})")
+        self.E, self.C, self.q = V[:, -m:] / np.sqrt(lam[-m:]), C, q
+        self.size = n + m
+        self.rich = np.concatenate([np.arange(q), n + np.arange(m)])
+
+    def __call__(self, s, order: int = 0) -> np.ndarray:
+        """``d^order/ds^order`` of every function at ``s``, shape (size, len(s))."""
+        X = legendre_functions(self.left, self.right, self.n, s, order)
+        if self.space is None:
+            return X
+        Z = self.E.T @ (self.space(s, order) - self.C @ X[:self.q])
+        return np.vstack([X, Z])
+
+    def matrices(self, L: float):
+        """``int F F``, ``int F' F'``, ``int F'' F''``, ``int F'' F`` over ``[0, L]`` (exact Gauss)."""
+        deg = self.n + 3
+        if self.space is None:
+            s, w = gauss_legendre(0.0, 1.0, deg + 2)
+        else:
+            s, w = self.space.rule(max(self.space.degree, deg) + 2)
+        V = [self(s, o) for o in range(3)]
+        A = [(V[0] * w) @ V[0].T * L, (V[1] * w) @ V[1].T / L, (V[2] * w) @ V[2].T / L**3,
+             (V[2] * w) @ V[0].T / L]
+        return tuple(0.5 * (a + a.T) if k < 3 else a for k, a in enumerate(A))
+
+
 @dataclass
 class LegendrePlateBasis:
     """``P - 3`` Legendre products and 3 static foot corrections, as rich-space coefficients ``T``."""
     plate: object
-    nx: int                 #: 1-D functions in x of the rich space
-    ny: int
+    fx: Family1D            #: 1-D functions in x of the rich space
+    fy: Family1D
     pi: np.ndarray          #: rich products (x index, y index)
     pj: np.ndarray
-    T: np.ndarray           #: (RICH, size) coefficients of the kept functions in the rich products
+    T: np.ndarray           #: (rich, size) coefficients of the plate functions in the rich products
     names: list
-    M: np.ndarray
-    K: np.ndarray
+    M: np.ndarray = None
+    K: np.ndarray = None
 
     @property
     def size(self) -> int:
@@ -161,9 +216,9 @@ class LegendrePlateBasis:
         return self.T.shape[1]
 
     def _factors(self, x, y, dx, dy):
-        p, e = self.plate, self.plate.edges
-        X = legendre_functions(e[0], e[2], self.nx, np.asarray(x, float).ravel() / p.La, dx) / p.La**dx
-        Y = legendre_functions(e[1], e[3], self.ny, np.asarray(y, float).ravel() / p.Lb, dy) / p.Lb**dy
+        p = self.plate
+        X = self.fx(np.asarray(x, float).ravel() / p.La, dx) / p.La**dx
+        Y = self.fy(np.asarray(y, float).ravel() / p.Lb, dy) / p.Lb**dy
         return X, Y
 
     def evaluate(self, x, y, dx: int = 0, dy: int = 0) -> np.ndarray:
@@ -177,7 +232,7 @@ class LegendrePlateBasis:
 
 
 def _patch_rows(basis, xc, yc, side, npts):
-    """Foot averages of ``w, w_x, w_y`` of every rich product, shape (3, RICH) (separable 1-D Gauss)."""
+    """Foot averages of ``w, w_x, w_y`` of every rich product, shape (3, rich) (separable 1-D Gauss)."""
     if side > 0:
         xs, wt = gauss_legendre(xc - 0.5 * side, xc + 0.5 * side, npts)
         ys = yc - xc + xs
@@ -190,6 +245,16 @@ def _patch_rows(basis, xc, yc, side, npts):
     return np.vstack([X0[pi] * Y0[pj], X1[pi] * Y0[pj], X0[pi] * Y1[pj]])
 
 
+def _knots(centre: float, side: float, L: float) -> np.ndarray:
+    """Knots ``0, foot edges (or the foot point), 1`` in ``s = x / L``, closer than 1e-6 merged."""
+    inner = [(centre - 0.5 * side) / L, (centre + 0.5 * side) / L] if side > 0 else [centre / L]
+    out = [0.0]
+    for k in inner:
+        if 1e-6 < k < 1 - 1e-6 and k - out[-1] > 1e-6:
+            out.append(k)
+    return np.array(out + [1.0])
+
+
 def build_legendre_plate(plate, count: int, joint, rich: int = RICH) -> LegendrePlateBasis:
     """Kept Legendre products plus static foot corrections, with ``M_B``, ``K_B``.
 
@@ -200,9 +265,9 @@ def build_legendre_plate(plate, count: int, joint, rich: int = RICH) -> Legendre
         Plate DOFs (``case.reduced.plate_modes``); ``count - 3`` products and 3 static shapes
         (all products when ``count <= 3``).
     joint : diskxval.case.Joint
-        Foot position and size (the static loads).
+        Foot position and size (the static loads and the knots of the rich space).
     rich : int
-        Products of the space the static shapes are solved in (must exceed ``count``).
+        Products of the space the static shapes are solved in.
 
     Returns
     -------
@@ -211,51 +276,64 @@ def build_legendre_plate(plate, count: int, joint, rich: int = RICH) -> Legendre
     e = plate.edges
     D, nu, rho_h = plate.D, plate.nu, plate.rho * plate.h
     nstat = N_STATIC if count > N_STATIC else 0
-    rich = max(rich, 4 * count)
-    n1 = int(np.ceil(np.sqrt(rich))) * 2 + 4   # 1-D functions: the ranked set never reaches the last one
+    nkeep = count - nstat
+    n1 = int(np.ceil(np.sqrt(count))) * 2 + 4   # 1-D functions: the ranked set never reaches the last one
     while True:
-        Ax = _one_d(e[0], e[2], n1, plate.La)
-        Ay = _one_d(e[1], e[3], n1, plate.Lb)
-        pi, pj = _ranked_pairs(Ax, Ay, D, nu, rho_h, rich)
-        if max(pi.max(), pj.max()) < n1 - 1:
+        gx, gy = Family1D(e[0], e[2], n1), Family1D(e[1], e[3], n1)
+        Ax, Ay = gx.matrices(plate.La), gy.matrices(plate.Lb)
+        ki, kj = _ranked_pairs(Ax, Ay, D, nu, rho_h, nkeep)
+        if max(ki.max(), kj.max()) < n1 - 1:
             break
         n1 += 8
-    nx, ny = int(pi.max()) + 1, int(pj.max()) + 1
-    Mr, Kr = _product_matrices(Ax, Ay, pi, pj, D, nu, rho_h)
-    nkeep = count - nstat
-    T = np.zeros((rich, count))
+    if not nstat:
+        pb = LegendrePlateBasis(plate, gx, gy, ki, kj, np.eye(nkeep), [f"L{i + 1},{j + 1}" for i, j in zip(ki, kj)])
+        pb.M, pb.K = _product_matrices(Ax, Ay, ki, kj, D, nu, rho_h)
+        return pb
+    fx, fy = (Family1D(left, right, max(int(kmax) + 1, PIECE_DEGREE + 1 - _ORDER[left] - _ORDER[right]),
+                       C1Space(_knots(centre, joint.foot, L), PIECE_DEGREE, left, right))
+              for left, right, centre, L, kmax in ((e[0], e[2], joint.xi, plate.La, ki.max()),
+                                                   (e[1], e[3], joint.zeta, plate.Lb, kj.max())))
+    Ax, Ay = fx.matrices(plate.La), fy.matrices(plate.Lb)
+    sub = lambda A, idx: tuple(a[np.ix_(idx, idx)] for a in A)
+    ri, rj = _ranked_pairs(sub(Ax, fx.rich), sub(Ay, fy.rich), D, nu, rho_h, min(rich, fx.rich.size * fy.rich.size))
+    pi = np.concatenate([ki, fx.rich[ri]])          # kept products, then the rich space's
+    pj = np.concatenate([kj, fy.rich[rj]])
+    Mu, Ku = _product_matrices(Ax, Ay, pi, pj, D, nu, rho_h)
+    T = np.zeros((pi.size, count))
     T[np.arange(nkeep), np.arange(nkeep)] = 1.0
-    names = [f"L{i + 1},{j + 1}" for i, j in zip(pi[:nkeep], pj[:nkeep])]
-    basis = LegendrePlateBasis(plate, nx, ny, pi, pj, T, names, None, None)
-    if nstat:
-        loads = _patch_rows(basis, joint.xi, joint.zeta, joint.foot, 16).T   # (rich, 3)
-        T[:, nkeep:] = _static_shapes(Kr, Mr, loads, nkeep)
-        names += ["static w", "static w_x", "static w_y"]
-    M = T.T @ Mr @ T
-    K = T.T @ Kr @ T
+    names = [f"L{i + 1},{j + 1}" for i, j in zip(ki, kj)] + ["static w", "static w_x", "static w_y"]
+    basis = LegendrePlateBasis(plate, fx, fy, pi, pj, T, names)
+    loads = _patch_rows(basis, joint.xi, joint.zeta, joint.foot, 16).T   # (kept + rich, 3)
+    T[:, nkeep:] = _static_shapes(Ku, Mu, loads, nkeep)
+    M = T.T @ Mu @ T
+    K = T.T @ Ku @ T
     basis.M, basis.K = 0.5 * (M + M.T), 0.5 * (K + K.T)
     return basis
 
 
-def _static_shapes(Kr, Mr, loads, nkeep):
-    """Static deflections ``K u = f`` under the foot loads, orthogonal to the first ``nkeep`` products.
+def _static_shapes(Ku, Mu, loads, nkeep):
+    """Static deflections under the foot loads, solved in the rich space, orthogonal to the kept products.
 
-    Rigid-body products (zero strain energy: affine ones of free plates) are taken out of the
-    loads and of the solve (inertia relief), so ``K`` restricted to the rest is positive definite.
-    The shapes are then M-orthogonalised against the kept products (``M`` is diagonal: zero their
-    coefficients) and orthonormalised among themselves (Gram-Schmidt twice).
+    ``Ku, Mu, loads`` are over the kept products followed by the rich ones; the solve ``K u = f``
+    uses the rich block only.  Rigid-body products (zero strain energy: the affine ones of free
+    plates) are taken out of the loads and of the solve (inertia relief), so the rest of ``K`` is
+    positive definite.  The shapes are then made M-orthogonal to the kept products (which are
+    orthonormal: subtract their projections) and to each other (Gram-Schmidt, done twice), with the
+    mass of one kept product.
     """
+    r = slice(nkeep, None)
+    Kr = Ku[r, r]
     kd = np.diag(Kr)
-    elastic = kd > 1e-12 * kd.max()
-    U = np.zeros_like(loads)
+    elastic = np.flatnonzero(kd > 1e-12 * kd.max())
+    U = np.zeros((Ku.shape[0], loads.shape[1]))
     fac = cho_factor(Kr[np.ix_(elastic, elastic)])
-    U[elastic] = cho_solve(fac, loads[elastic])
-    U[:nkeep] = 0.0
-    m = np.diag(Mr)
+    U[nkeep + elastic] = cho_solve(fac, loads[nkeep + elastic])
+    m0 = Mu[0, 0]
     out = np.zeros_like(U)
     for k in range(U.shape[1]):
-        v = U[:, k] / np.sqrt(m @ U[:, k] ** 2)
+        v = U[:, k] / np.sqrt(U[:, k] @ Mu @ U[:, k] / m0)
         for _ in range(2):
-            v = v - out[:, :k] @ (out[:, :k].T @ (m * v))
-        out[:, k] = v / np.sqrt(m @ v**2)
-    return out * np.sqrt(m[0])   # same mass as a kept product: M_B = rho h La Lb I
+            v[:nkeep] -= (Mu[:nkeep] @ v) / m0                      # kept products: unit coefficients
+            v = v - out[:, :k] @ (out[:, :k].T @ (Mu @ v)) / m0
+        out[:, k] = v / np.sqrt(v @ Mu @ v / m0)
+    return out
