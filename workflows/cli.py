@@ -236,7 +236,7 @@ def cmd_shapes(args) -> int:
         modes = build_model(case, args.system, args.model, progress).solve(args.speed)
         with progress.step(f"rendering {min(args.count, len(modes))} modes"):
             paths = render_modes(modes, out, indices=range(min(args.count, len(modes))), view=args.view,
-                                 prefix=f"{args.system}_{args.model}_")
+                                 prefix=f"{args.system}_")
     for p in paths:
         print(f"wrote {p}")
     return 0
