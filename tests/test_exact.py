@@ -2,6 +2,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from diskxval.case import load_case
 from diskxval.exact import annulus_frequency, annulus_mode, ss_plate_frequency
@@ -48,12 +49,19 @@ def test_annulus_roots_ordered_by_circles():
         assert f[0] < f[1] < f[2]
 
 
-def test_ss_plate_closed_form_scaling():
+def test_ss_plate_frequency_solves_the_plate_equation():
+    # checked against the plate equation, not the formula: the mode w = sin(m pi x/La) sin(n pi y/Lb)
+    # must satisfy D lap^2 w = rho h omega^2 w, with omega from ss_plate_frequency.  The biharmonic is
+    # taken by central finite differences (step 1e-3 of the plate: truncation ~1e-6, round-off of the
+    # fourth difference ~1e-5; measured 2e-6 to 1.4e-5), so 1e-4 holds and a wrong factor (2 pi, D,
+    # rho h, a half-wave count) fails by far.
     plate = load_case("paper").baseplate
-    # omega ~ h (D/(rho h) ~ h^2): doubling h doubles every frequency, to round-off
-    f1 = ss_plate_frequency(plate, 2, 1)
-    thick = type(plate)(**{**plate.__dict__, "h": 2 * plate.h})
-    assert math.isclose(ss_plate_frequency(thick, 2, 1), 2 * f1, rel_tol=1e-12)
-    # square plate symmetry: (1,2) == (2,1)
-    square = type(plate)(**{**plate.__dict__, "Lb": plate.La})
-    assert math.isclose(ss_plate_frequency(square, 1, 2), ss_plate_frequency(square, 2, 1), rel_tol=1e-14)
+    La, Lb, D, rho_h = plate.La, plate.Lb, plate.D, plate.rho * plate.h
+    dx = 1e-3 * min(La, Lb)
+    for m, n in [(1, 1), (2, 1), (1, 3), (4, 2)]:
+        w = lambda x, y: np.sin(m * np.pi * x / La) * np.sin(n * np.pi * y / Lb)  # noqa: E731
+        lap = lambda f: (lambda x, y: (f(x + dx, y) + f(x - dx, y) + f(x, y + dx) + f(x, y - dx)  # noqa: E731
+                                       - 4 * f(x, y)) / dx**2)
+        x0, y0 = 0.37 * La / m, 0.29 * Lb / n  # inside the first half-wave, away from nodal lines
+        omega = 2 * math.pi * ss_plate_frequency(plate, m, n)
+        assert D * lap(lap(w))(x0, y0) == pytest.approx(rho_h * omega**2 * w(x0, y0), rel=1e-4)

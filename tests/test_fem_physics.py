@@ -60,14 +60,37 @@ def test_eulerian_disk_is_rotating_frame_plus_minus_n_omega():
 
 def test_rotor_pairs_split_and_rigid_rocking_whirls():
     model = fem.build(CASE, "rotor")
-    rest, spin = model.solve(0.0, n_modes=12), model.solve(6000.0, n_modes=12)
+    rest = model.solve(0.0, n_modes=12)
     rock0 = [f for f, lab in zip(rest.frequency_hz, rest.labels) if lab.part == "rocking"]
-    fw = [f for f, lab in zip(spin.frequency_hz, spin.labels) if lab.part == "rocking" and lab.whirl == "forward"]
-    bw = [f for f, lab in zip(spin.frequency_hz, spin.labels) if lab.part == "rocking" and lab.whirl == "backward"]
-    # a cos/sin pair at rest (mesh asymmetry only: < 1e-3) ...
+    # a cos/sin pair at rest (mesh asymmetry only: < 1e-3)
     assert rock0[1] == pytest.approx(rock0[0], rel=1e-3)
-    # ... forward whirl rises and backward falls with speed (gyroscopic I_p Omega)
-    assert fw[0] > rock0[1] * 1.005 and bw[0] < rock0[0] / 1.005
+
+
+def test_stiff_disk_gives_the_rigid_rotor_whirl_closed_form():
+    # eq. 1 and eq. 15 with the total I_p, I_t (hub plus disk, physics.md): a disk made 1e5 times
+    # stiffer leaves the rigid rotor on its bearings, I_t w^2 -+ I_p Omega w - k_theta = 0, and the axial
+    # mode sqrt(k_z / m_total).  Measured (Argyris, 6 mm): rocking +3.1e-4 at rest (the polygonal mesh's
+    # inertia and the residual disk flexibility), axial -4e-5, whirls -1.6e-4 / -1.3e-4 at 10000 rpm; so
+    # 1e-3.  This checks the FE hub's gyroscopic term and the disk's own: a 2 % error in I_p moves the
+    # forward whirl by 1.5e-3, in k_theta or k_z by 1e-2.
+    from diskxval import exact
+    import math
+    case = load_case("paper", ["disk.E=2.5e14", "fem.element=argyris", "fem.mesh_size=6e-3"])
+    r = case.rotor
+    model = fem.build(case, "rotor")
+    f0 = model.solve(0.0, n_modes=6).frequency_hz
+    rock = exact.rigid_rocking_frequency(r.k_theta, r.It)
+    axial = math.sqrt(r.kz / r.mass) / (2 * math.pi)
+    for ref in (rock, axial):
+        assert f0[np.argmin(abs(f0 - ref))] == pytest.approx(ref, rel=1e-3)
+    rpm = 10000.0
+    om = case.omega(rpm)
+    w = model.solve(rpm, n_modes=6).frequency_hz * 2 * math.pi
+    root = math.sqrt((r.Ip * om) ** 2 + 4 * r.It * r.k_theta)
+    fwd, bwd = (r.Ip * om + root) / (2 * r.It), (-r.Ip * om + root) / (2 * r.It)
+    assert fwd / bwd > 1.15  # the split (15 %) is 150 times the tolerance
+    for ref in (fwd, bwd):
+        assert w[np.argmin(abs(w - ref))] == pytest.approx(ref, rel=1e-3)
 
 
 def test_clamp_follows_the_hub_with_the_sign_convention():
@@ -115,10 +138,15 @@ def test_matrices_symmetry_and_energy_shares():
     for A in (M, K):
         assert abs(A - A.T).max() <= 1e-12 * abs(A).max()
     assert abs(G + G.T).max() <= 1e-12 * abs(G).max()  # gyroscopic: skew
-    modes = model.solve(0.0, n_modes=6)
-    assert np.allclose(modes.energy.sum(axis=1), 1.0)
-    # v^H M v = 1 as make_modes expects
-    assert np.allclose(np.einsum("ij,ij->j", modes.vectors.conj(), M @ modes.vectors).real, 1.0)
+    # v^H M v = 1 and the energy shares, checked against the kinetic energy integrated from the observed
+    # shapes (Gauss quadrature over the exact annulus and plate plus the rigid hub, tests/quadrature.py),
+    # not against M: Morley's P2 field differs from its mass matrix at O(h^2) and the polygon from the
+    # circle (measured 2.6e-3 and share errors 6e-4 at 3 mm, 7.6e-4 / 1.5e-4 at 1.5 mm), so 5e-3 / 1.5e-3
+    from quadrature import energy_shares, kinetic_energies
+    modes = model.solve(5000.0, n_modes=10)
+    np.testing.assert_allclose(kinetic_energies(modes)["total"], 1.0, rtol=5e-3)
+    np.testing.assert_allclose(modes.energy, energy_shares(modes), atol=1.5e-3)
+    assert modes.energy[:, 1].max() > 0.1 and modes.energy[:, 3].max() > 0.01  # rocking and plate present
 
 
 def test_bad_input_raises_case_error():

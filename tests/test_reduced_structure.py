@@ -32,17 +32,32 @@ def test_matrix_properties(system):
 
 
 def test_solve_returns_normalised_modes():
-    # v^H M v = 1 to round-off; Im(lambda) >= 0; one root per DOF for an undamped gyroscopic system
-    case = load_case("paper-fit")
+    # Im(lambda) >= 0; one root per DOF for an undamped gyroscopic system
+    from quadrature import energy_shares, kinetic_energies
+    case = load_case("paper", ["reduced.radial=4", "reduced.plate_modes=20"])
     model = reduced.build(case, "full")
     modes = model.solve(4000.0)
     assert isinstance(modes, Modes) and modes.model == "reduced" and modes.frame == "space"
-    M = model.matrices(4000.0)[0]
     V = modes.vectors
-    np.testing.assert_allclose(np.einsum("ij,ij->j", V.conj(), M @ V).real, 1.0, rtol=1e-12)
     assert len(modes) == model.ndof and np.all(modes.eigenvalues.imag >= 0)
-    np.testing.assert_allclose(modes.energy.sum(1), 1.0, rtol=1e-12)
+    # v^H M v = 1, checked against the kinetic energy integrated from the *observed* shapes (Gauss
+    # quadrature of rho h |W|^2 over the exact annulus and plate, plus the rigid hub), not against M:
+    # the modes below 5 kHz (28 of 61; above, 100 x 100 points under-resolve the plate functions) agree
+    # to 1e-7 measured, so 1e-5
+    low = modes.select(np.flatnonzero(modes.frequency_hz < 5000.0))
+    assert len(low) >= 28
+    np.testing.assert_allclose(kinetic_energies(low)["total"], 1.0, rtol=1e-5)
+    # the energy shares likewise from the observed fields (disk motion minus the rigid hub): measured 1e-7
+    np.testing.assert_allclose(low.energy, energy_shares(low), atol=1e-5)
+    assert np.max(modes.energy[:, 3]) > 0.01 and np.max(modes.energy[:, 1]) > 0.1  # plate and rocking present
     M_, C_, G_, K_ = model.matrices(4000.0)
+    # gyroscopic orthogonality (not imposed by any normalisation): for undamped roots i != j,
+    # (lambda_i + lambda_j) v_j^H M v_i + v_j^H G v_i = 0; round-off 1e-10 of |lambda| |v^H M v|
+    lam = modes.eigenvalues
+    MV, GV = V.conj().T @ M_ @ V, V.conj().T @ G_ @ V
+    resid = (lam[None, :] + lam[:, None]) * MV + GV
+    np.fill_diagonal(resid, 0.0)
+    assert np.abs(resid).max() < 1e-10 * np.abs(lam).max()
     for j in range(len(modes)):  # residual of the quadratic eigenproblem, 1e-9 of |K v|
         lam, v = modes.eigenvalues[j], V[:, j]
         assert np.linalg.norm((lam**2 * M_ + lam * (C_ + G_) + K_) @ v) < 1e-9 * np.linalg.norm(K_ @ v)
