@@ -1,0 +1,112 @@
+"""diskxval export and pre-test planning: files, points, effective-independence sensors, the example."""
+import io
+import json
+from contextlib import redirect_stdout
+
+import numpy as np
+import pytest
+
+from compare.models import build_model
+from diskxval import load_case
+from measured import SYNTHETIC
+from measured.planning import candidate_points, effective_independence, model_data
+from measured.source import load_test
+from workflows.cli import main
+
+COARSE = ["--set", "reduced.diameters=3", "--set", "reduced.radial=3", "--set", "reduced.plate_modes=12"]
+
+
+def run(*args):
+    buf = io.StringIO()
+    with redirect_stdout(buf):
+        rc = main(["export", *args, *COARSE, "--quiet"])
+    return rc, buf.getvalue()
+
+
+def test_export_is_deterministic_and_reads_back(tmp_path):
+    a, b = tmp_path / "a.uff", tmp_path / "b.uff"
+    assert run("--model", "reduced", "--system", "full", "--format", "uff", "--out", str(a), "--units", "mm")[0] == 0
+    assert run("--model", "reduced", "--system", "full", "--format", "uff", "--out", str(b), "--units", "mm")[0] == 0
+    # identical inputs give byte-identical files (dataset 151 carries fixed dates, not the clock)
+    assert a.read_bytes() == b.read_bytes()
+    case = load_case("paper", [s for s in COARSE if s != "--set"])
+    test = load_test(a, case, "full")
+    # the default point set: 24 disk + 12 plate points, the 20 lowest modes (fem.n_modes)
+    assert test.grid.size == 36 and len(test.modes) == case.fem.n_modes
+
+
+def test_points_file_with_directions(tmp_path):
+    pts = tmp_path / "pts.csv"
+    pts.write_text("# length_unit = mm\npoint,x,y,z,direction\n1,36.5,26.5,5,+z\n2,36.5,26.5,5,-z\n"
+                   "3,60,40,0,+z\n4,300,300,0,+z\n")
+    out = tmp_path / "m.csv"
+    rc, text = run("--model", "reduced", "--system", "full", "--format", "csv", "--out", str(out),
+                   "--points", str(pts), "--modes", "4")
+    assert rc == 0 and "3 points" in text
+    case = load_case("paper", [s for s in COARSE if s != "--set"])
+    test = load_test(out, case, "full")
+    v = test.modes.vectors
+    # the same disk point read along +z and -z: equal and opposite readings (to round-off)
+    assert np.allclose(v[0], -v[1], rtol=1e-12, atol=0)
+
+
+def test_effective_independence_on_a_designed_set():
+    phi = np.array([[1.0, 0], [0, 1], [0.01, 0], [0, 0.01], [0.7, 0.7]])
+    # the weak rows carry no information; of the rest, the oblique row is what the two axes already give
+    assert effective_independence(phi, 2).tolist() == [0, 1]
+
+
+def test_sensor_choice_beats_random_sets():
+    case = load_case("paper", [s for s in COARSE if s != "--set"])
+    modes = build_model(case, "full", "reduced").solve(0.0).select(np.arange(8))
+    ids, xyz = candidate_points(case, "full")
+    data, _ = model_data(modes, case, ids, xyz)
+    phi = data.shapes / np.linalg.norm(data.shapes, axis=0)
+    keep = effective_independence(phi, 12)
+
+    def logdet(rows):
+        F = phi[rows].conj().T @ phi[rows]
+        return np.linalg.slogdet(F)[1]
+    rng = np.random.default_rng(0)
+    rand = [logdet(rng.choice(len(phi), 12, replace=False)) for _ in range(200)]
+    # effective independence maximises det(Phi^H Phi) greedily: better than every one of 200 random sets
+    assert logdet(keep) > max(rand)
+
+
+def test_sensors_option_reports_automac(tmp_path):
+    out = tmp_path / "s.uff"
+    buf = io.StringIO()
+    with redirect_stdout(buf):
+        rc = main(["export", "--model", "reduced", "--system", "full", "--format", "uff", "--out", str(out),
+                   "--sensors", "16", "--modes", "8", "--json", "--quiet", *COARSE])
+    res = json.loads(buf.getvalue())
+    assert rc == 0 and len(res["sensors"]) == 16 and res["points"] == 16
+    # 16 sensors for 8 modes: the AutoMAC must show them apart (off-diagonal < 0.9)
+    assert 0 <= res["automac_max_offdiag"] < 0.9
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--format", "uff", "--out", "x.csv"], ["--out", ".uff"]),
+    (["--format", "csv", "--out", "OUTDIR"], ["--out", "folder"]),
+    (["--format", "csv", "--out", "p.csv", "--points", "nope.csv"], ["--points", "no such file"]),
+    (["--format", "csv", "--out", "p.csv", "--points", "BADPTS"], ["missing columns", "z"]),
+    (["--format", "csv", "--out", "p.csv", "--sensors", "2"], ["sensors = 2"]),
+])
+def test_bad_export_input(tmp_path, capsys, monkeypatch, args, words):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "OUTDIR").mkdir()
+    (tmp_path / "BADPTS").write_text("point,x,y\n1,0,0\n")
+    rc = main(["export", "--model", "reduced", "--system", "full", *args, "--quiet", *COARSE])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1
+    for w in words:
+        assert w in err
+    assert not (tmp_path / "p.csv").exists() and not (tmp_path / "x.csv").exists()
+
+
+def test_committed_example_is_what_its_script_makes(tmp_path):
+    from measured.examples.make_synthetic import make
+    path = make(tmp_path)
+    # the script is deterministic (seeded noise, fixed dates): it re-makes the committed files byte for byte
+    assert path.read_bytes() == SYNTHETIC.read_bytes()
+    assert (tmp_path / "synthetic.toml").read_text() == SYNTHETIC.with_suffix(".toml").read_text()
