@@ -49,7 +49,8 @@ class Pair:
     freq_a, freq_b : float
         Frequencies [Hz]; ``freq_b`` is that of the (rotated) ``b`` vector.
     error_pct : float
-        ``100 (freq_b - freq_a) / freq_a``.
+        ``100 (freq_a - freq_b) / freq_b``: the ``a`` (reduced) model relative to the ``b`` (FE) reference
+        it is judged against; positive = ``a`` over-predicts.
     mac : float
         MAC after rotation inside the cluster (the meaningful one).
     mac_raw : float
@@ -312,7 +313,7 @@ def _make_pair(ta: _Cand, tb: _Cand, raw, sim, rotated, stage, mac_floor, freq_t
     m = float(mac_matrix(ta.vec[:, None], tb.vec[:, None])[0, 0])
     if m < mac_floor or relative_gap(ta.freq, tb.freq) > freq_tol:
         return None
-    err = 100.0 * (tb.freq - ta.freq) / ta.freq if ta.freq > 0 else float("nan")
+    err = 100.0 * (ta.freq - tb.freq) / tb.freq if tb.freq > 0 else float("nan")  # (a - b)/b: a judged against b
     return Pair(ta.index, tb.index, ta.freq, tb.freq, float(err), m, float(raw[ta.index, tb.index]),
                 ta.cluster, tb.cluster, float(sim), rotated, stage, ta.mix or tb.mix)
 

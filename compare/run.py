@@ -202,8 +202,8 @@ def compare_modes(modes_a: Modes, modes_b: Modes, case: Case | None = None, *, m
     >>> stiffer = case.with_overrides([f"disk.E={case.disk.E * 1.02**2!r}"])   # f ~ sqrt(E): +2 %
     >>> a = build_model(case, "disk", "reduced").solve(0.0)
     >>> cmp = compare_modes(a, build_model(stiffer, "disk", "reduced").solve(0.0), case)
-    >>> round(cmp.pairs[0].error_pct, 6), cmp.summary["n_unpaired_a"]
-    (2.0, 0)
+    >>> round(cmp.pairs[0].error_pct, 6), cmp.summary["n_unpaired_a"]  # (a - b)/b = 1/1.02 - 1
+    (-1.960784, 0)
     """
     case = case if case is not None else modes_a.case
     if case is None:

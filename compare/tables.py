@@ -16,6 +16,19 @@ baseplate rows — and whose frequency is within ``freq_tol`` of the slot's
 value; slots and rows are then assigned one-to-one by least relative
 frequency difference (``linear_sum_assignment``).  The paper's numbers are
 for a disk at rest, so they are attached only at 0 rpm.
+
+Conditions.  A reference holds only for the boundary conditions it was
+obtained with: ``reference.conditions`` (for example
+``{"baseplate.edges" = "CCCC"}``) applies to every row of a system that
+contains that section (``baseplate`` in ``base`` and ``full``), and a row's
+own ``conditions`` table replaces it.  A row whose conditions differ from the
+case's is not attached (:func:`condition_mismatches`); the paper's all-clamped
+plate values are never shown beside an FFFF plate.  This one rule
+(:func:`match_reference`) serves the tables and the validation report's
+reading of the reference.
+
+Source.  ``reference.source`` names where the numbers come from (``"paper"``
+for the embedded cases); table headers say ``<source> analytical`` etc.
 """
 from __future__ import annotations
 
@@ -31,9 +44,63 @@ from .mac import assign, relative_gap
 
 REF_COLUMNS = ("analytical", "fem", "experiment")
 FORMATS = ("text", "md", "tex", "csv", "json")
+#: case sections each system contains (a reference condition on a section applies to these systems)
+SYSTEM_SECTIONS = {"disk": ("disk",), "base": ("baseplate",), "rotor": ("disk", "rotor"),
+                   "full": ("disk", "rotor", "baseplate", "joint")}
 
 
-def reference_slots(reference: Mapping, system: str) -> list:
+def reference_source(reference: Mapping | None) -> str:
+    """Name of the reference's source (``reference.source``, default ``"reference"``).
+
+    Example
+    -------
+    >>> reference_source({"source": "paper"}), reference_source({})
+    ('paper', 'reference')
+    """
+    return str((reference or {}).get("source", "reference"))
+
+
+def condition_mismatches(reference: Mapping | None, row: Mapping, case) -> list:
+    """``(field, reference value, case value)`` for every condition of ``row`` the case does not meet.
+
+    Parameters
+    ----------
+    reference : mapping
+        ``case.reference``; its ``conditions`` apply to rows of systems containing the section.
+    row : mapping
+        One ``reference.rows`` entry; its own ``conditions`` replace the reference-wide ones.
+    case : Case or None
+        ``None``: no condition is checked.
+
+    Returns
+    -------
+    list of tuple
+
+    Example
+    -------
+    >>> from diskxval.case import load_case
+    >>> case = load_case("paper", ["baseplate.edges=FFFF"])
+    >>> condition_mismatches({"conditions": {"baseplate.edges": "CCCC"}}, {"system": "base"}, case)
+    [('baseplate.edges', 'CCCC', 'FFFF')]
+    >>> condition_mismatches({"conditions": {"baseplate.edges": "CCCC"}}, {"system": "disk"}, case)
+    []
+    """
+    if case is None:
+        return []
+    conds = row.get("conditions", (reference or {}).get("conditions", {})) or {}
+    sections = SYSTEM_SECTIONS.get(row.get("system"), ())
+    out = []
+    for key, want in conds.items():
+        sec, _, name = str(key).partition(".")
+        if sec not in sections:
+            continue
+        have = getattr(getattr(case, sec), name)
+        if have != want:
+            out.append((str(key), want, have))
+    return out
+
+
+def reference_slots(reference: Mapping, system: str, case=None) -> list:
     """Reference slots of one system (see module docstring).
 
     Parameters
@@ -41,6 +108,8 @@ def reference_slots(reference: Mapping, system: str) -> list:
     reference : mapping
         ``case.reference`` (a ``rows`` list of tables).
     system : str
+    case : Case, optional
+        Rows whose ``conditions`` the case does not meet give no slot.
 
     Returns
     -------
@@ -55,7 +124,7 @@ def reference_slots(reference: Mapping, system: str) -> list:
     """
     slots = []
     for k, row in enumerate(reference.get("rows", []) if reference else []):
-        if row.get("system") != system:
+        if row.get("system") != system or condition_mismatches(reference, row, case):
             continue
         if row.get("plate_mn") is not None:
             key = ("mn", tuple(int(v) for v in row["plate_mn"]))
@@ -89,14 +158,38 @@ def _keys(row: Mapping) -> set:
     return keys
 
 
-def attach_reference(rows: list, reference: Mapping, system: str, freq_tol: float) -> int:
-    """Fill the ``analytical``, ``fem``, ``experiment`` (and ``paper_*``) fields of table rows in place.
+def match_reference(rows: list, reference: Mapping, system: str, freq_tol: float, case=None) -> list:
+    """The one reference-matching rule: each slot of ``system`` with the table row it belongs to.
 
-    Returns the number of rows that received reference values.
+    Parameters
+    ----------
+    rows : list of dict
+        Rows with ``f_a``/``f_b`` [Hz] and ``lab_a``/``lab_b`` mode dicts (either may be None).
+    reference : mapping
+    system : str
+    freq_tol : float
+        Largest relative frequency difference between a slot and its row.
+    case : Case, optional
+        Rows whose conditions the case does not meet are left out (:func:`condition_mismatches`).
+
+    Returns
+    -------
+    list of (dict, int or None)
+        ``(slot, row index)``; ``None`` when no row with the slot's label lies within ``freq_tol``
+        (a missing mode, which a check must count as a failure).
+
+    Example
+    -------
+    >>> ref = {"rows": [{"system": "disk", "label": "(0,0)", "n": 0, "s": 0, "analytical": 443.0}]}
+    >>> rows = [{"f_a": 448.1, "f_b": None, "lab_a": {"n": 0, "s": 0}, "lab_b": None}]
+    >>> [(s["label"], j) for s, j in match_reference(rows, ref, "disk", 0.25)]
+    [('(0,0)', 0)]
     """
-    slots = reference_slots(reference, system)
-    if not slots or not rows:
-        return 0
+    slots = reference_slots(reference, system, case)
+    if not slots:
+        return []
+    if not rows:
+        return [(s, None) for s in slots]
     f = np.array([r["f_a"] if r["f_a"] is not None else r["f_b"] for r in rows], float)
     keys = [_keys(r) for r in rows]
     F = np.array([s["freq"] for s in slots])
@@ -107,13 +200,25 @@ def attach_reference(rows: list, reference: Mapping, system: str, freq_tol: floa
     by_row: dict = {}
     for i, j in matched:
         by_row.setdefault(slots[i]["row"], []).append((i, j))
+    row_of: dict = {}
     for items in by_row.values():
         slot_ids = sorted(i for i, _ in items)
         row_ids = sorted((j for _, j in items), key=lambda j: f[j])
-        for i, j in zip(slot_ids, row_ids):
-            s = slots[i]
+        row_of.update(zip(slot_ids, row_ids))
+    return [(s, row_of.get(i)) for i, s in enumerate(slots)]
+
+
+def attach_reference(rows: list, reference: Mapping, system: str, freq_tol: float, case=None) -> int:
+    """Fill the ``analytical``, ``fem``, ``experiment`` (and ``paper_*``, ``ref_source``) fields in place.
+
+    Uses :func:`match_reference`; returns the number of rows that received reference values.
+    """
+    source = reference_source(reference)
+    for s, j in match_reference(rows, reference, system, freq_tol, case):
+        if j is not None:
             rows[j].update({c: s["values"][c] for c in REF_COLUMNS})
-            rows[j]["paper_table"], rows[j]["paper_label"] = s["table"], s["label"]
+            rows[j]["paper_table"], rows[j]["paper_label"], rows[j]["ref_source"] = s["table"], s["label"], source
+            rows[j]["ref_row"] = s["row"]  # index in reference.rows: lets a reader count unmatched slots
     return sum(1 for r in rows if r.get("paper_label"))
 
 
@@ -152,7 +257,7 @@ def build_rows(cmp, exact: Callable | Mapping | None = None, reference: bool = T
     """
     ma, mb = cmp.modes_a, cmp.modes_b
     rows = []
-    blank = {"analytical": None, "fem": None, "experiment": None, "paper_table": "", "paper_label": "",
+    blank = {"analytical": None, "fem": None, "experiment": None, "paper_table": "", "paper_label": "", "ref_source": "", "ref_row": None,
              "exact": None, "error_exact_a_pct": None, "error_exact_b_pct": None}
     for p in cmp.pairs:
         da, db = ma.mode_dict(p.a_index), mb.mode_dict(p.b_index)
@@ -175,7 +280,7 @@ def build_rows(cmp, exact: Callable | Mapping | None = None, reference: bool = T
                          out_of_band=bool(u.get("out_of_band")), note="unpaired: " + u["reason"]))
     rows.sort(key=lambda r: (r["f_a"] if r["f_a"] is not None else r["f_b"], r["kind"]))
     if reference and ma.case is not None and abs(ma.speed_rpm) < 1e-9:
-        attach_reference(rows, ma.case.reference, ma.system, cmp.settings["freq_tol"])
+        attach_reference(rows, ma.case.reference, ma.system, cmp.settings["freq_tol"], ma.case)
     for r in rows:
         d = r["lab_a"] or r["lab_b"]
         ex = _exact_value(exact, d)
@@ -196,10 +301,11 @@ def build_rows(cmp, exact: Callable | Mapping | None = None, reference: bool = T
 
 def _columns(rows, name_a: str, name_b: str):
     cols = [("label", "mode", "s"), ("f_a", f"{name_a} [Hz]", ".2f"), ("f_b", f"{name_b} [Hz]", ".2f"),
-            ("error_pct", "diff [%]", "+.2f"), ("mac", "MAC", ".3f")]
+            ("error_pct", error_header(name_a, name_b), "+.2f"), ("mac", "MAC", ".3f")]
     if any(r.get(c) is not None for r in rows for c in REF_COLUMNS):
-        cols += [("analytical", "paper analyt.", ".0f"), ("fem", "paper FEM", ".0f"),
-                 ("experiment", "paper exp.", ".0f")]
+        src = next((r["ref_source"] for r in rows if r.get("ref_source")), "reference")
+        cols += [("analytical", f"{src} analyt. [Hz]", ".0f"), ("fem", f"{src} FEM [Hz]", ".0f"),
+                 ("experiment", f"{src} exp. [Hz]", ".0f")]
     if any(r.get("exact") is not None for r in rows):
         cols += [("exact", "exact [Hz]", ".2f"), ("error_exact_a_pct", f"{name_a} vs exact [%]", "+.3f"),
                  ("error_exact_b_pct", f"{name_b} vs exact [%]", "+.3f")]
@@ -207,10 +313,28 @@ def _columns(rows, name_a: str, name_b: str):
     return cols
 
 
+def error_header(name_a: str = "reduced", name_b: str = "fem") -> str:
+    """Header of an error column: ``(a - b)/b [%]``, the ``a`` model judged against ``b``."""
+    return f"({name_a} - {name_b})/{name_b} [%]"
+
+
+def no_negative_zero(text: str) -> str:
+    """``"-0.00"`` -> ``"0.00"``: a value that rounds to zero has no sign.
+
+    Example
+    -------
+    >>> no_negative_zero(format(-0.001, "+.2f")), no_negative_zero("-0.10")
+    ('0.00', '-0.10')
+    """
+    if text[:1] in "+-" and not any(ch in "123456789" for ch in text.split("e")[0]):
+        return text[1:]
+    return text
+
+
 def _cell(v, fmt: str, dash: str = "-") -> str:
     if v is None or (isinstance(v, float) and math.isnan(v)):
         return dash
-    return format(v, fmt)
+    return no_negative_zero(format(v, fmt))
 
 
 def render(rows: Sequence[Mapping], fmt: str = "text", name_a: str = "reduced", name_b: str = "fem",
@@ -236,7 +360,7 @@ def render(rows: Sequence[Mapping], fmt: str = "text", name_a: str = "reduced", 
     -------
     >>> print(render([{"label": "(0,0) disk", "f_a": 443.0, "f_b": 447.0, "error_pct": 0.9, "mac": 0.99,
     ...                "note": ""}], "md"))
-    | mode | reduced [Hz] | fem [Hz] | diff [%] | MAC | note |
+    | mode | reduced [Hz] | fem [Hz] | (reduced - fem)/fem [%] | MAC | note |
     |---|---|---|---|---|---|
     | (0,0) disk | 443.00 | 447.00 | +0.90 | 0.990 |  |
     """

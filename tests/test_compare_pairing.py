@@ -30,10 +30,11 @@ def test_rotated_pairs_fail_per_vector_but_pair_by_cluster(case):
     assert len(per_vector.pairs) == 2
     assert max(u["best_mac"] for u in per_vector.unpaired) == pytest.approx(0.5, abs=1e-3)
     # with clusters every mode pairs, MAC 1 after Procrustes, frequency error exactly the imposed 1 %
+    # as (a - b)/b = 1/1.01 - 1 (a judged against b)
     cmp = compare_modes(a, b, case)
     assert len(cmp.pairs) == len(a) == 14 and not cmp.unpaired
     assert min(p.mac for p in cmp.pairs) == pytest.approx(1.0, abs=1e-9)
-    assert all(p.error_pct == pytest.approx(1.0, abs=1e-9) for p in cmp.pairs)
+    assert all(p.error_pct == pytest.approx(100 * (1 / 1.01 - 1), abs=1e-9) for p in cmp.pairs)
     # raw (unrotated) MAC of the rotated members really was ~0.5, i.e. the rotation did the work
     assert max(p.mac_raw for p in cmp.pairs if p.rotated) == pytest.approx(0.5, abs=1e-3)
 
@@ -108,8 +109,8 @@ def test_split_pair_against_degenerate_pair(case):
     # a's degenerate basis is rotated onto each b vector: MAC 1 for both, the second found among leftovers
     assert [p.stage for p in fam] == ["cluster", "leftover"]
     assert min(p.mac for p in fam) == pytest.approx(1.0, abs=1e-9)
-    # frequency errors are the imposed ones: 0 % and +3 %
-    assert [round(p.error_pct, 9) for p in fam] == [0.0, 3.0]
+    # frequency errors are the imposed ones, (a - b)/b: 0 % and 1/1.03 - 1 = -2.91 %
+    assert [round(p.error_pct, 9) for p in fam] == [0.0, round(100 * (1 / 1.03 - 1), 9)]
 
 
 def test_symmetric_and_validates_inputs(case):
@@ -117,9 +118,9 @@ def test_symmetric_and_validates_inputs(case):
     b = annulus_modes(case, angle=0.5, freq_scale=0.97, model="fem")
     ab, ba = compare_modes(a, b, case), compare_modes(b, a, case)
     assert len(ab.pairs) == len(ba.pairs) == 14
-    # swapping sides flips the sign of the error: -3 % one way, +3.09 % the other (1/0.97 - 1)
-    assert ab.pairs[0].error_pct == pytest.approx(-3.0, abs=1e-9)
-    assert ba.pairs[0].error_pct == pytest.approx(100 * (1 / 0.97 - 1), abs=1e-9)
+    # swapping sides flips the sign of the error (a - b)/b: +3.09 % (1/0.97 - 1) one way, -3 % the other
+    assert ab.pairs[0].error_pct == pytest.approx(100 * (1 / 0.97 - 1), abs=1e-9)
+    assert ba.pairs[0].error_pct == pytest.approx(-3.0, abs=1e-9)
     with pytest.raises(ValueError, match="speeds differ"):
         compare_modes(a, annulus_modes(case, 100.0), case)
 

@@ -71,9 +71,10 @@ def test_renderings(cmp):
     md = cmp.table("md").splitlines()
     assert md[2].startswith("| mode | reduced [Hz] | fem [Hz]") and len(md) == 4 + 14
     tex = cmp.table("tex")
-    assert r"\toprule" in tex and r"diff [\%]" in tex
+    assert r"\toprule" in tex and r"(reduced - fem)/fem [\%]" in tex
     rows = list(csv.DictReader(io.StringIO(cmp.table("csv"))))
-    assert len(rows) == 14 and float(rows[0]["error_pct"]) == pytest.approx(2.0, abs=1e-4)
+    # (reduced - fem)/fem with fem = 1.02 x reduced: 1/1.02 - 1 = -1.96 % (csv keeps 6 digits)
+    assert len(rows) == 14 and float(rows[0]["error_pct"]) == pytest.approx(100 * (1 / 1.02 - 1), abs=1e-4)
     js = json.loads(cmp.table("json"))
     assert len(js) == 14 and js[0]["mac"] == pytest.approx(1.0, abs=1e-9)
     with pytest.raises(ValueError, match="fmt"):

@@ -1,9 +1,16 @@
 """The studies the validation report is made of; each returns plain numbers (no rendering).
 
 * :func:`at_rest` — one system at rest, both models, paired (with exact values where they exist);
-* :func:`thickness_sweep` — baseplate thickness (paper Fig. 5), full vs rigid-base frequencies;
-* :func:`pivot_coupling` — the foot at the plate centre decouples axial and rocking motion;
-* :func:`paper_reading` — the ``paper-fit`` reading against the paper's Analytical column.
+* :func:`thickness_plan` / :func:`thickness_sweep` — baseplate thickness (paper Fig. 5): the range and
+  the "rigid" point from the case's own stiffnesses, branches tracked by MAC between thicknesses;
+* :func:`pivot_coupling` — axial/rocking coupling with the foot at the plate centre and at the case's
+  position (a theorem only for doubly symmetric supports, :func:`doubly_symmetric`);
+* :func:`paper_reading` — the case's reference reading (for the paper: ``paper-fit``) against the
+  reference's Ritz column, with the one matching rule of :func:`compare.tables.match_reference`.
+
+Error convention everywhere: ``100 (model - reference) / reference``, positive = the model over-predicts.
+A missing value (a reference row or branch without a counterpart) is ``None`` and makes
+:func:`max_abs` return NaN, so the check it feeds fails instead of ignoring it.
 """
 from __future__ import annotations
 
@@ -12,11 +19,47 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from diskxval.case import Case, load_case
+from diskxval.case import Case, CaseError, load_case
 from diskxval.exact import annulus_frequency, ss_plate_frequency
 from diskxval.progress import SILENT, Progress
 
 from compare.models import build_model, compare_both
+from compare.tables import REF_COLUMNS, match_reference
+
+#: the thickness sweep's "rigid" plate: foot stiffness this many times the rotor's support stiffness
+RIGID_RATIO = 1000.0
+#: below this ratio at the thickest allowed plate the rigid-base limit is reported, not checked
+RIGID_RATIO_MIN = 100.0
+#: the thinnest plate of the sweep relative to the case's thickness
+THIN_FACTOR = 0.75
+
+
+def max_abs(values) -> float:
+    """Largest magnitude; NaN if any value is missing (None or not finite) or there is none.
+
+    Example
+    -------
+    >>> max_abs([0.1, -0.3]), math.isnan(max_abs([None, None, 0.2])), math.isnan(max_abs([]))
+    (0.3, True, True)
+    """
+    vals = list(values)
+    if not vals or any(v is None or not math.isfinite(v) for v in vals):
+        return float("nan")
+    return max(abs(v) for v in vals)
+
+
+def worst(values):
+    """The value of largest magnitude with its sign (None if any value is missing or there is none).
+
+    Example
+    -------
+    >>> worst([0.1, -0.3, 0.2]), worst([0.1, None])
+    (-0.3, None)
+    """
+    vals = list(values)
+    if not vals or any(v is None or not math.isfinite(v) for v in vals):
+        return None
+    return max(vals, key=abs)
 
 
 def exact_for(case: Case, system: str):
@@ -26,6 +69,12 @@ def exact_for(case: Case, system: str):
     if system == "base" and case.baseplate.edges == "SSSS":
         return lambda d: ss_plate_frequency(case.baseplate, *d["plate_mn"]) if d.get("plate_mn") else None
     return None
+
+
+def exact_name(case: Case, system: str) -> str:
+    """What :func:`exact_for` compares against, in words ("" when nothing)."""
+    return {"disk": "the Bessel-function clamped-free annulus",
+            "base": "the closed-form simply supported plate" if case.baseplate.edges == "SSSS" else ""}.get(system, "")
 
 
 def band_limit(modes_b, diameters: int) -> float:
@@ -56,13 +105,18 @@ class AtRest:
         return [u for u in self.comparison.unpaired if u["frequency_hz"] <= self.band_hz]
 
     def max_error_pct(self) -> float:
-        return max((abs(p.error_pct) for p in self.in_band()), default=float("nan"))
+        """Largest |reduced - FE| / FE in % over the in-band pairs (NaN if none)."""
+        return max_abs([p.error_pct for p in self.in_band()])
+
+    def worst_error_pct(self):
+        """The in-band (reduced - FE) / FE [%] of largest magnitude, signed."""
+        return worst([p.error_pct for p in self.in_band()])
 
     def min_mac(self) -> float:
         return min((p.mac for p in self.in_band()), default=float("nan"))
 
     def exact_errors_pct(self, side: str) -> list:
-        """|model - exact| / exact in % for each in-band mode with an exact value."""
+        """(model - exact) / exact in % for each in-band mode with an exact value."""
         if self.exact is None:
             return []
         modes = self.comparison.modes_a if side == "a" else self.comparison.modes_b
@@ -72,13 +126,13 @@ class AtRest:
                 continue
             ex = self.exact(modes.mode_dict(i))
             if ex:
-                out.append(100 * abs(modes.frequency_hz[i] - ex) / ex)
+                out.append(100 * (modes.frequency_hz[i] - ex) / ex)
         return out
 
     def to_dict(self) -> dict:
         return {"system": self.system, "band_hz": self.band_hz, "seconds": self.seconds,
-                "max_abs_error_pct": self.max_error_pct(), "min_mac": self.min_mac(),
-                "unpaired_in_band": len(self.unpaired_in_band()),
+                "max_abs_error_pct": self.max_error_pct(), "worst_error_pct": self.worst_error_pct(),
+                "min_mac": self.min_mac(), "unpaired_in_band": len(self.unpaired_in_band()),
                 "exact_error_pct_reduced": self.exact_errors_pct("a"),
                 "exact_error_pct_fem": self.exact_errors_pct("b"),
                 "comparison": self.comparison.to_dict(self.exact)}
@@ -90,32 +144,166 @@ def at_rest(case: Case, system: str, progress: Progress = SILENT) -> AtRest:
     return AtRest(system, cmp, band_limit(cmp.modes_b, case.reduced.diameters), exact_for(case, system), t)
 
 
-def thickness_sweep(case: Case, thicknesses, n_modes: int = 8, model: str = "reduced",
-                    progress: Progress = SILENT) -> dict:
-    """Full-system frequencies over baseplate thickness, and the rigid-base (``rotor``) frequencies.
+# ----------------------------------------------------------------------------- thickness
+def foot_stiffness(case: Case) -> dict:
+    """Static stiffness of the plate under the foot, from the reduced plate's modal sum.
+
+    ``w / F = sum_k phi_k(foot)^2 / omega_k^2`` with mass-normalised modes (the model's own
+    truncated basis, so the number is what the model sees); a tilt is a couple of two forces a
+    foot side apart (``max(foot, La / 1000)`` for a point foot), about each axis.
 
     Returns
     -------
     dict
-        ``thickness_m``, ``full_hz`` (list per thickness of the lowest ``n_modes``), ``labels``,
-        ``rotor_hz`` (lowest ``n_modes`` on a rigid base).
+        ``axial`` [N/m], ``tilt`` [N m/rad] (the softer axis) at the case's thickness.
     """
-    rotor = build_model(case, "rotor", model, progress).solve(0.0)
-    full, labels = [], []
-    for h in thicknesses:
-        m = build_model(case.with_overrides([f"baseplate.h={h!r}"]), "full", model, progress).solve(0.0)
-        full.append([float(f) for f in m.frequency_hz[:n_modes]])
-        labels.append([lab.text for lab in m.labels[:n_modes]])
-    return {"model": model, "thickness_m": [float(h) for h in thicknesses], "full_hz": full, "labels": labels,
-            "rotor_hz": [float(f) for f in rotor.frequency_hz[:n_modes]]}
+    m = build_model(case, "base", "reduced").solve(0.0)
+    w2 = np.maximum(m.omega, 1e-9) ** 2
+    j, p = case.joint, case.baseplate
+    c = max(j.foot, p.La / 1000)
+    pts_x = np.array([j.xi, j.xi - c / 2, j.xi + c / 2, j.xi, j.xi])
+    pts_y = np.array([j.zeta, j.zeta, j.zeta, j.zeta - c / 2, j.zeta + c / 2])
+    W = m.base_w(pts_x, pts_y).real
+    axial = 1 / float(np.sum(W[0] ** 2 / w2))
+    tilt = min(1 / float(np.sum(((W[2] - W[1]) / c) ** 2 / w2)), 1 / float(np.sum(((W[4] - W[3]) / c) ** 2 / w2)))
+    return {"axial": axial, "tilt": tilt}
+
+
+def thickness_plan(case: Case, n_reduced: int = 11, n_fem: int = 5) -> dict:
+    """Thicknesses of the sweep, from the case: ``THIN_FACTOR h`` up to a plate stiff enough to be rigid.
+
+    The rigid point is where the plate under the foot is ``RIGID_RATIO`` times stiffer than the
+    rotor's supports, in both axial (vs ``kz``) and tilt (vs ``k_theta``) senses (a plate's
+    stiffness goes as ``h^3``), capped below the thin-plate limit ``min(La, Lb)/5`` the case
+    validator enforces.
+
+    Returns
+    -------
+    dict
+        ``reduced``, ``fem`` (thicknesses [m], the case's own included), ``h_case``, ``h_rigid``,
+        ``ratio`` (stiffness ratio reached at ``h_rigid``), ``ratio_case``, ``capped``, ``limit``.
+    """
+    p, r = case.baseplate, case.rotor
+    k = foot_stiffness(case)
+    ratio_case = min(k["axial"] / r.kz, k["tilt"] / r.k_theta)
+    limit = min(p.La, p.Lb) / 5
+    h_target = p.h * (RIGID_RATIO / ratio_case) ** (1 / 3)
+    cap = 0.95 * limit
+    h_rigid = min(h_target, cap)
+    h_rigid = max(h_rigid, p.h)  # a case already stiffer than the target sweeps down to it
+    lo = THIN_FACTOR * p.h
+
+    hs = np.geomspace(lo, h_rigid, n_reduced)  # log-spaced, the point nearest the case's own moved onto it
+    k_case = 1 + int(np.argmin(np.abs(np.log(hs[1:-1] / p.h))))
+    hs[k_case] = p.h
+    # the FE at a subset (same values, so each FE point pairs with a reduced solve): ends, the case, between
+    pick = sorted(set(np.round(np.linspace(0, n_reduced - 1, n_fem - 1)).astype(int).tolist()) | {k_case})
+    return {"reduced": [float(h) for h in hs], "fem": [float(hs[k]) for k in pick], "h_case": p.h,
+            "h_rigid": float(h_rigid),
+            "ratio_case": ratio_case, "ratio": ratio_case * (h_rigid / p.h) ** 3, "capped": h_target > cap,
+            "limit": limit, "stiffness_case": k, "target_ratio": RIGID_RATIO}
+
+
+def _rigid_match(rotor, thick, n_modes: int) -> list:
+    """Each of the rotor's lowest modes with the thick-plate mode of the same ``(n, s)`` nearest in frequency."""
+    used, out = set(), []
+    for i in range(min(n_modes, len(rotor))):
+        lab = rotor.labels[i]
+        f0 = float(rotor.frequency_hz[i])
+        cand = [j for j, lj in enumerate(thick.labels) if (lj.n, lj.s) == (lab.n, lab.s) and j not in used]
+        j = min(cand, key=lambda j: abs(thick.frequency_hz[j] - f0), default=None)
+        if j is not None and abs(thick.frequency_hz[j] - f0) > 0.25 * f0:
+            j = None  # beyond the pairing gate of the tables: no counterpart
+        if j is not None:
+            used.add(j)
+        fj = None if j is None else float(thick.frequency_hz[j])
+        out.append({"label": lab.text, "rotor_hz": f0, "full_hz": fj,
+                    "error_pct": None if fj is None else 100 * (fj - f0) / f0})
+    return out
+
+
+def thickness_sweep(case: Case, thicknesses, fem_thicknesses=(), n_modes: int = 8,
+                    progress: Progress = SILENT) -> dict:
+    """Full-system frequencies over baseplate thickness as tracked branches, and the rigid-base limit.
+
+    The reduced model's branches are its ``n_modes`` lowest modes at the thinnest plate, followed
+    by MAC between neighbouring thicknesses (:func:`compare.tracking.track` on ``u = ln(h / h_0)``,
+    which halves an ambiguous step with an extra solve), never by sorting frequencies.  At each FE
+    thickness (a subset of ``thicknesses``) the FE modes are paired with the reduced ones by MAC
+    (:func:`compare.run.compare_modes`), so an FE point belongs to the reduced branch it pairs with.
+
+    Returns
+    -------
+    dict
+        ``reduced`` and ``fem``, each with ``thickness_m`` (solved, increasing), ``branches`` (``label``
+        at the case's thickness, ``hz`` per thickness, None once lost or unpaired), ``rotor_hz``,
+        ``rotor_labels`` (lowest ``n_modes`` on a rigid base), ``rigid`` (per rigid-base mode the
+        thickest plate's mode of the same ``(n, s)`` nearest in frequency, ``error_pct`` =
+        (full - rotor)/rotor [%], None when none matches); ``reduced`` also ``events`` (tracker counts).
+    """
+    from compare.run import compare_modes
+    from compare.tracking import track
+    hs = np.asarray(sorted(thicknesses), float)
+    solved = {}
+
+    def solve(u):
+        h = float(hs[0] * math.exp(u))
+        solved[h] = build_model(case.with_overrides([f"baseplate.h={h!r}"]), "full", "reduced", progress).solve(0.0)
+        return solved[h]
+    with progress.step(f"reduced: full system at {len(hs)} thicknesses"):
+        tr = track(np.log(hs / hs[0]), solve, case, n_branches=n_modes)
+    h_red = hs[0] * np.exp(tr.speeds)
+    k_case = int(np.argmin(np.abs(np.log(h_red / case.baseplate.h))))
+    labels = [tr.labels[b][k_case] or tr.labels[b][0] for b in range(tr.n_branches)]
+    rotor = build_model(case, "rotor", "reduced", progress).solve(0.0)
+    red = {"model": "reduced", "thickness_m": [float(h) for h in h_red],
+           "branches": [{"label": labels[b], "hz": [float(f) if math.isfinite(f) else None for f in tr.freq[b]]}
+                        for b in range(tr.n_branches)],
+           "rotor_hz": [float(f) for f in rotor.frequency_hz[:n_modes]],
+           "rotor_labels": [lab.text for lab in rotor.labels[:n_modes]],
+           "rigid": _rigid_match(rotor, solved[max(solved)], n_modes),
+           "events": {"veerings": len(tr.veerings), "crossings": len(tr.crossings), "ambiguous": len(tr.ambiguous)}}
+    fe_h = sorted(float(h) for h in fem_thicknesses)
+    fe_hz = [[None] * len(fe_h) for _ in range(tr.n_branches)]
+    thick_fe = None
+    for q, h in enumerate(fe_h):
+        k = int(np.argmin(np.abs(h_red - h)))  # the reduced solve at this thickness (same value)
+        with progress.step(f"FE full at h_B = {h * 1e3:.3g} mm"):
+            m = build_model(case.with_overrides([f"baseplate.h={h!r}"]), "full", "fem", progress).solve(0.0)
+        cmp = compare_modes(solved[min(solved, key=lambda x: abs(x - h_red[k]))], m, case)
+        fe_of = {p.a_index: p.freq_b for p in cmp.pairs}
+        for b in range(tr.n_branches):
+            i = int(tr.mode_index[b, k])
+            fe_hz[b][q] = float(fe_of[i]) if i in fe_of else None
+        thick_fe = m
+    fem = {"model": "fem", "thickness_m": fe_h, "branches": [{"label": labels[b], "hz": fe_hz[b]}
+                                                           for b in range(tr.n_branches)]}
+    if thick_fe is not None:
+        rotor_fe = build_model(case, "rotor", "fem", progress).solve(0.0)
+        fem.update(rotor_hz=[float(f) for f in rotor_fe.frequency_hz[:n_modes]],
+                   rotor_labels=[lab.text for lab in rotor_fe.labels[:n_modes]],
+                   rigid=_rigid_match(rotor_fe, thick_fe, n_modes))
+    return {"reduced": red, "fem": fem}
 
 
 def rigid_limit_error_pct(sweep: dict) -> float:
-    """Largest |full - rotor| / rotor in % at the thickest plate of a sweep (lowest modes)."""
-    full = np.asarray(sweep["full_hz"][-1])
-    rot = np.asarray(sweep["rotor_hz"])
-    k = min(len(full), len(rot))
-    return float(np.max(np.abs(full[:k] - rot[:k]) / rot[:k]) * 100)
+    """Largest |full - rotor| / rotor in % at the thickest plate (NaN if a rigid-base mode has no match)."""
+    return max_abs([r["error_pct"] for r in sweep["rigid"]])
+
+
+# ----------------------------------------------------------------------------- pivot
+def doubly_symmetric(edges: str) -> bool:
+    """Supports symmetric about both centre lines: x=0 like x=La and y=0 like y=Lb.
+
+    Only then does every plate mode have zero slope or zero deflection at the centre, which makes
+    "a centre foot decouples axial and rocking motion" a theorem.
+
+    Example
+    -------
+    >>> doubly_symmetric("CCCC"), doubly_symmetric("SCSC"), doubly_symmetric("CSCF")
+    (True, True, False)
+    """
+    return edges[0] == edges[2] and edges[1] == edges[3]
 
 
 def coupling_measure(modes) -> float:
@@ -135,41 +323,55 @@ def pivot_coupling(case: Case, model: str, speed_rpm: float = 0.0) -> dict:
     return {"model": model, "speed_rpm": speed_rpm, "coupling_centre": out["centre"], "coupling_case": out["case"]}
 
 
-def paper_reading(progress: Progress = SILENT) -> dict:
-    """The embedded ``paper-fit`` reading, reduced model, against the paper's Analytical column.
+# ----------------------------------------------------------------------------- reference reading
+def ritz_columns(case: Case) -> tuple:
+    """Reference columns that are assumed-mode (Ritz) estimates (``reference.ritz_columns``)."""
+    return tuple(c for c in case.reference.get("ritz_columns", ()) if c in REF_COLUMNS)
 
-    Each reference row with an analytical value is matched to the reduced mode of the same system with
-    the same ``(n, s)`` (or ``plate_mn``) nearest in frequency; split pairs take the two nearest.
+
+def has_reading(case: Case) -> bool:
+    """Whether the case carries reference rows with a value in a Ritz column (the reading's subject)."""
+    cols = ritz_columns(case)
+    return any(row.get(c) is not None for row in case.reference.get("rows", []) for c in cols)
+
+
+def reading_case(case: Case) -> Case:
+    """The case that reads the reference's Ritz column: ``reference.reading`` (an embedded case or path)."""
+    name = case.reference.get("reading")
+    return case if not name or name == case.name else load_case(name)
+
+
+def paper_reading(case: Case, progress: Progress = SILENT) -> dict:
+    """The reference's reading (``reference.reading``, reduced model) against its Ritz column.
+
+    Each reference row of a Ritz column is matched to the reading's modes by the tables' rule
+    (:func:`compare.tables.match_reference`: same ``(n, s)`` or ``plate_mn``, within ``freq_tol``,
+    one-to-one, conditions such as the plate edges met).  A row without a match is kept with
+    ``ours_hz = None`` (a failure, never dropped).
+
+    Returns
+    -------
+    dict
+        ``case`` (the reading's name), ``column``, ``rows``: ``table, system, label, paper_hz, ours_hz,
+        ours_label, error_pct`` with ``error_pct = 100 (ours - reference) / reference``.
     """
-    case = load_case("paper-fit")
+    cols = ritz_columns(case)
+    if not has_reading(case):
+        raise CaseError(f"validate --steps paper: case {case.name!r} has no reference rows with a Ritz column "
+                        "(reference.ritz_columns); nothing to read")
+    fit = reading_case(case)
+    col = cols[0]
     rows = []
-    solved, used_by_system = {}, {}
-    for ref in case.reference.get("rows", []):
-        val = ref.get("analytical")
-        if val is None:
-            continue
-        system = ref["system"]
-        if system not in solved:
-            solved[system] = build_model(case, system, "reduced", progress).solve(0.0)
-        m = solved[system]
-        vals = val if isinstance(val, list) else [val]
-        cand = [i for i, lab in enumerate(m.labels) if (
-            (ref.get("plate_mn") is not None and lab.plate_mn is not None and list(lab.plate_mn) == ref["plate_mn"])
-            or (ref.get("plate_mn") is None and lab.n == ref.get("n") and lab.s == ref.get("s")))]
-        used = used_by_system.setdefault(system, set())  # one mode answers one published row
-        for v in vals:
-            best = min((i for i in cand if i not in used), key=lambda i: abs(m.frequency_hz[i] - v), default=None)
-            if best is None:
-                rows.append({"table": ref["table"], "system": system, "label": ref["label"], "paper_hz": v,
-                             "ours_hz": None, "error_pct": None})
+    for system in dict.fromkeys(r["system"] for r in fit.reference.get("rows", []) if r.get(col) is not None):
+        m = build_model(fit, system, "reduced", progress).solve(0.0)
+        table = [{"f_a": float(m.frequency_hz[i]), "f_b": None, "lab_a": m.mode_dict(i), "lab_b": None}
+                 for i in range(len(m))]
+        for slot, j in match_reference(table, fit.reference, system, fit.compare.freq_tol, fit):
+            v = slot["values"][col]
+            if v is None:
                 continue
-            used.add(best)
-            f = float(m.frequency_hz[best])
-            rows.append({"table": ref["table"], "system": system, "label": ref["label"], "paper_hz": v,
-                         "ours_hz": f, "ours_label": m.labels[best].text, "error_pct": 100 * (f - v) / v})
-    return {"case": "paper-fit", "rows": rows}
-
-
-def max_abs(values) -> float:
-    vals = [abs(v) for v in values if v is not None and math.isfinite(v)]
-    return max(vals) if vals else float("nan")
+            f = None if j is None else table[j]["f_a"]
+            rows.append({"table": slot["table"], "system": system, "label": slot["label"], "paper_hz": v,
+                         "ours_hz": f, "ours_label": "-" if j is None else m.labels[j].text,
+                         "error_pct": None if f is None else 100 * (f - v) / v})
+    return {"case": fit.name, "column": col, "rows": rows}

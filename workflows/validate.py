@@ -1,9 +1,11 @@
 """``diskxval validate``: every study for one case, PASS/FAIL per check, one report folder.
 
 Steps (each timed, progress on stderr): the four systems at rest with both
-models; the paper reading; a Campbell sweep of the full system with both
-models; the baseplate-thickness sweep (paper Fig. 5); the pivot-position check;
-convergence studies; mode-shape images.  Output (``index.html``,
+models, with findings about the case's reference values (:mod:`workflows.findings`);
+the reading of the reference's Ritz column (only for a case that carries one); a
+Campbell sweep of the full system with both models; the baseplate-thickness sweep
+(range and rigid point from the case); the pivot position (a check only for
+doubly symmetric supports); convergence studies; mode-shape images.  Output (``index.html``,
 ``report.md``, ``results.json``, ``timings.json``, figures) is staged, then each
 file is renamed into ``out``; files of the previous run not made again are
 removed, a user's own files are never touched (:class:`diskxval.io.OwnedFolder`),
@@ -31,7 +33,7 @@ from .report import Check, Report, Section, Table
 DEFAULT_CHECKS = {
     "at_rest_error_pct": 1.0,      # reduced vs FE, every paired mode in band, %
     "at_rest_mac": 0.1,            # 1 - smallest MAC of an in-band pair
-    "unpaired": 0.5,               # in-band modes left unpaired (count)
+    "unpaired": 0,                 # in-band modes left unpaired (a count: 0 required)
     "exact_reduced_pct": 0.05,     # reduced disk vs exact Bessel annulus, %
     "exact_fem_pct": 0.5,          # FE disk vs exact Bessel annulus, %
     "paper_fit_pct": 1.0,          # paper-fit reading vs the paper's Analytical column, %
@@ -39,7 +41,7 @@ DEFAULT_CHECKS = {
     "thick_base_pct": 0.5,         # thickest plate vs rigid base, %
     "pivot_coupling": 1e-6,        # min(axial, rocking) energy share with a centre foot
     "fem_order": 0.5,              # |observed Morley order - 2|
-    "image_mismatch": 0.5,         # images whose read-back nodal count differs from the label (count)
+    "image_mismatch": 0,           # images whose read-back nodal count differs from the label (a count)
 }
 
 
@@ -52,110 +54,176 @@ def _fmt(x, spec=".2f"):
 
 
 # ----------------------------------------------------------------------------- steps
+def _signed(x, digits=2) -> str:
+    """Signed number without a negative zero; ``-`` for a missing value."""
+    from compare.tables import no_negative_zero
+    return "-" if x is None or not math.isfinite(x) else no_negative_zero(f"{x:+.{digits}f}")
+
+
+def _mm(x) -> str:
+    return f"{x * 1e3:g} mm"
+
+
+def foot_text(case) -> str:
+    """The foot in words: a point, or a square patch of given side, and where."""
+    j = case.joint
+    what = "a point foot" if j.foot == 0 else f"a {_mm(j.foot)} square foot"
+    return f"{what} at (xi, zeta) = ({j.xi * 1e3:g}, {j.zeta * 1e3:g}) mm"
+
+
+def settings_text(case, model: str = "both") -> str:
+    """The model settings a table or figure used, in one phrase."""
+    r, f = case.reduced, case.fem
+    red = (f"reduced: n = 0..{r.diameters}, {r.radial} radial function{'s' if r.radial != 1 else ''} per n, "
+           f"{r.plate_modes} plate modes")
+    fe = f"FE: {f.element}, mesh {_mm(f.mesh_size)}, {f.n_modes} modes"
+    parts = {"reduced": [red], "fem": [fe], "both": [red, fe]}[model]
+    return "; ".join(parts) + f"; edges {case.baseplate.edges}, {foot_text(case)}"
+
+
+def _ref_intro(case) -> str:
+    from compare.tables import reference_source
+    ref = case.reference
+    if not ref.get("rows"):
+        return "The case carries no reference rows: no published values are compared."
+    src = reference_source(ref)
+    cols = [c for c in ("analytical", "fem", "experiment") if any(r.get(c) is not None for r in ref["rows"])]
+    conds = ref.get("conditions", {})
+    cond = (" where the case meets their conditions (" + ", ".join(f"{k} = {v}" for k, v in conds.items()) + ")"
+            if conds else "")
+    return (f"The {src}'s {', '.join(cols)} values are attached to the matching rows{cond} by one rule: same "
+            f"(n, s) or plate (m, n), within freq_tol = {case.compare.freq_tol:g}, one-to-one (docs/compare.md).")
+
+
 def step_at_rest(case, progress, folder, state):
-    results = {}
-    sec = (Section("Natural frequencies at rest: reduced vs FE, with the paper's columns"))
-    sec.text = ("Each system is solved at 0 rpm by both models; modes are paired by MAC on common observation "
-                "points (repeated cos/sin pairs as subspaces, see docs/compare.md). The paper's Analytical / FEM / "
-                "Experiment values are attached to the matching rows (Tables 3(a), 3(b), 4); 'exact' is the "
-                "Bessel-function annulus (system disk) or the closed-form simply supported plate. Checks apply "
-                "below the band limit, where both models represent every mode.")
-    results["at_rest"] = {}
+    from compare.tables import reference_source
+    from . import findings as fnd
+    results = {"at_rest": {}}
+    sec = Section("Natural frequencies at rest: reduced vs FE")
+    exacts = [f"{s}: {studies.exact_name(case, s)}" for s in SYSTEMS if studies.exact_name(case, s)]
+    sec.text = (f"Each system is solved at 0 rpm by both models ({settings_text(case)}); modes are paired by MAC "
+                "on common observation points (repeated cos/sin pairs as subspaces, see docs/compare.md). Errors "
+                "are (reduced - FE)/FE: positive = the reduced model over-predicts. "
+                + (f"'exact' is {'; '.join(exacts)}. " if exacts else "")
+                + "Checks apply below each system's band limit, where both models represent every mode.\n\n"
+                + _ref_intro(case))
     out = state.setdefault("at_rest", {})
+    found = []
     for system in SYSTEMS:
         with progress.step(f"at rest: {system}"):
             r = studies.at_rest(case, system, progress)
         out[system] = r
         results["at_rest"][system] = r.to_dict()
-        sec.tables.append(Table(*_comparison_table(r), caption=f"System {system} at rest (band <= {r.band_hz:.0f} Hz)"))
+        rows = r.comparison.rows(r.exact)
+        found += fnd.row_findings(case, system, rows) + fnd.coverage_findings(case, system, rows)
+        sec.tables.append(Table(*_comparison_table(r, rows, reference_source(case.reference)),
+                                caption=f"System {system} at rest (band <= {r.band_hz:.0f} Hz)"))
+        n_un = len(r.unpaired_in_band())
+        tol_un = tolerance(case, "unpaired")
+        w = r.worst_error_pct()
         sec.checks += [
-            Check(f"{system}: frequency agreement", f"largest |FE - reduced| / reduced over {len(r.in_band())} "
-                  "in-band pairs", r.max_error_pct(), tolerance(case, "at_rest_error_pct"), "%"),
-            Check(f"{system}: shape agreement", "1 - smallest in-band pair MAC", 1 - r.min_mac(),
+            Check(f"{system}: reduced vs FE frequency", f"largest |reduced - FE| / FE over {len(r.in_band())} "
+                  f"in-band pairs (signed worst {_signed(w, 3)} %)", r.max_error_pct(),
+                  tolerance(case, "at_rest_error_pct"), "%"),
+            Check(f"{system}: reduced vs FE shape", "1 - smallest in-band pair MAC", 1 - r.min_mac(),
                   tolerance(case, "at_rest_mac")),
-            Check(f"{system}: nothing unpaired", "in-band modes left unpaired", float(len(r.unpaired_in_band())),
-                  tolerance(case, "unpaired")),
+            Check(f"{system}: every in-band mode paired", f"count: {n_un} unpaired, required {tol_un:g}",
+                  float(n_un), tol_un, "modes"),
         ]
         if system == "disk":
-            sec.checks += [
-                Check("disk: reduced vs exact", "largest error of the reduced disk vs the Bessel annulus",
-                      studies.max_abs(r.exact_errors_pct("a")), tolerance(case, "exact_reduced_pct"), "%"),
-                Check("disk: FE vs exact", "largest error of the FE disk vs the Bessel annulus",
-                      studies.max_abs(r.exact_errors_pct("b")), tolerance(case, "exact_fem_pct"), "%")]
-    return [sec], results
+            for side, model, key in (("a", "reduced", "exact_reduced_pct"), ("b", "FE", "exact_fem_pct")):
+                errs = r.exact_errors_pct(side)
+                sec.checks.append(Check(f"disk: {model} vs exact annulus", f"largest |{model} - exact| / exact over "
+                                        f"{len(errs)} in-band modes (signed worst {_signed(studies.worst(errs), 4)} %)",
+                                        studies.max_abs(errs), tolerance(case, key), "%"))
+    results["findings"] = found
+    sections = [sec]
+    if case.reference.get("rows"):
+        fs = Section(f"What this run finds about the {reference_source(case.reference)}'s values")
+        fs.text = (f"Each statement is a rule applied to this run's numbers (workflows/findings.py): a value agrees "
+                   f"when within {fnd.AGREE_PCT:g} % of the converged value (exact where it exists, else FE); a Ritz "
+                   f"column value more than max({fnd.RITZ_MARGIN_PCT:g} %, 2 x |reduced - FE|/FE) below it cannot come "
+                   "from this case's properties; rows whose conditions differ from the case are not compared.\n\n"
+                   + "\n\n".join(fnd.summarise(found)))
+        sections.append(fs)
+    return sections, results
 
 
-def _comparison_table(r):
-    header = ["label", "reduced [Hz]", "FE [Hz]", "error %", "MAC", "exact [Hz]", "paper analytical", "paper FEM",
-              "paper exp."]
-    rows = []
-    for row in r.comparison.rows(r.exact):
+def _comparison_table(r, rows, source="reference"):
+    cols = [("label", "label", None), ("f_a", "reduced [Hz]", ".2f"), ("f_b", "FE [Hz]", ".2f"),
+            ("error_pct", "(reduced - FE)/FE [%]", "signed"), ("mac", "MAC", ".4f")]
+    if any(row.get("exact") is not None for row in rows):
+        cols.append(("exact", "exact [Hz]", ".2f"))
+    for c, name in (("analytical", "analytical"), ("fem", "FEM"), ("experiment", "exp.")):
+        if any(row.get(c) is not None for row in rows):
+            cols.append((c, f"{source} {name} [Hz]", ".0f"))
+    out = []
+    for row in rows:
         if min(x for x in (row.get("f_a"), row.get("f_b")) if x is not None) > 1.5 * r.band_hz:
             continue
-        rows.append([row.get("label", ""), _fmt(row.get("f_a")), _fmt(row.get("f_b")), _fmt(row.get("error_pct")),
-                     _fmt(row.get("mac"), ".4f"), _fmt(row.get("exact"), ".2f"), _fmt(row.get("analytical"), ".0f"),
-                     _fmt(row.get("fem"), ".0f"), _fmt(row.get("experiment"), ".0f")])
-    return header, rows
-
-
-def _pct(ref, n, ex) -> str:
-    v = ref.get(("disk", n, 0), {}).get("fem")
-    return "-" if v is None else f"{100 * (v - ex[n]) / ex[n]:+.1f} %"
-
-
-def _paper_differences(case, pr) -> str:
-    """What differs from the paper and why, in words, with this run's numbers."""
-    from diskxval.exact import annulus_frequency
-    d = case.disk
-    ex = {n: annulus_frequency(d, n, 0) for n in range(4)}
-    ref = {(r.get("system"), r.get("n"), r.get("s")): r for r in case.reference.get("rows", []) if "n" in r}
-    def col(n, c):
-        v = ref.get(("disk", n, 0), {}).get(c)
-        return f"{v:.0f}" if v is not None else "-"
-    fit_err = studies.max_abs([r["error_pct"] for r in pr["rows"] if r["table"] in ("3a", "4")])
-    return (
-        f"Disk (Table 3(a)). With the printed properties (E = {d.E / 1e9:g} GPa) the exact clamped-free annulus gives "
-        f"(0,0) {ex[0]:.1f}, (0,1) {ex[1]:.1f}, (0,2) {ex[2]:.1f}, (0,3) {ex[3]:.1f} Hz, and both our models converge to "
-        f"these. The paper's FEM column ({col(0, 'fem')}, {col(1, 'fem')}, {col(2, 'fem')}, {col(3, 'fem')}) agrees for "
-        f"n <= 1 and is {_pct(ref, 2, ex)} and {_pct(ref, 3, ex)} off for n = 2, 3 (its mesh is unknown). Its Analytical column ({col(0, 'analytical')}, "
-        f"{col(1, 'analytical')}, {col(2, 'analytical')}, {col(3, 'analytical')}) lies below the converged plate-theory "
-        "values: a one-function Ritz estimate is an upper bound, so the paper cannot have used E = 2.5 GPa there. "
-        f"The case paper-fit (E = 2.4 GPa, rotor totals including the disk, the CCCC plate by its (1,1) and (2,1) "
-        f"modes only, a point foot at xi = zeta = Lb/2, one radial function per n) reproduces every Table 3(a) and "
-        f"Table 4 Analytical number within {fit_err:.2f} % (table below; docs/reduced.md).\n\n"
-        "Baseplate (Table 3(b)). The paper's eq. 17 names simply supported sines, but its Analytical (1,1) = 972 Hz "
-        "is an all-clamped plate (ours: CCCC, see the base table above). Its FEM and experiment rows for the higher "
-        "modes belong to the real plate, clamped on its long sides in a jig, which the case does not model "
-        "(edges can be set per side: --set baseplate.edges=...); those rows are shown, not checked.\n\n"
-        "Flexible base (Table 4). The paper's rocking and axial frequencies on the flexible plate (414, 417, 402, 583) "
-        "come from a 2-mode plate with a point foot: refining either model with a point foot lowers the rocking "
-        "frequency without limit (a moment on a Kirchhoff plate point has no finite stiffness, see the convergence "
-        "study). With the converged 60-mode plate and the case's finite foot the numbers above are what plate "
-        f"theory gives; they depend on the foot size ({case.joint.foot * 1e3:g} mm here), which the paper does not state.")
+        out.append([row.get(k) or "" if f is None else _signed(row.get(k)) if f == "signed" else _fmt(row.get(k), f)
+                    for k, _, f in cols])
+    return [h for _, h, _ in cols], out
 
 
 def step_paper_reading(case, progress, folder, state):
-    with progress.step("paper reading"):
-        pr = studies.paper_reading(progress)
-    results = {"paper_reading": pr}
-    sec = (Section("How the paper's Analytical column is reproduced (case paper-fit)"))
-    sec.text = _paper_differences(case, pr)
-    sec.tables.append(Table(["table", "system", "row", "paper analytical [Hz]", "paper-fit reduced [Hz]", "our label",
-                             "error %"],
+    from compare.tables import reference_source
+    from . import findings as fnd
+    if not studies.has_reading(case):
+        from diskxval.errors import CaseError
+        raise CaseError(f"--steps paper: case {case.name!r} carries no reference rows in a Ritz column "
+                        "(reference.ritz_columns); there is nothing to read")
+    with progress.step("reference reading"):
+        pr = studies.paper_reading(case, progress)
+    src = reference_source(case.reference)
+    fit = studies.reading_case(case)
+    tol = tolerance(case, "paper_fit_pct")
+    found = fnd.reading_findings(case, pr, tol)
+    results = {"paper_reading": pr, "findings": list(state.get("findings", [])) + found}
+    sec = Section(f"Reading of the {src}'s {pr['column']} column (case {pr['case']})")
+    sec.text = (f"Case {fit.name}: {fit.description} Its reduced model ({settings_text(fit, 'reduced')}) is matched "
+                f"to the {src}'s {pr['column']} values by the tables' rule; error = (ours - {src})/{src}.\n\n"
+                + "\n\n".join(f["text"] for f in found))
+    sec.tables.append(Table(["table", "system", "row", f"{src} {pr['column']} [Hz]", f"{pr['case']} reduced [Hz]",
+                             "our label", f"(ours - {src})/{src} [%]"],
                             [[r["table"], r["system"], r["label"], _fmt(r["paper_hz"], ".0f"), _fmt(r["ours_hz"]),
-                              r.get("ours_label", "-"), _fmt(r["error_pct"])] for r in pr["rows"]]))
-    t34 = [r["error_pct"] for r in pr["rows"] if r["table"] in ("3a", "4")]
-    sec.checks.append(Check("paper-fit reproduces Tables 3(a), 4", "largest |paper-fit - paper analytical| / paper",
-                            studies.max_abs(t34), tolerance(case, "paper_fit_pct"), "%"))
+                              r.get("ours_label", "-"), _signed(r["error_pct"])] for r in pr["rows"]]))
+    scope = case.reference.get("reading_tables") or sorted({r["table"] for r in pr["rows"]})
+    errs = [r["error_pct"] for r in pr["rows"] if r["table"] in scope]
+    missing = sum(e is None for e in errs)
+    sec.checks.append(Check(f"{pr['case']} reproduces {src} Tables {', '.join(scope)}",
+                            f"largest |ours - {src}| / {src} over {len(errs)} values ({missing} without a mode, "
+                            "which fails)", studies.max_abs(errs), tol, "%"))
     return [sec], results
+
+
+def campbell_agreement(both) -> dict:
+    """Per branch pair (MAC at the top speed): signed worst (reduced - FE)/FE over the FE speeds [%].
+
+    A branch lost by either tracker at one of those speeds gives ``None`` (a failure, never dropped);
+    branches of either model with no partner are counted.
+    """
+    if len(both.tracked) < 2:
+        return {"pairs": [], "unpaired_reduced": [], "unpaired_fem": []}
+    ta, tb = both.tracked
+    pairs = both.branch_pairs()
+    out = []
+    for a, b in pairs:
+        fa = np.interp(tb.speeds, ta.speeds, ta.freq[a])
+        rel = 100 * (fa - tb.freq[b]) / tb.freq[b]
+        vals = [float(v) if math.isfinite(v) else None for v in rel]
+        out.append({"branches": [a, b], "label": ta.labels[a][0], "worst_pct": studies.worst(vals),
+                    "max_abs_pct": studies.max_abs(vals)})
+    pa, pb = {a for a, _ in pairs}, {b for _, b in pairs}
+    return {"pairs": out, "unpaired_reduced": [ta.labels[k][0] for k in range(ta.n_branches) if k not in pa],
+            "unpaired_fem": [tb.labels[k][0] for k in range(tb.n_branches) if k not in pb]}
 
 
 def step_campbell(case, progress, folder, state, fem_speeds: int = 11):
     from .campbell import run_campbell
     from diskxval.case import parse_speed_range
     speeds = parse_speed_range(case.speeds.campbell, "speeds.campbell", case.speeds.max_rpm)
-    results = {}
-    sec = (Section("Campbell diagram of the full system: reduced (solid) and FE (dashed)"))
+    sec = Section("Campbell diagram of the full system: reduced (solid) and FE (dashed)")
     with progress.step("campbell: reduced"):
         red = run_campbell(case, "full", "reduced", speeds, progress=progress)
     fspeeds = np.linspace(speeds[0], speeds[-1], fem_speeds)
@@ -165,87 +233,137 @@ def step_campbell(case, progress, folder, state, fem_speeds: int = 11):
                      end=red.end + fe.end)
     both.plot(folder / "campbell_full.png")
     (folder / "campbell_full.csv").write_text(both.csv())
-    results["campbell"] = both.to_dict()
-    sec.figures.append(("campbell_full.png", "Campbell diagram, system full: colour = dominant part, circles = "
-                        "veerings, x = crossings, dotted = excitation orders"))
-    errs = [e["max_error_pct"] for e in results["campbell"]["branch_agreement"] if e["max_error_pct"] is not None]
-    err = max(errs) if errs else float("nan")
-    lines = [red.summary(), fe.summary()]
-    sec.text = ("The reduced model is swept at every speed of speeds.campbell, the FE model at "
-                f"{fem_speeds} speeds; branches are followed by MAC between neighbouring speeds. "
-                "With the flexible base the axial mode and the backward rocking mode approach and exchange "
-                "character as speed rises (the paper's Fig. 4 circle): listed below as veerings.\n\n"
-                + "\n\n".join(lines))
-    sec.tables.append(Table(["branch (label at rest)", "largest |FE - reduced| / reduced over the sweep [%]"],
-                            [[e["label"], _fmt(e["max_error_pct"], ".3f")] for e in results["campbell"]["branch_agreement"]]))
-    sec.checks.append(Check("Campbell: reduced vs FE", f"largest branch-to-branch frequency difference over the FE "
-                            f"speeds ({len(errs)} branches paired by MAC at the top speed)", err,
+    agree = campbell_agreement(both)
+    results = {"campbell": {**both.to_dict(), "agreement": agree}}
+    tr, tf = red.tracked[0], fe.tracked[0]
+    sec.figures.append(("campbell_full.png", f"Campbell diagram, system full, {speeds[0]:g}-{speeds[-1]:g} rpm "
+                        f"({settings_text(case)}): colour = dominant part, circles = veerings, x = crossings, "
+                        "dotted = excitation orders"))
+
+    def speeds_text(t, asked):
+        k = len(t.refined_speeds)
+        return f"{asked} requested speeds" + (f" plus {k} added by the tracker's refinement" if k else "")
+    veer = [(t.model, v) for t in (tr, tf) for v in t.veerings]
+    vtext = ("No veering was found in this range." if not veer else
+             "Veerings found (two branches approach and exchange character): "
+             + "; ".join(f"{m} {' / '.join(v.labels_before)} near {v.speed_rpm:.0f} rpm, least gap {v.gap_hz:.2f} Hz "
+                         f"at {v.freq_hz:.1f} Hz" for m, v in veer) + ".")
+    sec.text = (f"The reduced model is solved at {speeds_text(tr, len(speeds))} "
+                f"({len(tr.speeds)} in all), the FE model at {speeds_text(tf, fem_speeds)} ({len(tf.speeds)} in all); "
+                "branches are followed by MAC between neighbouring speeds and paired between the models by MAC at "
+                f"the top speed. Errors are (reduced - FE)/FE at the FE's speeds. {vtext}\n\n"
+                + "\n\n".join([red.summary(), fe.summary()]))
+    sec.tables.append(Table(["branch (label at rest)", "signed worst (reduced - FE)/FE over the FE speeds [%]"],
+                            [[e["label"], _signed(e["worst_pct"], 3)] for e in agree["pairs"]]))
+    n_un = len(agree["unpaired_reduced"]) + len(agree["unpaired_fem"])
+    sec.checks.append(Check("Campbell: reduced vs FE branches", f"largest |reduced - FE| / FE over {len(tf.speeds)} FE "
+                            f"speeds, {len(agree['pairs'])} branch pairs (a lost branch fails)",
+                            studies.max_abs([e["max_abs_pct"] for e in agree["pairs"]]),
                             tolerance(case, "campbell_error_pct"), "%"))
+    sec.checks.append(Check("Campbell: every branch paired", f"count: {n_un} branches without a partner at the top "
+                            "speed, required 0", float(n_un), 0.0, "branches"))
     return [sec], results
 
 
-def step_thickness(case, progress, folder, state):
+def _plot_thickness(path, red, fe, plan):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    hs = [0.3e-3, 0.35e-3, 0.4e-3, 0.45e-3, 0.5e-3, 0.6e-3, 0.7e-3, 0.8e-3, 1.2e-3, 2e-3, 5e-3]
-    with progress.step("thickness sweep: reduced"):
-        red = studies.thickness_sweep(case, hs, progress=progress)
-    with progress.step("thickness sweep: FE"):
-        fe = studies.thickness_sweep(case, [0.3e-3, 0.4e-3, 0.6e-3, 0.8e-3, 5e-3], model="fem", progress=progress)
-    results = {"thickness_sweep": {"reduced": red, "fem": fe}}
     fig, ax = plt.subplots(figsize=(7, 4.8))
-    H = np.array(red["thickness_m"]) * 1e3
-    F = np.array(red["full_hz"])
-    for k in range(F.shape[1]):
-        ax.plot(H, F[:, k], "o-", ms=3, color="C0", label="reduced, flexible base" if k == 0 else None)
-    Hf = np.array(fe["thickness_m"]) * 1e3
-    Ff = np.array(fe["full_hz"])
-    for k in range(Ff.shape[1]):
-        ax.plot(Hf, Ff[:, k], "s", mfc="none", color="C3", label="FE, flexible base" if k == 0 else None)
+    for sweep, style, colour, name in ((red, "-", "C0", "reduced"), (fe, "--", "C3", "FE")):
+        H = np.array(sweep["thickness_m"]) * 1e3
+        for k, b in enumerate(sweep["branches"]):
+            F = np.array([np.nan if f is None else f for f in b["hz"]])
+            ax.plot(H, F, style, marker="o" if name == "reduced" else "s", ms=3, mfc="none", color=colour, lw=1,
+                    label=("reduced, tracked branches" if name == "reduced" else "FE, paired with the reduced "
+                           "branches by MAC") if k == 0 else None)
     for k, f in enumerate(red["rotor_hz"]):
         ax.axhline(f, ls=":", color="0.4", lw=0.8, label="reduced, rigid base" if k == 0 else None)
+    ax.axvline(plan["h_case"] * 1e3, color="0.6", lw=0.8)
     ax.set_xscale("log")
-    ticks = [0.3, 0.4, 0.5, 0.6, 0.8, 1.2, 2, 5]
+    lo, hi = plan["reduced"][0] * 1e3, plan["reduced"][-1] * 1e3
+    ticks = [t for t in (0.1, 0.2, 0.3, 0.5, 1, 2, 3, 5, 10, 20, 30, 50) if lo * 0.999 <= t <= hi * 1.001]
     ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
     ax.minorticks_off()
-    ax.set_xlabel("baseplate thickness [mm]")
+    ax.set_xlabel("baseplate thickness [mm] (grey line: the case's)")
     ax.set_ylabel("frequency [Hz]")
-    ax.set_title("Natural frequencies vs baseplate thickness at rest (paper Fig. 5)")
+    ax.set_title("Full system at rest vs baseplate thickness")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    with atomic_path(folder / "thickness_sweep.png") as tmp:
+    with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=120)
     plt.close(fig)
-    sec = Section("Baseplate thickness (paper Fig. 5)")
-    sec.figures.append(("thickness_sweep.png", "Lowest frequencies of the full system vs baseplate thickness; dotted: "
-                        "rigid base"))
-    sec.text = ("Thin plates couple the axial and rocking modes to the plate; as the plate thickens every frequency "
-                "converges to its rigid-base value, as the paper states. Checked at 5 mm.")
-    sec.checks += [Check(f"thick plate -> rigid base ({m})", "largest |full - rotor| / rotor at h_B = 5 mm",
-                         studies.rigid_limit_error_pct(s), tolerance(case, "thick_base_pct"), "%")
-                   for m, s in (("reduced", red), ("FE", fe))]
+
+
+def step_thickness(case, progress, folder, state):
+    plan = studies.thickness_plan(case)
+    with progress.step("thickness sweep"):
+        sweep = studies.thickness_sweep(case, plan["reduced"], plan["fem"], progress=progress)
+    red, fe = sweep["reduced"], sweep["fem"]
+    results = {"thickness_sweep": {"plan": plan, **sweep}}
+    _plot_thickness(folder / "thickness_sweep.png", red, fe, plan)
+    sec = Section("Baseplate thickness")
+    k = plan["stiffness_case"]
+    sec.figures.append(("thickness_sweep.png", f"Lowest {len(red['branches'])} branches of the full system vs "
+                        f"baseplate thickness: reduced branches tracked by MAC between neighbouring thicknesses "
+                        f"({len(red['thickness_m'])} incl. the tracker's extra points), FE points paired with the "
+                        f"reduced modes by MAC at {len(fe['thickness_m'])} thicknesses ({settings_text(case)}); "
+                        "dotted: rigid base"))
+    h_r = plan["h_rigid"]
+    ok = plan["ratio"] >= studies.RIGID_RATIO_MIN
+    sec.text = (f"The sweep runs from {_mm(plan['reduced'][0])} ({studies.THIN_FACTOR:g} x the case's "
+                f"{_mm(plan['h_case'])}) to {_mm(h_r)}. At the case's thickness the plate under the foot has axial "
+                f"stiffness {k['axial']:.3g} N/m and tilt stiffness {k['tilt']:.3g} N m/rad (modal sum of the reduced "
+                f"plate), {plan['ratio_case']:.3g} x the rotor's supports (kz = {case.rotor.kz:.3g} N/m, k_theta = "
+                f"{case.rotor.k_theta:.3g} N m/rad, the softer ratio); plate stiffness grows as h^3, so at "
+                f"{_mm(h_r)} it is {plan['ratio']:.3g} x"
+                + (f" (the target {plan['target_ratio']:g} x would need a plate beyond the thin-plate limit "
+                   f"min(La, Lb)/5 = {_mm(plan['limit'])}; the sweep stops at 95 % of it)" if plan["capped"] else "")
+                + ". " + (f"That plate is taken as rigid: each rigid-base mode is compared with the full-system mode "
+                          "of the same (n, s) there." if ok else
+                          f"That is less than {studies.RIGID_RATIO_MIN:g} x, so the plate cannot be called rigid: the "
+                          "rigid-base differences are reported, not checked."))
+    rows = [[r_["label"], _fmt(r_["rotor_hz"]), _fmt(r_["full_hz"]), _signed(r_["error_pct"], 4),
+             _fmt(f_["full_hz"]), _signed(f_["error_pct"], 4)] for r_, f_ in zip(red["rigid"], fe["rigid"])]
+    sec.tables.append(Table(["rigid-base mode (reduced)", "rigid base [Hz]", f"reduced at {_mm(h_r)} [Hz]",
+                             "(full - rigid)/rigid [%]", f"FE at {_mm(h_r)} [Hz]", "FE (full - rigid)/rigid [%]"],
+                            rows, caption=f"thickest plate vs rigid base; rigid base from each model's rotor system"))
+    if ok:
+        sec.checks += [Check(f"thick plate -> rigid base ({m})", f"largest |full - rotor| / rotor at h_B = {_mm(h_r)} "
+                             f"({plan['ratio']:.3g} x the supports' stiffness; a missing mode fails)",
+                             studies.rigid_limit_error_pct(s), tolerance(case, "thick_base_pct"), "%")
+                       for m, s in (("reduced", red), ("FE", fe))]
     return [sec], results
 
 
 def step_pivot(case, progress, folder, state):
-    sec = Section("Pivot position: a centre foot decouples axial and rocking motion")
+    from diskxval.case import parse_speed_range
+    top = float(parse_speed_range(case.speeds.campbell, "speeds.campbell", case.speeds.max_rpm)[-1])
+    edges = case.baseplate.edges
+    theorem = studies.doubly_symmetric(edges)
     out = []
-    with progress.step("pivot check"):
+    with progress.step("pivot: coupling"):
         for model in ("reduced", "fem"):
-            for rpm in (0.0, 5000.0):
+            for rpm in sorted({0.0, top}):
                 out.append(studies.pivot_coupling(case, model, rpm))
-    results = {"pivot": out}
+    results = {"pivot": {"doubly_symmetric": theorem, "rows": out}}
+    sec = Section("Pivot position: axial-rocking coupling with the foot at the plate centre")
     sec.tables.append(Table(["model", "speed [rpm]", "coupling, centre foot", "coupling, case foot"],
                             [[o["model"], f"{o['speed_rpm']:.0f}", f"{o['coupling_centre']:.2e}",
                               f"{o['coupling_case']:.2e}"] for o in out],
-                            caption="coupling = largest min(axial, rocking) kinetic-energy share over the modes"))
-    sec.text = ("The paper: with the pivot on the plate's symmetry lines the plate slope under the foot vanishes "
-                "for the modes that move it, so the axial and rocking motions cannot couple.")
-    sec.checks += [Check(f"centre foot decouples ({o['model']}, {o['speed_rpm']:.0f} rpm)",
-                         "largest min(axial, rocking) energy share", o["coupling_centre"],
-                         tolerance(case, "pivot_coupling")) for o in out]
+                            caption=f"coupling = largest min(axial, rocking) kinetic-energy share over the modes "
+                                    f"({settings_text(case)}; centre = (La/2, Lb/2))"))
+    if theorem:
+        sec.text = (f"The edges {edges} are symmetric about both centre lines of the plate, so every plate mode has "
+                    "either zero slope or zero deflection at the centre: a foot there cannot couple the axial and "
+                    "rocking motions. Checked for both models at rest and at the top Campbell speed.")
+        sec.checks += [Check(f"centre foot decouples ({o['model']}, {o['speed_rpm']:.0f} rpm)",
+                             "largest min(axial, rocking) energy share", o["coupling_centre"],
+                             tolerance(case, "pivot_coupling")) for o in out]
+    else:
+        sec.text = (f"The edges {edges} are not symmetric about both centre lines, so a centre foot need not "
+                    "decouple the axial and rocking motions; the coupling is reported, not checked.")
     return [sec], results
 
 
@@ -256,37 +374,52 @@ def step_convergence(case, progress, folder, state):
 
     def exact(lab):
         return annulus_frequency(case.disk, lab.n, lab.s) if lab.part == "disk" else None
-
-    studies_ = []
-    with progress.step("convergence: reduced radial"):
-        studies_.append(run_convergence(case, "disk", "reduced", [[f"reduced.radial={s}"] for s in (1, 2, 3, 4, 6, 8)],
-                                        n_track=7, exact=exact, progress=progress))
-    with progress.step("convergence: reduced plate modes"):
-        studies_.append(run_convergence(case, "full", "reduced",
-                                        [[f"reduced.plate_modes={p}"] for p in (4, 8, 16, 32, 64)], n_track=8,
-                                        progress=progress))
+    r = case.reduced
+    radial = sorted({s for s in (1, 2, 3, 4, 6) if s < r.radial} | {r.radial})
+    plates = sorted({p for p in (4, 8, 16, 32) if p < r.plate_modes} | {r.plate_modes})
     h0 = case.fem.mesh_size
-    with progress.step("convergence: FE mesh (Morley)"):
-        studies_.append(run_convergence(case, "disk", "fem",
-                                        [["fem.element=morley", f"fem.mesh_size={h0 * f!r}"] for f in (2.0, 1.41, 1.0)],
-                                        n_track=7, exact=exact, progress=progress))
+    elements = [case.fem.element] + [e for e in ("morley", "argyris") if e != case.fem.element][:1]
+    plan = [("disk", "reduced", f"reduced.radial {radial}", [[f"reduced.radial={s}"] for s in radial], 7, exact),
+            ("full", "reduced", f"reduced.plate_modes {plates}", [[f"reduced.plate_modes={p}"] for p in plates], 8,
+             None)]
+    plan += [("disk", "fem", f"fem.mesh_size h0 x (2, 1.41, 1), {e}",
+              [[f"fem.element={e}", f"fem.mesh_size={h0 * f!r}"] for f in (2.0, 1.41, 1.0)], 7, exact)
+             for e in elements]
+    studies_ = []
+    for system, model, param, ladder, n, ex in plan:
+        with progress.step(f"convergence: {model} {system} over {param}"):
+            studies_.append(run_convergence(case, system, model, ladder, n_track=n, exact=ex, parameter=param,
+                                            progress=progress))
     results = {"convergence": [s.to_dict() for s in studies_]}
     for k, s in enumerate(studies_):
         name = f"convergence_{k}_{s.model}_{s.system}.png"
         s.plot(folder / name)
         sec.figures.append((name, f"{s.model} {s.system}: relative error vs DOFs over {s.parameter}"))
-        sec.tables.append(Table(["mode", "last [Hz]", "observed order", "extrapolated [Hz]", "error estimate [Hz]",
-                                 "exact [Hz]"],
+        sec.tables.append(Table(["mode", "last rung [Hz]", "observed order", "extrapolated [Hz]",
+                                 "extrapolation error estimate [Hz]", "exact [Hz]"],
                                 [[m.label, _fmt(m.values[-1], ".3f"), _fmt(m.order), _fmt(m.extrapolated, ".3f"),
                                   _fmt(m.error_estimate, ".2e"), _fmt(m.exact, ".3f")] for m in s.modes],
                                 caption=f"{s.model} {s.system} over {s.parameter}: DOFs {list(s.dofs)}"))
-    morley = studies_[2]
-    orders = [m.order for m in morley.modes if math.isfinite(m.order)]
-    sec.text = ("Reduced model: radial functions per nodal diameter converge spectrally to the Bessel solution; plate "
-                "modes converge with a finite foot. FE: Morley eigenvalues converge at order 2 in h.")
-    sec.checks.append(Check("Morley order", "|median observed order - 2| over the tracked disk modes",
-                            abs(float(np.median(orders)) - 2) if orders else float("nan"),
-                            tolerance(case, "fem_order")))
+    sec.text = (f"The last rung of each ladder is the case's own setting (reduced: {r.radial} radial functions, "
+                f"{r.plate_modes} plate modes; FE: {_mm(h0)}), the one the at-rest tables use. The reduced radial "
+                "basis is compared with the exact annulus; the plate-mode ladder has no exact value (its table gives "
+                f"the extrapolated frequencies). FE ladders: {', '.join(elements)} at h0 x (2, 1.41, 1), h0 = "
+                f"{_mm(h0)}; the element validated in this report is {case.fem.element}.")
+    for s, e in zip(studies_[2:], elements):
+        errs = [m.error_to_exact for m in s.modes if m.exact]
+        if e == "morley":  # nonconforming: eigenvalues converge at order 2 in h (a theorem for this element)
+            orders = [m.order for m in s.modes if math.isfinite(m.order)]
+            sec.checks.append(Check("FE morley: observed order in h", f"|median observed order - 2| over {len(orders)} "
+                                    f"of {len(s.modes)} disk modes", abs(float(np.median(orders)) - 2) if orders
+                                    else float("nan"), tolerance(case, "fem_order")))
+        grows = sum(1 for er in errs if not all(b < a for a, b in zip(er, er[1:])))
+        sec.checks.append(Check(f"FE {e}: error to exact falls with h", f"count: {grows} of {len(errs)} disk modes "
+                                "whose error to the exact annulus does not fall on every refinement, required 0",
+                                float(grows), 0.0, "modes"))
+        if e == case.fem.element:
+            sec.checks.append(Check(f"FE {e}: finest rung vs exact", "largest |FE - exact| / exact at h0 over "
+                                    f"{len(errs)} disk modes", studies.max_abs([100 * er[-1] for er in errs]),
+                                    tolerance(case, "exact_fem_pct"), "%"))
     return [sec], results
 
 
@@ -318,11 +451,18 @@ def step_images(case, progress, folder, state):
                                 **{k: (list(x) if isinstance(x, tuple) else x) for k, x in v.items()}})
     results = {"images": checked}
     bad = sum(not c["ok"] for c in checked)
-    sec.text = ("Each pair is drawn twice: an oblique view for people and a plan view that the report reads back "
-                "(colour -> sign of w) to count nodal diameters and plate half-waves, checked against the label.")
-    sec.checks.append(Check("images show the labelled mode", f"images whose read-back count differs from the label "
-                            f"(of {len(checked)})", float(bad), tolerance(case, "image_mismatch")))
+    tol = tolerance(case, "image_mismatch")
+    sec.text = (f"Each pair ({settings_text(case)}) is drawn twice: an oblique view for people and a plan view that "
+                "the report reads back (colour -> sign of w) to count nodal diameters and plate half-waves, checked "
+                "against the label.")
+    sec.checks.append(Check("images show the labelled mode", f"count: {bad} of {len(checked)} images whose read-back "
+                            f"count differs from the label, required {tol:g}", float(bad), tol, "images"))
     return [sec], results
+
+
+def default_steps(case) -> tuple:
+    """The steps that apply to ``case``: all but ``paper`` when the case carries no Ritz reference rows."""
+    return tuple(s for s in STEPS if s != "paper" or studies.has_reading(case))
 
 
 # ----------------------------------------------------------------------------- entry point
@@ -346,7 +486,7 @@ def run_steps(case: Case, steps, folder, quiet: bool = False) -> dict:
     return out
 
 
-def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, steps=tuple(STEPS)) -> Report:
+def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, steps=None) -> Report:
     """Run every study for ``case`` and publish the report's files into ``out``, file by file.
 
     Parameters
@@ -360,8 +500,9 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
     jobs : int
         1: everything in this process; 2: the Campbell/thickness/pivot/convergence group runs in a
         second process alongside the at-rest/images/paper group.
-    steps : sequence of str
-        Which studies to run (all by default), from ``STEPS``.
+    steps : sequence of str, optional
+        Which studies to run, from ``STEPS``; default :func:`default_steps` (every step that applies
+        to the case: ``paper`` only for a case with Ritz reference rows).
 
     Returns
     -------
@@ -369,17 +510,17 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
         ``report.passed`` decides the exit code.
     """
     from diskxval.case import CaseError
+    steps = default_steps(case) if steps is None else tuple(steps)
     unknown = [s for s in steps if s not in STEPS]
     if unknown:
         raise CaseError(f"--steps {','.join(unknown)}: expected a subset of {', '.join(STEPS)}")
     if jobs < 1:
         raise CaseError(f"--jobs = {jobs}: expected >= 1")
     report = Report(f"diskxval validation report: case {case.name}",
-                    intro=(f"{case.description} Reduced model: n = 0..{case.reduced.diameters}, "
-                           f"{case.reduced.radial} radial functions per n, {case.reduced.plate_modes} plate modes. "
-                           f"FE model: {case.fem.element}, mesh size {case.fem.mesh_size * 1e3:g} mm. "
-                           f"Baseplate edges {case.baseplate.edges} (x=0, y=0, x=La, y=Lb), foot "
-                           f"{case.joint.foot * 1e3:g} mm at ({case.joint.xi * 1e3:g}, {case.joint.zeta * 1e3:g}) mm."))
+                    intro=(f"{case.description} Settings: {settings_text(case)} (edges in the order x=0, y=0, "
+                           "x=La, y=Lb). Every error in this report is (reduced - reference)/reference, the "
+                           "reference being the FE model unless the column says otherwise: positive = the cheap "
+                           "model over-predicts. Sections that use other settings say so."))
     results: dict = {"case": case.to_dict()}
     groups = [[s for s in g if s in steps] for g in GROUPS]
     with OwnedFolder(out, "validate") as owned:  # replaces only its own files, file by file
