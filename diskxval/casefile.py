@@ -142,13 +142,13 @@ def _merge(base: dict, top: dict) -> dict:
     return out
 
 
-def _resolve(path: Path, chain: tuple) -> dict:
+def _resolve(path: Path, chain: tuple, data: dict | None = None) -> dict:
     real = path.resolve()
     if real in chain:
         raise CaseError(f"{path}: base cycle ({' -> '.join(str(p) for p in (*chain, real))})")
     if len(chain) > 8:
         raise CaseError(f"{path}: base chain deeper than 8 files")
-    data = _relative_paths(_read_toml(path), path.parent)
+    data = _relative_paths(_read_toml(path) if data is None else data, path.parent)
     if "base" not in data:
         return data
     base = data.pop("base")
@@ -185,13 +185,13 @@ def read_case_file(path) -> dict:
     """
     path = Path(path)
     top = _read_toml(path)
-    has_base = "base" in top
-    data = _resolve(path, ())
+    has_base, empty = "base" in top, not top
+    data = _resolve(path, (), top)
     _refuse_unknown(data)  # a misspelled key is a clearer message than the fields it leaves missing
     if not has_base:
         missing = _missing_required(data)
         if missing:
-            what = "is empty" if not top else (f"misses {len(missing)} required field"
+            what = "is empty" if empty else (f"misses {len(missing)} required field"
                                                 f"{'s' if len(missing) > 1 else ''} ({', '.join(missing[:4])}"
                                                 f"{', ...' if len(missing) > 4 else ''})")
             raise CaseError(f"case file {str(path)!r} {what} and names no base; {START_HINT}")

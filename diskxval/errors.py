@@ -9,9 +9,20 @@ A failed *check* (models disagree beyond a tolerance) is neither: it is a result
 from __future__ import annotations
 
 
+def _one_line(message) -> str:
+    """The message on one line (a key or value the user typed may hold line breaks)."""
+    return " ".join(str(message).splitlines())
+
+
 class CaseError(ValueError):
     """A user mistake in a case file, an override or a command-line option (CLI exit code 2)."""
+
+    def __init__(self, message=""):
+        super().__init__(_one_line(message))
 
 
 class NumericalError(RuntimeError):
     """A numerical failure with a one-line reason (CLI exit code 3)."""
+
+    def __init__(self, message=""):
+        super().__init__(_one_line(message))

@@ -267,14 +267,22 @@ class OwnedFolder:
         self.stage = None
 
     def __enter__(self) -> "OwnedFolder":
+        missing = [p for p in (self.folder, *self.folder.parents) if not p.exists()]
         self.folder.mkdir(parents=True, exist_ok=True)
+        self._created = missing  # deepest first: removed again if the run fails before publishing
         remove_stale(self.folder)
         self.stage = Path(tempfile.mkdtemp(dir=self.folder, prefix=_tmp_prefix(self.manifest.stem[1:])))
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, exc_type, *exc) -> None:
         if self.stage is not None and self.stage.exists():
             shutil.rmtree(self.stage, ignore_errors=True)
+        if exc_type is not None:  # a failed run leaves no trace: not even the folders it made
+            for folder in self._created:
+                try:
+                    folder.rmdir()
+                except OSError:
+                    break
 
     def _previous(self) -> dict:
         try:

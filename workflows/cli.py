@@ -10,6 +10,7 @@ default folder ``reports/<case>/<command>/`` and replaces only files of its own.
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib
 import json
 import math
@@ -175,10 +176,20 @@ def _steps(text):
     return steps
 
 
+def _check_sizes(case) -> None:
+    """Both models' size guards for every system at the case's settings, before a long run starts."""
+    from fem.estimate import check_size as fem_size
+    from reduced.estimate import check_size as reduced_size
+    for system in SYSTEMS:
+        reduced_size(case, system)
+        fem_size(case, system)
+
+
 def cmd_validate(args) -> int:
     from .validate import run_validate
     case = _case(args)
     steps = _steps(args.steps)
+    _check_sizes(case)
     out = _out_dir(args, case, "validate")
     kwargs = {"steps": steps} if steps else {}
     report = run_validate(case, out, progress=Progress(args.quiet), jobs=args.jobs, **kwargs)
@@ -327,10 +338,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@functools.lru_cache(maxsize=1)
+def _parser() -> argparse.ArgumentParser:  # built once per process (main may be called many times)
+    return build_parser()
+
+
 def main(argv=None) -> int:
     """Run one command; returns the exit code of :data:`EXIT_CODES`."""
     try:
-        args = build_parser().parse_args(argv)
+        args = _parser().parse_args(argv)
         return args.func(args)
     except SystemExit as exc:  # argparse: --help (0) or a usage error (2, already one line)
         return exc.code if isinstance(exc.code, int) else 2
