@@ -24,7 +24,8 @@ def report_dir(tmp_path_factory):
 def test_results_json_schema(report_dir):
     out, report = report_dir
     data = json.loads((out / "results.json").read_text())
-    assert set(data) >= {"title", "passed", "checks", "results", "timings", "figures"}
+    assert set(data) >= {"title", "passed", "checks", "results", "figures"}
+    assert "timings" not in data and "steps" in json.loads((out / "timings.json").read_text())  # times kept apart
     assert isinstance(data["passed"], bool) and data["passed"] == report.passed
     for c in data["checks"]:
         assert set(c) >= {"name", "value", "tolerance", "passed", "description"}
