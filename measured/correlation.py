@@ -26,6 +26,7 @@ Example
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Mapping
 
@@ -46,6 +47,12 @@ CROSS_MAC_BAND = 1.25
 def error_pct(pair) -> float:
     """``100 (f_model - f_test) / f_test`` of a test (``a``) - model (``b``) pair: the model judged against the test."""
     return 100.0 * (pair.freq_b - pair.freq_a) / pair.freq_a if pair.freq_a > 0 else float("nan")
+
+
+def _sides(reason: str, model: str) -> str:
+    """A pairing reason in the test's words: ``a#3`` -> ``test#3``, ``b#5`` -> ``fem#5``, ``no b mode`` -> ``no fem mode``."""
+    reason = re.sub(r"\ba#", "test#", re.sub(r"\bb#", f"{model}#", reason))
+    return re.sub(r"\bno b mode", f"no {model} mode", re.sub(r"\bno a mode", "no test mode", reason))
 
 
 @dataclass(frozen=True)
@@ -85,7 +92,7 @@ class Correlation:
         for u in cmp.unpaired:
             side = "test" if u["side"] == "a" else "model"
             item = {"side": side, "index": u["index"], "frequency_hz": u["frequency_hz"], "label": u["label"],
-                    "reason": u["reason"], "best_mac": u["best_mac"]}
+                    "reason": _sides(u["reason"], name), "best_mac": u["best_mac"]}
             if side == "test":
                 item["test_mode_id"] = t.info["mode_ids"][u["index"]]
             (oob if u["out_of_band"] else unpaired).append(item)

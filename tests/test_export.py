@@ -27,6 +27,8 @@ def test_export_is_deterministic_and_reads_back(tmp_path):
     a, b = tmp_path / "a.uff", tmp_path / "b.uff"
     assert run("--model", "reduced", "--system", "full", "--format", "uff", "--out", str(a), "--units", "mm")[0] == 0
     assert run("--model", "reduced", "--system", "full", "--format", "uff", "--out", str(b), "--units", "mm")[0] == 0
+    # exporting again over an earlier file replaces it (same bytes again)
+    assert run("--model", "reduced", "--system", "full", "--format", "uff", "--out", str(b), "--units", "mm")[0] == 0
     # identical inputs give byte-identical files (dataset 151 carries fixed dates, not the clock)
     assert a.read_bytes() == b.read_bytes()
     case = load_case("paper", [s for s in COARSE if s != "--set"])

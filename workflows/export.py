@@ -21,6 +21,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -136,7 +137,13 @@ def run_export(case, model: str, system: str, speed: float, fmt: str, out, point
         raise CaseError(f"--format {fmt!r}: expected one of {', '.join(FORMATS)}")
     suffixes = {"uff": (".uff", ".unv", ".uf"), "csv": (".csv",)}[fmt]
     suffix = Path(out).suffix.lower()
-    out = check_out_file(out, "--out", suffix if suffix in suffixes else suffixes[0])
+    if Path(out).is_file() and suffix in suffixes:
+        # re-exporting over an earlier file is allowed (check_out_file refuses any existing path)
+        if not os.access(out, os.W_OK) or not os.access(Path(out).resolve().parent, os.W_OK):
+            raise CaseError(f"--out {str(out)!r}: cannot be replaced (permission denied)")
+        out = Path(out)
+    else:
+        out = check_out_file(out, "--out", suffix if suffix in suffixes else suffixes[0])
     if points is not None:
         ids, xyz, dirs = read_points(points, case, system)
     else:
