@@ -346,3 +346,98 @@ def annulus_critical_speed(disk, n: int, s: int = 0, method: str = "galerkin", m
             return brentq(g, lo, hi, xtol=1e-10, rtol=1e-13)
         lo, glo, hi = hi, ghi, 1.5 * hi
     return None
+
+
+# ----------------------------------------------------------------------------
+# Levy solutions: rectangle simply supported on x = 0 and x = La (issue 14)
+# ----------------------------------------------------------------------------
+def _levy_rows(kind: str, eta: float, alpha: float, k: float, beta: float, nu: float) -> np.ndarray:
+    """Boundary rows at ``eta`` of ``Y = [Ch, Sh, C, S]`` (the four solutions of the Levy ODE).
+
+    ``Ch = cosh(p eta)/cosh(p beta)``, ``Sh = sinh(p eta)/cosh(p beta)`` with ``p^2 = k^2 + alpha^2``;
+    ``C = cos(q eta)``, ``S = sin(q eta)/q`` with ``q^2 = k^2 - alpha^2`` (cosh/sinh for ``q^2 < 0``):
+    entire in ``q^2``, so the determinant is smooth through ``k = alpha``.
+    """
+    p = math.sqrt(k * k + alpha * alpha)
+    q2 = k * k - alpha * alpha
+    e = math.cosh(p * beta)
+    ch, sh = math.cosh(p * eta) / e, math.sinh(p * eta) / e
+    if q2 >= 0:
+        q = math.sqrt(q2)
+        c, s = math.cos(q * eta), (math.sin(q * eta) / q if q > 0 else eta)
+    else:
+        q = math.sqrt(-q2)
+        c, s = math.cosh(q * eta), math.sinh(q * eta) / q
+    # derivatives 0..3: Ch' = p Sh, Sh' = p Ch, C' = -q2 S, S' = C
+    d = np.array([[ch, sh, c, s],
+                  [p * sh, p * ch, -q2 * s, c],
+                  [p * p * ch, p * p * sh, -q2 * c, -q2 * s],
+                  [p**3 * sh, p**3 * ch, q2 * q2 * s, -q2 * c]])
+    if kind == "C":
+        return d[[0, 1]]
+    if kind == "S":
+        return d[[0, 2]]
+    if kind == "F":   # M_y = 0: Y'' - nu a^2 Y;  V_y = 0: Y''' - (2 - nu) a^2 Y'
+        return np.vstack([d[2] - nu * alpha**2 * d[0], d[3] - (2 - nu) * alpha**2 * d[1]])
+    raise ValueError(f"edge {kind!r}: expected S, C or F")
+
+
+def _levy_det(k, alpha, beta, edge0, edge1, nu):
+    """Frequency determinant of the y-edges ``edge0`` (y = 0, eta = -beta) and ``edge1`` (y = Lb)."""
+    mat = np.vstack([_levy_rows(edge0, -beta, alpha, k, beta, nu), _levy_rows(edge1, beta, alpha, k, beta, nu)])
+    return float(np.linalg.det(mat / np.abs(mat).max(axis=1, keepdims=True)))  # positive row scaling keeps the sign
+
+
+def levy_plate_frequencies(plate, fmax: float, step: float = 2e-3) -> list:
+    """Natural frequencies [Hz] up to ``fmax`` of a rectangle simply supported on ``x = 0, La``.
+
+    Levy's solution (Leissa, *Vibration of Plates*, NASA SP-160, §4.2):
+    ``w = sin(m pi x / La) Y(y)``, ``Y'''' - 2 alpha^2 Y'' + alpha^4 Y = k^4 Y``,
+    ``alpha = m pi / La``, ``omega = k^2 sqrt(D / rho h)``; the edges ``y = 0`` and ``y = Lb``
+    (``plate.edges[1]``, ``[3]``: S, C or F) give a 4x4 determinant in ``k``, scanned in steps of
+    ``step`` times ``pi / Lb`` and refined by Brent's method.  Independent of both models.
+
+    Parameters
+    ----------
+    plate : diskxval.case.Baseplate
+        ``edges[0] == edges[2] == "S"``.
+    fmax : float
+        Highest frequency wanted [Hz].
+    step : float
+        Scan step in units of ``pi / Lb`` (roots of one ``m`` are about that far apart).
+
+    Returns
+    -------
+    list of float
+        Ascending frequencies [Hz] (rigid-body modes excluded).
+
+    Example
+    -------
+    >>> from diskxval.case import load_case
+    >>> plate = load_case("paper", ["baseplate.edges=SSSS"]).baseplate
+    >>> f = levy_plate_frequencies(plate, 1100.0)
+    >>> [round(x, 6) for x in f] == [round(ss_plate_frequency(plate, 1, 1), 6), round(ss_plate_frequency(plate, 2, 1), 6)]
+    True
+    """
+    e = plate.edges
+    if e[0] != "S" or e[2] != "S":
+        raise ValueError(f"edges = {e!r}: Levy's solution needs x = 0 and x = La simply supported")
+    c = math.sqrt(plate.D / (plate.rho * plate.h))
+    kmax = math.sqrt(2 * math.pi * fmax / c)
+    beta = 0.5 * plate.Lb
+    out = []
+    m = 1
+    while m * math.pi / plate.La < kmax * 1.0001:
+        alpha = m * math.pi / plate.La
+        # the free-edge strip mode lies just below k = alpha; nothing lies below 0.5 alpha
+        ks = np.arange(0.5 * alpha, kmax * 1.0001 + step * math.pi / plate.Lb, step * math.pi / plate.Lb)
+        f = [_levy_det(k, alpha, beta, e[1], e[3], plate.nu) for k in ks]
+        for j in range(len(ks) - 1):
+            if f[j] == 0.0 or f[j] * f[j + 1] < 0:
+                k = ks[j] if f[j] == 0.0 else brentq(_levy_det, ks[j], ks[j + 1],
+                                                      args=(alpha, beta, e[1], e[3], plate.nu), xtol=1e-15, rtol=1e-15)
+                fk = k * k * c / (2 * math.pi)
+                if fk <= fmax:
+                    out.append(fk)
+        m += 1
+    return sorted(out)
