@@ -164,6 +164,37 @@ class Correlation:
         return "\n".join([title, line(heads), "  ".join("-" * w for w in widths)] + [line(c) for c in cells])
 
 
+def fill_experiment(rows: list, cor: Correlation, name_a: str = "reduced", name_b: str = "fem") -> int:
+    """Fill the ``experiment`` column of reduced-vs-FE table rows from a test, in place.
+
+    A row gets the frequency of the test mode paired with its ``a`` mode (in ``cor``'s ``name_a``
+    comparison), else with its ``b`` mode; ``ref_source`` becomes ``"test"`` so the column reads
+    "test exp. [Hz]".  The models in ``cor`` must be the very ``Modes`` the rows were built from.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`compare.tables.build_rows` of ``name_a`` (a) vs ``name_b`` (b), best with ``reference=False``.
+    cor : Correlation
+    name_a, name_b : str
+
+    Returns
+    -------
+    int
+        Rows that received a test frequency.
+    """
+    test_of = {name: {p.b_index: p.freq_a for p in cmp.pairs} for name, cmp in cor.comparisons.items()}
+    n = 0
+    for r in rows:
+        f = test_of.get(name_a, {}).get(r.get("a_index")) if r.get("a_index") is not None else None
+        if f is None and r.get("b_index") is not None:
+            f = test_of.get(name_b, {}).get(r["b_index"])
+        if f is not None:
+            r.update(experiment=f, ref_source="test")
+            n += 1
+    return n
+
+
 def correlate(test: TestSet, models: Mapping, case: Case | None = None) -> Correlation:
     """Pair a test with each model's modes on the test DOFs.
 

@@ -59,8 +59,9 @@ def write_outputs(cor, out: Path) -> list:
     """Write JSON, the report section, the text table and the MAC plots; return the paths."""
     out = Path(out)
     data = cor.to_dict()
+    models_md = models_table(cor, "md")
     paths = [atomic_write_text(out / "correlate.json", json.dumps(data, indent=2) + "\n"),
-             atomic_write_text(out / "correlate.txt", cor.table("text") + "\n")]
+             atomic_write_text(out / "correlate.txt", cor.table("text") + "\n\n" + models_table(cor, "text") + "\n")]
     t = cor.test.modes
     ft = t.frequency_hz
     for name, cmp in cor.comparisons.items():
@@ -80,6 +81,9 @@ def write_outputs(cor, out: Path) -> list:
         lines += [f"Points left out: on no part {s['unmapped_points'] or 'none'}; on parts outside the system "
                   f"{s['off_system_points'] or 'none'}.", ""]
     lines += [cor.table("md"), ""]
+    if models_md:
+        lines += ["The two models paired on the standard grid, with the test's frequency in the experiment column:",
+                  "", models_md, ""]
     for name in cor.comparisons:
         d = data[name]
         miss = [f"{u['label']} at {u['frequency_hz']:.1f} Hz ({u['side']} #{u['index']})" for u in d["unpaired"]]
@@ -91,6 +95,22 @@ def write_outputs(cor, out: Path) -> list:
     lines += [f"![cross-MAC {n}](mac_{n}.png)" for n in cor.comparisons] + ["![test AutoMAC](automac_test.png)", ""]
     paths.insert(1, atomic_write_text(out / "correlate.md", "\n".join(lines)))
     return paths
+
+
+def models_table(cor, fmt: str) -> str:
+    """Reduced vs FE (standard grid) with the experiment column filled from the test; "" without both."""
+    from compare.run import compare_modes
+    from compare.tables import render
+    from measured.correlation import fill_experiment
+    if not {"reduced", "fem"} <= set(cor.comparisons):
+        return ""
+    red, fe = cor.comparisons["reduced"].modes_b, cor.comparisons["fem"].modes_b
+    rows = compare_modes(red, fe, cor.case).rows(reference=False)
+    fill_experiment(rows, cor)
+    top = 1.25 * float(cor.test.modes.frequency_hz.max())
+    rows = [r for r in rows if min(f for f in (r["f_a"], r["f_b"]) if f is not None) <= top]
+    return render(rows, fmt, "reduced", "fem", f"reduced vs fem, system {red.system}, {red.speed_rpm:g} rpm; "
+                  "experiment from the test")
 
 
 def _fmt(v, f):
@@ -132,6 +152,8 @@ def cmd_correlate(args) -> int:
         print(json.dumps(cor.to_dict(), indent=2))
     else:
         print(cor.table("text"))
+        print()
+        print(models_table(cor, "text"))
         for name in cor.comparisons:
             for u in cor.model_dict(name)["unpaired"]:
                 print(f"unpaired ({name}, {u['side']} #{u['index']}, {u['frequency_hz']:.1f} Hz {u['label']}): "
