@@ -10,7 +10,8 @@ Example
 >>> import fem, diskxval
 >>> case = diskxval.load_case("paper", ["fem.mesh_size=3e-3"])
 >>> modes = fem.build(case, "disk").solve(n_modes=2)
->>> write_vtu(modes, "/tmp/disk_modes.vtu").name
+>>> import tempfile, os
+>>> write_vtu(modes, os.path.join(tempfile.mkdtemp(), "disk_modes.vtu")).name
 'disk_modes.vtu'
 """
 from __future__ import annotations

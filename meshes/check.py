@@ -42,7 +42,9 @@ def write_mesh(path, p: np.ndarray, t: np.ndarray) -> None:
 
     Example
     -------
-    >>> write_mesh("/tmp/x.vtu", np.array([[0., 1, 0], [0., 0, 1]]), np.array([[0], [1], [2]]))
+    >>> import tempfile, os
+    >>> write_mesh(os.path.join(tempfile.mkdtemp(), "x.vtu"), np.array([[0., 1, 0], [0., 0, 1]]),
+    ...            np.array([[0], [1], [2]]))
     """
     import meshio
     pts = np.column_stack([p[0], p[1], np.zeros(p.shape[1])])
@@ -73,7 +75,7 @@ def read_mesh(path) -> tuple[np.ndarray, np.ndarray]:
     >>> read_mesh("/nonexistent.vtu")
     Traceback (most recent call last):
     ...
-    diskxval.case.CaseError: mesh /nonexistent.vtu: no such file
+    diskxval.errors.CaseError: mesh /nonexistent.vtu: no such file
     """
     import meshio
     path = Path(path)
@@ -122,7 +124,7 @@ def check_triangles(p: np.ndarray, t: np.ndarray, name: str = "<mesh>") -> tuple
     >>> check_triangles(np.array([[0., 1, 2], [0., 0, 0]]), np.array([[0], [1], [2]]))
     Traceback (most recent call last):
     ...
-    diskxval.case.CaseError: mesh <mesh>: 1 degenerate cell(s) (zero area), first is cell 0
+    diskxval.errors.CaseError: mesh <mesh>: 1 degenerate cell(s) (zero area), first is cell 0
     """
     t = np.asarray(t, dtype=np.int64)
     p = np.asarray(p, float)
