@@ -132,3 +132,37 @@ def test_out_that_is_a_file_is_refused_before_work(tmp_path, capsys):
     f.write_text("keep me")
     rc = main(["correlate", "--test", str(SYNTHETIC), "--system", "full", "--out", str(f), "--quiet"])
     assert rc == 2 and "--out" in capsys.readouterr().err and f.read_text() == "keep me"
+
+
+def test_a_spinning_test_correlates_with_its_own_model_exactly(tmp_path):
+    from measured.planning import default_points, model_data
+    case = load_case("paper", ["reduced.diameters=3", "reduced.radial=3", "reduced.plate_modes=12"])
+    modes = build_model(case, "full", "reduced").solve(6000.0)
+    ids, xyz = default_points(case, "full")
+    data, _ = model_data(modes.select(np.arange(10)), case, ids, xyz)
+    path = write_csv(tmp_path / "spin.csv", data)
+    (tmp_path / "spin.toml").write_text("speed_rpm = 6000.0\n")
+    test = load_test(path, case, "full")
+    assert test.modes.speed_rpm == 6000.0 and np.abs(test.modes.vectors.imag).max() > 0   # travelling waves
+    d = correlate(test, {"reduced": modes}, case).to_dict()["reduced"]
+    # the model's own complex modes at the test points: every one pairs with itself, MAC 1 and no error
+    # (to round-off; split forward/backward pairs are resolved by the complex shapes)
+    assert [(p["test_index"], p["model_index"]) for p in d["pairs"]] == [(k, k) for k in range(10)]
+    assert min(p["mac"] for p in d["pairs"]) > 1 - 1e-9 and max(abs(p["error_pct"]) for p in d["pairs"]) < 1e-9
+    assert d["unpaired"] == []
+
+
+def test_experiment_column_of_the_model_table():
+    from compare.run import compare_modes
+    from measured.correlation import fill_experiment
+    case = load_case("paper")
+    red = build_model(case, "full", "reduced").solve(0.0)
+    cor = correlate(load_test(SYNTHETIC, case, "full"), {"reduced": red}, case)
+    rows = compare_modes(red, red, case).rows(reference=False)
+    n = fill_experiment(rows, cor)
+    paired = {p.b_index: p.freq_a for p in cor.comparisons["reduced"].pairs}
+    # each row of a paired reduced mode shows that test mode's frequency; the left-out mode's row none
+    assert n == len(paired) == N_MODES - 1
+    for r in rows:
+        assert r["experiment"] == paired.get(r["a_index"])
+    assert next(r for r in rows if r["a_index"] == LEFT_OUT - 1)["experiment"] is None
