@@ -174,3 +174,16 @@ def test_damping_and_complex_eigenvalue_survive(tmp_path, case, modes):
     lam = test.modes.eigenvalues
     assert np.allclose(-lam.real / np.abs(lam), data.damping, rtol=1e-12)
     assert math.isclose(float(np.abs(lam[0])), 2 * np.pi * data.frequency_hz[0] / np.sqrt(1 - 0.005**2), rel_tol=1e-12)
+
+
+def test_nodes_from_dataset_2411(tmp_path):
+    import pyuff
+    path = tmp_path / "n2411.uff"
+    uff = pyuff.UFF(str(path))
+    uff.write_sets([{"type": 2411, "node_nums": [1, 2], "def_cs": [0, 0], "disp_cs": [0, 0], "color": [0, 0],
+                     "x": [0.07, 0.0712345678901234], "y": [0.01, 0.02], "z": [0.0, 0.0]}], mode="overwrite")
+    path.write_text(path.read_text() + "".join(f"{'-1':>6}\n{b}{'-1':>6}\n" for b in [_mode55()]))
+    d = read_uff(path)
+    # 2411 stores coordinates as D25.16: the 16-digit value comes back to round-off
+    assert d.coords[1, 0] == pytest.approx(0.0712345678901234, rel=1e-15)
+    assert d.ndof == 2 and d.frequency_hz.tolist() == [400.0]
