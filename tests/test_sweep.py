@@ -137,6 +137,7 @@ def test_grids_lists_logs_and_sampled_designs():
     (["disk.h=1,2", "disk.h=3,4"], {}, "given twice"),
     (["rotor.kz=lhs:1:2", "rotor.kr=sobol:1:2"], {}, "one sampled design"),
     (["disk.h=1,2"], {"fe": "every:0"}, "every:K"),
+    (["disk.h=1,2"], {"fe": "adaptive:1:2"}, "adaptive:K:N"),
     (["joint.diagonal=0,0.5", "joint.xi=0.02,0.03"], {}, "joint.diagonal"),
 ])
 def test_bad_definitions_are_refused(specs, kw, text):
@@ -185,6 +186,7 @@ def test_out_that_is_a_file_is_refused_with_exit_2(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("name", ["workflows.sweep", "workflows.sweep.definition", "workflows.sweep.point",
+                                  "workflows.sweep.adaptive",
                                   "workflows.sweep.store", "workflows.sweep.engine", "workflows.sweep.result",
                                   "workflows.sweep.trustmap", "workflows.sweep.embedded", "workflows.sweep.cli"])
 def test_docstring_examples(name):

@@ -11,7 +11,9 @@ centre, 0, toward the corner, 1, along the diagonal).  Its SPEC is one of
 
 Grid parameters are crossed with each other and with the sampled design.  The FE runs at every point
 (``fe="all"``), none (``"none"``) or every k-th value along each dimension (``"every:K"``: a coarser grid,
-20 x 20 with ``every:4`` gives FE on 5 x 5).
+20 x 20 with ``every:4`` gives FE on 5 x 5), or adaptively (``"adaptive:K:N"``: ``every:K`` first, then ``N``
+more points where the reduced-FE error changes fastest or crosses the tolerance, see
+:mod:`workflows.sweep.adaptive`).
 
 Example
 -------
@@ -177,7 +179,7 @@ class SweepDefinition:
     ----------
     params : tuple of Param
     fe : str
-        ``"all"``, ``"none"`` or ``"every:K"``.
+        ``"all"``, ``"none"``, ``"every:K"`` or ``"adaptive:K:N"``.
     samples : int
         Points of the sampled design (used when a parameter is ``lhs:`` or ``sobol:``).
     seed : int
@@ -277,7 +279,7 @@ class SweepDefinition:
 
 
 def _fe_step(fe: str):
-    """``None`` for ``none``, 1 for ``all``, K for ``every:K``; refuse anything else."""
+    """``None`` for ``none``, 1 for ``all``, K for ``every:K`` and ``adaptive:K:N``; refuse anything else."""
     if fe == "none":
         return None
     if fe == "all":
@@ -289,7 +291,25 @@ def _fe_step(fe: str):
             k = 0
         if k >= 1:
             return k
-    raise CaseError(f"--fe = {fe!r}: expected all, none or every:K with K >= 1")
+    if isinstance(fe, str) and fe.startswith("adaptive:"):
+        k, n = adaptive_spec(fe)
+        return k
+    raise CaseError(f"--fe = {fe!r}: expected all, none, every:K (K >= 1) or adaptive:K:N (N >= 1 extra points)")
+
+
+def adaptive_spec(fe: str):
+    """``(K, N)`` of ``adaptive:K:N`` (FE first on every K-th value, then N more points), else None."""
+    if not (isinstance(fe, str) and fe.startswith("adaptive:")):
+        return None
+    parts = fe.split(":")
+    try:
+        k, n = int(parts[1]), int(parts[2])
+        if len(parts) != 3 or k < 2 or n < 1:
+            raise ValueError
+    except (ValueError, IndexError):
+        raise CaseError(f"--fe = {fe!r}: expected adaptive:K:N with K >= 2 (first FE on every K-th value) "
+                        "and N >= 1 (extra FE points)") from None
+    return k, n
 
 
 def from_section(section, fe: str | None = None) -> SweepDefinition:

@@ -19,8 +19,8 @@ from diskxval.case import CaseError
 from .definition import SweepDefinition
 
 EMBEDDED = {
-    "thickness": (["baseplate.h=log:0.2e-3:4e-3:9"], "full",
-                  "baseplate thickness 0.2-4 mm, log grid (paper Fig. 5)"),
+    "thickness": (["baseplate.h=log:0.3e-3:5e-3:9"], "full",
+                  "baseplate thickness 0.3-5 mm, log grid (paper Fig. 5)"),
     "pivot": (["joint.diagonal=0:0.9:7"], "full", "foot from the plate centre (0) to 90 % of the way to the corner"),
     "bearing": (["rotor.kz=log:6.27e5:6.27e7:5", "rotor.ktheta=log:2.57:257:5"], "full",
                 "axial x tilt bearing stiffness, a decade either side of the paper's"),

@@ -17,19 +17,22 @@ Example
 """
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import logging
 import math
 import os
 import sys
 import time
-from contextlib import ExitStack
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 import diskxval
 from diskxval.case import CaseError
 
 from . import store
+from .adaptive import pick_extra
+from .definition import adaptive_spec
 from .point import empty_record, point_key, solve_point
 from .result import SweepResult
 
@@ -153,22 +156,40 @@ def run_sweep(case, definition, system: str = "full", *, out=None, n_modes: int 
              "n_modes": n_modes, "fmax": fmax if fmax is not None else "none",
              "diskxval_version": diskxval.__version__}
     log = store.read_log(path) if path is not None else {}
-    records, todo, pending = {}, [], []
+    records, pending = {}, []
+    points = [p for p, _, _ in resolved]
+    cases = {p.flat: c for p, c, _ in resolved}
     for p, c, refusal in resolved:
         if c is None:
             key = "refused-" + hashlib.sha256(p.describe().encode()).hexdigest()[:16]
             records[p.flat] = dict(empty_record(n_modes, "failed", refusal), key=key)
-            continue
-        key = point_key(c, system, p.speed_rpm, p.fe, n_modes, fmax)
-        if key in log:
-            records[p.flat] = log[key]
-        else:
-            todo.append((p, c, key))
-    reused = len(records)
-    eta = Eta(len(todo), quiet)
     last = [time.perf_counter()]
+    counts = {"computed": 0}
+    from_log = set()  # points whose final record is the stored one
 
-    def finished(p, key, rec, force=False):
+    def plan(pts):
+        """Take stored points from the log; return ``(point, case, key)`` of the ones to solve."""
+        todo = []
+        for p in pts:
+            c = cases[p.flat]
+            if c is None:
+                continue
+            key = point_key(c, system, p.speed_rpm, p.fe, n_modes, fmax)
+            if key in log:
+                records[p.flat] = log[key]
+                from_log.add(p.flat)
+            else:
+                todo.append((p, c, key))
+                from_log.discard(p.flat)
+        counts["computed"] += len(todo)
+        return todo
+
+    def reporter(n_todo):
+        """``finished(point, key, record, force=False)`` for one pass of ``n_todo`` points."""
+        eta = Eta(n_todo, quiet)
+        return lambda p, key, rec, force=False: finished(p, key, rec, eta, force)
+
+    def finished(p, key, rec, eta, force=False):
         rec = dict(rec, key=key)
         records[p.flat] = rec
         pending.append(rec)
@@ -181,20 +202,24 @@ def run_sweep(case, definition, system: str = "full", *, out=None, n_modes: int 
             on_point(p, rec)
 
     t0 = time.perf_counter()
+    adaptive = adaptive_spec(definition.fe)
     try:
-        if todo and (workers == 0 and scheduler is None):
-            for p, c, key in todo:
-                finished(p, key, solve_point(c, system, p.speed_rpm, p.fe, n_modes, fmax), force=True)
-        elif todo:
-            _run_dask(todo, system, n_modes, fmax, workers, scheduler, finished)
+        with _executor(workers, scheduler, system, n_modes, fmax) as execute:
+            todo = plan(points)
+            execute(todo, reporter(len(todo)))
+            if adaptive is not None:  # second pass: FE where the first pass says the error changes or crosses
+                before = {p.flat for p in points if p.fe}
+                points = _with_extra_fe(points, records, adaptive, tol_pct)
+                todo = plan([p for p in points if p.fe and p.flat not in before])
+                execute(todo, reporter(len(todo)))
     finally:  # what finished is kept, even on Ctrl-C
         if path is not None:
             store.append(path, pending, attrs)
     wall = time.perf_counter() - t0
     if path is not None and (path / "zarr.json").exists():
         store.update_attrs(path, attrs)  # the store records the latest definition it was run with
-    result = SweepResult(case, definition, system, [p for p, _, _ in resolved], records, n_modes, tol_pct,
-                         store=path, attrs=attrs, computed=len(todo), reused=reused, seconds=wall)
+    result = SweepResult(case, definition, system, points, records, n_modes, tol_pct, store=path, attrs=attrs,
+                         computed=counts["computed"], reused=len(from_log), seconds=wall)
     if path is not None:
         store.write_grid(path, result.dataset)
         if netcdf:
@@ -202,41 +227,76 @@ def run_sweep(case, definition, system: str = "full", *, out=None, n_modes: int 
     return result
 
 
-def _run_dask(todo, system, n_modes, fmax, workers, scheduler, finished):
-    """Submit one task per point and store each as it completes (any order)."""
-    import dask
-    from dask.distributed import Client, LocalCluster, as_completed
+def _with_extra_fe(points, records, adaptive, tol_pct):
+    """The points with the adaptive pass's extra FE points switched on."""
+    step, n_extra = adaptive
+    worst = {p.flat: records[p.flat]["max_abs_error_pct"] for p in points
+             if p.fe and records[p.flat]["status"] == "ok" and records[p.flat]["fe"]}
+    worst = {f: (math.inf if records[f]["n_unpaired_reduced"] > 0 else v) for f, v in worst.items()}
+    broken = {p.flat for p in points if records[p.flat]["status"] != "ok"}
+    extra = set(pick_extra(points, worst, broken, n_extra, tol_pct, step))
+    return [dataclasses.replace(p, fe=True) if p.flat in extra else p for p in points]
+
+
+@contextmanager
+def _executor(workers, scheduler, system, n_modes, fmax):
+    """``execute(todo, finished)``: solve here (``workers=0``) or on one Dask client kept for every pass."""
+    if workers == 0 and scheduler is None:
+        def serial(todo, finished):
+            for p, c, key in todo:
+                finished(p, key, solve_point(c, system, p.speed_rpm, p.fe, n_modes, fmax), force=True)
+        yield serial
+        return
     with ExitStack() as stack:
-        if scheduler is not None:
-            try:
-                client = stack.enter_context(Client(scheduler, timeout="10s"))
-            except (OSError, TimeoutError) as exc:
-                raise CaseError(f"--scheduler = {scheduler!r}: no Dask scheduler answers there ({exc})") from None
+        holder = {}
+
+        def on_dask(todo, finished):
+            if not todo:
+                return
+            if "client" not in holder:  # the cluster starts only when there is something to solve
+                holder["client"] = _client(stack, workers, scheduler)
+            _run_dask(holder["client"], todo, system, n_modes, fmax, finished)
+        yield on_dask
+
+
+def _client(stack, workers, scheduler):
+    """A Dask client of ``scheduler``, or of a new LocalCluster closed with ``stack``."""
+    import dask
+    from dask.distributed import Client, LocalCluster
+    if scheduler is not None:
+        try:
+            return stack.enter_context(Client(scheduler, timeout="10s"))
+        except (OSError, TimeoutError) as exc:
+            raise CaseError(f"--scheduler = {scheduler!r}: no Dask scheduler answers there ({exc})") from None
+    n = default_workers() if workers is None else workers
+    # Dask starts workers with OPENBLAS/OMP/MKL_NUM_THREADS=1; OpenBLAS initialised that way rounds
+    # differently (1e-14) from this process, which goes single-threaded at run time
+    # (diskxval.threads). Workers inherit this process's environment instead, so a LocalCluster run
+    # is identical to the serial one; each task still runs BLAS on one thread.
+    env = {k: v for k, v in dask.config.get("distributed.nanny.pre-spawn-environ").items()
+           if not k.endswith("_NUM_THREADS")}
+    stack.enter_context(dask.config.set({"distributed.nanny.pre-spawn-environ": env}))
+    # loopback only, any free port for its status page (8787 may be taken by another cluster)
+    cluster = stack.enter_context(LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                               host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                               silence_logs=logging.ERROR))
+    return stack.enter_context(Client(cluster))
+
+
+def _run_dask(client, todo, system, n_modes, fmax, finished):
+    """Submit one task per point and store each as it completes (any order)."""
+    from dask.distributed import as_completed
+    futures, where = [], {}
+    for p, c, key in todo:
+        fut = client.submit(solve_point, c, system, p.speed_rpm, p.fe, n_modes, fmax, key=f"diskxval-{key}",
+                            pure=False)
+        futures.append(fut)
+        where[fut.key] = (p, key)
+    for fut in as_completed(futures):
+        p, key = where[fut.key]
+        if fut.status == "error":  # the worker itself failed (e.g. killed): the point is a failure
+            exc = fut.exception()
+            rec = empty_record(n_modes, "failed", f"{type(exc).__name__}: {' '.join(str(exc).split())}")
         else:
-            n = default_workers() if workers is None else workers
-            # Dask starts workers with OPENBLAS/OMP/MKL_NUM_THREADS=1; OpenBLAS initialised that way rounds
-            # differently (1e-14) from this process, which goes single-threaded at run time
-            # (diskxval.threads). Workers inherit this process's environment instead, so a LocalCluster run
-            # is identical to the serial one; each task still runs BLAS on one thread.
-            env = {k: v for k, v in dask.config.get("distributed.nanny.pre-spawn-environ").items()
-                   if not k.endswith("_NUM_THREADS")}
-            stack.enter_context(dask.config.set({"distributed.nanny.pre-spawn-environ": env}))
-            # loopback only, any free port for its status page (8787 may be taken by another cluster)
-            cluster = stack.enter_context(LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                                       host="127.0.0.1", dashboard_address="127.0.0.1:0",
-                                                       silence_logs=logging.ERROR))
-            client = stack.enter_context(Client(cluster))
-        futures, where = [], {}
-        for p, c, key in todo:
-            fut = client.submit(solve_point, c, system, p.speed_rpm, p.fe, n_modes, fmax, key=f"diskxval-{key}",
-                                pure=False)
-            futures.append(fut)
-            where[fut.key] = (p, key)
-        for fut in as_completed(futures):
-            p, key = where[fut.key]
-            if fut.status == "error":  # the worker itself failed (e.g. killed): the point is a failure
-                exc = fut.exception()
-                rec = empty_record(n_modes, "failed", f"{type(exc).__name__}: {' '.join(str(exc).split())}")
-            else:
-                rec = fut.result()
-            finished(p, key, rec)
+            rec = fut.result()
+        finished(p, key, rec)

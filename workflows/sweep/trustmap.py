@@ -54,9 +54,10 @@ def _ranges(x, ok, name: str) -> str:
 
 
 def _fe_axes(res):
-    """Index arrays, one per dimension, of the values where any FE point lies (the FE sub-grid)."""
-    fe = res.dataset["fe"].values
-    return [np.flatnonzero(fe.any(axis=tuple(j for j in range(fe.ndim) if j != i))) for i in range(fe.ndim)]
+    """Index arrays, one per dimension, of the regular FE sub-grid (every K-th value; adaptive extras aside)."""
+    from .definition import _fe_step
+    step = _fe_step(res.definition.fe) or 1
+    return [np.arange(0, n, step) for n in res.definition.shape]
 
 
 def answer(res) -> list:
@@ -98,8 +99,14 @@ def answer(res) -> list:
                 continue
             bad = m & ((e > tol) | (u > 0))
             text = f"{f}: within {tol:g} % at {int((m & ~bad).sum())} of {int(m.sum())} FE points"
-            if bad.any():
+            if bad[m].all():
+                text += " (breaks at every one)"
+            elif not bad.any():
+                pass
+            elif not (m & ~bad & _in_box(res, bad)).any():  # the failing points fill a box: name it
                 text += "; breaks where " + _box(res, bad)
+            else:
+                text += "; breaks at " + "; ".join(p.describe() for p in res.points if bad[p.index])[:400]
             lines.append(text)
     return lines
 
@@ -128,6 +135,19 @@ def _box(res, mask) -> str:
         lo, hi = min(v), max(v)
         parts.append(f"{k} = {_g(lo)}" if lo == hi else f"{_g(lo)} <= {k} <= {_g(hi)}")
     return ", ".join(parts)
+
+
+def _in_box(res, mask):
+    """Points inside the smallest box of parameter values holding every masked point."""
+    lo, hi = {}, {}
+    for p in res.points:
+        if mask[p.index]:
+            for k, v in p.values.items():
+                lo[k], hi[k] = min(lo.get(k, v), v), max(hi.get(k, v), v)
+    out = np.zeros(mask.shape, bool)
+    for p in res.points:
+        out[p.index] = all(lo[k] <= v <= hi[k] for k, v in p.values.items() if k in lo)
+    return out
 
 
 def _savefig(fig, path: Path) -> Path:
@@ -200,10 +220,22 @@ def _plot_2d(plt, res, fams, out, s3):
         row[0].set_title(f"reduced: lowest {f} mode")
         ex, ey = ax_fe[0], ax_fe[1]
         sub = e[sl][np.ix_(ex, ey)]
-        m = row[1].pcolormesh(yv[ey], xv[ex], sub, shading="nearest", cmap="magma_r")
+        es = e[sl]
+        lim = (np.nanmin(es), np.nanmax(es)) if np.isfinite(es).any() else (0.0, 1.0)
+        m = row[1].pcolormesh(yv[ey], xv[ex], sub, shading="nearest", cmap="magma_r", vmin=lim[0], vmax=lim[1])
         fig.colorbar(m, ax=row[1], label="|error| %")
+        extra = np.isfinite(es)
+        extra[np.ix_(ex, ey)] = False  # adaptive FE points off the regular sub-grid: drawn as dots
+        ii, jj = np.nonzero(extra)
+        if len(ii):
+            row[1].scatter(yv[jj], xv[ii], c=es[ii, jj], cmap="magma_r", vmin=lim[0], vmax=lim[1], s=60,
+                           edgecolors="c", label="adaptive FE points")
         if len(ex) > 1 and len(ey) > 1 and np.isfinite(sub).sum() > 3 and np.nanmin(sub) < res.tol_pct < np.nanmax(sub):
-            row[1].contour(yv[ey], xv[ex], sub, levels=[res.tol_pct], colors="c", linewidths=2)
+            for ax in row:  # the tolerance contour on both: where the cheap map stops being trustworthy
+                ax.contour(yv[ey], xv[ex], sub, levels=[res.tol_pct], colors="c", linewidths=2)
+        fe = ds["fe"].values[sl]
+        ii, jj = np.nonzero(fe)
+        row[0].plot(yv[jj], xv[ii], "w.", ms=4, label="FE points")
         row[1].set_title(f"{f}: worst |reduced - FE| / FE, contour {res.tol_pct:g} %")
         for ax in row:
             ax.set_xlabel(d.dims[1])

@@ -1,0 +1,138 @@
+"""Benchmark of design sweeps (``workflows.sweep``): throughput, FE point cost, memory, a 20 x 20 map.
+
+Run ``python benchmarks/bench_sweep.py`` (several minutes on 2 cores) or ``--quick`` (smaller sweeps,
+coarse FE).  Tables printed:
+
+1. throughput -- points/s of reduced-only and reduced+FE sweeps of the ``full`` system over baseplate
+   thickness, on 1 and 2 LocalCluster workers (steady state: the cluster is started and warmed up before
+   the clock starts), and the 2-worker speed-up;
+2. FE point cost -- build + solve of one FE point (``seconds_fem`` of its record) against one sparse
+   factorisation (``fem.eigen.factorize``, SuperLU as the solver uses it) of its shifted stiffness
+   ``K - SHIFT M``;
+3. memory -- peak resident memory of each worker after the sweeps;
+4. the 20 x 20 reduced map (baseplate.h x joint.diagonal) with FE on the 5 x 5 sub-grid (``--fe every:4``),
+   2 workers, wall time including the cluster start.
+
+The load average is printed too: on a shared machine other work slows every number.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from diskxval import load_case  # noqa: E402
+from workflows.sweep import SweepDefinition, run_sweep  # noqa: E402
+
+
+def _peak_rss_mb() -> float:
+    import resource
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def _cluster(n: int):
+    from dask.distributed import Client, LocalCluster
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                           dashboard_address="127.0.0.1:0")
+    return cluster, Client(cluster)
+
+
+def throughput(case, n_red: int, n_fe: int) -> tuple:
+    """Table 1 rows and the memory table (peak RSS per worker)."""
+    rows, mem = [], []
+    for workers in (1, 2):
+        cluster, client = _cluster(workers)
+        try:
+            addr = cluster.scheduler_address
+            warm = SweepDefinition.from_specs([f"baseplate.h=0.5e-3:0.6e-3:{2 * workers}"], fe="all")
+            run_sweep(case, warm, "full", scheduler=addr, n_modes=12)  # imports and first builds on each worker
+            for label, count, fe in (("reduced only", n_red, "none"), ("reduced + FE", n_fe, "all")):
+                d = SweepDefinition.from_specs([f"baseplate.h=0.3e-3:2e-3:{count}"], fe=fe)
+                t0 = time.perf_counter()
+                res = run_sweep(case, d, "full", scheduler=addr, n_modes=12)
+                wall = time.perf_counter() - t0
+                failed = len(res.failed())
+                rows.append((label, workers, count, wall, count / wall, failed))
+            mem += [(workers, addr_w, v) for addr_w, v in sorted(client.run(_peak_rss_mb).items())]
+        finally:
+            client.close()
+            cluster.close()
+    return rows, mem
+
+
+def fe_cost(case) -> tuple:
+    """(seconds of one FE point, seconds of one factorisation, DOFs)."""
+    import fem
+    from fem import eigen
+    from workflows.sweep.point import solve_point
+    rec = solve_point(case, "full", 0.0, True, 12)
+    model = fem.build(case, "full")
+    M, _, _, K = model.matrices(0.0)
+    A = (K - eigen.SHIFT * M).tocsc()
+    t0 = time.perf_counter()
+    eigen.factorize(A)
+    t_fac = time.perf_counter() - t0
+    return rec["seconds_fem"], t_fac, model.ndof
+
+
+def big_map(case, n: int, every: int) -> tuple:
+    d = SweepDefinition.from_specs([f"baseplate.h=0.3e-3:2e-3:{n}", f"joint.diagonal=0:0.8:{n}"],
+                                   fe=f"every:{every}")
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        res = run_sweep(case, d, "full", workers=2, n_modes=12, out=tmp)
+        wall = time.perf_counter() - t0
+        t1 = time.perf_counter()
+        res.plot(tmp)
+        t_plot = time.perf_counter() - t1
+    n_fe = sum(p.fe for p in res.points)
+    return wall, t_plot, len(res.points), n_fe, len(res.failed()), res
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="small sweeps, coarse FE (Morley 3 mm)")
+    args = ap.parse_args(argv)
+    case = load_case("paper", ["fem.element=morley", "fem.mesh_size=3e-3"] if args.quick else [])
+    n_red, n_fe = (12, 4) if args.quick else (40, 8)
+    print(f"case paper{' (quick: Morley 3 mm)' if args.quick else ''}, system full; cores {os.cpu_count()}, "
+          f"load average {os.getloadavg()[0]:.1f} at start")
+
+    rows, mem = throughput(case, n_red, n_fe)
+    print("\nTable 1: throughput (steady state, warm workers)")
+    print(f"{'sweep':<14} {'workers':>7} {'points':>6} {'wall [s]':>9} {'points/s':>9} {'failed':>6}")
+    for r in rows:
+        print(f"{r[0]:<14} {r[1]:>7} {r[2]:>6} {r[3]:>9.1f} {r[4]:>9.3f} {r[5]:>6}")
+    for label in ("reduced only", "reduced + FE"):
+        one = next(r[4] for r in rows if r[0] == label and r[1] == 1)
+        two = next(r[4] for r in rows if r[0] == label and r[1] == 2)
+        print(f"speed-up on 2 workers, {label}: {two / one:.2f}x (target >= 1.7x)")
+
+    t_fe, t_fac, ndof = fe_cost(case)
+    print("\nTable 2: FE point cost")
+    print(f"{'DOFs':>7} {'FE point [s]':>12} {'factorise [s]':>13} {'ratio':>6}")
+    print(f"{ndof:>7} {t_fe:>12.2f} {t_fac:>13.2f} {t_fe / t_fac:>6.1f}   (target <= 3)")
+
+    print("\nTable 3: memory per worker (peak resident)")
+    print(f"{'cluster':>7} {'worker':<24} {'peak [MB]':>9}")
+    for workers, addr, v in mem:
+        print(f"{workers:>7} {addr:<24} {v:>9.0f}")
+
+    n, every = (20, 4)
+    wall, t_plot, npts, n_fe_pts, failed, res = big_map(case, n, every)
+    print(f"\nTable 4: {n} x {n} reduced map, FE on the {n // every} x {n // every} sub-grid, 2 workers")
+    print(f"{'points':>6} {'FE points':>9} {'failed':>6} {'wall [s]':>9} {'trust map [s]':>13}")
+    print(f"{npts:>6} {n_fe_pts:>9} {failed:>6} {wall:>9.1f} {t_plot:>13.1f}   (target < 300 s)")
+    for line in res.summary().splitlines()[1:4]:
+        print(line)
+    print(f"\nload average {os.getloadavg()[0]:.1f} at the end")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
