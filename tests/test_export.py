@@ -40,16 +40,28 @@ def test_export_is_deterministic_and_reads_back(tmp_path):
 def test_points_file_with_directions(tmp_path):
     pts = tmp_path / "pts.csv"
     pts.write_text("# length_unit = mm\npoint,x,y,z,direction\n1,36.5,26.5,5,+z\n2,36.5,26.5,5,-z\n"
-                   "3,60,40,0,+z\n4,300,300,0,+z\n")
+                   "3,60,40,0,+z\n4,300,300,0,+z\n5,60,40,0,0 0.6 0.8\n")
     out = tmp_path / "m.csv"
     rc, text = run("--model", "reduced", "--system", "full", "--format", "csv", "--out", str(out),
                    "--points", str(pts), "--modes", "4")
-    assert rc == 0 and "3 points" in text
+    assert rc == 0 and "4 points" in text       # point 4 is off the plate: left out with a warning
     case = load_case("paper", [s for s in COARSE if s != "--set"])
     test = load_test(out, case, "full")
     v = test.modes.vectors
     # the same disk point read along +z and -z: equal and opposite readings (to round-off)
     assert np.allclose(v[0], -v[1], rtol=1e-12, atol=0)
+    # an oblique sensor on the plate reads the transverse motion times its z-component (Kirchhoff mid-plane:
+    # no in-plane motion), so point 5 reads 0.8 of point 3 at the same place
+    assert np.allclose(v[3], 0.8 * v[2], rtol=1e-12, atol=0)
+
+
+def test_points_from_a_test_file(tmp_path):
+    out = tmp_path / "at_test.csv"
+    rc, text = run("--model", "reduced", "--system", "full", "--format", "csv", "--out", str(out),
+                   "--points", str(SYNTHETIC), "--modes", "3")
+    case = load_case("paper", [s for s in COARSE if s != "--set"])
+    # the synthetic test's 36 nodes, placed on the case by its TOML: a pre-test export at the test's points
+    assert rc == 0 and load_test(out, case, "full").grid.size == 36
 
 
 def test_effective_independence_on_a_designed_set():

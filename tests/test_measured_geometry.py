@@ -109,3 +109,16 @@ def test_fit_refuses_collinear_and_inconsistent_points(tmp_path, case):
         with pytest.raises(CaseError) as exc:
             load_test(path, case, "full")
         assert word in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_uff_direction_from_the_toml(tmp_path, case):
+    data = read_uff(SYNTHETIC)
+    path = write_uff(tmp_path / "down.uff", data, units="mm")
+    (tmp_path / "down.toml").write_text('direction = "-z"\n' + SYNTHETIC.with_suffix(".toml").read_text())
+    down, up = load_test(path, case, "full"), load_test(SYNTHETIC, case, "full")
+    # projecting the same global vectors on -z negates every reading and the sensors' direction with it,
+    # so a model's prediction (d . u) is negated too: identical correlation
+    assert np.array_equal(down.modes.vectors, -up.modes.vectors)
+    assert np.array_equal(down.grid.direction, -up.grid.direction)
+    modes = build_model(case, "full", "reduced").solve(0.0)
+    assert np.array_equal(down.grid.predict(modes), -up.grid.predict(modes))
