@@ -74,7 +74,9 @@ GUARDS = [  # size guards and mesh files: refused before anything is built
     ("mesh-compare", ["compare", "--system", "disk", "--set", "fem.mesh_size=1e-5"], ["fem model too large"]),
     ("max-dofs-fem", ["modes", "--model", "fem", "--system", "disk", "--max-dofs", "100"],
      ["fem.max_dofs = 100", "--max-dofs"]),
-    ("max-dofs-reduced", ["modes", "--system", "full", "--max-dofs", "100"], ["reduced.max_dofs = 100", "137"]),
+    ("max-dofs-reduced", ["modes", "--system", "full", "--max-dofs", "100", "--set", "reduced.diameters=4",
+                          "--set", "reduced.radial=8", "--set", "reduced.plate_modes=60"],
+     ["reduced.max_dofs = 100", "137 DOFs"]),  # 8 x (2 x 4 + 1) disk + 5 spindle + 60 plate = 137
     ("mesh-missing", ["modes", "--model", "fem", "--system", "disk", "--set", "fem.mesh=/nonexistent/m.vtu"],
      ["/nonexistent/m.vtu"]),
 ]
