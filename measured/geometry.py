@@ -312,10 +312,10 @@ def map_points(case: Case, system: str, node_ids, xyz, geom: Geometry) -> PointM
     X, Y, Z = xyz.T
     r = np.hypot(X - j.xi, Y - j.zeta)
     theta = np.mod(np.arctan2(Y - j.zeta, X - j.xi), 2 * np.pi)
-    at_disk = np.abs(Z - zd) <= tol
-    at_plate = np.abs(Z) <= tol
-    both = at_disk & at_plate                       # planes closer than the tolerance: nearer plane wins
-    at_disk, at_plate = at_disk & ~(both & (np.abs(Z) < np.abs(Z - zd))), at_plate & ~(both & (np.abs(Z - zd) <= np.abs(Z)))
+    dz_disk, dz_plate = np.abs(Z - zd), np.abs(Z)
+    # within the tolerance of both planes (a small disk height): the nearer plane wins, a tie goes to the disk
+    at_disk = (dz_disk <= tol) & ((dz_disk <= dz_plate) | (dz_plate > tol))
+    at_plate = (dz_plate <= tol) & ~at_disk
     on_disk = at_disk & (r >= d.a - eps) & (r <= d.b + eps)
     on_hub = at_disk & (r < d.a - eps)
     on_plate = at_plate & (X >= -eps) & (X <= p.La + eps) & (Y >= -eps) & (Y <= p.Lb + eps)

@@ -122,3 +122,13 @@ def test_uff_direction_from_the_toml(tmp_path, case):
     assert np.array_equal(down.grid.direction, -up.grid.direction)
     modes = build_model(case, "full", "reduced").solve(0.0)
     assert np.array_equal(down.grid.predict(modes), -up.grid.predict(modes))
+
+
+def test_nearer_plane_wins_when_the_planes_are_close(case):
+    from measured.geometry import Geometry, map_points
+    g = Geometry(disk_height=1e-3, plane_tolerance=2e-3)
+    x, y = case.joint.xi + 0.015, case.joint.zeta          # over the disk and over the plate at once
+    m = map_points(case, "full", [1, 2, 3, 4], [[x, y, 0.2e-3], [x, y, 0.6e-3], [x, y, 0.5e-3], [x, y, 2.5e-3]], g)
+    # 0.2 mm: nearer the plate; 0.6 mm: nearer the disk; 0.5 mm: a tie goes to the disk (the visible part);
+    # 2.5 mm is 1.5 mm above the disk (inside the 2 mm tolerance) and 2.5 mm above the plate (outside)
+    assert m.part.tolist() == ["base", "disk", "disk", "disk"]
