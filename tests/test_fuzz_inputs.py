@@ -18,7 +18,8 @@ from workflows.cli import main
 
 PAPER = load_case("paper").to_dict()
 FIELDS = [(sec, f.name) for sec, cls in SECTIONS.items() for f in fields(cls)]
-FAST = dict(deadline=None, database=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+FAST = dict(deadline=None, database=None,  # no .hypothesis/ folder written into the checkout
+            suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
 scalars = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True), st.floats(-1.0, 1.0), st.floats(1e-6, 0.1),
