@@ -52,7 +52,7 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def _number(kind, lo, *, lo_open=False, allow_none=False):
+def _number(kind, lo, *, lo_open=False):
     """argparse type: a finite number of ``kind`` above ``lo`` (the message names value and range)."""
     def parse(text):
         try:
