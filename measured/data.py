@@ -95,7 +95,8 @@ class MeasuredData:
             raise CaseError(f"{src}: mode {int(self.mode_ids[mode])} has a NaN or infinite shape value at node "
                             f"{int(self.node_ids[self.dof_node[dof]])} ({int(bad.sum())} such values)")
         for name, arr, lo in (("frequency", self.frequency_hz, 0.0), ("damping", self.damping, None)):
-            ok = np.isfinite(arr) & ((arr > lo) if lo is not None else (arr >= 0) & (arr < 1))
+            # damping down to -1e-6: a solver's round-off on an undamped eigenvalue, not a growing mode
+            ok = np.isfinite(arr) & ((arr > lo) if lo is not None else (arr >= -1e-6) & (arr < 1))
             if not ok.all():
                 k = int(np.flatnonzero(~ok)[0])
                 rng = "> 0 Hz" if lo is not None else "0 <= damping < 1"

@@ -133,8 +133,9 @@ def load_test(path, case: Case, system: str, geometry=None, weighting: str = "un
     pm = map_points(case, system, data.node_ids, data.coords @ R.T + t, geometry)
     measured = np.zeros(len(data.node_ids), bool)
     measured[data.dof_node] = True
-    unmapped = [int(i) for i, m in zip(data.node_ids, measured) if m and i in set(pm.unmapped.tolist())]
-    off = [int(i) for i, m in zip(data.node_ids, measured) if m and i in set(pm.off_system.tolist())]
+    no_part, other_part = set(pm.unmapped.tolist()), set(pm.off_system.tolist())
+    unmapped = [int(i) for i, m in zip(data.node_ids, measured) if m and i in no_part]
+    off = [int(i) for i, m in zip(data.node_ids, measured) if m and i in other_part]
     keep = np.flatnonzero(pm.part[data.dof_node] != "")
     if not len(keep):
         raise CaseError(f"{path}: no measured point lands on a part of system {system!r} "

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from diskxval.errors import CaseError
 from diskxval.io import OwnedFolder, atomic_path, atomic_write_text, check_out_dir
 from diskxval.progress import Progress
 
@@ -125,7 +126,10 @@ def run_correlate(case, system: str, test_path, geometry=None, weighting: str = 
     from measured.source import load_test
     progress = progress or Progress(True)
     test = load_test(test_path, case, system, geometry, weighting)
-    case.omega(test.modes.speed_rpm)
+    try:
+        case.omega(test.modes.speed_rpm)
+    except CaseError as exc:   # the speed came from the geometry TOML: name it
+        raise CaseError(f"{test.geometry.source}: speed_rpm: {exc}") from None
     solved = {}
     for name in models:
         with progress.step(f"{name} {system}: build and solve at {test.modes.speed_rpm:g} rpm"):
