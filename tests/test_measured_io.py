@@ -151,6 +151,7 @@ HEADER = "point,x,y,z,direction,mode,frequency,damping,real,imag\n"
     (HEADER + "1,0.07,0,0,+z,1,400,0.01,1,0\n2,0.072,0,0,+z,1,401,0.01,1,0\n", ["line 3", "mode 1", "frequency"]),
     ("# length_unit = furlong\n" + HEADER + "1,0.07,0,0,+z,1,400,0.01,1,0\n", ["furlong", "unknown length unit"]),
     (HEADER + "1,0.07,0,0,+z,1,-400,0.01,1,0\n", ["mode 1", "frequency"]),
+    (HEADER + "1,0.07,0,0,+z,1,400,-0.01,1,0\n", ["mode 1", "damping"]),
 ])
 def test_bad_csv_names_file_column_and_problem(tmp_path, text, words):
     path = tmp_path / "bad.csv"
@@ -187,3 +188,10 @@ def test_nodes_from_dataset_2411(tmp_path):
     # 2411 stores coordinates as D25.16: the 16-digit value comes back to round-off
     assert d.coords[1, 0] == pytest.approx(0.0712345678901234, rel=1e-15)
     assert d.ndof == 2 and d.frequency_hz.tolist() == [400.0]
+
+
+def test_round_off_damping_is_accepted(tmp_path):
+    # an FE eigenvalue at speed can carry Re(lambda) ~ +1e-13: a ratio of -1e-15 is round-off, not a growing mode
+    path = tmp_path / "r.csv"
+    path.write_text(HEADER + "1,0.07,0,0,+z,1,400,-1e-15,1,0\n")
+    assert read_csv(path).damping[0] == -1e-15
