@@ -27,13 +27,14 @@ from diskxval.io import jsonable
 from diskxval.threads import single_threaded_blas
 
 #: bump when the record layout or what a point computes changes (old stores are then recomputed)
-RECORD_VERSION = 1
+RECORD_VERSION = 2
 _CACHE: OrderedDict = OrderedDict()  # per worker process: built models of the last few geometries
 _CACHE_SIZE = 2
 
 PER_MODE = ("reduced_hz", "reduced_label", "reduced_part", "fem_hz", "pair_fem_hz", "error_pct", "mac",
             "paired", "in_band")
-PER_POINT = ("status", "message", "fe", "n_unpaired_reduced", "n_unpaired_fem", "max_abs_error_pct", "min_mac")
+PER_POINT = ("status", "message", "fe", "n_unpaired_reduced", "n_unpaired_fem", "max_abs_error_pct", "min_mac",
+             "coupling_reduced", "coupling_fem")
 TIMINGS = ("seconds_reduced", "seconds_fem")
 
 
@@ -67,6 +68,7 @@ def empty_record(n_modes: int, status: str = "failed", message: str = "") -> dic
             "fem_hz": list(nan), "pair_fem_hz": list(nan), "error_pct": list(nan), "mac": list(nan),
             "paired": [False] * n_modes, "in_band": [False] * n_modes,
             "n_unpaired_reduced": -1, "n_unpaired_fem": -1, "max_abs_error_pct": math.nan, "min_mac": math.nan,
+            "coupling_reduced": math.nan, "coupling_fem": math.nan,
             "seconds_reduced": math.nan, "seconds_fem": math.nan}
 
 
@@ -106,6 +108,13 @@ def solve_point(case, system: str, speed_rpm: float, fe: bool, n_modes: int, fma
         return empty_record(n_modes, "failed", msg)
 
 
+def coupling_measure(modes) -> float:
+    """Largest ``min(axial share, rocking share)`` of kinetic energy over the modes (0: the foot decouples
+    them, the paper's pivot result); :func:`workflows.studies.coupling_measure`."""
+    from workflows.studies import coupling_measure as measure
+    return measure(modes)
+
+
 def _solve(case, system, speed_rpm, fe, n_modes, fmax):
     from compare.run import compare_modes
     from workflows.studies import band_limit
@@ -118,6 +127,7 @@ def _solve(case, system, speed_rpm, fe, n_modes, fmax):
     rec["reduced_hz"] = _pad([float(f[i]) for i in keep], n_modes, math.nan)
     rec["reduced_label"] = _pad([red.labels[i].text for i in keep], n_modes, "")
     rec["reduced_part"] = _pad([red.labels[i].part for i in keep], n_modes, "")
+    rec["coupling_reduced"] = coupling_measure(red.select(keep)) if keep else math.nan
     if not fe:
         return rec
     t0 = time.perf_counter()
@@ -128,6 +138,8 @@ def _solve(case, system, speed_rpm, fe, n_modes, fmax):
     if fmax is not None:
         band = min(band, fmax)
     fb = femm.frequency_hz
+    kf = [i for i in range(min(n_modes, len(fb))) if fmax is None or fb[i] <= fmax]
+    rec["coupling_fem"] = coupling_measure(femm.select(kf)) if kf else math.nan
     rec["fe"] = True
     rec["fem_hz"] = _pad([float(x) for x in fb[:n_modes] if x <= (fmax if fmax is not None else np.inf)],
                          n_modes, math.nan)
