@@ -54,10 +54,12 @@ class AnalyticObserver:
 
 
 def synthetic(system="disk", ns=(0, 1, 2, 3), plate=(), travelling=False, model="reduced", fscale=1.0,
-              nodal_circle=None):
+              nodal_circle=None, phase=0.0):
     """Modes: disk harmonics ``ns`` then plate modes ``plate`` [(m, k), ...] at 100, 200, ... Hz.
 
     ``nodal_circle``: radius / b of one nodal circle in the radial profile (s = 1).
+    ``phase``: standing disk shapes ``cos(n theta - phase)`` (``pi / 2``: ``sin n theta``, a nodal
+    diameter on the grid's seam ``theta = 0``).
     """
     case = load_case("paper")
     a, b = case.disk.a, case.disk.b
@@ -74,7 +76,7 @@ def synthetic(system="disk", ns=(0, 1, 2, 3), plate=(), travelling=False, model=
         if travelling:
             fd.append(lambda r, t, n=n: R(r) * (np.cos(n * t) - 1j * np.sin(n * t)))
         else:
-            fd.append(lambda r, t, n=n: R(r) * np.cos(n * t) + 0j)
+            fd.append(lambda r, t, n=n: R(r) * np.cos(n * t - phase) + 0j)
         fb.append(lambda x, y: 0.0 * x)
         kin.append([1, 0, 0, 0])
     for m, k in plate:
@@ -253,3 +255,74 @@ def test_bad_view_rejected(disk_modes, tmp_path):
     with pytest.raises(ValueError, match="view"):
         images.render_mode(disk_modes, 0, tmp_path / "x.png", view="side")
     assert not (tmp_path / "x.png").exists()
+
+
+def _nodal_angles(modes, i, radius=0.7):
+    """Angles [rad] where the drawn (real) disk shape of mode i changes sign on a circle, from the field."""
+    case = modes.case
+    r = case.disk.a + radius * (case.disk.b - case.disk.a)
+    t = 2 * np.pi * (np.arange(1440) + 0.5) / 1440  # half-step offset: no sample on an exact zero
+    w = images.real_shapes({"disk": modes.disk_w(np.full_like(t, r), t)[:, i]})["disk"]
+    k = np.flatnonzero(np.sign(w) != np.sign(np.roll(w, -1)))
+    t1 = np.where(k + 1 < len(t), t[(k + 1) % len(t)], t[0] + 2 * np.pi)
+    return t[k] + (t1 - t[k]) * w[k] / (w[k] - w[(k + 1) % len(t)])
+
+
+def _assert_diameters_drawn_across(path, modes, i, min_cover=0.9):
+    # every nodal diameter is a black line from hub to rim on BOTH sides of the hub: each sign change
+    # of the field on a circle starts a ray that must be covered by dark pixels over 10-90 % of a..b
+    # (measured >= 0.99 along a drawn line; a missing half reads ~0)
+    angles = _nodal_angles(modes, i)
+    assert len(angles) == 2 * modes.labels[i].n
+    cover = [ic.nodal_ray_coverage(path, modes.case, th) for th in angles]
+    assert min(cover) > min_cover, (modes.labels[i].text, np.degrees(angles).round(1), cover)
+    return cover
+
+
+@pytest.mark.parametrize("n", [1, 2])
+def test_nodal_diameter_on_the_seam_is_drawn_on_both_sides(backend, tmp_path, n, monkeypatch):
+    # sin(n theta) has a nodal diameter along theta = 0 = 2 pi, where the polar grid's seam is repeated
+    modes = synthetic("disk", ns=(n,), phase=np.pi / 2)
+    p = images.render_mode(modes, 0, tmp_path / "seam.png", view="top")
+    _assert_diameters_drawn_across(p, modes, 0)
+    # without merging the seam (the old drawing) the theta = 0 half is missing: the check sees it
+    monkeypatch.setattr(images, "_periodic", lambda grid: grid)
+    q = images.render_mode(modes, 0, tmp_path / "seam_old.png", view="top")
+    assert ic.nodal_ray_coverage(q, modes.case, 0.0) < 0.2
+
+
+@pytest.mark.parametrize("model", ["reduced", "fem"])
+def test_real_models_draw_nodal_diameters_across_the_disk(backend, tmp_path, model):
+    # both models' own (0,1) and (0,2) pairs, whatever orientation each solver picked for them
+    from compare.models import build_model
+    case = load_case("paper", ["reduced.radial=4", "fem.element=morley", "fem.mesh_size=4e-3"])
+    modes = build_model(case, "disk", model).solve(0.0)
+    picked = [i for i, lab in enumerate(modes.labels) if lab.s == 0 and lab.n in (1, 2)]
+    assert len(picked) == 4
+    for i in picked:
+        p = images.render_mode(modes, i, tmp_path / f"{model}_{i}.png", view="top")
+        _assert_diameters_drawn_across(p, modes, i)
+
+
+def test_no_stray_nodal_marks_at_clamped_plate_corners(backend, tmp_path, monkeypatch):
+    # a real FE plate (CCCC): w ~ x^2 y^2 at a corner, where the FE field's sign is noise; no dark
+    # (nodal-line) pixel may appear in a 6 % corner square, while the (2,1) mode's real nodal line
+    # x = La/2 is drawn across the plate
+    import fem
+    case = load_case("paper", ["fem.element=argyris", "fem.mesh_size=4e-3"])
+    assert case.baseplate.edges.upper() == "CCCC"
+    modes = fem.build(case, "base").solve(0.0, n_modes=3)
+    k = next(i for i, lab in enumerate(modes.labels) if lab.plate_mn == (2, 1))
+    p = images.render_mode(modes, k, tmp_path / "plate21.png", view="top")
+    assert sum(ic.plate_corner_dark_pixels(p, case).values()) == 0
+    img = ic.read_png(p)
+    g = ic.panel_geometry(img.shape, case, "base", parts=("base",))
+    cy, cx = g["center"]
+    px = g["px_per_m"]
+    half = int(0.4 * case.baseplate.Lb * px)  # the middle 80 % of the line
+    band = ic.dark_pixels(img)[int(cy) - half:int(cy) + half, int(cx) - 4:int(cx) + 5]
+    assert band.any(axis=1).mean() > 0.95  # measured 1.0
+    # without the corner rule (the old drawing) the marks are there, so the check can fail
+    monkeypatch.setattr(images, "CORNER_FRACTION", 0.0)
+    q = images.render_mode(modes, k, tmp_path / "plate21_old.png", view="top")
+    assert sum(ic.plate_corner_dark_pixels(q, case).values()) > 0

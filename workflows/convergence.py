@@ -160,26 +160,79 @@ class Convergence:
                          f"{m.error_estimate:>9.2e} {exact} {err}")
         return "\n".join(lines)
 
-    def plot(self, path, against: str = "dofs") -> None:
-        """Log-log relative error (to exact, else to the extrapolated value) vs DOFs or seconds."""
+    def curves(self) -> tuple:
+        """What :meth:`plot` draws: one curve per label, and the modes it cannot draw.
+
+        Returns
+        -------
+        drawn : list of (str, list of ndarray)
+            Legend text and the relative-error arrays of the modes sharing that label (a cos/sin
+            pair is one legend entry, ``"x2"``); each array has ``nan`` where the error is not
+            positive (equal to the reference to round-off: nothing to put on a log axis).
+        undrawn : list of str
+            Labels of modes with fewer than two positive errors (converged to round-off over
+            the ladder, or no reference value), named in the figure instead of the legend.
+        """
+        groups: dict = {}
+        undrawn = []
+        for m in self.modes:
+            ref = m.exact if m.exact else m.extrapolated
+            err = np.full(len(m.values), np.nan)
+            if ref and math.isfinite(ref):
+                e = np.abs(np.asarray(m.values, float) - ref) / abs(ref)
+                err = np.where(e > 0, e, np.nan)
+            if np.count_nonzero(np.isfinite(err)) < 2:
+                undrawn.append(m.label)
+                continue
+            key = m.label + ("" if m.exact else " (vs extrap.)")
+            groups.setdefault(key, []).append(err)
+        drawn = [(k + (f" x{len(v)}" if len(v) > 1 else ""), v) for k, v in groups.items()]
+        return drawn, sorted(set(undrawn))
+
+    def figure(self, against: str = "dofs"):
+        """The convergence figure (matplotlib ``Figure``) that :meth:`plot` saves.
+
+        Log-log relative error (to exact, else to the extrapolated value) against DOFs or
+        seconds.  Legend entries only for drawn lines (modes sharing a label share a colour and
+        one entry); modes that cannot be drawn are named under the axes.  The x ticks are the
+        rungs themselves (labelled in plain numbers, any closer than 15 % to the previous
+        labelled one left unlabelled), so narrow ladders get readable, non-overlapping ticks.
+        """
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
+        from matplotlib.ticker import FixedLocator, NullFormatter
         x = np.asarray(self.dofs if against == "dofs" else self.seconds, float)
+        drawn, undrawn = self.curves()
         fig, ax = plt.subplots(figsize=(6.4, 4.6))
-        for m in self.modes:
-            ref = m.exact if m.exact else m.extrapolated
-            if not ref or not math.isfinite(ref):
-                continue
-            err = np.abs(np.asarray(m.values) - ref) / abs(ref)
-            keep = err > 0
-            ax.loglog(x[keep], err[keep], "o-", ms=3, label=f"{m.label}" + ("" if m.exact else " (vs extrap.)"))
+        for k, (label, errs) in enumerate(drawn):
+            for j, err in enumerate(errs):
+                ok = np.isfinite(err)
+                ax.loglog(x[ok], err[ok], "o-", ms=3, color=f"C{k % 10}", label=label if j == 0 else None)
         ax.set_xlabel("degrees of freedom" if against == "dofs" else "wall time [s]")
         ax.set_ylabel("relative frequency error")
         ax.set_title(f"{self.model} {self.system}: convergence over {self.parameter}")
+        ticks = []
+        for v in np.sort(x[np.isfinite(x) & (x > 0)]):
+            if not ticks or v / ticks[-1] > 1.15:
+                ticks.append(v)
+        ax.xaxis.set_major_locator(FixedLocator(ticks))
+        ax.xaxis.set_minor_locator(FixedLocator([v for v in x if v not in ticks]))  # unlabelled rungs
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.set_xticklabels([f"{v:.0f}" if against == "dofs" else f"{v:.2g}" for v in ticks])
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=6, ncol=2)
-        fig.tight_layout()
+        if drawn:
+            ax.legend(fontsize=6, ncol=2)
+        if undrawn:
+            fig.text(0.01, 0.01, "not drawn (error zero to round-off or no reference): " + ", ".join(undrawn),
+                     fontsize=6, va="bottom", wrap=True)
+        fig.tight_layout(rect=(0, 0.04 if undrawn else 0, 1, 1))
+        return fig
+
+    def plot(self, path, against: str = "dofs") -> None:
+        """Save :meth:`figure` to ``path`` (PNG, written atomically)."""
+        import matplotlib.pyplot as plt
+        fig = self.figure(against)
         with atomic_path(path) as tmp:
             fig.savefig(tmp, dpi=120)
         plt.close(fig)
@@ -269,7 +322,11 @@ def default_ladders(case, system: str, model: str) -> list:
         if system in ("disk", "rotor", "full"):
             out.append(("reduced.radial", [[f"reduced.radial={s}"] for s in (1, 2, 3, 4, 6, 8, 10)]))
         if system in ("base", "full"):
-            out.append(("reduced.plate_modes", [[f"reduced.plate_modes={p}"] for p in (4, 8, 16, 32, 64, 128)]))
+            # both plate bases (issue 14): Legendre + static foot shapes converges fast, beam products slowly
+            out.append(("reduced.plate_modes (legendre)", [["reduced.plate_basis=legendre", f"reduced.plate_modes={p}"]
+                                                           for p in (8, 12, 16, 24, 32, 48, 64, 96)]))
+            out.append(("reduced.plate_modes (beam)", [["reduced.plate_basis=beam", f"reduced.plate_modes={p}"]
+                                                       for p in (8, 16, 32, 64, 128, 256)]))
     elif model == "fem":
         h0 = case.fem.mesh_size
         for element in ("morley", "argyris"):

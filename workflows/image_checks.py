@@ -403,6 +403,109 @@ def plate_half_waves_from_image(path, case, dead_band: float = 0.2, **where) -> 
     return (count_sign_changes(V[:, j], dead_band) + 1, count_sign_changes(V[i, :], dead_band) + 1)
 
 
+DARK_LEVEL = 0.3  #: a pixel is "dark" (a drawn nodal line) when every channel is below this (colour map >= 0.5)
+
+
+def dark_pixels(img: np.ndarray, level: float = DARK_LEVEL) -> np.ndarray:
+    """Boolean mask of near-black pixels (nodal lines; the grey outlines and the colour map are lighter).
+
+    Example
+    -------
+    >>> dark_pixels(np.array([[[0.0, 0.0, 0.0], [0.41, 0.41, 0.41]]])).tolist()
+    [[True, False]]
+    """
+    return np.asarray(img)[..., :3].max(axis=-1) < level
+
+
+def nodal_ray_coverage(path, case, theta: float, r_range: tuple = (0.1, 0.9), nsamples: int = 200,
+                       halo_px: int = 2, **where) -> float:
+    """Share of a radial ray of the disk panel (top view) that lies on a drawn nodal line.
+
+    Parameters
+    ----------
+    path : str or Path
+        PNG drawn with ``view="top"``.
+    case : diskxval.Case
+    theta : float
+        Ray angle [rad] (from +x, counter-clockwise).
+    r_range : tuple of float
+        Part of the ray checked, as fractions of ``a -> b`` (0 = hub, 1 = rim).
+    nsamples : int
+        Points along the ray.
+    halo_px : int
+        A sample counts when a dark pixel lies within this many pixels (line width, rounding).
+    **where
+        ``panel``, ``parts``, ``pair``, ``column`` for :func:`panel_geometry`.
+
+    Returns
+    -------
+    float
+        In ``[0, 1]``: about 1 along a drawn nodal diameter, about 0 elsewhere.
+
+    Example
+    -------
+    >>> nodal_ray_coverage("m1.png", case, np.pi / 2)    # doctest: +SKIP
+    1.0
+    """
+    img = read_png(path)
+    dark = dark_pixels(img)
+    g = panel_geometry(img.shape, case, "disk", **where)
+    cy, cx = g["center"]
+    a, b = case.disk.a, case.disk.b
+    r = a + (b - a) * np.linspace(r_range[0], r_range[1], nsamples)
+    rows = np.round(cy - 0.5 - r * g["px_per_m"] * np.sin(theta)).astype(int)
+    cols = np.round(cx - 0.5 + r * g["px_per_m"] * np.cos(theta)).astype(int)
+    hit = np.zeros(nsamples, bool)
+    for dr in range(-halo_px, halo_px + 1):
+        for dc in range(-halo_px, halo_px + 1):
+            rr = np.clip(rows + dr, 0, img.shape[0] - 1)
+            cc = np.clip(cols + dc, 0, img.shape[1] - 1)
+            hit |= dark[rr, cc]
+    return float(hit.mean())
+
+
+def plate_corner_dark_pixels(path, case, size: float = 0.06, **where) -> dict:
+    """Dark (nodal-line) pixels inside a square at each plate corner of a top view.
+
+    Parameters
+    ----------
+    path : str or Path
+        PNG drawn with ``view="top"``.
+    case : diskxval.Case
+    size : float
+        Side of the corner squares as a fraction of ``min(La, Lb)``.
+    **where
+        As for :func:`plate_values` (``parts`` default ``("base",)``).
+
+    Returns
+    -------
+    dict
+        ``{(x0, y0): count}`` for the corners ``(0, 0), (La, 0), (La, Lb), (0, Lb)``.
+
+    Example
+    -------
+    >>> plate_corner_dark_pixels("plate.png", case)    # doctest: +SKIP
+    {(0.0, 0.0): 0, ...}
+    """
+    img = read_png(path)
+    where.setdefault("parts", ("base",))
+    g = panel_geometry(img.shape, case, "base", **where)
+    dark = dark_pixels(img)
+    p = case.baseplate
+    cy, cx = g["center"]
+    x0, y0 = view_center("base", case)
+    k = g["px_per_m"]
+    s = size * min(p.La, p.Lb)
+    out = {}
+    for X, Y in ((0.0, 0.0), (p.La, 0.0), (p.La, p.Lb), (0.0, p.Lb)):
+        xs = sorted((X, X + s if X == 0 else X - s))
+        ys = sorted((Y, Y + s if Y == 0 else Y - s))
+        c0, c1 = (int(round(cx - 0.5 + (x - x0) * k)) for x in xs)
+        r1, r0 = (int(round(cy - 0.5 - (y - y0) * k)) for y in ys)
+        out[(X, Y)] = int(dark[max(r0, 0):r1 + 1, max(c0, 0):c1 + 1].sum())
+    return out
+
+
 def verify_mode_image(path, modes, i: int, pair: bool = False, column: int = 0, other=None,
                       min_share: float = 0.1) -> dict:
     """Check a ``view="top"`` image of mode ``i`` against the mode's own label.

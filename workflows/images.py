@@ -426,21 +426,87 @@ def _on_outline(xy: np.ndarray, part: str, case) -> np.ndarray:
             | (np.abs(xy[:, 1] - p.Lb) < tol))
 
 
-def _interior(lines, part: str, case):
-    """Drop contour segments with all points on the outline (w = 0 there by the supports)."""
-    if lines.n_cells == 0:
-        return None
-    on = _on_outline(np.asarray(lines.points), part, case)
+CORNER_FRACTION = 0.08  #: plate: no nodal lines within this fraction of min(La, Lb) of a clamped-clamped corner
+
+
+def _in_clamped_corner(xy: np.ndarray, case) -> np.ndarray:
+    """Points inside a small box at a corner where two clamped edges meet.
+
+    There ``w`` vanishes to fourth order (``w ~ x^2 y^2``), so its sign is discretisation noise
+    (an FE field of relative size 1e-4 there changes sign) and a contour of it is a stray mark,
+    not a nodal line.
+    """
+    p = case.baseplate
+    e = p.edges.upper()  # supports at x = 0, y = 0, x = La, y = Lb
+    s = CORNER_FRACTION * min(p.La, p.Lb)
+    bad = np.zeros(len(xy), bool)
+    for (ex, x0), (ey, y0) in (((0, 0.0), (1, 0.0)), ((2, p.La), (1, 0.0)), ((2, p.La), (3, p.Lb)),
+                               ((0, 0.0), (3, p.Lb))):
+        if e[ex] == "C" and e[ey] == "C":
+            bad |= (np.abs(xy[:, 0] - x0) < s) & (np.abs(xy[:, 1] - y0) < s)
+    return bad
+
+
+def _keep_cells(lines, keep_fn):
+    """The line cells of ``lines`` whose point ids satisfy ``keep_fn``, or None if none do."""
     conn = np.asarray(lines.lines)
     keep, k, cell = [], 0, 0
     while k < conn.size:
         npts = int(conn[k])
-        ids = conn[k + 1:k + 1 + npts]
-        if not np.all(on[ids]):
+        if keep_fn(conn[k + 1:k + 1 + npts]):
             keep.append(cell)
         k += npts + 1
         cell += 1
     return lines.extract_cells(np.array(keep, int)) if keep else None
+
+
+def _periodic(grid):
+    """The disk's polar grid as quads with the repeated seam column merged into the first one."""
+    import pyvista as pv
+    nr, nt, _ = grid.dimensions
+    keep = nr * (nt - 1)  # points are ordered radius-fastest; the last angular column repeats the first
+    i, j = np.meshgrid(np.arange(nr - 1), np.arange(nt - 1), indexing="ij")
+    j1 = (j + 1) % (nt - 1)
+    quads = np.stack([i + nr * j, i + 1 + nr * j, i + 1 + nr * j1, i + nr * j1], axis=-1).reshape(-1, 4)
+    faces = np.hstack([np.full((len(quads), 1), 4), quads]).ravel()
+    surf = pv.PolyData(np.asarray(grid.points)[:keep], faces)
+    surf.point_data["w"] = np.asarray(grid.point_data["w"])[:keep]
+    return surf
+
+
+def nodal_lines(grid, part: str, case):
+    """The drawn nodal lines (contour ``w = 0``) of a panel's surface, or None.
+
+    Parameters
+    ----------
+    grid : pyvista.StructuredGrid
+        The panel's surface with point data ``w`` (from the drawing code).
+    part : str
+        ``"disk"`` or ``"base"``.
+    case : diskxval.Case
+
+    Returns
+    -------
+    pyvista.DataSet or None
+        Line cells: segments lying on a supported outline are dropped (``w = 0`` there by the
+        supports), and for the plate those inside clamped corners.  The disk grid repeats its
+        seam ``theta = 0 = 2 pi``; it is merged first, so a nodal diameter lying on the seam is
+        drawn like any other (a repeated seam splits it into two grid edges whose values round
+        to opposite signs, and the contour would miss it).
+
+    Example
+    -------
+    >>> lines = nodal_lines(grid, "disk", case)   # doctest: +SKIP
+    """
+    src = _periodic(grid) if part == "disk" else grid
+    lines = src.contour([0.0], scalars="w")
+    if lines.n_cells == 0:
+        return None
+    xy = np.asarray(lines.points)
+    drop = _on_outline(xy, part, case)
+    if part == "base":
+        drop = drop | _in_clamped_corner(xy, case)
+    return _keep_cells(lines, lambda ids: not np.all(drop[ids]))
 
 
 def _draw_panel(pl, part: str, case, w: np.ndarray, view: str, aspect: float, text: str):
@@ -453,7 +519,7 @@ def _draw_panel(pl, part: str, case, w: np.ndarray, view: str, aspect: float, te
     lift = 0.004 * (case.disk.b if part == "disk" else max(case.baseplate.La, case.baseplate.Lb))
     # nodal lines: w = 0, lifted a little so the surface never hides them
     if peak > 0:
-        lines = _interior(grid.contour([0.0], scalars="w"), part, case)
+        lines = nodal_lines(grid, part, case)
         if lines is not None:
             lines.points = lines.points + np.array([0.0, 0.0, lift])
             pl.add_mesh(lines, color="black", line_width=3, lighting=False, show_scalar_bar=False)
