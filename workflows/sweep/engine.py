@@ -22,6 +22,7 @@ import hashlib
 import logging
 import math
 import os
+import re
 import sys
 import time
 from contextlib import ExitStack, contextmanager
@@ -150,6 +151,8 @@ def run_sweep(case, definition, system: str = "full", *, out=None, n_modes: int 
         raise CaseError(f"--tol = {tol_pct!r}: expected a tolerance > 0 %")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
         raise CaseError(f"--workers = {workers!r}: expected an integer >= 0")
+    if scheduler is not None and not re.fullmatch(r"(tcp|tls|ws|wss|ucx)://[^\s/]+:\d+", str(scheduler)):
+        raise CaseError(f"--scheduler = {scheduler!r}: expected an address like tcp://HOST:PORT")
     resolved = resolve(case, definition, skip_invalid)
     path = Path(out) / "sweep.zarr" if out is not None else None
     attrs = {"case_toml": case.to_toml(), "definition": definition.to_json(), "system": system,
