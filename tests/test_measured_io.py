@@ -30,9 +30,12 @@ def modes(request, case):
 
 
 @pytest.mark.parametrize("module", ["measured.units", "measured.data", "measured.uff", "measured.csvio",
-                                    "measured.geometry", "measured.planning", "measured.grid", "measured"])
+                                    "measured.geometry", "measured.planning", "measured.grid", "measured",
+                                    "measured.source", "measured.correlation", "workflows.export",
+                                    "workflows.correlate"])
 def test_doctests(module):
-    res = doctest.testmod(importlib.import_module(module))
+    # the docstring Examples are the API's documentation: each runs and shows what it says
+    res = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)
     assert res.failed == 0 and res.attempted > 0
 
 

@@ -12,7 +12,7 @@ Example
 >>> from workflows.cli import main
 >>> from measured import SYNTHETIC
 >>> import tempfile
->>> main(["correlate", "--test", str(SYNTHETIC), "--system", "full", "--set", "fem.element=morley",
+>>> main(["correlate", "--test", str(SYNTHETIC), "--system", "disk", "--set", "fem.element=morley",
 ...       "--set", "fem.mesh_size=4e-3", "--out", tempfile.mkdtemp(), "--quiet", "--json"])  # doctest: +ELLIPSIS
 {...
 0
