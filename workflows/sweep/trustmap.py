@@ -253,11 +253,11 @@ def _plot_sampled(plt, res, fams, out):
     fig, axes = plt.subplots(1, len(d.sampled), figsize=(5 * len(d.sampled), 4), squeeze=False)
     for ax, prm in zip(axes[0], d.sampled):
         x = np.asarray(res.dataset[prm.dim].values)
-        for f, (e, _, _) in fams.items():
-            e2 = e.reshape(len(x), -1)
+        for c, (f, (e, _, _)) in enumerate(fams.items()):
+            e2 = e.reshape(len(x), -1)  # one column per combination of the grid dimensions (e.g. speeds)
             for j in range(e2.shape[1]):
                 k = np.isfinite(e2[:, j])
-                ax.plot(x[k], e2[k, j], "o", label=f if j == 0 else None, alpha=0.7)
+                ax.plot(x[k], e2[k, j], "osd^v<>"[j % 7], color=f"C{c}", label=f if j == 0 else None, alpha=0.7)
         ax.axhline(res.tol_pct, ls="--", c="k", lw=1)
         ax.set_xlabel(prm.key)
         ax.set_ylabel("worst |error| [%]")
