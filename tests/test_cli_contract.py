@@ -130,3 +130,6 @@ def test_exit_0_writing_commands_use_their_own_folder(argv, wrote, tmp_path, mon
     else:  # reports/<case>/<command>/..., nothing elsewhere
         assert f"reports/paper-fit/{wrote}" in written
         assert all(w.startswith(f"reports/paper-fit/{argv[0]}/") for w in written), written
+    if argv[0] == "converge":  # the study's numbers without its wall-clock times (those go to *_timings.json)
+        study = json.loads((tmp_path / "reports/paper-fit/converge/disk_reduced_0.json").read_text())
+        assert "seconds" not in study and len(study["dofs"]) == 7  # radial ladder 1, 2, 3, 4, 6, 8, 10

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from diskxval.case import SYSTEMS, CaseError, embedded_cases, load_case, parse_speed_range
 from diskxval.errors import NumericalError
-from diskxval.io import check_out_dir, check_out_file, remove_stale, split_timings
+from diskxval.io import atomic_write_text, check_out_dir, check_out_file, remove_stale, split_timings
 from diskxval.progress import Progress
 
 EXIT_CODES = ("exit codes: 0 success (all checks pass), 1 a check failed, 2 bad input (one line naming the field,\n"
@@ -217,13 +217,15 @@ def cmd_converge(args) -> int:
             study = run_convergence(case, args.system, model, ladder, n_track=args.modes, exact=exact,
                                     parameter=name, progress=progress)
             stem = f"{args.system}_{model}_{k}"
-            study.save(out / f"{stem}.json")
+            data, times = split_timings(study.to_dict())  # the study's numbers apart from its wall-clock times
+            atomic_write_text(out / f"{stem}.json", json.dumps(data, indent=2) + "\n")
+            atomic_write_text(out / f"{stem}_timings.json", json.dumps(times, indent=2) + "\n")
             study.plot(out / f"{stem}_dofs.png", against="dofs")
             study.plot(out / f"{stem}_seconds.png", against="seconds")
             results.append(study.to_dict())
             if not args.json:
                 print(study.table())
-                print(f"wrote {out}/{stem}.json, {stem}_dofs.png, {stem}_seconds.png\n")
+                print(f"wrote {out}/{stem}.json, {stem}_timings.json, {stem}_dofs.png, {stem}_seconds.png\n")
     if args.json:
         print(_json(results, args.timings))
     return 0
