@@ -56,13 +56,15 @@ def _plot_mac(mac, f_rows, f_cols, title, xlabel, ylabel, path) -> Path:
     return Path(path)
 
 
-def write_outputs(cor, out: Path) -> list:
+def write_outputs(cor, out: Path, rows=None) -> list:
     """Write JSON, the report section, the text table and the MAC plots; return the paths."""
     out = Path(out)
     data = cor.to_dict()
-    models_md = models_table(cor, "md")
+    rows = model_rows(cor) if rows is None else rows
+    models_md = models_table(cor, "md", rows)
     paths = [atomic_write_text(out / "correlate.json", json.dumps(data, indent=2) + "\n"),
-             atomic_write_text(out / "correlate.txt", cor.table("text") + "\n\n" + models_table(cor, "text") + "\n")]
+             atomic_write_text(out / "correlate.txt", cor.table("text") + "\n\n" + models_table(cor, "text", rows)
+                               + "\n")]
     t = cor.test.modes
     ft = t.frequency_hz
     for name, cmp in cor.comparisons.items():
@@ -98,19 +100,35 @@ def write_outputs(cor, out: Path) -> list:
     return paths
 
 
-def models_table(cor, fmt: str) -> str:
-    """Reduced vs FE (standard grid) with the experiment column filled from the test; "" without both."""
+def model_rows(cor) -> list:
+    """Reduced-vs-FE table rows (standard grid, modes near the test band) with the test's experiment column.
+
+    Both models are cut at 1.5 x the test's highest frequency before pairing (cheaper, and a partner just
+    above the shown band is still there); rows are shown up to 1.25 x.  Empty without both models.
+    """
     from compare.run import compare_modes
-    from compare.tables import render
     from measured.correlation import fill_experiment
     if not {"reduced", "fem"} <= set(cor.comparisons):
-        return ""
-    red, fe = cor.comparisons["reduced"].modes_b, cor.comparisons["fem"].modes_b
-    rows = compare_modes(red, fe, cor.case).rows(reference=False)
+        return []
+    top = float(cor.test.modes.frequency_hz.max())
+    red, fe = (cor.comparisons[n].modes_b for n in ("reduced", "fem"))
+    keep_r, keep_f = (np.flatnonzero(m.frequency_hz <= 1.5 * top) for m in (red, fe))
+    rows = compare_modes(red.select(keep_r), fe.select(keep_f), cor.case).rows(reference=False)
+    for r in rows:  # indices back to the full mode sets the correlation paired
+        r["a_index"] = None if r["a_index"] is None else int(keep_r[r["a_index"]])
+        r["b_index"] = None if r["b_index"] is None else int(keep_f[r["b_index"]])
     fill_experiment(rows, cor)
-    top = 1.25 * float(cor.test.modes.frequency_hz.max())
-    rows = [r for r in rows if min(f for f in (r["f_a"], r["f_b"]) if f is not None) <= top]
-    return render(rows, fmt, "reduced", "fem", f"reduced vs fem, system {red.system}, {red.speed_rpm:g} rpm; "
+    return [r for r in rows if min(f for f in (r["f_a"], r["f_b"]) if f is not None) <= 1.25 * top]
+
+
+def models_table(cor, fmt: str, rows=None) -> str:
+    """:func:`model_rows` rendered (``text``, ``md``, ...); "" without both models."""
+    from compare.tables import render
+    rows = model_rows(cor) if rows is None else rows
+    if not rows:
+        return ""
+    m = cor.comparisons["reduced"].modes_b
+    return render(rows, fmt, "reduced", "fem", f"reduced vs fem, system {m.system}, {m.speed_rpm:g} rpm; "
                   "experiment from the test")
 
 
@@ -149,15 +167,16 @@ def cmd_correlate(args) -> int:
     if s["off_system_points"]:
         print(f"diskxval: warning: {args.test}: points on parts outside system {args.system} were left out: "
               f"{', '.join(map(str, s['off_system_points']))}", file=sys.stderr)
+    rows = model_rows(cor)
     with OwnedFolder(out, "correlate") as own:   # replaces only this command's own earlier files
-        write_outputs(cor, own.stage)
+        write_outputs(cor, own.stage, rows)
         paths = own.publish()
     if args.json:
         print(json.dumps(cor.to_dict(), indent=2))
     else:
         print(cor.table("text"))
         print()
-        print(models_table(cor, "text"))
+        print(models_table(cor, "text", rows))
         for name in cor.comparisons:
             for u in cor.model_dict(name)["unpaired"]:
                 print(f"unpaired ({name}, {u['side']} #{u['index']}, {u['frequency_hz']:.1f} Hz {u['label']}): "
