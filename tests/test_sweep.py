@@ -195,3 +195,16 @@ def test_docstring_examples(name):
     res = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     # every example runs (attempted > 0) and none fails: they are the API's documentation
     assert res.attempted > 0 and res.failed == 0
+
+
+@pytest.mark.parametrize("argv, text", [
+    (["--embedded", "pivot", "--param", "disk.h=1e-3,2e-3"], "give one of them"),
+    ([], "no parameter"),
+    (["--param", "disk.E=1e9,2e9", "--scheduler", "localhost"], "tcp://HOST:PORT"),
+    (["--param", "disk.E=1e9,2e9", "--modes", "0"], "--modes"),
+])
+def test_cli_refusals_exit_2_with_one_line(argv, text, tmp_path, capsys):
+    assert main(["sweep", "--out", str(tmp_path / "o"), "--quiet"] + argv) == 2
+    err = capsys.readouterr().err
+    assert text in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "o" / "sweep.zarr").exists()  # refused before any work
