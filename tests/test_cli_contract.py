@@ -133,3 +133,16 @@ def test_exit_0_writing_commands_use_their_own_folder(argv, wrote, tmp_path, mon
     if argv[0] == "converge":  # the study's numbers without its wall-clock times (those go to *_timings.json)
         study = json.loads((tmp_path / "reports/paper-fit/converge/disk_reduced_0.json").read_text())
         assert "seconds" not in study and len(study["dofs"]) == 7  # radial ladder 1, 2, 3, 4, 6, 8, 10
+
+
+def test_sigterm_exits_143_and_leaves_no_temporaries(tmp_path):
+    proc = subprocess.Popen([sys.executable, "-m", "workflows.cli", "validate", "--case", "paper-fit", "--quiet",
+                             "--steps", "at_rest", "--out", "r", "--set", "fem.element=morley",
+                             "--set", "fem.mesh_size=4e-3"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, cwd=tmp_path)
+    time.sleep(2.5)  # inside the at-rest step: the staging folder exists
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 143, (proc.returncode, err)
+    assert _one_line(err) == "diskxval: terminated"
+    assert os.listdir(tmp_path) == []  # staging folder and the output folder it made are gone

@@ -14,7 +14,9 @@ import functools
 import importlib
 import json
 import math
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from diskxval.case import SYSTEMS, CaseError, embedded_cases, load_case, parse_speed_range
@@ -23,7 +25,16 @@ from diskxval.io import atomic_write_text, check_out_dir, check_out_file, remove
 from diskxval.progress import Progress
 
 EXIT_CODES = ("exit codes: 0 success (all checks pass), 1 a check failed, 2 bad input (one line naming the field,\n"
-              "  its value and the allowed range; nothing written), 3 numerical failure (one line), 130 interrupted")
+              "  its value and the allowed range; nothing written), 3 numerical failure (one line), 130 interrupted\n"
+              "  (Ctrl-C; 143 on SIGTERM), temporaries removed")
+
+
+class _Terminated(BaseException):
+    """SIGTERM, raised like Ctrl-C so that every ``finally`` (temporaries, staging folders) runs."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated
 
 
 #: modules with ``register(subparsers, common)`` adding one command each (keeps this file small)
@@ -347,9 +358,15 @@ def _parser() -> argparse.ArgumentParser:  # built once per process (main may be
 
 def main(argv=None) -> int:
     """Run one command; returns the exit code of :data:`EXIT_CODES`."""
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         args = _parser().parse_args(argv)
         return args.func(args)
+    except _Terminated:
+        print("diskxval: terminated", file=sys.stderr)
+        return 143
     except SystemExit as exc:  # argparse: --help (0) or a usage error (2, already one line)
         return exc.code if isinstance(exc.code, int) else 2
     except CaseError as exc:
@@ -371,6 +388,9 @@ def main(argv=None) -> int:
         where = f" {exc.filename}" if exc.filename else ""
         print(f"diskxval: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":  # pragma: no cover
