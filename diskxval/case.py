@@ -339,9 +339,11 @@ def _cross_checks(case: Case) -> None:
         raise CaseError(f"joint.foot = {j.foot!r}: expected 0 <= foot < min(baseplate.La, baseplate.Lb) = "
                         f"{min(p.La, p.Lb):g} (the square foot patch must fit on the plate)")
     if not (half < j.xi < p.La - half):
-        raise CaseError(f"joint.xi = {j.xi!r}: expected {half:g} < xi < La - foot/2 = {p.La - half:g}")
+        raise CaseError(f"joint.xi = {j.xi!r}: expected joint.foot/2 = {half:g} < xi < baseplate.La - joint.foot/2 = "
+                        f"{p.La - half:g} (the foot on the plate)")
     if not (half < j.zeta < p.Lb - half):
-        raise CaseError(f"joint.zeta = {j.zeta!r}: expected {half:g} < zeta < Lb - foot/2 = {p.Lb - half:g}")
+        raise CaseError(f"joint.zeta = {j.zeta!r}: expected joint.foot/2 = {half:g} < zeta < baseplate.Lb - joint.foot/2 = "
+                        f"{p.Lb - half:g} (the foot on the plate)")
     hub = r.hub(d)
     if r.includes_disk:
         for key, val in (("mass", hub["mass"]), ("It", hub["It"])):
