@@ -4,6 +4,15 @@ Usage::
 
     python benchmarks/bench_reduced.py            # 201-speed Campbell for both cases
     python benchmarks/bench_reduced.py --quick    # 21 speeds for the labelled sweep of `paper`
+    python benchmarks/bench_reduced.py --bases    # both plate bases at equal accuracy (runs the FE once)
+
+Rows: ``paper-fit``, ``paper`` (its default Legendre plate basis) and ``paper`` with the beam
+basis at the old default (60 plate modes, 137 DOFs), so the new default's cost is measured
+against the old one on the same machine.
+
+``--bases``: the largest error against the FE (the case's own Argyris 2 mm mesh, one build) over
+the paired modes below 2.6 kHz of the full system at rest, for each basis on a ladder of plate DOFs;
+the first rung under 0.1 % gives the DOFs and the 201-speed Campbell time "at equal accuracy".
 
 Columns: DOFs (largest coupled group in brackets), assembly [s], one solve
 (eigen-solution only / with ``make_modes`` labels) [s], 201-speed sweep of the
@@ -32,9 +41,9 @@ def _time(fn, repeat=1):
     return (time.perf_counter() - t0) / repeat, out
 
 
-def bench(name: str, labelled_speeds: int | None = None) -> dict:
+def bench(name: str, labelled_speeds: int | None = None, overrides=(), label=None) -> dict:
     """Time one case; ``labelled_speeds`` < 201 extrapolates the labelled sweep linearly."""
-    case = load_case(name)
+    case = load_case(name, list(overrides))
     speeds = parse_speed_range(case.speeds.campbell)
     t_asm, model = _time(lambda: reduced.build(case, "full"))
     t_eig1, _ = _time(lambda: model.eigen(3000.0), repeat=5)
@@ -46,7 +55,8 @@ def bench(name: str, labelled_speeds: int | None = None) -> dict:
     t_band, _ = _time(lambda: model.campbell(speeds, fmax=FMAX))  # what `diskxval campbell` asks for
     scale = len(speeds) / len(sub)
     st = case.reduced
-    return dict(case=name, settings=f"N={st.diameters} S={st.radial} P={st.plate_modes} foot={case.joint.foot * 1e3:g}mm",
+    return dict(case=label or name,
+                settings=f"N={st.diameters} S={st.radial} P={st.plate_modes} {st.plate_basis} foot={case.joint.foot * 1e3:g}mm",
                 dofs=f"{model.ndof} [{max(len(g) for g in model.assembly.groups)}]", asm=t_asm, eig1=t_eig1,
                 sol1=t_sol1, sweep=t_sweep, camp=t_camp * scale, band=t_band, labels=(t_camp - t_sweep / scale) * scale,
                 est="" if scale == 1 else f" (est. from {len(sub)})")
@@ -55,17 +65,58 @@ def bench(name: str, labelled_speeds: int | None = None) -> dict:
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="label only 21 speeds of `paper` and extrapolate")
+    p.add_argument("--bases", action="store_true", help="both plate bases at equal accuracy against the FE")
     args = p.parse_args(argv)
-    rows = [bench("paper-fit"), bench("paper", 21 if args.quick else None)]
-    head = (f"{'case':<10} {'settings':<28} {'DOFs':>9} {'assembly':>9} {'solve':>7} {'solve+lab':>9} "
+    if args.bases:
+        return bases()
+    n = 21 if args.quick else None
+    rows = [bench("paper-fit"), bench("paper", n),
+            bench("paper", n, ["reduced.plate_basis=beam", "reduced.plate_modes=60"], "paper-old")]
+    head = (f"{'case':<10} {'settings':<37} {'DOFs':>9} {'assembly':>9} {'solve':>7} {'solve+lab':>9} "
             f"{'201 eig+vec':>11} {'201 campbell':>12} {'of which make_modes':>20} {'201 campbell f<2.5kHz':>22}")
     print(head)
     print("-" * len(head))
     for r in rows:
-        print(f"{r['case']:<10} {r['settings']:<28} {r['dofs']:>9} {r['asm']:>9.3f} {r['eig1']:>7.4f} {r['sol1']:>9.3f} "
+        print(f"{r['case']:<10} {r['settings']:<37} {r['dofs']:>9} {r['asm']:>9.3f} {r['eig1']:>7.4f} {r['sol1']:>9.3f} "
               f"{r['sweep']:>11.3f} {r['camp']:>12.2f} {r['labels']:>20.2f} {r['band']:>22.3f}{r['est']}")
     print("times in seconds; 'make_modes' = campbell minus the eigen sweep (labels, phase, observation);")
     print(f"'f<2.5kHz': campbell(speeds, fmax={FMAX:g}) labels only the modes below 2.5 kHz (the Campbell band)")
+
+
+LADDERS = {"legendre": (8, 12, 16, 20, 24, 32, 40, 60), "beam": (60, 100, 150, 200, 300, 400, 600)}
+BAND_HZ = 2600.0   # issue 14: every paired mode below 2.6 kHz
+
+
+def bases():
+    """Largest in-band error against the FE per rung, both bases; DOFs and Campbell time at 0.1 %."""
+    import fem
+    from compare.run import compare_modes
+    case = load_case("paper")
+    t0 = time.perf_counter()
+    ref = fem.build(case, "full").solve(0.0)
+    print(f"FE reference: {case.fem.element} {case.fem.mesh_size * 1e3:g} mm, full at rest, "
+          f"{time.perf_counter() - t0:.1f} s")
+    speeds = parse_speed_range(case.speeds.campbell)
+    print(f"{'basis':<9} {'plate DOFs':>10} {'DOFs':>5} {'max |err| %':>12} {'plate-coupled %':>16} {'201 campbell f<2.5kHz [s]':>26}")
+    for basis, ladder in LADDERS.items():
+        for P in ladder:
+            c = case.with_overrides([f"reduced.plate_basis={basis}", f"reduced.plate_modes={P}"])
+            model = reduced.build(c, "full")
+            modes = model.solve(0.0)
+            cmp = compare_modes(modes, ref, c)
+            pairs = [p for p in cmp.pairs if max(p.freq_a, p.freq_b) < BAND_HZ]
+            worst = max(abs(p.error_pct) for p in pairs)
+            plate = max(abs(p.error_pct) for p in pairs if p.freq_b > 900.0 and "disk" not in
+                        modes.labels[p.a_index].part)
+            t_camp = ""
+            if worst < 0.1:
+                t_camp = f"{_time(lambda: model.campbell(speeds, fmax=FMAX))[0]:26.3f}"
+            print(f"{basis:<9} {P:>10d} {model.ndof:>5d} {worst:>12.4f} {plate:>16.4f} {t_camp:>26}")
+            if worst < 0.1:
+                break
+    print("max |err|: largest |reduced - FE| / FE over the pairs below 2.6 kHz (compare_modes, MAC pairing);")
+    print("plate-coupled: the same over pairs above 900 Hz whose reduced mode is not disk-dominated; each basis")
+    print("stops at its first rung under 0.1 % and times the 201-speed Campbell band sweep there")
 
 
 if __name__ == "__main__":
