@@ -21,7 +21,7 @@ Example
 -------
 >>> import pathlib, tempfile
 >>> from diskxval.case import load_case
->>> with tempfile.TemporaryDirectory() as tmp:      # doctest: +SKIP
+>>> with tempfile.TemporaryDirectory() as tmp:
 ...     p = pathlib.Path(tmp, "soft.toml")
 ...     _ = p.write_text('base = "paper"\\n[disk]\\nE = 2.0e9\\n')
 ...     load_case(p).disk.E, load_case(p).name

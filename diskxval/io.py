@@ -16,7 +16,7 @@ File modes follow the umask, like any other program's output.
 Example
 -------
 >>> import tempfile, pathlib
->>> with tempfile.TemporaryDirectory() as tmp:   # doctest: +SKIP
+>>> with tempfile.TemporaryDirectory() as tmp:
 ...     atomic_write_text(pathlib.Path(tmp) / "a.txt", "hello").read_text()
 'hello'
 """
@@ -256,9 +256,12 @@ class OwnedFolder:
 
     Example
     -------
-    >>> with OwnedFolder("reports/x/validate", "validate") as own:   # doctest: +SKIP
-    ...     _ = (own.stage / "a.txt").write_text("a")
-    ...     own.publish()
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     with OwnedFolder(Path(tmp) / "validate", "validate") as own:
+    ...         _ = (own.stage / "a.txt").write_text("a")
+    ...         [p.name for p in own.publish()]
+    ['a.txt']
     """
 
     def __init__(self, folder, owner: str):

@@ -10,7 +10,8 @@ eight complex ``(2 ndof)^2`` arrays, treating the system as one coupled group
 Example
 -------
 >>> from diskxval import load_case
->>> estimate(load_case("paper"), "full")["dofs"]     # 8 x 9 disk + 5 spindle + 60 plate
+>>> case = load_case("paper", ["reduced.diameters=4", "reduced.radial=8", "reduced.plate_modes=60"])
+>>> estimate(case, "full")["dofs"]     # 8 x 9 disk + 5 spindle + 60 plate
 137
 """
 from __future__ import annotations

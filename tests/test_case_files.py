@@ -104,3 +104,12 @@ def test_sections_round_trip_through_toml(tmp_path):
         p = tmp_path / f"{name}.toml"
         p.write_text(case.to_toml())
         assert load_case(p) == case and set(case.to_dict()) >= set(SECTIONS)
+
+
+@pytest.mark.parametrize("name", ["diskxval.case", "diskxval.casefile", "diskxval.io", "diskxval.limits",
+                                  "fem.estimate", "reduced.estimate"])
+def test_docstring_examples(name):
+    import doctest
+    import importlib
+    res = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
+    assert res.attempted > 0 and res.failed == 0  # every example runs and gives what it shows
