@@ -83,15 +83,35 @@ def test_modes_json_is_reproducible_and_has_no_timings(capsys):
     assert "solve_s" in json.loads(capsys.readouterr().out)["info"]  # only when asked for
 
 
-def test_exit_3_numerical_failure_is_one_line(monkeypatch, capsys):
-    import compare.models
+CALLS = {  # command -> the library call it makes (patched to fail), extra argv
+    "modes": ("compare.models", "build_model", []),
+    "compare": ("compare.models", "compare_both", []),
+    "campbell": ("workflows.campbell", "run_campbell", ["--out", "o"]),
+    "converge": ("workflows.convergence", "run_convergence", ["--out", "o"]),
+    "shapes": ("compare.models", "compare_both", ["--out", "o"]),
+    "validate": ("workflows.validate", "run_validate", ["--out", "o"]),
+}
+
+
+@pytest.mark.parametrize("command", sorted(CALLS))
+@pytest.mark.parametrize("failure, code, line", [
+    ("numerical", 3, "diskxval: numerical failure: eigen solver: 3 of 20 modes did not converge"),
+    ("ctrl-c", 130, "diskxval: interrupted"),
+])
+def test_exit_3_and_130_for_every_command(command, failure, code, line, monkeypatch, tmp_path, capsys):
+    import importlib
     from diskxval.errors import NumericalError
+    module, name, extra = CALLS[command]
 
     def fail(*args, **kwargs):
-        raise NumericalError("eigen solver: 3 of 20 modes did not converge (ARPACK)")
-    monkeypatch.setattr(compare.models, "build_model", fail)
-    assert main(["modes", "--case", "paper-fit"]) == 3
-    assert _one_line(capsys.readouterr().err).startswith("diskxval: numerical failure: eigen solver")
+        if failure == "numerical":
+            raise NumericalError("eigen solver: 3 of 20 modes did not converge\n(ARPACK)")  # folded to one line
+        raise KeyboardInterrupt
+    monkeypatch.setattr(importlib.import_module(module), name, fail)
+    monkeypatch.chdir(tmp_path)
+    assert main([command, "--case", "paper-fit", "--quiet", *extra]) == code
+    assert _one_line(capsys.readouterr().err).startswith(line)
+    assert os.listdir(tmp_path) == []  # a failed run leaves nothing behind
 
 
 def test_exit_2_on_an_output_error_after_the_checks(monkeypatch, tmp_path, capsys):
