@@ -81,3 +81,24 @@ def test_exit_code_follows_the_checks(tmp_path):
     user = subprocess.run(base + ["--out", str(tmp_path / "c"), "--set", "checks.paper_fit_pct=-1"],
                           capture_output=True, text=True, timeout=300)
     assert user.returncode == 2 and len(user.stderr.strip().splitlines()) == 1
+
+
+def test_at_rest_and_reading_values(report_dir):
+    out, report = report_dir
+    checks = {c.name: c for c in report.checks}
+    # COARSE: 4 radial functions per n leave the reduced disk 0.336 % stiff (measured; FE 3 mm is 0.017 %)
+    assert checks["disk: reduced vs FE frequency"].value == pytest.approx(0.336, abs=0.002)
+    assert checks["disk: FE vs exact annulus"].value == pytest.approx(0.0174, abs=0.001)
+    assert checks["disk: every in-band mode paired"].value == 0 and checks["disk: every in-band mode paired"].passed
+    assert "0 unpaired, required 0" in checks["full: every in-band mode paired"].description
+    # the reading (case paper-fit, not the coarse case): +0.415 % worst, Tables 3(a) and 4 as the case declares
+    assert checks["paper-fit reproduces paper Tables 3a, 4"].value == pytest.approx(0.415, abs=0.002)
+    md = (out / "report.md").read_text()
+    assert "(reduced - FE)/FE [%]" in md and "paper analytical [Hz]" in md
+    assert not re.search(r"(?<![\d.])-0\.0+(?![\d])", md)          # no negative zero anywhere
+    # the convention: the coarse reduced disk over-predicts, so its signed worst error is positive
+    assert "signed worst +0.336 %" in checks["disk: reduced vs FE frequency"].description
+    data = json.loads((out / "results.json").read_text())["results"]
+    rules = {(f["rule"], f["system"], f.get("label")) for f in data["findings"]}
+    assert ("ritz_bound", "disk", "(0,1)") in rules                   # 425 < exact 427.84 by 0.66 %
+    assert {f["rule"] for f in data["findings"]} >= {"agreement", "ritz_bound", "reading"}

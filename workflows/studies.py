@@ -205,12 +205,13 @@ def thickness_plan(case: Case, n_reduced: int = 11, n_fem: int = 5) -> dict:
 
 
 def _rigid_match(rotor, thick, n_modes: int) -> list:
-    """Each of the rotor's lowest modes with the thick-plate mode of the same ``(n, s)`` nearest in frequency."""
+    """Each of the rotor's lowest modes with the thick-plate mode of the same ``n`` nearest in frequency."""
     used, out = set(), []
     for i in range(min(n_modes, len(rotor))):
         lab = rotor.labels[i]
         f0 = float(rotor.frequency_hz[i])
-        cand = [j for j, lj in enumerate(thick.labels) if (lj.n, lj.s) == (lab.n, lab.s) and j not in used]
+        # same nodal diameters; not s: the members of a near-degenerate pair may carry different s labels
+        cand = [j for j, lj in enumerate(thick.labels) if lj.n == lab.n and j not in used]
         j = min(cand, key=lambda j: abs(thick.frequency_hz[j] - f0), default=None)
         if j is not None and abs(thick.frequency_hz[j] - f0) > 0.25 * f0:
             j = None  # beyond the pairing gate of the tables: no counterpart
@@ -238,7 +239,7 @@ def thickness_sweep(case: Case, thicknesses, fem_thicknesses=(), n_modes: int = 
         ``reduced`` and ``fem``, each with ``thickness_m`` (solved, increasing), ``branches`` (``label``
         at the case's thickness, ``hz`` per thickness, None once lost or unpaired), ``rotor_hz``,
         ``rotor_labels`` (lowest ``n_modes`` on a rigid base), ``rigid`` (per rigid-base mode the
-        thickest plate's mode of the same ``(n, s)`` nearest in frequency, ``error_pct`` =
+        thickest plate's mode of the same ``n`` nearest in frequency, ``error_pct`` =
         (full - rotor)/rotor [%], None when none matches); ``reduced`` also ``events`` (tracker counts).
     """
     from compare.run import compare_modes

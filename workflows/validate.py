@@ -321,7 +321,7 @@ def step_thickness(case, progress, folder, state):
                 + (f" (the target {plan['target_ratio']:g} x would need a plate beyond the thin-plate limit "
                    f"min(La, Lb)/5 = {_mm(plan['limit'])}; the sweep stops at 95 % of it)" if plan["capped"] else "")
                 + ". " + (f"That plate is taken as rigid: each rigid-base mode is compared with the full-system mode "
-                          "of the same (n, s) there." if ok else
+                          "with the same nodal diameters n nearest in frequency there." if ok else
                           f"That is less than {studies.RIGID_RATIO_MIN:g} x, so the plate cannot be called rigid: the "
                           "rigid-base differences are reported, not checked."))
     rows = [[r_["label"], _fmt(r_["rotor_hz"]), _fmt(r_["full_hz"]), _signed(r_["error_pct"], 4),
