@@ -31,13 +31,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from diskxval.io import atomic_path
 from diskxval.modes import PARTS, Modes
 
 from .events import Ambiguity, Crossing, Veering, find_crossings, find_veerings, match_events
@@ -46,7 +44,6 @@ from .observe import ObservationGrid, make_grid
 
 __all__ = ["track", "Tracked", "Veering", "Crossing", "Ambiguity", "match_events"]
 
-PART_COLORS = {"disk": "tab:blue", "rocking": "tab:orange", "axial": "tab:green", "baseplate": "tab:red"}
 
 
 @dataclass(frozen=True)
@@ -59,19 +56,29 @@ class Tracked:
     speeds : ndarray, shape (ns,)
         Requested speeds plus those added by refinement, increasing [rpm].
     freq : ndarray, shape (nb, ns)
-        Branch frequencies [Hz]; NaN once a branch is lost.
+        Branch frequencies [Hz] as a solver reports them (>= 0); NaN once a branch is lost.
     mode_index : ndarray of int, shape (nb, ns)
         Index of the branch's mode in that speed's ``Modes`` (-1 if lost).
     mac_step : ndarray, shape (nb, ns)
         MAC with the same branch at the previous speed (1 at the first).
     labels : tuple of tuple of str
-        ``labels[b][k]``: label text of branch ``b`` at speed ``k``.
+        ``labels[b][k]``: label text of branch ``b`` at speed ``k`` (``"... backward (reflected)"``
+        where the branch is a backward wave past its critical speed).
     energy : ndarray, shape (nb, ns, 4)
         Kinetic-energy shares (disk, rocking, axial, baseplate).
     veerings, approaches, crossings, ambiguous : tuple
     refined_speeds : tuple of float
         Speeds added by step refinement (veering refinement solves not included).
     settings : dict
+    sign : ndarray of int, shape (nb, ns)
+        +1, or -1 where the branch is the conjugate of the reported mode (a backward wave past
+        0 Hz): ``signed_freq = sign * freq`` is continuous through the critical speed.
+    growth : ndarray, shape (nb, ns)
+        ``Re(lambda)`` [1/s]: negative = decaying, positive = unstable.
+    shapes : tuple of ndarray
+        Observed branch shapes per speed, ``(nobs, nb)`` (conjugated where ``sign < 0``).
+    grid : ObservationGrid
+        The grid of ``shapes``.
     """
     model: str
     system: str
@@ -87,22 +94,39 @@ class Tracked:
     ambiguous: tuple = ()
     refined_speeds: tuple = ()
     settings: dict = field(default_factory=dict)
+    sign: np.ndarray = field(default=None, repr=False)
+    growth: np.ndarray = field(default=None, repr=False)
+    shapes: tuple = field(default=(), repr=False)
+    grid: object = field(default=None, repr=False)
 
     @property
     def n_branches(self) -> int:
         return self.freq.shape[0]
+
+    @property
+    def signed_freq(self) -> np.ndarray:
+        """Branch frequencies [Hz] with the sign of the wave: negative past a critical speed."""
+        return self.freq if self.sign is None else self.sign * self.freq
+
+    @property
+    def decay_rate(self) -> np.ndarray:
+        """``-Re(lambda)`` [1/s] of each branch at each speed (negative: growing)."""
+        return np.zeros_like(self.freq) if self.growth is None else -self.growth
 
     def branch_part(self, b: int) -> list:
         """Dominant part of branch ``b`` at each speed."""
         return [PARTS[int(np.argmax(e))] if np.all(np.isfinite(e)) else "" for e in self.energy[b]]
 
     def to_dict(self) -> dict:
-        """JSON-able: speeds, branches (frequencies, indices, step MACs, labels), events."""
+        """JSON-able: speeds, branches (frequencies, signs, growth, indices, step MACs, labels), events."""
         def fl(v):
             return [None if not math.isfinite(x) else float(x) for x in v]
+        sign = self.sign if self.sign is not None else np.ones(self.freq.shape, int)
         return {"model": self.model, "system": self.system, "speeds_rpm": fl(self.speeds),
                 "settings": dict(self.settings), "refined_speeds": list(self.refined_speeds),
                 "branches": [{"branch": b, "label": self.labels[b][0], "frequency_hz": fl(self.freq[b]),
+                              "signed_frequency_hz": fl(self.signed_freq[b]), "sign": [int(x) for x in sign[b]],
+                              "growth_rate_per_s": fl(-self.decay_rate[b]),
                               "mode_index": [int(i) for i in self.mode_index[b]], "mac_step": fl(self.mac_step[b]),
                               "labels": list(self.labels[b]), "part": self.branch_part(b)}
                              for b in range(self.n_branches)],
@@ -112,107 +136,231 @@ class Tracked:
                 "ambiguous": [a.to_dict() for a in self.ambiguous]}
 
     def plot(self, path, other: "Tracked | None" = None, fmax: float | None = None, title: str | None = None,
-             orders: Sequence[float] = (), critical: Sequence[tuple] = (), branch_labels: bool = False):
-        """Campbell diagram of this model (solid) and optionally another (dashed) on one figure.
+             orders: Sequence[float] = (), critical: Sequence[tuple] = (), branch_labels: bool = False,
+             zones: Sequence[tuple] = (), exact: Sequence[tuple] = ()):
+        """Campbell diagram (this model solid, another dashed) beside the branches' decay rates.
 
-        Line colour follows each branch's dominant part at each speed, so a
-        veering shows as a colour exchange.  Veerings are circled, crossings
-        marked ``x``, ambiguous speed intervals shaded.
-
-        Parameters
-        ----------
-        path : str or Path
-            Image file (format from the suffix), written atomically.
-        other : Tracked, optional
-            Second model (e.g. FE) drawn dashed.
-        fmax : float, optional
-            Upper frequency limit [Hz].
-        title : str, optional
-        orders : sequence of float
-            Engine orders ``k`` drawn as ``f = k rpm / 60`` (labelled ``kX``).
-        critical : sequence of (speed_rpm, freq_hz, text)
-            Critical speeds, drawn as red diamonds with their text.
-        branch_labels : bool
-            Write each branch's label at its right end (this model's branches).
-
-        Returns
-        -------
-        Path
+        See :func:`compare.campbell_plot.plot_campbell` for the parameters.
 
         Example
         -------
         >>> tr_red.plot("reports/campbell_full.png", other=tr_fem, fmax=1200, orders=(1,))  # doctest: +SKIP
         """
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-        from matplotlib.lines import Line2D
-
-        fig = Figure(figsize=(7.5, 5.5))
-        FigureCanvasAgg(fig)
-        ax = fig.add_subplot(111)
-        handles = []
-        for tr, ls, alpha in ((self, "-", 1.0), (other, "--", 0.8)):
-            if tr is None:
-                continue
-            for b in range(tr.n_branches):
-                parts = tr.branch_part(b)
-                k0 = 0
-                for k in range(1, len(tr.speeds) + 1):  # one segment per run of constant dominant part
-                    if k == len(tr.speeds) or parts[k] != parts[k0]:
-                        sl = slice(k0, min(k + 1, len(tr.speeds)))
-                        ax.plot(tr.speeds[sl], tr.freq[b, sl], ls, color=PART_COLORS.get(parts[k0], "gray"),
-                                lw=1.3, alpha=alpha)
-                        k0 = k
-            for v in tr.veerings:
-                ax.plot([v.speed_rpm], [v.freq_hz], "o", mfc="none", mec="k", ms=12)
-            for c in tr.crossings:
-                ax.plot([c.speed_rpm], [c.freq_hz], "x", color="0.3", ms=6)
-            for a in tr.ambiguous:
-                ax.axvspan(a.speed_from, a.speed_to, color="red", alpha=0.08, lw=0)
-            handles.append(Line2D([], [], color="k", ls=ls, label=tr.model))
-        s_end = np.array([self.speeds[0], self.speeds[-1]])
-        for k in orders:
-            if k == 0:
-                continue
-            ax.plot(s_end, k * s_end / 60.0, ":", color="0.5", lw=0.8)
-            ax.annotate(f"{k:g}X", (s_end[1], k * s_end[1] / 60.0), fontsize=7, color="0.4",
-                        xytext=(2, 0), textcoords="offset points")
-        for rpm, f, text in critical:
-            ax.plot([rpm], [f], "D", color="crimson", ms=5)
-            ax.annotate(text, (rpm, f), fontsize=7, color="crimson", xytext=(3, 3), textcoords="offset points")
-        if branch_labels:  # one label per distinct end point: pairs at the same frequency share it
-            seen = []
-            for b in range(self.n_branches):
-                good = np.flatnonzero(np.isfinite(self.freq[b]))
-                if not len(good) or (fmax is not None and self.freq[b, good[-1]] > fmax):
-                    continue
-                f_end = self.freq[b, good[-1]]
-                if any(abs(f_end - f) < 0.012 * (fmax or f_end) for f in seen):
-                    continue
-                seen.append(f_end)
-                ax.annotate(self.labels[b][good[-1]], (self.speeds[good[-1]], f_end), fontsize=6,
-                            xytext=(2, 0), textcoords="offset points", va="center")
-        used = {p for tr in (self, other) if tr is not None for b in range(tr.n_branches) for p in tr.branch_part(b)}
-        handles += [Line2D([], [], color=c, label=p) for p, c in PART_COLORS.items() if p in used]
-        ax.legend(handles=handles, fontsize=8, loc="best")
-        ax.set_xlabel("speed [rpm]")
-        ax.set_ylabel("frequency [Hz]")
-        if fmax is not None:
-            ax.set_ylim(0, fmax)
-        ax.set_title(title or f"Campbell diagram, system {self.system}")
-        ax.grid(alpha=0.3)
-        fig.tight_layout()
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=120)
-        return Path(path)
+        from .campbell_plot import plot_campbell
+        return plot_campbell(self, path, other=other, fmax=fmax, title=title, orders=orders, critical=critical,
+                             branch_labels=branch_labels, zones=zones, exact=exact)
 
 
 @dataclass
 class _Step:
-    freq: np.ndarray
-    obs: np.ndarray
-    labels: tuple
-    energy: np.ndarray
+    """What the tracker keeps of one speed's solution."""
+    freq: np.ndarray      #: frequencies [Hz], >= 0
+    obs: np.ndarray       #: unit-norm observed shapes (nobs, m)
+    labels: tuple         #: label texts
+    energy: np.ndarray    #: (m, 4) kinetic-energy shares
+    growth: np.ndarray    #: Re(lambda) [1/s] (positive: growing)
+
+
+def reflected_label(text: str) -> str:
+    """Label of a backward wave seen past its critical speed (negative frequency, reported as forward)."""
+    return text.replace(" forward", " backward") + " (reflected)" if " forward" in text else text + " (reflected)"
+
+
+class _Tracker:
+    """The state of one tracking run: solutions cache, the accepted chain, flags.
+
+    A branch is a *signed* frequency: every mode ``c`` of a speed is a candidate in two
+    orientations, its own shape at ``+f_c`` and the conjugate shape at ``-f_c`` (the same
+    eigen-pair read with ``lambda -> conj(lambda)``).  A backward wave whose space-frame
+    frequency falls through zero comes back as a positive-frequency *forward-looking* mode whose
+    conjugate continues the backward shape: MAC with the conjugate is ~1, with the forward wave of
+    the same ``n`` (which has MAC 1 with the reflected mode itself) ~0.  The cost of an assignment
+    is ``1 - MAC + |f - f_pred| / max(|f_pred|, 0.05 f_window)`` (``f_pred`` linear extrapolation of
+    the branch), so frequency continuity decides where MAC alone cannot.
+    """
+
+    def __init__(self, solve_fn, grid, p: dict):
+        self.solve_fn, self.grid, self.p = solve_fn, grid, p
+        self.cache: dict = {}
+        self.ambiguous: list = []
+        self.refined: list = []
+        self.verified: dict = {}
+
+    # -- solutions ---------------------------------------------------------------
+    def data(self, s: float, modes: Modes | None = None) -> _Step:
+        s = float(s)
+        if s not in self.cache:
+            m = modes if modes is not None else self.solve_fn(s)
+            self.cache[s] = _Step(m.frequency_hz.copy(), normalise_columns(self.grid.observe(m)),
+                                  tuple(l.text for l in m.labels), np.asarray(m.energy, float).copy(),
+                                  np.asarray(m.eigenvalues, complex).real.copy())
+        return self.cache[s]
+
+    # -- the chain -------------------------------------------------------------------
+    def start(self, s0: float, first: Modes, n_branches: int | None, cluster_tol: float):
+        """Branches = the lowest modes at the first speed, never cutting a (near-)repeated group."""
+        d0 = self.data(s0, first)
+        nb = min(n_branches or len(d0.freq), len(d0.freq))
+        while 0 < nb < len(d0.freq) and relative_gap(d0.freq[nb - 1], d0.freq[nb]) < cluster_tol:
+            nb += 1  # its other member would be an untracked rival
+        self.nb = nb
+        self.f_scale = max(float(np.max(np.abs(d0.freq[:nb]))) if nb else 1.0, 1e-9)
+        self.rec_s, self.rec_idx, self.rec_sign = [float(s0)], [np.arange(nb)], [np.ones(nb, int)]
+        self.rec_shape, self.rec_mac = [d0.obs[:, :nb].copy()], [np.ones(nb)]
+
+    def signed(self, k: int) -> np.ndarray:
+        """Signed branch frequencies at chain position ``k`` (NaN where lost)."""
+        idx, sign = self.rec_idx[k], self.rec_sign[k]
+        f = self.cache[self.rec_s[k]].freq
+        return np.where(idx >= 0, sign * f[np.maximum(idx, 0)], np.nan)
+
+    def predict(self, s1: float) -> np.ndarray:
+        """Linear extrapolation of each branch's signed frequency to ``s1`` (constant from one point)."""
+        f1 = self.signed(-1)
+        if len(self.rec_s) < 2:
+            return f1
+        f0, s0, sp = self.signed(-2), self.rec_s[-2], self.rec_s[-1]
+        slope = np.where(np.isfinite(f0), (f1 - f0) / (sp - s0), 0.0)
+        return f1 + slope * (s1 - sp)
+
+    def run(self, speeds):
+        """Advance over every step, splitting uncertain ones (an explicit work list, no recursion)."""
+        for s1 in speeds[1:]:
+            todo = [(float(s1), 0)]
+            while todo:
+                target, depth = todo.pop()
+                split = self.step(target, depth)
+                if split is not None:
+                    self.refined.append(split)
+                    todo += [(target, depth + 1), (split, depth + 1)]
+
+    def step(self, s1: float, depth: int):
+        """Try the step from the chain's last speed to ``s1``; record it, or return a speed to split at."""
+        s0 = self.rec_s[-1]
+        new_idx, new_sign, new_mac, flagged, lost, shapes0 = self.assign(s1)
+        can_split = depth < self.p["max_refine"]
+        if (flagged or lost) and can_split:
+            return 0.5 * (s0 + s1)
+        if can_split and self.p["verify_crossings"]:
+            split = self.check_swaps(s0, s1, shapes0, new_idx)
+            if split is not None:
+                return split
+        if flagged or lost:
+            self.flag(s0, s1, flagged, lost)
+        self.record(s1, new_idx, new_sign, new_mac)
+        return None
+
+    def assign(self, s1: float):
+        """Match the branches to the modes at ``s1`` (Hungarian on the signed cost, both orientations)."""
+        p = self.p
+        idx0 = self.rec_idx[-1]
+        active = np.flatnonzero(idx0 >= 0)
+        d1 = self.data(s1)
+        f0 = self.signed(-1)
+        shapes0 = self.rec_shape[-1]
+        # degenerate groups of the next speed first take the basis nearest the current shapes ...
+        d1.obs = _rotate_degenerate(d1.obs, d1.freq, np.arange(len(d1.freq)), shapes0[:, active], p["degenerate_tol"])
+        # ... and degenerate groups of the current branches the basis nearest the next modes
+        shapes0 = _rotate_degenerate(shapes0, f0, active, d1.obs, p["degenerate_tol"])
+        self.rec_shape[-1] = shapes0
+        nb = self.nb
+        new_idx, new_sign, new_mac = np.full(nb, -1), np.ones(nb, int), np.full(nb, np.nan)
+        flagged = []
+        if not (len(active) and d1.obs.shape[1]):
+            return new_idx, new_sign, new_mac, flagged, [int(b) for b in active], shapes0
+        A = shapes0[:, active]
+        pred = self.predict(s1)[active]
+        mac_pos, mac_neg = mac_matrix(A, d1.obs), mac_matrix(A, d1.obs.conj())
+        # frequency jump relative to the branch's own frequency (floored near 0 Hz at 5 % of the window)
+        scale = np.maximum(np.abs(pred), 0.05 * self.f_scale)[:, None]
+        pen = lambda f: np.abs(f[None, :] - pred[:, None]) / scale
+        c_pos, c_neg = 1 - mac_pos + pen(d1.freq), 1 - mac_neg + pen(-d1.freq)
+        neg = c_neg < c_pos
+        cost = np.where(neg, c_neg, c_pos)
+        mac = np.where(neg, mac_neg, mac_pos)
+        rows, cols = linear_sum_assignment(cost)
+        for r, c in zip(rows, cols):
+            b, m = active[r], mac[r, c]
+            rival = min(np.delete(cost[r], c).min(initial=np.inf), np.delete(cost[:, c], r).min(initial=np.inf))
+            if m < p["mac_min"] or rival < cost[r, c] + p["margin"]:
+                flagged.append((int(b), float(m), float(1 - rival)))
+            if m >= p["mac_lost"]:
+                new_idx[b], new_sign[b], new_mac[b] = c, -1 if neg[r, c] else 1, m
+        # a branch predicted above the highest computed mode has left the model's window: it ends, unflagged
+        top = float(np.max(d1.freq)) if len(d1.freq) else 0.0
+        gone = {int(b) for b, f in zip(active, pred) if abs(f) > top and new_idx[b] < 0}
+        flagged = [x for x in flagged if x[0] not in gone]
+        lost = [int(b) for b in active if new_idx[b] < 0 and int(b) not in gone]
+        return new_idx, new_sign, new_mac, flagged, lost, shapes0
+
+    def check_swaps(self, s0, s1, shapes0, new_idx):
+        """Verify each frequency-order swap in a step with one solve at the interpolated crossing.
+
+        Modes of one symmetry do not cross; a narrow veering skipped by a coarse
+        step looks like a crossing with MAC ~1 on both sides.  At the crossing
+        speed a true crossing still shows both branch shapes (MAC ~1), a veering
+        shows mixed ones.  Returns the speed to split the step at, or None.
+        """
+        tol = self.p["degenerate_tol"]
+        f0 = np.abs(self.signed(-1))
+        f1_all = self.cache[float(s1)].freq
+        f1 = np.where(new_idx >= 0, f1_all[np.maximum(new_idx, 0)], np.nan)
+        d0, d1 = f0[:, None] - f0[None, :], f1[:, None] - f1[None, :]
+        # a degenerate pair at either end is a tie, not an order: leaving it cannot be a crossing
+        d0 = np.where(np.abs(d0) <= tol * 0.5 * np.abs(f0[:, None] + f0[None, :]), 0.0, d0)
+        d1 = np.where(np.abs(d1) <= tol * 0.5 * np.abs(f1[:, None] + f1[None, :]), 0.0, d1)
+        for b1, b2 in zip(*np.nonzero(np.triu(d0 * d1 < 0))):
+            t = d0[b1, b2] / (d0[b1, b2] - d1[b1, b2])
+            sx = float(s0 + t * (s1 - s0))
+            key = (int(b1), int(b2), round(sx, 9))
+            if not s0 < sx < s1 or key in self.verified:
+                continue
+            dx = self.data(sx)
+            pair = shapes0[:, [b1, b2]]
+            dx.obs = _rotate_degenerate(dx.obs, dx.freq, np.arange(len(dx.freq)), pair, tol)
+            Mx = np.maximum(mac_matrix(pair, dx.obs), mac_matrix(pair, dx.obs.conj()))
+            r, c = linear_sum_assignment(1 - Mx)
+            self.verified[key] = float(Mx[r, c].min())
+            if Mx[r, c].min() < self.p["mac_min"]:
+                return sx
+        return None
+
+    def flag(self, s0, s1, flagged, lost):
+        reason = "lost (no mode at the next speed resembles it)" if lost else "assignment uncertain"
+        fl = sorted(set([b for b, _, _ in flagged] + lost))
+        mm = {b: (m, r) for b, m, r in flagged}
+        self.ambiguous.append(Ambiguity(s0, s1, tuple(int(b) for b in fl),
+                                        tuple(float(mm.get(b, (0.0, 0.0))[0]) for b in fl),
+                                        tuple(float(mm.get(b, (0.0, 0.0))[1]) for b in fl), reason))
+
+    def record(self, s1, new_idx, new_sign, new_mac):
+        d1 = self.cache[float(s1)]
+        shapes1 = np.zeros_like(self.rec_shape[-1])
+        ok = new_idx >= 0
+        obs = d1.obs[:, new_idx[ok]]
+        shapes1[:, ok] = np.where(new_sign[ok] < 0, obs.conj(), obs)
+        self.rec_s.append(float(s1))
+        self.rec_idx.append(new_idx)
+        self.rec_sign.append(new_sign)
+        self.rec_shape.append(shapes1)
+        self.rec_mac.append(new_mac)
+
+    # -- results ---------------------------------------------------------------------
+    def branches(self):
+        """Arrays over (branch, speed): |f|, mode index, sign, step MAC, energy, growth, labels."""
+        S = np.array(self.rec_s)
+        idx, sign, mac_step = np.array(self.rec_idx).T, np.array(self.rec_sign).T, np.array(self.rec_mac).T
+        freq = np.full(idx.shape, np.nan)
+        growth = np.full(idx.shape, np.nan)
+        energy = np.full(idx.shape + (4,), np.nan)
+        labels = [[""] * len(S) for _ in range(self.nb)]
+        for k, s in enumerate(S):
+            st = self.cache[s]
+            for b in np.flatnonzero(idx[:, k] >= 0):
+                c = idx[b, k]
+                freq[b, k], growth[b, k], energy[b, k] = st.freq[c], st.growth[c], st.energy[c]
+                labels[b][k] = st.labels[c] if sign[b, k] > 0 else reflected_label(st.labels[c])
+        return S, freq, idx, sign, mac_step, energy, growth, labels
 
 
 def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: int | None = None,
@@ -238,8 +386,8 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
     grid : ObservationGrid, optional
         Default: a light grid (8 x 32 disk, 16 x 12 plate points).
     mac_min, margin : float
-        A step is ambiguous if an assigned MAC < ``mac_min`` or a rival MAC
-        > assigned - ``margin``.
+        A step is ambiguous if an assigned MAC < ``mac_min`` or a rival's cost
+        is within ``margin`` of the assigned one (cost = 1 - MAC + frequency jump / scale).
     max_refine : int
         Largest number of halvings of an ambiguous step.
     degenerate_tol : float
@@ -281,137 +429,24 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
     speeds = np.unique(np.asarray(speeds, float))
     if len(speeds) < 2:
         raise ValueError("track needs at least two speeds")
-    cache: dict[float, _Step] = {}
     first = solve_fn(float(speeds[0]))
     case = case if case is not None else first.case
     grid = grid if grid is not None else make_grid(case, first.system, nr=8, ntheta=32, nx=16, ny=12)
-
-    def data(s: float, modes: Modes | None = None) -> _Step:
-        s = float(s)
-        if s not in cache:
-            m = modes if modes is not None else solve_fn(s)
-            cache[s] = _Step(m.frequency_hz.copy(), normalise_columns(grid.observe(m)),
-                             tuple(l.text for l in m.labels), np.asarray(m.energy, float).copy())
-        return cache[s]
-
-    d0 = data(speeds[0], first)
-    nb = min(n_branches or len(d0.freq), len(d0.freq))
-    # never cut a (near-)repeated group in half: its other member would be an untracked rival
-    f_sorted = d0.freq
-    while 0 < nb < len(f_sorted) and relative_gap(f_sorted[nb - 1], f_sorted[nb]) < case.compare.cluster_tol:
-        nb += 1
-    rec_s, rec_idx, rec_shape, rec_mac = [float(speeds[0])], [np.arange(nb)], [d0.obs[:, :nb].copy()], [np.ones(nb)]
-    ambiguous: list[Ambiguity] = []
-    refined: list[float] = []
-
-    def advance(s0: float, s1: float, depth: int):
-        idx0, shapes0 = rec_idx[-1], rec_shape[-1]
-        active = np.flatnonzero(idx0 >= 0)
-        d1 = data(s1)
-        f0 = np.where(idx0 >= 0, cache[s0].freq[np.maximum(idx0, 0)], np.nan)
-        # degenerate groups of the next speed first take the basis nearest the current shapes ...
-        d1.obs = _rotate_degenerate(d1.obs, d1.freq, np.arange(len(d1.freq)), shapes0[:, active], degenerate_tol)
-        # ... and degenerate groups of the current branches the basis nearest the next modes
-        shapes0 = _rotate_degenerate(shapes0, f0, active, d1.obs, degenerate_tol)
-        rec_shape[-1] = shapes0
-        M = mac_matrix(shapes0[:, active], d1.obs)
-        new_idx = np.full(nb, -1)
-        new_mac = np.full(nb, np.nan)
-        flagged = []
-        if len(active) and d1.obs.shape[1]:
-            rows, cols = linear_sum_assignment(1 - M)
-            for r, c in zip(rows, cols):
-                b = active[r]
-                m = M[r, c]
-                rival = max(np.delete(M[r], c).max(initial=0.0), np.delete(M[:, c], r).max(initial=0.0))
-                if m < mac_min or rival > m - margin:
-                    flagged.append((b, m, rival))
-                if m >= mac_lost:
-                    new_idx[b], new_mac[b] = c, m
-        lost = [b for b in active if new_idx[b] < 0]
-        split = 0.5 * (s0 + s1) if (flagged or lost) and depth < max_refine else None
-        if split is None and depth < max_refine and verify_crossings:
-            split = _check_swaps(s0, s1, f0, shapes0, new_idx, d1.freq)
-        if split is not None:
-            refined.append(split)
-            advance(s0, split, depth + 1)
-            advance(split, s1, depth + 1)
-            return
-        if flagged or lost:
-            reason = "lost (no mode at the next speed resembles it)" if lost else "assignment uncertain"
-            fl = sorted(set([b for b, _, _ in flagged] + lost))
-            mm = {b: (m, r) for b, m, r in flagged}
-            ambiguous.append(Ambiguity(s0, s1, tuple(int(b) for b in fl),
-                                       tuple(float(mm.get(b, (0.0, 0.0))[0]) for b in fl),
-                                       tuple(float(mm.get(b, (0.0, 0.0))[1]) for b in fl), reason))
-        shapes1 = np.zeros_like(shapes0)
-        ok = new_idx >= 0
-        shapes1[:, ok] = d1.obs[:, new_idx[ok]]
-        rec_s.append(float(s1))
-        rec_idx.append(new_idx)
-        rec_shape.append(shapes1)
-        rec_mac.append(new_mac)
-
-    def _check_swaps(s0, s1, f0, shapes0, new_idx, f1_all):
-        """Verify each frequency-order swap in a step with one solve at the interpolated crossing.
-
-        Modes of one symmetry do not cross; a narrow veering skipped by a coarse
-        step looks like a crossing with MAC ~1 on both sides.  At the crossing
-        speed a true crossing still shows both branch shapes (MAC ~1), a veering
-        shows mixed ones.  Returns the speed to split the step at, or None.
-        """
-        f1 = np.where(new_idx >= 0, f1_all[np.maximum(new_idx, 0)], np.nan)
-        d0, d1_ = f0[:, None] - f0[None, :], f1[:, None] - f1[None, :]
-        # a degenerate pair at either end is a tie, not an order: leaving it cannot be a crossing
-        tie = degenerate_tol * 0.5 * np.abs(f0[:, None] + f0[None, :])
-        d0 = np.where(np.abs(d0) <= tie, 0.0, d0)
-        d1_ = np.where(np.abs(d1_) <= degenerate_tol * 0.5 * np.abs(f1[:, None] + f1[None, :]), 0.0, d1_)
-        for b1, b2 in zip(*np.nonzero(np.triu(d0 * d1_ < 0))):
-            t = d0[b1, b2] / (d0[b1, b2] - d1_[b1, b2])
-            sx = float(s0 + t * (s1 - s0))
-            if not s0 < sx < s1:
-                continue
-            key = (int(b1), int(b2), round(sx, 9))
-            if key in verified:
-                continue
-            dx = data(sx)
-            pair = shapes0[:, [b1, b2]]
-            dx.obs = _rotate_degenerate(dx.obs, dx.freq, np.arange(len(dx.freq)), pair, degenerate_tol)
-            Mx = mac_matrix(pair, dx.obs)
-            r, c = linear_sum_assignment(1 - Mx)
-            macs = Mx[r, c]
-            verified[key] = float(macs.min())
-            if macs.min() < mac_min:
-                return sx
-        return None
-
-    verified: dict = {}
-    for s0, s1 in zip(speeds[:-1], speeds[1:]):
-        advance(float(s0), float(s1), 0)
-
-    S = np.array(rec_s)
-    idx = np.array(rec_idx).T
-    mac_step = np.array(rec_mac).T
-    freq = np.full(idx.shape, np.nan)
-    energy = np.full(idx.shape + (4,), np.nan)
-    labels = [[""] * len(S) for _ in range(nb)]
-    for k, s in enumerate(S):
-        st = cache[s]
-        for b in range(nb):
-            if idx[b, k] >= 0:
-                freq[b, k] = st.freq[idx[b, k]]
-                energy[b, k] = st.energy[idx[b, k]]
-                labels[b][k] = st.labels[idx[b, k]]
-    shapes = rec_shape  # list over speeds of (nobs, nb)
-
-    crossings = find_crossings(S, freq, mac_step, shapes, labels, mac_min, verified, degenerate_tol)
-    veer, appr = find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_factor,
-                           data if refine_veering else None)
     settings = {"mac_min": mac_min, "margin": margin, "max_refine": max_refine, "degenerate_tol": degenerate_tol,
                 "mac_lost": mac_lost, "veer_tol": veer_tol, "exchange_min": exchange_min,
-                "zone_factor": zone_factor, "grid": grid.to_dict(), "solves": len(cache)}
+                "zone_factor": zone_factor, "verify_crossings": verify_crossings}
+    tk = _Tracker(solve_fn, grid, settings)
+    tk.start(float(speeds[0]), first, n_branches, case.compare.cluster_tol)
+    tk.run(speeds)
+    S, freq, idx, sign, mac_step, energy, growth, labels = tk.branches()
+    shapes = tk.rec_shape  # list over speeds of (nobs, nb)
+    crossings = find_crossings(S, freq, mac_step, shapes, labels, mac_min, tk.verified, degenerate_tol)
+    veer, appr = find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_factor,
+                               tk.data if refine_veering else None)
+    settings = dict(settings, grid=grid.to_dict(), solves=len(tk.cache), f_scale_hz=tk.f_scale)
     return Tracked(first.model, first.system, S, freq, idx, mac_step, tuple(tuple(l) for l in labels), energy,
-                   tuple(veer), tuple(appr), tuple(crossings), tuple(ambiguous), tuple(sorted(refined)), settings)
+                   tuple(veer), tuple(appr), tuple(crossings), tuple(tk.ambiguous), tuple(sorted(tk.refined)),
+                   settings, sign=sign, growth=growth, shapes=tuple(shapes), grid=grid)
 
 
 def _rotate_degenerate(shapes, freq, cols_in, targets, tol):

@@ -192,17 +192,10 @@ def spin_stress(disk, omega: float):
     return sigma_r, sigma_t
 
 
-def _omega2_galerkin(disk, n: int, omega: float, P: int = GALERKIN_DEGREE) -> np.ndarray:
-    """Rotating-frame omega^2 of harmonic n by Rayleigh-Ritz (weak form), ascending.
-
-    Basis: Legendre polynomials integrated twice from the clamp (``W = W' = 0`` at a, the
-    bending energy's ``R''`` is then a Legendre series: well conditioned).  Energy: bending with
-    ``kappa_r = R''``, ``kappa_t = R'/r - n^2 R / r^2``, twist ``n (R/r)'`` plus the prestress
-    ``h (sigma_r R'^2 + sigma_t n^2 R^2 / r^2)``; the free-edge conditions are natural.
-    """
+@lru_cache(maxsize=16)
+def _ritz_tables(a: float, b: float, P: int):
+    """Gauss points, weights (with the polar r) and the basis with its first two r-derivatives."""
     from numpy.polynomial import legendre as L
-    import scipy.linalg as sla
-    a, b, nu, h = disk.a, disk.b, disk.nu, disk.h
     t, wq = L.leggauss(P + 40)                       # the 1/r factors are smooth on [a, b]: Gauss converges fast
     r = a + 0.5 * (b - a) * (t + 1)
     wq = wq * 0.5 * (b - a) * r                      # dr and the polar area weight r
@@ -211,6 +204,21 @@ def _omega2_galerkin(disk, n: int, omega: float, P: int = GALERKIN_DEGREE) -> np
     f = np.array([L.legval(t, c) for c in coef])
     f1 = np.array([L.legval(t, L.legder(c)) * dt for c in coef])
     f2 = np.array([L.legval(t, L.legder(c, 2)) * dt**2 for c in coef])
+    return r, wq, f, f1, f2
+
+
+@lru_cache(maxsize=4096)
+def _omega2_galerkin(disk, n: int, omega: float, P: int = GALERKIN_DEGREE) -> np.ndarray:
+    """Rotating-frame omega^2 of harmonic n by Rayleigh-Ritz (weak form), ascending.
+
+    Basis: Legendre polynomials integrated twice from the clamp (``W = W' = 0`` at a, the
+    bending energy's ``R''`` is then a Legendre series: well conditioned).  Energy: bending with
+    ``kappa_r = R''``, ``kappa_t = R'/r - n^2 R / r^2``, twist ``n (R/r)'`` plus the prestress
+    ``h (sigma_r R'^2 + sigma_t n^2 R^2 / r^2)``; the free-edge conditions are natural.
+    """
+    import scipy.linalg as sla
+    nu, h = disk.nu, disk.h
+    r, wq, f, f1, f2 = _ritz_tables(disk.a, disk.b, P)
     n2 = n * n
     kr, kt, tw = f2, f1 / r - n2 * f / r**2, n * (f1 / r - f / r**2)
     sr, st = spin_stress(disk, omega)
@@ -220,7 +228,9 @@ def _omega2_galerkin(disk, n: int, omega: float, P: int = GALERKIN_DEGREE) -> np
     M = disk.rho * h * ip(f, f)
     sc = 1 / np.sqrt(np.diag(K))                     # unit stiffness diagonal: less round-off in the Cholesky of M
     K, M = sc[:, None] * K * sc[None], sc[:, None] * M * sc[None]
-    return np.sort(sla.eigh(K, M, eigvals_only=True))
+    w2 = np.sort(sla.eigh(K, M, eigvals_only=True))
+    w2.setflags(write=False)                         # cached: shared by every caller
+    return w2
 
 
 def _shooting_det(disk, n: int, omega: float, w2: float) -> float:
@@ -255,7 +265,7 @@ def _shooting_det(disk, n: int, omega: float, w2: float) -> float:
 
 def _omega2_shooting(disk, n: int, omega: float, s: int) -> float:
     """omega^2 of mode (s, n) as the root of :func:`_shooting_det` (bracket +-0.2 % of a crude estimate)."""
-    est = _omega2_galerkin(disk, n, omega, 10)[s]     # a low-degree estimate only places the bracket
+    est = _omega2_galerkin(disk, int(n), float(omega), 10)[s]     # a low-degree estimate only places the bracket
     lo, hi = 0.998 * est, 1.002 * est
     g = lambda x: _shooting_det(disk, n, omega, x)
     if g(lo) * g(hi) > 0:
@@ -300,7 +310,7 @@ def spinning_annulus_frequency(disk, n: int, s: int, speed_rpm: float, frame: st
     """
     omega = float(speed_rpm) * 2 * math.pi / 60
     if method == "galerkin":
-        w2 = _omega2_galerkin(disk, int(n), omega)[int(s)]
+        w2 = _omega2_galerkin(disk, int(n), float(omega))[int(s)]
     elif method == "shooting":
         w2 = _omega2_shooting(disk, int(n), omega, int(s))
     else:

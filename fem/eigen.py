@@ -27,7 +27,11 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
+from diskxval.errors import NumericalError
+
 SHIFT = -(2 * np.pi * 10.0) ** 2  # rad^2/s^2: below every wanted eigenvalue, safe for floating plates
+SEED = 20240917                    # fixed seed of the random Lanczos/Arnoldi start vectors (determinism)
+GAP_TOL = 1e-3                     # relative gap in which a spectrum-count shift is placed (above FE mesh splits)
 
 
 def _backend(name: str | None) -> str:
@@ -77,6 +81,67 @@ def factorize(A, symmetric: bool = True, backend: str | None = None):
     return lu.solve
 
 
+def symmetric_factor(A):
+    """``(negative eigenvalue count, solve)`` of a sparse symmetric/Hermitian matrix (see :func:`inertia`)."""
+    A = sp.csc_matrix(A)
+    try:
+        lu = sla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+    except RuntimeError as exc:  # "Factor is exactly singular"
+        raise NumericalError(f"inertia count: factorisation failed ({exc})") from None
+    if not np.array_equal(lu.perm_r, lu.perm_c):
+        raise NumericalError("inertia count: SuperLU pivoted off the diagonal, the LDL^T sign count is not valid")
+    d = lu.U.diagonal().real
+    if np.any(d == 0) or not np.all(np.isfinite(d)):
+        raise NumericalError("inertia count: zero pivot (matrix singular at this shift)")
+    return int(np.count_nonzero(d < 0)), lu.solve
+
+
+def inertia(A) -> int:
+    """Number of negative eigenvalues of a sparse real symmetric or complex Hermitian matrix.
+
+    Sylvester's law of inertia on a symmetric factorisation: SuperLU with a symmetric
+    (``MMD_AT_PLUS_A``) column ordering, ``SymmetricMode`` and no off-diagonal pivoting
+    (``diag_pivot_thresh = 0``) gives ``P A P^T = L U`` with ``L`` unit lower; when the row and
+    column permutations agree (checked) symmetry makes ``U = D L^H``, so ``A`` is congruent to
+    ``D = diag(U)`` and the negative pivots count the negative eigenvalues (the Sturm count of
+    production Lanczos codes).
+
+    Parameters
+    ----------
+    A : scipy.sparse matrix, shape (n, n)
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    NumericalError
+        If SuperLU had to pivot off the diagonal or met a zero pivot (A singular at this shift).
+
+    Example
+    -------
+    >>> inertia(sp.diags([3.0, -1.0, 2.0, -5.0]))
+    2
+    """
+    return symmetric_factor(A)[0]
+
+
+def count_shift(values, top: int):
+    """Index ``j`` and shift between ``values[j]`` and ``values[j + 1]`` in a clear gap, ``j >= top - 1``.
+
+    ``values`` ascending; the shift is placed in the first relative gap wider than
+    :data:`GAP_TOL` at or above the mode ``top - 1`` (never inside a repeated pair).  Returns
+    ``(count, shift)`` with ``count = j + 1`` modes below the shift, or ``(None, None)`` if there is
+    no such gap among the computed values.
+    """
+    v = np.asarray(values, float)
+    for j in range(max(top - 1, 0), len(v) - 1):
+        if v[j + 1] - v[j] > GAP_TOL * max(abs(v[j + 1]), abs(v[j]), 1e-30):
+            return j + 1, 0.5 * (v[j] + v[j + 1])
+    return None, None
+
+
 def _scaling(K) -> sp.dia_matrix:
     d = np.abs(K.diagonal())
     d = np.where(d > 0, d, 1.0)
@@ -112,7 +177,9 @@ def solve_symmetric(K, M, k: int, sigma: float = SHIFT, backend: str | None = No
     k = min(k, n - 1)
     solve = factorize(Ks - sigma * Ms, symmetric=True, backend=backend)
     op = sla.LinearOperator((n, n), matvec=lambda x: solve(np.asarray(x, float)), dtype=float)
-    v0 = np.ones(n)  # deterministic start
+    # a random start (fixed seed): a symmetric start vector such as all-ones can be orthogonal to one member
+    # of a degenerate pair, which Lanczos then never finds
+    v0 = np.random.default_rng(SEED).standard_normal(n)
     w2, Y = sla.eigsh(Ks, k, Ms, sigma=sigma, OPinv=op, which="LM", v0=v0)
     order = np.argsort(w2)
     if return_solver:
@@ -120,7 +187,7 @@ def solve_symmetric(K, M, k: int, sigma: float = SHIFT, backend: str | None = No
     return w2[order], S @ Y[:, order]
 
 
-def solve_gyroscopic(M, D, K, k: int, sigma: float = 0.0, backend: str | None = None):
+def solve_gyroscopic(M, D, K, k: int, sigma: float = 0.0, backend: str | None = None, damped: bool = True):
     """Lowest ``k`` eigenvalues ``lambda`` (Im >= 0) of ``(lambda^2 M + lambda D + K) v = 0``.
 
     The first-order form ``[[0, I], [-K, -D]] s = lambda [[I, 0], [0, M]] s`` is
@@ -136,6 +203,8 @@ def solve_gyroscopic(M, D, K, k: int, sigma: float = 0.0, backend: str | None = 
         Number of eigenvalues with Im >= 0 wanted.
     sigma : float
         Real shift [rad/s]; 0 unless K is singular.
+    damped : bool
+        D contains damping (real roots are then all kept, see :func:`upper_half`).
 
     Returns
     -------
@@ -161,20 +230,48 @@ def solve_gyroscopic(M, D, K, k: int, sigma: float = 0.0, backend: str | None = 
     nev = min(2 * k + 2, 2 * n - 2)
     ncv = min(2 * n, max(2 * nev + 1, nev + 40))
     try:
-        mu, Y = sla.eigs(op, nev, which="LM", v0=np.ones(2 * n), ncv=ncv, maxiter=50 * nev)
+        mu, Y = sla.eigs(op, nev, which="LM", v0=np.random.default_rng(SEED).standard_normal(2 * n), ncv=ncv,
+                         maxiter=50 * nev)
     except sla.ArpackNoConvergence as exc:  # keep what converged (the largest |mu| come first)
         mu, Y = exc.eigenvalues, exc.eigenvectors
         if len(mu) < nev // 2:
             raise
-    lam = sigma + 1 / mu
-    tol = 1e-8 * np.abs(lam).max()
-    keep = lam.imag > -tol
-    lam, Y = lam[keep], Y[:n, keep]
-    # a real eigenvalue may come twice (as a numerically split pair): keep one
-    order = np.argsort(lam.imag)
-    lam, Y = lam[order], Y[:, order]
-    lam = np.where(np.abs(lam.imag) <= tol, lam.real + 0j, lam)
+    lam, Y = upper_half(sigma + 1 / mu, Y[:n], damped=damped)
     return lam[:k], S @ Y[:, :k]
+
+
+def upper_half(lam, Y, tol: float = 1e-8, damped: bool = True):
+    """One root per mode from a real first-order eigen-solution: ``Im(lambda) > 0`` plus real roots once.
+
+    Complex roots come in conjugate pairs (keep ``Im > 0``).  Roots within ``tol max|lambda|`` of
+    zero are a conjugate pair collapsed there (a backward wave exactly at its critical speed, a
+    rigid-body Jordan pair) and must be listed once: such a group keeps half of its members,
+    orthonormalised (SVD of their displacement parts).  Other real roots: all of them when damped,
+    only ``+s`` of an undamped divergence pair ``+-s`` (as ``reduced.solve`` does).  Sorted by ``Im``.
+    """
+    lam = np.asarray(lam, complex)
+    scale = np.abs(lam).max() if lam.size else 1.0
+    eps = tol * scale
+    upper = lam.imag > eps
+    near0 = (np.abs(lam) <= eps)
+    real = (np.abs(lam.imag) <= eps) & ~near0 & ((lam.real > 0) | damped)
+    lam_keep, Y_keep = [lam[upper]], [Y[:, upper]]
+    if np.any(real):
+        # each distinct real root is a mode of its own; numerically repeated ones are merged
+        r = np.sort(lam[real].real)
+        cols = np.flatnonzero(real)[np.argsort(lam[real].real)]
+        keep = np.r_[True, np.diff(r) > eps]
+        lam_keep.append(r[keep] + 0j)
+        Y_keep.append(Y[:, cols[keep]])
+    if np.any(near0):
+        u, sv, _ = np.linalg.svd(Y[:, near0], full_matrices=False)
+        rank = max(1, (int(np.count_nonzero(near0)) + 1) // 2)
+        lam_keep.append(np.zeros(rank, complex))
+        Y_keep.append(u[:, :rank])
+    lam, Y = np.concatenate(lam_keep), np.hstack(Y_keep)
+    lam = np.where(np.abs(lam.imag) <= eps, lam.real + 0j, lam)
+    order = np.argsort(lam.imag, kind="stable")
+    return lam[order], Y[:, order]
 
 
 class RestBasis:
@@ -226,18 +323,111 @@ class RestBasis:
         """Number of basis vectors."""
         return self.Q.shape[1]
 
-    def solve(self, omega: float, k: int):
-        """Lowest ``k`` eigenvalues (Im >= 0) and displacement vectors at spin ``omega`` [rad/s]."""
+    def solve(self, omega: float, k: int, damped: bool = True):
+        """Lowest ``k`` eigenvalues (Im >= 0) and displacement vectors at spin ``omega`` [rad/s].
+
+        ``damped=False`` drops the damping (the conservative problem the spectrum count checks).
+        """
         import scipy.linalg as la
         q = self.size
         Kr = self.K0r + omega**2 * self.K2r
-        Dr = self.Cr + omega * self.G1r
+        Dr = (self.Cr if damped else 0.0) + omega * self.G1r
         A = np.block([[np.zeros((q, q)), np.eye(q)], [-Kr, -Dr]])
         lam, Y = la.eig(A)
-        tol = 1e-8 * np.abs(lam).max()
-        keep = lam.imag > -tol
-        lam, Y = lam[keep], Y[:q, keep]
-        order = np.argsort(lam.imag, kind="stable")
-        lam, Y = lam[order][:k], Y[:, order][:, :k]
-        lam = np.where(np.abs(lam.imag) <= tol, lam.real + 0j, lam)
-        return lam, self.Q @ Y
+        lam, Y = upper_half(lam, Y[:q], damped=damped and bool(np.any(self.Cr)))
+        return lam[:k], self.Q @ Y[:, :k]
+
+
+def check_symmetric_count(K, M, w2, top: int) -> int:
+    """Sturm check of a symmetric solve: no eigenvalue of ``K v = w^2 M v`` below the shift is missing.
+
+    Parameters
+    ----------
+    K, M : scipy.sparse matrix
+    w2 : ndarray
+        Computed eigenvalues omega^2, ascending.
+    top : int
+        The modes that will be reported: the check shift lies at or above ``w2[top - 1]``.
+
+    Returns
+    -------
+    int
+        Number of computed modes certified complete (all eigenvalues below the shift).
+
+    Raises
+    ------
+    NumericalError
+        Naming the counts when the inertia of ``K - shift M`` disagrees with the solve.
+    """
+    count, shift = count_shift(w2, top)
+    if count is None:
+        return 0
+    S = _scaling(K)
+    neg = inertia(S @ (K - shift * M) @ S)
+    if neg != count:
+        raise NumericalError(f"FE spectrum incomplete: K - sigma M has {neg} eigenvalues below "
+                             f"{np.sqrt(max(shift, 0)) / (2 * np.pi):.2f} Hz, the Lanczos solve found {count}")
+    return count
+
+
+def check_gyroscopic_count(M, G, K, lam, V, top: int, floating: bool = False) -> int:
+    """Spectrum count of a conservative gyroscopic solve ``(lambda^2 M + lambda G + K) v = 0``.
+
+    ``H(w) = K - w^2 M + i w G`` is Hermitian; it is singular exactly at the real frequencies, and
+    each root ``w_j`` with eigenvector ``v_j`` changes the number of negative eigenvalues of ``H``
+    by ``sign(w_j^2 m_j + k_j)`` (``m = v^H M v``, ``k = v^H K v``: the derivative of the eigenvalue
+    of ``H`` through zero is ``-(w^2 m + k) / w``).  So between two shifts ``w0 < wc`` in gaps of
+    the spectrum ``neg H(wc) - neg H(w0) = sum_j sign(w_j^2 m_j + k_j)`` over the roots between them;
+    below the first critical speed every term is +1 and this is the plain count of modes.  Complex
+    (flutter) roots do not cross and are left out of the sum, as are zero roots when ``w0 > 0``.
+
+    Parameters
+    ----------
+    M, G, K : scipy.sparse matrix
+        Mass, gyroscopic (skew), stiffness at this speed (no damping).
+    lam : ndarray of complex
+        Computed roots (Im >= 0), sorted by Im.
+    V : ndarray, shape (n, m)
+        Their displacement vectors.
+    top : int
+        Modes to be reported.
+    floating : bool
+        The structure has rigid-body modes: the lower shift is placed above them instead of at 0.
+
+    Returns
+    -------
+    int
+        Number of computed modes certified complete.
+
+    Raises
+    ------
+    NumericalError
+        Naming the counts when they disagree.
+    """
+    w = lam.imag
+    scale = max(np.abs(lam).max() if len(lam) else 1.0, 1.0)
+    real = np.abs(lam.real) <= 1e-7 * np.maximum(np.abs(lam), 1e-30 * scale)
+    count, wc = count_shift(w, top)
+    if count is None:
+        return 0
+    w0 = 0.0
+    if floating or np.any(w <= 1e-6 * wc):  # rigid-body modes, or a backward wave at its critical speed:
+        nz = w[w > 1e-6 * wc]                 # K is singular, count from a shift above those zero roots
+        w0 = 0.5 * nz[0] if len(nz) else 0.0
+    S = _scaling(K)
+
+    def neg(x):
+        H = (K - x * x * M) if x == 0 else (K - x * x * M + 1j * x * G)
+        return inertia(S @ H @ S)
+
+    sel = (w > w0) & (w < wc) & real
+    Vs = V[:, sel]
+    m = np.real(np.einsum("ij,ij->j", Vs.conj(), M @ Vs))
+    k = np.real(np.einsum("ij,ij->j", Vs.conj(), K @ Vs))
+    expected = int(np.sum(np.sign(w[sel] ** 2 * m + k)))
+    got = neg(wc) - neg(w0)
+    if got != expected:
+        raise NumericalError(f"FE spectrum incomplete: the inertia of K - w^2 M + i w G changes by {got} between "
+                             f"{w0 / (2 * np.pi):.2f} and {wc / (2 * np.pi):.2f} Hz, the {int(sel.sum())} computed "
+                             f"modes there account for {expected}")
+    return count

@@ -14,9 +14,11 @@ import time
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as sla
 from skfem import MeshTri
 
 from diskxval import CaseError, make_modes
+from diskxval.errors import NumericalError
 from diskxval.modes import mass_normalise
 from diskxval.progress import SILENT, Progress
 
@@ -132,28 +134,101 @@ class FEModel:
         t0 = time.perf_counter()
         with self.progress.step(f"fem: eigen {self.system} ({self.ndof} DOFs, {speed_rpm:g} rpm)"), \
                 single_threaded_blas():
-            if G.nnz == 0 and C.nnz == 0:
-                w2, V = eigen.solve_symmetric(K, M, n_req)
-                lam = 1j * np.sqrt(np.clip(w2, 0, None)) + 0j
-                lam = np.where(w2 < 0, np.sqrt(np.abs(w2)) + 0j, lam)  # negative: unstable, real lambda
-            elif method == "direct":
-                sigma = -2 * np.pi * 10.0 if self._floating else 0.0
-                lam, V = eigen.solve_gyroscopic(M, C + G, K, n_req, sigma=sigma)
-            else:
-                lam, V = self.rest_basis(n_req).solve(self.case.omega(speed_rpm), n_req)
+            for attempt in range(3):  # a spectrum count short of the kept modes asks for more (never a shorter list)
+                lam, V, conservative = self._eigen(M, C, G, K, n_req, method, speed_rpm)
+                m = self._kept(lam, n_modes)
+                certified = self._certify(M, G, K, conservative, m)
+                if certified >= m or n_req >= self.ndof - 2:
+                    break
+                n_req = min(2 * n_req, self.ndof - 2)
+            if certified < m:
+                raise NumericalError(f"FE spectrum count: only {certified} of the {m} lowest modes could be "
+                                     f"certified complete with {n_req} computed ({self.system}, {speed_rpm:g} rpm)")
         t_eig = time.perf_counter() - t0
-        order = np.argsort(lam.imag, kind="stable")
-        lam, V = lam[order], V[:, order]
-        m = min(n_modes, len(lam))
-        tol = self.case.compare.cluster_tol  # the comparison's notion of a repeated cluster
-        while m < len(lam) and abs(lam.imag[m] - lam.imag[m - 1]) <= tol * max(abs(lam.imag[m]), 1.0):
-            m += 1  # keep every member of a repeated pair/cluster
         lam, V = lam[:m], mass_normalise(V[:, :m], M)
         info = dict(self.info, t_eigen=t_eig, n_requested=n_req,
                     solver="symmetric" if G.nnz == 0 and C.nnz == 0 else ("direct" if method == "direct" else
                                                                            "projection"))
         return make_modes("fem", self.system, self.case, speed_rpm, lam, V, self.observer, self.kinetic(V),
                           frame=self.frame, info=info)
+
+    def _eigen(self, M, C, G, K, n_req, method, speed_rpm):
+        """Roots (sorted by Im), vectors and the conservative solution the spectrum count checks."""
+        if G.nnz == 0 and C.nnz == 0:
+            w2, V = eigen.solve_symmetric(K, M, n_req)
+            lam = 1j * np.sqrt(np.clip(w2, 0, None)) + 0j
+            lam = np.where(w2 < 0, np.sqrt(np.abs(w2)) + 0j, lam)  # negative: unstable, real lambda
+            return lam, V, ("symmetric", w2, None)
+        damped = C.nnz > 0 and abs(C).max() > 0
+        if method == "direct":
+            sigma = -2 * np.pi * 10.0 if self._floating else 0.0
+            lam, V = eigen.solve_gyroscopic(M, C + G, K, n_req, sigma=sigma, damped=damped)
+            cons = eigen.solve_gyroscopic(M, G, K, n_req, sigma=sigma, damped=False) if damped else (lam, V)
+        else:
+            rb = self.rest_basis(n_req)
+            om = self.case.omega(speed_rpm)
+            lam, V = rb.solve(om, n_req)
+            cons = rb.solve(om, n_req, damped=False) if damped else (lam, V)
+        order = np.argsort(lam.imag, kind="stable")
+        return lam[order], V[:, order], ("gyroscopic",) + tuple(cons)
+
+    def _kept(self, lam, n_modes: int) -> int:
+        """How many of the sorted roots are reported: ``n_modes`` plus every member of a cut cluster."""
+        m = min(n_modes, len(lam))
+        tol = self.case.compare.cluster_tol  # the comparison's notion of a repeated cluster
+        while m < len(lam) and abs(lam.imag[m] - lam.imag[m - 1]) <= tol * max(abs(lam.imag[m]), 1.0):
+            m += 1  # keep every member of a repeated pair/cluster
+        return m
+
+    def _certify(self, M, G, K, conservative, m: int) -> int:
+        """Modes certified complete by an inertia (Sturm) count (fem.eigen.check_*_count)."""
+        if conservative[0] == "symmetric":
+            return eigen.check_symmetric_count(K, M, conservative[1], m)
+        lam, V = conservative[1], conservative[2]
+        order = np.argsort(lam.imag, kind="stable")
+        return eigen.check_gyroscopic_count(M, G, K, lam[order], V[:, order], m, floating=self._floating)
+
+    def _stiffness_factor(self, speed_rpm: float):
+        """Scaled ``K(Omega)``, ``M`` and the symmetric factorisation giving both the inertia and ``K^-1``."""
+        M, _, _, K = self.matrices(speed_rpm)
+        S = eigen._scaling(self._K0)
+        Ks, Ms = (S @ K @ S).tocsc(), (S @ M @ S).tocsc()
+        return Ks, Ms, eigen.symmetric_factor(Ks)
+
+    def stiffness_inertia(self, speed_rpm: float) -> int:
+        """Negative eigenvalues of ``K(Omega)``: backward waves past their critical speed (each pair counts 2).
+
+        Example
+        -------
+        >>> model.stiffness_inertia(30000.0)   # doctest: +SKIP
+        4
+        """
+        with single_threaded_blas():
+            return self._stiffness_factor(speed_rpm)[2][0]
+
+    def stiffness_eigenvalue(self, speed_rpm: float, j: int) -> float:
+        """The ``j``-th (0-based, ascending) eigenvalue ``mu`` of ``K(Omega) v = mu M v`` [rad^2/s^2].
+
+        ``mu`` changes sign exactly where a backward wave's space-frame frequency does (``lambda = 0`` is a
+        root of ``lambda^2 M + lambda (C + G) + K`` iff ``K`` is singular): the model's own critical speeds.
+        Computed near zero by shift-invert on the same symmetric factorisation that gives
+        :meth:`stiffness_inertia`, which indexes them.
+        """
+        with single_threaded_blas():
+            Ks, Ms, (neg, solve) = self._stiffness_factor(speed_rpm)
+            k = min(max(6, 2 * abs(j - neg) + 4), self.ndof - 2)
+            op = sla.LinearOperator(Ks.shape, matvec=lambda x: solve(np.asarray(x, float)), dtype=float)
+            mu = sla.eigsh(Ks, k, Ms, sigma=0.0, OPinv=op, which="LM", return_eigenvectors=False,
+                           v0=np.random.default_rng(eigen.SEED).standard_normal(Ks.shape[0]))
+        mu = np.sort(mu)
+        below, above = mu[mu < 0], mu[mu >= 0]
+        if j >= neg:
+            if j - neg >= len(above):
+                raise NumericalError(f"stiffness eigenvalue {j}: only {len(above)} computed above zero")
+            return float(above[j - neg])
+        if neg - 1 - j >= len(below):
+            raise NumericalError(f"stiffness eigenvalue {j}: only {len(below)} computed below zero")
+        return float(below[len(below) - (neg - j)])
 
     def kinetic(self, V: np.ndarray) -> np.ndarray:
         """Kinetic-energy shares (disk elastic, rocking, axial, baseplate) of the columns of V.

@@ -143,6 +143,25 @@ class ReducedModel:
             lam, V = lam[keep], V[:, keep]
         return self._modes(speed_rpm, lam, V, frame, time.perf_counter() - t0)
 
+    def stiffness_spectrum(self, speed_rpm: float) -> np.ndarray:
+        """Eigenvalues ``mu`` of ``K(Omega) v = mu M v`` [rad^2/s^2], ascending (space frame).
+
+        ``lambda = 0`` is a root of ``lambda^2 M + lambda (C + G) + K`` iff ``K`` is singular, so a ``mu``
+        changing sign is a backward wave standing still: the model's own critical speeds.
+        """
+        omega = self.case.omega(_rpm(speed_rpm))
+        with single_threaded_blas():
+            mu = [np.linalg.eigvalsh(gs.K0 + omega**2 * gs.K2) for gs in self.solver.solvers]  # T^T M T = I
+        return np.sort(np.concatenate(mu))
+
+    def stiffness_inertia(self, speed_rpm: float) -> int:
+        """Negative eigenvalues of ``K(Omega)``: backward waves past their critical speed (a pair counts 2)."""
+        return int(np.count_nonzero(self.stiffness_spectrum(speed_rpm) < 0))
+
+    def stiffness_eigenvalue(self, speed_rpm: float, j: int) -> float:
+        """The ``j``-th (0-based, ascending) eigenvalue of ``K(Omega) v = mu M v`` [rad^2/s^2]."""
+        return float(self.stiffness_spectrum(speed_rpm)[j])
+
     def campbell(self, speeds_rpm, fmax: float | None = None) -> list:
         """Modes at each speed (cached speed-independent blocks; only ``Omega`` combinations change).
 

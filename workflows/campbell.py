@@ -2,16 +2,23 @@
 
 ``run_campbell`` returns a :class:`Campbell` result (``.to_dict()``,
 ``.save()``, ``.summary()``).  Branches come from :func:`compare.tracking.track`
-(MAC between neighbouring speeds, crossings vs veerings).  Excitation lines
-``f = k Omega / 2 pi`` are drawn for reference; a *critical speed* is marked
-where a branch can actually be driven by one (frequencies in the space-fixed
-frame):
+(MAC and frequency continuity between neighbouring speeds, signed frequencies
+through 0 Hz, crossings vs veerings).  Excitation lines ``f = k Omega / 2 pi``
+are drawn for reference; a *critical speed* is where a branch can actually be
+driven by one (frequencies in the space-fixed frame), found by root-finding with
+extra model solves (:mod:`compare.critical`):
 
 * order 0 — a stationary load (a head or slider) drives an n-diameter
   backward wave when its space-fixed frequency falls to zero, i.e. where the
   rotating-frame frequency equals ``n Omega``;
 * order 1 — spin-synchronous excitation (mass or moment unbalance) drives the
   forward whirl of one-diameter (rocking) branches where they meet ``1X``.
+
+Each model's critical speeds are reported with (n, s, label, speed) and paired
+between the models with their difference; eigenvalues with a positive real part
+are reported as instability zones (mode, speed range, growth rate); on system
+``disk`` the exact spinning annulus (:mod:`diskxval.exact`) adds its critical
+speeds and curves.
 """
 from __future__ import annotations
 
@@ -29,64 +36,16 @@ from diskxval.case import Case, CaseError
 from diskxval.io import atomic_write_text
 from diskxval.progress import SILENT, Progress
 
+from compare.critical import (CriticalSpeed, InstabilityZone, find_critical_speeds, find_instabilities,
+                              pair_critical_speeds, parse_ns)
 from compare.models import build_model
 from compare.tracking import Tracked, track
 
+__all__ = ["Campbell", "CriticalSpeed", "InstabilityZone", "run_campbell", "exact_disk_reference"]
 
-@dataclass(frozen=True)
-class CriticalSpeed:
-    """A branch meeting the excitation line ``f = order * rpm / 60``."""
-    model: str
-    branch: int
-    label: str
-    order: int
-    speed_rpm: float
-    frequency_hz: float
-
-    def to_dict(self) -> dict:
-        return dict(self.__dict__)
-
-
-def _drivable(label: str, order: int) -> bool:
-    """Whether an excitation of ``order`` drives a branch with this label (see the module docstring)."""
-    if order == 0:
-        return "backward" in label
-    return order == 1 and label.startswith("(") and label.split(",")[1].startswith("1)") and "forward" in label
-
-
-def critical_speeds(tr: Tracked, orders: Sequence[int] = (0, 1)) -> list:
-    """Speeds where a branch meets an excitation line that can drive it (linear interpolation).
-
-    Order 0 (a stationary load) is detected where a backward branch's signed
-    frequency changes sign (the solver reports the continuation as a forward wave).
-    """
-    out = []
-    s = tr.speeds
-    for b in range(tr.n_branches):
-        f = tr.freq[b]
-        for k in orders:
-            if not any(_drivable(lab, k) for lab in tr.labels[b]):
-                continue
-            if k == 0:
-                # past the critical speed the backward wave's frequency changes sign: the solver reports
-                # it with positive frequency as a *forward* wave, so the signed frequency crosses zero
-                sign = np.array([1.0 if "backward" in lab else -1.0 if "forward" in lab else np.nan
-                                 for lab in tr.labels[b]])
-                fs = sign * f
-                for j in range(len(s) - 1):
-                    if np.isfinite(fs[j]) and np.isfinite(fs[j + 1]) and fs[j] > 0 > fs[j + 1]:
-                        t = fs[j] / (fs[j] - fs[j + 1])
-                        rpm = s[j] + t * (s[j + 1] - s[j])
-                        out.append(CriticalSpeed(tr.model, b, tr.labels[b][j], 0, float(rpm), 0.0))
-                continue
-            d = f - k * s / 60.0
-            for j in range(len(s) - 1):
-                if not (math.isfinite(d[j]) and math.isfinite(d[j + 1])) or d[j] * d[j + 1] > 0 or d[j] == d[j + 1]:
-                    continue
-                t = d[j] / (d[j] - d[j + 1])
-                rpm = s[j] + t * (s[j + 1] - s[j])
-                out.append(CriticalSpeed(tr.model, b, tr.labels[b][j], int(k), float(rpm), float(k * rpm / 60.0)))
-    return sorted(out, key=lambda c: (c.speed_rpm, c.frequency_hz))
+#: below this fraction of the frequency window, branch differences are judged against it, not against |f|
+#: (a backward wave passes through 0 Hz: a relative difference there means nothing)
+REL_FLOOR = 0.05
 
 
 @dataclass(frozen=True)
@@ -100,6 +59,27 @@ class Campbell:
     fmax: Optional[float] = None
     info: dict = field(default_factory=dict)
     end: tuple = field(default=(), repr=False)   #: each model's Modes at the last speed
+    instabilities: tuple = ()                    #: InstabilityZone of every model
+    exact: Optional[dict] = None                 #: system disk: exact critical speeds and curves
+
+    def critical_of(self, model: str) -> list:
+        """Critical speeds of one model."""
+        return [c for c in self.critical if c.model == model]
+
+    def critical_pairs(self) -> list:
+        """The two models' critical speeds paired by (order, n, s) with their difference (both models only)."""
+        if len(self.tracked) < 2:
+            return []
+        return pair_critical_speeds(self.critical_of(self.tracked[0].model), self.critical_of(self.tracked[1].model))
+
+    def exact_errors(self) -> list:
+        """Each model's critical speeds against the exact annulus (system disk), relative error."""
+        if not self.exact:
+            return []
+        ref = {(c["order"], c["n"], c["s"]): c["speed_rpm"] for c in self.exact["critical_speeds"]}
+        return [{"model": c.model, "n": c.n, "s": c.s, "order": c.order, "speed_rpm": c.speed_rpm,
+                 "exact_rpm": ref[(c.order, c.n, c.s)], "error_rel": c.speed_rpm / ref[(c.order, c.n, c.s)] - 1}
+                for c in self.critical if (c.order, c.n, c.s) in ref]
 
     def branch_pairs(self) -> list:
         """``(branch of model 0, branch of model 1)`` paired by MAC at the last speed (both models only).
@@ -117,14 +97,20 @@ class Campbell:
         return [(a_of[p.a_index], b_of[p.b_index]) for p in cmp.pairs if p.a_index in a_of and p.b_index in b_of]
 
     def branch_errors_pct(self) -> list:
-        """Per paired branch: largest relative frequency difference [%] over the second model's speeds."""
+        """Per paired branch: largest frequency difference [%] over the second model's speeds.
+
+        Signed frequencies are compared (a reflected backward wave stays on its branch) and the
+        difference is taken relative to ``max(|f|, REL_FLOOR * window)``: near 0 Hz a relative
+        difference has no meaning (it was reported as "inf %").
+        """
         if len(self.tracked) < 2:
             return []
         ta, tb = self.tracked
+        scale = REL_FLOOR * float(ta.settings.get("f_scale_hz", np.nanmax(np.abs(ta.freq))))
         out = []
         for a, b in self.branch_pairs():
-            fa = np.interp(tb.speeds, ta.speeds, ta.freq[a])
-            rel = np.abs(tb.freq[b] - fa) / fa
+            fa = np.interp(tb.speeds, ta.speeds, ta.signed_freq[a])
+            rel = np.abs(tb.signed_freq[b] - fa) / np.maximum(np.abs(fa), scale)
             out.append({"branches": [a, b], "label": ta.labels[a][0],
                         "max_error_pct": float(np.nanmax(rel) * 100) if np.any(np.isfinite(rel)) else None})
         return out
@@ -132,6 +118,9 @@ class Campbell:
     def to_dict(self) -> dict:
         return {"case": self.case_name, "system": self.system, "orders": list(self.orders), "fmax_hz": self.fmax,
                 "critical_speeds": [c.to_dict() for c in self.critical],
+                "critical_speed_pairs": self.critical_pairs(),
+                "instabilities": [z.to_dict() for z in self.instabilities],
+                "exact": self.exact, "exact_errors": self.exact_errors(),
                 "models": [t.to_dict() for t in self.tracked], "branch_agreement": self.branch_errors_pct(),
                 "info": self.info}
 
@@ -150,12 +139,17 @@ class Campbell:
         return buf.getvalue()
 
     def plot(self, path) -> Path:
-        """PNG: branches (first model solid, second dashed), excitation lines, events, critical speeds."""
+        """PNG: branches (first model solid, second dashed) beside decay rates; orders, events, critical
+        speeds, instability zones and (system disk) the exact curves."""
         other = self.tracked[1] if len(self.tracked) > 1 else None
+        crit = [(c.speed_rpm, c.frequency_hz, f"{c.model[0]} ({c.s},{c.n}) {c.order}X {c.speed_rpm:.0f}")
+                for c in self.critical]
+        zones = [(z.speed_from, z.speed_to, f"{z.model} {z.label} unstable") for z in self.instabilities]
+        exact = [(np.array(e["speeds_rpm"]), np.abs(np.array(e["frequency_hz"])), e["label"])
+                 for e in (self.exact or {}).get("curves", [])]
         return self.tracked[0].plot(path, other=other, fmax=self.fmax, orders=self.orders,
                                     title=f"Campbell diagram: {self.case_name}, system {self.system}",
-                                    critical=[(c.speed_rpm, c.frequency_hz, f"{c.order}X") for c in self.critical],
-                                    branch_labels=True)
+                                    critical=crit, branch_labels=True, zones=zones, exact=exact)
 
     def save(self, folder, stem: str = "campbell") -> list:
         """Write ``<stem>.csv``, ``<stem>.png`` and ``<stem>.json`` into ``folder`` (each atomically)."""
@@ -173,19 +167,72 @@ class Campbell:
             for v in tr.veerings:
                 lines.append(f"  veering {v.labels_before} near {v.speed_rpm:.0f} rpm: min gap {v.gap_hz:.2f} Hz at "
                              f"{v.freq_hz:.1f} Hz, exchange {v.exchange:.2f}, mixing {v.mixing:.2f}")
-        agreement = self.branch_errors_pct()
+        agreement = [e for e in self.branch_errors_pct() if e["max_error_pct"] is not None]
         if agreement:
-            worst = max((e for e in agreement if e["max_error_pct"] is not None), key=lambda e: e["max_error_pct"])
+            worst = max(agreement, key=lambda e: e["max_error_pct"])
             lines.append(f"{self.tracked[1].model} vs {self.tracked[0].model}: {len(agreement)} branches paired by MAC at "
                          f"{self.tracked[0].speeds[-1]:g} rpm; largest difference {worst['max_error_pct']:.3f} % "
                          f"({worst['label']})")
         if self.critical:
-            lines.append("critical speeds:")
-            lines += [f"  {c.model} {c.label} meets {c.order}X at {c.speed_rpm:.0f} rpm ({c.frequency_hz:.1f} Hz)"
-                      for c in self.critical]
+            lines.append("critical speeds (root-found):")
+            lines += [f"  {c.model} (s,n) = ({c.s},{c.n}) {c.label} meets {c.order}X at {c.speed_rpm:.2f} rpm"
+                      + (f" ({c.frequency_hz:.1f} Hz)" if c.order else "") for c in self.critical]
         else:
             lines.append("no critical speed in range (no backward wave reaches 0 Hz, no forward rocking whirl meets 1X)")
+        pairs = self.critical_pairs()
+        for p in pairs:
+            if p["speed_a"] is not None and p["speed_b"] is not None:
+                lines.append(f"  ({p['s']},{p['n']}) {p['order']}X: {self.tracked[1].model} - {self.tracked[0].model} = "
+                             f"{p['diff_rpm']:+.2f} rpm ({100 * p['diff_rel']:+.4f} %)")
+            else:
+                lines.append(f"  ({p['s']},{p['n']}) {p['order']}X: only in "
+                             f"{self.tracked[0].model if p['speed_a'] is not None else self.tracked[1].model}")
+        for e in self.exact_errors():
+            lines.append(f"  exact ({e['s']},{e['n']}) {e['exact_rpm']:.2f} rpm: {e['model']} {e['speed_rpm']:.2f} rpm "
+                         f"({e['error_rel']:+.2e})")
+        if self.instabilities:
+            lines.append("instability zones (Re lambda > 0):")
+            lines += [f"  {z.model} {z.label}: {z.speed_from:.0f}-{z.speed_to:.0f} rpm"
+                      f"{' (reaches the sweep end)' if z.partial else ''}, largest growth rate "
+                      f"{z.max_growth_per_s:.4g} 1/s at {z.at_rpm:.0f} rpm ({z.frequency_hz:.1f} Hz)"
+                      for z in self.instabilities]
+        else:
+            lines.append("no instability: every tracked eigenvalue has Re(lambda) <= 0")
         return "\n".join(lines)
+
+
+def exact_disk_reference(case: Case, speeds_rpm, modes_ns, orders=(0,)) -> dict:
+    """Exact spinning clamped-free annulus for system ``disk``: critical speeds in range and curves.
+
+    Parameters
+    ----------
+    case : Case
+    speeds_rpm : array_like
+        Sweep speeds; curves are drawn at up to 41 of them.
+    modes_ns : iterable of (n, s)
+        The (n, s) families tracked.
+
+    Returns
+    -------
+    dict
+        ``{"critical_speeds": [{"order": 0, "n", "s", "speed_rpm"}], "curves": [{"label", "speeds_rpm",
+        "frequency_hz"}]}`` (frequencies signed: a backward wave is negative past its critical speed).
+    """
+    from diskxval.exact import annulus_critical_speed, spinning_annulus_frequency
+    lo, hi = float(speeds_rpm[0]), float(speeds_rpm[-1])
+    crit, curves = [], []
+    grid = np.linspace(lo, hi, min(41, len(speeds_rpm)))
+    for n, s in sorted(set(modes_ns)):
+        if n >= 2 and 0 in orders:
+            c = annulus_critical_speed(case.disk, n, s, max_rpm=2 * hi + 1.0)
+            if c is not None and lo <= c <= hi:
+                crit.append({"order": 0, "n": n, "s": s, "speed_rpm": float(c)})
+        frames = ("forward", "backward") if n > 0 else ("forward",)
+        for fr in frames:
+            f = [spinning_annulus_frequency(case.disk, n, s, float(x), fr) for x in grid]
+            curves.append({"label": f"exact ({s},{n}) {fr if n else ''}".strip(), "speeds_rpm": grid.tolist(),
+                           "frequency_hz": [float(v) for v in f]})
+    return {"critical_speeds": crit, "curves": curves, "method": "Rayleigh-Ritz, checked by shooting (diskxval.exact)"}
 
 
 def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequence[int] | None = None,
@@ -217,7 +264,7 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
     names = ("reduced", "fem") if model == "both" else (model,)
     if model not in ("reduced", "fem", "both"):
         raise CaseError(f"model = {model!r}: expected reduced, fem or both")
-    tracked, ends, nmax = [], [], 0
+    tracked, ends, crit, zones, nmax = [], [], [], [], 0
     for name in names:
         m = build_model(case, system, name, progress)
         first = m.solve(float(speeds_rpm[0]))
@@ -238,9 +285,17 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
                 if rpm not in cache:
                     cache[rpm] = m.solve(rpm, **kw)
                 return cache[rpm]
-            tracked.append(track(speeds_rpm, solve, case, n_branches=nb))
-            ends.append(solve(float(tracked[-1].speeds[-1])))
+            tr = track(speeds_rpm, solve, case, n_branches=nb)
+            tracked.append(tr)
+            ends.append(solve(float(tr.speeds[-1])))
+        with progress.step(f"campbell {name} {system}: critical speeds and stability"):
+            crit += find_critical_speeds(tr, solve, m)
+            zones += find_instabilities(tr, solve)
     if orders is None:
         orders = tuple(range(1, nmax + 2))
-    crit = tuple(c for t in tracked for c in critical_speeds(t))
-    return Campbell(case.name, system, tuple(tracked), tuple(orders), crit, fmax, end=tuple(ends))
+    exact = None
+    if system == "disk":
+        fams = {parse_ns(t.labels[b][0]) for t in tracked for b in range(t.n_branches)}
+        exact = exact_disk_reference(case, speeds_rpm, [f for f in fams if f[0] is not None])
+    return Campbell(case.name, system, tuple(tracked), tuple(orders), tuple(crit), fmax, end=tuple(ends),
+                    instabilities=tuple(zones), exact=exact)
