@@ -111,26 +111,38 @@ class Report:
         return "\n".join(out)
 
     def html(self) -> str:
-        css = ("body{font-family:sans-serif;max-width:1200px;margin:2em auto;color:#222}"
-               "table{border-collapse:collapse;margin:1em 0;font-size:90%}td,th{border:1px solid #bbb;"
-               "padding:3px 7px;text-align:right}th{background:#eee}caption{text-align:left;font-style:italic}"
+        """The report as one HTML page: contents with in-page links, sections, tables, figures.
+
+        Laid out for a page of any width down to ~800 px: tables and figures never exceed the text
+        width (long cells wrap, images scale down), so nothing overflows sideways.
+        """
+        css = ("body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}"
+               "table{border-collapse:collapse;margin:1em 0;font-size:90%;max-width:100%}td,th{border:1px solid #bbb;"
+               "padding:3px 7px;text-align:right;overflow-wrap:anywhere}th{background:#eee}"
+               "caption{text-align:left;font-style:italic}"
                ".PASS{color:#070;font-weight:bold}.FAIL{color:#b00;font-weight:bold}"
-               "figure{display:inline-block;margin:0.5em;vertical-align:top}img{max-width:560px;border:1px solid #ddd}"
-               "figcaption{font-size:85%;max-width:560px}")
+               "figure{display:inline-block;margin:0.5em;vertical-align:top;max-width:calc(100% - 1em)}"
+               "img{max-width:min(560px,100%);height:auto;border:1px solid #ddd}"
+               "figcaption{font-size:85%;max-width:560px}nav li{margin:0.15em 0}")
         verdict = "PASS" if self.passed else "FAIL"
-        parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(self.title)}</title>"
+        ids = _anchors(["Checks"] + [s.title for s in self.sections] + (["Timings"] if self.timings else []))
+        toc = "".join(f"<li><a href='#{a}'>{html.escape(t)}</a></li>" for t, a in ids)
+        parts = [f"<!doctype html><html lang='en'><head><meta charset='utf-8'>"
+                 "<meta name='viewport' content='width=device-width, initial-scale=1'>"
+                 f"<title>{html.escape(self.title)}</title>"
                  f"<style>{css}</style></head><body><h1>{html.escape(self.title)}</h1>",
                  f"<p class='{verdict}'>Overall: {verdict} ({sum(c.passed for c in self.checks)}/"
                  f"{len(self.checks)} checks pass)</p>", _paras(self.intro),
-                 "<h2>Checks</h2>", self.summary_table().html().replace("<td>PASS</td>", "<td class='PASS'>PASS</td>")
-                 .replace("<td>FAIL</td>", "<td class='FAIL'>FAIL</td>")]
-        for s in self.sections:
-            parts.append(f"<h2>{html.escape(s.title)}</h2>{_paras(s.text)}")
+                 f"<nav><h2>Contents</h2><ul>{toc}</ul></nav>",
+                 f"<h2 id='{ids[0][1]}'>Checks</h2>", self.summary_table().html()
+                 .replace("<td>PASS</td>", "<td class='PASS'>PASS</td>").replace("<td>FAIL</td>", "<td class='FAIL'>FAIL</td>")]
+        for s, (_, a) in zip(self.sections, ids[1:]):
+            parts.append(f"<h2 id='{a}'>{html.escape(s.title)}</h2>{_paras(s.text)}")
             parts += [t.html() for t in s.tables]
             parts += [f"<figure><img src='{html.escape(p)}' alt='{html.escape(c)}'><figcaption>{html.escape(c)}"
                       "</figcaption></figure>" for p, c in s.figures]
         if self.timings:
-            parts.append("<h2>Timings</h2>" + Table(["step", "seconds"],
+            parts.append(f"<h2 id='{ids[-1][1]}'>Timings</h2>" + Table(["step", "seconds"],
                                                     [[k, f"{v:.2f}"] for k, v in self.timings.items()]).html())
         parts.append("</body></html>")
         return "\n".join(parts)
@@ -166,6 +178,20 @@ class Report:
                  "results.json": json.dumps(data, indent=2) + "\n",
                  "timings.json": json.dumps(jsonable(timings), indent=2) + "\n"}
         return [atomic_write_text(folder / name, text) for name, text in texts.items()]
+
+
+def _anchors(titles) -> list:
+    """``(title, id)`` with unique, URL-safe ids (``"Campbell diagram"`` -> ``"campbell-diagram"``)."""
+    import re
+    out, seen = [], set()
+    for t in titles:
+        base = re.sub(r"[^a-z0-9]+", "-", t.lower()).strip("-") or "section"
+        a, k = base, 2
+        while a in seen:
+            a, k = f"{base}-{k}", k + 1
+        seen.add(a)
+        out.append((t, a))
+    return out
 
 
 def _paras(text: str) -> str:
