@@ -4,8 +4,8 @@ Run ``python benchmarks/bench_sweep.py`` (several minutes on 2 cores) or ``--qui
 coarse FE).  Tables printed:
 
 1. throughput -- points/s of reduced-only and reduced+FE sweeps of the ``full`` system over baseplate
-   thickness, on 1 and 2 LocalCluster workers (steady state: the cluster is started and warmed up before
-   the clock starts), and the 2-worker speed-up;
+   thickness, on 1 and 2 LocalCluster workers (steady state: both clusters are started and warmed up before
+   the clock starts; their runs alternate, best of ``--repeats``), and the 2-worker speed-up;
 2. FE point cost -- build + solve of one FE point (``seconds_fem`` of its record) against one sparse
    factorisation (``fem.eigen.factorize``, SuperLU as the solver uses it) of its shifted stiffness
    ``K - SHIFT M``;
@@ -42,27 +42,36 @@ def _cluster(n: int):
     return cluster, Client(cluster)
 
 
-def throughput(case, n_red: int, n_fe: int) -> tuple:
-    """Table 1 rows and the memory table (peak RSS per worker)."""
-    rows, mem = [], []
-    for workers in (1, 2):
-        cluster, client = _cluster(workers)
-        try:
-            addr = cluster.scheduler_address
-            warm = SweepDefinition.from_specs([f"baseplate.h=0.5e-3:0.6e-3:{2 * workers}"], fe="all")
-            run_sweep(case, warm, "full", scheduler=addr, n_modes=12)  # imports and first builds on each worker
+def throughput(case, n_red: int, n_fe: int, repeats: int) -> tuple:
+    """Table 1 rows (best of ``repeats``, the 1- and 2-worker runs interleaved so that a shared
+    machine's changing load hits both alike) and the memory table (peak RSS per worker)."""
+    import numpy as np
+    clusters = {w: _cluster(w) for w in (1, 2)}
+    best, mem = {}, []
+    try:
+        for w, (cluster, _) in clusters.items():
+            warm = SweepDefinition.from_specs([f"baseplate.h=0.5e-3:0.6e-3:{2 * w}"], fe="all")
+            run_sweep(case, warm, "full", scheduler=cluster.scheduler_address, n_modes=12)  # imports, first builds
+        for rep in range(repeats):
             for label, count, fe in (("reduced only", n_red, "none"), ("reduced + FE", n_fe, "all")):
-                d = SweepDefinition.from_specs([f"baseplate.h=0.3e-3:2e-3:{count}"], fe=fe)
-                t0 = time.perf_counter()
-                res = run_sweep(case, d, "full", scheduler=addr, n_modes=12)
-                wall = time.perf_counter() - t0
-                failed = len(res.failed())
-                rows.append((label, workers, count, wall, count / wall, failed))
-            mem += [(workers, addr_w, v) for addr_w, v in sorted(client.run(_peak_rss_mb).items())]
-        finally:
+                # a fresh grid each repeat: no worker has built these models before
+                d = SweepDefinition.from_specs([f"baseplate.h=0.3e-3:{2e-3 + 1e-5 * rep!r}:{count}"], fe=fe)
+                for w, (cluster, _) in clusters.items():
+                    t0 = time.perf_counter()
+                    res = run_sweep(case, d, "full", scheduler=cluster.scheduler_address, n_modes=12)
+                    wall = time.perf_counter() - t0
+                    ds = res.dataset
+                    task = np.nanmedian(ds["seconds_reduced"].values + np.nan_to_num(ds["seconds_fem"].values))
+                    row = (label, w, count, wall, count / wall, float(task), len(res.failed()))
+                    if (label, w) not in best or row[4] > best[label, w][4]:
+                        best[label, w] = row
+        for w, (cluster, client) in clusters.items():
+            mem += [(w, addr, v) for addr, v in sorted(client.run(_peak_rss_mb).items())]
+    finally:
+        for cluster, client in clusters.values():
             client.close()
             cluster.close()
-    return rows, mem
+    return [best[k] for k in sorted(best, key=lambda k: (k[0] != "reduced only", k[1]))], mem
 
 
 def fe_cost(case) -> tuple:
@@ -97,17 +106,20 @@ def big_map(case, n: int, every: int) -> tuple:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small sweeps, coarse FE (Morley 3 mm)")
+    ap.add_argument("--repeats", type=int, default=2, help="interleaved repetitions of table 1 (best kept)")
+    ap.add_argument("--skip-map", action="store_true", help="leave out table 4 (the 20 x 20 map)")
     args = ap.parse_args(argv)
     case = load_case("paper", ["fem.element=morley", "fem.mesh_size=3e-3"] if args.quick else [])
     n_red, n_fe = (12, 4) if args.quick else (40, 8)
     print(f"case paper{' (quick: Morley 3 mm)' if args.quick else ''}, system full; cores {os.cpu_count()}, "
           f"load average {os.getloadavg()[0]:.1f} at start")
 
-    rows, mem = throughput(case, n_red, n_fe)
-    print("\nTable 1: throughput (steady state, warm workers)")
-    print(f"{'sweep':<14} {'workers':>7} {'points':>6} {'wall [s]':>9} {'points/s':>9} {'failed':>6}")
+    rows, mem = throughput(case, n_red, n_fe, repeats=args.repeats)
+    print(f"\nTable 1: throughput (steady state, warm workers, best of {args.repeats} interleaved runs; "
+          "task = median in-task seconds per point)")
+    print(f"{'sweep':<14} {'workers':>7} {'points':>6} {'wall [s]':>9} {'points/s':>9} {'task [s]':>8} {'failed':>6}")
     for r in rows:
-        print(f"{r[0]:<14} {r[1]:>7} {r[2]:>6} {r[3]:>9.1f} {r[4]:>9.3f} {r[5]:>6}")
+        print(f"{r[0]:<14} {r[1]:>7} {r[2]:>6} {r[3]:>9.1f} {r[4]:>9.3f} {r[5]:>8.2f} {r[6]:>6}")
     for label in ("reduced only", "reduced + FE"):
         one = next(r[4] for r in rows if r[0] == label and r[1] == 1)
         two = next(r[4] for r in rows if r[0] == label and r[1] == 2)
@@ -123,6 +135,8 @@ def main(argv=None) -> int:
     for workers, addr, v in mem:
         print(f"{workers:>7} {addr:<24} {v:>9.0f}")
 
+    if args.skip_map:
+        return 0
     n, every = (20, 4)
     wall, t_plot, npts, n_fe_pts, failed, res = big_map(case, n, every)
     print(f"\nTable 4: {n} x {n} reduced map, FE on the {n // every} x {n // every} sub-grid, 2 workers")

@@ -138,6 +138,7 @@ def test_grids_lists_logs_and_sampled_designs():
     (["rotor.kz=lhs:1:2", "rotor.kr=sobol:1:2"], {}, "one sampled design"),
     (["disk.h=1,2"], {"fe": "every:0"}, "every:K"),
     (["disk.h=1,2"], {"fe": "adaptive:1:2"}, "adaptive:K:N"),
+    (["disk.h=lhs:1:2"], {"fe": "adaptive:2:2"}, "adaptive FE needs grid"),
     (["joint.diagonal=0,0.5", "joint.xi=0.02,0.03"], {}, "joint.diagonal"),
 ])
 def test_bad_definitions_are_refused(specs, kw, text):

@@ -25,15 +25,23 @@ def register(sub, common) -> None:
     p = sub.add_parser("sweep", help="design sweep: reduced model everywhere, FE where asked, the trust map",
                        description="Sweep case fields (and speed) with both models, on a Dask LocalCluster or an "
                                    "existing cluster; write a resumable Zarr store, sweep.json and a trust map "
-                                   "(index.html + PNGs). See docs/sweeps.md.")
+                                   "(index.html + PNGs). See docs/sweeps.md.",
+                       epilog="examples:\n"
+                              "  diskxval sweep --param baseplate.h=log:0.3e-3:3e-3:9 --fe every:2\n"
+                              "  diskxval sweep --param disk.h=0.4e-3:1e-3:20 --param speed=0:8000:20 --fe every:4\n"
+                              "  diskxval sweep --param rotor.kz=log:1e6:1e8:9 --param rotor.ktheta=log:2:200:9 --fe adaptive:4:6\n"
+                              "  diskxval sweep --param rotor.kz=lhs:1e6:1e8 --param joint.l=lhs:2e-3:8e-3 --samples 32\n"
+                              "  diskxval sweep --embedded pivot --scheduler tcp://HEAD:8786 --json\n"
+                              "re-running the same command resumes: points already in sweep.zarr are not solved again")
     common(p)
     p.add_argument("--param", action="append", default=[], metavar="KEY=SPEC",
                    help="swept field and values: start:stop:count, log:start:stop:count, v1,v2,..., lhs:lo:hi or "
                         "sobol:lo:hi; KEY = section.key, speed [rpm] or joint.diagonal (repeatable)")
     p.add_argument("--embedded", default=None, choices=tuple(EMBEDDED),
                    help="one of the paper's design questions instead of --param")
-    p.add_argument("--fe", default=None, help="FE at all points, none, or every:K (every K-th value of each "
-                                              "dimension); default all")
+    p.add_argument("--fe", default=None, help="FE at all points, none, every:K (every K-th value of each "
+                                              "dimension) or adaptive:K:N (every:K, then N points where the "
+                                              "error changes fastest or crosses --tol); default all")
     p.add_argument("--samples", type=int, default=None, help="points of an lhs/sobol design (default 16)")
     p.add_argument("--seed", type=int, default=None, help="seed of the sampled design (default 0)")
     p.add_argument("--speed", type=float, default=None, help="speed of every point [rpm] when speed is not swept")

@@ -215,6 +215,9 @@ class SweepDefinition:
         if designs and not 2 <= self.samples <= 100000:
             raise CaseError(f"--samples = {self.samples}: expected 2 <= samples <= 100000")
         _fe_step(self.fe)
+        if designs and adaptive_spec(self.fe) is not None:  # neighbours are grid neighbours: no meaning in a sample
+            raise CaseError(f"--fe = {self.fe!r}: adaptive FE needs grid parameters; a sampled design takes "
+                            "all, none or every:K")
         if designs:
             from scipy.stats import qmc
             sampled = [p for p in self.params if p.design != "grid"]
