@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 import weakref
 from functools import lru_cache
 from dataclasses import dataclass, field
@@ -54,24 +55,40 @@ class Observer(Protocol):
 
 @dataclass(frozen=True)
 class ModeLabel:
-    """What a person reads in the paper's Table 4 rows."""
+    """What a person reads in the paper's Table 4 rows.
+
+    ``text`` is unique within one system and speed: a degenerate pair (both members within
+    ``case.compare.cluster_tol``) shares its family's text, a *different* mode with the same text
+    gets ``#2``, ``#3``, ... in frequency order (``index``).  Where no part carries at least
+    :data:`MIX_DOMINANT` of the kinetic energy the two largest are shown, e.g. ``rocking+disk``.
+    Rigid-body modes of an unsupported (FFFF) plate read ``rigid-body``.
+    """
     n: int            #: nodal diameters of the disk's response
     s: int            #: nodal circles of the disk's response
     whirl: str        #: "forward", "backward" or "standing"
     part: str         #: dominant part by kinetic energy: disk, rocking, axial, baseplate
     plate_mn: Optional[tuple] = None  #: baseplate half-wave counts (m, n) along (x, y)
+    mix: Optional[str] = None         #: "rocking+disk" where no part dominates
+    index: int = 1                    #: 2, 3, ... for a repeated text at a distinct frequency
+    rigid: bool = False               #: a rigid-body mode (0 Hz) of an unsupported structure
 
     @property
     def text(self) -> str:
-        if self.part == "baseplate" and self.plate_mn is not None:
-            return f"({self.plate_mn[0]},{self.plate_mn[1]}) baseplate"
-        if self.n == 0:
-            return f"({self.s},{self.n}) {self.part}"
-        return f"({self.s},{self.n}) {self.part} {self.whirl}"
+        who = self.mix or self.part
+        if self.rigid:
+            t = "rigid-body"
+        elif self.part == "baseplate" and self.plate_mn is not None:
+            t = f"({self.plate_mn[0]},{self.plate_mn[1]}) {who}"
+        elif self.n == 0:
+            t = f"({self.s},{self.n}) {who}"
+        else:
+            t = f"({self.s},{self.n}) {who} {self.whirl}"
+        return t if self.index == 1 else f"{t} #{self.index}"
 
     def to_dict(self) -> dict:
         return {"n": self.n, "s": self.s, "whirl": self.whirl, "part": self.part,
-                "plate_mn": list(self.plate_mn) if self.plate_mn else None, "label": self.text}
+                "plate_mn": list(self.plate_mn) if self.plate_mn else None, "mix": self.mix, "index": self.index,
+                "rigid": self.rigid, "label": self.text}
 
 
 #: relative tolerance on the part's edges (mesh nodes computed by hypot sit within round-off of them)
@@ -472,14 +489,22 @@ def make_modes_many(model: str, system: str, case: Case, speeds_rpm, eigenvalues
         energies.append(kin[order] / np.where(total > 0, total, 1.0))
     lam, vec, energy = np.concatenate(lams), np.hstack(vecs), np.vstack(energies)
 
-    c, proj, blocks = _observe_for_labels(_label_matrices(observer, system, case), vec)
+    maps = _label_matrices(observer, system, case)
+    c, proj, blocks = _observe_for_labels(maps, vec)
     vec /= _phases(blocks)
-    labels = _labels(c, proj, energy, lam)  # labels are invariant to each column's phase
+    spin = blocks[-1] if maps.spindle is not None else None
+    floating = system in ("base", "full") and set(case.baseplate.edges) == {"F"}
+    # labels are invariant to each column's phase
+    labels = _labels(c, proj, energy, lam, spin=spin, floating=floating)
+    if floating and any(l.rigid for l in labels):
+        warnings.warn(f"baseplate.edges = {case.baseplate.edges!r}: the plate is unsupported; its rigid-body modes "
+                      "(0 Hz) are labelled 'rigid-body'", UnsupportedPlateWarning, stacklevel=3)
     out, start = [], 0
     infos = infos if infos is not None else [None] * len(lams)
     for speed, l, info in zip(speeds_rpm, lams, infos):
         sl = slice(start, start + len(l))
-        out.append(Modes(model, system, float(speed), lam[sl], vec[:, sl], observer, energy[sl], labels[sl], case,
+        labs = unique_labels(labels[sl], l.imag / (2 * math.pi), case.compare.cluster_tol)
+        out.append(Modes(model, system, float(speed), lam[sl], vec[:, sl], observer, energy[sl], labs, case,
                          frame, dict(info or {})))
         start += len(l)
     return out
@@ -506,13 +531,34 @@ def disk_harmonics(W: np.ndarray) -> np.ndarray:
     return np.fft.fft(W, axis=1) / W.shape[1]
 
 
-def _labels(c, proj, energy, lam) -> tuple:
-    """Labels of all modes at once from disk harmonics ``c`` and plate projections (vectorised over modes)."""
+#: a part "dominates" a mode with at least this kinetic-energy share; else the label shows the two largest
+MIX_DOMINANT = 0.6
+MIX_SECOND = 0.2
+#: |rho| (forward minus backward travelling amplitude, normalised) above which a mode whirls: an elliptical
+#: whirl on an asymmetric support is still forward or backward (its sense), only a real shape is standing
+WHIRL_MIN = 0.05
+RIGID_HZ = 1e-2   #: below this |f| a mode of an unsupported structure is a rigid-body mode
+
+
+class UnsupportedPlateWarning(UserWarning):
+    """The baseplate has no support (FFFF): rigid-body modes at 0 Hz."""
+
+
+def _labels(c, proj, energy, lam, spin=None, floating: bool = False) -> tuple:
+    """Labels of all modes at once from disk harmonics ``c``, plate projections and spindle motion.
+
+    Whirl of a mode dominated by the rocking part is read from the spindle (tilt and radial
+    translation: forward when ``q_x + i q_y`` outweighs ``q_x - i q_y``), whose motion *is* the
+    whirl, and it is a one-diameter motion (n = 1); other modes read it from the disk field.
+    """
     m = len(lam)
-    parts = np.argmax(energy, axis=1) if m else np.zeros(0, int)
+    order = np.argsort(-energy, axis=1) if m else np.zeros((0, 4), int)
+    parts = order[:, 0] if m else np.zeros(0, int)
     n = np.zeros(m, int)
     s = np.zeros(m, int)
     whirl = np.array(["standing"] * m, dtype=object)
+    rocking = parts == PARTS.index("rocking")
+    spins = np.abs(lam.imag) > 0
     if c is not None and m:
         kmax = LABEL_NT // 2 - 1
         r = np.arange(1.0, LABEL_NR + 1)                      # area weight ~ r
@@ -520,32 +566,91 @@ def _labels(c, proj, energy, lam) -> tuple:
         power = p[:kmax].copy()
         power[1:] += p[:-kmax:-1]                              # harmonics -1 .. -(kmax-1)
         n = np.argmax(power, axis=0)
+        if spin is not None:
+            n = np.where(rocking, 1, n)                        # rigid tilt / radial translation: one diameter
         cols = np.arange(m)
         fwd = c[:, (-n) % LABEL_NT, cols]                      # e^{i(wt - n theta)}: forward wave
         bwd = c[:, n, cols]
         af, ab = np.linalg.norm(fwd, axis=0), np.linalg.norm(bwd, axis=0)
         rho = np.where(af + ab > 0, (af - ab) / np.where(af + ab > 0, af + ab, 1), 0.0)
-        moving = (n > 0) & (np.abs(lam.imag) > 0) & (np.abs(rho) > 0.3)
+        if spin is not None:
+            q = np.asarray(spin)
+            sf = np.sqrt(np.abs(q[1] + 1j * q[2]) ** 2 + np.abs(q[3] + 1j * q[4]) ** 2)
+            sb = np.sqrt(np.abs(q[1] - 1j * q[2]) ** 2 + np.abs(q[3] - 1j * q[4]) ** 2)
+            rho_s = np.where(sf + sb > 0, (sf - sb) / np.where(sf + sb > 0, sf + sb, 1), 0.0)
+            rho = np.where(rocking, rho_s, rho)
+        moving = (n > 0) & spins & (np.abs(rho) > WHIRL_MIN)
         whirl[moving & (rho > 0)] = "forward"
         whirl[moving & (rho < 0)] = "backward"
         prof = np.where((n == 0) | (af >= ab), fwd, bwd)       # n = 0: fwd is c_0
         s = _sign_changes(prof)
         live = power.max(axis=0) > 0
-        n, s = np.where(live, n, 0), np.where(live, s, 0)
+        n, s = np.where(live | rocking, n, 0), np.where(live, s, 0)
+    elif spin is not None and m:                               # no disk observed: rocking is still n = 1
+        n = np.where(rocking, 1, 0)
     plate_mn = [None] * m
     if proj is not None and m:
         best = np.argmax(proj, axis=1)  # first maximum in (m, n) order
         live = proj.max(axis=1) > 0
         plate_mn = [(int(b // PLATE_WAVES) + 1, int(b % PLATE_WAVES) + 1) if live[j] else None
                     for j, b in enumerate(best)]
-    return tuple(_mode_label(int(n[j]), int(s[j]), str(whirl[j]), PARTS[int(parts[j])], plate_mn[j])
-                 for j in range(m))
+    share = np.take_along_axis(energy, order, axis=1) if m else np.zeros((0, 4))
+    mix = [f"{PARTS[order[j, 0]]}+{PARTS[order[j, 1]]}"
+           if share[j, 0] < MIX_DOMINANT and share[j, 1] >= MIX_SECOND else None for j in range(m)]
+    rigid = floating & (np.abs(lam) < 2 * math.pi * RIGID_HZ) if m else np.zeros(0, bool)
+    return tuple(_mode_label(int(n[j]), int(s[j]), str(whirl[j]), PARTS[int(parts[j])], plate_mn[j], mix[j], 1,
+                             bool(rigid[j])) for j in range(m))
 
 
 @lru_cache(maxsize=4096)
-def _mode_label(n, s, whirl, part, plate_mn) -> ModeLabel:
+def _mode_label(n, s, whirl, part, plate_mn, mix=None, index=1, rigid=False) -> ModeLabel:
     """Shared immutable labels: a sweep repeats a few dozen distinct ones thousands of times."""
-    return ModeLabel(n=n, s=s, whirl=whirl, part=part, plate_mn=plate_mn)
+    return ModeLabel(n=n, s=s, whirl=whirl, part=part, plate_mn=plate_mn, mix=mix, index=index, rigid=rigid)
+
+
+def unique_labels(labels, freq_hz, cluster_tol: float) -> tuple:
+    """Make label texts unique within one speed: a repeated text at a distinct frequency gets ``#2``, ``#3``.
+
+    Members of one degenerate group (neighbours in frequency closer than ``cluster_tol``, a cos/sin
+    pair or an FE pair split by the mesh) are one family and share its text.
+
+    Parameters
+    ----------
+    labels : sequence of ModeLabel
+        One speed's labels, modes sorted by frequency.
+    freq_hz : array_like
+        Their frequencies.
+    cluster_tol : float
+        Relative gap of a degenerate group.
+
+    Returns
+    -------
+    tuple of ModeLabel
+
+    Example
+    -------
+    >>> lab = ModeLabel(1, 0, "standing", "rocking")
+    >>> [l.text for l in unique_labels([lab, lab, lab], [400.0, 400.1, 5600.0], 0.02)]
+    ['(0,1) rocking standing', '(0,1) rocking standing', '(0,1) rocking standing #2']
+    """
+    f = np.abs(np.asarray(freq_hz, float))
+    out = list(labels)
+    groups: dict = {}
+    for j, lab in enumerate(labels):
+        groups.setdefault(lab.text, []).append(j)
+    for text, idx in groups.items():
+        if len(idx) < 2:
+            continue
+        k, prev = 1, idx[0]
+        for j in idx[1:]:
+            gap = abs(f[j] - f[prev]) / max(f[j], f[prev], 1e-9)
+            if gap >= cluster_tol and not (labels[j].rigid and labels[prev].rigid):
+                k += 1
+            prev = j
+            if k > 1:
+                l = labels[j]
+                out[j] = _mode_label(l.n, l.s, l.whirl, l.part, l.plate_mn, l.mix, k, l.rigid)
+    return tuple(out)
 
 
 def _sign_changes(prof: np.ndarray) -> np.ndarray:

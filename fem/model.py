@@ -31,6 +31,7 @@ from .estimate import check_size
 from diskxval.threads import single_threaded_blas
 
 FRAMES = ("space", "rotating")
+RIGID_W2 = 1e-10  #: omega^2 below this fraction of the largest computed is a rigid-body 0 (FE round-off ~1e-13)
 
 
 class FEModel:
@@ -156,6 +157,8 @@ class FEModel:
         """Roots (sorted by Im), vectors and the conservative solution the spectrum count checks."""
         if G.nnz == 0 and C.nnz == 0:
             w2, V = eigen.solve_symmetric(K, M, n_req)
+            # rigid-body modes of an unsupported structure: round-off of an exact 0 (as the reduced model gives)
+            w2 = np.where(np.abs(w2) <= RIGID_W2 * np.abs(w2).max(), 0.0, w2)
             lam = 1j * np.sqrt(np.clip(w2, 0, None)) + 0j
             lam = np.where(w2 < 0, np.sqrt(np.abs(w2)) + 0j, lam)  # negative: unstable, real lambda
             return lam, V, ("symmetric", w2, None)
