@@ -75,7 +75,7 @@ def settings_text(case, model: str = "both") -> str:
     """The model settings a table or figure used, in one phrase."""
     r, f = case.reduced, case.fem
     red = (f"reduced: n = 0..{r.diameters}, {r.radial} radial function{'s' if r.radial != 1 else ''} per n, "
-           f"{r.plate_modes} plate modes")
+           f"{r.plate_modes} plate modes ({r.plate_basis} basis)")
     fe = f"FE: {f.element}, mesh {_mm(f.mesh_size)}, {f.n_modes} modes"
     parts = {"reduced": [red], "fem": [fe], "both": [red, fe]}[model]
     return "; ".join(parts) + f"; edges {case.baseplate.edges}, {foot_text(case)}"
@@ -379,9 +379,13 @@ def step_convergence(case, progress, folder, state):
     plates = sorted({p for p in (4, 8, 16, 32) if p < r.plate_modes} | {r.plate_modes})
     h0 = case.fem.mesh_size
     elements = [case.fem.element] + [e for e in ("morley", "argyris") if e != case.fem.element][:1]
+    other = "beam" if r.plate_basis == "legendre" else "legendre"   # issue 14: both plate bases' curves
+    others = (16, 32, 64, 128) if other == "beam" else plates
     plan = [("disk", "reduced", f"reduced.radial {radial}", [[f"reduced.radial={s}"] for s in radial], 7, exact),
-            ("full", "reduced", f"reduced.plate_modes {plates}", [[f"reduced.plate_modes={p}"] for p in plates], 8,
-             None)]
+            ("full", "reduced", f"reduced.plate_modes {plates} ({r.plate_basis} basis)",
+             [[f"reduced.plate_modes={p}"] for p in plates], 8, None),
+            ("full", "reduced", f"reduced.plate_modes {list(others)} ({other} basis, for comparison)",
+             [[f"reduced.plate_basis={other}", f"reduced.plate_modes={p}"] for p in others], 8, None)]
     plan += [("disk", "fem", f"fem.mesh_size h0 x (2, 1.41, 1), {e}",
               [[f"fem.element={e}", f"fem.mesh_size={h0 * f!r}"] for f in (2.0, 1.41, 1.0)], 7, exact)
              for e in elements]
@@ -401,11 +405,12 @@ def step_convergence(case, progress, folder, state):
                                   _fmt(m.error_estimate, ".2e"), _fmt(m.exact, ".3f")] for m in s.modes],
                                 caption=f"{s.model} {s.system} over {s.parameter}: DOFs {list(s.dofs)}"))
     sec.text = (f"The last rung of each ladder is the case's own setting (reduced: {r.radial} radial functions, "
-                f"{r.plate_modes} plate modes; FE: {_mm(h0)}), the one the at-rest tables use. The reduced radial "
+                f"{r.plate_modes} plate modes of the {r.plate_basis} basis, the one validated here, with the {other} "
+                f"basis's ladder for comparison; FE: {_mm(h0)}), the one the at-rest tables use. The reduced radial "
                 "basis is compared with the exact annulus; the plate-mode ladder has no exact value (its table gives "
                 f"the extrapolated frequencies). FE ladders: {', '.join(elements)} at h0 x (2, 1.41, 1), h0 = "
                 f"{_mm(h0)}; the element validated in this report is {case.fem.element}.")
-    for s, e in zip(studies_[2:], elements):
+    for s, e in zip([s for s in studies_ if s.model == "fem"], elements):
         errs = [m.error_to_exact for m in s.modes if m.exact]
         if e == "morley":  # nonconforming: eigenvalues converge at order 2 in h (a theorem for this element)
             orders = [m.order for m in s.modes if math.isfinite(m.order)]
