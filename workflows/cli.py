@@ -19,22 +19,42 @@ import sys
 import threading
 from pathlib import Path
 
-from diskxval.case import SYSTEMS, CaseError, embedded_cases, load_case, parse_speed_range
-from diskxval.errors import NumericalError
-from diskxval.io import atomic_write_text, check_out_dir, check_out_file, remove_stale, split_timings
-from diskxval.progress import Progress
 
-EXIT_CODES = ("exit codes: 0 success (all checks pass), 1 a check failed, 2 bad input (one line naming the field,\n"
-              "  its value and the allowed range; nothing written), 3 numerical failure (one line), 130 interrupted\n"
-              "  (Ctrl-C; 143 on SIGTERM), temporaries removed")
+class _Interrupted(KeyboardInterrupt):
+    """Ctrl-C.  A subclass, because Python kills itself with SIGINT at exit (exit status -2, not 130) once
+    a bare KeyboardInterrupt has escaped an embedded ``exec`` -- which a Ctrl-C during an import can do."""
 
 
 class _Terminated(BaseException):
     """SIGTERM, raised like Ctrl-C so that every ``finally`` (temporaries, staging folders) runs."""
 
 
+def _on_sigint(signum, frame):
+    raise _Interrupted
+
+
 def _on_sigterm(signum, frame):
     raise _Terminated
+
+
+if __name__ == "__main__":  # python -m workflows.cli: a Ctrl-C during the imports below is handled too
+    signal.signal(signal.SIGINT, _on_sigint)
+    signal.signal(signal.SIGTERM, _on_sigterm)
+try:
+    from diskxval.case import SYSTEMS, CaseError, embedded_cases, load_case, parse_speed_range
+    from diskxval.errors import NumericalError
+    from diskxval.io import atomic_write_text, check_out_dir, check_out_file, remove_stale, split_timings
+    from diskxval.progress import Progress
+except (KeyboardInterrupt, _Terminated) as _exc:  # pragma: no cover - timing dependent
+    if __name__ != "__main__":
+        raise
+    print(f"diskxval: {'terminated' if isinstance(_exc, _Terminated) else 'interrupted'}", file=sys.stderr)
+    raise SystemExit(143 if isinstance(_exc, _Terminated) else 130) from None
+
+EXIT_CODES = ("exit codes: 0 success (all checks pass), 1 a check failed, 2 bad input (one line naming the field,\n"
+              "  its value and the allowed range; nothing written), 3 numerical failure (one line), 130 interrupted\n"
+              "  (Ctrl-C; 143 on SIGTERM), temporaries removed")
+
 
 
 #: modules with ``register(subparsers, common)`` adding one command each (keeps this file small)
@@ -342,9 +362,12 @@ def build_parser() -> argparse.ArgumentParser:
                               "  the committed example is regenerated on purpose only: --out reports/examples/paper")
     _case_options(p)
     p.add_argument("--out", default=None, help="output folder (default: reports/<case>/validate)")
-    p.add_argument("--jobs", type=POSITIVE_INT, default=1, help="worker processes (1 or 2)")
+    p.add_argument("--jobs", type=POSITIVE_INT, default=1,
+                   help="1, or 2: the campbell, thickness, pivot and convergence steps run in a second process "
+                   "beside at_rest, images and paper (whole steps in parallel; each step stays serial)")
     p.add_argument("--steps", default=None, help="comma-separated subset of: at_rest, paper, campbell, "
-                   "thickness, pivot, convergence, images (default: all)")
+                   "thickness, pivot, convergence, images (default: every step that applies to the case; "
+                   "paper only for a case whose reference has Ritz rows)")
     p.set_defaults(func=cmd_validate)
     for name in COMMAND_MODULES:  # commands that live in their own module register themselves
         importlib.import_module(name).register(sub, _common)
@@ -359,8 +382,8 @@ def _parser() -> argparse.ArgumentParser:  # built once per process (main may be
 def main(argv=None) -> int:
     """Run one command; returns the exit code of :data:`EXIT_CODES`."""
     previous = None
-    if threading.current_thread() is threading.main_thread():
-        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    if threading.current_thread() is threading.main_thread():  # handlers only where Python allows them
+        previous = (signal.signal(signal.SIGINT, _on_sigint), signal.signal(signal.SIGTERM, _on_sigterm))
     try:
         args = _parser().parse_args(argv)
         return args.func(args)
@@ -390,7 +413,8 @@ def main(argv=None) -> int:
         return 2
     finally:
         if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+            signal.signal(signal.SIGINT, previous[0])
+            signal.signal(signal.SIGTERM, previous[1])
 
 
 if __name__ == "__main__":  # pragma: no cover
