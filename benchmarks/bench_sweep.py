@@ -7,8 +7,8 @@ coarse FE).  Tables printed:
    thickness, on 1 and 2 LocalCluster workers (steady state: both clusters are started and warmed up before
    the clock starts; their runs alternate, best of ``--repeats``), and the 2-worker speed-up;
 2. FE point cost -- build + solve of one FE point (``seconds_fem`` of its record) against one sparse
-   factorisation (``fem.eigen.factorize``, SuperLU as the solver uses it) of its shifted stiffness
-   ``K - SHIFT M``;
+   factorisation (``fem.eigen.factorize``, SuperLU, as ``solve_symmetric`` does it: DOFs scaled by
+   ``1/sqrt(diag K)``, one BLAS thread) of its shifted stiffness ``K - SHIFT M``;
 3. memory -- peak resident memory of each worker after the sweeps;
 4. the 20 x 20 reduced map (baseplate.h x joint.diagonal) with FE on the 5 x 5 sub-grid (``--fe every:4``),
    2 workers, wall time including the cluster start.
@@ -77,15 +77,19 @@ def throughput(case, n_red: int, n_fe: int, repeats: int) -> tuple:
 def fe_cost(case) -> tuple:
     """(seconds of one FE point, seconds of one factorisation, DOFs)."""
     import fem
+    from diskxval.threads import single_threaded_blas
     from fem import eigen
     from workflows.sweep.point import solve_point
+    solve_point(case.with_overrides(["baseplate.h=0.5e-3"]), "full", 0.0, True, 12)  # imports, first calls
     rec = solve_point(case, "full", 0.0, True, 12)
     model = fem.build(case, "full")
     M, _, _, K = model.matrices(0.0)
-    A = (K - eigen.SHIFT * M).tocsc()
-    t0 = time.perf_counter()
-    eigen.factorize(A)
-    t_fac = time.perf_counter() - t0
+    S = eigen._scaling(K)  # as solve_symmetric factorises it: DOFs scaled by 1/sqrt(diag K) first
+    A = ((S @ K @ S) - eigen.SHIFT * (S @ M @ S)).tocsc()
+    with single_threaded_blas():
+        t0 = time.perf_counter()
+        eigen.factorize(A, symmetric=True)
+        t_fac = time.perf_counter() - t0
     return rec["seconds_fem"], t_fac, model.ndof
 
 
