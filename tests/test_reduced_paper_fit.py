@@ -1,11 +1,13 @@
-"""paper-fit reproduces the paper's Analytical column (Tables 3(a) and 4) within 1 %."""
+"""paper-fit reproduces the paper's Analytical column (Tables 3(a) and 4) within 0.6 % (measured 0.41 %)."""
 import numpy as np
 import pytest
 
 import reduced
 from diskxval import load_case
 
-TOL = 0.01  # the brief's 1 %: the paper prints 3 digits and its own model details are unknown
+# measured worst 0.41 % (the (0,1) pair, 426.8 vs 425 Hz), all others <= 0.21 %; the paper prints 3
+# digits and its own model details are unknown, so 0.6 % (the brief's 1 % would hide a 0.5 % slip)
+TOL = 0.006
 
 
 @pytest.fixture(scope="module")

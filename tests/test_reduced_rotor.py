@@ -108,15 +108,16 @@ def test_forward_whirl_rises_backward_falls():
 
 def test_rigid_rocking_without_disk_flexibility():
     # a very stiff disk (E x 1e5) leaves the rigid rotor: rocking at sqrt(k_theta / I_t,total)/2pi
-    # (eq. 1) and axial at sqrt(k_z / m_total)/2pi; residual disk flexibility ~1e-4 -> rel 1e-3
+    # (eq. 1) and axial at sqrt(k_z / m_total)/2pi; the residual disk flexibility leaves -2e-5 and -8e-5
+    # (measured), so 3e-4: a 1 % error in k_theta, k_z, I_t or the mass (5e-3 in frequency) fails
     from diskxval import exact
     case = load_case("paper", ["disk.E=2.5e14", "reduced.radial=2", "reduced.diameters=1"])
     f = _f(reduced.build(case, "rotor"))
     r = case.rotor
     rock = exact.rigid_rocking_frequency(r.k_theta, r.It)
     axial = math.sqrt(r.kz / r.mass) / (2 * math.pi)
-    assert f[np.argmin(abs(f - rock))] == pytest.approx(rock, rel=1e-3)
-    assert f[np.argmin(abs(f - axial))] == pytest.approx(axial, rel=1e-3)
+    assert f[np.argmin(abs(f - rock))] == pytest.approx(rock, rel=3e-4)
+    assert f[np.argmin(abs(f - axial))] == pytest.approx(axial, rel=3e-4)
 
 
 def test_paper_settings_are_converged():

@@ -70,14 +70,14 @@ def test_solve_returns_normalised_modes():
 
 def test_damped_state_space_path():
     # with dampers the general first-order solve is used; damping ratios positive, and the
-    # frequencies move by O(zeta^2) only (zeta ~ 1e-3 here, so 1e-4 relative is generous)
+    # frequencies move by O(zeta^2) only (zeta <= 3e-3 here: measured 4.4e-6, so 2e-5)
     case = load_case("paper-fit", ["rotor.cz=0.5", "rotor.ctheta=1e-5"])
     model = reduced.build(case, "full")
     lam, V = model.eigen(3000.0)
     und = np.sort(reduced.build(load_case("paper-fit"), "full").eigen(3000.0)[0].imag)
     assert len(lam) == model.ndof and np.all(lam.real <= 1e-9 * np.abs(lam))
     assert np.any(lam.real < 0)
-    np.testing.assert_allclose(np.sort(lam.imag), und, rtol=1e-4)
+    np.testing.assert_allclose(np.sort(lam.imag), und, rtol=2e-5)
 
 
 def test_ssss_plate_equals_closed_form():
@@ -92,13 +92,13 @@ def test_ssss_plate_equals_closed_form():
 
 def test_cccc_plate_converges_from_above():
     # Ritz bounds: adding plate functions can only lower each frequency (1e-12 round-off margin);
-    # 2 modes (Warburton-like products) vs 100 differ by < 0.5 % for the (1,1) mode.
+    # 2 modes (Warburton-like products) vs 100 differ by 0.12 % (measured) for the (1,1) mode, so 2.5e-3.
     case = load_case("paper")
     f = {}
     for P in (2, 20, 100):
         f[P] = np.sort(reduced.build(case.with_overrides([f"reduced.plate_modes={P}"]), "base").eigen(0.0)[0].imag)
     assert np.all(f[20][:2] <= f[2] * (1 + 1e-12)) and np.all(f[100][:20] <= f[20] * (1 + 1e-12))
-    assert f[2][0] == pytest.approx(f[100][0], rel=5e-3)
+    assert f[2][0] == pytest.approx(f[100][0], rel=2.5e-3)
 
 
 def test_free_edges_give_rigid_plate_modes():
