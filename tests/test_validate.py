@@ -99,6 +99,6 @@ def test_at_rest_and_reading_values(report_dir):
     # the convention: the coarse reduced disk over-predicts, so its signed worst error is positive
     assert "signed worst +0.336 %" in checks["disk: reduced vs FE frequency"].description
     data = json.loads((out / "results.json").read_text())["results"]
-    rules = {(f["rule"], f["system"], f.get("label")) for f in data["findings"]}
-    assert ("ritz_bound", "disk", "(0,1)") in rules                   # 425 < exact 427.84 by 0.66 %
+    rules = {(f["rule"], f.get("system"), f.get("label")) for f in data["findings"]}
+    assert ("ritz_bound", "disk", "(0,3)") in rules                   # 993 < exact 1008.42 by 1.53 %
     assert {f["rule"] for f in data["findings"]} >= {"agreement", "ritz_bound", "reading"}

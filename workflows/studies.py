@@ -205,21 +205,37 @@ def thickness_plan(case: Case, n_reduced: int = 11, n_fem: int = 5) -> dict:
 
 
 def _rigid_match(rotor, thick, n_modes: int) -> list:
-    """Each of the rotor's lowest modes with the thick-plate mode of the same ``n`` nearest in frequency."""
-    used, out = set(), []
-    for i in range(min(n_modes, len(rotor))):
-        lab = rotor.labels[i]
-        f0 = float(rotor.frequency_hz[i])
-        # same nodal diameters; not s: the members of a near-degenerate pair may carry different s labels
-        cand = [j for j, lj in enumerate(thick.labels) if lj.n == lab.n and j not in used]
-        j = min(cand, key=lambda j: abs(thick.frequency_hz[j] - f0), default=None)
-        if j is not None and abs(thick.frequency_hz[j] - f0) > 0.25 * f0:
-            j = None  # beyond the pairing gate of the tables: no counterpart
-        if j is not None:
-            used.add(j)
-        fj = None if j is None else float(thick.frequency_hz[j])
-        out.append({"label": lab.text, "rotor_hz": f0, "full_hz": fj,
-                    "error_pct": None if fj is None else 100 * (fj - f0) / f0})
+    """Each of the rotor's lowest modes with the thick-plate mode whose disk and spindle motion it is.
+
+    Shapes, not labels (the labels of a near-degenerate pair are not stable): both systems are observed
+    on the disk (polar grid) and the spindle (tilts scaled by the outer radius); a rotor mode's
+    similarity to a thick-plate mode is the share of its observed shape inside the span of that mode's
+    repeated-frequency cluster; one-to-one by least ``1 - share``, only within 25 % in frequency and a
+    share >= 0.6 (the pairing floor of the tables).
+    """
+    from compare.mac import assign, find_clusters, normalise_columns
+    d = rotor.case.disk
+    R, T = np.meshgrid(np.linspace(d.a, d.b, 6)[1:], np.linspace(0, 2 * np.pi, 32, endpoint=False))
+    scale = np.array([1.0, 1.0, 1.0, d.b, d.b])[:, None]
+
+    def obs(m):
+        return normalise_columns(np.vstack([m.disk_w(R, T), scale * m.spindle_q()]))
+    k = min(n_modes, len(rotor))
+    f0 = rotor.frequency_hz[:k]
+    keep = np.flatnonzero(thick.frequency_hz <= 1.25 * float(f0.max()))
+    fa, A, B = thick.frequency_hz[keep], obs(rotor)[:, :k], obs(thick)[:, keep]
+    share = np.zeros((k, len(keep)))
+    for c in find_clusters(fa, 1e-3):
+        Q, _ = np.linalg.qr(B[:, c])
+        share[:, c] = (np.linalg.norm(Q.conj().T @ A, axis=0) ** 2)[:, None]
+    gap = np.abs(fa[None, :] - f0[:, None]) / f0[:, None]
+    match = dict(assign(1 - share + 0.1 * gap, 0.5, (share < 0.6) | (gap > 0.25)))
+    out = []
+    for i in range(k):
+        j = match.get(i)
+        fj = None if j is None else float(fa[j])
+        out.append({"label": rotor.labels[i].text, "rotor_hz": float(f0[i]), "full_hz": fj,
+                    "error_pct": None if fj is None else float(100 * (fj - f0[i]) / f0[i])})
     return out
 
 
@@ -239,7 +255,7 @@ def thickness_sweep(case: Case, thicknesses, fem_thicknesses=(), n_modes: int = 
         ``reduced`` and ``fem``, each with ``thickness_m`` (solved, increasing), ``branches`` (``label``
         at the case's thickness, ``hz`` per thickness, None once lost or unpaired), ``rotor_hz``,
         ``rotor_labels`` (lowest ``n_modes`` on a rigid base), ``rigid`` (per rigid-base mode the
-        thickest plate's mode of the same ``n`` nearest in frequency, ``error_pct`` =
+        thickest plate's mode with the same disk and spindle motion, ``error_pct`` =
         (full - rotor)/rotor [%], None when none matches); ``reduced`` also ``events`` (tracker counts).
     """
     from compare.run import compare_modes

@@ -136,7 +136,7 @@ def step_at_rest(case, progress, folder, state):
                 sec.checks.append(Check(f"disk: {model} vs exact annulus", f"largest |{model} - exact| / exact over "
                                         f"{len(errs)} in-band modes (signed worst {_signed(studies.worst(errs), 4)} %)",
                                         studies.max_abs(errs), tolerance(case, key), "%"))
-    results["findings"] = found
+    results["findings"] = state["findings"] = found  # the reading step (same process group) adds its own
     sections = [sec]
     if case.reference.get("rows"):
         fs = Section(f"What this run finds about the {reference_source(case.reference)}'s values")
@@ -321,7 +321,7 @@ def step_thickness(case, progress, folder, state):
                 + (f" (the target {plan['target_ratio']:g} x would need a plate beyond the thin-plate limit "
                    f"min(La, Lb)/5 = {_mm(plan['limit'])}; the sweep stops at 95 % of it)" if plan["capped"] else "")
                 + ". " + (f"That plate is taken as rigid: each rigid-base mode is compared with the full-system mode "
-                          "with the same nodal diameters n nearest in frequency there." if ok else
+                          "there whose disk and spindle motion it is (shape match, not labels)." if ok else
                           f"That is less than {studies.RIGID_RATIO_MIN:g} x, so the plate cannot be called rigid: the "
                           "rigid-base differences are reported, not checked."))
     rows = [[r_["label"], _fmt(r_["rotor_hz"]), _fmt(r_["full_hz"]), _signed(r_["error_pct"], 4),
