@@ -3,12 +3,26 @@
 Run: ``python benchmarks/bench_validate.py [--jobs N] [--case NAME]``; prints one row per step.
 """
 import argparse
+import os
+import platform
 import tempfile
 import time
 from pathlib import Path
 
 from workflows.validate import run_validate
 from diskxval.case import load_case
+
+
+def machine() -> str:
+    """CPU model, logical cores and load average: a timing means nothing without the machine it ran on."""
+    model = platform.processor() or platform.machine()
+    try:
+        model = next(line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
+                     if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    load = " ".join(f"{x:.1f}" for x in os.getloadavg()) if hasattr(os, "getloadavg") else "n/a"
+    return f"{model}, {os.cpu_count()} logical cores, Python {platform.python_version()}, load average {load}"
 
 
 def main():
@@ -21,6 +35,7 @@ def main():
         t0 = time.perf_counter()
         report = run_validate(case, Path(tmp) / case.name, jobs=args.jobs)
         wall = time.perf_counter() - t0
+    print(f"machine: {machine()}")
     print(f"diskxval validate --case {args.case} --jobs {args.jobs}: {'PASS' if report.passed else 'FAIL'}, "
           f"{sum(c.passed for c in report.checks)}/{len(report.checks)} checks")
     print(f"{'step':<14} {'seconds':>9}")
