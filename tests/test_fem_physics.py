@@ -37,7 +37,8 @@ def test_plane_stress_matches_the_closed_form():
         w = sol.basis.dx
         rms = lambda e, ref: np.sqrt(np.sum(w * e**2) / np.sum(w * ref**2))  # noqa: E731
         errors.append((rms(sr - er, er), rms(st - et, et)))
-    # P2 on the polygonal annulus: rms stress error ~1e-3 at 1 mm (the chords at r = a dominate)
+    # P2 on the polygonal annulus: rms stress error 4.1e-3 (sigma_r) and 2.3e-3 (sigma_theta) at 1 mm,
+    # 1.3e-2 at 2 mm (measured; the chords at r = a dominate)
     assert max(errors[-1]) < 5e-3
     assert errors[-1][0] < errors[0][0]  # and it converges
 
@@ -45,8 +46,8 @@ def test_plane_stress_matches_the_closed_form():
 def test_eulerian_disk_is_rotating_frame_plus_minus_n_omega():
     rpm = 6000.0
     om_hz = rpm / 60
-    # Argyris: its space is nearly closed under d/dtheta, so the identity holds to < 5e-6 already on
-    # a 6 mm mesh; Morley's (P2) differs by O(h^2) (2e-3 at 3 mm, 6e-4 at 1.5 mm)
+    # Argyris: its space is nearly closed under d/dtheta, so the identity holds to 2.5e-8 (measured)
+    # already on a 6 mm mesh, hence 2e-7; Morley's (P2) differs by O(h^2) (2e-3 at 3 mm, 6e-4 at 1.5 mm)
     case = CASE.with_overrides(["fem.element=argyris", "fem.mesh_size=6e-3"])
     space = fem.build(case, "disk").solve(rpm, n_modes=9)
     rot = fem.build(case, "disk", frame="rotating").solve(rpm, n_modes=9)
@@ -54,16 +55,16 @@ def test_eulerian_disk_is_rotating_frame_plus_minus_n_omega():
         f_rot = np.mean([f for f, lab in zip(rot.frequency_hz, rot.labels) if lab.n == n][:2])
         fw = [f for f, lab in zip(space.frequency_hz, space.labels) if lab.n == n and lab.whirl == "forward"]
         bw = [f for f, lab in zip(space.frequency_hz, space.labels) if lab.n == n and lab.whirl == "backward"]
-        assert fw[0] == pytest.approx(f_rot + n * om_hz, rel=3e-5)
-        assert bw[0] == pytest.approx(f_rot - n * om_hz, rel=3e-5)
+        assert fw[0] == pytest.approx(f_rot + n * om_hz, rel=2e-7)
+        assert bw[0] == pytest.approx(f_rot - n * om_hz, rel=2e-7)
 
 
 def test_rotor_pairs_split_and_rigid_rocking_whirls():
     model = fem.build(CASE, "rotor")
     rest = model.solve(0.0, n_modes=12)
     rock0 = [f for f, lab in zip(rest.frequency_hz, rest.labels) if lab.part == "rocking"]
-    # a cos/sin pair at rest (mesh asymmetry only: < 1e-3)
-    assert rock0[1] == pytest.approx(rock0[0], rel=1e-3)
+    # a cos/sin pair at rest, split by the mesh's asymmetry only (measured 1.5e-5 at 3 mm Morley)
+    assert rock0[1] == pytest.approx(rock0[0], rel=1e-4)
 
 
 def test_stiff_disk_gives_the_rigid_rotor_whirl_closed_form():
@@ -116,10 +117,10 @@ def test_centre_pivot_decouples_axial_and_rocking():
     # foot at the plate centre with symmetric supports: plate modes are even (move z) or odd (tilt);
     # the mesh is only approximately symmetric, so the cross share is tiny rather than zero
     for share in e:
-        if share[2] > 0.05:  # axial modes: rocking share measured <= 1e-6
-            assert share[1] < 1e-4
-        if share[1] > 0.05:  # rocking modes: axial share measured <= 6e-6
-            assert share[2] < 1e-4
+        if share[2] > 0.05:  # axial modes: rocking share measured <= 1.1e-6
+            assert share[1] < 1e-5
+        if share[1] > 0.05:  # rocking modes: axial share measured <= 3e-7
+            assert share[2] < 1e-5
     off = fem.build(CASE.with_overrides(["joint.xi=20e-3", "joint.zeta=20e-3"]), "full").solve(0.0, n_modes=10)
     # off centre they do couple (a mode carries both shares)
     assert np.any((off.energy[:, 1] > 1e-2) & (off.energy[:, 2] > 1e-2))
@@ -128,8 +129,8 @@ def test_centre_pivot_decouples_axial_and_rocking():
 def test_very_thick_baseplate_gives_rigid_base_frequencies():
     rotor = fem.build(CASE, "rotor").solve(0.0, n_modes=8).frequency_hz
     thick = fem.build(CASE.with_overrides(["baseplate.h=10e-3"]), "full").solve(0.0, n_modes=8).frequency_hz
-    # D grows 15625-fold: the base motion at the foot becomes negligible (measured 3e-6)
-    assert thick[:8] == pytest.approx(rotor[:8], rel=1e-4)
+    # D grows 15625-fold: the base motion at the foot becomes negligible (measured 2.8e-6, so 2e-5)
+    assert thick[:8] == pytest.approx(rotor[:8], rel=2e-5)
 
 
 def test_matrices_symmetry_and_energy_shares():

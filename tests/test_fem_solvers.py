@@ -16,8 +16,8 @@ def test_projection_matches_the_direct_gyroscopic_solve():
         proj = model.solve(rpm, n_modes=16)
         direct = model.solve(rpm, n_modes=16, method="direct")
         assert proj.info["solver"] == "projection" and direct.info["solver"] == "direct"
-        # rest modes + static corrections of K2, G1: measured 1e-7 at 10000 rpm
-        assert proj.frequency_hz == pytest.approx(direct.frequency_hz, rel=1e-5)
+        # rest modes + static corrections of K2, G1: measured 2e-8 at 5000 rpm, 2.4e-7 at 10000 rpm
+        assert proj.frequency_hz == pytest.approx(direct.frequency_hz, rel=2e-6)
 
 
 def test_direct_solve_matches_a_dense_solve():
@@ -50,7 +50,7 @@ def test_dampers_give_positive_damping_and_both_solvers_agree():
     model = fem.build(case, "rotor")
     proj, direct = model.solve(0.0, n_modes=10), model.solve(0.0, n_modes=10, method="direct")
     assert np.all(proj.damping_ratio >= -1e-12) and proj.damping_ratio.max() > 1e-3
-    assert proj.frequency_hz == pytest.approx(direct.frequency_hz, rel=1e-6)
+    assert proj.frequency_hz == pytest.approx(direct.frequency_hz, rel=1e-8)  # measured 1.4e-9
     assert proj.damping_ratio == pytest.approx(direct.damping_ratio, rel=1e-4, abs=1e-9)
 
 
