@@ -151,7 +151,7 @@ def cmd_modes(args) -> int:
     if args.vtu is not None:
         if args.model != "fem":
             raise CaseError(f"--vtu {args.vtu}: mode shapes are exported from the FE mesh; use --model fem")
-        check_out_file(args.vtu, "--vtu", ".vtu")
+        remove_stale(check_out_file(args.vtu, "--vtu", ".vtu").parent)
     progress = Progress(args.quiet)
     with progress.step(f"{args.model} {args.system}: build"):
         model = build_model(case, args.system, args.model, progress)
