@@ -166,9 +166,13 @@ def _zone(g, d, k, factor):
     return L, R
 
 
-def find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_factor, data):
+def find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_factor, data, sign=None):
+    """Veerings and approaches; ``sign`` (+-1 per branch and speed) makes the frequencies signed, so a
+    backward wave reflected through 0 Hz is not taken to approach a branch it merely passes in ``|f|``."""
     veer, appr = [], []
     nb, ns = freq.shape
+    if sign is not None:
+        freq = sign * freq
 
     def mac(a, ka, b, kb):
         return float(mac_matrix(shapes[ka][:, [a]], shapes[kb][:, [b]])[0, 0])
@@ -177,7 +181,7 @@ def find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_fac
         for j in range(i + 1, nb):
             fi, fj = freq[i], freq[j]
             d = fi - fj
-            g = np.abs(d) / (0.5 * (fi + fj))
+            g = np.abs(d) / (0.5 * np.abs(fi + fj))
             for k in range(1, ns - 1):
                 gk = g[k]
                 if not (np.isfinite(g[k - 1:k + 2]).all() and gk < veer_tol and gk <= g[k - 1]
@@ -194,7 +198,7 @@ def find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_fac
                 L2, R2 = _zone(g, d, k, 10 * zone_factor)
                 exchange = 0.5 * (mac(lo, R2, hi, L2) + mac(hi, R2, lo, L2))
                 mixing = _mixing(shapes[L2][:, lo], shapes[L2][:, hi], shapes[k][:, lo])
-                s_min, gap, fmid, refined = float(S[k]), float(abs(d[k])), float(0.5 * (fi[k] + fj[k])), False
+                s_min, gap, fmid, refined = float(S[k]), float(abs(d[k])), float(0.5 * abs(fi[k] + fj[k])), False
                 if data is not None and abs(int(idx[i, k]) - int(idx[j, k])) == 1:
                     s_min, gap, fmid, refined = _refine_gap(data, S[k - 1], S[k + 1], min(idx[i, k], idx[j, k]),
                                                             s_min, gap, fmid)

@@ -442,7 +442,7 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
     shapes = tk.rec_shape  # list over speeds of (nobs, nb)
     crossings = find_crossings(S, freq, mac_step, shapes, labels, mac_min, tk.verified, degenerate_tol)
     veer, appr = find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_factor,
-                               tk.data if refine_veering else None)
+                               tk.data if refine_veering else None, sign=sign)
     settings = dict(settings, grid=grid.to_dict(), solves=len(tk.cache), f_scale_hz=tk.f_scale)
     return Tracked(first.model, first.system, S, freq, idx, mac_step, tuple(tuple(l) for l in labels), energy,
                    tuple(veer), tuple(appr), tuple(crossings), tuple(tk.ambiguous), tuple(sorted(tk.refined)),

@@ -219,7 +219,7 @@ class FEModel:
         """
         with single_threaded_blas():
             Ks, Ms, (neg, solve) = self._stiffness_factor(speed_rpm)
-            k = min(max(6, 2 * abs(j - neg) + 4), self.ndof - 2)
+            k = min(max(4, 2 * abs(j - neg) + 2), self.ndof - 2)  # the pair next to zero on each side
             op = sla.LinearOperator(Ks.shape, matvec=lambda x: solve(np.asarray(x, float)), dtype=float)
             mu = sla.eigsh(Ks, k, Ms, sigma=0.0, OPinv=op, which="LM", return_eigenvectors=False,
                            v0=np.random.default_rng(eigen.SEED).standard_normal(Ks.shape[0]))

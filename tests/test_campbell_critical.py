@@ -1,0 +1,87 @@
+"""Critical speeds: both models against the exact spinning annulus, and a sweep that reports each once."""
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+import fem
+import reduced
+from diskxval import load_case
+from diskxval.exact import annulus_critical_speed
+from workflows.campbell import run_campbell
+
+#: three disks: the paper's, a thicker one and a stiffer one (critical speeds 25-35 krpm, inside max_rpm)
+DISKS = [[], ["disk.h=0.8e-3"], ["disk.E=3.5e9"]]
+
+
+def _model_critical(model, exact):
+    """The model's own critical speed near ``exact``: Brent on its stiffness eigenvalue crossing zero.
+
+    The bracket is exact +- 3e-4, three times the tolerance asserted: a model further off has no sign
+    change there and brentq raises (the test fails).
+    """
+    lo, hi = exact * (1 - 3e-4), exact * (1 + 3e-4)
+    j = model.stiffness_inertia(lo)
+    return brentq(lambda s: model.stiffness_eigenvalue(s, j), lo, hi, xtol=1e-3)
+
+
+@pytest.mark.parametrize("overrides", DISKS)
+def test_reduced_critical_speeds_match_exact(overrides):
+    case = load_case("paper", overrides)
+    model = reduced.build(case, "disk")
+    for n in (2, 3):
+        exact = annulus_critical_speed(case.disk, n)
+        # converged reduced basis (8 radial functions): measured 1.5e-5 (n = 2) and 1.1e-5 (n = 3) for all three
+        # disks (the relative error is scale-free: h and E only rescale the speed); 1e-4 is the brief's bound
+        assert _model_critical(model, exact) == pytest.approx(exact, rel=1e-4)
+
+
+def test_fem_critical_speeds_match_exact():
+    # Argyris 2 mm (the paper case's converged mesh): the polygonal rim costs 5.4e-5 (n = 2) and 7.9e-5
+    # (n = 3), identical for every disk of this geometry (h and E rescale the speed only), so the two other
+    # disks are checked on n = 2; 3 mm would be 1.3e-4 and 1.8e-4 (> 1e-4)
+    for k, overrides in enumerate(DISKS):
+        case = load_case("paper", overrides + ["fem.mesh_size=2e-3"])
+        model = fem.build(case, "disk")
+        for n in ((2, 3) if k == 0 else (2,)):
+            exact = annulus_critical_speed(case.disk, n)
+            assert _model_critical(model, exact) == pytest.approx(exact, rel=1e-4)
+
+
+def test_label_changes_without_a_zero_crossing_are_not_critical_speeds():
+    # system full at 0-10000 rpm: the rocking/axial veering exchanges labels and many branches cross,
+    # but no backward wave reaches 0 Hz (the first critical speed is near 25000 rpm)
+    case = load_case("paper")
+    res = run_campbell(case, "full", "reduced", np.linspace(0, 10000, 11), n_branches=10)
+    tr = res.tracked[0]
+    changes = sum(len(set(tr.labels[b])) > 1 for b in range(tr.n_branches))
+    assert changes >= 1 and res.critical == ()
+    assert "no critical speed in range" in res.summary()
+
+
+def test_sweep_reports_each_critical_speed_once_paired_between_models(tmp_path):
+    case = load_case("paper", ["fem.mesh_size=4e-3", "fem.n_modes=10"])   # coarse FE: the test is the bookkeeping
+    # 2000 rpm steps: the n = 2 (25217) and n = 3 (26521) zeros fall inside steps, not on samples
+    res = run_campbell(case, "disk", "both", np.linspace(22000, 30000, 5), n_branches=8)
+    for tr in res.tracked:
+        crit = res.critical_of(tr.model)
+        # exactly the n = 2 and n = 3 backward waves, once each, nothing false (no n = 0, 1 or 4 zero here)
+        assert [(c.n, c.s, c.order) for c in crit] == [(2, 0, 0), (3, 0, 0)], tr.model
+        assert all("backward" in c.label and c.branch >= 0 for c in crit)
+        model = (reduced.build if tr.model == "reduced" else fem.build)(case, "disk")
+        for c in crit:
+            # root-found to xtol 1e-9 of the speed: agrees with an independent brentq to its xtol (1e-3 rpm)
+            assert c.speed_rpm == pytest.approx(_model_critical(model, c.speed_rpm), abs=2e-3)
+            # the tracked branch is continuous through 0 Hz: its signed frequency changes sign exactly once
+            sf = tr.signed_freq[c.branch]
+            assert np.count_nonzero(np.diff(np.sign(sf[np.isfinite(sf)])) != 0) == 1
+    d = res.to_dict()
+    pairs = d["critical_speed_pairs"]
+    # both models find n = 2 and n = 3; the coarse FE (4 mm) sits 2-5e-4 above the reduced model
+    assert [(p["n"], p["s"]) for p in pairs] == [(2, 0), (3, 0)]
+    assert all(0 < p["diff_rel"] < 1e-3 for p in pairs)
+    # the exact reference rides along on system disk: reduced within 2e-5 of it (measured 1.5e-5, 1.1e-5)
+    errs = {(e["model"], e["n"]): e["error_rel"] for e in d["exact_errors"]}
+    assert abs(errs[("reduced", 2)]) < 2e-5 and abs(errs[("reduced", 3)]) < 2e-5
+    assert "critical speeds (root-found)" in res.summary() and "no instability" in res.summary()
+    paths = res.save(tmp_path)
+    assert all(p.exists() for p in paths)
