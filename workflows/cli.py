@@ -58,7 +58,7 @@ EXIT_CODES = ("exit codes: 0 success (all checks pass), 1 a check failed, 2 bad 
 
 
 #: modules with ``register(subparsers, common)`` adding one command each (keeps this file small)
-COMMAND_MODULES: tuple = ("workflows.sweep.cli", "workflows.export", "workflows.correlate")
+COMMAND_MODULES: tuple = ("workflows.sweep.cli", "workflows.export", "workflows.correlate", "workflows.fit.cli")
 
 
 class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):

@@ -1,0 +1,145 @@
+"""``diskxval fit``: update a model's parameters to a test, the FE model, or a paper column.
+
+Every input is checked first (parameters, bounds, weights, the target file, at least as many
+paired targets as parameters at the start), then ``--out`` (default ``reports/<case>/fit/``), so a
+bad input stops the command with one line and exit 2 before anything is written.  Written into the
+folder, each file atomically: ``fit.json`` (what ``--json`` prints), ``fit.md``, ``sensitivity.png``,
+``fit.png``.
+
+Example
+-------
+>>> from workflows.cli import main
+>>> import tempfile
+>>> main(["fit", "--case", "paper-fit", "--system", "disk", "--params", "disk.E", "--to", "paper:analytical",
+...       "--no-fe-check", "--starts", "1", "--out", tempfile.mkdtemp(), "--quiet"])  # doctest: +ELLIPSIS
+fit reduced disk to paper analytical: 7 pairs, ...
+0
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from diskxval.errors import CaseError
+from diskxval.io import OwnedFolder, atomic_write_text, check_out_dir
+from diskxval.progress import Progress
+
+from .params import parse_params
+from .sensitivity import SV_THRESHOLD
+
+
+def _weights(text, n):
+    if text is None:
+        return None
+    try:
+        w = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise CaseError(f"--weights {text!r}: expected comma-separated numbers, one per target") from None
+    if len(w) != n or any(not (v >= 0) for v in w):
+        raise CaseError(f"--weights {text!r}: expected {n} numbers >= 0 (one per target)")
+    return w
+
+
+def run_fit(case, system: str, model: str, params: str, to: str, bounds=None, weights=None, mac_weight=0.0,
+            starts: int = 4, threshold: float = SV_THRESHOLD, fe_check: bool = True, geometry=None, progress=None):
+    """Fit and report: returns the JSON-able result dict (see :mod:`workflows.fit.report`).
+
+    Parameters
+    ----------
+    case : Case
+        Start values.
+    system, model : str
+    params : str
+        ``--params`` text.
+    to : str
+        ``--to``: a test file, ``fem`` or ``paper:<column>``.
+    bounds, weights : str, optional
+        ``--bounds``, ``--weights`` texts.
+    mac_weight : float
+    starts : int
+    threshold : float
+    fe_check : bool
+        Re-compare reduced and FE at the fitted values.
+    geometry : str, optional
+    progress : Progress, optional
+
+    Returns
+    -------
+    dict
+    """
+    from workflows.validate import tolerance
+    from . import report
+    from .residuals import Problem
+    from .solve import fit
+    from .targets import load_targets
+    progress = progress or Progress(True)
+    plist = parse_params(params, case, bounds)
+    with progress.step(f"targets {to}"):
+        targets = load_targets(to, case, system, geometry, progress)
+    prob = Problem(case, system, model, plist, targets, _weights(weights, len(targets)), mac_weight, progress)
+    with progress.step(f"fit {len(plist)} parameters to {len(prob.fit_set)} targets, {starts} starts"):
+        res = fit(prob, starts, threshold)
+    form = None
+    if fe_check:
+        with progress.step("model-form check: reduced vs FE at the fitted values"):
+            form = report.model_form(prob, res.values, tolerance(case, "at_rest_error_pct"))
+    return report.to_dict(prob, res, form)
+
+
+def cmd_fit(args) -> int:
+    from workflows.cli import _case
+    from . import report
+    case = _case(args)
+    if args.model not in ("reduced", "fem"):
+        raise CaseError(f"--model {args.model!r}: expected reduced or fem")
+    parse_params(args.params, case, args.bounds)          # bad parameters: exit 2 before any model is built
+    out = check_out_dir(args.out if args.out is not None else Path("reports") / case.name / "fit")
+    d = run_fit(case, args.system, args.model, args.params, args.to, args.bounds, args.weights, args.mac_weight,
+                args.starts, args.sv_threshold, not args.no_fe_check, args.geometry, Progress(args.quiet))
+    with OwnedFolder(out, "fit") as own:
+        atomic_write_text(own.stage / "fit.json", json.dumps(d, indent=2) + "\n")
+        atomic_write_text(own.stage / "fit.md", report.markdown(d))
+        report.plots(d, own.stage)
+        paths = own.publish()
+    if args.json:
+        print(json.dumps(d, indent=2))
+    else:
+        print("\n".join(report.summary_lines(d)))
+    for p in paths:
+        print(f"wrote {p}", file=sys.stderr if args.json else sys.stdout)
+    return 0
+
+
+def register(sub, common) -> None:
+    """Add ``fit`` to the CLI."""
+    from workflows.cli import POSITIVE, POSITIVE_INT, SPEED
+    p = sub.add_parser("fit", help="update parameters to a test, the FE model or a paper column (sensitivities, "
+                                   "identifiability, intervals)",
+                       description="Model updating: bounded multi-start least squares on MAC-paired relative "
+                                   "frequency errors,\nwith sensitivities, identifiability, standard errors and a "
+                                   "model-form check (docs/fit.md).",
+                       epilog="examples:\n"
+                              "  diskxval fit --case paper-fit --system disk --params disk.E --to paper:analytical\n"
+                              "  diskxval fit --system full --params disk.E,joint.foot --to measured/examples/synthetic.uff\n"
+                              "  diskxval fit --system disk --params disk.E,disk.rho --to fem --json")
+    common(p)
+    p.add_argument("--params", required=True, metavar="KEYS", help="comma-separated numeric fields, e.g. "
+                   "disk.E,rotor.kr,joint.foot")
+    p.add_argument("--bounds", default=None, metavar="KEY=LO:HI,...", help="bounds in SI units inside each field's "
+                   "valid range (default start/1.5 .. start*1.5, cut to the valid range)")
+    p.add_argument("--to", required=True, metavar="TARGET", help="a test file (.uff/.unv/.csv), fem (the FE model "
+                   "of the case), or paper:analytical | paper:fem | paper:experiment")
+    p.add_argument("--model", default="reduced", choices=("reduced", "fem"), help="the model that is updated")
+    p.add_argument("--geometry", default=None, metavar="TOML", help="test geometry (default <test stem>.toml)")
+    p.add_argument("--weights", default=None, metavar="W1,W2,...", help="one weight per target (default 1; 0 leaves "
+                   "a target out)")
+    p.add_argument("--mac-weight", type=SPEED, default=0.0, metavar="W", help="weight of 1 - MAC residual terms "
+                   "(test and fem targets)")
+    p.add_argument("--starts", type=POSITIVE_INT, default=4, help="starts: the case's values + Latin-hypercube points")
+    p.add_argument("--sv-threshold", type=POSITIVE, default=SV_THRESHOLD, help="relative singular value below which "
+                   "a direction is unidentifiable")
+    p.add_argument("--no-fe-check", action="store_true", help="skip the model-form check (reduced vs FE at the fit)")
+    p.add_argument("--out", default=None, help="output folder (default reports/<case>/fit)")
+    p.add_argument("--json", action="store_true", help="print the JSON result")
+    p.set_defaults(func=cmd_fit)

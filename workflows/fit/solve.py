@@ -1,0 +1,161 @@
+"""Multi-start bounded least squares and the uncertainty of the fitted parameters.
+
+The solver (``scipy.optimize.least_squares``, trust-region reflective, bounds) works on the scaled
+variables ``u = p / scale`` (:attr:`Param.scale`).  Starts: the case's own values, then
+``starts - 1`` points of a Latin hypercube (``scipy.stats.qmc.LatinHypercube``, seed
+:data:`SEED`: identical inputs, identical fit) over the bounds; the lowest cost wins.
+
+Uncertainty at the best point, from the Jacobian ``J`` of the residuals of the paired targets and
+their scatter: ``s^2 = sum r^2 / (m - n)``, covariance ``s^2 (J^T J)^-1``, standard errors its
+diagonal's root, 95 % intervals ``value +- t(0.975, m - n) stderr`` (Student t), the correlation
+matrix.  A parameter in an unidentifiable direction gets no standard error (``None``).
+
+Example
+-------
+>>> from diskxval import load_case
+>>> from workflows.fit.params import parse_params
+>>> from workflows.fit.targets import load_targets
+>>> from workflows.fit.residuals import Problem
+>>> case = load_case("paper-fit")
+>>> prob = Problem(case, "disk", "reduced", parse_params("disk.E", case.with_overrides(["disk.E=2.5e9"])),
+...                load_targets("paper:analytical", case, "disk"))
+>>> res = fit(prob, starts=2)
+>>> bool(2.38e9 < res.values[0] < 2.40e9), res.converged
+(True, True)
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import stats
+from scipy.optimize import least_squares
+from scipy.stats import qmc
+
+from diskxval.errors import CaseError, NumericalError
+
+from .sensitivity import SV_THRESHOLD, identifiability, relative
+
+SEED = 20261216
+#: solver tolerances (tight: noiseless targets are recovered to 1e-6 and better)
+TOL = dict(ftol=1e-14, xtol=1e-12, gtol=1e-14)
+MAX_NFEV = 200
+
+
+@dataclass
+class FitResult:
+    """Best values, the multi-start record and the statistics (see the module docstring)."""
+    values: np.ndarray
+    cost: float
+    cost_start: float
+    converged: bool
+    starts: list
+    stderr: list
+    ci95: list
+    correlation: list
+    dof: int
+    s2: float | None
+    identifiability: dict
+    sensitivity: dict = field(default_factory=dict)
+
+
+def _one(prob, u0, lo, hi, scale):
+    def fun(u):
+        return prob.residuals(u * scale)
+
+    def jac(u):
+        return prob.jacobian(u * scale) * scale[None, :]
+    res = least_squares(fun, u0, jac=jac, bounds=(lo, hi), method="trf", x_scale=1.0, max_nfev=MAX_NFEV, **TOL)
+    return res
+
+
+def fit(prob, starts: int = 4, threshold: float = SV_THRESHOLD) -> FitResult:
+    """Fit ``prob``'s parameters to its targets.
+
+    Parameters
+    ----------
+    prob : Problem
+    starts : int
+        Number of starts (the first is the case's own values).
+    threshold : float
+        Identifiability threshold on relative singular values.
+
+    Returns
+    -------
+    FitResult
+
+    Raises
+    ------
+    CaseError
+        Fewer paired targets than parameters at the start.
+    NumericalError
+        Every start failed.
+    """
+    n = len(prob.params)
+    if len(prob.fit_set) < n:
+        raise CaseError(f"--to {prob.targets.source}: {len(prob.fit_set)} targets pair with the model at the start "
+                        f"values, fewer than the {n} parameters (--params)")
+    scale = np.array([p.scale for p in prob.params])
+    lo = np.array([p.bounds[0] for p in prob.params]) / scale
+    hi = np.array([p.bounds[1] for p in prob.params]) / scale
+    u_start = np.array([p.start for p in prob.params]) / scale
+    points = [u_start]
+    if starts > 1:
+        lhs = qmc.LatinHypercube(d=n, seed=SEED).random(starts - 1)
+        points += list(qmc.scale(lhs, lo, hi))
+    record, best = [], None
+    for k, u0 in enumerate(points):
+        try:
+            res = _one(prob, np.clip(u0, lo, hi), lo, hi, scale)
+        except (ValueError, np.linalg.LinAlgError) as exc:   # a start in a region the model cannot solve
+            record.append({"start": (u0 * scale).tolist(), "value": None, "cost": None, "status": -1,
+                           "message": str(exc).splitlines()[0][:200], "nfev": None, "converged": False})
+            continue
+        ev = prob.evaluate(res.x * scale)
+        paired = sum(ev.match[i][0] is not None for i in prob.fit_set)
+        ok = bool(res.status > 0 and paired == len(prob.fit_set))   # a start that lost its pairs is stuck, not converged
+        record.append({"start": (u0 * scale).tolist(), "value": (res.x * scale).tolist(), "cost": float(res.cost),
+                       "status": int(res.status), "message": res.message, "nfev": int(res.nfev), "paired": paired,
+                       "converged": ok})
+        if best is None or res.cost < best.cost - 1e-15 * max(1.0, best.cost):
+            best, best_ok = res, ok
+    if best is None:
+        raise NumericalError(f"fit: every start failed ({record[0]['message']})")
+    values = best.x * scale
+    return _statistics(prob, values, float(best.cost), record, best_ok, threshold)
+
+
+def _statistics(prob, values, cost, record, converged, threshold) -> FitResult:
+    n = len(values)
+    r = prob.residuals(values)
+    ev = prob.evaluate(values)
+    keep = [row for row, i in enumerate(prob.fit_set) if ev.match[i][0] is not None]
+    J = prob.jacobian(values)
+    m_f = len(prob.fit_set)
+    rows = keep + ([m_f + k for k in keep] if prob.mac_weight else [])
+    Jp, rp = J[rows], r[rows]
+    D = prob.frequency_derivatives(values)[keep]
+    f = np.array([ev.frequency(prob.fit_set[k]) for k in keep])
+    S = relative(D, f, values) * prob.weights[[prob.fit_set[k] for k in keep]][:, None]
+    ident = identifiability(S, [p.key for p in prob.params], threshold)
+    dof = len(rows) - n
+    s2 = float(rp @ rp / dof) if dof > 0 else None
+    weak = np.array(ident["unidentifiable_vectors"]).reshape(-1, n)
+    blind = set(np.flatnonzero((np.abs(weak) > 0.1).any(axis=0)).tolist()) if len(weak) else set()
+    stderr, ci, corr = [None] * n, [None] * n, np.full((n, n), np.nan)
+    if s2 is not None:
+        cov = s2 * np.linalg.pinv(Jp.T @ Jp)
+        se = np.sqrt(np.clip(np.diag(cov), 0, None))
+        tq = float(stats.t.ppf(0.975, dof))
+        for k in range(n):
+            if k not in blind:
+                stderr[k] = float(se[k])
+                ci[k] = [float(values[k] - tq * se[k]), float(values[k] + tq * se[k])]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            corr = cov / np.outer(se, se)
+    corr_list = [[None if (not np.isfinite(c) or i in blind or j in blind) else float(c)
+                  for j, c in enumerate(row)] for i, row in enumerate(corr)]
+    cost_start = float(0.5 * np.sum(prob.residuals([p.start for p in prob.params]) ** 2))
+    sens = {"method": prob.jacobian_method, "targets": [prob.fit_set[k] for k in keep], "df_dp": D.tolist(),
+            "relative": S.tolist()}
+    return FitResult(values, cost, cost_start, converged, record, stderr, ci, corr_list, dof, s2, ident, sens)
