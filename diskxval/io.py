@@ -161,12 +161,13 @@ def _nearest_existing(path: Path) -> Path:
     return p
 
 
-def _check_place(path: Path, option: str) -> None:
+def _check_place(path: Path, option: str, shown: Path | None = None) -> None:
     anchor = _nearest_existing(path)
+    shown = path if shown is None else shown  # what the user typed, for the message
     if not anchor.is_dir():
-        raise CaseError(f"{option} {str(path)!r}: {str(anchor)!r} is a file, not a folder")
+        raise CaseError(f"{option} {str(shown)!r}: {str(anchor)!r} is a file, not a folder")
     if not os.access(anchor, os.W_OK | os.X_OK):
-        raise CaseError(f"{option} {str(path)!r}: cannot write in {str(anchor)!r} (permission denied or read-only)")
+        raise CaseError(f"{option} {str(shown)!r}: cannot write in {str(anchor)!r} (permission denied or read-only)")
 
 
 def check_out_dir(path, option: str = "--out") -> Path:
@@ -231,7 +232,9 @@ def check_out_file(path, option: str, suffix: str) -> Path:
         raise CaseError(f"{option} {text!r}: is a folder, expected a file path ending in {suffix}")
     if path.suffix.lower() != suffix:
         raise CaseError(f"{option} {text!r}: expected a file name ending in {suffix}")
-    _check_place(path, option)
+    if path.exists() and not os.access(path, os.W_OK):  # re-writing one's own earlier output is allowed
+        raise CaseError(f"{option} {text!r}: cannot overwrite (permission denied or read-only)")
+    _check_place(path.parent, option, shown=path)
     return path
 
 

@@ -190,6 +190,16 @@ def test_unusable_vtu_is_refused_before_the_solve(vtu, words, work, capsys):
     _run_refused(["modes", "--model", "fem", "--vtu", vtu], ["--vtu", *words], work, capsys)
 
 
+def test_existing_vtu_of_an_earlier_run_is_rewritten(work, capsys):
+    # the user's own earlier export is the file they asked to replace: refusing it was a bug
+    args = ["modes", "--model", "fem", "--system", "disk", "--set", "fem.element=morley",
+            "--set", "fem.mesh_size=4e-3", "--count", "1", "--quiet", "--vtu", "m.vtu"]
+    assert main(args) == 0
+    first = (work / "m.vtu").stat().st_size
+    assert main(args) == 0
+    assert (work / "m.vtu").stat().st_size == first > 0
+
+
 @pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only-mode folders")
 def test_unwritable_out_is_refused(work, capsys):
     ro = work / "ro"
