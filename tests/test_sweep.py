@@ -59,6 +59,10 @@ def test_a_killed_sweep_resumes_without_recomputing_a_finished_point(coarse, tmp
     done = []
     with pytest.raises(Killed):
         run_sweep(coarse, d, "disk", workers=0, n_modes=4, out=tmp_path, on_point=kill_after_two)
+    import zarr
+    g = zarr.open_group(str(tmp_path / "sweep.zarr"), mode="r+")
+    for name in ("reduced_hz", "status"):  # as if the kill had hit an append half-way: some arrays longer
+        g[name].resize((4,) + g[name].shape[1:])
     stored = store.read_log(tmp_path / "sweep.zarr")
     assert len(stored) == 3 and set(done) < set(stored)  # 3rd point was stored before the "kill"
 
@@ -176,6 +180,17 @@ def test_sweep_section_of_a_case_file_and_json_interface(tmp_path, capsys):
                         rel_tol=1e-12)
     assert pts[0]["reduced_hz"] == sorted(pts[0]["reduced_hz"]) and len(pts[0]["reduced_hz"]) == 3
     assert (tmp_path / "o" / "index.html").exists() and (tmp_path / "o" / "trust_1d.png").exists()
+
+
+def test_a_store_of_another_record_layout_is_refused_and_left_alone(coarse, tmp_path):
+    import zarr
+    d = SweepDefinition.from_specs(["disk.h=0.5e-3,0.6e-3"], fe="none")
+    run_sweep(coarse, d, "disk", workers=0, n_modes=3, out=tmp_path)
+    g = zarr.open_group(str(tmp_path / "sweep.zarr"), mode="r+")
+    g.attrs["record_version"] = -1  # what an older diskxval would have written
+    with pytest.raises(CaseError, match="another record layout"):
+        run_sweep(coarse, d, "disk", workers=0, n_modes=3, out=tmp_path)
+    assert len(store.read_log(tmp_path / "sweep.zarr")) == 2  # untouched
 
 
 def test_out_that_is_a_file_is_refused_with_exit_2(tmp_path, capsys):

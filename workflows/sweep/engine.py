@@ -34,7 +34,7 @@ from diskxval.case import CaseError
 from . import store
 from .adaptive import pick_extra
 from .definition import adaptive_spec
-from .point import empty_record, point_key, solve_point
+from .point import RECORD_VERSION, empty_record, point_key, solve_point
 from .result import SweepResult
 
 FLUSH_SECONDS = 1.0  #: finished points reach the store at least this often (what a kill can lose)
@@ -157,7 +157,9 @@ def run_sweep(case, definition, system: str = "full", *, out=None, n_modes: int 
     path = Path(out) / "sweep.zarr" if out is not None else None
     attrs = {"case_toml": case.to_toml(), "definition": definition.to_json(), "system": system,
              "n_modes": n_modes, "fmax": fmax if fmax is not None else "none",
-             "diskxval_version": diskxval.__version__}
+             "diskxval_version": diskxval.__version__, "record_version": RECORD_VERSION}
+    if path is not None:
+        store.check_layout(path)
     log = store.read_log(path) if path is not None else {}
     records, pending = {}, []
     points = [p for p, _, _ in resolved]

@@ -27,7 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .point import PER_MODE, PER_POINT, TIMINGS
+from diskxval.case import CaseError
+
+from .point import PER_MODE, PER_POINT, RECORD_VERSION, TIMINGS
 
 _STRING = {"reduced_label", "reduced_part", "status", "message", "key"}
 _BOOL = {"paired", "in_band", "fe"}
@@ -65,7 +67,6 @@ def append(path, records: list, attrs: dict) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # zarr-format-3 notes about consolidated metadata, not ours
         if (path / "zarr.json").exists():
-            ds.attrs = {}
             ds.to_zarr(path, append_dim="point", consolidated=False)
         else:
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -79,14 +80,51 @@ def update_attrs(path, attrs: dict) -> None:
     g.attrs.update(attrs)
 
 
+def check_layout(path) -> None:
+    """Refuse a store written with another record layout (another diskxval version), before any work.
+
+    Raises
+    ------
+    CaseError
+        Naming the store and what differs; the store is left as it is.
+    """
+    path = Path(path)
+    if not path.exists():
+        return
+    import zarr
+    try:
+        g = zarr.open_group(str(path), mode="r")
+        names = {n for n, _ in g.arrays()}
+        version = g.attrs.get("record_version")
+    except Exception as exc:  # not a Zarr group at all
+        raise CaseError(f"{path}: not a diskxval sweep store ({type(exc).__name__}); choose another --out") from None
+    want = set(PER_MODE + PER_POINT + TIMINGS) | {"key"}
+    if version != RECORD_VERSION or names != want:
+        raise CaseError(f"{path}: written with another record layout (record_version {version!r}, this diskxval "
+                        f"writes {RECORD_VERSION}); choose another --out or move the old store away")
+
+
+def _repair(path: Path) -> None:
+    """Cut every log array to the rows all of them have: a kill during an append leaves some longer."""
+    import zarr
+    g = zarr.open_group(str(path), mode="r+")
+    arrays = [a for _, a in g.arrays() if (a.metadata.dimension_names or (None,))[0] == "point"]
+    n = min((a.shape[0] for a in arrays), default=0)
+    for a in arrays:
+        if a.shape[0] > n:
+            a.resize((n,) + a.shape[1:])
+
+
 def read_log(path) -> dict:
     """``{key: record}`` of every point in the log (empty if there is no store yet).
 
-    A key stored twice (a point re-run after a failure) keeps its last row.
+    A key stored twice (a point re-run after a failure) keeps its last row; rows of an append a kill
+    interrupted are dropped (:func:`_repair`).
     """
     path = Path(path)
     if not (path / "zarr.json").exists():
         return {}
+    _repair(path)
     import xarray as xr
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

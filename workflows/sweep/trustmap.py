@@ -268,6 +268,12 @@ def _plot_sampled(plt, res, fams, out):
     return [path]
 
 
+def _cell(v, fmt: str) -> str:
+    if isinstance(v, float) and not math.isfinite(v):
+        return "-"
+    return format(v, fmt)
+
+
 def _html(res, pngs) -> str:
     words = "".join(f"<li>{html.escape(s)}</li>" for s in answer(res))
     imgs = "".join(f'<p><img src="{html.escape(p.name)}" style="max-width:100%"></p>' for p in pngs)
@@ -275,11 +281,22 @@ def _html(res, pngs) -> str:
     rows = "".join(f"<tr><td>{html.escape(p.key)}</td><td>{html.escape(p.spec)}</td></tr>" for p in d.params)
     fails = "".join(f"<li>point {p.flat} ({html.escape(p.describe())}): {html.escape(m)}</li>"
                     for p, m in res.failed())
+    fe_rows = []
+    for p in res.points:  # the FE points, the evidence behind the map (first 300)
+        r = res.records[p.flat]
+        if r["fe"] and len(fe_rows) < 300:
+            cells = [html.escape(p.describe())] + [_cell(r[k], f) for k, f in (
+                ("max_abs_error_pct", ".3g"), ("min_mac", ".4f"), ("n_unpaired_reduced", "d"),
+                ("n_unpaired_fem", "d"))]
+            fe_rows.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+    table = ("<h2>FE points</h2><table border=1 cellpadding=3><tr><th>point</th><th>worst |error| %</th>"
+             "<th>lowest MAC</th><th>reduced unpaired</th><th>FE unpaired</th></tr>" + "".join(fe_rows)
+             + "</table>") if fe_rows else ""
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>diskxval sweep: {html.escape(res.case.name)}"
             f"</title></head><body style='font-family:sans-serif;max-width:1100px'>"
             f"<h1>Trust map: {html.escape(res.case.name)}, system {html.escape(res.system)}</h1>"
             f"<h2>Answer</h2><ul>{words}</ul>"
             f"<h2>Sweep</h2><table border=1 cellpadding=3><tr><th>parameter</th><th>spec</th></tr>{rows}</table>"
             f"<p>FE: {html.escape(d.fe)}; {len(res.points)} points; tolerance {res.tol_pct:g} %; "
-            f"store <code>sweep.zarr</code>, summary <code>sweep.json</code>.</p>{imgs}"
+            f"store <code>sweep.zarr</code>, summary <code>sweep.json</code>.</p>{imgs}{table}"
             + (f"<h2>Failed points</h2><ul>{fails}</ul>" if fails else "") + "</body></html>\n")
