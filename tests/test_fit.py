@@ -1,0 +1,106 @@
+"""``diskxval fit`` (issue 13): recovery, sensitivities, determinism, identifiability, bad input.
+
+Small and fast: the paper-fit reading's reduced disk (7 DOFs) and rotor systems, the FE check off.
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from compare.models import build_model
+from diskxval import load_case
+from diskxval.errors import CaseError
+from workflows.cli import main
+from workflows.fit.cli import run_fit
+from workflows.fit.params import parse_params
+from workflows.fit.residuals import Problem
+from workflows.fit.solve import fit
+from workflows.fit.targets import TargetSet
+
+
+def _model_targets(case, system, overrides):
+    """Targets made by the reduced model itself at known parameter values (noiseless), paired by MAC."""
+    modes = build_model(case.with_overrides(overrides), system, "reduced").solve(0.0)
+    return TargetSet("fem", [lab.text for lab in modes.labels], np.array(modes.frequency_hz), 0.0, True,
+                     "reduced model at known values", case, system, modes)
+
+
+def test_noiseless_disk_E_recovered():
+    case = load_case("paper-fit")
+    prob = Problem(case, "disk", "reduced", parse_params("disk.E", case),
+                   _model_targets(case, "disk", ["disk.E=2.6e9"]))
+    res = fit(prob, starts=1)
+    # noiseless targets from the same model: only the solver's tolerance (xtol 1e-12) and round-off remain
+    assert abs(res.values[0] / 2.6e9 - 1) < 1e-6
+    assert res.cost < 1e-20 and res.converged
+
+
+def test_noiseless_two_parameters_recovered():
+    case = load_case("paper-fit")
+    prob = Problem(case, "rotor", "reduced", parse_params("disk.E,rotor.kr", case),
+                   _model_targets(case, "rotor", ["disk.E=2.2e9", "rotor.kr=9e6"]))
+    res = fit(prob, starts=1)
+    # both identifiable (disk modes fix E, the rocking mode kr): recovered to the solver's tolerance
+    assert np.max(np.abs(res.values / np.array([2.2e9, 9e6]) - 1)) < 1e-6
+    assert res.identifiability["unidentifiable"] == []
+
+
+def test_analytic_sensitivities_equal_differences():
+    case = load_case("paper")
+    prob = Problem(case, "rotor", "reduced", parse_params("disk.E,disk.rho,rotor.kr,rotor.ktheta", case),
+                   _model_targets(case, "rotor", []))
+    assert prob.jacobian_method == "analytic"
+    x = [p.start for p in prob.params]
+    D = prob.frequency_derivatives(x)
+    Dfd, _ = prob.difference_derivatives(x)
+    scale = np.abs(Dfd).max(axis=0)
+    # central differences at h = 1e-4: truncation ~1e-8, eigenvalue round-off / h ~1e-9; so 1e-5 is a wide margin
+    assert np.max(np.abs(D - Dfd) / scale) < 1e-5
+
+
+def test_same_inputs_same_fit():
+    case = load_case("paper-fit", ["disk.E=2.5e9"])
+    a, b = (json.dumps(run_fit(case, "disk", "reduced", "disk.E", "paper:analytical", starts=2, fe_check=False))
+            for _ in range(2))
+    assert a == b
+
+
+def test_paper_analytical_gives_about_2_4_GPa():
+    d = run_fit(load_case("paper-fit", ["disk.E=2.5e9"]), "disk", "reduced", "disk.E", "paper:analytical",
+                starts=1, fe_check=False)
+    p = d["params"]["disk.E"]
+    # the issue's hand reading is 2.4 GPa; the printed values are rounded to 1 Hz (~0.2 %, i.e. ~0.5 % in E)
+    assert abs(p["value"] / 2.4e9 - 1) < 0.005
+    assert p["ci95"][0] < p["value"] < p["ci95"][1] and p["stderr"] < 0.01 * p["value"]
+    assert d["pairs"] == 7 and d["unpaired"] == []
+
+
+def test_E_rho_flagged_unidentifiable():
+    d = run_fit(load_case("paper-fit"), "disk", "reduced", "disk.E,disk.rho", "paper:analytical", starts=1,
+                fe_check=False)
+    assert d["unidentifiable"] == ["disk.E*disk.rho"]
+    # f ~ sqrt(E / rho) exactly on the fixed-hub disk: the second singular value is round-off, far below 1e-3
+    assert d["identifiability"]["relative_singular_values"][1] < 1e-6
+    assert d["params"]["disk.E"]["stderr"] is None and d["params"]["disk.rho"]["stderr"] is None
+
+
+@pytest.mark.parametrize("extra, needle", [
+    (["--params", "baseplate.edges"], "baseplate.edges"),
+    (["--params", "disk.Q"], "disk.Q"),
+    (["--params", "disk.nu", "--bounds", "disk.nu=0.1:0.6"], "disk.nu"),
+    (["--params", "disk.E,disk.rho", "--weights", "1,0,0,0,0,0,0"], "fewer than the 2 parameters"),
+])
+def test_bad_input_exit_2_nothing_written(tmp_path, capsys, extra, needle):
+    out = tmp_path / "out"
+    code = main(["fit", "--case", "paper-fit", "--system", "disk", "--to", "paper:analytical", "--no-fe-check",
+                 "--quiet", "--out", str(out), *extra])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1 and needle in err
+    assert not out.exists()
+
+
+def test_bounds_outside_valid_range_names_range():
+    with pytest.raises(CaseError, match=r"disk.nu = 0.6: expected >= 0 and < 0.5"):
+        parse_params("disk.nu", load_case("paper-fit"), "disk.nu=0.1:0.6")
