@@ -584,6 +584,10 @@ def _labels(c, proj, energy, lam, spin=None, floating: bool = False) -> tuple:
         whirl[moving & (rho < 0)] = "backward"
         prof = np.where((n == 0) | (af >= ab), fwd, bwd)       # n = 0: fwd is c_0
         s = _sign_changes(prof)
+        if spin is not None:  # radial translation moves the disk in its plane: no transverse profile to read
+            q = np.asarray(spin)
+            trans = np.abs(q[1]) ** 2 + np.abs(q[2]) ** 2 > np.abs(q[3]) ** 2 + np.abs(q[4]) ** 2
+            s = np.where(rocking & trans, 0, s)
         live = power.max(axis=0) > 0
         n, s = np.where(live | rocking, n, 0), np.where(live, s, 0)
     elif spin is not None and m:                               # no disk observed: rocking is still n = 1
