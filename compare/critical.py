@@ -294,7 +294,23 @@ def find_instabilities(tr, solve_fn=None) -> list:
             out.append(InstabilityZone(tr.model, b, tr.labels[b][j], lo, hi, float(tr.growth[b, j]), float(S[j]),
                                        float(tr.freq[b, j]), bool(k0 == 0 or k + 1 == len(S))))
             k += 1
-    return sorted(out, key=lambda z: (z.speed_from, z.branch))
+    return _merge(sorted(out, key=lambda z: (z.speed_from, z.branch)))
+
+
+def _merge(zones):
+    """Join zones of one model and label that touch (a flutter pair's branches may swap at a sample)."""
+    out = []
+    for z in zones:
+        prev = next((p for p in reversed(out) if p.model == z.model and p.label == z.label
+                     and z.speed_from <= p.speed_to + 1e-9 * max(abs(p.speed_to), 1.0)), None)
+        if prev is None:
+            out.append(z)
+            continue
+        best = prev if prev.max_growth_per_s >= z.max_growth_per_s else z
+        out[out.index(prev)] = InstabilityZone(z.model, best.branch, z.label, prev.speed_from,
+                                               max(prev.speed_to, z.speed_to), best.max_growth_per_s, best.at_rpm,
+                                               best.frequency_hz, prev.partial or z.partial)
+    return out
 
 
 def _edge(tr, probe, b, k_out, k_in, grow):

@@ -214,14 +214,23 @@ class _Tracker:
         f = self.cache[self.rec_s[k]].freq
         return np.where(idx >= 0, sign * f[np.maximum(idx, 0)], np.nan)
 
-    def predict(self, s1: float) -> np.ndarray:
-        """Linear extrapolation of each branch's signed frequency to ``s1`` (constant from one point)."""
-        f1 = self.signed(-1)
+    def growth(self, k: int) -> np.ndarray:
+        """Branch growth rates Re(lambda) [1/s] at chain position ``k`` (NaN where lost)."""
+        idx = self.rec_idx[k]
+        g = self.cache[self.rec_s[k]].growth
+        return np.where(idx >= 0, g[np.maximum(idx, 0)], np.nan)
+
+    def predict(self, s1: float):
+        """Linear extrapolation of each branch's signed frequency [Hz] and growth rate [1/s] to ``s1``."""
+        f1, g1 = self.signed(-1), self.growth(-1)
         if len(self.rec_s) < 2:
-            return f1
-        f0, s0, sp = self.signed(-2), self.rec_s[-2], self.rec_s[-1]
-        slope = np.where(np.isfinite(f0), (f1 - f0) / (sp - s0), 0.0)
-        return f1 + slope * (s1 - sp)
+            return f1, g1
+        s0, sp = self.rec_s[-2], self.rec_s[-1]
+        out = []
+        for x1, x0 in ((f1, self.signed(-2)), (g1, self.growth(-2))):
+            slope = np.where(np.isfinite(x0), (x1 - x0) / (sp - s0), 0.0)
+            out.append(x1 + slope * (s1 - sp))
+        return tuple(out)
 
     def run(self, speeds):
         """Advance over every step, splitting uncertain ones (an explicit work list, no recursion)."""
@@ -269,11 +278,14 @@ class _Tracker:
         if not (len(active) and d1.obs.shape[1]):
             return new_idx, new_sign, new_mac, flagged, [int(b) for b in active], shapes0
         A = shapes0[:, active]
-        pred = self.predict(s1)[active]
+        pred, gpred = (x[active] for x in self.predict(s1))
         mac_pos, mac_neg = mac_matrix(A, d1.obs), mac_matrix(A, d1.obs.conj())
-        # frequency jump relative to the branch's own frequency (floored near 0 Hz at 5 % of the window)
+        # jump of the eigenvalue lambda / 2 pi (signed frequency and growth rate) relative to the branch's own
+        # frequency, floored near 0 Hz at 5 % of the window: the growth separates the two members of a
+        # flutter pair, which share frequency and shape
         scale = np.maximum(np.abs(pred), 0.05 * self.f_scale)[:, None]
-        pen = lambda f: np.abs(f[None, :] - pred[:, None]) / scale
+        dg = (d1.growth[None, :] - np.nan_to_num(gpred)[:, None]) / (2 * np.pi)
+        pen = lambda f: np.hypot(f[None, :] - pred[:, None], dg) / scale
         c_pos, c_neg = 1 - mac_pos + pen(d1.freq), 1 - mac_neg + pen(-d1.freq)
         neg = c_neg < c_pos
         cost = np.where(neg, c_neg, c_pos)
