@@ -104,3 +104,13 @@ def test_bad_input_exit_2_nothing_written(tmp_path, capsys, extra, needle):
 def test_bounds_outside_valid_range_names_range():
     with pytest.raises(CaseError, match=r"disk.nu = 0.6: expected >= 0 and < 0.5"):
         parse_params("disk.nu", load_case("paper-fit"), "disk.nu=0.1:0.6")
+
+
+@pytest.mark.parametrize("name", ["params", "targets", "sensitivity", "residuals", "solve", "cli"])
+def test_fit_doctests(name):
+    import doctest
+    import importlib
+    mod = importlib.import_module(f"workflows.fit.{name}")
+    res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
+    # every module's runnable example runs and prints what its docstring says
+    assert res.attempted > 0 and res.failed == 0

@@ -144,7 +144,9 @@ def _statistics(prob, values, cost, record, converged, threshold) -> FitResult:
     blind = set(np.flatnonzero((np.abs(weak) > 0.1).any(axis=0)).tolist()) if len(weak) else set()
     stderr, ci, corr = [None] * n, [None] * n, np.full((n, n), np.nan)
     if s2 is not None:
-        cov = s2 * np.linalg.pinv(Jp.T @ Jp)
+        scale = np.array([p.scale for p in prob.params])   # in scaled variables: E [Pa] and foot [m] differ by 1e11
+        Js = Jp * scale[None, :]
+        cov = s2 * np.linalg.pinv(Js.T @ Js) * np.outer(scale, scale)
         se = np.sqrt(np.clip(np.diag(cov), 0, None))
         tq = float(stats.t.ppf(0.975, dof))
         for k in range(n):
