@@ -2,8 +2,9 @@
 
 FE runs are the expensive part: each is built once per session (module-scope cache) at the case's
 own FE settings (Argyris, 2 mm), which are converged well below the asserted tolerances: against
-1 mm the full system's modes below 2.6 kHz move by <= 5e-5 (0 and 10000 rpm), the FCFC and CFFF
-plates' six lowest by <= 2.2e-5 against 0.7 mm (runs of 2026-12-16, docs/reduced.md section 5).
+1 mm the full system's modes below 2.6 kHz move by <= 5.8e-5 at rest and 9.4e-5 at 10000 rpm (the
+disk-dominated (0,4) waves), the FCFC and CFFF plates' six lowest by <= 4.7e-5 against 0.7 mm
+(runs of 2026-12-16, docs/reduced.md section 5).
 """
 from functools import lru_cache
 
@@ -36,8 +37,8 @@ def _pairs(case, system, rpm, overrides=()):
 @pytest.mark.parametrize("rpm", [0.0, 10000.0])
 def test_full_system_within_0p1_percent_of_fe_at_the_defaults(rpm):
     # issue 14 target: <= 0.1 % on every paired mode below 2.6 kHz at 117 DOFs (<= 137 of the old
-    # default).  Measured against 2 mm: <= 7.6e-5 (disk-dominated (0,4), the radial basis); the plate-
-    # coupled modes (1,1) rocking near 960/1045 Hz and (2,1) baseplate near 1550 Hz <= 2e-5.
+    # default).  Measured against 1 mm: <= 2.3e-5 at both speeds; against these 2 mm runs <= 7.3e-5 at
+    # rest and 1.1e-4 at 10000 rpm (disk-dominated (0,4) waves: the FE's own 2 mm error, docstring).
     case = load_case("paper")
     pairs, _ = _pairs(case, "full", rpm)
     assert reduced.build(case, "full").ndof <= 137
