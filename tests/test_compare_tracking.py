@@ -86,3 +86,29 @@ def test_plot_writes_one_figure_atomically(case, tmp_path):
     (e,) = match_events(a, b)
     assert e["kind"] == "veering" and e["speed_a"] == pytest.approx(e["speed_b"], abs=1.0)
     assert (e["gap_a"], e["gap_b"]) == pytest.approx((20.0, 24.0), abs=1e-6)
+
+
+def test_backward_wave_branch_continues_through_zero_with_the_exact_signed_frequency():
+    import reduced
+    from diskxval.exact import spinning_annulus_frequency
+    case = load_case("paper")
+    model = reduced.build(case, "disk")
+    speeds = np.linspace(20000, 30000, 6)
+    tr = track(speeds, lambda s: model.solve(s, fmax=2500), n_branches=8)
+    assert not tr.ambiguous          # the top branch leaves the 2500 Hz window and ends, unflagged
+    for n in (2, 3):
+        (b,) = [k for k in range(tr.n_branches) if tr.labels[k][0] == f"(0,{n}) disk backward"]
+        exact = [spinning_annulus_frequency(case.disk, n, 0, s, "backward") for s in tr.speeds]
+        # one branch, signed: positive before the critical speed, negative (reflected) after, equal to the
+        # exact f_rot - n Omega / 2 pi within 0.05 Hz (the converged reduced basis is ~1e-5 of f_rot ~ 900 Hz)
+        assert np.max(np.abs(tr.signed_freq[b] - exact)) < 0.05
+        assert tr.sign[b, 0] == 1 and tr.sign[b, -1] == -1 and tr.labels[b][-1].endswith("(reflected)")
+
+
+def test_critical_and_plot_module_examples_run():
+    import doctest
+    import compare.campbell_plot
+    import compare.critical
+    for mod in (compare.critical, compare.campbell_plot):
+        res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
+        assert res.attempted > 0 and res.failed == 0
