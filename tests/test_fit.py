@@ -48,8 +48,8 @@ def test_noiseless_two_parameters_recovered():
 
 
 def test_analytic_sensitivities_equal_differences():
-    case = load_case("paper")
-    prob = Problem(case, "rotor", "reduced", parse_params("disk.E,disk.rho,rotor.kr,rotor.ktheta", case),
+    case = load_case("paper", ["reduced.radial=4"])   # several radial functions: clusters and coupled n = 0, 1 modes
+    prob = Problem(case, "rotor", "reduced", parse_params("disk.E,rotor.kr,rotor.ktheta", case),
                    _model_targets(case, "rotor", []))
     assert prob.jacobian_method == "analytic"
     x = [p.start for p in prob.params]
@@ -75,6 +75,12 @@ def test_paper_analytical_gives_about_2_4_GPa():
     assert abs(p["value"] / 2.4e9 - 1) < 0.005
     assert p["ci95"][0] < p["value"] < p["ci95"][1] and p["stderr"] < 0.01 * p["value"]
     assert d["pairs"] == 7 and d["unpaired"] == []
+    # closed form for f ~ sqrt(E) (relative sensitivity 1/2 for every mode): J_i = f_i / (2 E f_target,i), so
+    # stderr = s / |J| with s^2 = sum r^2 / (m - 1) -- the J^T J covariance must reproduce it
+    t = [r for r in d["targets"] if r["fitted"]]
+    r = np.array([(x["fit_hz"] - x["target_hz"]) / x["target_hz"] for x in t])
+    J = np.array([x["fit_hz"] / (2 * p["value"] * x["target_hz"]) for x in t])
+    assert abs(p["stderr"] / (np.sqrt(r @ r / (len(r) - 1)) / np.linalg.norm(J)) - 1) < 1e-6
 
 
 def test_E_rho_flagged_unidentifiable():
@@ -114,3 +120,14 @@ def test_fit_doctests(name):
     res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
     # every module's runnable example runs and prints what its docstring says
     assert res.attempted > 0 and res.failed == 0
+
+
+def test_model_form_error_flagged():
+    from workflows.fit import report
+    # the paper-fit reading has one radial function per n: 1.8 % stiffer than the FE at the fitted E (docs/fit.md);
+    # Argyris 4 mm is within 0.1 % of the converged disk, so the flag is the reduced model's, not the mesh's
+    case = load_case("paper-fit", ["fem.mesh_size=4e-3"])
+    prob = Problem(case, "disk", "reduced", parse_params("disk.E", case),
+                   _model_targets(case, "disk", []))
+    form = report.model_form(prob, [case.disk.E], 1.0)
+    assert not form["agree"] and 1.5 < form["max_abs_error_pct"] < 2.2
