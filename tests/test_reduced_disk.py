@@ -21,15 +21,15 @@ def _per_harmonic(model, omega=0.0):
 
 
 def test_radial_basis_converges_to_bessel_annulus():
-    # 12 Jacobi functions per n: the Ritz error decays exponentially (~6e-8 here), so 1e-5 (the
-    # brief's accuracy) holds with a wide margin and fails at once if an energy term is wrong.
+    # 12 Jacobi functions per n: the Ritz error decays exponentially (measured 1.6e-10 for (0,0) up to
+    # 6.2e-8 for (1,3)), so 3e-7; a wrong energy term or material constant fails at once.
     case = load_case("paper", ["reduced.radial=12", "reduced.diameters=3"])
     f = _per_harmonic(reduced.build(case, "disk"))
     for n in range(4):
         modes = f[n] if n == 0 else f[n][::2]  # n >= 1: cos/sin pairs
         for s in range(2):
             ref = exact.annulus_frequency(case.disk, n, s)
-            assert modes[s] == pytest.approx(ref, rel=1e-5)
+            assert modes[s] == pytest.approx(ref, rel=3e-7)
             assert modes[s] >= ref * (1 - 1e-9)  # Ritz: from above (round-off margin)
 
 
