@@ -495,8 +495,7 @@ def make_modes_many(model: str, system: str, case: Case, speeds_rpm, eigenvalues
     spin = blocks[-1] if maps.spindle is not None else None
     floating = system in ("base", "full") and set(case.baseplate.edges) == {"F"}
     # labels are invariant to each column's phase
-    at_rest = np.concatenate([np.full(len(l), float(sp) == 0.0) for sp, l in zip(speeds_rpm, lams)])
-    labels = _labels(c, proj, energy, lam, spin=spin, floating=floating, at_rest=at_rest)
+    labels = _labels(c, proj, energy, lam, spin=spin, floating=floating)
     if floating and any(l.rigid for l in labels):
         warnings.warn(f"baseplate.edges = {case.baseplate.edges!r}: the plate is unsupported; its rigid-body modes "
                       "(0 Hz) are labelled 'rigid-body'", UnsupportedPlateWarning, stacklevel=3)
@@ -545,14 +544,12 @@ class UnsupportedPlateWarning(UserWarning):
     """The baseplate has no support (FFFF): rigid-body modes at 0 Hz."""
 
 
-def _labels(c, proj, energy, lam, spin=None, floating: bool = False, at_rest=None) -> tuple:
+def _labels(c, proj, energy, lam, spin=None, floating: bool = False) -> tuple:
     """Labels of all modes at once from disk harmonics ``c``, plate projections and spindle motion.
 
     Whirl of a mode dominated by the rocking part is read from the spindle (tilt and radial
     translation: forward when ``q_x + i q_y`` outweighs ``q_x - i q_y``), whose motion *is* the
-    whirl, and it is a one-diameter motion (n = 1); other modes read it from the disk field.  At rest
-    (``at_rest``) every mode is standing: a damped solver may return a travelling combination of a
-    degenerate pair, which says nothing about a direction.
+    whirl, and it is a one-diameter motion (n = 1); other modes read it from the disk field.
     """
     m = len(lam)
     order = np.argsort(-energy, axis=1) if m else np.zeros((0, 4), int)
@@ -561,7 +558,7 @@ def _labels(c, proj, energy, lam, spin=None, floating: bool = False, at_rest=Non
     s = np.zeros(m, int)
     whirl = np.array(["standing"] * m, dtype=object)
     rocking = parts == PARTS.index("rocking")
-    spins = (np.abs(lam.imag) > 0) & (True if at_rest is None else ~np.asarray(at_rest, bool))
+    spins = np.abs(lam.imag) > 0
     if c is not None and m:
         kmax = LABEL_NT // 2 - 1
         r = np.arange(1.0, LABEL_NR + 1)                      # area weight ~ r

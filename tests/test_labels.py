@@ -50,7 +50,8 @@ def test_rocking_whirl_at_speed_and_part_mix():
     mixed = [l for l in rest.labels if l.mix]
     # the 592 Hz axial mode carries 46 % axial and 38 % disk energy: no part dominates (< 60 %)
     assert any(l.mix == "axial+disk" and l.part == "axial" and "axial+disk" in l.text for l in mixed)
-    assert all(l.whirl == "standing" for l in rest.labels)            # at rest nothing travels
+    # at rest (undamped) every eigenvector is real: nothing travels
+    assert all(l.whirl == "standing" for l in rest.labels)
 
 
 def test_free_plate_rigid_body_modes_are_labelled_paired_and_warned():
