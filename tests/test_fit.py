@@ -131,3 +131,28 @@ def test_model_form_error_flagged():
                    _model_targets(case, "disk", []))
     form = report.model_form(prob, [case.disk.E], 1.0)
     assert not form["agree"] and 1.5 < form["max_abs_error_pct"] < 2.2
+
+
+@pytest.mark.parametrize("failure, code, line", [("numerical", 3, "diskxval: numerical failure: fit: every start"),
+                                                 ("ctrl-c", 130, "diskxval: interrupted")])
+def test_exit_3_and_130_nothing_left(failure, code, line, monkeypatch, tmp_path, capsys):
+    import workflows.fit.solve as solve
+    from diskxval.errors import NumericalError
+
+    def boom(*args, **kwargs):
+        if failure == "numerical":
+            raise NumericalError("fit: every start failed (singular matrix)")
+        raise KeyboardInterrupt
+    monkeypatch.setattr(solve, "fit", boom)
+    monkeypatch.chdir(tmp_path)
+    assert main(["fit", "--case", "paper-fit", "--system", "disk", "--params", "disk.E", "--to", "paper:analytical",
+                 "--quiet"]) == code
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith(line)
+    assert list(tmp_path.iterdir()) == []   # the default reports/<case>/fit/ was never created
+
+
+def test_help_states_contract(capsys):
+    assert main(["fit", "--help"]) == 0
+    text = capsys.readouterr().out
+    assert "exit codes: 0 success" in text and "paper:analytical" in text
