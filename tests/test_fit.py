@@ -112,7 +112,7 @@ def test_bounds_outside_valid_range_names_range():
         parse_params("disk.nu", load_case("paper-fit"), "disk.nu=0.1:0.6")
 
 
-@pytest.mark.parametrize("name", ["params", "targets", "sensitivity", "residuals", "solve", "cli"])
+@pytest.mark.parametrize("name", ["params", "targets", "sensitivity", "residuals", "solve", "report", "cli"])
 def test_fit_doctests(name):
     import doctest
     import importlib
@@ -156,3 +156,19 @@ def test_help_states_contract(capsys):
     assert main(["fit", "--help"]) == 0
     text = capsys.readouterr().out
     assert "exit codes: 0 success" in text and "paper:analytical" in text
+
+
+def test_noiseless_test_file_recovered(tmp_path):
+    """The measured-test path: a CSV test exported from the reduced model at a known E, read back by measured/."""
+    from measured.csvio import write_csv
+    from measured.planning import default_points, model_data
+    case = load_case("paper-fit")
+    known = case.with_overrides(["disk.E=2.55e9"])
+    modes = build_model(known, "disk", "reduced").solve(0.0)
+    ids, xyz = default_points(known, "disk")
+    data, _ = model_data(modes, known, ids, xyz)
+    path = write_csv(tmp_path / "t.csv", data)
+    d = run_fit(case, "disk", "reduced", "disk.E", str(path), starts=1, fe_check=False)
+    # CSV keeps every float's repr, so the test is the model to round-off: E back to the solver's tolerance
+    assert abs(d["params"]["disk.E"]["value"] / 2.55e9 - 1) < 1e-6
+    assert d["pairs"] == len(modes) and all(r["mac"] > 0.999999 for r in d["targets"])

@@ -5,6 +5,16 @@
 ``targets`` (before/after per target), ``unpaired``, ``sensitivity``, ``identifiability``,
 ``correlation``, ``starts``, ``model_form``.  ``fit.md`` holds the same as tables;
 ``sensitivity.png`` the relative sensitivities, ``fit.png`` the errors before and after.
+
+Example
+-------
+>>> from diskxval import load_case
+>>> from workflows.fit.cli import run_fit
+>>> d = run_fit(load_case("paper-fit"), "disk", "reduced", "disk.E", "paper:analytical", starts=1, fe_check=False)
+>>> print(summary_lines(d)[0])
+fit reduced disk to paper analytical: 7 pairs, cost 7.814e-06 (start 1.907e-05), RMS 0.149 %, converged
+>>> "| disk.E | 2.4e+09 | 2.39141e+09 |" in markdown(d)
+True
 """
 from __future__ import annotations
 
