@@ -8,8 +8,13 @@ character — the axial / backward-rocking coupling of the paper's Fig. 4).
 :func:`track` instead follows *branches*:
 
 * Between neighbouring speeds the branches' shapes are matched to the next
-  speed's modes by the Hungarian algorithm on ``1 - MAC`` (one-to-one, not a
-  per-row argmax, so two branches cannot jump onto the same mode).
+  speed's modes by the Hungarian algorithm on ``1 - MAC`` plus the jump of the
+  eigenvalue from its linear extrapolation (one-to-one, not a per-row argmax,
+  so two branches cannot jump onto the same mode; continuity decides where MAC
+  is degenerate, e.g. a forward wave and a reflected backward wave of one n).
+* Branches are *signed*: each mode is also a candidate as its conjugate at
+  ``-f``, so a backward wave passing through 0 Hz at its critical speed keeps
+  its branch (``Tracked.sign = -1``, ``Tracked.signed_freq`` continuous).
 * A degenerate group (a cos/sin pair at rest) has no preferred basis, so
   before matching its basis is rotated (Procrustes) onto the next speed's
   modes in its span; otherwise standing waves would look 50 % like each
