@@ -87,6 +87,7 @@ def test_E_rho_flagged_unidentifiable():
     d = run_fit(load_case("paper-fit"), "disk", "reduced", "disk.E,disk.rho", "paper:analytical", starts=1,
                 fe_check=False)
     assert d["unidentifiable"] == ["disk.E*disk.rho"]
+    assert d["identifiability"]["determined"] == ["disk.E*disk.rho^-1.00"]   # only E / rho is fixed
     # f ~ sqrt(E / rho) exactly on the fixed-hub disk: the second singular value is round-off, far below 1e-3
     assert d["identifiability"]["relative_singular_values"][1] < 1e-6
     assert d["params"]["disk.E"]["stderr"] is None and d["params"]["disk.rho"]["stderr"] is None

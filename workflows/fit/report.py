@@ -146,7 +146,8 @@ def markdown(d: dict) -> str:
           + ", ".join(f"{v:.3g}" for v in idn["relative_singular_values"]) + f"; threshold {idn['threshold']:g}).",
           "Unidentifiable: " + ("; ".join(f"`{u}` (raising these together by the powers shown leaves every paired "
                                            "frequency unchanged)" if "*" in u else f"`{u}`" for u in idn["unidentifiable"])
-                                or "none") + "."]
+                                or "none") + "."
+          + (" Determined: " + ", ".join(f"`{c}`" for c in idn["determined"]) + "." if idn["determined"] else "")]
     if len(keys) > 1:
         L += ["", "Correlation of the fitted parameters:", "", "| | " + " | ".join(keys) + " |", "|---|" + "---|" * len(keys)]
         for k, row in zip(keys, d["correlation"]["matrix"]):
@@ -175,7 +176,9 @@ def summary_lines(d: dict) -> list:
         ci = "" if p["ci95"] is None else f", 95 % {p['ci95'][0]:.5g} .. {p['ci95'][1]:.5g}"
         out.append(f"  {k} = {p['value']:.6g} (start {p['start']:.5g}, stderr {_f(p['stderr'], '.3g')}{ci})")
     if d["unidentifiable"]:
-        out.append("  unidentifiable: " + ", ".join(d["unidentifiable"]))
+        det = d["identifiability"]["determined"]
+        out.append("  unidentifiable: " + ", ".join(d["unidentifiable"])
+                   + (f" (the data determine {', '.join(det)})" if det else ""))
     if d["unpaired"]:
         out.append("  unpaired targets: " + "; ".join(d["unpaired"]))
     mf = d["model_form"]

@@ -26,8 +26,8 @@ Example
 >>> import numpy as np
 >>> S = np.array([[0.5, -0.5], [0.5, -0.5], [0.5, -0.5]])     # f ~ sqrt(E / rho) for every mode
 >>> ident = identifiability(S, ["disk.E", "disk.rho"])
->>> ident["unidentifiable"], round(ident["relative_singular_values"][1], 12)
-(['disk.E*disk.rho'], 0.0)
+>>> ident["unidentifiable"], ident["determined"], round(ident["relative_singular_values"][1], 12)
+(['disk.E*disk.rho'], ['disk.E*disk.rho^-1.00'], 0.0)
 """
 from __future__ import annotations
 
@@ -165,14 +165,16 @@ def identifiability(S: np.ndarray, names, threshold: float = SV_THRESHOLD) -> di
     dict
         ``singular_values``, ``relative_singular_values``, ``right_vectors`` (rows = directions in log p,
         largest singular value first), ``threshold``, ``unidentifiable`` (names or combinations),
-        ``unidentifiable_vectors``.
+        ``unidentifiable_vectors``, ``determined`` (when some direction is unidentifiable: the
+        combinations the data do fix, from the strong right vectors).
     """
     names = list(names)
     S = np.asarray(S, float)
     n = S.shape[1]
     if S.shape[0] == 0:
         return {"singular_values": [0.0] * n, "relative_singular_values": [0.0] * n, "right_vectors": np.eye(n).tolist(),
-                "threshold": threshold, "unidentifiable": names, "unidentifiable_vectors": np.eye(n).tolist()}
+                "threshold": threshold, "unidentifiable": names, "unidentifiable_vectors": np.eye(n).tolist(),
+                "determined": []}
     _, sv, Vt = np.linalg.svd(S, full_matrices=True)
     sv = np.concatenate([sv, np.zeros(n - len(sv))])
     rel = sv / sv[0] if sv[0] > 0 else np.zeros(n)
@@ -182,4 +184,5 @@ def identifiability(S: np.ndarray, names, threshold: float = SV_THRESHOLD) -> di
     weak = [k for k in range(n) if rel[k] < threshold]
     return {"singular_values": sv.tolist(), "relative_singular_values": rel.tolist(), "right_vectors": Vt.tolist(),
             "threshold": threshold, "unidentifiable": [_combination(Vt[k], names) for k in weak],
-            "unidentifiable_vectors": [Vt[k].tolist() for k in weak]}
+            "unidentifiable_vectors": [Vt[k].tolist() for k in weak],
+            "determined": [_combination(Vt[k], names) for k in range(n) if k not in weak] if weak else []}
