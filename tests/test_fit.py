@@ -132,6 +132,10 @@ def test_model_form_error_flagged():
                    _model_targets(case, "disk", []))
     form = report.model_form(prob, [case.disk.E], 1.0)
     assert not form["agree"] and 1.5 < form["max_abs_error_pct"] < 2.2
+    res = fit(prob, starts=1)      # the targets are this model's own modes: a perfect fit that hides nothing ...
+    d = report.to_dict(prob, res, form)
+    # ... but the FE says otherwise: the verdict names a good fit with a model-form error
+    assert d["model_form"]["fit_good"] and d["model_form"]["verdict"].startswith("the fit is good")
 
 
 @pytest.mark.parametrize("failure, code, line", [("numerical", 3, "diskxval: numerical failure: fit: every start"),

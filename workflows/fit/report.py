@@ -87,6 +87,12 @@ def to_dict(prob, res, form: dict | None) -> dict:
     rms = math.sqrt(sum(r["error_pct"] ** 2 for r in fitted) / len(fitted)) if fitted else None
     sens_rows = [{"target": prob.targets.labels[i], "df_dp": d, "relative": s}
                  for i, d, s in zip(res.sensitivity["targets"], res.sensitivity["df_dp"], res.sensitivity["relative"])]
+    if form is not None:   # a good fit where reduced and FE disagree is a model-form error the fit absorbed
+        form = dict(form, fit_good=bool(rms is not None and rms <= form["tolerance_pct"]))
+        form["verdict"] = ("reduced and FE agree at the fitted values" if form["agree"] else
+                           (f"the fit is good (RMS {rms:.3f} %) but " if form["fit_good"] else "")
+                           + f"reduced and FE disagree by {_f(form['max_abs_error_pct'], '.3f')} % "
+                           f"(> {form['tolerance_pct']:g} %) at the fitted values: a model-form error")
     out = {"case": prob.case.name, "system": prob.system, "model": prob.model_name,
            "target": {"kind": prob.targets.kind, "source": prob.targets.source, "count": len(prob.targets),
                       "speed_rpm": prob.targets.speed_rpm},
@@ -161,8 +167,7 @@ def markdown(d: dict) -> str:
                  f"fitted values): largest |reduced - FE|/FE over the fitted modes "
                  f"{_f(mf['max_abs_error_pct'], '.3f')} % (tolerance {mf['tolerance_pct']:g} %)"
                  + (f", {len(mf['unpaired'])} fitted modes without an FE partner" if mf["unpaired"] else "") + ". "
-                 + ("Reduced and FE agree there." if mf["agree"] else
-                    "**Reduced and FE disagree at the fitted parameters: the fit absorbs a model-form error.**"))
+                 + ("Reduced and FE agree there." if mf["agree"] else f"**{mf['verdict'][0].upper()}{mf['verdict'][1:]}.**"))
     L += ["", "![sensitivities](sensitivity.png)", "", "![errors before and after](fit.png)", ""]
     return "\n".join(L)
 
@@ -183,8 +188,7 @@ def summary_lines(d: dict) -> list:
         out.append("  unpaired targets: " + "; ".join(d["unpaired"]))
     mf = d["model_form"]
     if mf is not None and not mf["agree"]:
-        out.append(f"  WARNING model form: reduced and FE differ by {_f(mf['max_abs_error_pct'], '.3f')} % "
-                   f"(> {mf['tolerance_pct']:g} %) at the fitted parameters")
+        out.append(f"  WARNING model form: {mf['verdict']}")
     return out
 
 
