@@ -5,6 +5,7 @@ Run: ``python benchmarks/bench_validate.py [--jobs N] [--case NAME]``; prints on
 import argparse
 import os
 import platform
+import resource
 import tempfile
 import time
 from pathlib import Path
@@ -44,6 +45,12 @@ def main():
             print(f"{step:<14} {secs:>9.1f}")
     print(f"{'sum of steps':<14} {sum(v for k, v in report.timings.items() if k != 'total'):>9.1f}")
     print(f"{'wall':<14} {wall:>9.1f}   (target 180 s)")
+    cpu = sum(getattr(resource.getrusage(who), f) for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)
+              for f in ("ru_utime", "ru_stime"))
+    print(f"{'CPU (all procs)':<14} {cpu:>9.1f}   (less sensitive to other load than wall time)")
+    for c in report.checks:
+        if not c.passed:
+            print(f"FAIL {c.name}: {c.value:.4g} > {c.tolerance:.4g} {c.unit}")
 
 
 if __name__ == "__main__":
