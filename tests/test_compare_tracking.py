@@ -112,3 +112,15 @@ def test_critical_and_plot_module_examples_run():
     for mod in (compare.critical, compare.campbell_plot):
         res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
         assert res.attempted > 0 and res.failed == 0
+
+
+def test_plot_labels_never_overlap():
+    from compare.campbell_plot import spread_labels
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        y = np.concatenate([rng.uniform(0, 1000, 12), np.full(5, 500.0)])   # clusters of equal end points
+        p = spread_labels(y, 0.0, 1000.0, 30.0)
+        q = np.sort(p)
+        # at least one gap apart (1e-9 for round-off), inside the axis, and in the order of their branches
+        assert np.all(np.diff(q) >= 30.0 - 1e-9) and q[0] >= -1e-9 and q[-1] <= 1000.0 + 1e-9
+        assert np.array_equal(np.argsort(p, kind="stable"), np.argsort(y, kind="stable"))
