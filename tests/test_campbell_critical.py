@@ -85,3 +85,22 @@ def test_sweep_reports_each_critical_speed_once_paired_between_models(tmp_path):
     assert "critical speeds (root-found)" in res.summary() and "no instability" in res.summary()
     paths = res.save(tmp_path)
     assert all(p.exists() for p in paths)
+
+
+def test_order_one_forward_rocking_whirl_meets_1x():
+    # a rotor with transverse inertia well above its polar one (It = 2e-6 > Ip = 0.4e-6 kg m^2): the forward
+    # rocking whirl rises slower than the spin and meets 1X (the paper's rotor, Ip > It, never does)
+    case = load_case("paper", ["rotor.It=2e-6"])
+    res = run_campbell(case, "rotor", "reduced", np.linspace(0, 40000, 21), n_branches=12)
+    (c,) = [c for c in res.critical if c.order == 1]
+    assert c.n == 1 and "rocking forward" in c.label
+    # the model's own value: at the root its forward rocking whirl is at rpm / 60 (Brent xtol 1e-9 of the speed)
+    modes = reduced.build(case, "rotor").solve(c.speed_rpm)
+    f = [f for f, l in zip(modes.frequency_hz, modes.labels) if l.part == "rocking" and l.whirl == "forward"][0]
+    assert f == pytest.approx(c.speed_rpm / 60, rel=1e-8)
+    # rigid-rotor check (It w^2 - Ip W w - k_theta = 0 at w = W): sqrt(k / (It - Ip)) = 38273 rpm; the flexible
+    # disk and the translation coupling lower it by 3.1 % (measured 37079 rpm)
+    rigid = np.sqrt(case.rotor.k_theta / (case.rotor.It - case.rotor.Ip)) * 60 / (2 * np.pi)
+    assert 0.95 * rigid < c.speed_rpm < rigid
+    # the order-0 critical speeds of the disk are unchanged by the rotor (n >= 2 waves do not move the hub)
+    assert [round(x.speed_rpm, 1) for x in res.critical if x.order == 0] == [25217.3, 26521.5, 32285.3]
