@@ -29,12 +29,14 @@ def _g(v: float) -> str:
     return f"{v:.4g}"
 
 
-def _ranges(x, ok, name: str) -> str:
+def _ranges(x, ok, name: str, whole: bool = True) -> str:
     """Where ``ok`` holds along a sorted axis ``x``, in words (a threshold when it is one)."""
     order = np.argsort(x)
     x, ok = np.asarray(x)[order], np.asarray(ok)[order]
+    if len(x) == 1:
+        return f"{'' if ok[0] else 'not '}at {name} = {_g(x[0])} (the one FE point it has)"
     if ok.all():
-        return f"over the whole range {name} = {_g(x[0])} .. {_g(x[-1])}"
+        return f"over {'the whole range ' if whole else ''}{name} = {_g(x[0])} .. {_g(x[-1])}"
     if not ok.any():
         return f"nowhere in {name} = {_g(x[0])} .. {_g(x[-1])}"
     first, last = np.flatnonzero(ok)[[0, -1]]
@@ -91,7 +93,10 @@ def answer(res) -> list:
             kk = k[np.isfinite(e[k])]
             if len(kk):
                 ok = (e[kk] <= tol) & ~(u[kk] > 0)
-                lines.append(f"{f}: within {tol:g} % " + _ranges(x[kk], ok, dims[0]))
+                text = f"{f}: within {tol:g} % " + _ranges(x[kk], ok, dims[0], whole=len(kk) == len(k))
+                if 1 < len(kk) < len(k):  # the family left the recorded modes at some FE points
+                    text += f" (judged at {len(kk)} of {len(k)} FE points: elsewhere not among the recorded modes)"
+                lines.append(text)
     else:
         for f, (e, _, u) in fams.items():
             m = fe & np.isfinite(e)
