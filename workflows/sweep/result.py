@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from functools import cached_property
 from pathlib import Path
 
@@ -137,7 +138,8 @@ class SweepResult:
         for fam in fams:
             m = (part == fam) & band
             mp = m & paired
-            with np.errstate(all="ignore"):
+            with np.errstate(all="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN rows stay NaN
                 e = np.where(mp.any(-1), np.nanmax(np.where(mp, err, -np.inf), axis=-1), np.nan)
                 mm = np.where(mp.any(-1), np.nanmin(np.where(mp, mac, np.inf), axis=-1), np.nan)
             un = np.where(fe, (m & ~paired).sum(-1), -1)

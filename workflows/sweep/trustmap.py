@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import html
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -218,7 +219,8 @@ def _plot_2d(plt, res, fams, out, s3):
     fred = ds["reduced_hz"].values[sl]
     fig, axes = plt.subplots(len(fams), 2, figsize=(10, 3.6 * len(fams)), squeeze=False)
     for row, (f, (e, _, _)) in zip(axes, fams.items()):
-        with np.errstate(all="ignore"):
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # a point without a mode of this family: NaN
             lowest = np.nanmin(np.where(part == f, fred, np.nan), axis=-1)
         m = row[0].pcolormesh(yv, xv, lowest, shading="nearest")
         fig.colorbar(m, ax=row[0], label="Hz")
