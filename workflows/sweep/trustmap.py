@@ -229,8 +229,15 @@ def _plot_2d(plt, res, fams, out, s3):
         sub = e[sl][np.ix_(ex, ey)]
         es = e[sl]
         lim = (np.nanmin(es), np.nanmax(es)) if np.isfinite(es).any() else (0.0, 1.0)
+        if lim[1] - lim[0] < 1e-3 * max(abs(lim[1]), 1e-3):  # flat to round-off: a readable colour scale
+            pad = 0.05 * max(abs(lim[1]), 1e-3)
+            lim = (lim[0] - pad, lim[1] + pad)
         m = row[1].pcolormesh(yv[ey], xv[ex], sub, shading="nearest", cmap="magma_r", vmin=lim[0], vmax=lim[1])
-        fig.colorbar(m, ax=row[1], label="|error| %")
+        if not np.isfinite(es).any():
+            row[1].text(0.5, 0.5, "no FE point in this slice", ha="center", va="center", transform=row[1].transAxes)
+        cb = fig.colorbar(m, ax=row[1], label="|error| %")
+        cb.formatter.set_useOffset(False)
+        cb.update_ticks()
         extra = np.isfinite(es)
         extra[np.ix_(ex, ey)] = False  # adaptive FE points off the regular sub-grid: drawn as dots
         ii, jj = np.nonzero(extra)
