@@ -94,3 +94,11 @@ def test_one_matching_rule_for_a_single_model():
     rocking = [table[j]["f_a"] for s, j in matched if s["label"] == "Rocking"]
     # the split pair [414, 417] takes the two (0,1) modes in frequency order (measured 414.89, 417.75)
     assert rocking == sorted(rocking) and rocking[0] == pytest.approx(414.89, abs=0.01)
+
+
+def test_docstring_examples_run():
+    # the examples in the docstrings of the modules this file covers are part of their documentation
+    import doctest
+    for mod in (findings, studies):
+        res = doctest.testmod(mod)
+        assert res.failed == 0 and res.attempted >= 2, mod.__name__

@@ -160,7 +160,24 @@ def reading_findings(case, reading: dict, tolerance_pct: float) -> list:
 def summarise(findings: list) -> list:
     """Sentences for the report: one per ``conditions``/``unmatched``/``reading`` finding, one per
     column for the ``ritz_bound`` findings, and per (system, table, column) one line grouping the
-    ``agreement`` verdicts."""
+    ``agreement`` verdicts.
+
+    Parameters
+    ----------
+    findings : list of dict
+        From :func:`row_findings`, :func:`coverage_findings`, :func:`reading_findings`.
+
+    Returns
+    -------
+    list of str
+
+    Example
+    -------
+    >>> f = {"rule": "agreement", "system": "disk", "table": "3a", "column": "fem", "label": "(0,0)",
+    ...      "verdict": "agrees", "dev_pct": -0.05, "converged_from": "exact"}
+    >>> summarise([f])
+    ["disk, Table 3a, fem column vs this run's exact: agrees within 1 % on (0,0)"]
+    """
     lines, groups, bound = [], {}, {}
     for f in findings:
         if f["rule"] == "agreement":

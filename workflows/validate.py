@@ -65,7 +65,14 @@ def _mm(x) -> str:
 
 
 def foot_text(case) -> str:
-    """The foot in words: a point, or a square patch of given side, and where."""
+    """The foot in words: a point, or a square patch of given side, and where.
+
+    Example
+    -------
+    >>> from diskxval.case import load_case
+    >>> foot_text(load_case("paper-fit"))
+    'a point foot at (xi, zeta) = (26.5, 26.5) mm'
+    """
     j = case.joint
     what = "a point foot" if j.foot == 0 else f"a {_mm(j.foot)} square foot"
     return f"{what} at (xi, zeta) = ({j.xi * 1e3:g}, {j.zeta * 1e3:g}) mm"
@@ -466,7 +473,14 @@ def step_images(case, progress, folder, state):
 
 
 def default_steps(case) -> tuple:
-    """The steps that apply to ``case``: all but ``paper`` when the case carries no Ritz reference rows."""
+    """The steps that apply to ``case``: all but ``paper`` when the case carries no Ritz reference rows.
+
+    Example
+    -------
+    >>> from diskxval.case import load_case
+    >>> "paper" in default_steps(load_case("paper")), "paper" in default_steps(load_case("hdd35"))
+    (True, False)
+    """
     return tuple(s for s in STEPS if s != "paper" or studies.has_reading(case))
 
 
