@@ -291,10 +291,12 @@ def _client(stack, workers, scheduler):
 def _run_dask(client, todo, system, n_modes, fmax, finished):
     """Submit one task per point and store each as it completes (any order)."""
     from dask.distributed import as_completed
+    home = _homes(client, todo)
     futures, where = [], {}
     for p, c, key in todo:
+        kw = {"workers": [home[p.flat]], "allow_other_workers": True} if p.flat in home else {}
         fut = client.submit(solve_point, c, system, p.speed_rpm, p.fe, n_modes, fmax, key=f"diskxval-{key}",
-                            pure=False)
+                            pure=False, **kw)
         futures.append(fut)
         where[fut.key] = (p, key)
     for fut in as_completed(futures):
@@ -305,3 +307,17 @@ def _run_dask(client, todo, system, n_modes, fmax, finished):
         else:
             rec = fut.result()
         finished(p, key, rec)
+
+
+def _homes(client, todo) -> dict:
+    """``{flat: worker address}``: the speeds of one design on one worker, whose model cache then builds it
+    once (a loose preference: idle workers may still take them). Only when there are at least as many
+    designs as workers, so that no worker is left without work."""
+    groups = {}
+    for p, c, _ in todo:
+        groups.setdefault((c.to_toml(), p.fe), []).append(p.flat)
+    addrs = sorted(client.scheduler_info().get("workers", {}))
+    if len(groups) == len(todo) or len(groups) < len(addrs) or len(addrs) < 2:
+        return {}
+    return {flat: addrs[g % len(addrs)] for g, flats in enumerate(groups.values()) for flat in flats}
+
