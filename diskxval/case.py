@@ -175,6 +175,8 @@ class CompareSettings:
     mac_floor: float = _f(0.6, 0, 1, doc="lowest MAC accepted for a pair")
     freq_tol: float = _f(0.25, 0, None, lo_open=True, doc="largest relative frequency difference for a pair")
     cluster_tol: float = _f(0.02, 0, None, doc="relative gap below which modes form a repeated cluster")
+    band_hz: float = _f(0.0, 0, None, doc="upper frequency of the checks [Hz] (the drive's band of interest); "
+                        "0 = automatic: everything both models compute")
 
 
 @dataclass(frozen=True)

@@ -77,14 +77,17 @@ def exact_name(case: Case, system: str) -> str:
             "base": "the closed-form simply supported plate" if case.baseplate.edges == "SSSS" else ""}.get(system, "")
 
 
-def band_limit(modes_b, diameters: int) -> float:
+def band_limit(modes_b, diameters: int, band_hz: float = 0.0) -> float:
     """Upper frequency [Hz] where both models claim to represent every mode.
 
-    Below the FE's highest computed mode (less 5 %, so a pair is not cut) and
-    below the first FE mode with more nodal diameters than the reduced basis has.
+    Below the FE's highest computed mode (less 5 %, so a pair is not cut),
+    below the first FE mode with more nodal diameters than the reduced basis has,
+    and below the case's band of interest ``compare.band_hz`` when it is set (> 0).
     """
     f = modes_b.frequency_hz
     top = 0.95 * float(f.max())
+    if band_hz > 0:
+        top = min(top, band_hz)
     beyond = [float(fi) for fi, lab in zip(f, modes_b.labels) if lab.n > diameters and lab.part == "disk"]
     return min([top] + [0.999 * fi for fi in beyond])  # strictly below the first mode the basis lacks
 
@@ -141,7 +144,7 @@ class AtRest:
 def at_rest(case: Case, system: str, progress: Progress = SILENT) -> AtRest:
     """Solve ``system`` at 0 rpm with both models and pair the modes."""
     cmp, t = compare_both(case, system, 0.0, progress)
-    return AtRest(system, cmp, band_limit(cmp.modes_b, case.reduced.diameters), exact_for(case, system), t)
+    return AtRest(system, cmp, band_limit(cmp.modes_b, case.reduced.diameters, case.compare.band_hz), exact_for(case, system), t)
 
 
 # ----------------------------------------------------------------------------- thickness
