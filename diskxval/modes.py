@@ -301,14 +301,15 @@ class Modes:
     def table(self, fmax: float | None = None, count: int | None = None) -> str:
         """A readable text table of the modes up to ``fmax`` [Hz] and at most ``count`` rows."""
         head = f"{self.model} model, system {self.system}, {self.speed_rpm:g} rpm ({self.frame} frame)"
-        lines = [head, f"{'#':>3} {'f [Hz]':>11} {'zeta':>8}  {'label':<28} {'disk':>5} {'rock':>5} "
-                       f"{'axial':>5} {'base':>5}"]
+        lines = [head, f"{'':>3} {'':>11} {'damping':>9}  {'':<28} {'kinetic-energy share [-]':>23}",
+                 f"{'#':>3} {'f [Hz]':>11} {'ratio [-]':>9}  {'label':<28} {'disk':>5} {'rock':>5} "
+                 f"{'axial':>5} {'base':>5}"]
         shown = 0
         for i in range(len(self)):
             if (fmax is not None and self.frequency_hz[i] > fmax) or (count is not None and shown >= count):
                 break
             e = self.energy[i]
-            lines.append(f"{i:>3} {self.frequency_hz[i]:>11.3f} {self.damping_ratio[i]:>8.2e}  "
+            lines.append(f"{i:>3} {self.frequency_hz[i]:>11.3f} {self.damping_ratio[i]:>9.2e}  "
                          f"{self.labels[i].text:<28} {e[0]:>5.2f} {e[1]:>5.2f} {e[2]:>5.2f} {e[3]:>5.2f}")
             shown += 1
         if shown < len(self):

@@ -144,6 +144,25 @@ def cmd_case(args) -> int:
     return 0
 
 
+#: ``modes`` lists this band by default [Hz] when the case sets no ``compare.band_hz``
+DEFAULT_BAND_HZ = 10000.0
+
+
+def default_band_hz(case) -> float:
+    """The band ``modes`` lists by default: the case's band of interest, else 10 kHz."""
+    return case.compare.band_hz if case.compare.band_hz > 0 else DEFAULT_BAND_HZ
+
+
+def model_notes(case, system: str, model: str, fmax: float, default: bool) -> list:
+    """Plain-words notes under a mode table: the band cut, and what the reduced basis cannot show."""
+    notes = [f"note: modes listed up to {fmax:g} Hz" + (" (default band; --fmax to change)" if default else "")]
+    if model == "reduced" and system != "base":
+        d = case.reduced.diameters
+        notes.append(f"note: the reduced disk basis holds n = 0..{d} nodal diameters with {case.reduced.radial} "
+                     f"radial functions each: disk modes with n > {d} are not represented (reduced.diameters)")
+    return notes
+
+
 def cmd_modes(args) -> int:
     from compare.models import build_model
     case = _case(args)
@@ -160,7 +179,10 @@ def cmd_modes(args) -> int:
     if args.json:
         print(_json(modes.to_dict(), args.timings))
     else:
-        print(modes.table(fmax=args.fmax, count=args.count))
+        fmax = args.fmax if args.fmax is not None else default_band_hz(case)
+        print(modes.table(fmax=fmax, count=args.count))
+        for line in model_notes(case, args.system, args.model, fmax, args.fmax is None):
+            print(line)
     if args.vtu:
         from fem.export import write_vtu
         print(f"wrote {write_vtu(modes, args.vtu)}", file=sys.stderr if args.json else sys.stdout)
@@ -310,7 +332,7 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p)
     p.add_argument("--model", default="reduced", choices=("reduced", "fem"), help="which model")
     p.add_argument("--speed", type=SPEED, default=0.0, help="spin speed [rpm]")
-    p.add_argument("--fmax", type=POSITIVE, default=None, help="list modes up to this frequency [Hz] (default: all)")
+    p.add_argument("--fmax", type=POSITIVE, default=None, help="list modes up to this frequency [Hz] (default: the case's compare.band_hz, else 10000)")
     p.add_argument("--count", type=POSITIVE_INT, default=30, help="list at most this many modes (JSON lists all)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.add_argument("--timings", action="store_true", help="with --json: include wall-clock times (t_eigen, ...)")
