@@ -34,3 +34,10 @@ def test_reduced_basis_limit_is_named(capsys):
 def test_every_column_has_a_unit(capsys):
     out = _modes(capsys)
     assert "f [Hz]" in out and "ratio [-]" in out and "kinetic-energy share [-]" in out
+
+
+def test_converge_table_names_its_units(capsys, tmp_path):
+    # the error estimate is in Hz, the error to the exact value relative: each header says which
+    assert main(["converge", "--system", "disk", "--model", "reduced", "--quiet", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "est err [Hz]" in out and "rel err [-]" in out and "order [-]" in out

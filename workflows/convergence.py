@@ -152,12 +152,13 @@ class Convergence:
         lines = [f"{self.model} / {self.system}: convergence over {self.parameter}",
                  "rungs: " + ", ".join(f"{' '.join(r) or 'case'} ({d} DOF, {t:.2f} s)"
                                         for r, d, t in zip(self.ladder, self.dofs, self.seconds)),
-                 f"{'mode':<26} {'last [Hz]':>11} {'order':>6} {'extrap [Hz]':>12} {'est err':>9} {'exact':>10} {'err':>9}"]
+                 f"{'mode':<26} {'last [Hz]':>11} {'order [-]':>9} {'extrap [Hz]':>12} {'est err [Hz]':>12} "
+                 f"{'exact [Hz]':>10} {'rel err [-]':>11}"]
         for m in self.modes:
             exact = f"{m.exact:10.3f}" if m.exact else f"{'-':>10}"
-            err = f"{m.error_to_exact[-1]:9.2e}" if m.exact else f"{'-':>9}"
-            lines.append(f"{m.label:<26} {m.values[-1]:>11.3f} {m.order:>6.2f} {m.extrapolated:>12.3f} "
-                         f"{m.error_estimate:>9.2e} {exact} {err}")
+            err = f"{m.error_to_exact[-1]:11.2e}" if m.exact else f"{'-':>11}"  # (last - exact) / exact
+            lines.append(f"{m.label:<26} {m.values[-1]:>11.3f} {m.order:>9.2f} {m.extrapolated:>12.3f} "
+                         f"{m.error_estimate:>12.2e} {exact} {err}")
         return "\n".join(lines)
 
     def curves(self) -> tuple:
