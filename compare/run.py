@@ -15,6 +15,7 @@ Example
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
@@ -227,7 +228,9 @@ def compare_modes(modes_a: Modes, modes_b: Modes, case: Case | None = None, *, m
     for u in res.unpaired:
         m, other = (modes_a, modes_b) if u["side"] == "a" else (modes_b, modes_a)
         o = "b" if u["side"] == "a" else "a"
-        d = dict(u, model=m.model, label=m.labels[u["index"]].text, out_of_band=False)
+        names = {"a": modes_a.model, "b": modes_b.model}  # "b#11" -> "fem mode 11": the reader's words
+        d = dict(u, model=m.model, label=m.labels[u["index"]].text, out_of_band=False,
+                 reason=re.sub(r"\b([ab])#(\d+)", lambda g: f"{names[g.group(1)]} mode {g.group(2)}", u["reason"]))
         # a mode above everything the other model computed cannot be judged: say so, apart from real misses
         if u["frequency_hz"] > top[o]:
             d.update(out_of_band=True, reason=f"out of band: above {other.model}'s highest computed mode "

@@ -265,7 +265,9 @@ def build_rows(cmp, exact: Callable | Mapping | None = None, reference: bool = T
         if da["label"] != db["label"]:
             note = f"{mb.model} label {db['label']}"
         if p.rotated and p.mix and p.mix[0][1] < 0.98:  # a real mixing, not a mere re-ordering or phase
-            note = (note + "; " if note else "") + f"{p.rotated} basis rotated (raw MAC {p.mac_raw:.2f})"
+            turned, onto = (mb.model, ma.model) if p.rotated == "b" else (ma.model, mb.model)
+            note = (note + "; " if note else "") + (f"{turned} repeated pair combined to match {onto} "
+                                                    f"(MAC {p.mac_raw:.2f} before)")
         rows.append(dict(blank, kind="pair", out_of_band=False, a_index=p.a_index, b_index=p.b_index, label=da["label"],
                          label_b=db["label"], lab_a=da, lab_b=db, f_a=p.freq_a, f_b=p.freq_b,
                          error_pct=p.error_pct, mac=p.mac, note=note))

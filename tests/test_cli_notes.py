@@ -41,3 +41,12 @@ def test_converge_table_names_its_units(capsys, tmp_path):
     assert main(["converge", "--system", "disk", "--model", "reduced", "--quiet", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "est err [Hz]" in out and "rel err [-]" in out and "order [-]" in out
+
+
+def test_compare_notes_use_the_models_names(capsys):
+    # notes speak of "reduced"/"fem" modes, never of the internal sides a/b or "a#11"
+    assert main(["compare", "--system", "disk", "--quiet", "--set", "fem.element=morley",
+                 "--set", "fem.mesh_size=3e-3"]) == 0
+    out = capsys.readouterr().out
+    assert "basis rotated" not in out and "a#" not in out and "b#" not in out
+    assert "repeated pair combined to match reduced" in out
