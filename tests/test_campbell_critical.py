@@ -104,3 +104,19 @@ def test_order_one_forward_rocking_whirl_meets_1x():
     assert 0.95 * rigid < c.speed_rpm < rigid
     # the order-0 critical speeds of the disk are unchanged by the rotor (n >= 2 waves do not move the hub)
     assert [round(x.speed_rpm, 1) for x in res.critical if x.order == 0] == [25217.3, 26521.5, 32285.3]
+
+
+def test_merged_result_keeps_what_each_model_reported():
+    # validate combines a reduced and an FE sweep: nothing either reported may be dropped by the merge
+    import dataclasses as dc
+
+    from diskxval import load_case
+    from workflows.campbell import run_campbell
+    case = load_case("paper", ["reduced.radial=2"])
+    a = run_campbell(case, "disk", "reduced", np.linspace(24000.0, 27000.0, 7))
+    b = dc.replace(a, tracked=tuple(dc.replace(t, model="fem") for t in a.tracked),
+                   critical=tuple(dc.replace(c, model="fem") for c in a.critical))
+    both = a.merged(b)
+    assert len(both.tracked) == 2 and len(both.critical) == 2 * len(a.critical) >= 2
+    assert both.instabilities == a.instabilities + b.instabilities and both.exact == a.exact
+    assert [p["n"] for p in both.critical_pairs()] == [c.n for c in a.critical]

@@ -23,6 +23,7 @@ speeds and curves.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 import math
@@ -61,6 +62,18 @@ class Campbell:
     end: tuple = field(default=(), repr=False)   #: each model's Modes at the last speed
     instabilities: tuple = ()                    #: InstabilityZone of every model
     exact: Optional[dict] = None                 #: system disk: exact critical speeds and curves
+
+    def merged(self, other: "Campbell") -> "Campbell":
+        """One result of two sweeps of the same case and system (e.g. reduced here, FE at fewer speeds).
+
+        Keeps everything both carry: branches, critical speeds, instability zones, end modes and the
+        exact reference, so nothing a single-model result reports is lost by combining.
+        """
+        if (other.case_name, other.system) != (self.case_name, self.system):
+            raise ValueError(f"cannot merge {other.case_name}/{other.system} into {self.case_name}/{self.system}")
+        return dataclasses.replace(self, tracked=self.tracked + other.tracked, critical=self.critical + other.critical,
+                                   end=self.end + other.end, instabilities=self.instabilities + other.instabilities,
+                                   exact=self.exact or other.exact)
 
     def critical_of(self, model: str) -> list:
         """Critical speeds of one model."""

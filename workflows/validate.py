@@ -236,8 +236,7 @@ def step_campbell(case, progress, folder, state, fem_speeds: int = 11):
     fspeeds = np.linspace(speeds[0], speeds[-1], fem_speeds)
     with progress.step("campbell: FE"):
         fe = run_campbell(case, "full", "fem", fspeeds, fmax=red.fmax, progress=progress)
-    both = type(red)(red.case_name, "full", red.tracked + fe.tracked, red.orders, red.critical + fe.critical, red.fmax,
-                     end=red.end + fe.end)
+    both = red.merged(fe)  # keeps both models' critical speeds, instability zones and end modes
     both.plot(folder / "campbell_full.png")
     (folder / "campbell_full.csv").write_text(both.csv())
     agree = campbell_agreement(both)
