@@ -200,6 +200,7 @@ def test_verify_picks_a_circle_off_the_nodal_circle(backend, tmp_path):
     assert np.isfinite(v).mean() < 0.2  # the circle runs along the black nodal line: nothing to read
     assert ic.nodal_diameters_from_image(p, modes.case, radius=None) == 2
     res = ic.verify_mode_image(p, modes, 0)
+    assert res.pop("harmonic_share") > 0.99  # a pure annulus mode: one harmonic carries the disk
     assert res == {"blank": False, "n_image": 2, "n_label": 2, "ok": True}
 
 
@@ -212,6 +213,7 @@ def test_verify_pair_and_plate(backend, tmp_path):
         assert res == {"blank": False, "mn_image": (2, 1), "mn_label": (2, 1), "ok": True}
     p = images.render_pair(red, 0, fem, 0, tmp_path / "pair0.png", view="top")
     res = ic.verify_mode_image(p, fem, 0, pair=True, column=1, other=red)
+    assert res.pop("harmonic_share") > 0.99  # a pure annulus mode: one harmonic carries the disk
     assert res == {"blank": False, "n_image": 3, "n_label": 3, "ok": True}
     # a wrong picture is caught: the n = 3 image checked against the plate mode's label
     assert ic.verify_mode_image(p, fem, 1, pair=True, column=1, other=red)["ok"] is False
@@ -326,3 +328,12 @@ def test_no_stray_nodal_marks_at_clamped_plate_corners(backend, tmp_path, monkey
     monkeypatch.setattr(images, "CORNER_FRACTION", 0.0)
     q = images.render_mode(modes, k, tmp_path / "plate21_old.png", view="top")
     assert sum(ic.plate_corner_dark_pixels(q, case).values()) > 0
+
+
+def test_harmonic_share_weighs_a_heave_tilt_mix():
+    # w = 1 + cos(theta): mean-square energies 1 (n = 0) and 1/2 (n = 1), so n = 1 carries 1/3
+    from workflows.image_checks import PURE_HARMONIC, harmonic_share
+    th = np.linspace(0, 2 * np.pi, 181)
+    W = np.outer(np.linspace(0.2, 1, 5), 1 + np.cos(th))
+    assert abs(harmonic_share(W, 1) - 1 / 3) < 1e-12 and abs(harmonic_share(W, 0) - 2 / 3) < 1e-12
+    assert harmonic_share(W, 1) < PURE_HARMONIC <= harmonic_share(np.outer(np.ones(3), np.sin(3 * th)), 3)

@@ -506,6 +506,30 @@ def plate_corner_dark_pixels(path, case, size: float = 0.06, **where) -> dict:
     return out
 
 
+#: share of the disk field's energy in the label's harmonic above which nodal diameters are counted
+PURE_HARMONIC = 0.8
+
+
+def harmonic_share(W: np.ndarray, n: int) -> float:
+    """Share of a disk field's energy in harmonic ``n`` (rows = radii, columns = angles).
+
+    The last column may repeat the first (a closed polar grid, theta = 0 = 2 pi): it is dropped.
+
+    Example
+    -------
+    >>> th = np.linspace(0, 2 * np.pi, 181)
+    >>> round(harmonic_share(np.outer(np.ones(4), np.cos(2 * th)), 2), 12)
+    1.0
+    """
+    W = np.asarray(W, float)
+    if np.allclose(W[:, 0], W[:, -1]):
+        W = W[:, :-1]
+    power = np.sum(np.abs(np.fft.rfft(W, axis=1)) ** 2, axis=0)
+    power[1:(W.shape[1] + 1) // 2] *= 2  # +n and -n share one rfft bin (not the mean, not Nyquist)
+    total = float(power.sum())
+    return float(power[n] / total) if total > 0 and n < len(power) else 0.0
+
+
 def verify_mode_image(path, modes, i: int, pair: bool = False, column: int = 0, other=None,
                       min_share: float = 0.1) -> dict:
     """Check a ``view="top"`` image of mode ``i`` against the mode's own label.
@@ -554,7 +578,11 @@ def verify_mode_image(path, modes, i: int, pair: bool = False, column: int = 0, 
     if peaks.get("disk", 0.0) > min_share * top > 0:
         out["n_image"] = nodal_diameters_from_image(path, modes.case, radius=None, **where)
         out["n_label"] = lab.n
-        ok &= out["n_image"] == lab.n
+        # nodal diameters exist only where one harmonic carries the disk field: a heave + tilt mix
+        # (a rocking mode on a flexible plate) has a closed nodal curve, not n diameters
+        out["harmonic_share"] = harmonic_share(shapes["disk"], lab.n)
+        if out["harmonic_share"] >= PURE_HARMONIC:
+            ok &= out["n_image"] == lab.n
     if peaks.get("base", 0.0) > min_share * top > 0 and lab.plate_mn is not None:
         out["mn_image"] = plate_half_waves_from_image(path, modes.case, **where)
         out["mn_label"] = tuple(lab.plate_mn)
