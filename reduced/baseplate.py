@@ -117,6 +117,34 @@ def build_plate(plate, count: int, basis: str = "beam", joint=None):
     return build_beam_plate(plate, count)
 
 
+def rank_products(Ax, Ay, D, nu, rho_h, count):
+    """The ``count`` products of lowest single-product Rayleigh quotient, ties by (i, j).
+
+    ``Ax``, ``Ay``: each direction's 1-D integrals ``(A0, A1, A2, A20)`` = ``(int XX, int X'X',
+    int X''X'', int X''X)``, scaled to the side length -- what both plate bases provide.
+    Returns the index arrays ``(i, j)`` of the kept products ``X_i(x) Y_j(y)``.
+    """
+    nx, ny = Ax[0].shape[0], Ay[0].shape[0]
+    ii, jj = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    d = [np.diag(A) for A in (Ax + Ay)]
+    kdiag = D * (d[2][:, None] * d[4][None] + d[0][:, None] * d[6][None] + 2 * nu * d[3][:, None] * d[7][None]
+                 + 2 * (1 - nu) * d[1][:, None] * d[5][None])
+    est = np.sqrt(np.clip(kdiag / (rho_h * d[0][:, None] * d[4][None]), 0, None))
+    order = np.lexsort((jj.ravel(), ii.ravel(), np.round(est.ravel() / est.max(), 12)))[:count]
+    return np.array([ii.ravel()[k] for k in order]), np.array([jj.ravel()[k] for k in order])
+
+
+def product_matrices(Ax, Ay, pi, pj, D, nu, rho_h):
+    """``M_B`` (eq. 9) and ``K_B`` (eq. 2) of the products ``X_pi Y_pj`` from the 1-D integrals."""
+    sx = lambda A: A[np.ix_(pi, pi)]
+    sy = lambda A: A[np.ix_(pj, pj)]
+    M = rho_h * sx(Ax[0]) * sy(Ay[0])
+    K = D * (sx(Ax[2]) * sy(Ay[0]) + sx(Ax[0]) * sy(Ay[2])
+             + nu * (sx(Ax[3]) * sy(Ay[3]).T + sx(Ax[3]).T * sy(Ay[3]))
+             + 2 * (1 - nu) * sx(Ax[1]) * sy(Ay[1]))
+    return 0.5 * (M + M.T), 0.5 * (K + K.T)
+
+
 def build_beam_plate(plate, count: int) -> PlateBasis:
     """Choose ``count`` beam-function products and assemble ``M_B`` (eq. 9) and ``K_B`` (eq. 2).
 
@@ -140,26 +168,9 @@ def build_beam_plate(plate, count: int) -> PlateBasis:
         Ax = _one_d(fx, plate.La, lam_max)
         Ay = _one_d(fy, plate.Lb, lam_max)
         D, nu, rho_h = plate.D, plate.nu, plate.rho * plate.h
-        ii, jj = np.meshgrid(np.arange(nfun), np.arange(nfun), indexing="ij")
-        kdiag = D * (np.diag(Ax[2])[:, None] * np.diag(Ay[0])[None] + np.diag(Ax[0])[:, None] * np.diag(Ay[2])[None]
-                     + 2 * nu * np.diag(Ax[3])[:, None] * np.diag(Ay[3])[None]
-                     + 2 * (1 - nu) * np.diag(Ax[1])[:, None] * np.diag(Ay[1])[None])
-        mdiag = rho_h * np.diag(Ax[0])[:, None] * np.diag(Ay[0])[None]
-        est = np.sqrt(np.clip(kdiag / mdiag, 0, None))
-        scale = est.max()
-        order = np.lexsort((jj.ravel(), ii.ravel(), np.round(est.ravel() / scale, 12)))[:count]
-        pairs = [(int(ii.ravel()[k]), int(jj.ravel()[k])) for k in order]
-        if max(max(i for i, _ in pairs), max(j for _, j in pairs)) < nfun - 1:
+        pi, pj = rank_products(Ax, Ay, D, nu, rho_h, count)
+        if max(pi.max(), pj.max()) < nfun - 1:
             break
         nfun += 4
-    pi = np.array([i for i, _ in pairs])
-    pj = np.array([j for _, j in pairs])
-    sx = lambda A: A[np.ix_(pi, pi)]
-    sy = lambda A: A[np.ix_(pj, pj)]
-    M = rho_h * sx(Ax[0]) * sy(Ay[0])
-    K = D * (sx(Ax[2]) * sy(Ay[0]) + sx(Ax[0]) * sy(Ay[2])
-             + nu * (sx(Ax[3]) * sy(Ay[3]).T + sx(Ax[3]).T * sy(Ay[3]))
-             + 2 * (1 - nu) * sx(Ax[1]) * sy(Ay[1]))
-    K = 0.5 * (K + K.T)
-    M = 0.5 * (M + M.T)
-    return PlateBasis(plate, fx, fy, pairs, M, K)
+    M, K = product_matrices(Ax, Ay, pi, pj, D, nu, rho_h)
+    return PlateBasis(plate, fx, fy, [(int(i), int(j)) for i, j in zip(pi, pj)], M, K)

@@ -52,6 +52,7 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 from scipy.special import gammaln
 
+from .baseplate import product_matrices, rank_products
 from .c1_space import C1Space
 from .polynomials import gauss_legendre, jacobi_with_derivatives
 
@@ -113,29 +114,6 @@ def legendre_functions(left: str, right: str, count: int, s, order: int = 0) -> 
     else:
         raise ValueError(f"order = {order}: expected 0, 1 or 2")
     return _norms(count, al, be)[:, None] * out
-
-
-def _ranked_pairs(Ax, Ay, D, nu, rho_h, count):
-    """The ``count`` products of lowest single-product Rayleigh quotient, ties by (i, j)."""
-    nx, ny = Ax[0].shape[0], Ay[0].shape[0]
-    ii, jj = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
-    d = [np.diag(A) for A in (Ax + Ay)]
-    kdiag = D * (d[2][:, None] * d[4][None] + d[0][:, None] * d[6][None] + 2 * nu * d[3][:, None] * d[7][None]
-                 + 2 * (1 - nu) * d[1][:, None] * d[5][None])
-    est = np.sqrt(np.clip(kdiag / (rho_h * d[0][:, None] * d[4][None]), 0, None))
-    order = np.lexsort((jj.ravel(), ii.ravel(), np.round(est.ravel() / est.max(), 12)))[:count]
-    return np.array([ii.ravel()[k] for k in order]), np.array([jj.ravel()[k] for k in order])
-
-
-def _product_matrices(Ax, Ay, pi, pj, D, nu, rho_h):
-    """``M_B`` (eq. 9) and ``K_B`` (eq. 2) of the products ``X_pi Y_pj`` from the 1-D integrals."""
-    sx = lambda A: A[np.ix_(pi, pi)]
-    sy = lambda A: A[np.ix_(pj, pj)]
-    M = rho_h * sx(Ax[0]) * sy(Ay[0])
-    K = D * (sx(Ax[2]) * sy(Ay[0]) + sx(Ax[0]) * sy(Ay[2])
-             + nu * (sx(Ax[3]) * sy(Ay[3]).T + sx(Ax[3]).T * sy(Ay[3]))
-             + 2 * (1 - nu) * sx(Ax[1]) * sy(Ay[1]))
-    return 0.5 * (M + M.T), 0.5 * (K + K.T)
 
 
 class Family1D:
@@ -281,13 +259,13 @@ def build_legendre_plate(plate, count: int, joint, rich: int = RICH) -> Legendre
     while True:
         gx, gy = Family1D(e[0], e[2], n1), Family1D(e[1], e[3], n1)
         Ax, Ay = gx.matrices(plate.La), gy.matrices(plate.Lb)
-        ki, kj = _ranked_pairs(Ax, Ay, D, nu, rho_h, nkeep)
+        ki, kj = rank_products(Ax, Ay, D, nu, rho_h, nkeep)
         if max(ki.max(), kj.max()) < n1 - 1:
             break
         n1 += 8
     if not nstat:
         pb = LegendrePlateBasis(plate, gx, gy, ki, kj, np.eye(nkeep), [f"L{i + 1},{j + 1}" for i, j in zip(ki, kj)])
-        pb.M, pb.K = _product_matrices(Ax, Ay, ki, kj, D, nu, rho_h)
+        pb.M, pb.K = product_matrices(Ax, Ay, ki, kj, D, nu, rho_h)
         return pb
     fx, fy = (Family1D(left, right, max(int(kmax) + 1, PIECE_DEGREE + 1 - _ORDER[left] - _ORDER[right]),
                        C1Space(_knots(centre, joint.foot, L), PIECE_DEGREE, left, right))
@@ -295,10 +273,10 @@ def build_legendre_plate(plate, count: int, joint, rich: int = RICH) -> Legendre
                                                    (e[1], e[3], joint.zeta, plate.Lb, kj.max())))
     Ax, Ay = fx.matrices(plate.La), fy.matrices(plate.Lb)
     sub = lambda A, idx: tuple(a[np.ix_(idx, idx)] for a in A)
-    ri, rj = _ranked_pairs(sub(Ax, fx.rich), sub(Ay, fy.rich), D, nu, rho_h, min(rich, fx.rich.size * fy.rich.size))
+    ri, rj = rank_products(sub(Ax, fx.rich), sub(Ay, fy.rich), D, nu, rho_h, min(rich, fx.rich.size * fy.rich.size))
     pi = np.concatenate([ki, fx.rich[ri]])          # kept products, then the rich space's
     pj = np.concatenate([kj, fy.rich[rj]])
-    Mu, Ku = _product_matrices(Ax, Ay, pi, pj, D, nu, rho_h)
+    Mu, Ku = product_matrices(Ax, Ay, pi, pj, D, nu, rho_h)
     T = np.zeros((pi.size, count))
     T[np.arange(nkeep), np.arange(nkeep)] = 1.0
     names = [f"L{i + 1},{j + 1}" for i, j in zip(ki, kj)] + ["static w", "static w_x", "static w_y"]
