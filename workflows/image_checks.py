@@ -521,13 +521,15 @@ def harmonic_share(W: np.ndarray, n: int) -> float:
     >>> round(harmonic_share(np.outer(np.ones(4), np.cos(2 * th)), 2), 12)
     1.0
     """
+    from diskxval.modes import disk_harmonics  # the labelling's own Fourier split over theta
     W = np.asarray(W, float)
     if np.allclose(W[:, 0], W[:, -1]):
         W = W[:, :-1]
-    power = np.sum(np.abs(np.fft.rfft(W, axis=1)) ** 2, axis=0)
-    power[1:(W.shape[1] + 1) // 2] *= 2  # +n and -n share one rfft bin (not the mean, not Nyquist)
+    power = np.sum(np.abs(disk_harmonics(W)) ** 2, axis=0)
     total = float(power.sum())
-    return float(power[n] / total) if total > 0 and n < len(power) else 0.0
+    if total <= 0 or not 0 <= n <= len(power) // 2:
+        return 0.0
+    return float((power[n] + (power[-n] if n else 0.0)) / total)  # +n and -n travel; both are harmonic n
 
 
 def verify_mode_image(path, modes, i: int, pair: bool = False, column: int = 0, other=None,
