@@ -140,7 +140,7 @@ def _rotate(big: np.ndarray, small: np.ndarray, idx_big, f_big):
 
 
 def pair_observed(obs_a, freq_a, obs_b, freq_b, mac_floor: float = 0.6, freq_tol: float = 0.25,
-                  cluster_tol: float = 0.02) -> PairingResult:
+                  cluster_tol: float = 0.02, names: tuple = ("a", "b")) -> PairingResult:
     """Pair the modes of two models from their observation matrices.
 
     Parameters
@@ -155,6 +155,8 @@ def pair_observed(obs_a, freq_a, obs_b, freq_b, mac_floor: float = 0.6, freq_tol
         Largest relative frequency difference ``|fb - fa| / max(fa, fb)`` for a pair.
     cluster_tol : float
         Relative gap below which neighbouring modes form a cluster.
+    names : (str, str)
+        How the unpaired reasons name the two sides (e.g. ``("reduced", "fem")``).
 
     Returns
     -------
@@ -169,7 +171,7 @@ def pair_observed(obs_a, freq_a, obs_b, freq_b, mac_floor: float = 0.6, freq_tol
     >>> [round(p.mac, 6) for p in res.pairs]
     [1.0, 1.0, 1.0]
     """
-    P = _problem(obs_a, freq_a, obs_b, freq_b, mac_floor, freq_tol, cluster_tol)
+    P = _problem(obs_a, freq_a, obs_b, freq_b, mac_floor, freq_tol, cluster_tol, names)
     matches = _match_clusters(P)
     pairs, left_a, left_b = [], _unmatched(P, "a", {i for i, _ in matches}), _unmatched(P, "b", {j for _, j in matches})
     for i, j in matches:
@@ -198,6 +200,7 @@ class _Problem:
     mac_floor: float
     freq_tol: float
     u_cost: float
+    names: tuple = ("a", "b")  #: how the reasons name the sides
     S: np.ndarray = None  #: cluster similarities (mean cos^2 of principal angles), set by _match_clusters
 
     def cand(self, side: str, k: int, cluster: int) -> _Cand:
@@ -206,7 +209,7 @@ class _Problem:
         return _Cand(side, int(k), X[:, k], float(f[k]), cluster)
 
 
-def _problem(obs_a, freq_a, obs_b, freq_b, mac_floor, freq_tol, cluster_tol) -> _Problem:
+def _problem(obs_a, freq_a, obs_b, freq_b, mac_floor, freq_tol, cluster_tol, names=("a", "b")) -> _Problem:
     """Step 0: normalise the columns, cluster each side by frequency, raw MAC matrix."""
     A, B = normalise_columns(obs_a), normalise_columns(obs_b)
     fa, fb = np.asarray(freq_a, float), np.asarray(freq_b, float)
@@ -214,7 +217,7 @@ def _problem(obs_a, freq_a, obs_b, freq_b, mac_floor, freq_tol, cluster_tol) -> 
         raise ValueError(f"observation rows differ: {A.shape[0]} vs {B.shape[0]} (use one grid for both)")
     u_cost = 0.5 * ((1 - mac_floor) + FREQ_WEIGHT)  # two unpaired items cost as much as the worst allowed pair
     return _Problem(A, B, fa, fb, find_clusters(fa, cluster_tol), find_clusters(fb, cluster_tol),
-                    mac_matrix(A, B), mac_floor, freq_tol, u_cost)
+                    mac_matrix(A, B), mac_floor, freq_tol, u_cost, tuple(names))
 
 
 def _match_clusters(P: _Problem) -> list:
@@ -300,10 +303,11 @@ def _unpaired_reasons(P: _Problem, pairs: list, left_a: list, left_b: list) -> l
     paired_a = {p.a_index: p for p in pairs}
     paired_b = {p.b_index: p for p in pairs}
     # reasons use the candidate's own (possibly rotated) vector against every original mode of the other side
-    unpaired = [_why(c, mac_matrix(c.vec[:, None], P.B)[0], P.fb, paired_b, "b", P.mac_floor, P.freq_tol, c.freq)
-                for c in left_a]
-    unpaired += [_why(c, mac_matrix(c.vec[:, None], P.A)[0], P.fa, paired_a, "a", P.mac_floor, P.freq_tol, c.freq)
-                 for c in left_b]
+    name = dict(zip("ab", P.names))
+    unpaired = [_why(c, mac_matrix(c.vec[:, None], P.B)[0], P.fb, paired_b, "b", P.mac_floor, P.freq_tol, c.freq,
+                     name) for c in left_a]
+    unpaired += [_why(c, mac_matrix(c.vec[:, None], P.A)[0], P.fa, paired_a, "a", P.mac_floor, P.freq_tol, c.freq,
+                      name) for c in left_b]
     unpaired.sort(key=lambda u: (u["frequency_hz"], u["side"], u["index"]))
     return unpaired
 
@@ -318,7 +322,7 @@ def _make_pair(ta: _Cand, tb: _Cand, raw, sim, rotated, stage, mac_floor, freq_t
                 ta.cluster, tb.cluster, float(sim), rotated, stage, ta.mix or tb.mix)
 
 
-def _why(c: _Cand, raw_row, f_other, paired_other, other, mac_floor, freq_tol, freq) -> dict:
+def _why(c: _Cand, raw_row, f_other, paired_other, other, mac_floor, freq_tol, freq, name) -> dict:
     """Reason a candidate stayed unpaired, in words and numbers."""
     near = np.flatnonzero(relative_gap(freq, f_other) <= freq_tol)
     best_mac, best = (0.0, -1)
@@ -326,13 +330,13 @@ def _why(c: _Cand, raw_row, f_other, paired_other, other, mac_floor, freq_tol, f
         k = near[int(np.argmax(raw_row[near]))]
         best_mac, best = float(raw_row[k]), int(k)
     if not len(near):
-        reason = f"no {other} mode within freq_tol = {freq_tol:g}"
+        reason = f"no {name[other]} mode within freq_tol = {freq_tol:g}"
     elif best_mac < mac_floor:
-        reason = f"best MAC {best_mac:.2f} with {other}#{best} < mac_floor = {mac_floor:g}"
+        reason = f"best MAC {best_mac:.2f} with {name[other]} mode {best} < mac_floor = {mac_floor:g}"
     elif best in paired_other:
         mate = paired_other[best]
-        reason = (f"best match {other}#{best} (MAC {best_mac:.2f}) is paired with "
-                  f"{'a' if other == 'b' else 'b'}#{mate.a_index if other == 'b' else mate.b_index}")
+        reason = (f"best match {name[other]} mode {best} (MAC {best_mac:.2f}) is paired with "
+                  f"{name[c.side]} mode {mate.a_index if other == 'b' else mate.b_index}")
     else:
         reason = "no acceptable counterpart left"
     if c.mix:

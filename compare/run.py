@@ -15,7 +15,6 @@ Example
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
@@ -222,15 +221,13 @@ def compare_modes(modes_a: Modes, modes_b: Modes, case: Case | None = None, *, m
     grid = grid if grid is not None else make_grid(case, modes_a.system)
     obs_a, obs_b = grid.observe(modes_a), grid.observe(modes_b)
     res = pair_observed(obs_a, modes_a.frequency_hz, obs_b, modes_b.frequency_hz, mac_floor=mac_floor,
-                        freq_tol=freq_tol, cluster_tol=cluster_tol)
+                        freq_tol=freq_tol, cluster_tol=cluster_tol, names=(modes_a.model, modes_b.model))
     unpaired = []
     top = {"a": float(np.max(modes_a.frequency_hz, initial=0.0)), "b": float(np.max(modes_b.frequency_hz, initial=0.0))}
     for u in res.unpaired:
         m, other = (modes_a, modes_b) if u["side"] == "a" else (modes_b, modes_a)
         o = "b" if u["side"] == "a" else "a"
-        names = {"a": modes_a.model, "b": modes_b.model}  # "b#11" -> "fem mode 11": the reader's words
-        d = dict(u, model=m.model, label=m.labels[u["index"]].text, out_of_band=False,
-                 reason=re.sub(r"\b([ab])#(\d+)", lambda g: f"{names[g.group(1)]} mode {g.group(2)}", u["reason"]))
+        d = dict(u, model=m.model, label=m.labels[u["index"]].text, out_of_band=False)
         # a mode above everything the other model computed cannot be judged: say so, apart from real misses
         if u["frequency_hz"] > top[o]:
             d.update(out_of_band=True, reason=f"out of band: above {other.model}'s highest computed mode "

@@ -49,4 +49,5 @@ def test_compare_notes_use_the_models_names(capsys):
                  "--set", "fem.mesh_size=3e-3"]) == 0
     out = capsys.readouterr().out
     assert "basis rotated" not in out and "a#" not in out and "b#" not in out
+    assert " a mode" not in out and " b mode" not in out
     assert "repeated pair combined to match reduced" in out

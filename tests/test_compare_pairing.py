@@ -79,7 +79,7 @@ def test_unmatched_family_is_reported_not_dropped(case):
     miss = [u for u in cmp.unpaired if u["side"] == "a"]
     assert [u["label"] for u in miss] == ["(0,2) disk standing"] * 2
     # the nearest b modes (540 and 1310 Hz) are 44 % and 27 % away from 960 Hz, beyond freq_tol = 25 %
-    assert all(u["reason"] == "no b mode within freq_tol = 0.25" for u in miss)
+    assert all(u["reason"] == "no fem mode within freq_tol = 0.25" for u in miss)
     # with a looser tolerance the reason becomes the shape: only the (1,2) family shares n = 2, and the toy's
     # radial profiles R_0, R_1 overlap weakly (MAC 0.041), far below the floor
     loose = compare_modes(a, b, case, freq_tol=0.6)
@@ -142,3 +142,15 @@ def test_aligned_b_turns_a_rotated_pair_onto_a():
     aligned = float(mac(obs_a, cmp.grid.observe(cmp.aligned_b(pair)))[0, 0])
     assert aligned > 1 - 1e-9
     assert abs(raw - 0.5) < 1e-6
+
+
+def test_unpaired_reasons_name_the_sides():
+    # a mode with no counterpart in band is explained in the caller's words, for every kind of reason
+    import numpy as np
+    from compare.pairing import pair_observed
+    A, B = np.eye(3), np.eye(3)[:, [0, 2]]
+    res = pair_observed(A, [10.0, 15.0, 20.0], B, [10.0, 20.0], names=("reduced", "fem"), freq_tol=0.6)
+    (u,) = res.unpaired
+    assert u["index"] == 1 and u["reason"] == "best MAC 0.00 with fem mode 0 < mac_floor = 0.6"
+    far = pair_observed(A, [10.0, 15.0, 20.0], B, [10.0, 20.0], names=("reduced", "fem"), freq_tol=0.1)
+    assert far.unpaired[0]["reason"] == "no fem mode within freq_tol = 0.1"
