@@ -259,13 +259,14 @@ def _executor(workers, scheduler, system, n_modes, fmax):
             if not todo:
                 return
             if "client" not in holder:  # the cluster starts only when there is something to solve
-                holder["client"] = _client(stack, workers, scheduler)
+                holder["client"] = dask_client(stack, workers, scheduler)
             _run_dask(holder["client"], todo, system, n_modes, fmax, finished)
         yield on_dask
 
 
-def _client(stack, workers, scheduler):
-    """A Dask client of ``scheduler``, or of a new LocalCluster closed with ``stack``."""
+def dask_client(stack, workers, scheduler):
+    """A Dask client of ``scheduler``, or of a new LocalCluster closed with ``stack`` (the one way any
+    workflow gets a cluster: sweeps, validate's studies and fit's multi-start)."""
     import dask
     from dask.distributed import Client, LocalCluster
     if scheduler is not None:
