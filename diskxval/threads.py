@@ -28,6 +28,7 @@ def _libs():
     if _LIBS is not None:
         return _LIBS
     found = []
+    import scipy.linalg  # noqa: F401 -- load scipy's own OpenBLAS before the (cached) scan, or it runs threaded
     try:
         with open("/proc/self/maps") as fh:
             paths = sorted({line.split()[-1] for line in fh if "openblas" in line.lower() and "/" in line})
