@@ -484,11 +484,40 @@ def _rotate_degenerate(shapes, freq, cols_in, targets, tol):
         cols = cols_in[grp]
         C = shapes[:, cols]
         Q, _ = np.linalg.qr(C)
-        proj = np.sum(np.abs(Q.conj().T @ targets) ** 2, axis=0)  # share of each target inside span(C)
-        pick = np.sort(np.argsort(-proj, kind="stable")[:len(cols)])
+        pick = _independent_targets(Q.conj().T @ targets, len(cols))
         if len(pick) < len(cols):
             continue
         rot = normalise_columns(C @ procrustes(targets[:, pick], C))
         r, c = linear_sum_assignment(-mac_matrix(C, rot))
         shapes[:, cols[r]] = rot[:, c]
     return shapes
+
+
+#: a target whose part inside the group's span is at most this share new (not already spanned by the targets
+#: picked before it) is a repeat of them
+_REPEAT_SHARE = 0.5
+
+
+def _independent_targets(coords, k):
+    """Indices (sorted) of ``k`` targets that fill a group's span, largest share first, repeats skipped.
+
+    ``coords`` are the targets' coordinates in an orthonormal basis of the span (``Q^H t``).  Past a
+    critical speed the reflected backward wave and the forward wave of the same ``n`` have the same
+    observed shape (MAC 1), so two targets can be one direction: rotating the group onto both would
+    mix its members 50/50 (measured: a (0,3) forward / (1,2) backward crossing at 29815 rpm read as a
+    veering).  Greedy Gram-Schmidt keeps a target only if at least half of its share is new.
+    """
+    share = np.sum(np.abs(coords) ** 2, axis=0)
+    basis, pick = [], []
+    for t in np.argsort(-share, kind="stable"):
+        if len(pick) == k or share[t] <= 0:
+            break
+        x = coords[:, t].copy()
+        for e in basis:
+            x -= e * (e.conj() @ x)
+        new = float(np.vdot(x, x).real)
+        if new <= _REPEAT_SHARE * share[t]:
+            continue
+        basis.append(x / math.sqrt(new))
+        pick.append(int(t))
+    return np.sort(np.array(pick, int))
