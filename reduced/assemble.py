@@ -19,9 +19,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .baseplate import build_plate
+from .cache import LRU, frozen
 from .disk import build_disk
 from .joint import joint_matrices
 from .spindle import hub_matrices
+
+
+DISKS = LRU("disk blocks", 8)   #: (disk, diameters, radial) -> DiskBlocks (read-only, shared by models)
 
 
 @dataclass
@@ -67,7 +71,7 @@ def assemble(case, system: str) -> Assembly:
     has_spindle = system in ("rotor", "full")
     has_base = system in ("base", "full")
     st = case.reduced
-    db = build_disk(case.disk, st.diameters, st.radial) if has_disk else None
+    db = disk_blocks(case.disk, st.diameters, st.radial) if has_disk else None
     pb = build_plate(case.baseplate, st.plate_modes, st.plate_basis, case.joint) if has_base else None
     nd = db.nd if db else 0
     ns = 5 if has_spindle else 0
@@ -108,6 +112,23 @@ def assemble(case, system: str) -> Assembly:
         names += list(pb.names)
     groups = _groups(db, nd, n, has_spindle)
     return Assembly(system, M, G1, K0, K2, C, K2s, db, pb, slices, groups, names)
+
+
+def disk_blocks(disk, diameters: int, radial: int):
+    """:func:`reduced.disk.build_disk`, reused for an equal disk and settings (its only inputs).
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> d = load_case("paper").disk
+    >>> disk_blocks(d, 2, 3) is disk_blocks(d, 2, 3)
+    True
+    """
+    def make():
+        db = build_disk(disk, diameters, radial)
+        frozen(db.M, db.G1, db.Kb, db.K2, db.K2_stress)
+        return db
+    return DISKS.get((disk, int(diameters), int(radial)), make)
 
 
 def _groups(db, nd: int, n: int, has_spindle: bool) -> list:

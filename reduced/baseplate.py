@@ -14,11 +14,14 @@ the lowest ``case.reduced.plate_modes`` are kept.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .beam_functions import beam_functions, composite_rule
+from .cache import LRU, frozen, memo
+
+BEAM_PLATES = LRU("beam plates", 8)   #: (La, Lb, nu, edges, count) -> unit-D, unit-rho h basis
 
 
 @dataclass
@@ -30,11 +33,17 @@ class PlateBasis:
     pairs: list           #: (i, j) indices into fx, fy, in DOF order
     M: np.ndarray
     K: np.ndarray
+    evaluations: dict = field(default_factory=dict, repr=False, compare=False)  #: shared by scaled copies
 
     @property
     def size(self) -> int:
         """Number of kept plate functions."""
         return len(self.pairs)
+
+    def evaluate_on(self, x, y) -> np.ndarray:
+        """:meth:`evaluate` (``w`` only) remembered per point set, read-only (the labels' grid of every point)."""
+        x, y = (np.ascontiguousarray(v, float).ravel() for v in (x, y))
+        return memo(self.evaluations, (x.tobytes(), y.tobytes()), lambda: self.evaluate(x, y))
 
     @property
     def names(self) -> list:
@@ -148,6 +157,10 @@ def product_matrices(Ax, Ay, pi, pj, D, nu, rho_h):
 def build_beam_plate(plate, count: int) -> PlateBasis:
     """Choose ``count`` beam-function products and assemble ``M_B`` (eq. 9) and ``K_B`` (eq. 2).
 
+    The choice does not depend on ``E``, ``h``, ``rho`` (Rayleigh quotients are compared), so it
+    is made once per sides, ``nu``, edges and count with ``D = rho h = 1`` (:data:`BEAM_PLATES`);
+    ``M_B = rho h M_1``, ``K_B = D K_1``.
+
     Parameters
     ----------
     plate : diskxval.case.Baseplate
@@ -158,6 +171,13 @@ def build_beam_plate(plate, count: int) -> PlateBasis:
     -------
     PlateBasis
     """
+    key = (plate.La, plate.Lb, plate.nu, plate.edges, int(count))
+    unit = BEAM_PLATES.get(key, lambda: _unit_beam_plate(plate, count))
+    return replace(unit, plate=plate, M=plate.rho * plate.h * unit.M, K=plate.D * unit.K)
+
+
+def _unit_beam_plate(plate, count: int) -> PlateBasis:
+    """:func:`build_beam_plate` with ``D = rho h = 1`` (arrays read-only: shared by every scaled copy)."""
     e = plate.edges
     # enough 1-D functions that the kept products never reach the last index in either direction
     nfun = int(np.ceil(np.sqrt(count))) * 2 + 4
@@ -167,10 +187,10 @@ def build_beam_plate(plate, count: int) -> PlateBasis:
         lam_max = max(fx[-1].lam, fy[-1].lam)
         Ax = _one_d(fx, plate.La, lam_max)
         Ay = _one_d(fy, plate.Lb, lam_max)
-        D, nu, rho_h = plate.D, plate.nu, plate.rho * plate.h
+        D, nu, rho_h = 1.0, plate.nu, 1.0
         pi, pj = rank_products(Ax, Ay, D, nu, rho_h, count)
         if max(pi.max(), pj.max()) < nfun - 1:
             break
         nfun += 4
-    M, K = product_matrices(Ax, Ay, pi, pj, D, nu, rho_h)
+    M, K = frozen(*product_matrices(Ax, Ay, pi, pj, D, nu, rho_h))
     return PlateBasis(plate, fx, fy, [(int(i), int(j)) for i, j in zip(pi, pj)], M, K)

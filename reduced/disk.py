@@ -18,7 +18,7 @@ the disk's in-plane translation energy ``1/2 m_disk (x_t^2 + y_t^2)`` is include
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -53,6 +53,7 @@ class DiskBlocks:
     Kb: np.ndarray
     K2: np.ndarray
     K2_stress: np.ndarray
+    evaluations: dict = field(default_factory=dict, repr=False, compare=False)  #: disk_field per point set
 
     @property
     def nd(self) -> int:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .cache import memo
 from .disk import disk_field
 
 
@@ -48,7 +49,9 @@ class ReducedObserver:
         def make():
             out = np.zeros((r.size, self.ndof))
             nd = a.disk.nd
-            full = disk_field(a.disk, r, theta, rigid="spindle" in a.slices)
+            rigid = "spindle" in a.slices
+            full = memo(a.disk.evaluations, (np.ascontiguousarray(r).tobytes(), np.ascontiguousarray(theta).tobytes(),
+                                             rigid), lambda: disk_field(a.disk, r, theta, rigid=rigid))
             out[:, :nd] = full[:, :nd]
             if "spindle" in a.slices:
                 out[:, a.slices["spindle"]] = full[:, nd:]
@@ -64,7 +67,7 @@ class ReducedObserver:
 
         def make():
             out = np.zeros((x.size, self.ndof))
-            out[:, a.slices["base"]] = a.plate.evaluate(x, y)
+            out[:, a.slices["base"]] = a.plate.evaluate_on(x, y)  # shared by the plate's scaled copies
             return out
         return self._cached(("base", x, y), make)
 

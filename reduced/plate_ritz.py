@@ -46,7 +46,7 @@ Example
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
@@ -54,12 +54,15 @@ from scipy.special import gammaln
 
 from .baseplate import product_matrices, rank_products
 from .c1_space import C1Space
+from .cache import LRU, frozen, memo
 from .polynomials import gauss_legendre, jacobi_with_derivatives
 
 _ORDER = {"F": 0, "S": 1, "C": 2}   #: derivatives that vanish at an edge (w; w and w_n)
 RICH = 3600                          #: most products of the space the static corrections are solved in
 PIECE_DEGREE = 10                    #: polynomial degree per element of that space's C1 1-D functions
 N_STATIC = 3                         #: static correction shapes (foot loads on w, w_x, w_y)
+FAMILIES = LRU("plate 1-D families", 32)   #: (left, right, n, knots) -> Family1D with its unit-length integrals
+PLATES = LRU("legendre plates", 8)         #: geometry, edges, count, foot -> unit-D, unit-rho h basis
 
 
 def _factor(left: str, right: str):
@@ -163,16 +166,39 @@ class Family1D:
         return np.vstack([X, Z])
 
     def matrices(self, L: float):
-        """``int F F``, ``int F' F'``, ``int F'' F''``, ``int F'' F`` over ``[0, L]`` (exact Gauss)."""
-        deg = self.n + 3
-        if self.space is None:
-            s, w = gauss_legendre(0.0, 1.0, deg + 2)
-        else:
-            s, w = self.space.rule(max(self.space.degree, deg) + 2)
-        V = [self(s, o) for o in range(3)]
-        A = [(V[0] * w) @ V[0].T * L, (V[1] * w) @ V[1].T / L, (V[2] * w) @ V[2].T / L**3,
-             (V[2] * w) @ V[0].T / L]
+        """``int F F``, ``int F' F'``, ``int F'' F''``, ``int F'' F`` over ``[0, L]`` (exact Gauss).
+
+        The integrals over ``s in [0, 1]`` are computed once per family; over ``[0, L]`` they are
+        exactly those times ``L``, ``1/L``, ``1/L^3``, ``1/L`` (``ds = dx / L``, ``d/dx = d/ds / L``).
+        """
+        if getattr(self, "_unit", None) is None:
+            deg = self.n + 3
+            if self.space is None:
+                s, w = gauss_legendre(0.0, 1.0, deg + 2)
+            else:
+                s, w = self.space.rule(max(self.space.degree, deg) + 2)
+            V = [self(s, o) for o in range(3)]
+            self._unit = frozen((V[0] * w) @ V[0].T, (V[1] * w) @ V[1].T, (V[2] * w) @ V[2].T,
+                                (V[2] * w) @ V[0].T)
+        U0, U1, U2, U20 = self._unit
+        A = [U0 * L, U1 / L, U2 / L**3, U20 / L]
         return tuple(0.5 * (a + a.T) if k < 3 else a for k, a in enumerate(A))
+
+
+def family(left: str, right: str, n: int, knots=None) -> Family1D:
+    """The (cached) :class:`Family1D` of ``n`` Legendre functions, enriched on ``knots`` if given.
+
+    Keyed on exactly what it depends on: the supports, ``n`` and the knots in ``s = x / L``
+    (the C1 space's degree is the module constant ``PIECE_DEGREE``).
+
+    Example
+    -------
+    >>> family("C", "F", 6) is family("C", "F", 6)
+    True
+    """
+    key = (left, right, int(n), None if knots is None else tuple(float(k) for k in knots))
+    return FAMILIES.get(key, lambda: Family1D(left, right, int(n), None if knots is None
+                                              else C1Space(knots, PIECE_DEGREE, left, right)))
 
 
 @dataclass
@@ -187,11 +213,17 @@ class LegendrePlateBasis:
     names: list
     M: np.ndarray = None
     K: np.ndarray = None
+    evaluations: dict = field(default_factory=dict, repr=False, compare=False)  #: shared by scaled copies
 
     @property
     def size(self) -> int:
         """Number of plate functions (DOFs)."""
         return self.T.shape[1]
+
+    def evaluate_on(self, x, y) -> np.ndarray:
+        """:meth:`evaluate` (``w`` only) remembered per point set, read-only (the labels' grid of every point)."""
+        x, y = (np.ascontiguousarray(v, float).ravel() for v in (x, y))
+        return memo(self.evaluations, (x.tobytes(), y.tobytes()), lambda: self.evaluate(x, y))
 
     def _factors(self, x, y, dx, dy):
         p = self.plate
@@ -236,6 +268,11 @@ def _knots(centre: float, side: float, L: float) -> np.ndarray:
 def build_legendre_plate(plate, count: int, joint, rich: int = RICH) -> LegendrePlateBasis:
     """Kept Legendre products plus static foot corrections, with ``M_B``, ``K_B``.
 
+    The functions do not depend on ``E``, ``h`` or ``rho`` (the ranking compares Rayleigh
+    quotients, the static shapes are normalised), so they are built once per geometry, edges,
+    count and foot with ``D = rho h = 1`` (:data:`PLATES`), and ``M_B = rho h M_1``,
+    ``K_B = D K_1`` (paper eqs. 9, 2) for this plate.
+
     Parameters
     ----------
     plate : diskxval.case.Baseplate
@@ -251,13 +288,20 @@ def build_legendre_plate(plate, count: int, joint, rich: int = RICH) -> Legendre
     -------
     LegendrePlateBasis
     """
+    key = (plate.La, plate.Lb, plate.nu, plate.edges, int(count), joint.xi, joint.zeta, joint.foot, int(rich))
+    unit = PLATES.get(key, lambda: _unit_plate(plate, count, joint, rich))
+    return replace(unit, plate=plate, M=plate.rho * plate.h * unit.M, K=plate.D * unit.K)
+
+
+def _unit_plate(plate, count, joint, rich) -> LegendrePlateBasis:
+    """:func:`build_legendre_plate` with ``D = rho h = 1`` (arrays read-only: shared by every scaled copy)."""
     e = plate.edges
-    D, nu, rho_h = plate.D, plate.nu, plate.rho * plate.h
+    D, nu, rho_h = 1.0, plate.nu, 1.0
     nstat = N_STATIC if count > N_STATIC else 0
     nkeep = count - nstat
     n1 = int(np.ceil(np.sqrt(count))) * 2 + 4   # 1-D functions: the ranked set never reaches the last one
     while True:
-        gx, gy = Family1D(e[0], e[2], n1), Family1D(e[1], e[3], n1)
+        gx, gy = family(e[0], e[2], n1), family(e[1], e[3], n1)
         Ax, Ay = gx.matrices(plate.La), gy.matrices(plate.Lb)
         ki, kj = rank_products(Ax, Ay, D, nu, rho_h, nkeep)
         if max(ki.max(), kj.max()) < n1 - 1:
@@ -266,9 +310,10 @@ def build_legendre_plate(plate, count: int, joint, rich: int = RICH) -> Legendre
     if not nstat:
         pb = LegendrePlateBasis(plate, gx, gy, ki, kj, np.eye(nkeep), [f"L{i + 1},{j + 1}" for i, j in zip(ki, kj)])
         pb.M, pb.K = product_matrices(Ax, Ay, ki, kj, D, nu, rho_h)
+        frozen(pb.pi, pb.pj, pb.T, pb.M, pb.K)
         return pb
-    fx, fy = (Family1D(left, right, max(int(kmax) + 1, PIECE_DEGREE + 1 - _ORDER[left] - _ORDER[right]),
-                       C1Space(_knots(centre, joint.foot, L), PIECE_DEGREE, left, right))
+    fx, fy = (family(left, right, max(int(kmax) + 1, PIECE_DEGREE + 1 - _ORDER[left] - _ORDER[right]),
+                     _knots(centre, joint.foot, L))
               for left, right, centre, L, kmax in ((e[0], e[2], joint.xi, plate.La, ki.max()),
                                                    (e[1], e[3], joint.zeta, plate.Lb, kj.max())))
     Ax, Ay = fx.matrices(plate.La), fy.matrices(plate.Lb)
@@ -286,6 +331,7 @@ def build_legendre_plate(plate, count: int, joint, rich: int = RICH) -> Legendre
     M = T.T @ Mu @ T
     K = T.T @ Ku @ T
     basis.M, basis.K = 0.5 * (M + M.T), 0.5 * (K + K.T)
+    frozen(pi, pj, T, basis.M, basis.K)
     return basis
 
 
