@@ -16,7 +16,7 @@ from workflows.cli import main
 from workflows.fit.cli import run_fit
 from workflows.fit.params import parse_params
 from workflows.fit.residuals import Problem
-from workflows.fit.solve import fit
+from workflows.fit.solve import best_start, fit
 from workflows.fit.targets import TargetSet
 
 
@@ -98,6 +98,8 @@ def test_E_rho_flagged_unidentifiable():
     (["--params", "disk.Q"], "disk.Q"),
     (["--params", "disk.nu", "--bounds", "disk.nu=0.1:0.6"], "disk.nu"),
     (["--params", "disk.E,disk.rho", "--weights", "1,0,0,0,0,0,0"], "fewer than the 2 parameters"),
+    (["--params", "disk.E", "--workers", "-1"], "--workers = -1: expected an integer >= 0"),
+    (["--params", "disk.E", "--scheduler", "localhost"], "--scheduler = 'localhost': expected an address like"),
 ])
 def test_bad_input_exit_2_nothing_written(tmp_path, capsys, extra, needle):
     out = tmp_path / "out"
@@ -177,3 +179,68 @@ def test_noiseless_test_file_recovered(tmp_path):
     # CSV keeps every float's repr, so the test is the model to round-off: E back to the solver's tolerance
     assert abs(d["params"]["disk.E"]["value"] / 2.55e9 - 1) < 1e-6
     assert d["pairs"] == len(modes) and all(r["mac"] > 0.999999 for r in d["targets"])
+
+
+class _FailsHigh(Problem):
+    """A model that cannot be solved above E_FAIL: starts there fail at their first evaluation."""
+    E_FAIL = 2.9e9
+
+    def residuals(self, values):
+        if values[0] > self.E_FAIL:
+            raise np.linalg.LinAlgError("singular test matrix")
+        return super().residuals(values)
+
+
+@pytest.fixture(scope="module")
+def two_workers():
+    """The scheduler address of a 2-worker LocalCluster as the sweep engine makes it (``fit --workers 2``)."""
+    from contextlib import ExitStack
+
+    from workflows.sweep.engine import dask_client
+    with ExitStack() as stack:
+        yield dask_client(stack, 2, None).scheduler.address
+
+
+def test_dask_multistart_equals_serial(two_workers):
+    """One Dask task per start on a 2-worker LocalCluster: the same fit.json bytes as in process."""
+    case = load_case("paper-fit", ["disk.E=2.5e9"])
+    kw = dict(starts=3, fe_check=False)
+    serial = json.dumps(run_fit(case, "disk", "reduced", "disk.E", "paper:analytical", workers=0, **kw))
+    dask2 = json.dumps(run_fit(case, "disk", "reduced", "disk.E", "paper:analytical", scheduler=two_workers, **kw))
+    # each start depends on its arguments only and the workers round like this process (one BLAS thread):
+    # identical bytes, not merely close (a tolerance would hide a start that ran differently)
+    assert dask2 == serial
+    d = json.loads(serial)
+    # all three starts (2.5 GPa and two Latin-hypercube points) end at the paper-fit E within the solver's xtol
+    vals = [s["value"][0] for s in d["starts"]]
+    assert len(vals) == 3 and max(vals) / min(vals) - 1 < 1e-9 and abs(d["params"]["disk.E"]["value"] / 2.3914e9 - 1) < 1e-4
+
+
+def test_failed_starts_reported_others_go_on(capsys, two_workers):
+    """A start that fails is recorded with its message, in process and on Dask alike; the best of the rest wins."""
+    from diskxval.progress import Progress
+    from workflows.fit.solve import start_points
+    from workflows.fit.targets import load_targets
+    case = load_case("paper-fit", ["disk.E=2.5e9"])
+    prob = _FailsHigh(case, "disk", "reduced", parse_params("disk.E", case), load_targets("paper:analytical", case,
+                                                                                           "disk"),
+                      progress=Progress(False))
+    points, _, _, scale = start_points(prob, 4)
+    high = [k for k, u in enumerate(points) if u[0] * scale[0] > _FailsHigh.E_FAIL]
+    assert 0 < len(high) < 4            # the Latin hypercube over 1.67 .. 3.75 GPa puts a start above 2.9 GPa
+    a = fit(prob, starts=4)
+    b = fit(prob, starts=4, scheduler=two_workers)
+    for res in (a, b):
+        failed = [k for k, r in enumerate(res.starts) if r["value"] is None]
+        assert failed == high and all(res.starts[k]["message"] == "singular test matrix" for k in failed)
+        assert best_start(res.starts) not in high and res.converged
+    assert a.starts == b.starts and a.values.tobytes() == b.values.tobytes()
+    err = capsys.readouterr().err
+    # one progress line per finished start and per run, failures with their message
+    assert err.count("[diskxval] fit start ") == 8 and err.count("failed: singular test matrix") == 2 * len(high)
+
+
+def test_best_start_ties_go_to_lower_index():
+    recs = [{"cost": None}, {"cost": 2.0}, {"cost": 1.0}, {"cost": 1.0 * (1 + 1e-16)}, {"cost": 1.0}]
+    # 1e-16 relative is below the 1e-15 tie band: the lowest index of the tied starts wins
+    assert best_start(recs) == 2 and best_start([{"cost": None}]) is None

@@ -18,6 +18,7 @@ fit reduced disk to paper analytical: 7 pairs, ...
 from __future__ import annotations
 
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -42,7 +43,8 @@ def _weights(text, n):
 
 
 def run_fit(case, system: str, model: str, params: str, to: str, bounds=None, weights=None, mac_weight=0.0,
-            starts: int = 4, threshold: float = SV_THRESHOLD, fe_check: bool = True, geometry=None, progress=None):
+            starts: int = 4, threshold: float = SV_THRESHOLD, fe_check: bool = True, geometry=None, progress=None,
+            workers: int | None = 0, scheduler: str | None = None):
     """Fit and report: returns the JSON-able result dict (see :mod:`workflows.fit.report`).
 
     Parameters
@@ -63,6 +65,11 @@ def run_fit(case, system: str, model: str, params: str, to: str, bounds=None, we
         Re-compare reduced and FE at the fitted values.
     geometry : str, optional
     progress : Progress, optional
+    workers : int, optional
+        0: the starts in this process; N: one Dask task per start on a LocalCluster of N workers
+        (None: ``min(cores, starts)``, in this process for one start).
+    scheduler : str, optional
+        ``tcp://HOST:PORT`` of an existing Dask scheduler.
 
     Returns
     -------
@@ -74,17 +81,26 @@ def run_fit(case, system: str, model: str, params: str, to: str, bounds=None, we
     from .solve import fit
     from .targets import load_targets
     progress = progress or Progress(True)
+    _check_dask(workers, scheduler)
     plist = parse_params(params, case, bounds)
     with progress.step(f"targets {to}"):
         targets = load_targets(to, case, system, geometry, progress)
     prob = Problem(case, system, model, plist, targets, _weights(weights, len(targets)), mac_weight, progress)
     with progress.step(f"fit {len(plist)} parameters to {len(prob.fit_set)} targets, {starts} starts"):
-        res = fit(prob, starts, threshold)
+        res = fit(prob, starts, threshold, workers, scheduler)
     form = None
     if fe_check:
         with progress.step("model-form check: reduced vs FE at the fitted values"):
             form = report.model_form(prob, res.values, tolerance(case, "at_rest_error_pct"))
     return report.to_dict(prob, res, form)
+
+
+def _check_dask(workers, scheduler) -> None:
+    """The sweep's rules for ``--workers`` and ``--scheduler`` (exit 2 before any model is built)."""
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
+        raise CaseError(f"--workers = {workers!r}: expected an integer >= 0")
+    if scheduler is not None and not re.fullmatch(r"(tcp|tls|ws|wss|ucx)://[^\s/]+:\d+", str(scheduler)):
+        raise CaseError(f"--scheduler = {scheduler!r}: expected an address like tcp://HOST:PORT")
 
 
 def cmd_fit(args) -> int:
@@ -94,9 +110,11 @@ def cmd_fit(args) -> int:
     if args.model not in ("reduced", "fem"):
         raise CaseError(f"--model {args.model!r}: expected reduced or fem")
     parse_params(args.params, case, args.bounds)          # bad parameters: exit 2 before any model is built
+    _check_dask(args.workers, args.scheduler)
     out = check_out_dir(args.out if args.out is not None else Path("reports") / case.name / "fit")
     d = run_fit(case, args.system, args.model, args.params, args.to, args.bounds, args.weights, args.mac_weight,
-                args.starts, args.sv_threshold, not args.no_fe_check, args.geometry, Progress(args.quiet))
+                args.starts, args.sv_threshold, not args.no_fe_check, args.geometry, Progress(args.quiet),
+                args.workers, args.scheduler)
     with OwnedFolder(out, "fit") as own:
         atomic_write_text(own.stage / "fit.json", json.dumps(d, indent=2) + "\n")
         atomic_write_text(own.stage / "fit.md", report.markdown(d))
@@ -137,6 +155,11 @@ def register(sub, common) -> None:
     p.add_argument("--mac-weight", type=SPEED, default=0.0, metavar="W", help="weight of 1 - MAC residual terms "
                    "(test and fem targets)")
     p.add_argument("--starts", type=POSITIVE_INT, default=4, help="starts: the case's values + Latin-hypercube points")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=int, default=None, help="LocalCluster workers, one Dask task per start "
+                   "(default: min(cores, starts); 0 = in this process, as for a single start)")
+    g.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run the starts on an existing Dask "
+                   "cluster")
     p.add_argument("--sv-threshold", type=POSITIVE, default=SV_THRESHOLD, help="relative singular value below which "
                    "a direction is unidentifiable")
     p.add_argument("--no-fe-check", action="store_true", help="skip the model-form check (reduced vs FE at the fit)")

@@ -86,6 +86,10 @@ class Problem:
         analytic = model == "reduced" and targets.speed_rpm == 0 and not self.mac_weight
         self.jacobian_method = "analytic" if analytic else "central differences"
 
+    def __getstate__(self):
+        # what a Dask worker needs to run a start: not the solved models (cache, start) nor the progress stream
+        return dict(self.__dict__, _cache={}, start=None, progress=None)
+
     def evaluate(self, values) -> Evaluation:
         """Solve and pair at ``values`` (cached for the last few vectors)."""
         key = tuple(float(v) for v in values)

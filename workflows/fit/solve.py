@@ -3,7 +3,12 @@
 The solver (``scipy.optimize.least_squares``, trust-region reflective, bounds) works on the scaled
 variables ``u = p / scale`` (:attr:`Param.scale`).  Starts: the case's own values, then
 ``starts - 1`` points of a Latin hypercube (``scipy.stats.qmc.LatinHypercube``, seed
-:data:`SEED`: identical inputs, identical fit) over the bounds; the lowest cost wins.
+:data:`SEED`: identical inputs, identical fit) over the bounds; the lowest cost wins, a tie going to
+the lower start index.  Each start is one :func:`run_start` call: in this process one after the other
+(``workers=0``), or one Dask task per start on the sweep engine's cluster
+(:func:`workflows.sweep.engine.dask_client`: a LocalCluster with one BLAS thread per worker, or an
+existing scheduler).  Both give the same records bit for bit; a start that fails is recorded with
+its message and the others go on; a line per finished start on the progress stream.
 
 Uncertainty at the best point, from the Jacobian ``J`` of the residuals of the paired targets and
 their scatter: ``s^2 = sum r^2 / (m - n)``, covariance ``s^2 (J^T J)^-1``, standard errors its
@@ -25,6 +30,7 @@ Example
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -40,6 +46,8 @@ SEED = 20261216
 #: solver tolerances (tight: noiseless targets are recovered to 1e-6 and better)
 TOL = dict(ftol=1e-14, xtol=1e-12, gtol=1e-14)
 MAX_NFEV = 200
+#: what a start may raise in a region the model cannot solve (recorded; the other starts go on)
+START_FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError, NumericalError)
 
 
 @dataclass
@@ -69,7 +77,79 @@ def _one(prob, u0, lo, hi, scale):
     return res
 
 
-def fit(prob, starts: int = 4, threshold: float = SV_THRESHOLD) -> FitResult:
+def run_start(prob, u0, lo, hi, scale) -> dict:
+    """One start: bounded least squares from ``u0`` (scaled variables) and its record.
+
+    The unit of work of the multi-start (one Dask task): it depends on its arguments only, so it gives
+    the same record, bit for bit, in this process and on any worker.  A start in a region the model
+    cannot solve is recorded with its message (``value`` None), not raised.
+
+    Parameters
+    ----------
+    prob : Problem
+    u0, lo, hi, scale : ndarray
+        Start, bounds (scaled) and the scale of every parameter.
+
+    Returns
+    -------
+    dict
+        ``start``, ``value`` [SI], ``cost``, ``status``, ``message``, ``nfev``, ``paired``, ``converged``.
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> from workflows.fit.params import parse_params
+    >>> from workflows.fit.targets import load_targets
+    >>> from workflows.fit.residuals import Problem
+    >>> case = load_case("paper-fit")
+    >>> prob = Problem(case, "disk", "reduced", parse_params("disk.E", case), load_targets("paper:analytical", case, "disk"))
+    >>> one = np.ones(1)
+    >>> rec = run_start(prob, one, one / 1.5, one * 1.5, np.array([case.disk.E]))
+    >>> rec["converged"], rec["paired"], round(rec["value"][0] / 1e9, 3)
+    (True, 7, 2.391)
+    """
+    try:
+        res = _one(prob, np.clip(u0, lo, hi), lo, hi, scale)
+    except START_FAILURES as exc:   # a start in a region the model cannot solve
+        return {"start": (u0 * scale).tolist(), "value": None, "cost": None, "status": -1,
+                "message": _first_line(exc), "nfev": None, "converged": False}
+    ev = prob.evaluate(res.x * scale)
+    paired = sum(ev.match[i][0] is not None for i in prob.fit_set)
+    ok = bool(res.status > 0 and paired == len(prob.fit_set))   # a start that lost its pairs is stuck, not converged
+    return {"start": (u0 * scale).tolist(), "value": (res.x * scale).tolist(), "cost": float(res.cost),
+            "status": int(res.status), "message": res.message, "nfev": int(res.nfev), "paired": paired,
+            "converged": ok}
+
+
+def _first_line(exc) -> str:
+    return (str(exc).splitlines() or [type(exc).__name__])[0][:200]
+
+
+def start_points(prob, starts: int):
+    """The starts in scaled variables (the case's values, then the Latin hypercube) and ``lo, hi, scale``."""
+    n = len(prob.params)
+    scale = np.array([p.scale for p in prob.params])
+    lo = np.array([p.bounds[0] for p in prob.params]) / scale
+    hi = np.array([p.bounds[1] for p in prob.params]) / scale
+    points = [np.array([p.start for p in prob.params]) / scale]
+    if starts > 1:
+        lhs = qmc.LatinHypercube(d=n, seed=SEED).random(starts - 1)
+        points += list(qmc.scale(lhs, lo, hi))
+    return points, lo, hi, scale
+
+
+def best_start(record: list):
+    """Index of the lowest cost; a tie (within 1e-15 relative) goes to the lower start index. None if all failed."""
+    best = None
+    for k, rec in enumerate(record):
+        if rec["cost"] is not None and (best is None or
+                                        rec["cost"] < record[best]["cost"] - 1e-15 * max(1.0, record[best]["cost"])):
+            best = k
+    return best
+
+
+def fit(prob, starts: int = 4, threshold: float = SV_THRESHOLD, workers: int | None = 0,
+        scheduler: str | None = None) -> FitResult:
     """Fit ``prob``'s parameters to its targets.
 
     Parameters
@@ -79,6 +159,12 @@ def fit(prob, starts: int = 4, threshold: float = SV_THRESHOLD) -> FitResult:
         Number of starts (the first is the case's own values).
     threshold : float
         Identifiability threshold on relative singular values.
+    workers : int, optional
+        0: the starts one after the other in this process; otherwise one Dask task per start on a
+        LocalCluster of this many workers (None: ``min(cores, starts)``;
+        :func:`workflows.sweep.engine.dask_client`).  The result is the same either way.
+    scheduler : str, optional
+        ``tcp://HOST:PORT`` of an existing Dask scheduler (``workers`` is then ignored).
 
     Returns
     -------
@@ -95,34 +181,52 @@ def fit(prob, starts: int = 4, threshold: float = SV_THRESHOLD) -> FitResult:
     if len(prob.fit_set) < n:
         raise CaseError(f"--to {prob.targets.source}: {len(prob.fit_set)} targets pair with the model at the start "
                         f"values, fewer than the {n} parameters (--params)")
-    scale = np.array([p.scale for p in prob.params])
-    lo = np.array([p.bounds[0] for p in prob.params]) / scale
-    hi = np.array([p.bounds[1] for p in prob.params]) / scale
-    u_start = np.array([p.start for p in prob.params]) / scale
-    points = [u_start]
-    if starts > 1:
-        lhs = qmc.LatinHypercube(d=n, seed=SEED).random(starts - 1)
-        points += list(qmc.scale(lhs, lo, hi))
-    record, best = [], None
-    for k, u0 in enumerate(points):
-        try:
-            res = _one(prob, np.clip(u0, lo, hi), lo, hi, scale)
-        except (ValueError, np.linalg.LinAlgError) as exc:   # a start in a region the model cannot solve
-            record.append({"start": (u0 * scale).tolist(), "value": None, "cost": None, "status": -1,
-                           "message": str(exc).splitlines()[0][:200], "nfev": None, "converged": False})
-            continue
-        ev = prob.evaluate(res.x * scale)
-        paired = sum(ev.match[i][0] is not None for i in prob.fit_set)
-        ok = bool(res.status > 0 and paired == len(prob.fit_set))   # a start that lost its pairs is stuck, not converged
-        record.append({"start": (u0 * scale).tolist(), "value": (res.x * scale).tolist(), "cost": float(res.cost),
-                       "status": int(res.status), "message": res.message, "nfev": int(res.nfev), "paired": paired,
-                       "converged": ok})
-        if best is None or res.cost < best.cost - 1e-15 * max(1.0, best.cost):
-            best, best_ok = res, ok
-    if best is None:
+    points, lo, hi, scale = start_points(prob, starts)
+    record = [None] * len(points)
+    t0 = time.perf_counter()
+
+    def finished(k, rec):
+        record[k] = rec
+        done = sum(r is not None for r in record)
+        if prob.progress is not None:
+            what = (f"cost {rec['cost']:.4g}, {rec['nfev']} evaluations, "
+                    f"{'converged' if rec['converged'] else 'not converged: ' + str(rec['message'])}"
+                    if rec["value"] is not None else f"failed: {rec['message']}")
+            prob.progress.say(f"fit start {k + 1}/{len(points)} done ({done} of {len(points)} finished, "
+                              f"{time.perf_counter() - t0:.1f} s): {what}")
+
+    if (workers == 0 or (workers is None and len(points) == 1)) and scheduler is None:
+        for k, u0 in enumerate(points):
+            finished(k, run_start(prob, u0, lo, hi, scale))
+    else:
+        _on_dask(prob, points, lo, hi, scale, workers, scheduler, finished)
+    k = best_start(record)
+    if k is None:
         raise NumericalError(f"fit: every start failed ({record[0]['message']})")
-    values = best.x * scale
-    return _statistics(prob, values, float(best.cost), record, best_ok, threshold)
+    values = np.array(record[k]["value"])
+    return _statistics(prob, values, float(record[k]["cost"]), record, record[k]["converged"], threshold)
+
+
+def _on_dask(prob, points, lo, hi, scale, workers, scheduler, finished):
+    """One Dask task per start (the problem sent once to every worker); ``finished(k, record)`` as each ends."""
+    from contextlib import ExitStack
+
+    from dask.distributed import as_completed
+
+    from workflows.sweep.engine import dask_client, default_workers
+    with ExitStack() as stack:
+        client = dask_client(stack, min(default_workers(), len(points)) if workers is None else workers, scheduler)
+        shared = client.scatter(prob, broadcast=True, hash=False)
+        futures = {client.submit(run_start, shared, u0, lo, hi, scale, pure=False): k for k, u0 in enumerate(points)}
+        for fut in as_completed(list(futures)):
+            k = futures[fut]
+            if fut.status == "error":   # the task itself failed (a worker killed, ...): that start failed
+                exc = fut.exception()
+                rec = {"start": (points[k] * scale).tolist(), "value": None, "cost": None, "status": -1,
+                       "message": f"{type(exc).__name__}: {_first_line(exc)}", "nfev": None, "converged": False}
+            else:
+                rec = fut.result()
+            finished(k, rec)
 
 
 def _statistics(prob, values, cost, record, converged, threshold) -> FitResult:

@@ -26,11 +26,13 @@ Example
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from compare.observe import make_grid
 from compare.tables import REF_COLUMNS, match_reference, reference_source
 from diskxval.case import Case
 from diskxval.errors import CaseError
@@ -92,6 +94,53 @@ class TargetSet:
         return out
 
 
+class RecordedObserver:
+    """An observer that keeps the maps it has given; pickled, it is those maps only.
+
+    A FE observer holds its whole model (about 200 MB pickled for the paper disk); the FE targets
+    are only ever observed on the case's standard grid, whose maps are a few hundred kB.  A Dask
+    worker of a multi-start fit gets the recorded maps; asked at other points there, it refuses.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> class Line:
+    ...     ndof = 2
+    ...     def disk(self, r, theta): return np.vstack([r, theta]).T
+    >>> obs = RecordedObserver(Line())
+    >>> obs.disk(np.array([0.01]), np.array([0.5])).tolist()
+    [[0.01, 0.5]]
+    >>> import pickle
+    >>> copy = pickle.loads(pickle.dumps(obs))
+    >>> copy.disk(np.array([0.01]), np.array([0.5])).tolist()
+    [[0.01, 0.5]]
+    """
+
+    def __init__(self, observer):
+        self._observer, self.ndof, self._maps = observer, observer.ndof, {}
+
+    def __getstate__(self):
+        return dict(self.__dict__, _observer=None)
+
+    def _map(self, name, *points):
+        key = (name,) + tuple(np.asarray(a, float).tobytes() for a in points)
+        if key not in self._maps:
+            if self._observer is None:
+                raise ValueError(f"fem targets: {name} map asked at points it was not recorded at (not the "
+                                 "standard grid)")
+            self._maps[key] = getattr(self._observer, name)(*points)
+        return self._maps[key]
+
+    def disk(self, r, theta):
+        return self._map("disk", r, theta)
+
+    def base(self, x, y):
+        return self._map("base", x, y)
+
+    def spindle(self):
+        return self._map("spindle")
+
+
 def load_targets(spec: str, case: Case, system: str, geometry=None, progress=None) -> TargetSet:
     """The target set ``spec`` names: a test file path, ``fem``, or ``paper:<column>``.
 
@@ -122,6 +171,8 @@ def load_targets(spec: str, case: Case, system: str, geometry=None, progress=Non
         from compare.models import build_model
         from diskxval.progress import SILENT
         fe = build_model(case, system, "fem", progress or SILENT).solve(0.0)
+        fe = dataclasses.replace(fe, observer=RecordedObserver(fe.observer))
+        make_grid(case, system).observe(fe)       # the grid match() pairs on: recorded, so the targets pickle small
         labels = [lab.text for lab in fe.labels]
         return TargetSet("fem", labels, np.array(fe.frequency_hz, float), 0.0, True, "fem", case, system, fe)
     path = Path(spec)
