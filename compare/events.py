@@ -8,10 +8,26 @@ Used by :func:`compare.tracking.track` once the branches are known:
   frequency-adjacent branches, below ``veer_tol``, whose characters are
   exchanged across it; its speed and gap are refined by a bounded scalar
   minimisation of the gap between the two sorted modes, with extra solves.
+
+A candidate is a veering only if all of these hold (else it is listed as an *approach* with the
+``reason``; docs/compare.md):
+
+1. **the two can couple**: waves of different ``n`` on an axisymmetric system (``disk``, ``rotor``)
+   are orthogonal, and a disk wave with ``n >= 2`` exerts no net force or moment on the hub, so it
+   cannot couple to a different ``n`` on any system: such branches cross exactly;
+2. **a resolved gap**: the refined minimum gap is at least ``tie_tol`` (the tracker's
+   ``degenerate_tol``) of the frequency.  Below it the tracker treats the two as a tie (degenerate
+   pair) and the eigen-solver's vectors of a near-degenerate pair are an arbitrary basis of their
+   span, so neither the "exchange" nor the "mixing" read there says anything about coupling; a
+   crossing refined to 2e-5 Hz of 2889 Hz (7e-9) is a crossing;
+3. **a real exchange**: ``exchange >= exchange_min`` (characters read outside the zone) and, at
+   the refined minimum, the lower mode mixes the two incoming characters (``mixing >=
+   MIXING_MIN``), as a coupled pair does where the uncoupled frequencies meet.
 """
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,6 +62,8 @@ class Veering:
         Labels of (lower, upper) at the zone edges.
     refined, partial : bool
         Minimum refined with extra solves; zone cut by the end of the sweep.
+    reason : str
+        Empty for a veering; for an approach, which criterion it fails (module docstring).
     """
     branches: tuple
     speed_rpm: float
@@ -59,12 +77,14 @@ class Veering:
     labels_after: tuple = ()
     refined: bool = False
     partial: bool = False
+    reason: str = ""
 
     def to_dict(self) -> dict:
         return {"branches": list(self.branches), "speed_rpm": self.speed_rpm, "gap_hz": self.gap_hz,
                 "freq_hz": self.freq_hz, "gap_rel": self.gap_rel, "zone_rpm": list(self.zone_rpm),
                 "exchange": self.exchange, "mixing": self.mixing, "labels_before": list(self.labels_before),
-                "labels_after": list(self.labels_after), "refined": self.refined, "partial": self.partial}
+                "labels_after": list(self.labels_after), "refined": self.refined, "partial": self.partial,
+                "reason": self.reason}
 
 
 @dataclass(frozen=True)
@@ -166,13 +186,69 @@ def _zone(g, d, k, factor):
     return L, R
 
 
-def find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_factor, data, sign=None):
-    """Veerings and approaches; ``sign`` (+-1 per branch and speed) makes the frequencies signed, so a
-    backward wave reflected through 0 Hz is not taken to approach a branch it merely passes in ``|f|``."""
+#: smallest mixing at the refined minimum gap of a veering (0 = pure, 1 = half/half; module docstring)
+MIXING_MIN = 0.2
+#: ``(s,n) part`` at the start of a label; the part of a baseplate label is a plate mode, not a disk wave
+_WAVE = re.compile(r"^\((\d+),(\d+)\) (disk|rocking|axial)(\+\w+)?\b")
+
+
+def _wave(text: str):
+    """``(n, part, mixed)`` of a disk/rocking/axial label, ``None`` for plate and rigid-body labels."""
+    m = _WAVE.match(text or "")
+    return (int(m.group(2)), m.group(3), m.group(4) is not None) if m else None
+
+
+def decoupled(text_a: str, text_b: str, axisymmetric: bool) -> bool:
+    """Whether two modes cannot couple by symmetry, read off their labels.
+
+    On an axisymmetric system (an annulus clamped to a rigid hub on isotropic bearings, or a fixed
+    hub) the operators commute with rotation, so circumferential harmonics ``n`` never couple.  On
+    any system a pure disk wave with ``n >= 2`` has no net clamp force or moment, so the hub (the only
+    path to the spindle and the baseplate) does not feel it: it cannot couple to another ``n``.
+
+    Example
+    -------
+    >>> decoupled("(0,3) disk forward", "(1,2) disk backward", False), decoupled("(0,1) disk", "(0,0) disk", False)
+    (True, False)
+    """
+    a, b = _wave(text_a), _wave(text_b)
+    if a is None or b is None or a[0] == b[0]:
+        return False
+    return axisymmetric or (a[1] == b[1] == "disk" and not (a[2] or b[2]) and max(a[0], b[0]) >= 2)
+
+
+def find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_factor, data, sign=None,
+                  tie_tol: float = 0.0, axisymmetric: bool = False):
+    """Veerings and approaches of tracked branches (the criteria: module docstring).
+
+    Parameters
+    ----------
+    S, freq, idx, shapes, labels
+        Speeds, branch frequencies, mode indices, observed shapes per speed and label texts.
+    veer_tol, exchange_min, zone_factor : float
+        See :func:`compare.tracking.track`.
+    data : callable ``rpm -> step`` or None
+        The tracker's solutions (``.freq``, ``.obs``); refines the minimum with extra solves.
+    sign : ndarray, optional
+        +-1 per branch and speed: the frequencies are signed, so a backward wave reflected through
+        0 Hz is not taken to approach a branch it merely passes in ``|f|``.
+    tie_tol : float
+        Smallest resolved relative gap (the tracker's ``degenerate_tol``).
+    axisymmetric : bool
+        The system is axisymmetric (``disk``, ``rotor``): different ``n`` never veer.
+
+    Returns
+    -------
+    veerings, approaches : list of Veering
+
+    Example
+    -------
+    >>> # find_veerings is called by compare.tracking.track; see tests/test_compare_tracking.py
+    """
     veer, appr = [], []
     nb, ns = freq.shape
-    if sign is not None:
-        freq = sign * freq
+    sgn = np.ones(freq.shape, int) if sign is None else np.asarray(sign)
+    freq = sgn * freq
 
     def mac(a, ka, b, kb):
         return float(mac_matrix(shapes[ka][:, [a]], shapes[kb][:, [b]])[0, 0])
@@ -196,16 +272,26 @@ def find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_fac
                 lo, hi = (i, j) if fi[k] < fj[k] else (j, i)
                 # characters are read farther out than the zone, where the two are least mixed
                 L2, R2 = _zone(g, d, k, 10 * zone_factor)
+                before, after = (labels[lo][L2], labels[hi][L2]), (labels[lo][R2], labels[hi][R2])
                 exchange = 0.5 * (mac(lo, R2, hi, L2) + mac(hi, R2, lo, L2))
                 mixing = _mixing(shapes[L2][:, lo], shapes[L2][:, hi], shapes[k][:, lo])
                 s_min, gap, fmid, refined = float(S[k]), float(abs(d[k])), float(0.5 * abs(fi[k] + fj[k])), False
-                if data is not None and abs(int(idx[i, k]) - int(idx[j, k])) == 1:
-                    s_min, gap, fmid, refined = _refine_gap(data, S[k - 1], S[k + 1], min(idx[i, k], idx[j, k]),
-                                                            s_min, gap, fmid)
+                sym = decoupled(*before, axisymmetric) or decoupled(*after, axisymmetric)
+                if data is not None and not sym and abs(int(idx[i, k]) - int(idx[j, k])) == 1:
+                    lower = int(min(idx[i, k], idx[j, k]))
+                    s_min, gap, fmid, refined = _refine_gap(data, S[k - 1], S[k + 1], lower, s_min, gap, fmid)
+                    if refined:  # the mixing of the eigenvector at the minimum, not of the tracker's rotated basis
+                        w = data(s_min).obs[:, lower]
+                        w = w.conj() if sgn[lo, k] < 0 else w
+                        mixing = _mixing(shapes[L2][:, lo], shapes[L2][:, hi], w)
+                reason = ("different n: orthogonal by symmetry, they cross" if sym else
+                          f"gap {gap / fmid:.1e} of f below the tie tolerance {tie_tol:g}: unresolved, a crossing"
+                          if gap < tie_tol * fmid else
+                          f"exchange {exchange:.2f} < {exchange_min:g}" if exchange < exchange_min else
+                          f"mixing {mixing:.2f} < {MIXING_MIN:g} at the minimum" if mixing < MIXING_MIN else "")
                 v = Veering((int(lo), int(hi)), s_min, gap, fmid, gap / fmid, (float(S[L]), float(S[R])),
-                            float(exchange), float(mixing), (labels[lo][L2], labels[hi][L2]),
-                            (labels[lo][R2], labels[hi][R2]), refined, partial)
-                (veer if exchange >= exchange_min else appr).append(v)
+                            float(exchange), float(mixing), before, after, refined, partial, reason)
+                (appr if reason else veer).append(v)
     veer.sort(key=lambda v: v.speed_rpm)
     appr.sort(key=lambda v: v.speed_rpm)
     return veer, appr

@@ -41,13 +41,17 @@ from typing import Callable, Sequence
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from diskxval.modes import PARTS, Modes
+from diskxval.modes import PARTS, Modes, reflected_text
 
 from .events import Ambiguity, Crossing, Veering, find_crossings, find_veerings, match_events
 from .mac import find_clusters, mac_matrix, normalise_columns, procrustes, relative_gap
 from .observe import ObservationGrid, make_grid
 
 __all__ = ["track", "Tracked", "Veering", "Crossing", "Ambiguity", "match_events"]
+
+#: systems whose operators commute with rotation about the shaft (annulus on a fixed hub, or on a rigid
+#: spindle with isotropic bearings): waves of different n never couple there
+AXISYMMETRIC = ("disk", "rotor")
 
 
 
@@ -167,8 +171,13 @@ class _Step:
 
 
 def reflected_label(text: str) -> str:
-    """Label of a backward wave seen past its critical speed (negative frequency, reported as forward)."""
-    return text.replace(" forward", " backward") + " (reflected)" if " forward" in text else text + " (reflected)"
+    """Label of a backward wave seen past its critical speed (negative frequency, reported as forward).
+
+    :func:`diskxval.modes.reflected_text`, the rule the ``Modes`` labels use: a disk wave the labels
+    already name ``backward (reflected)`` keeps its text, a coupled mode the labels leave alone (e.g. a
+    rocking-dominated one) is renamed here because the branch's signed frequency says it went through 0 Hz.
+    """
+    return reflected_text(text)
 
 
 class _Tracker:
@@ -459,7 +468,8 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
     shapes = tk.rec_shape  # list over speeds of (nobs, nb)
     crossings = find_crossings(S, freq, mac_step, shapes, labels, mac_min, tk.verified, degenerate_tol)
     veer, appr = find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_factor,
-                               tk.data if refine_veering else None, sign=sign)
+                               tk.data if refine_veering else None, sign=sign, tie_tol=degenerate_tol,
+                               axisymmetric=first.system in AXISYMMETRIC)
     settings = dict(settings, grid=grid.to_dict(), solves=len(tk.cache), f_scale_hz=tk.f_scale)
     return Tracked(first.model, first.system, S, freq, idx, mac_step, tuple(tuple(l) for l in labels), energy,
                    tuple(veer), tuple(appr), tuple(crossings), tuple(tk.ambiguous), tuple(sorted(tk.refined)),

@@ -35,6 +35,28 @@ from .io import atomic_write_text, jsonable
 
 PARTS = ("disk", "rocking", "axial", "baseplate")
 SPINDLE_DOFS = ("z", "x", "y", "theta_x", "theta_y")
+#: whirl of a backward wave past its critical speed: its space-frame frequency f_rot - n Omega / 2 pi went
+#: through 0 Hz, so the solver reports |f| and the pattern turns forward in space (docs/compare.md)
+REFLECTED = "backward (reflected)"
+
+
+def reflected_text(text: str) -> str:
+    """Label text of a backward wave past its critical speed, from the text of the mode a solver reports.
+
+    The one definition behind the ``Modes`` labels (:data:`REFLECTED`) and the tracked branch names
+    (``compare.tracking.reflected_label``): the reported mode's forward whirl becomes
+    ``backward (reflected)``, a text already reflected is kept, anything else gets `` (reflected)``.
+
+    Example
+    -------
+    >>> reflected_text("(0,3) disk forward #2"), reflected_text("(0,3) disk backward (reflected)")
+    ('(0,3) disk backward (reflected) #2', '(0,3) disk backward (reflected)')
+    """
+    if REFLECTED in text:
+        return text
+    if " forward" in text:
+        return text.replace(" forward", " " + REFLECTED, 1)
+    return text + " (reflected)"
 
 
 class Observer(Protocol):
@@ -61,11 +83,14 @@ class ModeLabel:
     ``case.compare.cluster_tol``) shares its family's text, a *different* mode with the same text
     gets ``#2``, ``#3``, ... in frequency order (``index``).  Where no part carries at least
     :data:`MIX_DOMINANT` of the kinetic energy the two largest are shown, e.g. ``rocking+disk``.
-    Rigid-body modes of an unsupported (FFFF) plate read ``rigid-body``.
+    Rigid-body modes of an unsupported (FFFF) plate read ``rigid-body``.  A disk wave past its
+    critical speed whose space-frame whirl reads forward below ``n Omega / 2 pi`` is a backward
+    wave reflected through 0 Hz: whirl :data:`REFLECTED`, e.g. ``(0,3) disk backward (reflected)``
+    (the rule and where it applies: :func:`_labels`).
     """
     n: int            #: nodal diameters of the disk's response
     s: int            #: nodal circles of the disk's response
-    whirl: str        #: "forward", "backward" or "standing"
+    whirl: str        #: "forward", "backward", "standing" or REFLECTED ("backward (reflected)")
     part: str         #: dominant part by kinetic energy: disk, rocking, axial, baseplate
     plate_mn: Optional[tuple] = None  #: baseplate half-wave counts (m, n) along (x, y)
     mix: Optional[str] = None         #: "rocking+disk" where no part dominates
@@ -84,6 +109,11 @@ class ModeLabel:
         else:
             t = f"({self.s},{self.n}) {who} {self.whirl}"
         return t if self.index == 1 else f"{t} #{self.index}"
+
+    @property
+    def reflected(self) -> bool:
+        """A backward wave seen past its critical speed (its space-frame frequency went through 0 Hz)."""
+        return self.whirl == REFLECTED
 
     def to_dict(self) -> dict:
         return {"n": self.n, "s": self.s, "whirl": self.whirl, "part": self.part,
@@ -495,8 +525,10 @@ def make_modes_many(model: str, system: str, case: Case, speeds_rpm, eigenvalues
     vec /= _phases(blocks)
     spin = blocks[-1] if maps.spindle is not None else None
     floating = system in ("base", "full") and set(case.baseplate.edges) == {"F"}
-    # labels are invariant to each column's phase
-    labels = _labels(c, proj, energy, lam, spin=spin, floating=floating)
+    # labels are invariant to each column's phase; the spin frequency of each mode's speed reads reflected waves
+    spin_hz = (np.concatenate([np.full(len(l), float(s) / 60.0) for s, l in zip(speeds_rpm, lams)])
+               if frame == "space" and len(lam) else None)
+    labels = _labels(c, proj, energy, lam, spin=spin, floating=floating, spin_hz=spin_hz)
     if floating and any(l.rigid for l in labels):
         warnings.warn(f"baseplate.edges = {case.baseplate.edges!r}: the plate is unsupported; its rigid-body modes "
                       "(0 Hz) are labelled 'rigid-body'", UnsupportedPlateWarning, stacklevel=3)
@@ -545,12 +577,27 @@ class UnsupportedPlateWarning(UserWarning):
     """The baseplate has no support (FFFF): rigid-body modes at 0 Hz."""
 
 
-def _labels(c, proj, energy, lam, spin=None, floating: bool = False) -> tuple:
+def _labels(c, proj, energy, lam, spin=None, floating: bool = False, spin_hz=None) -> tuple:
     """Labels of all modes at once from disk harmonics ``c``, plate projections and spindle motion.
 
     Whirl of a mode dominated by the rocking part is read from the spindle (tilt and radial
     translation: forward when ``q_x + i q_y`` outweighs ``q_x - i q_y``), whose motion *is* the
     whirl, and it is a one-diameter motion (n = 1); other modes read it from the disk field.
+
+    **Reflected waves** (``spin_hz``: ``Omega / 2 pi`` of each mode's speed, space frame only).  A disk
+    wave ``e^{i(w t - n theta)}`` seen from the disk (``theta = phi + Omega t``) has the rotating-frame
+    frequency ``f - n Omega / 2 pi``: a kinematic identity, true in any model.  The forward wave has
+    ``f = f_rot + n Omega / 2 pi > n Omega / 2 pi``; a backward wave past its critical speed
+    (``f_rot < n Omega / 2 pi``) is reported at ``|f| = n Omega / 2 pi - f_rot`` with a forward-reading
+    whirl.  So a forward-reading disk wave with ``|f| < n Omega / 2 pi`` has a negative rotating-frame
+    frequency: it is whirl :data:`REFLECTED`, and the true forward wave of the same (s, n) keeps its
+    plain text (no ``#2``).  The rule names the *disk's* wave, so it is applied only where the disk
+    carries at least :data:`MIX_DOMINANT` of the kinetic energy (every mode of system ``disk``; the
+    n >= 2 waves of every system, which the hub cannot feel).  Not to rocking-dominated modes: their
+    whirl is the spindle's, a space-frame motion of bearings fixed in space, and a forward whirl
+    below 1X is a real forward whirl (the order-1 critical speed), not a reflection; not to mixed or
+    plate-dominated modes, which have no single disk wave whose frame frequency could be read; not
+    in the rotating frame, where no frequency passes through 0 Hz.
     """
     m = len(lam)
     order = np.argsort(-energy, axis=1) if m else np.zeros((0, 4), int)
@@ -583,6 +630,10 @@ def _labels(c, proj, energy, lam, spin=None, floating: bool = False) -> tuple:
         moving = (n > 0) & spins & (np.abs(rho) > WHIRL_MIN)
         whirl[moving & (rho > 0)] = "forward"
         whirl[moving & (rho < 0)] = "backward"
+        if spin_hz is not None:  # f - n Omega / 2 pi < 0 on a disk wave reading forward: a reflected backward wave
+            disk_wave = energy[:, PARTS.index("disk")] >= MIX_DOMINANT
+            below = np.abs(lam.imag) / (2 * math.pi) < n * np.asarray(spin_hz, float)
+            whirl[moving & (rho > 0) & disk_wave & below & ~rocking] = REFLECTED
         prof = np.where((n == 0) | (af >= ab), fwd, bwd)       # n = 0: fwd is c_0
         s = _sign_changes(prof)
         if spin is not None:  # radial translation moves the disk in its plane: no transverse profile to read
