@@ -20,9 +20,11 @@ A candidate is a veering only if all of these hold (else it is listed as an *app
    pair) and the eigen-solver's vectors of a near-degenerate pair are an arbitrary basis of their
    span, so neither the "exchange" nor the "mixing" read there says anything about coupling; a
    crossing refined to 2e-5 Hz of 2889 Hz (7e-9) is a crossing;
-3. **a real exchange**: ``exchange >= exchange_min`` (characters read outside the zone) and, at
-   the refined minimum, the lower mode mixes the two incoming characters (``mixing >=
-   MIXING_MIN``), as a coupled pair does where the uncoupled frequencies meet.
+3. **a real exchange**: ``exchange >= exchange_min``, the characters read outside the zone (where
+   the two are least mixed).  ``mixing`` is reported, read off the eigenvector solved at the refined
+   minimum (not the tracker's basis), but not required: its reference characters are the branches
+   far from the zone, which need not be the uncoupled modes (at rest a (0,1) reference is a standing
+   wave, the veering partner at speed a travelling one: paper-fit's 625 rpm veering mixes 0.10).
 """
 from __future__ import annotations
 
@@ -186,8 +188,6 @@ def _zone(g, d, k, factor):
     return L, R
 
 
-#: smallest mixing at the refined minimum gap of a veering (0 = pure, 1 = half/half; module docstring)
-MIXING_MIN = 0.2
 #: ``(s,n) part`` at the start of a label; the part of a baseplate label is a plate mode, not a disk wave
 _WAVE = re.compile(r"^\((\d+),(\d+)\) (disk|rocking|axial)(\+\w+)?\b")
 
@@ -287,8 +287,7 @@ def find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_fac
                 reason = ("different n: orthogonal by symmetry, they cross" if sym else
                           f"gap {gap / fmid:.1e} of f below the tie tolerance {tie_tol:g}: unresolved, a crossing"
                           if gap < tie_tol * fmid else
-                          f"exchange {exchange:.2f} < {exchange_min:g}" if exchange < exchange_min else
-                          f"mixing {mixing:.2f} < {MIXING_MIN:g} at the minimum" if mixing < MIXING_MIN else "")
+                          f"exchange {exchange:.2f} < {exchange_min:g}" if exchange < exchange_min else "")
                 v = Veering((int(lo), int(hi)), s_min, gap, fmid, gap / fmid, (float(S[L]), float(S[R])),
                             float(exchange), float(mixing), before, after, refined, partial, reason)
                 (appr if reason else veer).append(v)
