@@ -48,7 +48,7 @@ from .errors import CaseError  # noqa: E402  (re-exported: ``from diskxval.case 
 #: (kept here so diskxval never imports the application layer; a test keeps the two equal)
 CHECK_NAMES = ("at_rest_error_pct", "at_rest_mac", "unpaired", "exact_reduced_pct", "exact_fem_pct",
                "paper_fit_pct", "campbell_error_pct", "thick_base_pct", "pivot_coupling", "fem_order",
-               "image_mismatch")
+               "image_mismatch", "test_reduced_pct", "test_mac", "test_unpaired")
 
 
 #: a field without a default: a case file (or its ``base``) must give it
@@ -187,6 +187,17 @@ class Speeds:
 
 
 @dataclass(frozen=True)
+class MeasuredSettings:
+    # optional section: written by to_dict only when a test is given (a case without one is unchanged)
+    test: str = _f("", kind=str, doc="modal test (UFF or CSV) that validate correlates with both models; "
+                   "\"\" = none (relative paths: from the case file's folder)")
+    system: str = _f("full", kind=str, choices=SYSTEMS, doc="system the test measured")
+    geometry: str = _f("", kind=str, doc="geometry TOML of the test; \"\" = <test stem>.toml beside it, if any "
+                       "(relative paths: from the case file's folder)")
+    weighting: str = _f("unit", kind=str, choices=("unit", "mass"), doc="sensor weights in the test MAC")
+
+
+@dataclass(frozen=True)
 class Case:
     """One drive: disk, rotor, baseplate, joint, model settings and reference data.
 
@@ -204,6 +215,7 @@ class Case:
     speeds: Speeds = field(default_factory=Speeds)
     checks: Mapping[str, float] = field(default_factory=dict)
     reference: Mapping[str, Any] = field(default_factory=dict)
+    measured: MeasuredSettings = field(default_factory=MeasuredSettings)
 
     def with_overrides(self, overrides: Sequence[str]) -> "Case":
         """Apply ``section.key=value`` strings (the CLI's ``--set``) and re-validate."""
@@ -222,6 +234,8 @@ class Case:
                         if not (isinstance(getattr(obj, f.name), float) and math.isnan(getattr(obj, f.name)))}
         out["checks"] = dict(self.checks)
         out["reference"] = _plain(self.reference)
+        if self.measured != MeasuredSettings():
+            out["measured"] = dataclasses.asdict(self.measured)
         return out
 
     def to_toml(self) -> str:
@@ -245,6 +259,8 @@ class Case:
 
 SECTIONS = {"disk": Disk, "rotor": Rotor, "baseplate": Baseplate, "joint": Joint,
             "reduced": ReducedSettings, "fem": FemSettings, "compare": CompareSettings, "speeds": Speeds}
+#: sections a case may leave out entirely (absent from ``to_dict`` while at their defaults)
+OPTIONAL_SECTIONS = {"measured": MeasuredSettings}
 
 
 def _plain(obj):
@@ -368,7 +384,8 @@ def case_from_dict(data: Mapping, source: str = "<dict>") -> Case:
     """Validate a nested dict (as read from TOML) into a :class:`Case`."""
     if not isinstance(data, Mapping):
         raise CaseError(f"{source}: expected a TOML table at top level")
-    allowed = {"name", "description", "checks", "reference", "sweep", *SECTIONS}  # [sweep]: read by workflows.sweep
+    # [sweep]: read by workflows.sweep
+    allowed = {"name", "description", "checks", "reference", "sweep", *SECTIONS, *OPTIONAL_SECTIONS}
     for key in data:
         if key == "base":
             raise CaseError(f"{source}: base = {data[key]!r} is resolved by load_case (a case file), not here")
@@ -384,6 +401,7 @@ def case_from_dict(data: Mapping, source: str = "<dict>") -> Case:
     checks = data.get("checks", {})
     if not isinstance(checks, Mapping):
         raise CaseError(f"[checks]: expected a table, got {checks!r}")
+    kwargs.update({sec: _build_section(sec, cls, data.get(sec, {})) for sec, cls in OPTIONAL_SECTIONS.items()})
     case = Case(name=data.get("name", "custom"), description=data.get("description", ""),
                 checks=dict(checks), reference=data.get("reference", {}), **kwargs)
     _cross_checks(case)
@@ -437,11 +455,12 @@ def _parse_override(item: str):
 
 def _assign(data: dict, key: str, value) -> None:
     parts = key.split(".")
-    if len(parts) != 2 or parts[0] not in SECTIONS and parts[0] != "checks":
-        raise CaseError(f"--set {key}: expected section.key with section one of {', '.join(SECTIONS)}, checks")
+    every = {**SECTIONS, **OPTIONAL_SECTIONS}
+    if len(parts) != 2 or parts[0] not in every and parts[0] != "checks":
+        raise CaseError(f"--set {key}: expected section.key with section one of {', '.join(every)}, checks")
     sec, name = parts
-    if sec in SECTIONS and name not in {f.name for f in fields(SECTIONS[sec])}:
-        allowed = ", ".join(f.name for f in fields(SECTIONS[sec]))
+    if sec in every and name not in {f.name for f in fields(every[sec])}:
+        allowed = ", ".join(f.name for f in fields(every[sec]))
         raise CaseError(f"--set {key}: unknown field; allowed in [{sec}]: {allowed}")
     data.setdefault(sec, {})[name] = value
 

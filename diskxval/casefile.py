@@ -13,9 +13,9 @@ Rules that keep a derived case honest:
   (the name picks the default output folder ``reports/<name>/``);
 * ``reference`` (published numbers of one physical drive) is inherited only if
   the file changes no field of ``disk``, ``rotor``, ``baseplate`` or ``joint``;
-* ``fem.mesh`` given as a relative path is resolved from the folder of the file
-  that gives it (on the command line, ``--set fem.mesh=...`` is relative to the
-  working folder).
+* ``fem.mesh``, ``measured.test`` and ``measured.geometry`` given as relative paths
+  are resolved from the folder of the file that gives them (on the command line,
+  ``--set fem.mesh=...`` is relative to the working folder).
 
 Example
 -------
@@ -107,24 +107,30 @@ def _missing_required(data: Mapping) -> list:
 def _refuse_unknown(data: Mapping) -> None:
     from dataclasses import fields
 
-    from .case import SECTIONS
-    allowed = {"name", "description", "checks", "reference", "sweep", *SECTIONS}  # [sweep]: workflows.sweep
+    from .case import OPTIONAL_SECTIONS, SECTIONS
+    every = {**SECTIONS, **OPTIONAL_SECTIONS}
+    allowed = {"name", "description", "checks", "reference", "sweep", *every}  # [sweep]: workflows.sweep
     for key, val in data.items():
         if key not in allowed:
             raise CaseError(f"{key}: unknown section; allowed: {', '.join(sorted(allowed))}")
-        if key in SECTIONS and isinstance(val, Mapping):
-            known = [f.name for f in fields(SECTIONS[key])]
+        if key in every and isinstance(val, Mapping):
+            known = [f.name for f in fields(every[key])]
             for name in val:
                 if name not in known:
                     raise CaseError(f"{key}.{name}: unknown field; allowed: {', '.join(known)}")
 
 
+#: (section, field) holding a file path: relative to the case file that gives it
+PATH_FIELDS = (("fem", "mesh"), ("measured", "test"), ("measured", "geometry"))
+
+
 def _relative_paths(data: dict, folder: Path) -> dict:
-    fem = data.get("fem")
-    if isinstance(fem, dict) and isinstance(fem.get("mesh"), str) and fem["mesh"]:
-        mesh = Path(fem["mesh"]).expanduser()
-        if not mesh.is_absolute():  # a file's paths are relative to the file, not the working folder
-            fem["mesh"] = os.path.normpath(folder.absolute() / mesh)
+    for sec, key in PATH_FIELDS:
+        table = data.get(sec)
+        if isinstance(table, dict) and isinstance(table.get(key), str) and table[key]:
+            path = Path(table[key]).expanduser()
+            if not path.is_absolute():  # a file's paths are relative to the file, not the working folder
+                table[key] = os.path.normpath(folder.absolute() / path)
     return data
 
 

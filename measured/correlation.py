@@ -140,17 +140,29 @@ class Correlation:
                       min(v for k, v in r.items() if k.endswith("_hz") and v is not None))
         return all_rows
 
-    def table(self, fmt: str = "text") -> str:
-        """The test-analysis table as ``text`` or ``md``: the Experiment column beside each model's."""
+    def cells(self, long_heads: bool = False) -> tuple:
+        """``(title, heads, cells)`` of the test-analysis table: :meth:`rows` as formatted strings.
+
+        ``long_heads``: each model's error column says ``(<model> - test)/test [%]`` (for a report
+        table read on its own) instead of ``diff [%]``.
+        """
+        from compare.tables import no_negative_zero
         names = list(self.comparisons)
         cols = [("label", "mode", "s"), ("test_label", "test label", "s"), ("test_hz", "experiment [Hz]", ".2f")]
         for n in names:
-            cols += [(f"{n}_hz", f"{n} [Hz]", ".2f"), (f"{n}_err", "diff [%]", "+.2f"), (f"{n}_mac", "MAC", ".3f")]
+            err = f"({n} - test)/test [%]" if long_heads else "diff [%]"
+            cols += [(f"{n}_hz", f"{n} [Hz]", ".2f"), (f"{n}_err", err, "+.2f"), (f"{n}_mac", "MAC", ".3f")]
         cols.append(("note", "note", "s"))
-        cells = [[("-" if r.get(k) is None else format(r[k], f)) for k, _, f in cols] for r in self.rows()]
-        heads = [h for _, h, _ in cols]
+        cells = [[("-" if r.get(k) is None else no_negative_zero(format(r[k], f))) for k, _, f in cols]
+                 for r in self.rows()]
         title = (f"test {self.test.data.source} vs {', '.join(names)}: system {self.test.modes.system}, "
                  f"{self.test.modes.speed_rpm:g} rpm; test AutoMAC max off-diagonal {self.automac_max_offdiag:.3f}")
+        return title, [h for _, h, _ in cols], cells
+
+    def table(self, fmt: str = "text") -> str:
+        """The test-analysis table as ``text`` or ``md``: the Experiment column beside each model's."""
+        title, heads, cells = self.cells()
+        cols = heads
         if fmt == "md":
             lines = [f"**{title}**", "", "| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
             lines += ["| " + " | ".join("" if c == "-" and i == len(cols) - 1 else c for i, c in enumerate(row)) + " |"
@@ -164,33 +176,41 @@ class Correlation:
         return "\n".join([title, line(heads), "  ".join("-" * w for w in widths)] + [line(c) for c in cells])
 
 
-def fill_experiment(rows: list, cor: Correlation, name_a: str = "reduced", name_b: str = "fem") -> int:
-    """Fill the ``experiment`` column of reduced-vs-FE table rows from a test, in place.
+def fill_experiment(rows: list, cor: Correlation, name_a: str = "reduced", name_b: str = "fem",
+                    column: str = "experiment") -> int:
+    """Fill the experiment column of reduced-vs-FE table rows from a test, in place: paired by MAC, not label.
 
     A row gets the frequency of the test mode paired with its ``a`` mode (in ``cor``'s ``name_a``
-    comparison), else with its ``b`` mode; ``ref_source`` becomes ``"test"`` so the column reads
-    "test exp. [Hz]".  The models in ``cor`` must be the very ``Modes`` the rows were built from.
+    comparison, on the test DOFs), else with its ``b`` mode, and that mode's index as ``test_index``.
+    With ``column="experiment"`` (a table without published values) ``ref_source`` becomes ``"test"``
+    so the column reads "test exp. [Hz]"; another ``column`` (``validate``: ``"test"``) leaves a
+    published Experiment value and its source in place.  The models in ``cor`` must be the very
+    ``Modes`` the rows were built from.
 
     Parameters
     ----------
     rows : list of dict
-        :func:`compare.tables.build_rows` of ``name_a`` (a) vs ``name_b`` (b), best with ``reference=False``.
+        :func:`compare.tables.build_rows` of ``name_a`` (a) vs ``name_b`` (b).
     cor : Correlation
     name_a, name_b : str
+    column : str
+        Row key that receives the test frequency [Hz].
 
     Returns
     -------
     int
         Rows that received a test frequency.
     """
-    test_of = {name: {p.b_index: p.freq_a for p in cmp.pairs} for name, cmp in cor.comparisons.items()}
+    test_of = {name: {p.b_index: (p.freq_a, p.a_index) for p in cmp.pairs} for name, cmp in cor.comparisons.items()}
     n = 0
     for r in rows:
-        f = test_of.get(name_a, {}).get(r.get("a_index")) if r.get("a_index") is not None else None
-        if f is None and r.get("b_index") is not None:
-            f = test_of.get(name_b, {}).get(r["b_index"])
-        if f is not None:
-            r.update(experiment=f, ref_source="test")
+        hit = test_of.get(name_a, {}).get(r.get("a_index")) if r.get("a_index") is not None else None
+        if hit is None and r.get("b_index") is not None:
+            hit = test_of.get(name_b, {}).get(r["b_index"])
+        if hit is not None:
+            r.update({column: hit[0], "test_index": hit[1]})
+            if column == "experiment":
+                r["ref_source"] = "test"
             n += 1
     return n
 

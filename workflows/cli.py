@@ -240,7 +240,8 @@ def _check_sizes(case) -> None:
 
 def cmd_validate(args) -> int:
     from .validate import run_validate
-    case = _case(args)
+    from .validate_measured import with_test
+    case = with_test(_case(args), args.test, args.test_system)  # --test: the case's [measured] test
     steps = _steps(args.steps)
     _check_sizes(case)
     out = _out_dir(args, case, "validate")
@@ -390,6 +391,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--steps", default=None, help="comma-separated subset of: at_rest, paper, campbell, "
                    "thickness, pivot, convergence, images (default: every step that applies to the case; "
                    "paper only for a case whose reference has Ritz rows)")
+    p.add_argument("--test", default=None, metavar="FILE", help="modal test (UFF or CSV, geometry TOML beside it) "
+                   "correlated with both models at rest: fills the experiment column of its system's table, adds "
+                   "its section and checks (default: the case's measured.test; docs/measured.md)")
+    p.add_argument("--test-system", default=None, choices=SYSTEMS, help="system the test measured "
+                   "(default: the case's measured.system, full)")
     p.set_defaults(func=cmd_validate)
     for name in COMMAND_MODULES:  # commands that live in their own module register themselves
         importlib.import_module(name).register(sub, _common)

@@ -19,6 +19,11 @@ Rules (thresholds are module constants, quoted in every finding):
   within ``compare.freq_tol`` of it.
 * ``reading`` — the reference's reading (``reference.reading``) reproduces a table when its largest
   ``|ours - ref| / ref`` over that table's Ritz values is within the check tolerance ``paper_fit_pct``.
+* ``test`` — a measured mode paired (by MAC, on the test DOFs) with both models: both within
+  ``AGREE_PCT`` of it ``agrees``; the two models closer to each other than ``SHARED_FRACTION`` of the
+  FE's difference from the test share the difference (``case properties``: the drive or the test
+  differs from the case, not the reduced model's approximation); otherwise the FE closer to the test
+  (``reduction``: the reduced basis adds to the difference) or the reduced closer (``mixed``).
 """
 from __future__ import annotations
 
@@ -30,6 +35,8 @@ from compare.tables import REF_COLUMNS, condition_mismatches, reference_slots, r
 AGREE_PCT = 1.0
 #: least margin [%] below the converged value before a Ritz value is called unreachable
 RITZ_MARGIN_PCT = 0.5
+#: the two models "share" a difference from the test when |reduced - FE| <= this fraction of |FE - test|
+SHARED_FRACTION = 0.5
 
 
 def _finding(rule, threshold, verdict, text, **data) -> dict:
@@ -157,6 +164,62 @@ def reading_findings(case, reading: dict, tolerance_pct: float) -> list:
     return out
 
 
+def test_findings(cor, band_hz: float = float("inf")) -> list:
+    """``test`` findings: per measured mode in band paired with both models, whose difference it is.
+
+    Parameters
+    ----------
+    cor : measured.correlation.Correlation
+        With ``reduced`` and ``fem`` comparisons (test = side ``a``).
+    band_hz : float
+        Test modes above it are not judged.
+
+    Returns
+    -------
+    list of dict
+        ``rule`` ``"test"``, ``threshold`` [%], ``verdict`` (``agrees``, ``case properties``,
+        ``reduction``, ``mixed``), ``text``, ``system``, ``label`` (the reduced partner's), ``test_index``,
+        ``test_hz``, ``reduced_hz``, ``fem_hz``, ``dev_reduced_pct``, ``dev_fem_pct`` (model vs test),
+        ``gap_pct`` ((reduced - FE)/FE).
+
+    Example
+    -------
+    >>> from types import SimpleNamespace as NS
+    >>> from diskxval.modes import ModeLabel
+    >>> lab = NS(labels=[ModeLabel(0, 1, "standing", "disk", None)])
+    >>> red = NS(pairs=[NS(a_index=0, b_index=0, freq_a=400.0, freq_b=392.0)], modes_b=lab, modes_a=NS(system="disk"))
+    >>> fem = NS(pairs=[NS(a_index=0, b_index=0, freq_a=400.0, freq_b=392.4)])
+    >>> [f["verdict"] for f in test_findings(NS(comparisons={"reduced": red, "fem": fem}))]
+    ['case properties']
+    """
+    red, fem = cor.comparisons["reduced"], cor.comparisons["fem"]
+    system = red.modes_a.system
+    by_test = {p.a_index: p for p in fem.pairs}
+    out = []
+    for p in red.pairs:
+        q = by_test.get(p.a_index)
+        if q is None or p.freq_a > band_hz:
+            continue
+        ft, fr, ff = p.freq_a, p.freq_b, q.freq_b
+        dr, df, gap = 100 * (fr - ft) / ft, 100 * (ff - ft) / ft, 100 * (fr - ff) / ff
+        label = red.modes_b.labels[p.b_index].text
+        where = f"{system} {label} (test {ft:.1f} Hz)"
+        if max(abs(dr), abs(df)) <= AGREE_PCT:
+            verdict, what = "agrees", f"both models agree with the test within {AGREE_PCT:g} %"
+        elif abs(gap) <= SHARED_FRACTION * abs(df):
+            verdict, what = "case properties", (f"both models differ from the test by about the same amount "
+                                                f"(|reduced - FE| <= {SHARED_FRACTION:g} |FE - test|): the drive or "
+                                                "the test differs from the case, not the reduced approximation")
+        elif abs(df) < abs(dr):
+            verdict, what = "reduction", "the FE is closer to the test: the reduced basis adds to the difference"
+        else:
+            verdict, what = "mixed", "the reduced model is closer to the test than the FE (compensating errors)"
+        out.append(_finding("test", AGREE_PCT, verdict, f"{where}: reduced {dr:+.2f} %, FE {df:+.2f} %; {what}",
+                            system=system, label=label, test_index=p.a_index, test_hz=ft, reduced_hz=fr, fem_hz=ff,
+                            dev_reduced_pct=dr, dev_fem_pct=df, gap_pct=gap))
+    return out
+
+
 def summarise(findings: list) -> list:
     """Sentences for the report: one per ``conditions``/``unmatched``/``reading`` finding, one per
     column for the ``ritz_bound`` findings, and per (system, table, column) one line grouping the
@@ -178,10 +241,12 @@ def summarise(findings: list) -> list:
     >>> summarise([f])
     ["disk, Table 3a, fem column vs this run's exact: agrees within 1 % on (0,0)"]
     """
-    lines, groups, bound = [], {}, {}
+    lines, groups, bound, tests = [], {}, {}, {}
     for f in findings:
         if f["rule"] == "agreement":
             groups.setdefault((f["system"], f["table"], f["column"]), []).append(f)
+        elif f["rule"] == "test":
+            tests.setdefault((f["system"], f["verdict"]), []).append(f)
         elif f["rule"] == "ritz_bound":
             bound.setdefault(f["column"], []).append(f)
         else:
@@ -203,4 +268,13 @@ def summarise(findings: list) -> list:
             parts.append(f"differs by more than {AGREE_PCT:g} % on {', '.join(seen)}")
         src = fs[0]["converged_from"]
         lines.append(f"{system}, Table {table}, {col} column vs this run's {src}: " + "; ".join(parts))
+    words = {"agrees": f"both models agree with it within {AGREE_PCT:g} %",
+             "case properties": "both models differ from it by about the same amount (the drive or the test differs "
+                                "from the case, not the reduced approximation)",
+             "reduction": "the FE is closer to it than the reduced model (the reduced basis adds to the difference)",
+             "mixed": "the reduced model is closer to it than the FE (compensating errors)"}
+    for (system, verdict), fs in tests.items():
+        items = ", ".join(f"{f['label']} at {f['test_hz']:.0f} Hz (reduced {f['dev_reduced_pct']:+.1f} %, FE "
+                          f"{f['dev_fem_pct']:+.1f} %)" for f in fs)
+        lines.append(f"{system}, test: {words[verdict]} on {len(fs)} mode{'s' if len(fs) != 1 else ''}: {items}")
     return lines

@@ -42,6 +42,10 @@ DEFAULT_CHECKS = {
     "pivot_coupling": 1e-6,        # min(axial, rocking) energy share with a centre foot
     "fem_order": 0.5,              # |observed Morley order - 2|
     "image_mismatch": 0,           # images whose read-back nodal count differs from the label (a count)
+    # only with a modal test (--test, [measured] test): the reduced model judged against the measurement
+    "test_reduced_pct": 5.0,       # |reduced - test| / test over the paired test modes in band, %
+    "test_mac": 0.1,               # 1 - smallest MAC of a test-reduced pair on the test DOFs
+    "test_unpaired": 0,            # test modes in band without a reduced partner (a count: 0 required)
 }
 
 
@@ -114,6 +118,8 @@ def step_at_rest(case, progress, folder, state):
                 + (f"'exact' is {'; '.join(exacts)}. " if exacts else "")
                 + "Checks apply below each system's band limit, where both models represent every mode.\n\n"
                 + _ref_intro(case))
+    test = state.get("test")  # a modal test (validate_measured.load): paired with its system's at-rest modes
+    tested = None
     out = state.setdefault("at_rest", {})
     found = []
     for system in SYSTEMS:
@@ -122,6 +128,14 @@ def step_at_rest(case, progress, folder, state):
         out[system] = r
         results["at_rest"][system] = r.to_dict()
         rows = r.comparison.rows(r.exact)
+        if test is not None and system == test.modes.system:
+            from . import validate_measured as vm
+            with progress.step(f"at rest: {system} vs test {Path(case.measured.test).name}"):
+                tested = (vm.correlate_at_rest(test, r, case), r)
+            vm.fill_rows(rows, tested[0])
+            sec.text += (f"\n\nSystem {system}'s table has the modal test {Path(case.measured.test).name} in its "
+                         "'test exp.' column: each row shows the test mode paired with its reduced mode (else its FE "
+                         "mode) by MAC on the test points; the section on the test below has the details.")
         found += fnd.row_findings(case, system, rows) + fnd.coverage_findings(case, system, rows)
         sec.tables.append(Table(*_comparison_table(r, rows, reference_source(case.reference)),
                                 caption=f"System {system} at rest (band <= {r.band_hz:.0f} Hz)"))
@@ -153,6 +167,10 @@ def step_at_rest(case, progress, folder, state):
                    "from this case's properties; rows whose conditions differ from the case are not compared.\n\n"
                    + "\n\n".join(fnd.summarise(found)))
         sections.append(fs)
+    if tested is not None:
+        from . import validate_measured as vm
+        ts, results["test_correlation"] = vm.section(case, *tested, folder, tolerance)
+        sections.append(ts)
     return sections, results
 
 
@@ -164,6 +182,8 @@ def _comparison_table(r, rows, source="reference"):
     for c, name in (("analytical", "analytical"), ("fem", "FEM"), ("experiment", "exp.")):
         if any(row.get(c) is not None for row in rows):
             cols.append((c, f"{source} {name} [Hz]", ".0f"))
+    if any(row.get("test") is not None for row in rows):  # a modal test's modes, paired by MAC
+        cols += [("test", "test exp. [Hz]", ".2f"), ("test_error_pct", "(reduced - test)/test [%]", "signed")]
     out = []
     for row in rows:
         if min(x for x in (row.get("f_a"), row.get("f_b")) if x is not None) > 1.5 * r.band_hz:
@@ -490,10 +510,13 @@ STEPS = {"at_rest": step_at_rest, "paper": step_paper_reading, "campbell": step_
 GROUPS = (("at_rest", "images", "paper"), ("campbell", "thickness", "pivot", "convergence"))
 
 
-def run_steps(case: Case, steps, folder, quiet: bool = False) -> dict:
-    """Run ``steps`` in order in this process; returns ``{step: (sections, results, seconds)}``."""
+def run_steps(case: Case, steps, folder, quiet: bool = False, test=None) -> dict:
+    """Run ``steps`` in order in this process; returns ``{step: (sections, results, seconds)}``.
+
+    ``test``: a modal test (:func:`workflows.validate_measured.load`) for the at-rest step.
+    """
     progress = Progress(quiet)
-    state: dict = {}
+    state: dict = {} if test is None else {"test": test}
     out = {}
     for step in steps:
         t0 = time.perf_counter()
@@ -534,6 +557,8 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
         raise CaseError(f"--steps {','.join(unknown)}: expected a subset of {', '.join(STEPS)}")
     if jobs < 1:
         raise CaseError(f"--jobs = {jobs}: expected >= 1")
+    from .validate_measured import load
+    test = load(case)  # the case's modal test, if any: read and mapped before any model is built
     report = Report(f"diskxval validation report: case {case.name}",
                     intro=(f"{case.description} Settings: {settings_text(case)} (edges in the order x=0, y=0, "
                            "x=La, y=Lb). Every error in this report is (reduced - reference)/reference, the "
@@ -549,10 +574,10 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
         if jobs >= 2 and all(groups):
             with ProcessPoolExecutor(max_workers=1) as pool:
                 fut = pool.submit(run_steps, case, groups[1], folder, progress.quiet)
-                done.update(run_steps(case, groups[0], folder, progress.quiet))
+                done.update(run_steps(case, groups[0], folder, progress.quiet, test))
                 done.update(fut.result())
         else:
-            done.update(run_steps(case, [s for s in STEPS if s in steps], folder, progress.quiet))
+            done.update(run_steps(case, [s for s in STEPS if s in steps], folder, progress.quiet, test))
         for step in STEPS:
             if step in done:
                 sections, res, secs = done[step]
