@@ -2,7 +2,8 @@
 
 Read: datasets 15 and 2411 (nodes), 55 (mode shapes: analysis type 2 normal modes with frequency and
 viscous damping, 3 or 7 complex modes with the eigenvalue ``lambda`` [rad/s]; data characteristic 2 or 3,
-global translation vectors in the test frame), 151 (header) and 164 (units, converted to SI).  Any other
+global translation vectors in the test frame, or 1, a scalar per node: the displacement along the
+measurement direction, +z without one), 151 (header) and 164 (units, converted to SI).  Any other
 dataset, a file without nodes or modes, node ids of 55 that the geometry lacks, NaN values or unknown
 units raise :class:`diskxval.errors.CaseError` naming the file and the dataset.
 
@@ -12,7 +13,10 @@ TOML) one DOF per node, the projection of the 55 vector on that direction.
 
 Precision.  Dataset 15 writes coordinates and dataset 55 writes values and frequencies as ``E13.5``:
 six significant digits.  :func:`quantise` gives the coordinates a writer should evaluate its shapes at,
-so the file's shapes belong exactly to the file's points.
+so the file's shapes belong exactly to the file's points.  Dataset 55 has no double-precision form:
+its data types are 2 (real) and 5 (complex) only, records 8 and 10 are ``6E13.5``, and pyuff writes
+``%13.5e`` and reads fixed 13-column fields -- at most 7 significant digits fit in 13 columns, and
+wider fields are misread without an error (docs/measured.md, "Precision and determinism").
 
 Example
 -------
@@ -68,12 +72,68 @@ def _read_sets(path: str):
             raise CaseError(f"{path}: dataset {t} (block {k + 1}) is not supported; expected "
                             f"{', '.join(f'{n} ({w})' for n, w in SUPPORTED.items())}")
     sets = []
+    raw = None
     for k, t in enumerate(types):
+        if t == 55:   # pyuff misreads 1 value per node (every 6th value) or refuses it (complex): parse those here
+            raw = Path(path).read_bytes() if raw is None else raw
+            si, ei = (int(i) for i in uff._block_ind[k])   # pyuff's own block offsets: the same block it counts
+            text = raw[si:ei + 1].decode("utf-8", errors="replace")
+            if _values_per_node(text) == 1:
+                sets.append(_scalar55(text, f"{path}: dataset 55 (block {k + 1})"))
+                continue
         try:
             sets.append(uff.read_sets(k))
         except Exception:
             raise CaseError(f"{path}: dataset {t} (block {k + 1}) could not be read: malformed records") from None
     return types, sets
+
+
+def _values_per_node(block: str):
+    """Record 6 field 6 of a dataset 55 block (NDV: 1 scalar, 3, 6), None if unreadable."""
+    lines = block.splitlines()
+    try:
+        return int(lines[7][50:60])
+    except (IndexError, ValueError):
+        return None
+
+
+def _scalar55(block: str, where: str) -> dict:
+    """A dataset 55 with one value per node (data characteristic 1), as pyuff's dict with ``r1`` only.
+
+    Records 6-8 are fixed columns (6I10, 4I10, E13.5 fields); each node is a node line (I10) and a value
+    line: one real value, or real and imaginary parts (data type 5).
+    """
+    lines = block.splitlines()
+    try:
+        r6 = [int(lines[7][10 * i:10 * i + 10]) for i in range(6)]
+        r7 = [int(lines[8][10 * i:10 * i + 10]) for i in range(4)]
+        r8 = [float(v) for v in (lines[9][13 * i:13 * i + 13] for i in range(6)) if v.strip()]
+        body = [ln for ln in lines[10:] if ln.strip()]
+        if len(body) % 2:
+            raise ValueError("a node line without its value line")
+        nodes = np.array([int(ln) for ln in body[0::2]], int)
+        cplx = r6[4] == 5
+        vals = []
+        for ln in body[1::2]:
+            v = ln.split()
+            if len(v) != 1 + cplx:      # adjacent fields (a 3-digit exponent fills all 13 columns)
+                v = [ln[13 * i:13 * i + 13] for i in range(1 + cplx)]
+            vals.append(complex(float(v[0]), float(v[1])) if cplx else float(v[0]))
+    except (IndexError, ValueError) as exc:
+        raise CaseError(f"{where}: scalar records could not be read ({exc})") from None
+    if r6[4] not in (2, 5):
+        raise CaseError(f"{where}: data type {r6[4]} is not supported; expected 2 (real) or 5 (complex)")
+    d = {"type": 55, "model_type": r6[0], "analysis_type": r6[1], "data_ch": r6[2], "spec_data_type": r6[3],
+         "data_type": r6[4], "n_data_per_node": r6[5], "load_case": r7[2], "mode_n": r7[3], "node_nums": nodes,
+         "r1": np.array(vals, complex if cplx else float)}
+    need = {2: 1, 3: 2, 7: 2}.get(r6[1], 0)     # another analysis type is refused, with its name, by _mode
+    if len(r8) < need:
+        raise CaseError(f"{where}: record 8 holds {len(r8)} values; analysis type {r6[1]} needs {need}")
+    if r6[1] == 2:
+        d.update(freq=r8[0], modal_damp_vis=r8[2] if len(r8) > 2 else 0.0)
+    elif need:
+        d["eig"] = complex(r8[0], r8[1])
+    return d
 
 
 def _units(path: str, sets) -> tuple:
@@ -109,17 +169,23 @@ def _nodes(path: str, sets, factor: float):
     return ids, coords
 
 
-def _mode(path: str, k: int, s: dict):
-    """(mode id, frequency [Hz], damping, node ids, (nnodes, 3) vectors) of one dataset 55."""
+def _mode(path: str, k: int, s: dict, direction=None):
+    """(mode id, frequency [Hz], damping, node ids, (nnodes, 3) vectors) of one dataset 55.
+
+    A scalar (data characteristic 1) is the displacement along the measurement direction (``direction``,
+    else +z): its vector is ``value * direction``.
+    """
     where = f"{path}: dataset 55 (block {k + 1})"
     at = int(s.get("analysis_type", -1))
     if at not in (2, 3, 7):
         raise CaseError(f"{where}: analysis type {at} ({ANALYSIS.get(at, 'unknown')}) is not supported; "
                         "expected 2 (normal mode) or 3, 7 (complex eigenvalue)")
     ch = int(s.get("data_ch", -1))
-    if ch not in (2, 3):
-        raise CaseError(f"{where}: data characteristic {ch} is not supported; expected 2 (3-DOF translation) "
-                        "or 3 (6-DOF translation and rotation)")
+    scalar = int(s.get("n_data_per_node", 3)) == 1
+    if ch not in (1, 2, 3) or scalar != (ch == 1):
+        raise CaseError(f"{where}: data characteristic {ch} with {s.get('n_data_per_node')} values per node is "
+                        "not supported; expected 1 (scalar, 1 value), 2 (3-DOF translation, 3 values) or 3 (6-DOF "
+                        "translation and rotation, 6 values)")
     mode = int(s.get("mode_n", k + 1))
     if at == 2:
         f, zeta = float(s["freq"]), float(s.get("modal_damp_vis", 0.0))
@@ -128,7 +194,11 @@ def _mode(path: str, k: int, s: dict):
         if not np.isfinite(lam) or lam.imag <= 0:
             raise CaseError(f"{where}: mode {mode} eigenvalue {lam!r}: expected Im(lambda) > 0 [rad/s]")
         f, zeta = lam.imag / (2 * np.pi), -lam.real / abs(lam) + 0.0
-    vec = np.column_stack([np.asarray(s[c]) for c in ("r1", "r2", "r3")])
+    if scalar:
+        d = np.array([0.0, 0.0, 1.0]) if direction is None else np.asarray(direction, float)
+        vec = np.asarray(s["r1"])[:, None] * d[None, :]
+    else:
+        vec = np.column_stack([np.asarray(s[c]) for c in ("r1", "r2", "r3")])
     return mode, f, zeta, np.asarray(s["node_nums"], int), vec
 
 
@@ -155,7 +225,7 @@ def read_uff(path, direction=None) -> MeasuredData:
     types, sets = _read_sets(path)
     unit, factor, note = _units(path, sets)
     node_ids, coords = _nodes(path, sets, factor)
-    modes = [_mode(path, k, s) for k, s in enumerate(sets) if s["type"] == 55]
+    modes = [_mode(path, k, s, direction) for k, s in enumerate(sets) if s["type"] == 55]
     if not modes:
         raise CaseError(f"{path}: no mode shapes (dataset 55)")
     row = {int(n): i for i, n in enumerate(node_ids)}

@@ -198,3 +198,54 @@ def test_round_off_damping_is_accepted(tmp_path):
     path = tmp_path / "r.csv"
     path.write_text(HEADER + "1,0.07,0,0,+z,1,400,-1e-15,1,0\n")
     assert read_csv(path).damping[0] == -1e-15
+
+
+def _scalar55(values, analysis=2, record8=(400.0, 0.0, 0.01, 0.0), data_ch=1):
+    """A dataset 55 with one value per node (data characteristic 1): real values, or complex (data type 5)."""
+    cplx = any(isinstance(v, complex) for v in values)
+    head = "".join(f"{'NONE':<80}\n" for _ in range(5))
+    rec = f"{1:>10}{analysis:>10}{data_ch:>10}{8:>10}{5 if cplx else 2:>10}{1:>10}\n"
+    rec += f"{2:>10}{len(record8):>10}{1:>10}{1:>10}\n" + "".join(f"{v:13.5e}" for v in record8) + "\n"
+    body = "".join(f"{n:>10}\n" + (f"{v.real:13.5e}{v.imag:13.5e}" if cplx else f"{v:13.5e}") + "\n"
+                   for n, v in zip((1, 2), values))
+    return f"{55:>6}\n" + head + rec + body
+
+
+def test_scalar_dataset_55_is_the_displacement_along_the_direction(tmp_path):
+    path = _uff_blocks(tmp_path, "scalar.uff", [_units164(5, 1000.0), NODES, _scalar55([1e-3, -5e-4])])
+    d = read_uff(path)
+    # no direction: +z; the values are mm in the file (164 code 5), so 1e-3 mm = 1e-6 m, exactly as written
+    assert d.dof_dir.tolist() == [[0, 0, 1]] * 2 and d.dof_node.tolist() == [0, 1]
+    assert d.shapes[:, 0].real.tolist() == pytest.approx([1e-6, -5e-7], rel=1e-12)
+    assert d.frequency_hz.tolist() == [400.0] and d.damping.tolist() == [0.01]
+    # the same file read as a 3-DOF vector (0, 0, v) gives the same test (pyuff alone reads every 6th value)
+    vec = _uff_blocks(tmp_path, "vector.uff", [_units164(5, 1000.0), NODES,
+                                               _mode55(value="  1.00000e-03")])
+    assert read_uff(vec).shapes[0, 0] == d.shapes[0, 0]
+    # with a measurement direction the scalar is the response along it (a sensor pointing down reads +v)
+    down = read_uff(path, direction=[0.0, 0.0, -1.0])
+    assert down.dof_dir.tolist() == [[0, 0, -1]] * 2
+    assert down.shapes[:, 0].real.tolist() == pytest.approx([1e-6, -5e-7], rel=1e-12)
+
+
+def test_complex_scalar_dataset_55(tmp_path):
+    lam = complex(-25.0, 2513.0)
+    path = _uff_blocks(tmp_path, "c.uff", [NODES, _scalar55([1e-3 + 2e-4j, -5e-4 - 1e-4j], analysis=3,
+                                                             record8=(lam.real, lam.imag, 0, 0, 0, 0))])
+    d = read_uff(path)
+    # real and imaginary parts as written (E13.5 holds these exactly); f = Im(lambda)/2pi, zeta = -Re/|lambda|
+    assert d.shapes[:, 0].tolist() == pytest.approx([1e-3 + 2e-4j, -5e-4 - 1e-4j], rel=1e-12)
+    assert d.frequency_hz[0] == pytest.approx(2513.0 / (2 * np.pi), rel=1e-14)
+    assert d.damping[0] == pytest.approx(25.0 / abs(lam), rel=1e-14) and d.info["complex"]
+
+
+@pytest.mark.parametrize("block, words", [
+    (_scalar55([1e-3, 1e-3], data_ch=2), ["dataset 55", "data characteristic 2 with 1 values per node"]),
+    (_scalar55([1e-3, 1e-3], record8=()), ["dataset 55", "record 8 holds 0 values"]),
+    (_scalar55([1e-3, 1e-3]).replace("  1.00000e-03\n", "  1.0000x-03\n", 1), ["dataset 55", "scalar records"]),
+])
+def test_bad_scalar_dataset_55(tmp_path, block, words):
+    path = _uff_blocks(tmp_path, "bad.uff", [NODES, block])
+    with pytest.raises(CaseError) as exc:
+        read_uff(path)
+    assert str(path) in str(exc.value) and all(w in str(exc.value) for w in words)
