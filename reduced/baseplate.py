@@ -70,8 +70,11 @@ class PlateBasis:
         Returns
         -------
         ndarray, shape (3, size)
-            Rows ``w, dw/dx, dw/dy``.
+            Rows ``w, dw/dx, dw/dy`` (read-only: remembered for the plate's scaled copies).
         """
+        return memo(self.evaluations, ("patch", xc, yc, side, npts), lambda: self._patch_average(xc, yc, side, npts))
+
+    def _patch_average(self, xc, yc, side, npts):
         p = self.plate
         if side > 0:
             t, w = np.polynomial.legendre.leggauss(npts)

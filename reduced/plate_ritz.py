@@ -47,6 +47,7 @@ Example
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
@@ -56,6 +57,7 @@ from .baseplate import product_matrices, rank_products
 from .c1_space import C1Space
 from .cache import LRU, frozen, memo
 from .polynomials import gauss_legendre, jacobi_with_derivatives
+from .products import SeparableProducts, kron_stiffness
 
 _ORDER = {"F": 0, "S": 1, "C": 2}   #: derivatives that vanish at an edge (w; w and w_n)
 RICH = 3600                          #: most products of the space the static corrections are solved in
@@ -65,6 +67,7 @@ FAMILIES = LRU("plate 1-D families", 32)   #: (left, right, n, knots) -> Family1
 PLATES = LRU("legendre plates", 8)         #: geometry, edges, count, foot -> unit-D, unit-rho h basis
 
 
+@lru_cache(maxsize=None)
 def _factor(left: str, right: str):
     """``g(t) = (1 - t)^a (1 + t)^b`` and its first two ``t``-derivatives as polynomials."""
     P = np.polynomial.Polynomial
@@ -227,8 +230,11 @@ class LegendrePlateBasis:
 
     def _factors(self, x, y, dx, dy):
         p = self.plate
-        X = self.fx(np.asarray(x, float).ravel() / p.La, dx) / p.La**dx
-        Y = self.fy(np.asarray(y, float).ravel() / p.Lb, dy) / p.Lb**dy
+        # evaluated once per distinct coordinate: a tensor grid of n^2 points has n of each
+        ux, ix = np.unique(np.asarray(x, float).ravel(), return_inverse=True)
+        uy, iy = np.unique(np.asarray(y, float).ravel(), return_inverse=True)
+        X = self.fx(ux / p.La, dx)[:, ix] / p.La**dx
+        Y = self.fy(uy / p.Lb, dy)[:, iy] / p.Lb**dy
         return X, Y
 
     def evaluate(self, x, y, dx: int = 0, dy: int = 0) -> np.ndarray:
@@ -237,8 +243,8 @@ class LegendrePlateBasis:
         return (X[self.pi].T * Y[self.pj].T) @ self.T
 
     def patch_average(self, xc: float, yc: float, side: float, npts: int = 16) -> np.ndarray:
-        """Averages of ``w, w_x, w_y`` over the foot square (side 0: point values), shape (3, size)."""
-        return _patch_rows(self, xc, yc, side, npts) @ self.T
+        """Averages of ``w, w_x, w_y`` over the foot square (side 0: point values), shape (3, size), read-only."""
+        return memo(self.evaluations, ("patch", xc, yc, side, npts), lambda: _patch_rows(self, xc, yc, side, npts) @ self.T)
 
 
 def _patch_rows(basis, xc, yc, side, npts):
@@ -317,47 +323,55 @@ def _unit_plate(plate, count, joint, rich) -> LegendrePlateBasis:
               for left, right, centre, L, kmax in ((e[0], e[2], joint.xi, plate.La, ki.max()),
                                                    (e[1], e[3], joint.zeta, plate.Lb, kj.max())))
     Ax, Ay = fx.matrices(plate.La), fy.matrices(plate.Lb)
-    sub = lambda A, idx: tuple(a[np.ix_(idx, idx)] for a in A)
-    ri, rj = rank_products(sub(Ax, fx.rich), sub(Ay, fy.rich), D, nu, rho_h, min(rich, fx.rich.size * fy.rich.size))
+    nxr, nyr = fx.rich.size, fy.rich.size
+    if rich >= nxr * nyr:                            # the whole tensor product (always, at the default RICH)
+        ri, rj = np.divmod(np.arange(nxr * nyr), nyr)
+    else:
+        sub = lambda A, idx: tuple(a[np.ix_(idx, idx)] for a in A)
+        ri, rj = rank_products(sub(Ax, fx.rich), sub(Ay, fy.rich), D, nu, rho_h, rich)
+    Kr = kron_stiffness(Ax, Ay, fx.rich, fy.rich, nu)
+    if ri.size < nxr * nyr:
+        sel = ri * nyr + rj
+        Kr = Kr[np.ix_(sel, sel)]
     pi = np.concatenate([ki, fx.rich[ri]])          # kept products, then the rich space's
     pj = np.concatenate([kj, fy.rich[rj]])
-    Mu, Ku = product_matrices(Ax, Ay, pi, pj, D, nu, rho_h)
+    ops = SeparableProducts(Ax, Ay, pi, pj, nu)
     T = np.zeros((pi.size, count))
     T[np.arange(nkeep), np.arange(nkeep)] = 1.0
     names = [f"L{i + 1},{j + 1}" for i, j in zip(ki, kj)] + ["static w", "static w_x", "static w_y"]
     basis = LegendrePlateBasis(plate, fx, fy, pi, pj, T, names)
     loads = _patch_rows(basis, joint.xi, joint.zeta, joint.foot, 16).T   # (kept + rich, 3)
-    T[:, nkeep:] = _static_shapes(Ku, Mu, loads, nkeep)
-    M = T.T @ Mu @ T
-    K = T.T @ Ku @ T
+    T[:, nkeep:] = _static_shapes(Kr, ops.mass, loads, nkeep)
+    M = T.T @ ops.mass(T)
+    K = T.T @ ops.stiffness(T)
     basis.M, basis.K = 0.5 * (M + M.T), 0.5 * (K + K.T)
     frozen(pi, pj, T, basis.M, basis.K)
     return basis
 
 
-def _static_shapes(Ku, Mu, loads, nkeep):
+def _static_shapes(Kr, mass, loads, nkeep):
     """Static deflections under the foot loads, solved in the rich space, orthogonal to the kept products.
 
-    ``Ku, Mu, loads`` are over the kept products followed by the rich ones; the solve ``K u = f``
-    uses the rich block only.  Rigid-body products (zero strain energy: the affine ones of free
-    plates) are taken out of the loads and of the solve (inertia relief), so the rest of ``K`` is
-    positive definite.  The shapes are then made M-orthogonal to the kept products (which are
-    orthonormal: subtract their projections) and to each other (Gram-Schmidt, done twice), with the
-    mass of one kept product.
+    ``loads`` and ``mass`` (``v -> M v``) are over the kept products followed by the rich ones;
+    ``Kr`` is the stiffness of the rich block, where ``K u = f`` is solved.  Rigid-body products (zero
+    strain energy: the affine ones of free plates) are taken out of the loads and of the solve (inertia
+    relief), so the rest of ``K`` is positive definite.  The shapes are then made M-orthogonal to the
+    kept products (which are orthonormal: subtract their projections) and to each other (Gram-Schmidt,
+    done twice), with the mass of one kept product.
     """
-    r = slice(nkeep, None)
-    Kr = Ku[r, r]
     kd = np.diag(Kr)
     elastic = np.flatnonzero(kd > 1e-12 * kd.max())
-    U = np.zeros((Ku.shape[0], loads.shape[1]))
+    U = np.zeros((nkeep + Kr.shape[0], loads.shape[1]))
     fac = cho_factor(Kr[np.ix_(elastic, elastic)])
     U[nkeep + elastic] = cho_solve(fac, loads[nkeep + elastic])
-    m0 = Mu[0, 0]
+    e0 = np.zeros(U.shape[0])
+    e0[0] = 1.0
+    m0 = mass(e0)[0]
     out = np.zeros_like(U)
     for k in range(U.shape[1]):
-        v = U[:, k] / np.sqrt(U[:, k] @ Mu @ U[:, k] / m0)
+        v = U[:, k] / np.sqrt(U[:, k] @ mass(U[:, k]) / m0)
         for _ in range(2):
-            v[:nkeep] -= (Mu[:nkeep] @ v) / m0                      # kept products: unit coefficients
-            v = v - out[:, :k] @ (out[:, :k].T @ (Mu @ v)) / m0
-        out[:, k] = v / np.sqrt(v @ Mu @ v / m0)
+            v[:nkeep] -= mass(v)[:nkeep] / m0                      # kept products: unit coefficients
+            v = v - out[:, :k] @ (out[:, :k].T @ mass(v)) / m0
+        out[:, k] = v / np.sqrt(v @ mass(v) / m0)
     return out
