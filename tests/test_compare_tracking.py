@@ -124,3 +124,83 @@ def test_plot_labels_never_overlap():
         # at least one gap apart (1e-9 for round-off), inside the axis, and in the order of their branches
         assert np.all(np.diff(q) >= 30.0 - 1e-9) and q[0] >= -1e-9 and q[-1] <= 1000.0 + 1e-9
         assert np.array_equal(np.argsort(p, kind="stable"), np.argsort(y, kind="stable"))
+
+
+def test_disk_sweep_through_critical_speeds_crosses_different_n_and_reports_no_veering():
+    # the paper disk over 20000-30000 rpm (51 speeds, the CLI's `campbell --system disk` sweep): past the
+    # critical speeds the reflected (0,3) wave and the (0,3) forward wave have one observed shape (MAC 1);
+    # rotating a near-degenerate group onto both mixed the (0,3) forward / (1,2) backward crossing 50/50
+    # and reported it as a 0.00 Hz "veering". Different n on an axisymmetric disk never couple: they cross.
+    import reduced
+    from scipy.optimize import brentq
+    from diskxval.exact import spinning_annulus_frequency
+    from diskxval.modes import reflected_text
+    from workflows.campbell import run_campbell
+    case = load_case("paper")
+    res = run_campbell(case, "disk", "reduced", np.linspace(20000, 30000, 51))
+    (tr,) = res.tracked
+    assert not tr.veerings and not tr.approaches and not tr.ambiguous
+    assert all(c.clean for c in tr.crossings)
+    for n3, (s, n) in (("(0,3) disk forward", (1, 2)), ("(0,3) disk forward", (1, 1))):
+        (cx,) = [c for c in tr.crossings if set(c.labels) == {n3, f"({s},{n}) disk backward"}]
+        def gap(rpm):
+            return (spinning_annulus_frequency(case.disk, 3, 0, rpm, "forward")
+                    - spinning_annulus_frequency(case.disk, n, s, rpm, "backward"))
+        exact = brentq(gap, 28000, 30500, xtol=1e-6)     # 29814.78 and 28836.52 rpm
+        # measured 0.56 and 0.11 rpm off: the reduced basis (~1e-5 of 2.9 kHz, 0.03 Hz) over the relative slope
+        # of the two branches (0.084 Hz/rpm) is ~0.4 rpm, plus the linear interpolation across a 200 rpm step
+        assert cx.speed_rpm == pytest.approx(exact, abs=2.0)
+    # no "#2" on any branch, and the reflected branch name is the Modes label at that speed (one definition)
+    assert not any("#" in t for b in tr.labels for t in b)
+    end = reduced.build(case, "disk").solve(float(tr.speeds[-1]), fmax=8000)
+    for n in (2, 3):
+        (b,) = [k for k in range(tr.n_branches) if tr.labels[k][0] == f"(0,{n}) disk backward"]
+        text = end.labels[tr.mode_index[b, -1]].text
+        assert tr.labels[b][-1] == text == reflected_text(f"(0,{n}) disk forward") == f"(0,{n}) disk backward (reflected)"
+
+
+def _two_branches(gap_mid, labels=("(0,0) disk", "(1,0) disk")):
+    """Two branches around 100 Hz whose characters e1, e2 swap across speed 2 with a gap ``gap_mid`` there."""
+    S = np.arange(5.0)
+    half = np.array([2.0, 1.0, gap_mid / 2, 1.0, 2.0])
+    freq = np.vstack([100 - half, 100 + half])
+    e1, e2, mid = np.eye(2, dtype=complex)[:, [0]], np.eye(2, dtype=complex)[:, [1]], np.full((2, 1), 2 ** -0.5)
+    lo = [e1, e1, mid, e2, e2]
+    hi = [e2, e2, np.array([[2 ** -0.5], [-2 ** -0.5]], complex), e1, e1]
+    shapes = [np.hstack([a, b]) for a, b in zip(lo, hi)]
+    labs = (tuple([labels[0]] * 2 + ["?"] + [labels[1]] * 2), tuple([labels[1]] * 2 + ["?"] + [labels[0]] * 2))
+    return S, freq, np.vstack([np.zeros(5, int), np.ones(5, int)]), shapes, labs
+
+
+def test_a_veering_needs_a_resolved_gap_and_two_waves_that_can_couple():
+    from compare.events import find_veerings
+    args = dict(veer_tol=0.1, exchange_min=0.5, zone_factor=3.0, data=None, tie_tol=1e-3)
+    # a 1 Hz gap at 100 Hz (1e-2, ten times the tie tolerance) with a full exchange: a veering
+    (v,), appr = find_veerings(*_two_branches(1.0), **args)
+    assert not appr and v.gap_hz == pytest.approx(1.0, abs=1e-12) and v.exchange == pytest.approx(1.0, abs=1e-12)
+    # 0.05 Hz (5e-4 < 1e-3): the tracker's tie, a basis the solver picks at will -- not a veering, an approach
+    veer, (a,) = find_veerings(*_two_branches(0.05), **args)
+    assert not veer and "tie tolerance" in a.reason
+    # the same resolved gap between (0,3) and (1,2) disk waves: they cannot couple (n >= 2 has no net hub load),
+    # on any system; (0,0)/(0,1) can on a non-axisymmetric one (hub heave and tilt through the plate), not on the disk
+    veer, (a,) = find_veerings(*_two_branches(1.0, ("(0,3) disk forward", "(1,2) disk backward")), **args)
+    assert not veer and "different n" in a.reason
+    assert len(find_veerings(*_two_branches(1.0, ("(0,1) disk standing", "(0,0) disk")), **args)[0]) == 1
+    veer, (a,) = find_veerings(*_two_branches(1.0, ("(0,1) disk standing", "(0,0) disk")), **args, axisymmetric=True)
+    assert not veer and "different n" in a.reason
+
+
+@pytest.mark.parametrize("model", ["reduced", "fem"])
+def test_paper_full_system_axial_rocking_veering_is_still_found(model):
+    # paper section 4 / Fig. 4: the (0,1) and (0,0) disk-dominated modes couple through the hub heave and
+    # tilt on the plate and veer near 440 rpm with a 6.87 Hz gap (measured: reduced 443.7 rpm, 6.868 Hz;
+    # FE at 6 mm 441.7 rpm, 6.870 Hz) -- 1.7e-2 of 410 Hz, 17 times the tie tolerance
+    from compare.models import build_model
+    case = load_case("paper", ["fem.mesh_size=6e-3", "fem.n_modes=12"])   # coarse FE: its gap is converged
+    tr = track(np.linspace(0, 1500, 7), build_model(case, "full", model).solve, n_branches=6)
+    (v,) = tr.veerings
+    assert set(v.labels_before) == {"(0,1) disk standing", "(0,0) disk"} and v.exchange >= 0.5
+    # 440 +- 10 rpm: the two models' minima differ by 2 rpm, a 6 mm mesh moves it by 1.3 rpm (4 mm: 443.0)
+    assert v.speed_rpm == pytest.approx(442.7, abs=10.0)
+    # gap 6.87 Hz: the coupling stiffness through the plate, both models within 0.02 Hz of each other
+    assert v.gap_hz == pytest.approx(6.87, abs=0.05) and v.gap_rel > 10 * tr.settings["degenerate_tol"]

@@ -69,3 +69,46 @@ def test_free_plate_rigid_body_modes_are_labelled_paired_and_warned():
     rigid = [p for p in cmp.pairs if a.labels[p.a_index].rigid]
     # paired at 0 Hz: the rigid spans of the two models coincide (MAC after rotation ~1)
     assert len(rigid) == 3 and all(p.mac > 0.999 for p in rigid)
+
+
+def test_reflected_backward_waves_past_the_critical_speed_in_both_models():
+    # 28000 rpm: past the paper disk's n = 2 (25217 rpm) and n = 3 (26521 rpm) critical speeds; coarse FE
+    # (4 mm, 14 modes: up to the (0,3) forward wave at 2758 Hz) -- the test is the labelling rule, not accuracy
+    from compare.models import build_model
+    from diskxval.exact import spinning_annulus_frequency
+    from diskxval.modes import REFLECTED
+    case = load_case("paper", ["fem.mesh_size=4e-3", "fem.n_modes=14"])
+    rpm = 28000.0
+    for name, tol_hz in (("reduced", 0.05), ("fem", 0.5)):
+        modes = build_model(case, "disk", name).solve(rpm)
+        texts = [l.text for l in modes.labels]
+        # one text per mode family: no "#2" anywhere on the axisymmetric disk (its pairs split at speed)
+        assert not any("#" in t for t in texts) and len(set(texts)) == len(texts), name
+        for n in (2, 3):
+            refl = [(f, l) for f, l in zip(modes.frequency_hz, modes.labels) if (l.s, l.n) == (0, n) and l.reflected]
+            fwd = [f for f, l in zip(modes.frequency_hz, modes.labels) if l.text == f"(0,{n}) disk forward"]
+            assert len(refl) == 1 and len(fwd) == 1, (name, n)
+            (f_b, lab), (f_f,) = refl[0], fwd
+            assert lab.whirl == REFLECTED and lab.text == f"(0,{n}) disk backward (reflected)"
+            # the labelling rule: below n Omega / 2 pi (f_rot - n Omega / 2 pi < 0), the true forward wave above
+            assert f_b < n * rpm / 60 < f_f
+            # kinematics of one rotating-frame frequency seen both ways: |f_b| + f_f = 2 n Omega / 2 pi exactly
+            # (measured 1e-14 relative in the reduced model, 1e-9 in the FE model: round-off and solver tolerance)
+            assert f_b + f_f == pytest.approx(2 * n * rpm / 60, rel=1e-7)
+            # and the exact annulus: signed backward frequency -38.23 / -42.28 Hz (reduced within 0.009 Hz, its
+            # basis error ~1e-5 of f_rot; 4 mm FE within 0.24 Hz, 3e-4 of f_rot ~ 1.4 kHz, the coarse mesh)
+            exact = spinning_annulus_frequency(case.disk, n, 0, rpm, "backward")
+            assert exact < 0 and abs(f_b + exact) < tol_hz
+
+
+def test_rocking_forward_whirl_below_1x_is_not_a_reflection():
+    # It = 2e-6 > Ip: the forward rocking whirl meets 1X near 37079 rpm (test_campbell_critical); above it the
+    # whirl is below rpm / 60 but it is the spindle's forward whirl in the space frame, not a reflected wave
+    case = load_case("paper", ["rotor.It=2e-6"])
+    rpm = 39000.0
+    modes = reduced.build(case, "rotor").solve(rpm)
+    rock = [(f, l) for f, l in zip(modes.frequency_hz, modes.labels) if l.part == "rocking" and f < rpm / 60]
+    assert any(l.whirl == "forward" for _, l in rock) and not any(l.reflected for _, l in rock)
+    # the disk's waves past their critical speeds on this rotor (n = 2, 3, 4: 25217, 26521, 32285 rpm, the
+    # fixed-hub values, test_campbell_critical) are reflected, each once: the hub does not feel n >= 2
+    assert sorted(l.n for l in modes.labels if l.reflected) == [2, 3, 4]
