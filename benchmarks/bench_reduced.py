@@ -5,6 +5,7 @@ Usage::
     python benchmarks/bench_reduced.py            # 201-speed Campbell for both cases
     python benchmarks/bench_reduced.py --quick    # 21 speeds for the labelled sweep of `paper`
     python benchmarks/bench_reduced.py --bases    # both plate bases at equal accuracy (runs the FE once)
+    python benchmarks/bench_reduced.py --sweep    # cost of one sweep point, caches cold vs warm (issue 11)
 
 Rows: ``paper-fit``, ``paper`` (its default Legendre plate basis) and ``paper`` with the beam
 basis at the old default (60 plate modes, 137 DOFs), so the new default's cost is measured
@@ -66,9 +67,12 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="label only 21 speeds of `paper` and extrapolate")
     p.add_argument("--bases", action="store_true", help="both plate bases at equal accuracy against the FE")
+    p.add_argument("--sweep", action="store_true", help="per-point cost of typical sweeps, caches cold vs warm")
     args = p.parse_args(argv)
     if args.bases:
         return bases()
+    if args.sweep:
+        return sweep()
     n = 21 if args.quick else None
     rows = [bench("paper-fit"), bench("paper", n),
             bench("paper", n, ["reduced.plate_basis=beam", "reduced.plate_modes=60"], "paper-old")]
@@ -117,6 +121,52 @@ def bases():
     print("max |err|: largest |reduced - FE| / FE over the pairs below 2.6 kHz (compare_modes, MAC pairing);")
     print("plate-coupled: the same over pairs above 900 Hz whose reduced mode is not disk-dominated; each basis")
     print("stops at its first rung under 0.1 % and times the 201-speed Campbell band sweep there")
+
+
+#: typical design sweeps of the paper case (issue 11): 12 points each; "pivot" moves the foot along the diagonal
+SWEEPS = {"baseplate.h": np.linspace(3e-4, 6e-4, 12), "baseplate.E": np.linspace(150e9, 230e9, 12),
+          "rotor.kz": np.geomspace(1e6, 1e8, 12), "disk.h": np.linspace(6e-4, 1.2e-3, 12),
+          "joint.xi": np.linspace(0.01, 0.06, 12), "pivot": np.linspace(0.01, 0.045, 12),
+          "joint.foot": np.linspace(0.004, 0.012, 12)}
+
+
+def _point(case, fmax=FMAX):
+    """One reduced sweep point as the sweep engine runs it: build, solve at rest, label the band."""
+    t0 = time.perf_counter()
+    reduced.build(case, "full").solve(0.0, fmax=fmax)
+    return time.perf_counter() - t0
+
+
+def sweep(rounds: int = 3):
+    """Median seconds per point of each sweep: every cache cleared before each point (cold: a fresh
+    process, what every point cost before the caches) against the sweep in order (warm); the two
+    alternate point by point, so machine load hits both alike.  Then a 20 x 20 (h, xi) map, warm."""
+    from reduced import cache
+    _point(load_case("paper"))                      # imports and first-call costs out of the table
+    print(f"{'sweep (paper, full, 0 rpm)':<28} {'points':>6} {'cold s/pt':>10} {'warm s/pt':>10} {'cold/warm':>10}")
+    for name, values in SWEEPS.items():
+        cases = [load_case("paper", [f"joint.xi={v}", f"joint.zeta={v}"] if name == "pivot" else [f"{name}={v}"])
+                 for v in values]
+        cold, warm = [], []
+        for _ in range(rounds):
+            cache.clear()
+            for c in cases:
+                warm.append(_point(c))
+            for c in cases:
+                cache.clear()
+                cold.append(_point(c))
+        tc, tw = np.median(cold), np.median(warm)
+        print(f"{name:<28} {len(cases):>6d} {tc:>10.4f} {tw:>10.4f} {tc / tw:>10.2f}")
+    cache.clear()
+    hs, xs = np.linspace(3e-4, 6e-4, 20), np.linspace(0.01, 0.06, 20)
+    t0 = time.perf_counter()
+    for x in xs:                                     # the plate is rebuilt once per foot position
+        for h in hs:
+            _point(load_case("paper", [f"joint.xi={x}", f"baseplate.h={h}"]))
+    t_map = time.perf_counter() - t0
+    print(f"20 x 20 map (baseplate.h x joint.xi), one process, warm: {t_map:.1f} s ({t_map / 400:.4f} s/pt)")
+    print("cold: reduced.cache.clear() before every point; warm: the points in sweep order, caches on;")
+    print("median over", rounds, "rounds; each point = reduced.build(case, 'full').solve(0, fmax=2.5 kHz)")
 
 
 if __name__ == "__main__":

@@ -238,9 +238,23 @@ class LegendrePlateBasis:
         return X, Y
 
     def evaluate(self, x, y, dx: int = 0, dy: int = 0) -> np.ndarray:
-        """``d^(dx+dy) w / dx^dx dy^dy`` of every plate function at points, shape (npoints, size)."""
-        X, Y = self._factors(x, y, dx, dy)
-        return (X[self.pi].T * Y[self.pj].T) @ self.T
+        """``d^(dx+dy) w / dx^dx dy^dy`` of every plate function at points, shape (npoints, size).
+
+        Points on a tensor grid (few distinct ``x`` and ``y``): each function's coefficient matrix ``C``
+        on the ``(i, j)`` products gives ``X^T C Y`` on the grid, then the points are picked.
+        """
+        p = self.plate
+        ux, ix = np.unique(np.asarray(x, float).ravel(), return_inverse=True)
+        uy, iy = np.unique(np.asarray(y, float).ravel(), return_inverse=True)
+        X = self.fx(ux / p.La, dx) / p.La**dx
+        Y = self.fy(uy / p.Lb, dy) / p.Lb**dy
+        if ux.size * uy.size > 4 * ix.size:           # scattered points: the products themselves
+            return (X[self.pi][:, ix].T * Y[self.pj][:, iy].T) @ self.T
+        C = np.zeros((X.shape[0] * Y.shape[0], self.size))
+        np.add.at(C, self.pi * Y.shape[0] + self.pj, self.T)   # a product listed twice adds
+        C = C.reshape(X.shape[0], Y.shape[0], -1)
+        G = np.tensordot(np.tensordot(X, C, axes=(0, 0)), Y, axes=(1, 0))   # (x grid, size, y grid)
+        return G[ix, :, iy]
 
     def patch_average(self, xc: float, yc: float, side: float, npts: int = 16) -> np.ndarray:
         """Averages of ``w, w_x, w_y`` over the foot square (side 0: point values), shape (3, size), read-only."""
@@ -340,8 +354,9 @@ def _unit_plate(plate, count, joint, rich) -> LegendrePlateBasis:
     T[np.arange(nkeep), np.arange(nkeep)] = 1.0
     names = [f"L{i + 1},{j + 1}" for i, j in zip(ki, kj)] + ["static w", "static w_x", "static w_y"]
     basis = LegendrePlateBasis(plate, fx, fy, pi, pj, T, names)
-    loads = _patch_rows(basis, joint.xi, joint.zeta, joint.foot, 16).T   # (kept + rich, 3)
-    T[:, nkeep:] = _static_shapes(Kr, ops.mass, loads, nkeep)
+    rows = _patch_rows(basis, joint.xi, joint.zeta, joint.foot, 16)   # (3, kept + rich)
+    T[:, nkeep:] = _static_shapes(Kr, ops.mass, rows.T, nkeep)
+    memo(basis.evaluations, ("patch", joint.xi, joint.zeta, joint.foot, 16), lambda: rows @ T)  # = patch_average
     M = T.T @ ops.mass(T)
     K = T.T @ ops.stiffness(T)
     basis.M, basis.K = 0.5 * (M + M.T), 0.5 * (K + K.T)

@@ -94,5 +94,9 @@ def kron_stiffness(Ax, Ay, ix, iy, nu: float) -> np.ndarray:
     """
     sx = [a[np.ix_(ix, ix)] for a in Ax]
     sy = [a[np.ix_(iy, iy)] for a in Ay]
-    K = sum(c * np.kron(X, Y) for c, X, Y in _stiffness_terms(sx, sy, nu))
+    terms = _stiffness_terms(sx, sy, nu)
+    nx, ny = len(ix), len(iy)
+    # all five Kronecker products in one matrix product: R[(i,k),(j,l)] = sum_t c_t X_t[i,k] Y_t[j,l]
+    R = np.stack([X.ravel() for _, X, _ in terms], 1) @ np.stack([c * Y.ravel() for c, _, Y in terms], 0)
+    K = R.reshape(nx, nx, ny, ny).transpose(0, 2, 1, 3).reshape(nx * ny, nx * ny)
     return 0.5 * (K + K.T)
