@@ -98,9 +98,9 @@ class ReducedModel:
 
     def _modes(self, speed_rpm, lam, V, frame, t_solve):
         """Energy shares and ``make_modes`` (labels, phase) for a raw solution."""
-        kin = kinetic_shares(self.assembly, self.case, V)
         info = self._info(t_solve)
-        with single_threaded_blas():  # make_modes' (npoints x ndof) products are small too
+        with single_threaded_blas():  # the shares' and make_modes' (npoints x ndof) products are small too
+            kin = kinetic_shares(self.assembly, self.case, V)
             return make_modes(model="reduced", system=self.system, case=self.case, speed_rpm=speed_rpm,
                           eigenvalues=lam, vectors=V, observer=self.observer, kinetic=kin, frame=frame,
                           info=info)
