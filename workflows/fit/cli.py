@@ -156,8 +156,9 @@ def register(sub, common) -> None:
                    "(test and fem targets)")
     p.add_argument("--starts", type=POSITIVE_INT, default=4, help="starts: the case's values + Latin-hypercube points")
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=int, default=None, help="LocalCluster workers, one Dask task per start "
-                   "(default: min(cores, starts); 0 = in this process, as for a single start)")
+    g.add_argument("--workers", type=int, default=0, help="LocalCluster workers, one Dask task per start (default 0: "
+                   "the starts one after the other in this process; the cluster pays off only when a start takes "
+                   "longer than its start-up, docs/fit.md)")
     g.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run the starts on an existing Dask "
                    "cluster")
     p.add_argument("--sv-threshold", type=POSITIVE, default=SV_THRESHOLD, help="relative singular value below which "

@@ -39,6 +39,7 @@ from scipy.optimize import least_squares
 from scipy.stats import qmc
 
 from diskxval.errors import CaseError, NumericalError
+from diskxval.threads import single_threaded_blas
 
 from .sensitivity import SV_THRESHOLD, identifiability, relative
 
@@ -109,11 +110,13 @@ def run_start(prob, u0, lo, hi, scale) -> dict:
     (True, 7, 2.391)
     """
     try:
-        res = _one(prob, np.clip(u0, lo, hi), lo, hi, scale)
+        with single_threaded_blas():   # as a sweep point: one core per task, and identical wherever it runs
+            res = _one(prob, np.clip(u0, lo, hi), lo, hi, scale)
     except START_FAILURES as exc:   # a start in a region the model cannot solve
         return {"start": (u0 * scale).tolist(), "value": None, "cost": None, "status": -1,
                 "message": _first_line(exc), "nfev": None, "converged": False}
-    ev = prob.evaluate(res.x * scale)
+    with single_threaded_blas():
+        ev = prob.evaluate(res.x * scale)
     paired = sum(ev.match[i][0] is not None for i in prob.fit_set)
     ok = bool(res.status > 0 and paired == len(prob.fit_set))   # a start that lost its pairs is stuck, not converged
     return {"start": (u0 * scale).tolist(), "value": (res.x * scale).tolist(), "cost": float(res.cost),
