@@ -3,7 +3,8 @@
 Each model's modes are paired with the test's by :func:`compare.run.compare_modes` on the test's
 :class:`measured.grid.MeasuredGrid` (side ``a`` = test, ``b`` = model): repeated-frequency clusters,
 subspace similarity, Hungarian assignment, rotation inside matched clusters, the case's
-``compare.mac_floor`` / ``freq_tol`` gates.  ``error_pct = 100 (f_model - f_test) / f_test``.
+``compare.mac_floor`` / ``freq_tol`` gates.  ``error_pct = 100 (f_model - f_test) / f_test`` with ``f_test``
+the measured frequency of the pair's test mode (:func:`measured_hz`), also inside a rotated test cluster.
 
 Reported: per model the pairs, the unpaired modes in band (test modes no model mode matches, model modes
 the test missed), the model modes above the test's highest mode (``out_of_band``, not judged), the raw
@@ -44,9 +45,19 @@ MODEL_ORDER = ("reduced", "fem")
 CROSS_MAC_BAND = 1.25
 
 
-def error_pct(pair) -> float:
-    """``100 (f_model - f_test) / f_test`` of a test (``a``) - model (``b``) pair: the model judged against the test."""
-    return 100.0 * (pair.freq_b - pair.freq_a) / pair.freq_a if pair.freq_a > 0 else float("nan")
+def measured_hz(pair, test) -> float:
+    """The measured frequency [Hz] of a pair's test mode (``a``): the file's, also when the pairing rotated
+    a repeated test cluster (whose combined vector has a ``|T|^2``-weighted mean frequency, ``pair.freq_a``)."""
+    return float(test.frequency_hz[pair.a_index])
+
+
+def error_pct(pair, test=None) -> float:
+    """``100 (f_model - f_test) / f_test`` of a test (``a``) - model (``b``) pair: the model judged against the test.
+
+    ``test``: the test ``Modes``; ``f_test`` is then :func:`measured_hz` (else ``pair.freq_a``).
+    """
+    ft = pair.freq_a if test is None else measured_hz(pair, test)
+    return 100.0 * (pair.freq_b - ft) / ft if ft > 0 else float("nan")
 
 
 def _sides(reason: str, model: str) -> str:
@@ -84,7 +95,7 @@ class Correlation:
         cmp: Comparison = self.comparisons[name]
         t, m = cmp.modes_a, cmp.modes_b
         pairs = [{"test_index": p.a_index, "model_index": p.b_index, "test_mode_id": t.info["mode_ids"][p.a_index],
-                  "test_hz": p.freq_a, "model_hz": p.freq_b, "error_pct": error_pct(p), "mac": p.mac,
+                  "test_hz": measured_hz(p, t), "model_hz": p.freq_b, "error_pct": error_pct(p, t), "mac": p.mac,
                   "mac_raw": p.mac_raw, "test_label": t.labels[p.a_index].text,
                   "model_label": m.labels[p.b_index].text, "rotated": p.rotated, "stage": p.stage}
                  for p in cmp.pairs]
@@ -124,7 +135,7 @@ class Correlation:
         extra = []
         for name, cmp in self.comparisons.items():
             for p in cmp.pairs:
-                rows[p.a_index].update({f"{name}_hz": p.freq_b, f"{name}_err": error_pct(p), f"{name}_mac": p.mac})
+                rows[p.a_index].update({f"{name}_hz": p.freq_b, f"{name}_err": error_pct(p, t), f"{name}_mac": p.mac})
                 if rows[p.a_index]["label"] == rows[p.a_index]["test_label"] and name == next(iter(self.comparisons)):
                     rows[p.a_index]["label"] = cmp.modes_b.labels[p.b_index].text   # the model's label names the row
             for u in cmp.unpaired:
@@ -180,7 +191,7 @@ def fill_experiment(rows: list, cor: Correlation, name_a: str = "reduced", name_
                     column: str = "experiment") -> int:
     """Fill the experiment column of reduced-vs-FE table rows from a test, in place: paired by MAC, not label.
 
-    A row gets the frequency of the test mode paired with its ``a`` mode (in ``cor``'s ``name_a``
+    A row gets the measured frequency of the test mode paired with its ``a`` mode (in ``cor``'s ``name_a``
     comparison, on the test DOFs), else with its ``b`` mode, and that mode's index as ``test_index``.
     With ``column="experiment"`` (a table without published values) ``ref_source`` becomes ``"test"``
     so the column reads "test exp. [Hz]"; another ``column`` (``validate``: ``"test"``) leaves a
@@ -201,7 +212,8 @@ def fill_experiment(rows: list, cor: Correlation, name_a: str = "reduced", name_
     int
         Rows that received a test frequency.
     """
-    test_of = {name: {p.b_index: (p.freq_a, p.a_index) for p in cmp.pairs} for name, cmp in cor.comparisons.items()}
+    test_of = {name: {p.b_index: (measured_hz(p, cmp.modes_a), p.a_index) for p in cmp.pairs}
+               for name, cmp in cor.comparisons.items()}
     n = 0
     for r in rows:
         hit = test_of.get(name_a, {}).get(r.get("a_index")) if r.get("a_index") is not None else None

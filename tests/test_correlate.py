@@ -99,7 +99,10 @@ def test_mm_and_inch_files_give_the_same_correlation(tmp_path):
         # units, so shapes differ by up to 1e-5 relative and MACs and test frequencies by about as much
         assert np.allclose([p["mac"] for p in pa], [p["mac"] for p in pb], rtol=0, atol=tol)
         assert np.allclose([p["test_hz"] for p in pa], [p["test_hz"] for p in pb], rtol=tol)
-        assert results[a]["unpaired"] == results[b]["unpaired"] or tol > 1e-12
+        ua, ub = results[a]["unpaired"], results[b]["unpaired"]
+        assert [(u["side"], u["index"], u["label"]) for u in ua] == [(u["side"], u["index"], u["label"]) for u in ub]
+        # a MAC of ~1e-4 (the left-out mode against the nearest test mode) carries round-off of the readers' own
+        assert np.allclose([u["best_mac"] for u in ua], [u["best_mac"] for u in ub], rtol=0, atol=tol)
 
 
 def _bad_files(tmp):
@@ -160,9 +163,49 @@ def test_experiment_column_of_the_model_table():
     cor = correlate(load_test(SYNTHETIC, case, "full"), {"reduced": red}, case)
     rows = compare_modes(red, red, case).rows(reference=False)
     n = fill_experiment(rows, cor)
-    paired = {p.b_index: p.freq_a for p in cor.comparisons["reduced"].pairs}
-    # each row of a paired reduced mode shows that test mode's frequency; the left-out mode's row none
+    f_test = cor.test.modes.frequency_hz
+    paired = {p.b_index: f_test[p.a_index] for p in cor.comparisons["reduced"].pairs}
+    # each row of a paired reduced mode shows that test mode's measured frequency (the file's, also where the
+    # pairing rotated a repeated test cluster: its combined vector has a weighted-mean frequency); the
+    # left-out mode's row none
     assert n == len(paired) == N_MODES - 1
     for r in rows:
         assert r["experiment"] == paired.get(r["a_index"])
     assert next(r for r in rows if r["a_index"] == LEFT_OUT - 1)["experiment"] is None
+
+
+def test_a_test_column_beside_the_published_experiment_column():
+    from compare.run import compare_modes
+    from measured.correlation import fill_experiment
+    case = load_case("paper", ["reduced.radial=4", "reduced.plate_modes=16"])
+    red = build_model(case, "full", "reduced").solve(0.0)
+    cor = correlate(load_test(SYNTHETIC, case, "full"), {"reduced": red}, case)
+    rows = compare_modes(red, red, case).rows()       # with the paper's values attached
+    published = [(r["experiment"], r["ref_source"]) for r in rows]
+    n = fill_experiment(rows, cor, column="test")
+    # the paper's Experiment values and their source stay; the test goes into its own column, by MAC pair
+    assert [(r["experiment"], r["ref_source"]) for r in rows] == published
+    paired = {p.b_index: (cor.test.modes.frequency_hz[p.a_index], p.a_index) for p in cor.comparisons["reduced"].pairs}
+    assert n == len(paired) == N_MODES - 1
+    for r in rows:
+        assert (r.get("test"), r.get("test_index")) == paired.get(r["a_index"], (None, None))
+
+
+def test_report_table_headers_name_the_error_and_never_print_negative_zero():
+    case = load_case("paper", ["reduced.radial=4", "reduced.plate_modes=16"])
+    red = build_model(case, "full", "reduced").solve(0.0)
+    cor = correlate(load_test(SYNTHETIC, case, "full"), {"reduced": red}, case)
+    title, heads, cells = cor.cells(long_heads=True)
+    assert "(reduced - test)/test [%]" in heads and "diff [%]" not in heads
+    assert len(cells) == len(cor.rows()) and all(len(c) == len(heads) for c in cells)
+    assert not any(c.startswith("-0.0") and c.strip("-0.") == "" for row in cells for c in row)
+    assert cor.table("text").splitlines()[0] == title
+
+
+def test_test_hz_is_the_measured_frequency(result):
+    _, d, _ = result
+    measured = {m["index"]: m["frequency_hz"] for m in d["test"]["modes"]}
+    for model in ("reduced", "fem"):
+        # the file's frequency of the paired test mode, exactly: the (0,3) pair and the 1007 Hz mode form one
+        # test cluster (within cluster_tol), rotated onto the model's pair, whose mixed vectors have mean frequencies
+        assert all(p["test_hz"] == measured[p["test_index"]] for p in d[model]["pairs"])

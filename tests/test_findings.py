@@ -102,3 +102,38 @@ def test_docstring_examples_run():
     for mod in (findings, studies):
         res = doctest.testmod(mod)
         assert res.failed == 0 and res.attempted >= 2, mod.__name__
+
+
+def _test_cor(rows):
+    """A stand-in Correlation: one test mode per (test, reduced, FE) triple, paired with both models."""
+    from types import SimpleNamespace as NS
+    from diskxval.modes import ModeLabel
+    labels = [ModeLabel(k, 0, "standing", "disk", None) for k in range(len(rows))]
+    red = NS(pairs=[NS(a_index=k, b_index=k, freq_a=t, freq_b=r) for k, (t, r, _) in enumerate(rows)],
+             modes_b=NS(labels=labels), modes_a=NS(system="full", frequency_hz=[t for t, _, _ in rows]))
+    fem = NS(pairs=[NS(a_index=k, b_index=k, freq_a=t, freq_b=f) for k, (t, _, f) in enumerate(rows)])
+    return NS(comparisons={"reduced": red, "fem": fem})
+
+
+def test_test_findings_say_whose_difference_it_is():
+    # (test, reduced, FE) [Hz]; the rule's thresholds are AGREE_PCT = 1 % and SHARED_FRACTION = 0.5
+    rows = [(1000.0, 1005.0, 1004.0),   # both within 1 %                                  -> agrees
+            (1000.0, 962.0, 960.0),     # both -4 %, |red - FE| 0.2 % <= 0.5 x 4 %         -> case properties
+            (1000.0, 1040.0, 1002.0),   # FE +0.2 %, reduced +4 %: the reduction's         -> reduction
+            (1000.0, 1010.0, 1040.0),   # reduced nearer than FE, models 2.9 % apart      -> mixed
+            (3000.0, 2000.0, 2000.0)]   # above the band: not judged
+    f = findings.test_findings(_test_cor(rows), band_hz=2000.0)
+    assert [x["verdict"] for x in f] == ["agrees", "case properties", "reduction", "mixed"]
+    # the numbers a finding carries are (model - test)/test and (reduced - FE)/FE, in per cent
+    assert f[1]["dev_reduced_pct"] == pytest.approx(-3.8, abs=1e-12)
+    assert f[1]["dev_fem_pct"] == pytest.approx(-4.0, abs=1e-12)
+    assert f[1]["gap_pct"] == pytest.approx(100 * 2 / 960, rel=1e-12)
+    lines = findings.summarise(f)
+    assert len(lines) == 4 and all(line.startswith("full, test: ") for line in lines)
+    assert "on 1 mode: (0,1) disk standing at 1000 Hz (reduced -3.8 %, FE -4.0 %)" in lines[1]
+
+
+def test_a_test_mode_paired_with_one_model_only_is_not_judged():
+    cor = _test_cor([(1000.0, 1005.0, 1004.0), (1200.0, 1100.0, 1100.0)])
+    cor.comparisons["fem"].pairs.pop()  # the FE found no partner for the second test mode
+    assert [x["test_index"] for x in findings.test_findings(cor)] == [0]

@@ -187,20 +187,22 @@ def test_findings(cor, band_hz: float = float("inf")) -> list:
     >>> from types import SimpleNamespace as NS
     >>> from diskxval.modes import ModeLabel
     >>> lab = NS(labels=[ModeLabel(0, 1, "standing", "disk", None)])
-    >>> red = NS(pairs=[NS(a_index=0, b_index=0, freq_a=400.0, freq_b=392.0)], modes_b=lab, modes_a=NS(system="disk"))
+    >>> test = NS(system="disk", frequency_hz=[400.0])
+    >>> red = NS(pairs=[NS(a_index=0, b_index=0, freq_a=400.0, freq_b=392.0)], modes_b=lab, modes_a=test)
     >>> fem = NS(pairs=[NS(a_index=0, b_index=0, freq_a=400.0, freq_b=392.4)])
     >>> [f["verdict"] for f in test_findings(NS(comparisons={"reduced": red, "fem": fem}))]
     ['case properties']
     """
     red, fem = cor.comparisons["reduced"], cor.comparisons["fem"]
-    system = red.modes_a.system
+    test = red.modes_a
     by_test = {p.a_index: p for p in fem.pairs}
     out = []
     for p in red.pairs:
         q = by_test.get(p.a_index)
-        if q is None or p.freq_a > band_hz:
+        ft = float(test.frequency_hz[p.a_index])  # measured, also inside a rotated test cluster
+        if q is None or ft > band_hz:
             continue
-        ft, fr, ff = p.freq_a, p.freq_b, q.freq_b
+        fr, ff, system = p.freq_b, q.freq_b, test.system
         dr, df, gap = 100 * (fr - ft) / ft, 100 * (ff - ft) / ft, 100 * (fr - ff) / ff
         label = red.modes_b.labels[p.b_index].text
         where = f"{system} {label} (test {ft:.1f} Hz)"

@@ -559,6 +559,9 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
         raise CaseError(f"--jobs = {jobs}: expected >= 1")
     from .validate_measured import load
     test = load(case)  # the case's modal test, if any: read and mapped before any model is built
+    if test is not None and "at_rest" not in steps:
+        raise CaseError(f"--steps {','.join(steps)}: a modal test (measured.test = {case.measured.test!r}) is "
+                        "correlated in the at_rest step; add at_rest or leave the test out")
     report = Report(f"diskxval validation report: case {case.name}",
                     intro=(f"{case.description} Settings: {settings_text(case)} (edges in the order x=0, y=0, "
                            "x=La, y=Lb). Every error in this report is (reduced - reference)/reference, the "

@@ -123,11 +123,12 @@ def check_values(cor, band_hz: float) -> dict:
         ``worst_error_pct`` (signed), ``min_mac`` (NaN without a pair), ``unpaired`` (test indices in
         band without a reduced partner).
     """
+    from measured.correlation import error_pct
     red = cor.comparisons["reduced"]
     ft = cor.test.modes.frequency_hz
     inband = [i for i in range(len(ft)) if ft[i] <= band_hz]
     pairs = [p for p in red.pairs if p.a_index in inband]
-    errs = [100 * (p.freq_b - p.freq_a) / p.freq_a for p in pairs]
+    errs = [error_pct(p, red.modes_a) for p in pairs]  # against the measured frequency
     paired = {p.a_index for p in pairs}
     return {"n_test": len(inband), "n_pairs": len(pairs),
             "max_abs_error_pct": max((abs(e) for e in errs), default=float("nan")),
@@ -144,9 +145,10 @@ def _automac_text(cor) -> str:
     off = a - np.diag(np.diag(a))
     i, j = np.unravel_index(int(np.argmax(off)), off.shape)
     i, j = sorted((int(i), int(j)))
+    ids = t.info["mode_ids"]
     return (f"Test AutoMAC (the test's modes against each other on its DOFs): largest off-diagonal "
-            f"{off[i, j]:.3f}, between test modes {i} ({t.frequency_hz[i]:.1f} Hz) and {j} "
-            f"({t.frequency_hz[j]:.1f} Hz); near 1 these sensors could not tell the two apart.")
+            f"{off[i, j]:.3f}, between the test modes at {t.frequency_hz[i]:.1f} Hz and {t.frequency_hz[j]:.1f} Hz "
+            f"(file modes {ids[i]} and {ids[j]}); near 1 these sensors could not tell the two apart.")
 
 
 def section(case, cor, at_rest, folder, tolerance) -> tuple:
@@ -199,7 +201,9 @@ def section(case, cor, at_rest, folder, tolerance) -> tuple:
     sec.tables.append(Table(heads, cells, caption=title))
     if miss_t or miss_m:
         sec.tables.append(Table(["model", "unpaired", "mode", "frequency [Hz]", "label", "best MAC", "reason"],
-                                [[n, u["side"], str(u["index"]), f"{u['frequency_hz']:.2f}", u["label"],
+                                [[n, u["side"], (f"test #{u['index']} (file mode {u['test_mode_id']})"
+                                                 if u["side"] == "test" else f"{n} #{u['index']}"),
+                                  f"{u['frequency_hz']:.2f}", u["label"],
                                   "-" if u["best_mac"] is None else f"{u['best_mac']:.3f}", u["reason"]]
                                  for n in cor.comparisons for u in data[n]["unpaired"]],
                                 caption="modes without a partner in the test's band (test side: a measured mode no "
