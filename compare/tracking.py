@@ -29,8 +29,11 @@ character — the axial / backward-rocking coupling of the paper's Fig. 4).
   ``veer_tol``, across which the branches exchange character (MAC of each
   branch after the zone with the *other* branch before it, ``exchange``
   >= ``exchange_min``).  Its speed and minimum gap are refined by a bounded
-  scalar minimisation of the gap with extra solves.  A close approach without
-  exchange is listed separately as an *approach*.
+  scalar minimisation of the gap with extra solves.  It also needs two branches
+  that can couple (different n never veer on an axisymmetric system, nor a disk
+  wave with n >= 2 on any) and a minimum gap resolved above ``degenerate_tol``
+  (:mod:`compare.events`).  A close approach that fails any of these is listed
+  separately as an *approach*, with its reason.
 """
 from __future__ import annotations
 
