@@ -306,8 +306,10 @@ def _columns(rows, name_a: str, name_b: str):
             ("error_pct", error_header(name_a, name_b), "+.2f"), ("mac", "MAC", ".3f")]
     if any(r.get(c) is not None for r in rows for c in REF_COLUMNS):
         src = next((r["ref_source"] for r in rows if r.get("ref_source")), "reference")
-        cols += [("analytical", f"{src} analyt. [Hz]", ".0f"), ("fem", f"{src} FEM [Hz]", ".0f"),
-                 ("experiment", f"{src} exp. [Hz]", ".0f")]
+        # only the columns the source fills (a test fills experiment alone; a system may lack a paper column)
+        cols += [(c, f"{src} {name} [Hz]", ".0f") for c, name in
+                 (("analytical", "analyt."), ("fem", "FEM"), ("experiment", "exp.")) if any(r.get(c) is not None
+                                                                                          for r in rows)]
     if any(r.get("exact") is not None for r in rows):
         cols += [("exact", "exact [Hz]", ".2f"), ("error_exact_a_pct", f"{name_a} vs exact [%]", "+.3f"),
                  ("error_exact_b_pct", f"{name_b} vs exact [%]", "+.3f")]

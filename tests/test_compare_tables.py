@@ -79,3 +79,17 @@ def test_renderings(cmp):
     assert len(js) == 14 and js[0]["mac"] == pytest.approx(1.0, abs=1e-9)
     with pytest.raises(ValueError, match="fmt"):
         cmp.table("html")
+
+
+def test_only_the_reference_columns_a_source_fills_are_shown(cmp):
+    from compare.tables import render
+    rows = cmp.rows(reference=False)
+    for r in rows:   # a modal test fills only the experiment column (measured.correlation.fill_experiment)
+        r.update(experiment=(r["f_b"] or r["f_a"]) * 1.01, ref_source="test")
+    head = render(rows, "text").splitlines()[0]
+    assert "test exp. [Hz]" in head and "analyt." not in head and "FEM" not in head
+    # ... with each row's value (1.01 x its frequency, to the Hz) in it; the CSV keeps every column
+    shown = [r for r in rows if not r.get("out_of_band")]
+    lines = render(rows, "text").splitlines()[2:2 + len(shown)]
+    assert all(f"{r['experiment']:.0f}" in line.split() for r, line in zip(shown, lines))
+    assert render(rows, "csv").splitlines()[0].split(",")[14:17] == ["analytical", "fem", "experiment"]
