@@ -73,10 +73,11 @@ def _read_sets(path: str):
                             f"{', '.join(f'{n} ({w})' for n, w in SUPPORTED.items())}")
     sets = []
     raw = None
+    offsets = getattr(uff, "_block_ind", None)   # pyuff's own block offsets (private, present since pyuff 1.x)
     for k, t in enumerate(types):
-        if t == 55:   # pyuff misreads 1 value per node (every 6th value) or refuses it (complex): parse those here
+        if t == 55 and offsets is not None:   # pyuff misreads 1 value per node (every 6th) or refuses it (complex)
             raw = Path(path).read_bytes() if raw is None else raw
-            si, ei = (int(i) for i in uff._block_ind[k])   # pyuff's own block offsets: the same block it counts
+            si, ei = (int(i) for i in offsets[k])   # the same block pyuff counts as block k
             text = raw[si:ei + 1].decode("utf-8", errors="replace")
             if _values_per_node(text) == 1:
                 sets.append(_scalar55(text, f"{path}: dataset 55 (block {k + 1})"))
@@ -123,9 +124,9 @@ def _scalar55(block: str, where: str) -> dict:
         raise CaseError(f"{where}: scalar records could not be read ({exc})") from None
     if r6[4] not in (2, 5):
         raise CaseError(f"{where}: data type {r6[4]} is not supported; expected 2 (real) or 5 (complex)")
-    d = {"type": 55, "model_type": r6[0], "analysis_type": r6[1], "data_ch": r6[2], "spec_data_type": r6[3],
-         "data_type": r6[4], "n_data_per_node": r6[5], "load_case": r7[2], "mode_n": r7[3], "node_nums": nodes,
-         "r1": np.array(vals, complex if cplx else float)}
+    d = {"type": 55, "scalar_block": True, "model_type": r6[0], "analysis_type": r6[1], "data_ch": r6[2],
+         "spec_data_type": r6[3], "data_type": r6[4], "n_data_per_node": r6[5], "load_case": r7[2],
+         "mode_n": r7[3], "node_nums": nodes, "r1": np.array(vals, complex if cplx else float)}
     need = {2: 1, 3: 2, 7: 2}.get(r6[1], 0)     # another analysis type is refused, with its name, by _mode
     if len(r8) < need:
         raise CaseError(f"{where}: record 8 holds {len(r8)} values; analysis type {r6[1]} needs {need}")
@@ -195,6 +196,9 @@ def _mode(path: str, k: int, s: dict, direction=None):
             raise CaseError(f"{where}: mode {mode} eigenvalue {lam!r}: expected Im(lambda) > 0 [rad/s]")
         f, zeta = lam.imag / (2 * np.pi), -lam.real / abs(lam) + 0.0
     if scalar:
+        if not s.get("scalar_block"):   # pyuff's own reading of a scalar block: every 6th value, wrong
+            raise CaseError(f"{where}: a scalar dataset 55 needs pyuff's block offsets (UFF._block_ind), which "
+                            "this pyuff version lacks")
         d = np.array([0.0, 0.0, 1.0]) if direction is None else np.asarray(direction, float)
         vec = np.asarray(s["r1"])[:, None] * d[None, :]
     else:
