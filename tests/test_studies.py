@@ -1,5 +1,7 @@
 """Case-driven studies: the plate's stiffness under the foot, the thickness plan, tracked thickness branches,
-and when the pivot statement is a theorem."""
+and when the pivot statement is a theorem; the thickness and pivot points through the sweep engine equal
+direct solves."""
+import numpy as np
 import pytest
 
 from diskxval.case import load_case
@@ -66,3 +68,68 @@ def test_pivot_theorem_only_for_doubly_symmetric_edges():
     # (measured 0.174 of the energy in the worst mode; 0.1 separates "coupled" from round-off by 14 decades)
     c = studies.pivot_coupling(asym, "reduced")["coupling_centre"]
     assert 0.1 < c < 0.5
+
+
+# ----------------------------------------------------------------------------- the studies through the sweep engine
+CHEAP_FE = CHEAP + ["fem.mesh_size=6e-3", "fem.n_modes=12"]
+
+
+def _direct_pairs(case, h):
+    """FE pairs at thickness ``h`` solved here, without the engine: ``[(reduced mode's eigenfrequency, FE Hz)]``
+    (a pair's own ``freq_a`` is that of the rotated reduced vector when a cluster was combined)."""
+    from compare.models import build_model
+    from compare.run import compare_modes
+    c = case.with_overrides([f"baseplate.h={h!r}"])
+    red = build_model(c, "full", "reduced").solve(0.0)
+    fe = build_model(c, "full", "fem").solve(0.0)
+    return [(float(red.frequency_hz[p.a_index]), p.freq_b) for p in compare_modes(red, fe, c).pairs]
+
+
+def test_thickness_fe_points_through_the_engine_are_the_direct_pairs():
+    case = load_case("paper", CHEAP_FE)
+    plan = studies.thickness_plan(case, n_reduced=6, n_fem=3)
+    sweep = studies.thickness_sweep(case, plan["reduced"], plan["fem"])
+    red, fe = sweep["reduced"], sweep["fem"]
+    assert fe["thickness_m"] == sorted(plan["fem"])       # the FE ran at exactly the plan's thicknesses
+    h_red = np.array(red["thickness_m"])
+    n_checked = 0
+    for q, h in enumerate(fe["thickness_m"]):
+        pairs = _direct_pairs(case, h)
+        k = int(np.argmin(np.abs(h_red - h)))
+        for b_red, b_fe in zip(red["branches"], fe["branches"]):
+            f_red, f_fe = b_red["hz"][k], b_fe["hz"][q]
+            # the branch's reduced mode at h (the tracker solved h to an ulp: 1e-9 finds it, far below the
+            # 1e-3 gap between distinct modes here) and the FE mode it pairs with in a direct comparison;
+            # the same solves, so the FE value agrees to round-off (1e-12)
+            partners = [fb for fa, fb in pairs if abs(fa - f_red) <= 1e-9 * f_red]
+            assert (f_fe is None) == (not partners)
+            if f_fe is not None:
+                assert min(abs(f_fe - fb) for fb in partners) <= 1e-12 * f_fe
+                n_checked += 1
+            # the 12 FE modes reach past 1.9 kHz at every thickness here: a branch below 1.5 kHz has a partner
+            assert f_fe is not None or f_red > 1500
+    assert n_checked >= 2 * len(red["branches"])   # not a test of nothing: most points carry an FE value
+
+
+def test_pivot_through_the_engine_is_the_direct_coupling():
+    from compare.models import build_model
+    case = load_case("paper", CHEAP_FE)
+    p = case.baseplate
+    centre = case.with_overrides([f"joint.xi={p.La / 2!r}", f"joint.zeta={p.Lb / 2!r}"])
+    rows = studies.pivot_couplings(case, [6000.0, 0.0])
+    assert [(r["model"], r["speed_rpm"]) for r in rows] == [("reduced", 0.0), ("reduced", 6000.0),
+                                                              ("fem", 0.0), ("fem", 6000.0)]
+    for r in rows:
+        for foot, c in (("centre", centre), ("case", case)):
+            direct = studies.coupling_measure(build_model(c, "full", r["model"]).solve(r["speed_rpm"]))
+            # same solve, every mode: equal to round-off (1e-12 relative; the centre foot's values are
+            # round-off themselves, 1e-13 and below, so absolutely within 1e-15 of each other)
+            assert r[f"coupling_{foot}"] == pytest.approx(direct, rel=1e-12, abs=1e-15)
+        assert r["coupling_case"] > 1e-3 > 1e-6 > r["coupling_centre"]   # the foot off centre does couple
+
+
+def test_docstring_examples():
+    import doctest
+    res = doctest.testmod(studies)
+    # every example runs (attempted > 0) and none fails: they are the studies' documentation
+    assert res.attempted > 0 and res.failed == 0

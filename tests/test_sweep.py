@@ -224,3 +224,37 @@ def test_cli_refusals_exit_2_with_one_line(argv, text, tmp_path, capsys):
     err = capsys.readouterr().err
     assert text in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "o" / "sweep.zarr").exists()  # refused before any work
+
+
+def test_exact_values_and_listed_points(coarse):
+    # a study's computed values are its points to the last bit (SPEC text is rounded to 15 digits)
+    h = 0.0008607830756036509
+    d = SweepDefinition.from_values({"baseplate.h": [h, 2 * h]}, fe="none")
+    assert [p.values["baseplate.h"] for p in d.points()] == [h, 2 * h]
+    assert d.points()[0].overrides(coarse) == [f"baseplate.h={h!r}"]
+    assert parse_param(f"baseplate.h={h!r}").values == (float(f"{h:.15g}"),) != (h,)
+    # listed parameters move together (one point per position), crossed with the grid ones
+    d = SweepDefinition.from_values({"speed": [0.0, 5000.0]}, listed={"joint.xi": [0.037, 0.03],
+                                                                     "joint.zeta": [0.0265, 0.02]})
+    assert d.dims == ("sample", "speed_rpm") and d.shape == (2, 2)
+    assert [(p.values["joint.xi"], p.values["joint.zeta"], p.speed_rpm) for p in d.points()] == [
+        (0.037, 0.0265, 0.0), (0.037, 0.0265, 5000.0), (0.03, 0.02, 0.0), (0.03, 0.02, 5000.0)]
+    for grid, listed, text in (({}, {"joint.xi": [0.03, 0.02], "joint.zeta": [0.02]}, "different lengths"),
+                               ({"disk.colour": [1.0]}, None, "not a numeric case field"),
+                               ({"disk.h": [1e-3, float("nan")]}, None, "finite")):
+        with pytest.raises(CaseError, match=text):
+            SweepDefinition.from_values(grid, listed)
+
+
+def test_solve_points_returns_records_in_order_and_raises_on_a_failed_point():
+    from diskxval.errors import NumericalError
+    from workflows.sweep.engine import solve_points
+    case = load_case("paper", ["fem.element=morley", "fem.mesh_size=8e-3"])
+    rows = solve_points(case, SweepDefinition.from_values({"disk.E": [2e9, 8e9]}, fe="none"), "disk", n_modes=3)
+    # K ~ E, M independent of it: 4 x E doubles every frequency (1e-9: solver round-off is ~1e-12)
+    f0, f1 = (np.array(rec["reduced_hz"]) for _, rec in rows)
+    assert [p.values["disk.E"] for p, _ in rows] == [2e9, 8e9]
+    assert np.max(np.abs(f1 / f0 - 2)) < 1e-9
+    # the 8 mm mesh has 441 DOFs: n_modes = 500 fails at run time; a study is not given half a result
+    with pytest.raises(NumericalError, match=r"sweep point 1 \(fem.n_modes=500\).*n_modes = 500"):
+        solve_points(case, SweepDefinition.from_values({"fem.n_modes": [6, 500]}), "disk", n_modes=4)

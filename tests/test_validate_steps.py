@@ -37,7 +37,20 @@ def test_campbell_step(paper, tmp_path):
     assert ("No veering was found" in text) == (vs == 0)
 
 
-def test_thickness_step(paper, tmp_path):
+@pytest.fixture
+def no_cluster(monkeypatch):
+    """Any attempt to start a Dask cluster fails the test (validate --jobs 1 solves its points in-process)."""
+    import dask.distributed
+    from workflows.sweep import engine
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a Dask cluster was started")
+    monkeypatch.setattr(engine, "dask_client", refuse)
+    monkeypatch.setattr(dask.distributed, "LocalCluster", refuse)
+    monkeypatch.setattr(dask.distributed, "Client", refuse)
+
+
+def test_thickness_step(paper, tmp_path, no_cluster):
     secs, res = validate.step_thickness(paper, SILENT, tmp_path, {})
     plan = res["thickness_sweep"]["plan"]
     c = _checks(secs)
@@ -48,6 +61,21 @@ def test_thickness_step(paper, tmp_path):
         assert c[name].value < 1e-3                                     # measured 2.7e-4 %
     assert (tmp_path / "thickness_sweep.png").stat().st_size > 10_000
     assert f"{plan['ratio']:.3g} x" in secs[0].text
+
+
+def test_jobs_1_pivot_runs_its_points_in_process(paper, tmp_path, no_cluster):
+    report = validate.run_validate(paper, tmp_path / "v", jobs=1, steps=("pivot",))
+    rows = json.loads((tmp_path / "v" / "results.json").read_text())["results"]["pivot"]["rows"]
+    # CCCC edges: the centre foot decouples both models at rest and at the top speed (round-off, < 1e-12;
+    # the check's tolerance is 1e-6) while the case's foot, 10.5 mm off centre in x, couples (> 1e-3)
+    assert [(r["model"], r["speed_rpm"]) for r in rows] == [("reduced", 0.0), ("reduced", 6000.0),
+                                                              ("fem", 0.0), ("fem", 6000.0)]
+    assert all(r["coupling_centre"] < 1e-12 and r["coupling_case"] > 1e-3 for r in rows)
+    assert report.passed and len(report.checks) == 4
+    # the guard is live: asking the same study for workers does reach for a cluster
+    from workflows import studies
+    with pytest.raises(AssertionError, match="cluster was started"):
+        studies.pivot_couplings(paper, [0.0], workers=2)
 
 
 def test_convergence_step(tmp_path):

@@ -242,15 +242,39 @@ def _rigid_match(rotor, thick, n_modes: int) -> list:
     return out
 
 
+def _where(workers, scheduler) -> str:
+    return f"scheduler {scheduler}" if scheduler else ("in this process" if not workers else f"{workers} workers")
+
+
+def _records(case: Case, grid: dict, listed: dict, workers, scheduler, progress: Progress, fe: str = "all") -> list:
+    """The records of a sweep over exactly these values (:func:`workflows.sweep.engine.solve_points`).
+
+    Every mode is recorded (:data:`workflows.sweep.engine.MAX_MODES` slots); a record whose slots are all
+    filled may have cut the model's spectrum, and the study refuses it rather than judge a part of it.
+    """
+    from workflows.sweep.definition import SweepDefinition
+    from workflows.sweep.engine import MAX_MODES, solve_points
+    d = SweepDefinition.from_values(grid, listed, fe=fe)
+    rows = solve_points(case, d, "full", n_modes=MAX_MODES, workers=workers, scheduler=scheduler,
+                        quiet=progress.quiet)
+    for p, rec in rows:
+        if math.isfinite(rec["reduced_hz"][-1]) or (rec["fe"] and math.isfinite(rec["fem_hz"][-1])):
+            raise CaseError(f"sweep point {p.flat} ({p.describe()}): more than {MAX_MODES} modes; the study "
+                            "records every mode of a point (lower reduced.* or fem.n_modes)")
+    return [rec for _, rec in rows]
+
+
 def thickness_sweep(case: Case, thicknesses, fem_thicknesses=(), n_modes: int = 8,
-                    progress: Progress = SILENT) -> dict:
+                    progress: Progress = SILENT, workers: int = 0, scheduler: str | None = None) -> dict:
     """Full-system frequencies over baseplate thickness as tracked branches, and the rigid-base limit.
 
     The reduced model's branches are its ``n_modes`` lowest modes at the thinnest plate, followed
     by MAC between neighbouring thicknesses (:func:`compare.tracking.track` on ``u = ln(h / h_0)``,
-    which halves an ambiguous step with an extra solve), never by sorting frequencies.  At each FE
-    thickness (a subset of ``thicknesses``) the FE modes are paired with the reduced ones by MAC
-    (:func:`compare.run.compare_modes`), so an FE point belongs to the reduced branch it pairs with.
+    which halves an ambiguous step with an extra solve), never by sorting frequencies.  The FE
+    thicknesses (a subset of ``thicknesses``) run through the sweep engine (one
+    :func:`workflows.sweep.point.solve_point` each, in this process with ``workers=0``, else on a Dask
+    cluster), which pairs the FE modes with the reduced ones by MAC (:func:`compare.run.compare_modes`),
+    so an FE point belongs to the reduced branch it pairs with.
 
     Returns
     -------
@@ -261,7 +285,6 @@ def thickness_sweep(case: Case, thicknesses, fem_thicknesses=(), n_modes: int = 
         thickest plate's mode with the same disk and spindle motion, ``error_pct`` =
         (full - rotor)/rotor [%], None when none matches); ``reduced`` also ``events`` (tracker counts).
     """
-    from compare.run import compare_modes
     from compare.tracking import track
     hs = np.asarray(sorted(thicknesses), float)
     solved = {}
@@ -285,20 +308,20 @@ def thickness_sweep(case: Case, thicknesses, fem_thicknesses=(), n_modes: int = 
            "events": {"veerings": len(tr.veerings), "crossings": len(tr.crossings), "ambiguous": len(tr.ambiguous)}}
     fe_h = sorted(float(h) for h in fem_thicknesses)
     fe_hz = [[None] * len(fe_h) for _ in range(tr.n_branches)]
-    thick_fe = None
-    for q, h in enumerate(fe_h):
-        k = int(np.argmin(np.abs(h_red - h)))  # the reduced solve at this thickness (same value)
-        with progress.step(f"FE full at h_B = {h * 1e3:.3g} mm"):
-            m = build_model(case.with_overrides([f"baseplate.h={h!r}"]), "full", "fem", progress).solve(0.0)
-        cmp = compare_modes(solved[min(solved, key=lambda x: abs(x - h_red[k]))], m, case)
-        fe_of = {p.a_index: p.freq_b for p in cmp.pairs}
-        for b in range(tr.n_branches):
-            i = int(tr.mode_index[b, k])
-            fe_hz[b][q] = float(fe_of[i]) if i in fe_of else None
-        thick_fe = m
+    if fe_h:  # the FE points through the sweep engine: one solve_point each, every reduced mode recorded
+        with progress.step(f"FE full at {len(fe_h)} thicknesses (sweep engine, {_where(workers, scheduler)})"):
+            recs = _records(case, {"baseplate.h": fe_h}, {}, workers, scheduler, progress)
+        for q, (h, rec) in enumerate(zip(fe_h, recs)):
+            k = int(np.argmin(np.abs(h_red - h)))  # the tracked reduced solve at this thickness (same value)
+            for b in range(tr.n_branches):
+                i = int(tr.mode_index[b, k])  # the record's slot i is reduced mode i (its modes in order)
+                fe_hz[b][q] = float(rec["pair_fem_hz"][i]) if 0 <= i < len(rec["paired"]) and rec["paired"][i] else None
     fem = {"model": "fem", "thickness_m": fe_h, "branches": [{"label": labels[b], "hz": fe_hz[b]}
                                                            for b in range(tr.n_branches)]}
-    if thick_fe is not None:
+    if fe_h:  # the rigid-base limit compares shapes, which a record does not carry: one solve here
+        with progress.step(f"FE full at h_B = {fe_h[-1] * 1e3:.3g} mm (shapes for the rigid-base limit)"):
+            thick_fe = build_model(case.with_overrides([f"baseplate.h={fe_h[-1]!r}"]), "full", "fem",
+                                   progress).solve(0.0)
         rotor_fe = build_model(case, "rotor", "fem", progress).solve(0.0)
         fem.update(rotor_hz=[float(f) for f in rotor_fe.frequency_hz[:n_modes]],
                    rotor_labels=[lab.text for lab in rotor_fe.labels[:n_modes]],
@@ -332,15 +355,41 @@ def coupling_measure(modes) -> float:
     return float(np.max(np.minimum(e[:, 1], e[:, 2]))) if len(e) else float("nan")
 
 
+def pivot_couplings(case: Case, speeds_rpm, models=("reduced", "fem"), workers: int = 0,
+                    scheduler: str | None = None, progress: Progress = SILENT) -> list:
+    """Coupling measure (:func:`coupling_measure`, over every mode) with the foot at the plate centre and at
+    the case's position, at each speed, through the sweep engine.
+
+    Two foot positions (a listed pair of ``joint.xi``, ``joint.zeta``) x the speeds, one
+    :func:`workflows.sweep.point.solve_point` each (both models when ``"fem"`` is asked for), in this
+    process with ``workers=0``, else on a Dask cluster.
+
+    Returns
+    -------
+    list of dict
+        Per model (in ``models`` order), per speed (increasing): ``model``, ``speed_rpm``,
+        ``coupling_centre``, ``coupling_case``.
+
+    Example
+    -------
+    >>> case = load_case("paper", ["reduced.radial=3", "reduced.plate_modes=16"])
+    >>> row, = pivot_couplings(case, [0.0], models=("reduced",))
+    >>> bool(row["coupling_centre"] < 1e-15 < row["coupling_case"])
+    True
+    """
+    p, j = case.baseplate, case.joint
+    speeds = sorted({float(s) for s in speeds_rpm})
+    recs = _records(case, {"speed": speeds}, {"joint.xi": [p.La / 2, j.xi], "joint.zeta": [p.Lb / 2, j.zeta]},
+                    workers, scheduler, progress, fe="all" if "fem" in models else "none")
+    at = {(foot, s): recs[f * len(speeds) + k] for f, foot in enumerate(("centre", "case"))
+          for k, s in enumerate(speeds)}  # C order: foot position, then speed
+    return [{"model": m, "speed_rpm": s, "coupling_centre": at["centre", s][f"coupling_{m}"],
+             "coupling_case": at["case", s][f"coupling_{m}"]} for m in models for s in speeds]
+
+
 def pivot_coupling(case: Case, model: str, speed_rpm: float = 0.0) -> dict:
-    """Coupling measure with the foot at the plate centre and at the case's position."""
-    p = case.baseplate
-    centre = case.with_overrides([f"joint.xi={p.La / 2!r}", f"joint.zeta={p.Lb / 2!r}"])
-    out = {}
-    for name, c in (("centre", centre), ("case", case)):
-        m = build_model(c, "full", model).solve(speed_rpm)
-        out[name] = coupling_measure(m)
-    return {"model": model, "speed_rpm": speed_rpm, "coupling_centre": out["centre"], "coupling_case": out["case"]}
+    """Coupling measure with the foot at the plate centre and at the case's position (one model, one speed)."""
+    return pivot_couplings(case, [speed_rpm], models=(model,))[0]
 
 
 # ----------------------------------------------------------------------------- reference reading

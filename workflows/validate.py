@@ -296,11 +296,14 @@ def _plot_thickness(path, red, fe, plan):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 4.8))
-    for sweep, style, colour, name in ((red, "-", "C0", "reduced"), (fe, "--", "C3", "FE")):
+    # reduced: tracked branches, joined; FE: a few thicknesses far apart, markers only (a line would invent the
+    # curve between them)
+    for sweep, style, colour, name in ((red, "-", "C0", "reduced"), (fe, "none", "C3", "FE")):
         H = np.array(sweep["thickness_m"]) * 1e3
         for k, b in enumerate(sweep["branches"]):
             F = np.array([np.nan if f is None else f for f in b["hz"]])
-            ax.plot(H, F, style, marker="o" if name == "reduced" else "s", ms=3, mfc="none", color=colour, lw=1,
+            ax.plot(H, F, ls=style, marker="o" if name == "reduced" else "s", ms=3 if name == "reduced" else 6,
+                    mfc="none", color=colour, lw=1,
                     label=("reduced, tracked branches" if name == "reduced" else "FE, paired with the reduced "
                            "branches by MAC") if k == 0 else None)
     for k, f in enumerate(red["rotor_hz"]):
@@ -368,11 +371,8 @@ def step_pivot(case, progress, folder, state):
     top = float(parse_speed_range(case.speeds.campbell, "speeds.campbell", case.speeds.max_rpm)[-1])
     edges = case.baseplate.edges
     theorem = studies.doubly_symmetric(edges)
-    out = []
-    with progress.step("pivot: coupling"):
-        for model in ("reduced", "fem"):
-            for rpm in sorted({0.0, top}):
-                out.append(studies.pivot_coupling(case, model, rpm))
+    with progress.step("pivot: coupling (sweep engine)"):
+        out = studies.pivot_couplings(case, (0.0, top), progress=progress)
     results = {"pivot": {"doubly_symmetric": theorem, "rows": out}}
     sec = Section("Pivot position: axial-rocking coupling with the foot at the plate centre")
     sec.tables.append(Table(["model", "speed [rpm]", "coupling, centre foot", "coupling, case foot"],

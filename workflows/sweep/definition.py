@@ -37,6 +37,7 @@ from diskxval.case import SECTIONS, CaseError
 SPEED = "speed"  #: the CLI key of the speed dimension
 SPEED_DIM = "speed_rpm"  #: its dimension name in the results
 DESIGNS = ("lhs", "sobol")
+LISTED = "list"  #: parameters given point by point (:meth:`SweepDefinition.from_values`), not sampled
 DERIVED = {"joint.diagonal": "foot from the plate centre (0) toward the corner (1) along the diagonal"}
 
 
@@ -76,6 +77,21 @@ class Param:
         return SPEED_DIM if self.key == SPEED else self.key
 
 
+def _check_key(key: str) -> None:
+    """Refuse a key that is neither a numeric case field, ``speed`` nor a derived key."""
+    if key != SPEED and key not in _numeric_fields() and key not in DERIVED:
+        raise CaseError(f"--param {key}: not a numeric case field; use section.key (e.g. baseplate.h, rotor.kr), "
+                        f"speed, or one of {', '.join(DERIVED)}")
+
+
+def _exact_values(key: str, values) -> tuple:
+    """Finite numbers as given (no rounding: a study's computed values are its points), none repeated."""
+    vals = tuple(float(v) for v in np.atleast_1d(np.asarray(values, dtype=float)))
+    if not vals or not all(math.isfinite(v) for v in vals):
+        raise CaseError(f"--param {key}: expected finite numbers, got {list(vals)}")
+    return vals
+
+
 def parse_param(text: str) -> Param:
     """``KEY=SPEC`` -> :class:`Param` (see the module docstring for SPEC).
 
@@ -92,10 +108,7 @@ def parse_param(text: str) -> Param:
     if "=" not in text:
         raise CaseError(f"--param {text!r}: expected KEY=SPEC, e.g. baseplate.h=0.4e-3:2e-3:9")
     key, spec = (s.strip() for s in text.split("=", 1))
-    known = _numeric_fields()
-    if key != SPEED and key not in known and key not in DERIVED:
-        raise CaseError(f"--param {key}: not a numeric case field; use section.key (e.g. baseplate.h, rotor.kr), "
-                        f"speed, or one of {', '.join(DERIVED)}")
+    _check_key(key)
     parts = spec.split(":")
     if parts[0] in DESIGNS:
         if len(parts) != 3:
@@ -200,6 +213,46 @@ class SweepDefinition:
         params = tuple(parse_param(s) for s in specs)
         return cls(params, fe, samples, seed, speed_rpm)
 
+    @classmethod
+    def from_values(cls, grid: dict, listed: dict | None = None, fe: str = "all", speed_rpm: float = 0.0):
+        """Build from numbers used exactly (a study's computed points), not from SPEC text.
+
+        Parameters
+        ----------
+        grid : dict
+            ``{key: values}``: grid parameters, crossed with each other (``speed`` allowed).
+        listed : dict, optional
+            ``{key: values}`` of equal lengths: parameters that move together, one point per position
+            (dimension ``sample``, like a sampled design): e.g. the foot's ``joint.xi`` and ``joint.zeta``.
+        fe, speed_rpm
+            As in the constructor.
+
+        Example
+        -------
+        >>> d = SweepDefinition.from_values({"speed": [0.0, 1e4]}, listed={"joint.xi": [0.037, 0.03],
+        ...                                                                "joint.zeta": [0.0265, 0.02]})
+        >>> d.dims, d.shape, d.points()[2].values
+        (('sample', 'speed_rpm'), (2, 2), {'joint.xi': 0.03, 'joint.zeta': 0.02, 'speed_rpm': 0.0})
+        """
+        params = []
+        for key, values in grid.items():
+            _check_key(key)
+            vals = _exact_values(key, values)
+            params.append(Param(key, ",".join(repr(v) for v in vals), values=vals))
+        rows = None
+        if listed:
+            cols = []
+            for key, values in listed.items():
+                _check_key(key)
+                cols.append(_exact_values(key, values))
+                params.insert(len(cols) - 1, Param(key, ",".join(repr(v) for v in cols[-1]), design=LISTED,
+                                                   lo=min(cols[-1]), hi=max(cols[-1])))
+            if len({len(c) for c in cols}) > 1:
+                raise CaseError(f"--param {', '.join(listed)}: listed values of different lengths "
+                                f"{[len(c) for c in cols]}")
+            rows = np.column_stack(cols)
+        return cls(tuple(params), fe, len(rows) if rows is not None else 16, 0, speed_rpm, _sample=rows)
+
     def __post_init__(self):
         if not self.params:
             raise CaseError("sweep: no parameter; give at least one --param KEY=SPEC")
@@ -212,13 +265,17 @@ class SweepDefinition:
         designs = {p.design for p in self.params} - {"grid"}
         if len(designs) > 1:
             raise CaseError(f"--param: one sampled design per sweep, got {', '.join(sorted(designs))}")
-        if designs and not 2 <= self.samples <= 100000:
+        if designs == {LISTED}:  # the rows were given (from_values): check them, sample nothing
+            n = len(self.sampled)
+            if self._sample is None or np.shape(self._sample) != (self.samples, n) or self.samples < 1:
+                raise CaseError(f"sweep: listed parameters need {n} values per point, got {np.shape(self._sample)}")
+        elif designs and not 2 <= self.samples <= 100000:
             raise CaseError(f"--samples = {self.samples}: expected 2 <= samples <= 100000")
         _fe_step(self.fe)
         if designs and adaptive_spec(self.fe) is not None:  # neighbours are grid neighbours: no meaning in a sample
             raise CaseError(f"--fe = {self.fe!r}: adaptive FE needs grid parameters; a sampled design takes "
                             "all, none or every:K")
-        if designs:
+        if designs and designs != {LISTED}:
             from scipy.stats import qmc
             sampled = [p for p in self.params if p.design != "grid"]
             eng = (qmc.LatinHypercube if designs == {"lhs"} else qmc.Sobol)(d=len(sampled), seed=self.seed)

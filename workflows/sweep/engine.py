@@ -38,6 +38,7 @@ from .point import RECORD_VERSION, empty_record, point_key, solve_point
 from .result import SweepResult
 
 FLUSH_SECONDS = 1.0  #: finished points reach the store at least this often (what a kill can lose)
+MAX_MODES = 500  #: most modes a point records (``--modes``); a study wanting every mode asks for this many
 
 
 def default_workers() -> int:
@@ -143,8 +144,8 @@ def run_sweep(case, definition, system: str = "full", *, out=None, n_modes: int 
     """
     case.check_system(system)
     n_modes = case.fem.n_modes if n_modes is None else n_modes
-    if isinstance(n_modes, bool) or not isinstance(n_modes, int) or not 1 <= n_modes <= 500:
-        raise CaseError(f"--modes = {n_modes!r}: expected an integer 1 <= modes <= 500")
+    if isinstance(n_modes, bool) or not isinstance(n_modes, int) or not 1 <= n_modes <= MAX_MODES:
+        raise CaseError(f"--modes = {n_modes!r}: expected an integer 1 <= modes <= {MAX_MODES}")
     if fmax is not None and not (math.isfinite(fmax) and fmax > 0):
         raise CaseError(f"--fmax = {fmax!r}: expected a frequency > 0 Hz")
     if not (math.isfinite(tol_pct) and tol_pct > 0):
@@ -230,6 +231,47 @@ def run_sweep(case, definition, system: str = "full", *, out=None, n_modes: int 
         if netcdf:
             store.write_netcdf(Path(out) / "sweep.nc", result.dataset)
     return result
+
+
+def solve_points(case, definition, system: str = "full", *, n_modes: int = MAX_MODES, fmax: float | None = None,
+                 workers: int | None = 0, scheduler: str | None = None, quiet: bool = True) -> list:
+    """Every point's record, in memory and in the definition's order: :func:`run_sweep` without a store.
+
+    What a study that runs many points uses (validate's thickness and pivot steps): the per-point work is
+    :func:`workflows.sweep.point.solve_point`, here (``workers=0``, the default: no cluster) or on Dask.
+    Unlike a sweep, a failed point is not a result here: it raises.
+
+    Parameters
+    ----------
+    case, definition, system, n_modes, fmax, workers, scheduler, quiet
+        As in :func:`run_sweep` (``n_modes`` defaults to :data:`MAX_MODES`, i.e. every mode of a model
+        with fewer).
+
+    Returns
+    -------
+    list of (Point, dict)
+        Each point with its record (:mod:`workflows.sweep.point`).
+
+    Raises
+    ------
+    NumericalError
+        ``sweep point 1 (baseplate.h=0.0004): <the point's message>`` -- the first failed point.
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> from workflows.sweep.definition import SweepDefinition
+    >>> case = load_case("paper", ["fem.element=morley", "fem.mesh_size=4e-3"])
+    >>> rows = solve_points(case, SweepDefinition.from_values({"disk.E": [2e9, 3e9]}, fe="none"), "disk")
+    >>> [(p.values["disk.E"], rec["status"]) for p, rec in rows]
+    [(2000000000.0, 'ok'), (3000000000.0, 'ok')]
+    """
+    from diskxval.errors import NumericalError
+    res = run_sweep(case, definition, system, n_modes=n_modes, fmax=fmax, workers=workers, scheduler=scheduler,
+                    quiet=quiet)
+    for p, msg in res.failed():
+        raise NumericalError(f"sweep point {p.flat} ({p.describe()}): {msg}")
+    return [(p, res.records[p.flat]) for p in res.points]
 
 
 def _with_extra_fe(points, records, adaptive, tol_pct):
