@@ -137,3 +137,10 @@ def test_a_test_mode_paired_with_one_model_only_is_not_judged():
     cor = _test_cor([(1000.0, 1005.0, 1004.0), (1200.0, 1100.0, 1100.0)])
     cor.comparisons["fem"].pairs.pop()  # the FE found no partner for the second test mode
     assert [x["test_index"] for x in findings.test_findings(cor)] == [0]
+
+
+def test_test_findings_print_no_negative_zero():
+    # (FE - test)/test = -0.004 % rounds to zero: printed as 0.0 / 0.00, never -0.0
+    f = findings.test_findings(_test_cor([(2500.0, 2499.9, 2499.9)]))
+    line = findings.summarise(f)[0]
+    assert "(reduced 0.0 %, FE 0.0 %)" in line and "-0.0" not in line and "-0.00" not in f[0]["text"]

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from collections import Counter
 
-from compare.tables import REF_COLUMNS, condition_mismatches, reference_slots, reference_source
+from compare.tables import REF_COLUMNS, condition_mismatches, no_negative_zero, reference_slots, reference_source
 
 #: a reference value "agrees" with the converged value within this many percent
 AGREE_PCT = 1.0
@@ -41,6 +41,11 @@ SHARED_FRACTION = 0.5
 
 def _finding(rule, threshold, verdict, text, **data) -> dict:
     return {"rule": rule, "threshold": threshold, "verdict": verdict, "text": text, **data}
+
+
+def _pct(x: float, digits: int = 1) -> str:
+    """Signed percentage without a negative zero."""
+    return no_negative_zero(f"{x:+.{digits}f}")
 
 
 def _ref_name(source, col) -> str:
@@ -216,7 +221,7 @@ def test_findings(cor, band_hz: float = float("inf")) -> list:
             verdict, what = "reduction", "the FE is closer to the test: the reduced basis adds to the difference"
         else:
             verdict, what = "mixed", "the reduced model is closer to the test than the FE (compensating errors)"
-        out.append(_finding("test", AGREE_PCT, verdict, f"{where}: reduced {dr:+.2f} %, FE {df:+.2f} %; {what}",
+        out.append(_finding("test", AGREE_PCT, verdict, f"{where}: reduced {_pct(dr, 2)} %, FE {_pct(df, 2)} %; {what}",
                             system=system, label=label, test_index=p.a_index, test_hz=ft, reduced_hz=fr, fem_hz=ff,
                             dev_reduced_pct=dr, dev_fem_pct=df, gap_pct=gap))
     return out
@@ -276,7 +281,7 @@ def summarise(findings: list) -> list:
              "reduction": "the FE is closer to it than the reduced model (the reduced basis adds to the difference)",
              "mixed": "the reduced model is closer to it than the FE (compensating errors)"}
     for (system, verdict), fs in tests.items():
-        items = ", ".join(f"{f['label']} at {f['test_hz']:.0f} Hz (reduced {f['dev_reduced_pct']:+.1f} %, FE "
-                          f"{f['dev_fem_pct']:+.1f} %)" for f in fs)
+        items = ", ".join(f"{f['label']} at {f['test_hz']:.0f} Hz (reduced {_pct(f['dev_reduced_pct'])} %, FE "
+                          f"{_pct(f['dev_fem_pct'])} %)" for f in fs)
         lines.append(f"{system}, test: {words[verdict]} on {len(fs)} mode{'s' if len(fs) != 1 else ''}: {items}")
     return lines
