@@ -24,11 +24,8 @@ import scipy.sparse as sp
 from skfem import Basis
 
 from meshes.rectangle import foot_cells
-from .assembly import assemble
-from .elements import make_element
-from .forms import bending, integral, integral_dx, integral_dy, mass
-
-INTORDER = {"morley": 4, "argyris": 10}
+from .forms import integral, integral_dx, integral_dy
+from .units import INTORDER, plate_units
 # Argyris nodal DOF rows: u, u_x, u_y, u_xx, u_xy, u_yy
 _SS = {0: (0, 2, 5), 1: (0, 1, 3), 2: (0, 2, 5), 3: (0, 1, 3)}   # u, u_t, u_tt per edge
 _CC = (0, 1, 2, 4)                                                 # u, u_x, u_y, u_xy ...
@@ -44,6 +41,8 @@ class BasePart:
         Mesh of [0, La] x [0, Lb].
     plate : diskxval.case.Baseplate
     element : str
+    units : fem.units.PlateUnits, optional
+        The mesh's unit-coefficient matrices (default: :func:`fem.units.plate_units`, reused).
 
     Attributes
     ----------
@@ -52,13 +51,16 @@ class BasePart:
     fixed, free : ndarray of int
     """
 
-    def __init__(self, mesh, plate, element: str):
-        self.mesh, self.plate, self.element = mesh, plate, element
-        self.elem = make_element(element)
-        self.basis = Basis(mesh, self.elem, intorder=INTORDER[element])
-        self.K = assemble(bending, self.basis, D=plate.D, nu=plate.nu)
-        self.M = assemble(mass, self.basis, rho_h=plate.rho * plate.h)
-        self.fixed = self._fixed()
+    def __init__(self, mesh, plate, element: str, units=None):
+        self.units = units if units is not None else plate_units(mesh, element)
+        self.mesh, self.plate, self.element = self.units.mesh, plate, element
+        self.elem, self.basis = self.units.elem, self.units.basis
+        self.K = self.units.bending(plate.D, plate.nu)
+        self.M = self.units.mass(plate.rho * plate.h)
+        memo = self.units.memo
+        if ("fixed", plate.edges, plate.La, plate.Lb) not in memo:  # geometry only: once per mesh and supports
+            memo["fixed", plate.edges, plate.La, plate.Lb] = self._fixed()
+        self.fixed = memo["fixed", plate.edges, plate.La, plate.Lb]
         self.free = np.setdiff1d(np.arange(self.basis.N), self.fixed)
 
     @property
@@ -105,6 +107,12 @@ class BasePart:
         -------
         scipy.sparse.csr_matrix, shape (3, N)
         """
+        key = ("foot", joint.xi, joint.zeta, joint.foot)
+        if key not in self.units.memo:  # geometry only: once per mesh and foot
+            self.units.memo[key] = self._foot_operator(joint)
+        return self.units.memo[key].copy()
+
+    def _foot_operator(self, joint) -> sp.csr_matrix:
         if joint.foot == 0:
             from .shapes import locate
             x = np.array([[joint.xi], [joint.zeta]])

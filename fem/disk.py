@@ -22,14 +22,9 @@ Example
 from __future__ import annotations
 
 import numpy as np
-from skfem import Basis
 
-from .assembly import assemble
-from .elements import facet_normals, make_element
-from .forms import bending, mass, prestress, spin, spin_softening
-from .plane_stress import SpinStress
-
-INTORDER = {"morley": 4, "argyris": 10}  # exact for the mass-type forms (degree 2p)
+from .elements import facet_normals
+from .units import INTORDER, plate_units  # noqa: F401  (INTORDER re-exported)
 
 
 class DiskPart:
@@ -42,6 +37,9 @@ class DiskPart:
     disk : diskxval.case.Disk
     element : str
         ``"morley"`` or ``"argyris"``.
+    units : fem.units.PlateUnits, optional
+        The mesh's unit-coefficient matrices (default: :func:`fem.units.plate_units`, reused for
+        every disk on the same mesh; only the material and thickness scalings are per part).
 
     Attributes
     ----------
@@ -56,25 +54,24 @@ class DiskPart:
         All other DOFs (the elastic w_D).
     """
 
-    def __init__(self, mesh, disk, element: str):
-        self.mesh, self.disk, self.element = mesh, disk, element
-        self.basis = Basis(mesh, make_element(element), intorder=INTORDER[element])
-        rho_h = disk.rho * disk.h
-        self.K = assemble(bending, self.basis, D=disk.D, nu=disk.nu)
-        self.M = assemble(mass, self.basis, rho_h=rho_h)
+    def __init__(self, mesh, disk, element: str, units=None):
+        self.units = units if units is not None else plate_units(mesh, element)
+        self.mesh, self.disk, self.element = self.units.mesh, disk, element
+        self.basis = self.units.basis
+        self.K = self.units.bending(disk.D, disk.nu)
+        self.M = self.units.mass(disk.rho * disk.h)
         self._spin = None
-        self.rigid = self._rigid()
-        self.clamped = self._clamped()
+        memo = self.units.memo
+        if ("clamped", disk.a, disk.b) not in memo:  # geometry only: once per mesh
+            memo["rigid"] = self._rigid()
+            memo["clamped", disk.a, disk.b] = self._clamped()
+        self.rigid, self.clamped = memo["rigid"], memo["clamped", disk.a, disk.b]
         self.free = np.setdiff1d(np.arange(self.basis.N), self.clamped)
 
     def _spin_matrices(self):
-        # only needed when spinning: assembled on first use
+        # only needed when spinning: scaled from the mesh's unit matrices on first use
         if self._spin is None:
-            rho_h = self.disk.rho * self.disk.h
-            self.stress = SpinStress(self.mesh, self.disk)
-            self._spin = (assemble(spin, self.basis, rho_h=rho_h),
-                          assemble(spin_softening, self.basis, rho_h=rho_h),
-                          assemble(prestress, self.basis, h=self.disk.h, **self.stress.stress(self.basis)))
+            self._spin = self.units.spin(self.disk.rho * self.disk.h) + (self.units.prestress(self.disk),)
         return self._spin
 
     @property

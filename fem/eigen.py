@@ -21,7 +21,9 @@ Example
 """
 from __future__ import annotations
 
+import hashlib
 import os
+from collections import OrderedDict
 
 import numpy as np
 import scipy.sparse as sp
@@ -76,16 +78,73 @@ def factorize(A, symmetric: bool = True, backend: str | None = None):
             pass
     if name == "superlu-colamd":
         return sla.splu(A, permc_spec="COLAMD").solve
-    lu = sla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1 if symmetric else 1.0,
-                  options=dict(SymmetricMode=symmetric))
-    return lu.solve
+    if not symmetric:
+        return sla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=1.0).solve
+    return _symmetric_lu(A, diag_pivot_thresh=0.1).solve
+
+
+class _PermutedLU:
+    """SuperLU of ``A[q][:, q]`` (``q`` the cached symmetric ordering) solving ``A x = b``."""
+
+    def __init__(self, lu, q):
+        self.lu, self.q = lu, q
+        self.perm_r, self.perm_c, self.U = lu.perm_r, lu.perm_c, lu.U
+
+    def solve(self, b):
+        b = np.asarray(b)
+        x = np.empty(b.shape, dtype=np.result_type(b, self.lu.U.dtype))
+        x[self.q] = self.lu.solve(np.ascontiguousarray(b[self.q]))
+        return x
+
+
+ORDERINGS_KEPT = 6  #: sparsity patterns whose symmetric ordering a process remembers
+_ORDERINGS: OrderedDict = OrderedDict()
+
+
+def _ordering(A: sp.csc_matrix):
+    """``(q, indices, indptr, take)`` for a canonical CSC ``A``: ``A[q][:, q]`` has these index arrays
+    and the values ``A.data[take]``.  ``q`` is SuperLU's ``MMD_AT_PLUS_A`` column order (with its
+    elimination-tree postorder), a function of the pattern alone: it is computed once per pattern, on a
+    diagonally dominant matrix of that pattern, so the factor of a given matrix never depends on what
+    the process factorised before (determinism) and every later matrix of the pattern (the next sweep
+    point, speed or shift) skips the ordering, about a quarter of a factorisation."""
+    h = hashlib.blake2b(digest_size=16)
+    for arr in (np.asarray(A.shape), A.indptr, A.indices):
+        h.update(np.ascontiguousarray(arr).tobytes())
+    key = h.hexdigest()
+    if key in _ORDERINGS:
+        _ORDERINGS.move_to_end(key)
+        return _ORDERINGS[key]
+    n = A.shape[0]
+    P = sp.csc_matrix((np.ones(A.nnz), A.indices, A.indptr), shape=A.shape)
+    P = P + P.T
+    B = sp.csc_matrix(sp.diags(np.asarray(abs(P).sum(axis=0)).ravel() + 1.0) - P)  # SPD, pattern of A + A^T
+    q = np.argsort(sla.splu(B, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                            options=dict(SymmetricMode=True)).perm_c)
+    label = sp.csc_matrix((np.arange(1, A.nnz + 1, dtype=float), A.indices, A.indptr), shape=A.shape)
+    Lq = label[q][:, q].tocsc()
+    Lq.sort_indices()
+    entry = (q, Lq.indices, Lq.indptr, Lq.data.astype(np.int64) - 1)
+    _ORDERINGS[key] = entry
+    while len(_ORDERINGS) > ORDERINGS_KEPT:
+        _ORDERINGS.popitem(last=False)
+    return entry
+
+
+def _symmetric_lu(A, diag_pivot_thresh: float):
+    """SuperLU in symmetric mode of a structurally symmetric ``A`` on the cached ordering of its pattern."""
+    A = sp.csc_matrix(A, copy=True)
+    A.sum_duplicates()  # canonical: sorted indices, no duplicates (the pattern key)
+    q, indices, indptr, take = _ordering(A)
+    Aq = sp.csc_matrix((A.data[take], indices, indptr), shape=A.shape)
+    lu = sla.splu(Aq, permc_spec="NATURAL", diag_pivot_thresh=diag_pivot_thresh, options=dict(SymmetricMode=True))
+    return _PermutedLU(lu, q)
 
 
 def symmetric_factor(A):
     """``(negative eigenvalue count, solve)`` of a sparse symmetric/Hermitian matrix (see :func:`inertia`)."""
-    A = sp.csc_matrix(A)
     try:
-        lu = sla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+        lu = _symmetric_lu(A, diag_pivot_thresh=0.0)
     except RuntimeError as exc:  # "Factor is exactly singular"
         raise NumericalError(f"inertia count: factorisation failed ({exc})") from None
     if not np.array_equal(lu.perm_r, lu.perm_c):
@@ -143,9 +202,24 @@ def count_shift(values, top: int):
 
 
 def _scaling(K) -> sp.dia_matrix:
+    return sp.diags(_scale_factors(K))
+
+
+def _scale_factors(K) -> np.ndarray:
+    """``1/sqrt|diag K|`` (1 where the diagonal is 0): the DOF scaling of every solve and count."""
     d = np.abs(K.diagonal())
     d = np.where(d > 0, d, 1.0)
-    return sp.diags(1 / np.sqrt(d))
+    return 1 / np.sqrt(d)
+
+
+def scaled(A, s) -> sp.csr_matrix:
+    """``diag(s) A diag(s)`` as CSR by scaling the stored entries (the same values as ``S @ A @ S``,
+    ``(s_i a_ij) s_j``, without two general sparse products: 5-10x cheaper at 1M entries)."""
+    A = sp.csr_matrix(A)
+    rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
+    out = sp.csr_matrix((A.data * s[rows] * s[A.indices], A.indices.copy(), A.indptr.copy()), shape=A.shape)
+    out.eliminate_zeros()  # as the sparse product does: no explicit zeros reach the orderings
+    return out
 
 
 def solve_symmetric(K, M, k: int, sigma: float = SHIFT, backend: str | None = None, return_solver: bool = False):
@@ -172,8 +246,8 @@ def solve_symmetric(K, M, k: int, sigma: float = SHIFT, backend: str | None = No
         M-orthonormal eigenvectors.
     """
     n = K.shape[0]
-    S = _scaling(K)
-    Ks, Ms = (S @ K @ S).tocsc(), (S @ M @ S).tocsc()
+    s = _scale_factors(K)
+    Ks, Ms = scaled(K, s), scaled(M, s)  # CSR: ARPACK's ~3 M products per step run 3x faster than on CSC
     k = min(k, n - 1)
     solve = factorize(Ks - sigma * Ms, symmetric=True, backend=backend)
     op = sla.LinearOperator((n, n), matvec=lambda x: solve(np.asarray(x, float)), dtype=float)
@@ -182,9 +256,16 @@ def solve_symmetric(K, M, k: int, sigma: float = SHIFT, backend: str | None = No
     v0 = np.random.default_rng(SEED).standard_normal(n)
     w2, Y = sla.eigsh(Ks, k, Ms, sigma=sigma, OPinv=op, which="LM", v0=v0)
     order = np.argsort(w2)
+    V = s[:, None] * Y[:, order]
     if return_solver:
-        return w2[order], S @ Y[:, order], lambda x: S @ solve(np.asarray(S @ x, float))
-    return w2[order], S @ Y[:, order]
+        return w2[order], V, lambda x: _scale_rows(s, solve(np.asarray(_scale_rows(s, x), float)))
+    return w2[order], V
+
+
+def _scale_rows(s, x):
+    """``diag(s) x`` for a vector or an (n, k) block."""
+    x = np.asarray(x)
+    return s * x if x.ndim == 1 else s[:, None] * x
 
 
 def solve_gyroscopic(M, D, K, k: int, sigma: float = 0.0, backend: str | None = None, damped: bool = True):
@@ -362,8 +443,7 @@ def check_symmetric_count(K, M, w2, top: int) -> int:
     count, shift = count_shift(w2, top)
     if count is None:
         return 0
-    S = _scaling(K)
-    neg = inertia(S @ (K - shift * M) @ S)
+    neg = inertia(scaled(K - shift * M, _scale_factors(K)))
     if neg != count:
         raise NumericalError(f"FE spectrum incomplete: K - sigma M has {neg} eigenvalues below "
                              f"{np.sqrt(max(shift, 0)) / (2 * np.pi):.2f} Hz, the Lanczos solve found {count}")
@@ -414,11 +494,11 @@ def check_gyroscopic_count(M, G, K, lam, V, top: int, floating: bool = False) ->
     if floating or np.any(w <= 1e-6 * wc):  # rigid-body modes, or a backward wave at its critical speed:
         nz = w[w > 1e-6 * wc]                 # K is singular, count from a shift above those zero roots
         w0 = 0.5 * nz[0] if len(nz) else 0.0
-    S = _scaling(K)
+    s = _scale_factors(K)
 
     def neg(x):
         H = (K - x * x * M) if x == 0 else (K - x * x * M + 1j * x * G)
-        return inertia(S @ H @ S)
+        return inertia(scaled(H, s))
 
     sel = (w > w0) & (w < wc) & real
     Vs = V[:, sel]

@@ -40,6 +40,22 @@ def bending(u, v, w):
 
 
 @BilinearForm
+def bending_laplacian(u, v, w):
+    """lap u lap v: ``bending = D [bending_laplacian - (1 - nu) bending_twist]`` (fem.units scales these)."""
+    (uxx, _), (_, uyy) = u.hess
+    (vxx, _), (_, vyy) = v.hess
+    return (uxx + uyy) * (vxx + vyy)
+
+
+@BilinearForm
+def bending_twist(u, v, w):
+    """u_xx v_yy + u_yy v_xx - 2 u_xy v_xy: the part of ``bending`` weighted by -(1 - nu)."""
+    (uxx, uxy), (_, uyy) = u.hess
+    (vxx, vxy), (_, vyy) = v.hess
+    return uxx * vyy + uyy * vxx - 2 * uxy * vxy
+
+
+@BilinearForm
 def mass(u, v, w):
     """Consistent mass rho h u v."""
     return w.rho_h * u * v

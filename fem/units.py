@@ -1,0 +1,152 @@
+"""Unit-coefficient plate matrices, assembled once per mesh and scaled per case (sweep reuse).
+
+The plate forms are linear in their material coefficients, so for one mesh and element
+
+* bending ``K = D [K_lap - (1 - nu) K_twist]`` (paper eq. 4; ``D = E h^3 / 12 (1 - nu^2)``), with
+  ``K_lap = int lap(u) lap(v)`` and ``K_twist = int (u_xx v_yy + u_yy v_xx - 2 u_xy v_xy)``: exact for
+  any ``E``, ``h`` *and* ``nu``;
+* mass, spin and spin softening ``= rho h`` times their unit matrices;
+* the membrane prestress per Omega^2 ``= rho h S_1(nu)``: the plane-stress displacement of the body
+  force ``rho Omega^2 r`` is ``rho/E`` times that of unit density and modulus, so the stress is
+  ``rho sigma_1(nu)``, independent of ``E`` and ``h`` (one plane-stress solve per ``nu``).
+
+:func:`plate_units` keeps the :class:`PlateUnits` of the last few meshes (keyed by the mesh's node
+and cell arrays and the element, so any geometry or mesh-size change misses), which is what a sweep
+over material and thickness fields reuses: no basis, assembly or plane-stress solve per point.
+Scaling a unit matrix agrees with a fresh assembly to rounding (tests/test_fem_units.py: 1e-14).
+
+Example
+-------
+>>> from skfem import MeshTri
+>>> from meshes.rectangle import rectangle
+>>> u = plate_units(MeshTri(*rectangle(0.1, 0.08, 2e-2)), "morley")
+>>> u is plate_units(MeshTri(*rectangle(0.1, 0.08, 2e-2)), "morley")   # same mesh: cached
+True
+>>> K = u.bending(D=2.0, nu=0.3)
+>>> K.shape == (u.basis.N, u.basis.N)
+True
+"""
+from __future__ import annotations
+
+import hashlib
+from collections import OrderedDict
+
+import numpy as np
+import scipy.sparse as sp
+from skfem import Basis
+
+from .assembly import assemble
+from .elements import make_element
+from .forms import bending_laplacian, bending_twist, mass, prestress, spin, spin_softening
+
+INTORDER = {"morley": 4, "argyris": 10}  # exact for the mass-type forms (degree 2p)
+CACHE_SIZE = 4  #: meshes kept per process (disk and baseplate of the last two geometries)
+_CACHE: OrderedDict = OrderedDict()
+
+
+def _combine(A, a: float, B=None, b: float = 0.0) -> sp.csr_matrix:
+    """``a A + b B`` as a new CSR matrix (index arrays copied: the cached units are never shared);
+    entry by entry when B has A's stored pattern (one element-DOF layout), one pass over the values."""
+    if B is None or _same_pattern(A, B):
+        data = a * A.data if B is None else a * A.data + b * B.data
+        return sp.csr_matrix((data, A.indices.copy(), A.indptr.copy()), shape=A.shape)
+    return sp.csr_matrix(a * A + b * B)
+
+
+def _same_pattern(A, B) -> bool:
+    return A.shape == B.shape and np.array_equal(A.indptr, B.indptr) and np.array_equal(A.indices, B.indices)
+
+
+class PlateUnits:
+    """Mesh-only data of a Kirchhoff plate part: basis and unit-coefficient matrices.
+
+    Parameters
+    ----------
+    mesh : skfem.MeshTri
+    element : str
+        ``"morley"`` or ``"argyris"``.
+
+    Attributes
+    ----------
+    basis : skfem.CellBasis
+    K_lap, K_twist, M1 : scipy.sparse.csr_matrix
+        ``int lap u lap v``, ``int (u_xx v_yy + u_yy v_xx - 2 u_xy v_xy)``, ``int u v``.
+    """
+
+    def __init__(self, mesh, element: str):
+        self.mesh, self.element = mesh, element
+        self.elem = make_element(element)
+        self.basis = Basis(mesh, self.elem, intorder=INTORDER[element])
+        self.K_lap = assemble(bending_laplacian, self.basis)
+        self.K_twist = assemble(bending_twist, self.basis)
+        self.M1 = assemble(mass, self.basis, rho_h=1.0)
+        self._spin = None
+        self._prestress = {}  # nu -> S_1
+        self.memo = {}  # geometry-only results of the parts (clamp DOFs, rigid fields, foot operators)
+
+    def bending(self, D: float, nu: float) -> sp.csr_matrix:
+        """``D [K_lap - (1 - nu) K_twist]``: the assembled ``fem.forms.bending``."""
+        return _combine(self.K_lap, D, self.K_twist, -D * (1 - nu))
+
+    def mass(self, rho_h: float) -> sp.csr_matrix:
+        """Consistent mass ``rho h int u v``."""
+        return _combine(self.M1, rho_h)
+
+    def spin(self, rho_h: float):
+        """Spin matrix ``A`` and spin softening ``B`` (``fem.forms.spin``, ``spin_softening``) at ``rho h``."""
+        if self._spin is None:
+            self._spin = (assemble(spin, self.basis, rho_h=1.0), assemble(spin_softening, self.basis, rho_h=1.0))
+        return tuple(_combine(X, rho_h) for X in self._spin)
+
+    def prestress(self, disk) -> sp.csr_matrix:
+        """Membrane geometric stiffness per (rad/s)^2, ``rho h S_1(nu)``, of the spinning annulus ``disk``."""
+        from .plane_stress import SpinStress
+        if disk.nu not in self._prestress:
+            unit = _UnitMaterial(disk.a, disk.b, disk.nu)
+            stress = SpinStress(self.mesh, unit).stress(self.basis)
+            self._prestress[disk.nu] = assemble(prestress, self.basis, h=1.0, **stress)
+        return _combine(self._prestress[disk.nu], disk.rho * disk.h)
+
+
+class _UnitMaterial:
+    """An annulus of unit density and modulus (the plane-stress solve of :meth:`PlateUnits.prestress`)."""
+
+    def __init__(self, a, b, nu):
+        self.a, self.b, self.nu, self.E, self.rho = a, b, nu, 1.0, 1.0
+
+
+def _key(mesh, element: str) -> tuple:
+    h = hashlib.blake2b(digest_size=16)
+    for arr in (mesh.p, mesh.t):
+        arr = np.ascontiguousarray(arr)
+        h.update(str((arr.dtype, arr.shape)).encode())
+        h.update(arr.tobytes())
+    return element, h.hexdigest()
+
+
+def plate_units(mesh, element: str) -> PlateUnits:
+    """The :class:`PlateUnits` of this mesh and element, built on first use and then reused.
+
+    Parameters
+    ----------
+    mesh : skfem.MeshTri
+    element : str
+
+    Returns
+    -------
+    PlateUnits
+    """
+    key = _key(mesh, element)
+    if key in _CACHE:
+        _CACHE.move_to_end(key)
+        return _CACHE[key]
+    units = PlateUnits(mesh, element)
+    _CACHE[key] = units
+    while len(_CACHE) > CACHE_SIZE:
+        _CACHE.popitem(last=False)
+    return units
+
+
+def clear():
+    """Forget every cached mesh (tests, or to free memory)."""
+    _CACHE.clear()

@@ -1,0 +1,98 @@
+"""Reuse between builds (fem/units.py, the ordering cache of fem/eigen.py): same numbers as a fresh build."""
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as sla
+from skfem import MeshTri
+
+import fem
+from diskxval import load_case
+from fem import eigen, units
+from fem.assembly import assemble
+from fem.forms import bending, mass, prestress, spin, spin_softening
+from fem.plane_stress import SpinStress
+from meshes.annulus import annulus
+
+COARSE = ["fem.mesh_size=6e-3", "fem.n_modes=8"]
+
+
+def _rel(A, B) -> float:
+    return float(abs(A - B).max() / abs(B).max())
+
+
+@pytest.mark.parametrize("element", ["morley", "argyris"])
+def test_scaled_unit_matrices_equal_a_fresh_assembly(element):
+    # K = D [K_lap - (1 - nu) K_twist] and rho h M_1 are exact identities of the forms; scaling only rounds
+    # (1e-16 per entry measured), so 1e-12 leaves room while any wrong coefficient (nu, h^3, rho) is O(1)
+    disk = load_case("paper", ["disk.nu=0.22", "disk.h=0.6e-3", "disk.rho=2400", "disk.E=1.1e11"]).disk
+    mesh = MeshTri(*annulus(disk.a, disk.b, 6e-3))
+    u = units.PlateUnits(mesh, element)
+    b = u.basis
+    rho_h = disk.rho * disk.h
+    assert _rel(u.bending(disk.D, disk.nu), assemble(bending, b, D=disk.D, nu=disk.nu)) < 1e-12
+    assert _rel(u.mass(rho_h), assemble(mass, b, rho_h=rho_h)) < 1e-12
+    A, B = u.spin(rho_h)
+    assert _rel(A, assemble(spin, b, rho_h=rho_h)) < 1e-12
+    assert _rel(B, assemble(spin_softening, b, rho_h=rho_h)) < 1e-12
+    # the prestress from a plane-stress solve with the real E and rho (E cancels, rho scales the stress)
+    fresh = assemble(prestress, b, h=disk.h, **SpinStress(mesh, disk).stress(b))
+    assert _rel(u.prestress(disk), fresh) < 1e-12
+
+
+def test_cache_hit_gives_the_numbers_of_a_fresh_build():
+    case = load_case("paper", COARSE)
+    units.clear()
+    fresh = fem.build(case, "full").solve(0.0)
+    n_cached = len(units._CACHE)
+    hit = fem.build(case, "full")
+    assert len(units._CACHE) == n_cached                          # disk and plate meshes reused, none added
+    again = hit.solve(0.0)
+    # bit for bit: the same unit matrices, scalings and (deterministic) ordering
+    assert np.array_equal(again.eigenvalues, fresh.eigenvalues)
+    assert np.array_equal(again.vectors, fresh.vectors)
+
+
+def test_a_changed_geometry_field_misses_the_cache():
+    case = load_case("paper", COARSE)
+    units.clear()
+    a = fem.build(case, "full")
+    b = fem.build(case.with_overrides(["joint.xi=0.03"]), "full")   # the plate mesh resolves the foot: new mesh
+    assert b.base.units is not a.base.units and b.disk.units is a.disk.units
+    c = fem.build(case.with_overrides(["disk.b=0.022"]), "full")     # another annulus
+    assert c.disk.units is not a.disk.units
+    d = fem.build(case.with_overrides(["baseplate.h=1.1e-3", "disk.h=0.6e-3"]), "full")  # thickness: hit
+    assert d.disk.units is a.disk.units and d.base.units is a.base.units
+
+
+def test_disk_modulus_scales_every_frequency_by_sqrt_e_through_the_cache():
+    # K is linear in E and nothing else depends on it (the prestress does not): 4 E gives 2x every
+    # frequency; exact in the model, so only the solver's rounding is left (1e-12)
+    case = load_case("paper", COARSE)
+    f1 = fem.build(case, "disk").solve(0.0).frequency_hz
+    f4 = fem.build(case.with_overrides([f"disk.E={4 * case.disk.E!r}"]), "disk").solve(0.0).frequency_hz
+    np.testing.assert_allclose(f4, 2 * f1, rtol=1e-12)
+
+
+def test_cached_ordering_is_deterministic_and_solves():
+    model = fem.build(load_case("paper", COARSE), "full")
+    M, _, _, K = model.matrices(0.0)
+    s = eigen._scale_factors(K)
+    A = (eigen.scaled(K, s) - eigen.SHIFT * eigen.scaled(M, s)).tocsc()
+    b = np.random.default_rng(3).standard_normal(A.shape[0])
+    eigen._ORDERINGS.clear()
+    x1 = eigen.factorize(A)(b)                  # computes the ordering
+    x2 = eigen.factorize(A)(b)                  # reuses it
+    assert np.array_equal(x1, x2)               # the factor never depends on what was factorised before
+    x0 = sla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1, options=dict(SymmetricMode=True)).solve(b)
+    # against SuperLU's own ordering run: the same solve to rounding (condition of the scaled matrix ~1e5)
+    assert np.abs(x1 - x0).max() < 1e-9 * np.abs(x0).max()
+    assert np.abs(A @ x1 - b).max() < 1e-8 * np.abs(b).max()
+
+
+def test_scaled_equals_the_diagonal_products():
+    rng = np.random.default_rng(0)
+    A = sp.random(40, 40, density=0.2, random_state=rng).tocsr()
+    s = rng.uniform(0.5, 2.0, 40)
+    S = sp.diags(s)
+    # the same products (s_i a_ij) s_j, in the same order: bit for bit
+    assert np.array_equal(eigen.scaled(A, s).toarray(), (S @ A @ S).toarray())
