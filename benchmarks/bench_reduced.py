@@ -131,19 +131,26 @@ SWEEPS = {"baseplate.h": np.linspace(3e-4, 6e-4, 12), "baseplate.E": np.linspace
 
 
 def _point(case, fmax=FMAX):
-    """One reduced sweep point as the sweep engine runs it: build, solve at rest, label the band."""
-    t0 = time.perf_counter()
-    reduced.build(case, "full").solve(0.0, fmax=fmax)
-    return time.perf_counter() - t0
+    """One reduced sweep point as the sweep engine runs it: build, solve at rest, label the band.
+
+    Returns (wall, CPU) seconds; inside one single-threaded-BLAS block like a sweep worker's task.
+    """
+    from diskxval.threads import single_threaded_blas
+    t0, c0 = time.perf_counter(), time.process_time()
+    with single_threaded_blas():
+        reduced.build(case, "full").solve(0.0, fmax=fmax)
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def sweep(rounds: int = 3):
-    """Median seconds per point of each sweep: every cache cleared before each point (cold: a fresh
-    process, what every point cost before the caches) against the sweep in order (warm); the two
-    alternate point by point, so machine load hits both alike.  Then a 20 x 20 (h, xi) map, warm."""
+    """Median wall / CPU seconds per point of each sweep: every cache cleared before each point (cold: a
+    fresh process, what every point cost before the caches) against the sweep in order (warm); the two
+    alternate sweep by sweep, ``rounds`` times, so machine load hits both alike.  Then a 20 x 20 (h, xi)
+    map, warm, in one process."""
     from reduced import cache
     _point(load_case("paper"))                      # imports and first-call costs out of the table
-    print(f"{'sweep (paper, full, 0 rpm)':<28} {'points':>6} {'cold s/pt':>10} {'warm s/pt':>10} {'cold/warm':>10}")
+    print(f"{'sweep (paper, full, 0 rpm)':<28} {'points':>6} {'cold wall/CPU s/pt':>19} {'warm wall/CPU s/pt':>19} "
+          f"{'cold/warm CPU':>14}")
     for name, values in SWEEPS.items():
         cases = [load_case("paper", [f"joint.xi={v}", f"joint.zeta={v}"] if name == "pivot" else [f"{name}={v}"])
                  for v in values]
@@ -155,16 +162,17 @@ def sweep(rounds: int = 3):
             for c in cases:
                 cache.clear()
                 cold.append(_point(c))
-        tc, tw = np.median(cold), np.median(warm)
-        print(f"{name:<28} {len(cases):>6d} {tc:>10.4f} {tw:>10.4f} {tc / tw:>10.2f}")
+        (wc, cc), (ww, cw) = np.median(cold, axis=0), np.median(warm, axis=0)
+        print(f"{name:<28} {len(cases):>6d} {wc:>10.4f}/{cc:<8.4f} {ww:>10.4f}/{cw:<8.4f} {cc / cw:>14.2f}")
     cache.clear()
     hs, xs = np.linspace(3e-4, 6e-4, 20), np.linspace(0.01, 0.06, 20)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for x in xs:                                     # the plate is rebuilt once per foot position
         for h in hs:
             _point(load_case("paper", [f"joint.xi={x}", f"baseplate.h={h}"]))
-    t_map = time.perf_counter() - t0
-    print(f"20 x 20 map (baseplate.h x joint.xi), one process, warm: {t_map:.1f} s ({t_map / 400:.4f} s/pt)")
+    t_map, c_map = time.perf_counter() - t0, time.process_time() - c0
+    print(f"20 x 20 map (baseplate.h x joint.xi), one process, warm: {t_map:.1f} s wall, {c_map:.1f} s CPU "
+          f"({t_map / 400:.4f} s/pt)")
     print("cold: reduced.cache.clear() before every point; warm: the points in sweep order, caches on;")
     print("median over", rounds, "rounds; each point = reduced.build(case, 'full').solve(0, fmax=2.5 kHz)")
 
