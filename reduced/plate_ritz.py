@@ -35,6 +35,12 @@ identity).  The shapes are then made M-orthogonal to the kept products and to ea
 Rigid-body products (free plates) are removed from the loads first (inertia relief), so the
 shapes exist for every edge combination.  ``plate_modes <= 3``: products only.
 
+Cost (issue 11).  The rich space is the complete tensor product of the two 1-D rich families (at most
+29 x 29 products, under ``RICH``), so its stiffness is a sum of Kronecker products and ``M v``, ``K v``
+over kept + rich products are separable operators (:mod:`reduced.products`): the dense product
+matrices are never formed.  The basis does not depend on ``E``, ``h``, ``rho``; it is built once per
+geometry, edges, count and foot with ``D = rho h = 1`` and scaled (:data:`PLATES`, :mod:`reduced.cache`).
+
 Example
 -------
 >>> from diskxval import load_case
@@ -258,7 +264,8 @@ class LegendrePlateBasis:
 
     def patch_average(self, xc: float, yc: float, side: float, npts: int = 16) -> np.ndarray:
         """Averages of ``w, w_x, w_y`` over the foot square (side 0: point values), shape (3, size), read-only."""
-        return memo(self.evaluations, ("patch", xc, yc, side, npts), lambda: _patch_rows(self, xc, yc, side, npts) @ self.T)
+        return memo(self.evaluations, ("patch", xc, yc, side, npts),
+                    lambda: _patch_rows(self, xc, yc, side, npts) @ self.T)
 
 
 def _patch_rows(basis, xc, yc, side, npts):
