@@ -62,6 +62,9 @@ class BasePart:
             memo["fixed", plate.edges, plate.La, plate.Lb] = self._fixed()
         self.fixed = memo["fixed", plate.edges, plate.La, plate.Lb]
         self.free = np.setdiff1d(np.arange(self.basis.N), self.fixed)
+        #: what the matrices are of the mesh's units: K = D [K_lap - (1 - nu) K_twist], M = rho_h M_1
+        self.scale = {"D": plate.D, "nu": plate.nu, "rho_h": plate.rho * plate.h}
+        self.geometry_key = (self.units.key, plate.edges, plate.La, plate.Lb)  # mesh and supports
 
     @property
     def ndof(self) -> int:

@@ -15,8 +15,12 @@ Example
 """
 from __future__ import annotations
 
+from collections import OrderedDict
+
 import numpy as np
 import scipy.sparse as sp
+
+from .units import combine
 
 Z, X, Y, TX, TY = range(5)
 
@@ -72,19 +76,68 @@ def bearing_operator(maps, foot, l: float, n: int) -> sp.csr_matrix:
     return sp.csr_matrix(L)
 
 
-def spin_terms(system: str, case, disk, maps, n: int, frame: str = "space"):
+class Projection:
+    """The DOF maps of one system layout and the parts' unit matrices on the global DOFs, ``T^T X_1 T``.
+
+    A function of the geometry alone (meshes, clamp, supports), so it is kept per layout
+    (:func:`projection`) and every build on the same geometry scales these instead of projecting again.
+    """
+
+    def __init__(self, system: str, disk, base):
+        self.maps, self.n, self.layout = part_maps(system, disk, base)
+        self._units = {"disk": disk.units if disk is not None else None, "base": base.units if base is not None else None}
+        self._done = {}
+
+    def unit(self, part: str, name: str, nu: float | None = None, disk=None) -> sp.csr_matrix:
+        """``T^T X T`` for the part's unit matrix ``name``: K_lap, K_twist, M1, A1 (as A1 - A1^T), B1, S1."""
+        key = (part, name, nu)
+        if key not in self._done:
+            u, T = self._units[part], self.maps[part]
+            X = {"K_lap": lambda: u.K_lap, "K_twist": lambda: u.K_twist, "M1": lambda: u.M1,
+                 "A1": lambda: u.spin_units()[0] - u.spin_units()[0].T, "B1": lambda: u.spin_units()[1],
+                 "S1": lambda: u.prestress_unit(disk)}[name]()
+            P = sp.csr_matrix(T.T @ X @ T)
+            P.sort_indices()
+            self._done[key] = P
+        return self._done[key]
+
+    def bending(self, part: str, scale: dict) -> sp.csr_matrix:
+        """The part's bending stiffness on the global DOFs, ``D [K_lap - (1 - nu) K_twist]`` projected."""
+        return combine(self.unit(part, "K_lap"), scale["D"], self.unit(part, "K_twist"), -scale["D"] * (1 - scale["nu"]))
+
+
+PROJECTIONS_KEPT = 2  #: layouts kept per process (a sweep worker alternates between few geometries)
+_PROJECTIONS: OrderedDict = OrderedDict()
+
+
+def projection(system: str, disk, base) -> Projection:
+    """The cached :class:`Projection` of this system on these parts' geometry."""
+    key = (system, disk.geometry_key if disk is not None else None, base.geometry_key if base is not None else None)
+    if key in _PROJECTIONS:
+        _PROJECTIONS.move_to_end(key)
+        return _PROJECTIONS[key]
+    _PROJECTIONS[key] = Projection(system, disk, base)
+    while len(_PROJECTIONS) > PROJECTIONS_KEPT:
+        _PROJECTIONS.popitem(last=False)
+    return _PROJECTIONS[key]
+
+
+def spin_terms(system: str, case, disk, base, frame: str = "space"):
     """Speed-dependent matrices: G1 (gyroscopic per rad/s) and K2 (stiffness per (rad/s)^2).
 
     Returns
     -------
     G1, K2 : scipy.sparse.csr_matrix, shape (n, n)
     """
+    proj = projection(system, disk, base)
+    maps, n = proj.maps, proj.n
     G1, K2 = sp.csr_matrix((n, n)), sp.csr_matrix((n, n))
     if "disk" in maps:
-        T = maps["disk"]
-        K2 = K2 + T.T @ (disk.S if frame == "rotating" else disk.S - disk.B) @ T
+        rho_h = disk.scale["rho_h"]
+        S1 = proj.unit("disk", "S1", nu=disk.disk.nu, disk=disk.disk)
+        K2 = K2 + (combine(S1, rho_h) if frame == "rotating" else combine(S1, rho_h, proj.unit("disk", "B1"), -rho_h))
         if frame == "space":
-            G1 = G1 + T.T @ (disk.A - disk.A.T) @ T
+            G1 = G1 + combine(proj.unit("disk", "A1"), rho_h)
     if "spindle" in maps:
         Ip = case.rotor.hub(case.disk)["Ip"]
         skew = sp.csr_matrix(([Ip, -Ip], ([TX, TY], [TY, TX])), shape=(5, 5))
@@ -101,18 +154,15 @@ def assemble(system: str, case, disk, base):
     dict
         ``M``, ``C``, ``K0``, ``maps``, ``layout``, ``ndof``, ``inertia`` (m_total, It_total).
     """
-    maps, n, lay = part_maps(system, disk, base)
+    proj = projection(system, disk, base)  # geometry only: projected unit matrices, reused between builds
+    maps, n, lay = dict(proj.maps), proj.n, proj.layout
     M = sp.csr_matrix((n, n))
     K0, C = M.copy(), M.copy()
     inertia = {}
-    if "disk" in lay:
-        T = maps["disk"]
-        M = M + T.T @ disk.M @ T
-        K0 = K0 + T.T @ disk.K @ T
-    if "base" in lay:
-        T = maps["base"]
-        M = M + T.T @ base.M @ T
-        K0 = K0 + T.T @ base.K @ T
+    for name, part in (("disk", disk), ("base", base)):
+        if name in lay:  # T^T (D K_1) T = D T^T K_1 T: the part's scalings applied to its projected units
+            M = M + combine(proj.unit(name, "M1"), part.scale["rho_h"])
+            K0 = K0 + proj.bending(name, part.scale)
     if "spindle" in lay:
         hub = case.rotor.hub(case.disk)
         r = case.rotor

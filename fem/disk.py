@@ -67,6 +67,9 @@ class DiskPart:
             memo["clamped", disk.a, disk.b] = self._clamped()
         self.rigid, self.clamped = memo["rigid"], memo["clamped", disk.a, disk.b]
         self.free = np.setdiff1d(np.arange(self.basis.N), self.clamped)
+        #: what the matrices are of the mesh's units: K = D [K_lap - (1 - nu) K_twist], M = rho_h M_1
+        self.scale = {"D": disk.D, "nu": disk.nu, "rho_h": disk.rho * disk.h}
+        self.geometry_key = (self.units.key, disk.a, disk.b)  # mesh and clamp: what the DOF maps depend on
 
     def _spin_matrices(self):
         # only needed when spinning: scaled from the mesh's unit matrices on first use

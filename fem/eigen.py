@@ -86,13 +86,18 @@ def factorize(A, symmetric: bool = True, backend: str | None = None):
 class _PermutedLU:
     """SuperLU of ``A[q][:, q]`` (``q`` the cached symmetric ordering) solving ``A x = b``."""
 
-    def __init__(self, lu, q):
-        self.lu, self.q = lu, q
-        self.perm_r, self.perm_c, self.U = lu.perm_r, lu.perm_c, lu.U
+    def __init__(self, lu, q, dtype):
+        self.lu, self.q, self.dtype = lu, q, dtype
+        self.perm_r, self.perm_c = lu.perm_r, lu.perm_c
+
+    @property
+    def U(self):
+        """The upper factor (a copy SuperLU builds on request: only the inertia count asks)."""
+        return self.lu.U
 
     def solve(self, b):
         b = np.asarray(b)
-        x = np.empty(b.shape, dtype=np.result_type(b, self.lu.U.dtype))
+        x = np.empty(b.shape, dtype=np.result_type(b, self.dtype))
         x[self.q] = self.lu.solve(np.ascontiguousarray(b[self.q]))
         return x
 
@@ -138,7 +143,7 @@ def _symmetric_lu(A, diag_pivot_thresh: float):
     q, indices, indptr, take = _ordering(A)
     Aq = sp.csc_matrix((A.data[take], indices, indptr), shape=A.shape)
     lu = sla.splu(Aq, permc_spec="NATURAL", diag_pivot_thresh=diag_pivot_thresh, options=dict(SymmetricMode=True))
-    return _PermutedLU(lu, q)
+    return _PermutedLU(lu, q, Aq.dtype)
 
 
 def symmetric_factor(A):

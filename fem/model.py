@@ -59,6 +59,7 @@ class FEModel:
         self._M, self._C, self._K0 = data["M"], data["C"], data["K0"]
         self._spin = None  # (G1, K2), assembled on the first speed > 0
         self._basis = None  # (n, RestBasis) for spinning solves
+        self._Mff = {}  # part -> mass on its free DOFs (kinetic-energy shares)
         self.maps, self.layout, self.ndof, self.inertia = data["maps"], data["layout"], data["ndof"], data["inertia"]
         self.info = dict(info, ndof=self.ndof)
         self.observer = FemObserver(self)
@@ -86,7 +87,7 @@ class FEModel:
             return self._M, self._C, sp.csr_matrix(self._M.shape), self._K0
         if self._spin is None:
             with self.progress.step("fem: spin terms and plane-stress solve"):
-                self._spin = coupling.spin_terms(self.system, self.case, self.disk, self.maps, self.ndof, self.frame)
+                self._spin = coupling.spin_terms(self.system, self.case, self.disk, self.base, self.frame)
         G1, K2 = self._spin
         return self._M, self._C, (om * G1).tocsr(), (self._K0 + om**2 * K2).tocsr()
 
@@ -233,6 +234,13 @@ class FEModel:
             raise NumericalError(f"stiffness eigenvalue {j}: only {len(below)} computed below zero")
         return float(below[len(below) - (neg - j)])
 
+    def _free_mass(self, name: str):
+        """A part's mass on its free (elastic) DOFs, extracted once per model."""
+        if name not in self._Mff:
+            part = self.disk if name == "disk" else self.base
+            self._Mff[name] = part.M[part.free][:, part.free]
+        return self._Mff[name]
+
     def kinetic(self, V: np.ndarray) -> np.ndarray:
         """Kinetic-energy shares (disk elastic, rocking, axial, baseplate) of the columns of V.
 
@@ -247,7 +255,7 @@ class FEModel:
         out = np.zeros((V.shape[1], 4))
         if "disk" in self.layout:
             s, k = self.layout["disk"]
-            Mff = self.disk.M[self.disk.free][:, self.disk.free]
+            Mff = self._free_mass("disk")
             w = V[s:s + k]
             out[:, 0] = 0.5 * np.real(np.einsum("ij,ij->j", w.conj(), Mff @ w))
         if "spindle" in self.layout:
@@ -258,7 +266,7 @@ class FEModel:
             out[:, 2] = 0.5 * mt * abs(q[0]) ** 2
         if "base" in self.layout:
             s, k = self.layout["base"]
-            Mff = self.base.M[self.base.free][:, self.base.free]
+            Mff = self._free_mass("base")
             b = V[s:s + k]
             out[:, 3] = 0.5 * np.real(np.einsum("ij,ij->j", b.conj(), Mff @ b))
         return out

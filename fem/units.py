@@ -44,7 +44,7 @@ CACHE_SIZE = 4  #: meshes kept per process (disk and baseplate of the last two g
 _CACHE: OrderedDict = OrderedDict()
 
 
-def _combine(A, a: float, B=None, b: float = 0.0) -> sp.csr_matrix:
+def combine(A, a: float, B=None, b: float = 0.0) -> sp.csr_matrix:
     """``a A + b B`` as a new CSR matrix (index arrays copied: the cached units are never shared);
     entry by entry when B has A's stored pattern (one element-DOF layout), one pass over the values."""
     if B is None or _same_pattern(A, B):
@@ -75,6 +75,7 @@ class PlateUnits:
 
     def __init__(self, mesh, element: str):
         self.mesh, self.element = mesh, element
+        self.key = _key(mesh, element)  # identifies the mesh in caches that outlive this object
         self.elem = make_element(element)
         self.basis = Basis(mesh, self.elem, intorder=INTORDER[element])
         self.K_lap = assemble(bending_laplacian, self.basis)
@@ -86,26 +87,34 @@ class PlateUnits:
 
     def bending(self, D: float, nu: float) -> sp.csr_matrix:
         """``D [K_lap - (1 - nu) K_twist]``: the assembled ``fem.forms.bending``."""
-        return _combine(self.K_lap, D, self.K_twist, -D * (1 - nu))
+        return combine(self.K_lap, D, self.K_twist, -D * (1 - nu))
 
     def mass(self, rho_h: float) -> sp.csr_matrix:
         """Consistent mass ``rho h int u v``."""
-        return _combine(self.M1, rho_h)
+        return combine(self.M1, rho_h)
+
+    def spin_units(self):
+        """Unit (``rho h = 1``) spin matrix ``A_1`` and spin softening ``B_1``, assembled on first use."""
+        if self._spin is None:
+            self._spin = (assemble(spin, self.basis, rho_h=1.0), assemble(spin_softening, self.basis, rho_h=1.0))
+        return self._spin
 
     def spin(self, rho_h: float):
         """Spin matrix ``A`` and spin softening ``B`` (``fem.forms.spin``, ``spin_softening``) at ``rho h``."""
-        if self._spin is None:
-            self._spin = (assemble(spin, self.basis, rho_h=1.0), assemble(spin_softening, self.basis, rho_h=1.0))
-        return tuple(_combine(X, rho_h) for X in self._spin)
+        return tuple(combine(X, rho_h) for X in self.spin_units())
 
-    def prestress(self, disk) -> sp.csr_matrix:
-        """Membrane geometric stiffness per (rad/s)^2, ``rho h S_1(nu)``, of the spinning annulus ``disk``."""
+    def prestress_unit(self, disk) -> sp.csr_matrix:
+        """``S_1(nu)``: the prestress matrix of unit density and thickness (one plane-stress solve per nu)."""
         from .plane_stress import SpinStress
         if disk.nu not in self._prestress:
             unit = _UnitMaterial(disk.a, disk.b, disk.nu)
             stress = SpinStress(self.mesh, unit).stress(self.basis)
             self._prestress[disk.nu] = assemble(prestress, self.basis, h=1.0, **stress)
-        return _combine(self._prestress[disk.nu], disk.rho * disk.h)
+        return self._prestress[disk.nu]
+
+    def prestress(self, disk) -> sp.csr_matrix:
+        """Membrane geometric stiffness per (rad/s)^2, ``rho h S_1(nu)``, of the spinning annulus ``disk``."""
+        return combine(self.prestress_unit(disk), disk.rho * disk.h)
 
 
 class _UnitMaterial:

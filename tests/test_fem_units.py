@@ -96,3 +96,35 @@ def test_scaled_equals_the_diagonal_products():
     S = sp.diags(s)
     # the same products (s_i a_ij) s_j, in the same order: bit for bit
     assert np.array_equal(eigen.scaled(A, s).toarray(), (S @ A @ S).toarray())
+
+
+def test_coupled_matrices_from_projected_units_equal_a_direct_projection():
+    # the system matrices from cached T^T X_1 T, scaled, against T^T X T of freshly assembled part matrices
+    # plus the joint terms (the pre-cache route); rounding only (1e-12)
+    from fem import coupling
+    case = load_case("paper", COARSE + ["baseplate.h=0.8e-3", "disk.nu=0.25"])
+    model = fem.build(case, "full")
+    d, b, maps = model.disk, model.base, model.maps
+    Td, Tb = maps["disk"], maps["base"]
+    Kd = assemble(bending, d.basis, D=case.disk.D, nu=case.disk.nu)
+    Kb = assemble(bending, b.basis, D=case.baseplate.D, nu=case.baseplate.nu)
+    r = case.rotor
+    L = coupling.bearing_operator(maps, b.foot_operator(case.joint), case.joint.l, model.ndof)
+    K0 = Td.T @ Kd @ Td + Tb.T @ Kb @ Tb + L.T @ sp.diags([r.kz, r.kr, r.kr, r.k_theta, r.k_theta]) @ L
+    assert _rel(model._K0, K0) < 1e-12
+    Md = assemble(mass, d.basis, rho_h=case.disk.rho * case.disk.h)
+    Mb = assemble(mass, b.basis, rho_h=case.baseplate.rho * case.baseplate.h)
+    M_parts = Td.T @ Md @ Td + Tb.T @ Mb @ Tb
+    P = maps["spindle"]
+    hub, m_d = r.hub(case.disk), float(d.rigid[:, 0] @ Md @ d.rigid[:, 0])  # 1^T M 1 of W = 1
+    hub_mass = [hub["mass"], hub["mass"] + m_d, hub["mass"] + m_d, hub["It"], hub["It"]]
+    assert _rel(model._M, M_parts + P.T @ sp.diags(hub_mass) @ P) < 1e-12
+    model.matrices(1.0)
+    G1, K2 = model._spin                                               # per rad/s and per (rad/s)^2
+    A = assemble(spin, d.basis, rho_h=case.disk.rho * case.disk.h)
+    Ip = r.hub(case.disk)["Ip"]
+    skew = sp.csr_matrix(([Ip, -Ip], ([3, 4], [4, 3])), shape=(5, 5))
+    assert _rel(G1, Td.T @ (A - A.T) @ Td + P.T @ skew @ P) < 1e-12
+    S = assemble(prestress, d.basis, h=case.disk.h, **SpinStress(d.mesh, case.disk).stress(d.basis))
+    B = assemble(spin_softening, d.basis, rho_h=case.disk.rho * case.disk.h)
+    assert _rel(K2, Td.T @ (S - B) @ Td) < 1e-12
