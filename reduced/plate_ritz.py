@@ -197,15 +197,15 @@ class Family1D:
 def family(left: str, right: str, n: int, knots=None) -> Family1D:
     """The (cached) :class:`Family1D` of ``n`` Legendre functions, enriched on ``knots`` if given.
 
-    Keyed on exactly what it depends on: the supports, ``n`` and the knots in ``s = x / L``
-    (the C1 space's degree is the module constant ``PIECE_DEGREE``).
+    Keyed on exactly what it depends on: the supports, ``n``, the knots in ``s = x / L`` and the
+    C1 space's degree ``PIECE_DEGREE``.
 
     Example
     -------
     >>> family("C", "F", 6) is family("C", "F", 6)
     True
     """
-    key = (left, right, int(n), None if knots is None else tuple(float(k) for k in knots))
+    key = (left, right, int(n), None if knots is None else (tuple(float(k) for k in knots), PIECE_DEGREE))
     return FAMILIES.get(key, lambda: Family1D(left, right, int(n), None if knots is None
                                               else C1Space(knots, PIECE_DEGREE, left, right)))
 
@@ -315,7 +315,8 @@ def build_legendre_plate(plate, count: int, joint, rich: int = RICH) -> Legendre
     -------
     LegendrePlateBasis
     """
-    key = (plate.La, plate.Lb, plate.nu, plate.edges, int(count), joint.xi, joint.zeta, joint.foot, int(rich))
+    key = (plate.La, plate.Lb, plate.nu, plate.edges, int(count), joint.xi, joint.zeta, joint.foot, int(rich),
+           PIECE_DEGREE)
     unit = PLATES.get(key, lambda: _unit_plate(plate, count, joint, rich))
     return replace(unit, plate=plate, M=plate.rho * plate.h * unit.M, K=plate.D * unit.K)
 
