@@ -13,7 +13,9 @@ Tables printed:
    extrapolation over two meshes h, h/2; wall time includes both;
 3. full system -- worst relative error of the twelve lowest ``full`` frequencies
    against a fine Argyris reference, and time;
-4. paper defaults -- build + solve at rest of every system with ``case.fem``.
+4. paper defaults -- build + solve at rest of every system with ``case.fem``;
+5. spectrum counts at speed -- an 11-speed rotor sweep with and without the inertia counts, below
+   and through the first critical speed, and the sparse factorisations it makes.
 """
 from __future__ import annotations
 
@@ -138,16 +140,65 @@ def defaults(case) -> list[str]:
     return lines
 
 
+def counts(case, quick: bool) -> list[str]:
+    """Table 5: the price of the spectrum counts at speed (docs/fem.md "Complete spectra").
+
+    The same fresh-model sweep (build, rest basis, one projection solve per speed) with the counts and
+    with ``_certify`` stubbed out (the count skipped: for timing only), in alternation, best of two; the
+    sparse factorisations are counted by wrapping ``splu``."""
+    import scipy.sparse.linalg as sla
+    from fem import model as fem_model
+    c = case.with_overrides(["fem.mesh_size=4e-3" if quick else "fem.mesh_size=3e-3"])
+    sweeps = {"below (1000-20000 rpm)": np.linspace(1000, 20000, 11),
+              "through (20000-35000)": np.linspace(20000, 35000, 11)}
+    lines = [f"Table 5: spectrum counts at speed, system rotor, Argyris {c.fem.mesh_size * 1e3:g} mm, "
+             f"{c.fem.n_modes} modes, 11 speeds, fresh model (best of 2)",
+             f"{'speeds':<23} {'counted [s]':>11} {'no count [s]':>12} {'ratio':>6} {'factorisations':>14}"]
+    real_splu = sla.splu
+    calls = {"n": 0}
+
+    def counting_splu(*a, **k):
+        calls["n"] += 1
+        return real_splu(*a, **k)
+
+    def sweep(speeds, certify: bool):
+        model = fem.build(c, "rotor")
+        if not certify:
+            model._certify = lambda *a, **k: 10 ** 9
+        calls["n"] = 0
+        sla.splu = counting_splu
+        try:
+            with single_threaded_blas():
+                t0 = time.perf_counter()
+                for rpm in speeds:
+                    model.solve(float(rpm))
+                return time.perf_counter() - t0, calls["n"]
+        finally:
+            sla.splu = real_splu
+    del fem_model
+    for label, speeds in sweeps.items():
+        best = {True: (np.inf, 0), False: (np.inf, 0)}
+        for _ in range(2):
+            for certify in (True, False):
+                t, n = sweep(speeds, certify)
+                best[certify] = min(best[certify], (t, n))
+        (t1, n1), (t0, _) = best[True], best[False]
+        lines.append(f"{label:<23} {t1:>11.2f} {t0:>12.2f} {t1 / t0:>6.2f} {n1:>14d}")
+        print(lines[-1], flush=True)
+    return lines
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="stop at ~30k DOFs; coarser references")
-    ap.add_argument("--only", choices=("scaling", "accuracy", "full", "defaults"), help="one table")
+    ap.add_argument("--only", choices=("scaling", "accuracy", "full", "defaults", "counts"), help="one table")
     args = ap.parse_args(argv)
     case = load_case("paper")
     tables = {"scaling": lambda: scaling(case, 30000 if args.quick else 300000),
               "accuracy": lambda: accuracy(case, args.quick),
               "full": lambda: full_system(case, args.quick),
-              "defaults": lambda: defaults(case)}
+              "defaults": lambda: defaults(case),
+              "counts": lambda: counts(case, args.quick)}
     out = []
     for name, fn in tables.items():
         if args.only and name != args.only:

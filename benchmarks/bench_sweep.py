@@ -6,9 +6,10 @@ coarse FE).  Tables printed:
 1. throughput -- points/s of reduced-only and reduced+FE sweeps of the ``full`` system over baseplate
    thickness, on 1 and 2 LocalCluster workers (steady state: both clusters are started and warmed up before
    the clock starts; their runs alternate, best of ``--repeats``), and the 2-worker speed-up;
-2. FE point cost -- build + solve of one FE point (``seconds_fem`` of its record) against one sparse
-   factorisation (``fem.eigen.factorize``, SuperLU, as ``solve_symmetric`` does it: DOFs scaled by
-   ``1/sqrt(diag K)``, one BLAS thread) of its shifted stiffness ``K - SHIFT M``;
+2. FE point cost -- build + solve of one FE point (``seconds_fem`` of its record: build, Lanczos, the
+   spectrum count) against one sparse factorisation of its shifted stiffness ``K - SHIFT M`` (DOFs scaled
+   by ``1/sqrt(diag K)``, one BLAS thread): SuperLU from scratch (MMD ordering included, the reference of
+   earlier sessions) and on the cached ordering (``fem.eigen.factorize``); ``--cost-only`` runs just this;
 3. memory -- peak resident memory of each worker after the sweeps;
 4. the 20 x 20 reduced map (baseplate.h x joint.diagonal) with FE on the 5 x 5 sub-grid (``--fe every:4``),
    2 workers, wall time including the cluster start.
@@ -74,23 +75,39 @@ def throughput(case, n_red: int, n_fe: int, repeats: int) -> tuple:
     return [best[k] for k in sorted(best, key=lambda k: (k[0] != "reduced only", k[1]))], mem
 
 
-def fe_cost(case) -> tuple:
-    """(seconds of one FE point, seconds of one factorisation, DOFs)."""
+def fe_cost(case, points: int = 3) -> tuple:
+    """(median seconds of one FE point, median seconds of one factorisation from scratch, of one on the
+    cached ordering, DOFs).
+
+    The points are a baseplate-thickness sweep (new h each point, as a sweep worker sees them) after one
+    warm-up point; each point is bracketed by factorisations of its own shifted stiffness, so a shared
+    machine's load hits both alike.  "From scratch" is SuperLU with MMD_AT_PLUS_A as ``splu`` runs it
+    (the reference of earlier sessions); "cached ordering" is ``fem.eigen.factorize`` once the
+    pattern's ordering is known (what every point after the first pays)."""
+    import numpy as np
+    import scipy.sparse.linalg as sla
     import fem
     from diskxval.threads import single_threaded_blas
     from fem import eigen
     from workflows.sweep.point import solve_point
     solve_point(case.with_overrides(["baseplate.h=0.5e-3"]), "full", 0.0, True, 12)  # imports, first calls
-    rec = solve_point(case, "full", 0.0, True, 12)
-    model = fem.build(case, "full")
-    M, _, _, K = model.matrices(0.0)
-    S = eigen._scaling(K)  # as solve_symmetric factorises it: DOFs scaled by 1/sqrt(diag K) first
-    A = ((S @ K @ S) - eigen.SHIFT * (S @ M @ S)).tocsc()
-    with single_threaded_blas():
-        t0 = time.perf_counter()
-        eigen.factorize(A, symmetric=True)
-        t_fac = time.perf_counter() - t0
-    return rec["seconds_fem"], t_fac, model.ndof
+    t_point, t_scratch, t_cached = [], [], []
+    for k in range(points):
+        c = case.with_overrides([f"baseplate.h={0.7e-3 + 0.2e-3 * k!r}"])
+        rec = solve_point(c, "full", 0.0, True, 12)
+        t_point.append(rec["seconds_fem"])
+        model = fem.build(c, "full")
+        M, _, _, K = model.matrices(0.0)
+        s = eigen._scale_factors(K)  # as solve_symmetric factorises it: DOFs scaled by 1/sqrt(diag K) first
+        A = (eigen.scaled(K, s) - eigen.SHIFT * eigen.scaled(M, s)).tocsc()
+        with single_threaded_blas():
+            t0 = time.perf_counter()
+            sla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1, options=dict(SymmetricMode=True))
+            t_scratch.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            eigen.factorize(A, symmetric=True)
+            t_cached.append(time.perf_counter() - t0)
+    return float(np.median(t_point)), float(np.median(t_scratch)), float(np.median(t_cached)), model.ndof
 
 
 def big_map(case, n: int, every: int) -> tuple:
@@ -112,8 +129,15 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="small sweeps, coarse FE (Morley 3 mm)")
     ap.add_argument("--repeats", type=int, default=2, help="interleaved repetitions of table 1 (best kept)")
     ap.add_argument("--skip-map", action="store_true", help="leave out table 4 (the 20 x 20 map)")
+    ap.add_argument("--cost-only", action="store_true", help="only table 2 (no cluster)")
     args = ap.parse_args(argv)
     case = load_case("paper", ["fem.element=morley", "fem.mesh_size=3e-3"] if args.quick else [])
+    if args.cost_only:
+        t_fe, t_fac, t_cached, ndof = fe_cost(case)
+        print(f"Table 2: FE point cost, DOFs {ndof}: point {t_fe:.2f} s, factorise {t_fac:.2f} s (ratio "
+              f"{t_fe / t_fac:.1f}), on the cached ordering {t_cached:.2f} s (ratio {t_fe / t_cached:.1f}); "
+              f"load average {os.getloadavg()[0]:.1f}")
+        return 0
     n_red, n_fe = (12, 4) if args.quick else (40, 8)
     print(f"case paper{' (quick: Morley 3 mm)' if args.quick else ''}, system full; cores {os.cpu_count()}, "
           f"load average {os.getloadavg()[0]:.1f} at start")
@@ -129,10 +153,11 @@ def main(argv=None) -> int:
         two = next(r[4] for r in rows if r[0] == label and r[1] == 2)
         print(f"speed-up on 2 workers, {label}: {two / one:.2f}x (target >= 1.7x)")
 
-    t_fe, t_fac, ndof = fe_cost(case)
-    print("\nTable 2: FE point cost")
-    print(f"{'DOFs':>7} {'FE point [s]':>12} {'factorise [s]':>13} {'ratio':>6}")
-    print(f"{ndof:>7} {t_fe:>12.2f} {t_fac:>13.2f} {t_fe / t_fac:>6.1f}   (target <= 3)")
+    t_fe, t_fac, t_cached, ndof = fe_cost(case)
+    print("\nTable 2: FE point cost (baseplate-thickness points, medians of 3; build + solve + spectrum count)")
+    print(f"{'DOFs':>7} {'FE point [s]':>12} {'factorise [s]':>13} {'ratio':>6} {'cached order [s]':>16} {'ratio':>6}")
+    print(f"{ndof:>7} {t_fe:>12.2f} {t_fac:>13.2f} {t_fe / t_fac:>6.1f} {t_cached:>16.2f} {t_fe / t_cached:>6.1f}"
+          "   (target <= 3)")
 
     print("\nTable 3: memory per worker (peak resident)")
     print(f"{'cluster':>7} {'worker':<24} {'peak [MB]':>9}")

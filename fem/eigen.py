@@ -455,7 +455,7 @@ def check_symmetric_count(K, M, w2, top: int) -> int:
     return count
 
 
-def check_gyroscopic_count(M, G, K, lam, V, top: int, floating: bool = False) -> int:
+def check_gyroscopic_count(M, G, K, lam, V, top: int, floating: bool = False, stiffness_negatives=None) -> int:
     """Spectrum count of a conservative gyroscopic solve ``(lambda^2 M + lambda G + K) v = 0``.
 
     ``H(w) = K - w^2 M + i w G`` is Hermitian; it is singular exactly at the real frequencies, and
@@ -478,6 +478,9 @@ def check_gyroscopic_count(M, G, K, lam, V, top: int, floating: bool = False) ->
         Modes to be reported.
     floating : bool
         The structure has rigid-body modes: the lower shift is placed above them instead of at 0.
+    stiffness_negatives : callable, optional
+        ``() -> int``, the inertia of ``K = H(0)`` when the caller knows it without a factorisation
+        (:meth:`fem.model.FEModel.stiffness_inertia`); used only when the lower shift is 0.
 
     Returns
     -------
@@ -510,7 +513,7 @@ def check_gyroscopic_count(M, G, K, lam, V, top: int, floating: bool = False) ->
     m = np.real(np.einsum("ij,ij->j", Vs.conj(), M @ Vs))
     k = np.real(np.einsum("ij,ij->j", Vs.conj(), K @ Vs))
     expected = int(np.sum(np.sign(w[sel] ** 2 * m + k)))
-    got = neg(wc) - neg(w0)
+    got = neg(wc) - (stiffness_negatives() if w0 == 0 and stiffness_negatives is not None else neg(w0))
     if got != expected:
         raise NumericalError(f"FE spectrum incomplete: the inertia of K - w^2 M + i w G changes by {got} between "
                              f"{w0 / (2 * np.pi):.2f} and {wc / (2 * np.pi):.2f} Hz, the {int(sel.sum())} computed "

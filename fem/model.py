@@ -60,6 +60,8 @@ class FEModel:
         self._spin = None  # (G1, K2), assembled on the first speed > 0
         self._basis = None  # (n, RestBasis) for spinning solves
         self._Mff = {}  # part -> mass on its free DOFs (kinetic-energy shares)
+        # inertia of K(Omega) by Omega^2: counts made, K(Omega) > 0 proven up to _pd_upto, not beyond _npd_from
+        self._negatives, self._pd_upto, self._npd_from, self._t_star = {}, 0.0, np.inf, None
         self.maps, self.layout, self.ndof, self.inertia = data["maps"], data["layout"], data["ndof"], data["inertia"]
         self.info = dict(info, ndof=self.ndof)
         self.observer = FemObserver(self)
@@ -139,7 +141,7 @@ class FEModel:
             for attempt in range(3):  # a spectrum count short of the kept modes asks for more (never a shorter list)
                 lam, V, conservative = self._eigen(M, C, G, K, n_req, method, speed_rpm)
                 m = self._kept(lam, n_modes)
-                certified = self._certify(M, G, K, conservative, m)
+                certified = self._certify(M, G, K, conservative, m, speed_rpm)
                 if certified >= m or n_req >= self.ndof - 2:
                     break
                 n_req = min(2 * n_req, self.ndof - 2)
@@ -184,19 +186,68 @@ class FEModel:
             m += 1  # keep every member of a repeated pair/cluster
         return m
 
-    def _certify(self, M, G, K, conservative, m: int) -> int:
+    def _certify(self, M, G, K, conservative, m: int, speed_rpm: float = 0.0) -> int:
         """Modes certified complete by an inertia (Sturm) count (fem.eigen.check_*_count)."""
         if conservative[0] == "symmetric":
             return eigen.check_symmetric_count(K, M, conservative[1], m)
         lam, V = conservative[1], conservative[2]
         order = np.argsort(lam.imag, kind="stable")
-        return eigen.check_gyroscopic_count(M, G, K, lam[order], V[:, order], m, floating=self._floating)
+        return eigen.check_gyroscopic_count(M, G, K, lam[order], V[:, order], m, floating=self._floating,
+                                            stiffness_negatives=lambda: self._stiffness_negatives(speed_rpm))
+
+    def _stiffness_negatives(self, speed_rpm: float) -> int:
+        """Inertia of ``K(Omega) = K0 + Omega^2 K2``, factorising only when convexity does not give it.
+
+        ``{t >= 0 : K0 + t K2 > 0}`` is an interval ``[0, t*)`` (the positive-definite cone is convex and
+        K0 > 0 for a supported structure), so one factorisation proving ``K(Omega_p) > 0`` certifies
+        ``neg K(Omega) = 0`` at every ``Omega <= Omega_p``.  The first speed below the Ritz estimate of
+        ``t*`` (from the rest basis; an overestimate, Rayleigh-Ritz) probes at 98 % of it, so a sweep below
+        the first critical speed pays one real factorisation instead of one per speed.  Counts are exact
+        integers either way: the results do not depend on what was probed before.
+        """
+        t = self.case.omega(speed_rpm) ** 2
+        if self._floating:  # K0 singular: no interval to lean on
+            return self._factor_negatives(t)
+        if t <= self._pd_upto:
+            return 0
+        if t in self._negatives:
+            return self._negatives[t]
+        probe = self._pd_probe()
+        if probe is not None and t < probe < self._npd_from and self._factor_negatives(probe) == 0:
+            return 0
+        return self._factor_negatives(t)
+
+    def _factor_negatives(self, t: float) -> int:
+        if t not in self._negatives:
+            neg = self._stiffness_factor_t(t)[2][0]
+            self._negatives[t] = neg
+            if neg == 0:
+                self._pd_upto = max(self._pd_upto, t)
+            else:
+                self._npd_from = min(self._npd_from, t)
+        return self._negatives[t]
+
+    def _pd_probe(self):
+        """98 % of the Ritz estimate of the first ``Omega^2`` where ``K(Omega)`` turns singular (None if
+        no rest basis yet, or if the estimate is beyond ``speeds.max_rpm``: then probe there)."""
+        if self._basis is None:
+            return None
+        if self._t_star is None:
+            import scipy.linalg as la
+            rb = self._basis[1]
+            nu = la.eigh(rb.K2r, rb.K0r, eigvals_only=True)
+            self._t_star = -1.0 / nu.min() if nu.min() < 0 else np.inf
+        return min(0.98 * self._t_star, self.case.omega(self.case.speeds.max_rpm) ** 2)
 
     def _stiffness_factor(self, speed_rpm: float):
         """Scaled ``K(Omega)``, ``M`` and the symmetric factorisation giving both the inertia and ``K^-1``."""
-        M, _, _, K = self.matrices(speed_rpm)
-        S = eigen._scaling(self._K0)
-        Ks, Ms = (S @ K @ S).tocsc(), (S @ M @ S).tocsc()
+        return self._stiffness_factor_t(self.case.omega(speed_rpm) ** 2)
+
+    def _stiffness_factor_t(self, t: float):
+        self.matrices(1.0)  # make sure the spin terms exist
+        K = (self._K0 + t * self._spin[1]).tocsr() if t > 0 else self._K0
+        s = eigen._scale_factors(self._K0)
+        Ks, Ms = eigen.scaled(K, s), eigen.scaled(self._M, s)
         return Ks, Ms, eigen.symmetric_factor(Ks)
 
     def stiffness_inertia(self, speed_rpm: float) -> int:
@@ -208,7 +259,7 @@ class FEModel:
         4
         """
         with single_threaded_blas():
-            return self._stiffness_factor(speed_rpm)[2][0]
+            return self._stiffness_negatives(speed_rpm)
 
     def stiffness_eigenvalue(self, speed_rpm: float, j: int) -> float:
         """The ``j``-th (0-based, ascending) eigenvalue ``mu`` of ``K(Omega) v = mu M v`` [rad^2/s^2].
