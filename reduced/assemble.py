@@ -25,7 +25,7 @@ from .joint import joint_matrices
 from .spindle import hub_matrices
 
 
-DISKS = LRU("disk blocks", 8)   #: (disk, diameters, radial) -> DiskBlocks (read-only, shared by models)
+DISKS = LRU("disk blocks", 64)   #: (disk, diameters, radial) -> DiskBlocks (read-only, shared by models)
 
 
 @dataclass

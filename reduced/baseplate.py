@@ -21,7 +21,7 @@ import numpy as np
 from .beam_functions import beam_functions, composite_rule
 from .cache import LRU, frozen, memo
 
-BEAM_PLATES = LRU("beam plates", 8)   #: (La, Lb, nu, edges, count) -> unit-D, unit-rho h basis
+BEAM_PLATES = LRU("beam plates", 64)   #: (La, Lb, nu, edges, count) -> unit-D, unit-rho h basis
 
 
 @dataclass

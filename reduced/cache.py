@@ -12,8 +12,10 @@ A sweep builds one model per point, but most sweep parameters leave the expensiv
 * the disk blocks depend on the disk and the disk settings only (not on the plate, the bearings
   or the speed).
 
-Each cache is a small LRU keyed on a tuple of exactly the fields its value depends on (a changed
-field is a different key: a miss).  Values are shared between models, so their arrays are made
+Each cache is an LRU keyed on a tuple of exactly the fields its value depends on (a changed field is a
+different key: a miss).  Sizes are 64 geometries (about 0.5 MB each): a grid sweep visits its points with
+the last parameter fastest, so a map over 20 foot positions cycles through 20 plates at every row, and an
+LRU smaller than the cycle would never hit.  Values are shared between models, so their arrays are made
 read-only.  :func:`disabled` builds everything afresh (what the tests compare the cached results
 with); :func:`clear` empties every cache.
 

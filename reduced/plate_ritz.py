@@ -69,8 +69,8 @@ _ORDER = {"F": 0, "S": 1, "C": 2}   #: derivatives that vanish at an edge (w; w 
 RICH = 3600                          #: most products of the space the static corrections are solved in
 PIECE_DEGREE = 10                    #: polynomial degree per element of that space's C1 1-D functions
 N_STATIC = 3                         #: static correction shapes (foot loads on w, w_x, w_y)
-FAMILIES = LRU("plate 1-D families", 32)   #: (left, right, n, knots) -> Family1D with its unit-length integrals
-PLATES = LRU("legendre plates", 8)         #: geometry, edges, count, foot -> unit-D, unit-rho h basis
+FAMILIES = LRU("plate 1-D families", 128)   #: (left, right, n, knots) -> Family1D with its unit-length integrals
+PLATES = LRU("legendre plates", 64)        #: geometry, edges, count, foot -> unit-D, unit-rho h basis
 
 
 @lru_cache(maxsize=None)
