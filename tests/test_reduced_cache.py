@@ -144,3 +144,16 @@ def test_static_shapes_equal_the_dense_solve(edges):
     assert np.abs(mu - mu_dense).max() <= 1e-11 * scale
     keep = mu > 1e-6 * scale                  # elastic modes (FFFF has three rigid ones)
     np.testing.assert_allclose(mu[keep], mu_dense[keep], rtol=1e-10)
+
+
+def test_a_grid_row_of_twenty_foot_positions_hits_on_the_next_row():
+    # a grid sweep moves its last parameter fastest: (h, xi) visits the 20 xi plates once per h row,
+    # so the cache must hold a whole row (an LRU smaller than the cycle would miss every time)
+    cache.clear()
+    case = load_case("paper")
+    xis = np.linspace(0.01, 0.06, 20)
+    for h in (4e-4, 5e-4):
+        for xi in xis:
+            c = case.with_overrides([f"baseplate.h={h}", f"joint.xi={xi}"])
+            build_legendre_plate(c.baseplate, 40, c.joint)
+    assert (PLATES.misses, PLATES.hits) == (20, 20)
