@@ -157,3 +157,17 @@ def test_a_grid_row_of_twenty_foot_positions_hits_on_the_next_row():
             c = case.with_overrides([f"baseplate.h={h}", f"joint.xi={xi}"])
             build_legendre_plate(c.baseplate, 40, c.joint)
     assert (PLATES.misses, PLATES.hits) == (20, 20)
+
+
+@pytest.mark.parametrize("dx, dy", [(0, 0), (1, 0), (0, 2)])
+def test_grid_evaluation_equals_the_products_at_scattered_points(dx, dy):
+    # evaluate() on a tensor grid uses X^T C Y per function; 50 scattered grid points use the products
+    # X_pi Y_pj T directly: the same numbers to round-off of the sums (1e-12 of the largest value)
+    case = load_case("paper")
+    pb = reduced.build(case, "base").assembly.plate
+    x, y = np.linspace(0, case.baseplate.La, 25), np.linspace(0, case.baseplate.Lb, 25)
+    X, Y = (a.ravel() for a in np.meshgrid(x, y, indexing="ij"))
+    grid = pb.evaluate(X, Y, dx, dy)
+    pick = np.random.default_rng(3).choice(X.size, 50, replace=False)
+    direct = pb.evaluate(X[pick], Y[pick], dx, dy)
+    assert np.abs(grid[pick] - direct).max() <= 1e-12 * np.abs(grid).max()
