@@ -213,8 +213,12 @@ class FEModel:
         if t in self._negatives:
             return self._negatives[t]
         probe = self._pd_probe()
-        if probe is not None and t < probe < self._npd_from and self._factor_negatives(probe) == 0:
-            return 0
+        if probe is not None and t < probe < self._npd_from:
+            try:
+                if self._factor_negatives(probe) == 0:
+                    return 0
+            except NumericalError:  # K singular at the probe itself (a critical speed): no proof, count at t
+                self._npd_from = min(self._npd_from, probe)
         return self._factor_negatives(t)
 
     def _factor_negatives(self, t: float) -> int:
