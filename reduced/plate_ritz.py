@@ -59,6 +59,8 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 from scipy.special import gammaln
 
+from diskxval.threads import single_threaded_blas
+
 from .baseplate import product_matrices, rank_products
 from .c1_space import C1Space
 from .cache import LRU, frozen, memo
@@ -323,6 +325,11 @@ def build_legendre_plate(plate, count: int, joint, rich: int = RICH) -> Legendre
 
 def _unit_plate(plate, count, joint, rich) -> LegendrePlateBasis:
     """:func:`build_legendre_plate` with ``D = rho h = 1`` (arrays read-only: shared by every scaled copy)."""
+    with single_threaded_blas():   # 625-size factorisations: threads cost more than they save (2-core machine)
+        return _unit_plate_work(plate, count, joint, rich)
+
+
+def _unit_plate_work(plate, count, joint, rich) -> LegendrePlateBasis:
     e = plate.edges
     D, nu, rho_h = 1.0, plate.nu, 1.0
     nstat = N_STATIC if count > N_STATIC else 0
