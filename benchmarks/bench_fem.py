@@ -140,20 +140,22 @@ def defaults(case) -> list[str]:
     return lines
 
 
-def counts(case, quick: bool) -> list[str]:
+def counts(case, quick: bool, repeats: int = 3) -> list[str]:
     """Table 5: the price of the spectrum counts at speed (docs/fem.md "Complete spectra").
 
     The same fresh-model sweep (build, rest basis, one projection solve per speed) with the counts and
-    with ``_certify`` stubbed out (the count skipped: for timing only), in alternation, best of two; the
-    sparse factorisations are counted by wrapping ``splu``."""
+    with ``_certify`` stubbed out (the count skipped: for timing only), in alternation, best of
+    ``repeats``; the sparse factorisations are counted by wrapping ``splu``.  ``count/speed`` is the
+    extra time per speed in units of one real factorisation of ``K(Omega)`` from scratch (SuperLU
+    MMD, timed between the runs), which a shared machine's load changes far less than the seconds."""
     import scipy.sparse.linalg as sla
-    from fem import model as fem_model
     c = case.with_overrides(["fem.mesh_size=4e-3" if quick else "fem.mesh_size=3e-3"])
     sweeps = {"below (1000-20000 rpm)": np.linspace(1000, 20000, 11),
               "through (20000-35000)": np.linspace(20000, 35000, 11)}
     lines = [f"Table 5: spectrum counts at speed, system rotor, Argyris {c.fem.mesh_size * 1e3:g} mm, "
-             f"{c.fem.n_modes} modes, 11 speeds, fresh model (best of 2)",
-             f"{'speeds':<23} {'counted [s]':>11} {'no count [s]':>12} {'ratio':>6} {'factorisations':>14}"]
+             f"{c.fem.n_modes} modes, 11 speeds, fresh model (best of {repeats})",
+             f"{'speeds':<23} {'counted [s]':>11} {'no count [s]':>12} {'ratio':>6} {'factorisations':>14} "
+             f"{'factorise [s]':>13} {'count/speed [factorisations]':>28}"]
     real_splu = sla.splu
     calls = {"n": 0}
 
@@ -172,18 +174,31 @@ def counts(case, quick: bool) -> list[str]:
                 t0 = time.perf_counter()
                 for rpm in speeds:
                     model.solve(float(rpm))
-                return time.perf_counter() - t0, calls["n"]
+                return time.perf_counter() - t0, calls["n"], model
         finally:
             sla.splu = real_splu
-    del fem_model
+
+    def factor_time(model, rpm):
+        M, _, _, K = model.matrices(rpm)
+        S = eigen._scaling(K)
+        A = (S @ K @ S).tocsc()
+        with single_threaded_blas():
+            t0 = time.perf_counter()
+            real_splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+            return time.perf_counter() - t0
+    sweep(sweeps["below (1000-20000 rpm)"][:2], True)  # imports and first builds out of the clock
     for label, speeds in sweeps.items():
         best = {True: (np.inf, 0), False: (np.inf, 0)}
-        for _ in range(2):
+        t_fac = []
+        for _ in range(repeats):
             for certify in (True, False):
-                t, n = sweep(speeds, certify)
+                t, n, model = sweep(speeds, certify)
                 best[certify] = min(best[certify], (t, n))
+                t_fac.append(factor_time(model, float(speeds[-1])))
         (t1, n1), (t0, _) = best[True], best[False]
-        lines.append(f"{label:<23} {t1:>11.2f} {t0:>12.2f} {t1 / t0:>6.2f} {n1:>14d}")
+        tf = float(np.median(t_fac))
+        lines.append(f"{label:<23} {t1:>11.2f} {t0:>12.2f} {t1 / t0:>6.2f} {n1:>14d} {tf:>13.3f} "
+                     f"{(t1 - t0) / len(speeds) / tf:>28.2f}")
         print(lines[-1], flush=True)
     return lines
 
