@@ -81,9 +81,16 @@ class PlateUnits:
         self.K_lap = assemble(bending_laplacian, self.basis)
         self.K_twist = assemble(bending_twist, self.basis)
         self.M1 = assemble(mass, self.basis, rho_h=1.0)
+        self._release()
         self._spin = None
         self._prestress = {}  # nu -> S_1
         self.memo = {}  # geometry-only results of the parts (clamp DOFs, rigid fields, foot operators)
+
+    def _release(self):
+        """Drop the assembler's element-major copy of the basis (70 MB for the paper's Argyris disk): the
+        cache keeps matrices, and the rare later assembly (spin terms) rebuilds it once."""
+        if getattr(self.basis, "_fem_phi", None) is not None:
+            object.__delattr__(self.basis, "_fem_phi")
 
     def bending(self, D: float, nu: float) -> sp.csr_matrix:
         """``D [K_lap - (1 - nu) K_twist]``: the assembled ``fem.forms.bending``."""
@@ -97,6 +104,7 @@ class PlateUnits:
         """Unit (``rho h = 1``) spin matrix ``A_1`` and spin softening ``B_1``, assembled on first use."""
         if self._spin is None:
             self._spin = (assemble(spin, self.basis, rho_h=1.0), assemble(spin_softening, self.basis, rho_h=1.0))
+            self._release()
         return self._spin
 
     def spin(self, rho_h: float):
@@ -110,6 +118,7 @@ class PlateUnits:
             unit = _UnitMaterial(disk.a, disk.b, disk.nu)
             stress = SpinStress(self.mesh, unit).stress(self.basis)
             self._prestress[disk.nu] = assemble(prestress, self.basis, h=1.0, **stress)
+            self._release()
         return self._prestress[disk.nu]
 
     def prestress(self, disk) -> sp.csr_matrix:
