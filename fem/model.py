@@ -60,8 +60,8 @@ class FEModel:
         self._spin = None  # (G1, K2), assembled on the first speed > 0
         self._basis = None  # (n, RestBasis) for spinning solves
         self._Mff = {}  # part -> mass on its free DOFs (kinetic-energy shares)
-        # inertia of K(Omega) by Omega^2: counts made, K(Omega) > 0 proven up to _pd_upto, not beyond _npd_from
-        self._negatives, self._pd_upto, self._npd_from, self._t_star = {}, 0.0, np.inf, None
+        # inertia of K(Omega) by t = Omega^2 (counts made), Ritz estimates of the critical t
+        self._negatives, self._t_crit = {}, None
         self.maps, self.layout, self.ndof, self.inertia = data["maps"], data["layout"], data["ndof"], data["inertia"]
         self.info = dict(info, ndof=self.ndof)
         self.observer = FemObserver(self)
@@ -196,52 +196,52 @@ class FEModel:
                                             stiffness_negatives=lambda: self._stiffness_negatives(speed_rpm))
 
     def _stiffness_negatives(self, speed_rpm: float) -> int:
-        """Inertia of ``K(Omega) = K0 + Omega^2 K2``, factorising only when convexity does not give it.
+        """Inertia of ``K(Omega) = K0 + Omega^2 K2``, factorising only where monotonicity does not give it.
 
-        ``{t >= 0 : K0 + t K2 > 0}`` is an interval ``[0, t*)`` (the positive-definite cone is convex and
-        K0 > 0 for a supported structure), so one factorisation proving ``K(Omega_p) > 0`` certifies
-        ``neg K(Omega) = 0`` at every ``Omega <= Omega_p``.  The first speed below the Ritz estimate of
-        ``t*`` (from the rest basis; an overestimate, Rayleigh-Ritz) probes at 98 % of it, so a sweep below
-        the first critical speed pays one real factorisation instead of one per speed.  Counts are exact
-        integers either way: the results do not depend on what was probed before.
+        With ``K0 > 0`` (a supported structure), ``K(t)`` is congruent to ``I + t C`` (``C`` =
+        ``K0^-1/2 K2 K0^-1/2``, eigenvalues ``nu_j``), which has ``#{j : nu_j < -1/t}`` negative
+        eigenvalues: a non-decreasing function of ``t = Omega^2``, 0 at ``t = 0``.  So two counts that agree
+        fix the count everywhere between them.  A speed not bracketed that way probes at 98 % of the next
+        Ritz estimate of a critical speed (``-1/nu_j`` of the rest basis's ``(K2, K0)`` pencil) or at
+        ``speeds.max_rpm``: below the first critical speed one factorisation then covers every slower speed,
+        past it two per critical speed crossed instead of one per speed.  The counts are exact integers
+        whichever factorisations give them: no result depends on the order of the solves.
         """
         t = self.case.omega(speed_rpm) ** 2
-        if self._floating:  # K0 singular: no interval to lean on
+        if self._floating:  # K0 singular: no monotone count to lean on
             return self._factor_negatives(t)
-        if t <= self._pd_upto:
-            return 0
-        if t in self._negatives:
-            return self._negatives[t]
-        probe = self._pd_probe()
-        if probe is not None and t < probe < self._npd_from:
+        known = sorted(self._negatives.items())
+        lo = max((kv for kv in known if kv[0] <= t), default=(0.0, 0))  # K(0) = K0 > 0
+        hi = min((kv for kv in known if kv[0] >= t), default=None)
+        if lo[0] == t or (hi is not None and hi[1] == lo[1]):
+            return lo[1]
+        probe = self._probe_above(t)
+        if probe is not None and (hi is None or probe < hi[0]):
             try:
-                if self._factor_negatives(probe) == 0:
-                    return 0
+                if self._factor_negatives(probe) == lo[1]:
+                    return lo[1]
             except NumericalError:  # K singular at the probe itself (a critical speed): no proof, count at t
-                self._npd_from = min(self._npd_from, probe)
+                pass
         return self._factor_negatives(t)
 
     def _factor_negatives(self, t: float) -> int:
         if t not in self._negatives:
-            neg = self._stiffness_factor_t(t)[2][0]
-            self._negatives[t] = neg
-            if neg == 0:
-                self._pd_upto = max(self._pd_upto, t)
-            else:
-                self._npd_from = min(self._npd_from, t)
+            self._negatives[t] = self._stiffness_factor_t(t)[2][0]
         return self._negatives[t]
 
-    def _pd_probe(self):
-        """98 % of the Ritz estimate of the first ``Omega^2`` where ``K(Omega)`` turns singular (None if
-        no rest basis yet, or if the estimate is beyond ``speeds.max_rpm``: then probe there)."""
+    def _probe_above(self, t: float):
+        """The next probe above ``t``: 98 % of the next Ritz critical ``Omega^2``, else ``speeds.max_rpm``
+        (None without a rest basis, or when nothing lies above ``t``)."""
         if self._basis is None:
             return None
-        if self._t_star is None:
+        if self._t_crit is None:
             import scipy.linalg as la
             rb = self._basis[1]
             nu = la.eigh(rb.K2r, rb.K0r, eigvals_only=True)
-            self._t_star = -1.0 / nu.min() if nu.min() < 0 else np.inf
-        return min(0.98 * self._t_star, self.case.omega(self.case.speeds.max_rpm) ** 2)
+            self._t_crit = np.sort(-1.0 / nu[nu < 0])
+        above = [0.98 * c for c in self._t_crit if 0.98 * c > t] + [self.case.omega(self.case.speeds.max_rpm) ** 2]
+        above = [x for x in above if x > t]
+        return min(above) if above else None
 
     def _stiffness_factor(self, speed_rpm: float):
         """Scaled ``K(Omega)``, ``M`` and the symmetric factorisation giving both the inertia and ``K^-1``."""

@@ -88,14 +88,17 @@ def test_random_start_is_deterministic(disk_model):
     assert np.array_equal(f1, f2)   # fixed seed: byte-identical
 
 
-def test_stiffness_inertia_from_convexity_equals_a_factorisation_at_every_speed():
-    # K0 + t K2 > 0 holds on an interval of t = Omega^2: after one proof at the probe speed the model
-    # answers 0 below it without factorising. Each answer must equal a direct LDL^T count (exact integers),
-    # below, between and past the n = 2 and n = 3 critical speeds (25217, 26521 rpm for the paper disk)
+def test_stiffness_inertia_from_monotonicity_equals_a_factorisation_at_every_speed():
+    # neg K(Omega) is non-decreasing in Omega^2 (K0 > 0): two equal counts fix every speed between them, so
+    # the model answers most speeds without factorising. Each answer must equal a direct LDL^T count (exact
+    # integers), below, between and past the n = 2 and n = 3 critical speeds (25217, 26521 rpm, paper disk)
     model = fem.build(load_case("paper", ["fem.mesh_size=4e-3", "speeds.max_rpm=40000"]), "disk")
     model.solve(5000.0, n_modes=8)                                   # rest basis, the probe, the count at 5000
-    assert model._pd_upto >= model.case.omega(24000.0) ** 2          # proven once, 98 % of the Ritz estimate
-    for rpm in (3000.0, 12000.0, 24000.0, 25800.0, 27000.0, 30000.0, 24500.0):
+    proven = max(t for t, n in model._negatives.items() if n == 0)
+    assert proven >= model.case.omega(24000.0) ** 2                  # one probe at 98 % of the Ritz estimate
+    made = len(model._negatives)
+    assert model.stiffness_inertia(12000.0) == 0 and len(model._negatives) == made   # bracketed: no factorisation
+    for rpm in (3000.0, 24000.0, 25800.0, 27000.0, 30000.0, 24500.0, 26000.0):
         M, _, _, K = model.matrices(rpm)
         s = eigen._scale_factors(model._K0)
         assert model.stiffness_inertia(rpm) == eigen.inertia(eigen.scaled(K, s)), rpm
