@@ -120,7 +120,6 @@ def _ordering(A: sp.csc_matrix):
     if key in _ORDERINGS:
         _ORDERINGS.move_to_end(key)
         return _ORDERINGS[key]
-    n = A.shape[0]
     P = sp.csc_matrix((np.ones(A.nnz), A.indices, A.indptr), shape=A.shape)
     P = P + P.T
     B = sp.csc_matrix(sp.diags(np.asarray(abs(P).sum(axis=0)).ravel() + 1.0) - P)  # SPD, pattern of A + A^T

@@ -47,7 +47,12 @@ def point_key(case, system: str, speed_rpm: float, fe: bool, n_modes: int, fmax:
 
 
 def _built(case, system: str, model: str):
-    """The built model of this case, reused across speeds (and points) of the same geometry."""
+    """The built model of this case, reused across the speeds of one design point.
+
+    A new design point builds anew, but the FE build is mostly reuse: ``fem`` keeps each mesh's
+    unit-coefficient matrices, their projection on the system DOFs and each sparsity pattern's ordering
+    (fem/units.py, fem/coupling.py, fem/eigen.py), so a point that changes only material, thickness,
+    bearing or lever fields scales and adds matrices instead of meshing and assembling (docs/fem.md)."""
     from compare.models import build_model
     key = (case.to_toml(), system, model)
     if key in _CACHE:
