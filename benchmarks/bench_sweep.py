@@ -98,8 +98,8 @@ def fe_cost(case, points: int = 3) -> tuple:
         t_point.append(rec["seconds_fem"])
         model = fem.build(c, "full")
         M, _, _, K = model.matrices(0.0)
-        s = eigen._scale_factors(K)  # as solve_symmetric factorises it: DOFs scaled by 1/sqrt(diag K) first
-        A = (eigen.scaled(K, s) - eigen.SHIFT * eigen.scaled(M, s)).tocsc()
+        S = eigen._scaling(K)  # as solve_symmetric factorises it: DOFs scaled by 1/sqrt(diag K) first
+        A = ((S @ K @ S) - eigen.SHIFT * (S @ M @ S)).tocsc()
         with single_threaded_blas():
             t0 = time.perf_counter()
             sla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1, options=dict(SymmetricMode=True))
