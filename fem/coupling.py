@@ -90,7 +90,7 @@ class Projection:
 
     def unit(self, part: str, name: str, nu: float | None = None, disk=None) -> sp.csr_matrix:
         """``T^T X T`` for the part's unit matrix ``name``: K_lap, K_twist, M1, A1 (as A1 - A1^T), B1, S1."""
-        key = (part, name, nu)
+        key = (part, name, nu, None if disk is None else (disk.a, disk.b))
         if key not in self._done:
             u, T = self._units[part], self.maps[part]
             X = {"K_lap": lambda: u.K_lap, "K_twist": lambda: u.K_twist, "M1": lambda: u.M1,

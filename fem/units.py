@@ -83,7 +83,7 @@ class PlateUnits:
         self.M1 = assemble(mass, self.basis, rho_h=1.0)
         self._release()
         self._spin = None
-        self._prestress = {}  # nu -> S_1
+        self._prestress = {}  # (nu, a, b) -> S_1
         self.memo = {}  # geometry-only results of the parts (clamp DOFs, rigid fields, foot operators)
 
     def _release(self):
@@ -114,12 +114,13 @@ class PlateUnits:
     def prestress_unit(self, disk) -> sp.csr_matrix:
         """``S_1(nu)``: the prestress matrix of unit density and thickness (one plane-stress solve per nu)."""
         from .plane_stress import SpinStress
-        if disk.nu not in self._prestress:
+        key = (disk.nu, disk.a, disk.b)  # the radii mark the clamped edge of the plane-stress solve
+        if key not in self._prestress:
             unit = _UnitMaterial(disk.a, disk.b, disk.nu)
             stress = SpinStress(self.mesh, unit).stress(self.basis)
-            self._prestress[disk.nu] = assemble(prestress, self.basis, h=1.0, **stress)
+            self._prestress[key] = assemble(prestress, self.basis, h=1.0, **stress)
             self._release()
-        return self._prestress[disk.nu]
+        return self._prestress[key]
 
     def prestress(self, disk) -> sp.csr_matrix:
         """Membrane geometric stiffness per (rad/s)^2, ``rho h S_1(nu)``, of the spinning annulus ``disk``."""
