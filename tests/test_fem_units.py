@@ -128,3 +128,17 @@ def test_coupled_matrices_from_projected_units_equal_a_direct_projection():
     S = assemble(prestress, d.basis, h=case.disk.h, **SpinStress(d.mesh, case.disk).stress(d.basis))
     B = assemble(spin_softening, d.basis, rho_h=case.disk.rho * case.disk.h)
     assert _rel(K2, Td.T @ (S - B) @ Td) < 1e-12
+
+
+def test_cache_hit_at_speed_gives_the_numbers_of_a_fresh_build():
+    # spin, softening and the unit prestress come from the cache on the second build; the first one
+    # builds them (and every ordering) from nothing: bit-identical frequencies and shares at 6000 rpm
+    from fem import coupling
+    case = load_case("paper", COARSE)
+    units.clear()
+    coupling._PROJECTIONS.clear()
+    eigen._ORDERINGS.clear()
+    fresh = fem.build(case, "rotor").solve(6000.0)
+    hit = fem.build(case, "rotor").solve(6000.0)
+    assert np.array_equal(hit.eigenvalues, fresh.eigenvalues)
+    assert np.array_equal(hit.energy, fresh.energy)
