@@ -99,13 +99,83 @@ def model_data(modes, case: Case, node_ids, xyz, direction=(0.0, 0.0, 1.0), geom
     d = np.asarray(direction, float) / np.linalg.norm(direction)
     grid = MeasuredGrid(modes.system, pm.part[keep], pm.r[keep], pm.theta[keep], pm.x[keep], pm.y[keep],
                         np.tile(d, (len(keep), 1)))
-    shapes = grid.predict(modes)
+    shapes = canonical_pairs(grid.predict(modes), modes.frequency_hz)
     data = MeasuredData(source, np.asarray(node_ids, int)[keep], np.asarray(xyz, float)[keep],
                         np.arange(len(keep)), grid.direction, shapes, np.asarray(modes.frequency_hz, float),
                         np.asarray(modes.damping_ratio, float), np.arange(1, len(modes) + 1),
                         {"format": "model", "units": "m", "notes": [], "model": modes.model,
                          "system": modes.system, "speed_rpm": modes.speed_rpm})
     return data, dropped
+
+
+#: relative frequency gap of one degenerate group: the paper FE's mesh-split pairs are <= 3.3e-8 apart,
+#: its distinct modes >= 1.5e-2
+DEGENERATE_GAP = 1e-6
+
+
+def canonical_pairs(shapes: np.ndarray, freq_hz, gap: float = DEGENERATE_GAP) -> np.ndarray:
+    """Readings of each degenerate group (a cos/sin pair) in one basis that does not depend on rounding.
+
+    A solver returns any orthonormal basis of a repeated pair, and a change of 1e-14 in the matrices
+    turns it freely, so exported readings would differ from run to run. The group's basis is turned
+    (an orthogonal k x k rotation of its mode coefficients, which keeps mass normalisation) so that its
+    first mode is the group's largest reading at one sensor: the first whose reading norm is at least
+    half the largest (a fixed choice a tiny perturbation cannot flip); the others complete the group.
+    Each turned mode's first reading of at least half its largest is then made real and positive.
+
+    Parameters
+    ----------
+    shapes : ndarray (n_dof, n_modes)
+        Readings of the modes, columns in frequency order.
+    freq_hz : array_like (n_modes,)
+    gap : float
+        Relative frequency gap below which neighbours are one group.
+
+    Returns
+    -------
+    ndarray
+        The same shape; columns outside a group are returned unchanged.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+    >>> a = canonical_pairs(np.c_[np.cos(2 * t + 0.3), np.sin(2 * t + 0.3)], [500.0, 500.0])
+    >>> b = canonical_pairs(np.c_[np.cos(2 * t - 0.1), np.sin(2 * t - 0.1)], [500.0, 500.0])
+    >>> bool(np.allclose(a, b))
+    True
+    """
+    out = np.array(shapes, copy=True)
+    f = np.abs(np.asarray(freq_hz, float))
+    j = 0
+    while j < len(f):
+        k = j + 1
+        while k < len(f) and abs(f[k] - f[k - 1]) <= gap * max(f[k], f[k - 1], 1e-300):
+            k += 1
+        if k - j > 1:
+            out[:, j:k] = _turn(out[:, j:k])
+        j = k
+    return out
+
+
+def _turn(phi: np.ndarray) -> np.ndarray:
+    norms = np.linalg.norm(phi, axis=1)
+    row = int(np.flatnonzero(norms >= 0.5 * norms.max())[0])
+    a = phi[row].conj() / norms[row]
+    if np.iscomplexobj(a) and abs(a[0]) > 0:
+        a = a * np.exp(-1j * np.angle(a[0]))  # a real first entry: the reflection below then takes e_1 to a
+    # orthonormal completion of a: Householder reflection taking e_1 to a (deterministic, no QR signs)
+    e = np.zeros_like(a)
+    e[0] = 1.0
+    v = e - a
+    nv = np.vdot(v, v).real
+    R = np.eye(len(a), dtype=phi.dtype) - (2.0 / nv) * np.outer(v, v.conj()) if nv > 1e-30 else np.eye(len(a))
+    turned = phi @ R
+    for c in range(turned.shape[1]):
+        mag = np.abs(turned[:, c])
+        i = int(np.flatnonzero(mag >= 0.5 * mag.max())[0])  # not argmax: equal peaks of opposite sign tie
+        turned[:, c] *= mag[i] / turned[i, c] if np.iscomplexobj(turned) else np.sign(turned[i, c])
+    return turned
 
 
 def effective_independence(phi: np.ndarray, n_sensors: int) -> np.ndarray:

@@ -124,3 +124,24 @@ def test_committed_example_is_what_its_script_makes(tmp_path):
     # the script is deterministic (seeded noise, fixed dates): it re-makes the committed files byte for byte
     assert path.read_bytes() == SYNTHETIC.read_bytes()
     assert (tmp_path / "synthetic.toml").read_text() == SYNTHETIC.with_suffix(".toml").read_text()
+
+
+def test_degenerate_pairs_are_exported_in_one_basis_whatever_the_solver_returns():
+    from measured.planning import canonical_pairs
+    rng = np.random.default_rng(3)
+    t = np.linspace(0.0, 2 * np.pi, 24, endpoint=False)
+    pair = np.c_[np.cos(2 * t), np.sin(2 * t)] * (1 + 0.1 * rng.standard_normal((24, 1)))
+    single = rng.standard_normal((24, 1))
+    ref = canonical_pairs(np.c_[single, pair], [400.0, 550.0, 550.0 * (1 + 3e-8)])
+    for _ in range(5):
+        a = rng.uniform(0, 2 * np.pi)
+        Q = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]) @ np.diag([1.0, rng.choice([-1.0, 1.0])])
+        got = canonical_pairs(np.c_[single, pair @ Q], [400.0, 550.0, 550.0 * (1 + 3e-8)])
+        # any rotation or reflection of the pair gives the same readings to round-off (1e-14 of a unit reading)
+        assert np.abs(got - ref).max() < 1e-14
+    # a mode outside any group is untouched, and the group's readings span the same plane
+    assert np.array_equal(ref[:, 0], single[:, 0])
+    assert np.allclose(ref[:, 1:] @ np.linalg.lstsq(ref[:, 1:], pair, rcond=None)[0], pair, atol=1e-13)
+    # distinct modes 2 % apart are never turned together
+    far = canonical_pairs(pair, [550.0, 561.0])
+    assert np.array_equal(far, pair)

@@ -10,7 +10,7 @@ from compare.models import build_model
 from diskxval import load_case
 from diskxval.errors import CaseError
 from measured.csvio import read_csv, write_csv
-from measured.planning import default_points, model_data
+from measured.planning import canonical_pairs, default_points, model_data
 from measured.source import load_test
 from measured.uff import quantise, read_uff, write_uff
 
@@ -47,7 +47,8 @@ def test_csv_round_trip_gives_the_model_modes_on_the_points(tmp_path, case, mode
     path = write_csv(tmp_path / "t.csv", data, units=units)
     test = load_test(path, case, "full")
     # CSV keeps every float's repr; the only loss is the unit factor (x * f / f): 1e-12 is ~1e4 ulps of margin
-    pred = test.grid.predict(modes)                       # the model evaluated at the *imported* points
+    # the model evaluated at the *imported* points, its repeated pairs in the export's basis (canonical_pairs)
+    pred = canonical_pairs(test.grid.predict(modes), modes.frequency_hz)
     scale = np.abs(pred).max(axis=0)
     assert np.abs(test.modes.vectors - pred).max(axis=0).max() <= 1e-12 * scale.max()
     assert np.allclose(test.modes.frequency_hz, modes.frequency_hz, rtol=1e-12, atol=0)
@@ -74,7 +75,7 @@ def test_uff_round_trip(tmp_path, case, modes, units):
     assert np.allclose(back.frequency_hz, modes.frequency_hz, rtol=5.0001e-6, atol=0)
     # and the model at the imported points is what was exported, to 1e-12 (the points did not move)
     test = load_test(path, case, "full")
-    pred = test.grid.predict(modes)
+    pred = canonical_pairs(test.grid.predict(modes), modes.frequency_hz)   # repeated pairs in the export's basis
     assert np.abs(pred - ref).max() <= 1e-12 * np.abs(ref).max()
     # a second export of the imported data is the same file, byte for byte (E13.5 is a fixed point)
     again = write_uff(tmp_path / "again.uff", back, units=units)
