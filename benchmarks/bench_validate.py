@@ -1,6 +1,9 @@
 """Wall time of ``diskxval validate`` on the paper case, step by step (target: under 3 minutes).
 
-Run: ``python benchmarks/bench_validate.py [--jobs N] [--case NAME]``; prints one row per step.
+Run: ``python benchmarks/bench_validate.py [--jobs N] [--case NAME] [--steps A,B]``; prints one row per step: wall
+seconds and, with ``--jobs 1``, CPU seconds of this process (what a step costs, less sensitive to the
+machine's other load; a step that used Dask workers would not count theirs -- validate's use none with
+``--jobs 1``).
 """
 import argparse
 import os
@@ -10,6 +13,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from workflows import validate
 from workflows.validate import run_validate
 from diskxval.case import load_case
 
@@ -26,23 +30,42 @@ def machine() -> str:
     return f"{model}, {os.cpu_count()} logical cores, Python {platform.python_version()}, load average {load}"
 
 
+def count_step_cpu(cpu: dict) -> None:
+    """Wrap each validate step to add its CPU seconds (this process) to ``cpu``: on a loaded machine the
+    wall time of a step mostly measures the other jobs, its CPU time what the step costs."""
+    for name, step in list(validate.STEPS.items()):
+        def timed(*args, _step=step, _name=name, **kwargs):
+            t0 = time.process_time()
+            try:
+                return _step(*args, **kwargs)
+            finally:
+                cpu[_name] = cpu.get(_name, 0.0) + time.process_time() - t0
+        validate.STEPS[name] = timed
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case", default="paper")
     ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--steps", default=None, help="comma-separated steps (default: every step that applies)")
     args = ap.parse_args()
+    steps = args.steps.split(",") if args.steps else None
     case = load_case(args.case)
+    cpu: dict = {}
+    if args.jobs == 1:  # every step runs in this process (steps of --jobs 2's second group run in another)
+        count_step_cpu(cpu)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        report = run_validate(case, Path(tmp) / case.name, jobs=args.jobs)
+        report = run_validate(case, Path(tmp) / case.name, jobs=args.jobs, steps=steps)
         wall = time.perf_counter() - t0
     print(f"machine: {machine()}")
-    print(f"diskxval validate --case {args.case} --jobs {args.jobs}: {'PASS' if report.passed else 'FAIL'}, "
+    print(f"diskxval validate --case {args.case} --jobs {args.jobs}"
+          + (f" --steps {args.steps}" if args.steps else "") + f": {'PASS' if report.passed else 'FAIL'}, "
           f"{sum(c.passed for c in report.checks)}/{len(report.checks)} checks")
-    print(f"{'step':<14} {'seconds':>9}")
+    print(f"{'step':<14} {'seconds':>9} {'CPU s':>9}")
     for step, secs in report.timings.items():
         if step != "total":
-            print(f"{step:<14} {secs:>9.1f}")
+            print(f"{step:<14} {secs:>9.1f} {cpu[step] if step in cpu else float('nan'):>9.1f}")
     print(f"{'sum of steps':<14} {sum(v for k, v in report.timings.items() if k != 'total'):>9.1f}")
     print(f"{'wall':<14} {wall:>9.1f}   (target 180 s)")
     cpu = sum(getattr(resource.getrusage(who), f) for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)

@@ -3,10 +3,13 @@
 * :func:`at_rest` — one system at rest, both models, paired (with exact values where they exist);
 * :func:`thickness_plan` / :func:`thickness_sweep` — baseplate thickness (paper Fig. 5): the range and
   the "rigid" point from the case's own stiffnesses, branches tracked by MAC between thicknesses;
-* :func:`pivot_coupling` — axial/rocking coupling with the foot at the plate centre and at the case's
+* :func:`pivot_couplings` — axial/rocking coupling with the foot at the plate centre and at the case's
   position (a theorem only for doubly symmetric supports, :func:`doubly_symmetric`);
 * :func:`paper_reading` — the case's reference reading (for the paper: ``paper-fit``) against the
   reference's Ritz column, with the one matching rule of :func:`compare.tables.match_reference`.
+
+The thickness study's FE points and the pivot's points run through the sweep engine
+(:func:`workflows.sweep.engine.solve_points`), the one way the application runs many points.
 
 Error convention everywhere: ``100 (model - reference) / reference``, positive = the model over-predicts.
 A missing value (a reference row or branch without a counterpart) is ``None`` and makes
@@ -274,7 +277,20 @@ def thickness_sweep(case: Case, thicknesses, fem_thicknesses=(), n_modes: int = 
     thicknesses (a subset of ``thicknesses``) run through the sweep engine (one
     :func:`workflows.sweep.point.solve_point` each, in this process with ``workers=0``, else on a Dask
     cluster), which pairs the FE modes with the reduced ones by MAC (:func:`compare.run.compare_modes`),
-    so an FE point belongs to the reduced branch it pairs with.
+    so an FE point belongs to the reduced branch it pairs with.  The rigid-base limit compares shapes,
+    which a record does not carry: the thickest FE plate is solved once more here for them.
+
+    Parameters
+    ----------
+    case : Case
+    thicknesses, fem_thicknesses : sequence of float
+        Baseplate thicknesses [m] of the reduced tracker and of the FE (used exactly).
+    n_modes : int
+        Branches followed (the lowest modes at the thinnest plate).
+    progress : Progress
+    workers, scheduler
+        Where the FE points solve (:func:`workflows.sweep.engine.solve_points`): 0 = this process, no
+        cluster (validate's choice); N = a LocalCluster of N workers; or an existing scheduler's address.
 
     Returns
     -------

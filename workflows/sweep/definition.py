@@ -15,6 +15,10 @@ Grid parameters are crossed with each other and with the sampled design.  The FE
 more points where the reduced-FE error changes fastest or crosses the tolerance, see
 :mod:`workflows.sweep.adaptive`).
 
+From Python, :meth:`SweepDefinition.from_values` takes numbers used exactly (a study's computed points)
+and *listed* parameters that move together, one point per position (the foot's ``joint.xi`` and
+``joint.zeta``), on the ``sample`` dimension like a sampled design.
+
 Example
 -------
 >>> d = SweepDefinition.from_specs(["baseplate.h=0.4e-3:2e-3:5", "speed=0,3000"], fe="every:2")
