@@ -264,7 +264,7 @@ OPTIONAL_SECTIONS = {"measured": MeasuredSettings}
 
 
 def _plain(obj):
-    if isinstance(obj, Mapping):
+    if isinstance(obj, dict) or isinstance(obj, Mapping):  # dict first: typing.Mapping's check is slow
         return {k: _plain(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [_plain(v) for v in obj]

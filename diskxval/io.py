@@ -344,7 +344,9 @@ def jsonable(obj):
     from collections.abc import Mapping
 
     import numpy as np
-    if isinstance(obj, Mapping):
+    if isinstance(obj, (str, int)) and not isinstance(obj, bool):  # the bulk of a case: no ABC checks
+        return obj
+    if isinstance(obj, dict) or isinstance(obj, Mapping):
         return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [jsonable(v) for v in obj]

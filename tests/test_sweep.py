@@ -258,3 +258,25 @@ def test_solve_points_returns_records_in_order_and_raises_on_a_failed_point():
     # the 8 mm mesh has 441 DOFs: n_modes = 500 fails at run time; a study is not given half a result
     with pytest.raises(NumericalError, match=r"sweep point 1 \(fem.n_modes=500\).*n_modes = 500"):
         solve_points(case, SweepDefinition.from_values({"fem.n_modes": [6, 500]}), "disk", n_modes=4)
+
+
+def test_cheap_points_are_batched_and_every_point_is_in_exactly_one_task():
+    from types import SimpleNamespace
+
+    from workflows.sweep.engine import BATCH_MAX, batches
+    todo = [(SimpleNamespace(flat=i, fe=(i % 10 == 0)), None, f"k{i}") for i in range(100)]
+    tasks = batches(todo, {}, n_workers=2)
+    flat = [item[2] for task in tasks for item in task]
+    # each point once, in the sweep's order: nothing lost or solved twice
+    assert flat == [f"k{i}" for i in range(100)]
+    # an FE point (seconds) is a task alone; 90 reduced points / (4 tasks per worker x 2) -> runs of up to 11,
+    # cut at each FE point (runs of 9 here)
+    assert all(len(t) == 1 for t in tasks if t[0][0].fe)
+    cheap = [len(t) for t in tasks if not t[0][0].fe]
+    assert max(cheap) == 9 <= BATCH_MAX and sum(cheap) == 90
+    # a run never spans two preferred workers
+    home = {i: ("a" if i < 55 else "b") for i in range(100)}
+    for t in batches(todo, home, n_workers=2):
+        assert len({home[item[0].flat] for item in t}) == 1
+    # few points: one per task, so that both workers get work
+    assert all(len(t) == 1 for t in batches(todo[:7], {}, n_workers=2))

@@ -1,6 +1,7 @@
 """Run a sweep: resolve and check every point, skip the stored ones, solve the rest on Dask, store as they finish.
 
-One Dask task per point (:func:`workflows.sweep.point.solve_point`).  By default a
+One Dask task per point (:func:`workflows.sweep.point.solve_point`); reduced-only points, which take
+milliseconds, go in runs of up to 16 per task (:func:`batches`), still solved and stored one by one.  By default a
 ``dask.distributed.LocalCluster`` with one single-threaded worker process per core; ``scheduler=
 "tcp://HOST:PORT"`` uses an existing cluster (its workers need diskxval installed); ``workers=0`` solves
 in this process, one point after the other (no Dask; what validate and the tests use for small sweeps).
@@ -33,7 +34,7 @@ from diskxval.case import CaseError
 
 from . import store
 from .adaptive import pick_extra
-from .definition import adaptive_spec
+from .definition import SPEED_DIM, adaptive_spec
 from .point import RECORD_VERSION, empty_record, point_key, solve_point
 from .result import SweepResult
 
@@ -331,25 +332,60 @@ def dask_client(stack, workers, scheduler):
     return stack.enter_context(Client(cluster))
 
 
+BATCH_MAX = 16  #: most reduced-only points in one task (each ~0.03 s: Dask's per-task cost would dominate)
+
+
+def solve_batch(items, system: str, n_modes: int, fmax):
+    """Records of several points in one task: ``items`` = ``[(case, speed_rpm, fe), ...]``."""
+    return [solve_point(c, system, speed, fe, n_modes, fmax) for c, speed, fe in items]
+
+
+def batches(todo, home: dict, n_workers: int) -> list:
+    """``todo`` cut into tasks: an FE point alone (seconds each); reduced-only points, which cost
+    milliseconds, in runs of up to :data:`BATCH_MAX` with the same preferred worker, at least four tasks per
+    worker so that the load still balances; tasks in the sweep's order. Each point is still solved, stored and
+    failed on its own."""
+    cheap = sum(1 for p, _, _ in todo if not p.fe)
+    size = max(1, min(BATCH_MAX, cheap // (4 * max(n_workers, 1))))
+    out, run = [], []
+    for item in todo:
+        p = item[0]
+        if run and (p.fe or len(run) == size or home.get(run[0][0].flat) != home.get(p.flat)):
+            out.append(run)
+            run = []
+        if p.fe or size == 1:
+            out.append([item])
+        else:
+            run.append(item)
+    if run:
+        out.append(run)
+    return out
+
+
 def _run_dask(client, todo, system, n_modes, fmax, finished):
-    """Submit one task per point and store each as it completes (any order)."""
+    """Submit the points (:func:`batches`) and store each as its task completes (any order)."""
     from dask.distributed import as_completed
     home = _homes(client, todo)
+    n_workers = len(client.scheduler_info().get("workers", {}))
     futures, where = [], {}
-    for p, c, key in todo:
-        kw = {"workers": [home[p.flat]], "allow_other_workers": True} if p.flat in home else {}
-        fut = client.submit(solve_point, c, system, p.speed_rpm, p.fe, n_modes, fmax, key=f"diskxval-{key}",
-                            pure=False, **kw)
+    for group in batches(todo, home, n_workers):
+        first = group[0][0]
+        kw = {"workers": [home[first.flat]], "allow_other_workers": True} if first.flat in home else {}
+        key = group[0][2] if len(group) == 1 else hashlib.sha256("".join(k for _, _, k in group).encode()).hexdigest()
+        fut = client.submit(solve_batch, [(c, p.speed_rpm, p.fe) for p, c, _ in group], system, n_modes, fmax,
+                            key=f"diskxval-{key}", pure=False, **kw)
         futures.append(fut)
-        where[fut.key] = (p, key)
+        where[fut.key] = group
     for fut in as_completed(futures):
-        p, key = where[fut.key]
-        if fut.status == "error":  # the worker itself failed (e.g. killed): the point is a failure
+        group = where[fut.key]
+        if fut.status == "error":  # the worker itself failed (e.g. killed): its points are failures
             exc = fut.exception()
-            rec = empty_record(n_modes, "failed", f"{type(exc).__name__}: {' '.join(str(exc).split())}")
+            msg = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
+            recs = [empty_record(n_modes, "failed", msg) for _ in group]
         else:
-            rec = fut.result()
-        finished(p, key, rec)
+            recs = fut.result()
+        for (p, _, key), rec in zip(group, recs):
+            finished(p, key, rec)
 
 
 def _homes(client, todo) -> dict:
@@ -357,8 +393,9 @@ def _homes(client, todo) -> dict:
     once (a loose preference: idle workers may still take them). Only when there are at least as many
     designs as workers, so that no worker is left without work."""
     groups = {}
-    for p, c, _ in todo:
-        groups.setdefault((c.to_toml(), p.fe), []).append(p.flat)
+    for p, _, _ in todo:  # one design = the point's values but speed (cheaper than comparing case TOMLs)
+        design = tuple(sorted((k, repr(v)) for k, v in p.values.items() if k != SPEED_DIM))
+        groups.setdefault((design, p.fe), []).append(p.flat)
     addrs = sorted(client.scheduler_info().get("workers", {}))
     if len(groups) == len(todo) or len(groups) < len(addrs) or len(addrs) < 2:
         return {}
