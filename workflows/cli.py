@@ -386,8 +386,8 @@ def build_parser() -> argparse.ArgumentParser:
     _case_options(p)
     p.add_argument("--out", default=None, help="output folder (default: reports/<case>/validate)")
     p.add_argument("--jobs", type=POSITIVE_INT, default=1,
-                   help="1, or 2: the campbell, thickness, pivot and convergence steps run in a second process "
-                   "beside at_rest, images and paper (whole steps in parallel; each step stays serial)")
+                   help="1, or 2: the campbell, pivot and convergence steps run in a second process "
+                   "beside at_rest, images, paper and thickness (whole steps in parallel; each step stays serial)")
     p.add_argument("--steps", default=None, help="comma-separated subset of: at_rest, paper, campbell, "
                    "thickness, pivot, convergence, images (default: every step that applies to the case; "
                    "paper only for a case whose reference has Ritz rows)")

@@ -506,8 +506,10 @@ def default_steps(case) -> tuple:
 # ----------------------------------------------------------------------------- entry point
 STEPS = {"at_rest": step_at_rest, "paper": step_paper_reading, "campbell": step_campbell,
          "thickness": step_thickness, "pivot": step_pivot, "convergence": step_convergence, "images": step_images}
-#: with --jobs 2 the second group runs in a worker process; images need the at-rest pairs of their own group
-GROUPS = (("at_rest", "images", "paper"), ("campbell", "thickness", "pivot", "convergence"))
+#: with --jobs 2 the second group runs in a worker process; images need the at-rest pairs of their own group.
+#: Balanced by the steps' measured times (paper, jobs 1: at_rest+images+paper ~44 s, thickness ~17 s,
+#: campbell+pivot+convergence ~65 s)
+GROUPS = (("at_rest", "images", "paper", "thickness"), ("campbell", "pivot", "convergence"))
 
 
 def run_steps(case: Case, steps, folder, quiet: bool = False, test=None) -> dict:
