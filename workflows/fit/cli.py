@@ -18,13 +18,13 @@ fit reduced disk to paper analytical: 7 pairs, ...
 from __future__ import annotations
 
 import json
-import re
 import sys
 from pathlib import Path
 
 from diskxval.errors import CaseError
 from diskxval.io import OwnedFolder, atomic_write_text, check_out_dir
 from diskxval.progress import Progress
+from workflows.sweep.engine import check_dask_args
 
 from .params import parse_params
 from .sensitivity import SV_THRESHOLD
@@ -81,7 +81,7 @@ def run_fit(case, system: str, model: str, params: str, to: str, bounds=None, we
     from .solve import fit
     from .targets import load_targets
     progress = progress or Progress(True)
-    _check_dask(workers, scheduler)
+    check_dask_args(workers, scheduler)
     plist = parse_params(params, case, bounds)
     with progress.step(f"targets {to}"):
         targets = load_targets(to, case, system, geometry, progress)
@@ -95,14 +95,6 @@ def run_fit(case, system: str, model: str, params: str, to: str, bounds=None, we
     return report.to_dict(prob, res, form)
 
 
-def _check_dask(workers, scheduler) -> None:
-    """The sweep's rules for ``--workers`` and ``--scheduler`` (exit 2 before any model is built)."""
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
-        raise CaseError(f"--workers = {workers!r}: expected an integer >= 0")
-    if scheduler is not None and not re.fullmatch(r"(tcp|tls|ws|wss|ucx)://[^\s/]+:\d+", str(scheduler)):
-        raise CaseError(f"--scheduler = {scheduler!r}: expected an address like tcp://HOST:PORT")
-
-
 def cmd_fit(args) -> int:
     from workflows.cli import _case
     from . import report
@@ -110,7 +102,7 @@ def cmd_fit(args) -> int:
     if args.model not in ("reduced", "fem"):
         raise CaseError(f"--model {args.model!r}: expected reduced or fem")
     parse_params(args.params, case, args.bounds)          # bad parameters: exit 2 before any model is built
-    _check_dask(args.workers, args.scheduler)
+    check_dask_args(args.workers, args.scheduler)
     out = check_out_dir(args.out if args.out is not None else Path("reports") / case.name / "fit")
     d = run_fit(case, args.system, args.model, args.params, args.to, args.bounds, args.weights, args.mac_weight,
                 args.starts, args.sv_threshold, not args.no_fe_check, args.geometry, Progress(args.quiet),

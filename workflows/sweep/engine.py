@@ -42,6 +42,14 @@ FLUSH_SECONDS = 1.0  #: finished points reach the store at least this often (wha
 MAX_MODES = 500  #: most modes a point records (``--modes``); a study wanting every mode asks for this many
 
 
+def check_dask_args(workers, scheduler) -> None:
+    """``--workers`` / ``--scheduler`` of any workflow that runs on the engine (exit 2 before any work)."""
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
+        raise CaseError(f"--workers = {workers!r}: expected an integer >= 0")
+    if scheduler is not None and not re.fullmatch(r"(tcp|tls|ws|wss|ucx)://[^\s/]+:\d+", str(scheduler)):
+        raise CaseError(f"--scheduler = {scheduler!r}: expected an address like tcp://HOST:PORT")
+
+
 def default_workers() -> int:
     """Cores this process may use."""
     try:
@@ -151,10 +159,7 @@ def run_sweep(case, definition, system: str = "full", *, out=None, n_modes: int 
         raise CaseError(f"--fmax = {fmax!r}: expected a frequency > 0 Hz")
     if not (math.isfinite(tol_pct) and tol_pct > 0):
         raise CaseError(f"--tol = {tol_pct!r}: expected a tolerance > 0 %")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
-        raise CaseError(f"--workers = {workers!r}: expected an integer >= 0")
-    if scheduler is not None and not re.fullmatch(r"(tcp|tls|ws|wss|ucx)://[^\s/]+:\d+", str(scheduler)):
-        raise CaseError(f"--scheduler = {scheduler!r}: expected an address like tcp://HOST:PORT")
+    check_dask_args(workers, scheduler)
     resolved = resolve(case, definition, skip_invalid)
     path = Path(out) / "sweep.zarr" if out is not None else None
     attrs = {"case_toml": case.to_toml(), "definition": definition.to_json(), "system": system,
