@@ -120,3 +120,20 @@ def test_merged_result_keeps_what_each_model_reported():
     assert len(both.tracked) == 2 and len(both.critical) == 2 * len(a.critical) >= 2
     assert both.instabilities == a.instabilities + b.instabilities and both.exact == a.exact
     assert [p["n"] for p in both.critical_pairs()] == [c.n for c in a.critical]
+
+
+def test_summary_lists_an_approach_with_the_criterion_it_misses():
+    import dataclasses
+
+    from compare.events import Veering
+    case = load_case("paper")
+    res = run_campbell(case, "full", "reduced", np.linspace(0, 1000, 6), n_branches=4)
+    near = Veering(branches=(0, 1), speed_rpm=512.0, gap_hz=0.01, freq_hz=420.0, gap_rel=2.4e-5, zone_rpm=(400.0, 600.0),
+                   exchange=1.0, mixing=0.3, labels_before=("(0,3) disk forward", "(1,2) disk backward"),
+                   labels_after=("(1,2) disk backward", "(0,3) disk forward"), refined=True, partial=False,
+                   reason="gap 2.4e-05 of f < tie_tol 1e-3: a crossing")
+    tr = dataclasses.replace(res.tracked[0], approaches=(near,))
+    text = dataclasses.replace(res, tracked=(tr,)).summary()
+    # the summary names what was rejected and why, beside the real veerings
+    assert "approach (not a veering) ('(0,3) disk forward', '(1,2) disk backward') near 512 rpm" in text
+    assert "tie_tol 1e-3: a crossing" in text

@@ -180,6 +180,9 @@ class Campbell:
             for v in tr.veerings:
                 lines.append(f"  veering {v.labels_before} near {v.speed_rpm:.0f} rpm: min gap {v.gap_hz:.2f} Hz at "
                              f"{v.freq_hz:.1f} Hz, exchange {v.exchange:.2f}, mixing {v.mixing:.2f}")
+            for v in tr.approaches:  # close approaches that are not veerings, with the criterion they miss
+                lines.append(f"  approach (not a veering) {v.labels_before} near {v.speed_rpm:.0f} rpm: min gap "
+                             f"{v.gap_hz:.2f} Hz at {v.freq_hz:.1f} Hz: {v.reason}")
         agreement = [e for e in self.branch_errors_pct() if e["max_error_pct"] is not None]
         if agreement:
             worst = max(agreement, key=lambda e: e["max_error_pct"])
