@@ -51,7 +51,10 @@ def _browser():
 def opened(tmp_path_factory):
     sync_playwright = _browser()
     out = tmp_path_factory.mktemp("browser") / "report"
-    validate.run_validate(load_case("paper", COARSE), out, steps=("at_rest", "convergence"))
+    from measured import SYNTHETIC
+    from workflows.validate_measured import with_test
+    # with the committed synthetic test, so the modal-test section (tables, MAC figures) is checked too
+    validate.run_validate(with_test(load_case("paper", COARSE), SYNTHETIC), out, steps=("at_rest", "convergence"))
     messages = []
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
@@ -103,7 +106,8 @@ def test_every_internal_link_resolves(opened):
 def test_nothing_overflows_a_1280_px_page(opened):
     _, data, _ = opened
     lay = data["layout"]
-    assert data["tables"] >= 5  # checks, comparison and convergence tables
+    assert data["tables"] >= 6  # checks, comparison, convergence and modal-test tables
+    assert any("mac_" in (src or "") for src, *_ in data["images"])  # the test's MAC figures are on the page
     assert lay["client"] <= WIDTH and lay["scroll"] <= lay["client"], lay
     assert lay["wide"] == [], lay["wide"]
     # and the same measurement does see an element that sticks out
