@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 
+from compare.mac import find_clusters
 from diskxval.case import Case
 from diskxval.errors import CaseError
 
@@ -126,10 +127,10 @@ def canonical_pairs(shapes: np.ndarray, freq_hz, gap: float = DEGENERATE_GAP) ->
     Parameters
     ----------
     shapes : ndarray (n_dof, n_modes)
-        Readings of the modes, columns in frequency order.
+        Readings of the modes.
     freq_hz : array_like (n_modes,)
     gap : float
-        Relative frequency gap below which neighbours are one group.
+        Relative frequency gap below which neighbours are one group (:func:`compare.mac.find_clusters`).
 
     Returns
     -------
@@ -146,15 +147,9 @@ def canonical_pairs(shapes: np.ndarray, freq_hz, gap: float = DEGENERATE_GAP) ->
     True
     """
     out = np.array(shapes, copy=True)
-    f = np.abs(np.asarray(freq_hz, float))
-    j = 0
-    while j < len(f):
-        k = j + 1
-        while k < len(f) and abs(f[k] - f[k - 1]) <= gap * max(f[k], f[k - 1], 1e-300):
-            k += 1
-        if k - j > 1:
-            out[:, j:k] = _turn(out[:, j:k])
-        j = k
+    for group in find_clusters(np.abs(np.asarray(freq_hz, float)), gap):
+        if len(group) > 1:
+            out[:, group] = _turn(out[:, group])
     return out
 
 
