@@ -370,10 +370,10 @@ def batches(todo, home: dict, n_workers: int) -> list:
 def _run_dask(client, todo, system, n_modes, fmax, finished):
     """Submit the points (:func:`batches`) and store each as its task completes (any order)."""
     from dask.distributed import as_completed
-    home = _homes(client, todo)
-    n_workers = len(client.scheduler_info().get("workers", {}))
+    addrs = sorted(client.scheduler_info().get("workers", {}))
+    home = _homes(todo, addrs)
     futures, where = [], {}
-    for group in batches(todo, home, n_workers):
+    for group in batches(todo, home, len(addrs)):
         first = group[0][0]
         kw = {"workers": [home[first.flat]], "allow_other_workers": True} if first.flat in home else {}
         key = group[0][2] if len(group) == 1 else hashlib.sha256("".join(k for _, _, k in group).encode()).hexdigest()
@@ -393,7 +393,7 @@ def _run_dask(client, todo, system, n_modes, fmax, finished):
             finished(p, key, rec)
 
 
-def _homes(client, todo) -> dict:
+def _homes(todo, addrs) -> dict:
     """``{flat: worker address}``: the speeds of one design on one worker, whose model cache then builds it
     once (a loose preference: idle workers may still take them). Only when there are at least as many
     designs as workers, so that no worker is left without work."""
@@ -401,7 +401,6 @@ def _homes(client, todo) -> dict:
     for p, _, _ in todo:  # one design = the point's values but speed (cheaper than comparing case TOMLs)
         design = tuple(sorted((k, repr(v)) for k, v in p.values.items() if k != SPEED_DIM))
         groups.setdefault((design, p.fe), []).append(p.flat)
-    addrs = sorted(client.scheduler_info().get("workers", {}))
     if len(groups) == len(todo) or len(groups) < len(addrs) or len(addrs) < 2:
         return {}
     return {flat: addrs[g % len(addrs)] for g, flats in enumerate(groups.values()) for flat in flats}
