@@ -173,16 +173,6 @@ class _Step:
     growth: np.ndarray    #: Re(lambda) [1/s] (positive: growing)
 
 
-def reflected_label(text: str) -> str:
-    """Label of a backward wave seen past its critical speed (negative frequency, reported as forward).
-
-    :func:`diskxval.modes.reflected_text`, the rule the ``Modes`` labels use: a disk wave the labels
-    already name ``backward (reflected)`` keeps its text, a coupled mode the labels leave alone (e.g. a
-    rocking-dominated one) is renamed here because the branch's signed frequency says it went through 0 Hz.
-    """
-    return reflected_text(text)
-
-
 class _Tracker:
     """The state of one tracking run: solutions cache, the accepted chain, flags.
 
@@ -388,7 +378,7 @@ class _Tracker:
             for b in np.flatnonzero(idx[:, k] >= 0):
                 c = idx[b, k]
                 freq[b, k], growth[b, k], energy[b, k] = st.freq[c], st.growth[c], st.energy[c]
-                labels[b][k] = st.labels[c] if sign[b, k] > 0 else reflected_label(st.labels[c])
+                labels[b][k] = st.labels[c] if sign[b, k] > 0 else reflected_text(st.labels[c])
         return S, freq, idx, sign, mac_step, energy, growth, labels
 
 

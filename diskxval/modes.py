@@ -44,7 +44,7 @@ def reflected_text(text: str) -> str:
     """Label text of a backward wave past its critical speed, from the text of the mode a solver reports.
 
     The one definition behind the ``Modes`` labels (:data:`REFLECTED`) and the tracked branch names
-    (``compare.tracking.reflected_label``): the reported mode's forward whirl becomes
+    (``compare.tracking``, for a branch whose signed frequency went through 0 Hz): the reported mode's forward whirl becomes
     ``backward (reflected)``, a text already reflected is kept, anything else gets `` (reflected)``.
 
     Example
