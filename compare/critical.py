@@ -18,18 +18,18 @@
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
+
+from diskxval.modes import label_fields
 
 from .mac import mac_matrix, normalise_columns
 
 XTOL_REL = 1e-9        #: root tolerance relative to the speed (the brief: 1e-6 of the model's own value)
 PAIR_TOL = 1e-5        #: relative speed within which two stiffness roots are one (a mesh-split cos/sin pair)
 GROWTH_TOL = 1e-7      #: Re(lambda) / |lambda| above which a mode counts as growing (round-off is ~1e-12)
-_LABEL = re.compile(r"\((\d+),(\d+)\)")
 
 
 @dataclass(frozen=True)
@@ -68,8 +68,8 @@ class InstabilityZone:
 
 def parse_ns(label: str):
     """``(n, s)`` from a label text ``"(s,n) part ..."`` (None if it has none)."""
-    m = _LABEL.search(label)
-    return (int(m.group(2)), int(m.group(1))) if m else (None, None)
+    f = label_fields(label)
+    return (f[1], f[0]) if f else (None, None)
 
 
 class BranchProbe:

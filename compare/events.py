@@ -29,11 +29,12 @@ A candidate is a veering only if all of these hold (else it is listed as an *app
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import minimize_scalar
+
+from diskxval.modes import label_fields
 
 from .mac import mac_matrix
 
@@ -188,14 +189,10 @@ def _zone(g, d, k, factor):
     return L, R
 
 
-#: ``(s,n) part`` at the start of a label; the part of a baseplate label is a plate mode, not a disk wave
-_WAVE = re.compile(r"^\((\d+),(\d+)\) (disk|rocking|axial)(\+\w+)?\b")
-
-
 def _wave(text: str):
     """``(n, part, mixed)`` of a disk/rocking/axial label, ``None`` for plate and rigid-body labels."""
-    m = _WAVE.match(text or "")
-    return (int(m.group(2)), m.group(3), m.group(4) is not None) if m else None
+    f = label_fields(text)
+    return (f[1], f[2], f[3]) if f and f[2] in ("disk", "rocking", "axial") else None
 
 
 def decoupled(text_a: str, text_b: str, axisymmetric: bool) -> bool:

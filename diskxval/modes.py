@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import warnings
 import weakref
 from functools import lru_cache
@@ -123,6 +124,28 @@ class ModeLabel:
 
 #: relative tolerance on the part's edges (mesh nodes computed by hypot sit within round-off of them)
 EDGE_TOL = 1e-9
+
+
+#: ``(s,n) part[+second]`` as :attr:`ModeLabel.text` writes it
+_LABEL_TEXT = re.compile(r"\((\d+),(\d+)\) (\w+)(\+\w+)?")
+
+
+def label_fields(text: str):
+    """``(s, n, part, mixed)`` read back from a label text (:attr:`ModeLabel.text`), or ``None``.
+
+    What tracked branches carry is their label texts; this is the one reader of them (critical
+    speeds take ``n, s``, veering rules the part). ``part`` is the dominant one of a mix; for a
+    baseplate label ``(s, n)`` are its half-wave counts. ``None`` for ``rigid-body`` or no label.
+
+    Example
+    -------
+    >>> label_fields("(0,3) disk backward (reflected) #2"), label_fields("(1,1) rocking+disk standing")
+    ((0, 3, 'disk', False), (1, 1, 'rocking', True))
+    >>> label_fields("rigid-body") is None
+    True
+    """
+    m = _LABEL_TEXT.search(text or "")
+    return (int(m.group(1)), int(m.group(2)), m.group(3), m.group(4) is not None) if m else None
 
 
 def _observed_or(zeros, mat, vectors):
