@@ -15,10 +15,10 @@ Example
 """
 from __future__ import annotations
 
-from collections import OrderedDict
-
 import numpy as np
 import scipy.sparse as sp
+
+from diskxval.cache import LRU
 
 from .units import combine
 
@@ -107,19 +107,13 @@ class Projection:
 
 
 PROJECTIONS_KEPT = 2  #: layouts kept per process (a sweep worker alternates between few geometries)
-_PROJECTIONS: OrderedDict = OrderedDict()
+_PROJECTIONS = LRU("fem projections", PROJECTIONS_KEPT)
 
 
 def projection(system: str, disk, base) -> Projection:
     """The cached :class:`Projection` of this system on these parts' geometry."""
     key = (system, disk.geometry_key if disk is not None else None, base.geometry_key if base is not None else None)
-    if key in _PROJECTIONS:
-        _PROJECTIONS.move_to_end(key)
-        return _PROJECTIONS[key]
-    _PROJECTIONS[key] = Projection(system, disk, base)
-    while len(_PROJECTIONS) > PROJECTIONS_KEPT:
-        _PROJECTIONS.popitem(last=False)
-    return _PROJECTIONS[key]
+    return _PROJECTIONS.get(key, lambda: Projection(system, disk, base))
 
 
 def spin_terms(system: str, case, disk, base, frame: str = "space"):

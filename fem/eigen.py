@@ -23,12 +23,12 @@ from __future__ import annotations
 
 import hashlib
 import os
-from collections import OrderedDict
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
+from diskxval.cache import LRU
 from diskxval.errors import NumericalError
 
 SHIFT = -(2 * np.pi * 10.0) ** 2  # rad^2/s^2: below every wanted eigenvalue, safe for floating plates
@@ -103,7 +103,7 @@ class _PermutedLU:
 
 
 ORDERINGS_KEPT = 6  #: sparsity patterns whose symmetric ordering a process remembers
-_ORDERINGS: OrderedDict = OrderedDict()
+_ORDERINGS = LRU("fem orderings", ORDERINGS_KEPT)
 
 
 def _ordering(A: sp.csc_matrix):
@@ -116,10 +116,10 @@ def _ordering(A: sp.csc_matrix):
     h = hashlib.blake2b(digest_size=16)
     for arr in (np.asarray(A.shape), A.indptr, A.indices):
         h.update(np.ascontiguousarray(arr).tobytes())
-    key = h.hexdigest()
-    if key in _ORDERINGS:
-        _ORDERINGS.move_to_end(key)
-        return _ORDERINGS[key]
+    return _ORDERINGS.get(h.hexdigest(), lambda: _new_ordering(A))
+
+
+def _new_ordering(A: sp.csc_matrix):
     P = sp.csc_matrix((np.ones(A.nnz), A.indices, A.indptr), shape=A.shape)
     P = P + P.T
     B = sp.csc_matrix(sp.diags(np.asarray(abs(P).sum(axis=0)).ravel() + 1.0) - P)  # SPD, pattern of A + A^T
@@ -128,11 +128,7 @@ def _ordering(A: sp.csc_matrix):
     label = sp.csc_matrix((np.arange(1, A.nnz + 1, dtype=float), A.indices, A.indptr), shape=A.shape)
     Lq = label[q][:, q].tocsc()
     Lq.sort_indices()
-    entry = (q, Lq.indices, Lq.indptr, Lq.data.astype(np.int64) - 1)
-    _ORDERINGS[key] = entry
-    while len(_ORDERINGS) > ORDERINGS_KEPT:
-        _ORDERINGS.popitem(last=False)
-    return entry
+    return q, Lq.indices, Lq.indptr, Lq.data.astype(np.int64) - 1
 
 
 def _symmetric_lu(A, diag_pivot_thresh: float):

@@ -29,11 +29,12 @@ True
 from __future__ import annotations
 
 import hashlib
-from collections import OrderedDict
 
 import numpy as np
 import scipy.sparse as sp
 from skfem import Basis
+
+from diskxval.cache import LRU
 
 from .assembly import assemble
 from .elements import make_element
@@ -41,7 +42,7 @@ from .forms import bending_laplacian, bending_twist, mass, prestress, spin, spin
 
 INTORDER = {"morley": 4, "argyris": 10}  # exact for the mass-type forms (degree 2p)
 CACHE_SIZE = 4  #: meshes kept per process (disk and baseplate of the last two geometries)
-_CACHE: OrderedDict = OrderedDict()
+_CACHE = LRU("fem plate units", CACHE_SIZE)
 
 
 def combine(A, a: float, B=None, b: float = 0.0) -> sp.csr_matrix:
@@ -73,9 +74,9 @@ class PlateUnits:
         ``int lap u lap v``, ``int (u_xx v_yy + u_yy v_xx - 2 u_xy v_xy)``, ``int u v``.
     """
 
-    def __init__(self, mesh, element: str):
+    def __init__(self, mesh, element: str, key: tuple | None = None):
         self.mesh, self.element = mesh, element
-        self.key = _key(mesh, element)  # identifies the mesh in caches that outlive this object
+        self.key = key or _key(mesh, element)  # identifies the mesh in caches that outlive this object
         self.elem = make_element(element)
         self.basis = Basis(mesh, self.elem, intorder=INTORDER[element])
         self.K_lap = assemble(bending_laplacian, self.basis)
@@ -156,14 +157,7 @@ def plate_units(mesh, element: str) -> PlateUnits:
     PlateUnits
     """
     key = _key(mesh, element)
-    if key in _CACHE:
-        _CACHE.move_to_end(key)
-        return _CACHE[key]
-    units = PlateUnits(mesh, element)
-    _CACHE[key] = units
-    while len(_CACHE) > CACHE_SIZE:
-        _CACHE.popitem(last=False)
-    return units
+    return _CACHE.get(key, lambda: PlateUnits(mesh, element, key))
 
 
 def clear():

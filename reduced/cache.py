@@ -25,115 +25,12 @@ Example
 >>> c = LRU("demo", 2)
 >>> c.get(("a", 1.0), lambda: 41) + 1, c.get(("a", 1.0), lambda: 0), (c.hits, c.misses)
 (42, 41, (1, 1))
+
+The LRU itself and :func:`clear`, :func:`stats`, :func:`disabled` live in :mod:`diskxval.cache`, which
+the FE model's caches use too (so these act on both models' caches).
 """
 from __future__ import annotations
 
-import threading
-from collections import OrderedDict
-from contextlib import contextmanager
+from diskxval.cache import LRU, clear, disabled, frozen, memo, stats
 
-import numpy as np
-
-_ALL: list = []
-_STATE = threading.local()   # per thread: a test or benchmark disabling caches does not disturb others
-
-
-class LRU:
-    """Least-recently-used map of at most ``size`` values built by ``make()`` on a miss.
-
-    Parameters
-    ----------
-    name : str
-        For :func:`stats`.
-    size : int
-        Entries kept (each holds one geometry's shapes: kilobytes to a few megabytes).
-    """
-
-    def __init__(self, name: str, size: int):
-        self.name, self.size = name, int(size)
-        self._data: OrderedDict = OrderedDict()
-        self._lock = threading.Lock()   # Dask workers may run several threads in one process
-        self.hits = self.misses = 0
-        _ALL.append(self)
-
-    def get(self, key, make):
-        """The value for ``key``, built by ``make()`` (outside the lock) if absent.
-
-        Parameters
-        ----------
-        key : hashable
-            Exactly the fields the value depends on.
-        make : callable
-            No arguments; returns the value.
-
-        Returns
-        -------
-        object
-        """
-        if getattr(_STATE, "off", False):
-            return make()
-        with self._lock:
-            if key in self._data:
-                self._data.move_to_end(key)
-                self.hits += 1
-                return self._data[key]
-            self.misses += 1
-        value = make()
-        with self._lock:
-            self._data[key] = value
-            while len(self._data) > self.size:
-                self._data.popitem(last=False)
-        return value
-
-    def clear(self):
-        """Forget every entry and the counts."""
-        with self._lock:
-            self._data.clear()
-            self.hits = self.misses = 0
-
-
-def clear():
-    """Empty every cache of the reduced model."""
-    for c in _ALL:
-        c.clear()
-
-
-def stats() -> dict:
-    """``{name: (hits, misses, entries)}`` of every cache."""
-    return {c.name: (c.hits, c.misses, len(c._data)) for c in _ALL}
-
-
-@contextmanager
-def disabled():
-    """Inside the block (this thread) every cache is bypassed: each value is built afresh, nothing stored."""
-    old = getattr(_STATE, "off", False)
-    _STATE.off = True
-    try:
-        yield
-    finally:
-        _STATE.off = old
-
-
-def frozen(*arrays):
-    """Mark arrays read-only (shared cached values must not be changed in place); returns them."""
-    for a in arrays:
-        if isinstance(a, np.ndarray):
-            a.setflags(write=False)
-    return arrays
-
-
-def memo(store: dict, key, make, size: int = 16):
-    """``store[key]``, built by ``make()`` once (read-only); ``store`` is cleared past ``size`` entries.
-
-    For evaluations of a cached basis on point sets (the labelling grid of every point).
-    """
-    if getattr(_STATE, "off", False):
-        return make()
-    out = store.get(key)
-    if out is None:
-        out = make()
-        frozen(out)
-        if len(store) >= size:
-            store.clear()
-        store[key] = out
-    return out
+__all__ = ["LRU", "clear", "disabled", "frozen", "memo", "stats"]

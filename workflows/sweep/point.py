@@ -18,18 +18,17 @@ import hashlib
 import json
 import math
 import time
-from collections import OrderedDict
 
 import numpy as np
 
 import diskxval
+from diskxval.cache import LRU
 from diskxval.io import jsonable
 from diskxval.threads import single_threaded_blas
 
 #: bump when the record layout or what a point computes changes (old stores are then recomputed)
 RECORD_VERSION = 2
-_CACHE: OrderedDict = OrderedDict()  # per worker process: built models of the last few geometries
-_CACHE_SIZE = 2
+_CACHE = LRU("sweep built models", 2)  # per worker process: built models of the last few designs
 
 PER_MODE = ("reduced_hz", "reduced_label", "reduced_part", "fem_hz", "pair_fem_hz", "error_pct", "mac",
             "paired", "in_band")
@@ -54,15 +53,7 @@ def _built(case, system: str, model: str):
     (fem/units.py, fem/coupling.py, fem/eigen.py), so a point that changes only material, thickness,
     bearing or lever fields scales and adds matrices instead of meshing and assembling (docs/fem.md)."""
     from compare.models import build_model
-    key = (case.to_toml(), system, model)
-    if key in _CACHE:
-        _CACHE.move_to_end(key)
-        return _CACHE[key]
-    m = build_model(case, system, model)
-    _CACHE[key] = m
-    while len(_CACHE) > _CACHE_SIZE:
-        _CACHE.popitem(last=False)
-    return m
+    return _CACHE.get((case.to_toml(), system, model), lambda: build_model(case, system, model))
 
 
 def empty_record(n_modes: int, status: str = "failed", message: str = "") -> dict:
