@@ -56,6 +56,34 @@ def _plot_mac(mac, f_rows, f_cols, title, xlabel, ylabel, path) -> Path:
     return Path(path)
 
 
+def mac_figures(cor, data: dict, folder, files: dict) -> list:
+    """The cross-MAC figure of the test against each model (the model's modes up to
+    ``measured.correlation.CROSS_MAC_BAND`` x the test's highest frequency) and the test AutoMAC.
+
+    Parameters
+    ----------
+    cor : measured.correlation.Correlation
+    data : dict
+        ``cor.to_dict()`` (its ``cross_mac_model_index`` picks each model's columns).
+    folder : Path
+    files : dict
+        File name per model name and for ``"automac"``.
+
+    Returns
+    -------
+    list of Path
+        The written figures, the models' first, then the AutoMAC.
+    """
+    ft = cor.test.modes.frequency_hz
+    paths = []
+    for name, cmp in cor.comparisons.items():
+        cols = data[name]["cross_mac_model_index"]
+        paths.append(_plot_mac(cmp.mac[:, cols], ft, cmp.modes_b.frequency_hz[cols], f"cross-MAC test vs {name} "
+                               "(test DOFs)", f"{name} [Hz]", "test [Hz]", Path(folder) / files[name]))
+    paths.append(_plot_mac(cor.automac, ft, ft, "test AutoMAC", "test [Hz]", "test [Hz]", Path(folder) / files["automac"]))
+    return paths
+
+
 def write_outputs(cor, out: Path, rows=None) -> list:
     """Write JSON, the report section, the text table and the MAC plots; return the paths."""
     out = Path(out)
@@ -65,14 +93,7 @@ def write_outputs(cor, out: Path, rows=None) -> list:
     paths = [atomic_write_text(out / "correlate.json", json.dumps(data, indent=2) + "\n"),
              atomic_write_text(out / "correlate.txt", cor.table("text") + "\n\n" + models_table(cor, "text", rows)
                                + "\n")]
-    t = cor.test.modes
-    ft = t.frequency_hz
-    for name, cmp in cor.comparisons.items():
-        fm = cmp.modes_b.frequency_hz
-        cols = np.flatnonzero(fm <= 1.25 * ft.max())          # the model's modes in and near the test band
-        paths.append(_plot_mac(cmp.mac[:, cols], ft, fm[cols], f"cross-MAC test vs {name} (test DOFs)",
-                               f"{name} [Hz]", "test [Hz]", out / f"mac_{name}.png"))
-    paths.append(_plot_mac(cor.automac, ft, ft, "test AutoMAC", "test [Hz]", "test [Hz]", out / "automac_test.png"))
+    paths += mac_figures(cor, data, out, {**{n: f"mac_{n}.png" for n in cor.comparisons}, "automac": "automac_test.png"})
     s = data["test"]
     lines = [f"## Test-analysis correlation: {Path(s['file']).name}", "",
              f"Test `{s['file']}` ({s['format']}, {s['units']}): {s['nodes']} nodes, {s['dofs']} DOFs on system "

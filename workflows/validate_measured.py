@@ -173,7 +173,7 @@ def section(case, cor, at_rest, folder, tolerance) -> tuple:
         ``checks`` (:func:`check_values`) and ``findings``.
     """
     from . import findings as fnd
-    from .correlate import _plot_mac
+    from .correlate import mac_figures
     data = cor.to_dict()
     s, system, band = data["test"], data["system"], at_rest.band_hz
     sec = Section(f"Modal test vs both models: {Path(s['file']).name} (system {system}, at rest)")
@@ -208,15 +208,12 @@ def section(case, cor, at_rest, folder, tolerance) -> tuple:
                                  for n in cor.comparisons for u in data[n]["unpaired"]],
                                 caption="modes without a partner in the test's band (test side: a measured mode no "
                                         "model mode matches; model side: a mode the test did not find)"))
+    mac_figures(cor, data, folder, FIGURES)
     ft = cor.test.modes.frequency_hz
-    for name, cmp in cor.comparisons.items():
-        cols = data[name]["cross_mac_model_index"]
-        _plot_mac(cmp.mac[:, cols], ft, cmp.modes_b.frequency_hz[cols], f"cross-MAC test vs {name} (test DOFs)",
-                  f"{name} [Hz]", "test [Hz]", Path(folder) / FIGURES[name])
+    for name in cor.comparisons:
         sec.figures.append((FIGURES[name], f"cross-MAC of the {len(ft)} test modes against the {name} modes up to "
                             f"1.25 x the test's highest frequency, on the test DOFs (raw MAC, before repeated "
                             "pairs are combined)"))
-    _plot_mac(cor.automac, ft, ft, "test AutoMAC", "test [Hz]", "test [Hz]", Path(folder) / FIGURES["automac"])
     sec.figures.append((FIGURES["automac"], "test AutoMAC on its DOFs: off-diagonal values near 1 mean the "
                         "sensors cannot tell two modes apart"))
     v = check_values(cor, band)
