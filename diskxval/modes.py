@@ -534,14 +534,14 @@ def make_modes_many(model: str, system: str, case: Case, speeds_rpm, eigenvalues
     lams, vecs, energies = [], [], []
     for lam, vec, kin in zip(eigenvalues, vectors, kinetic):
         lam = np.asarray(lam, complex)
-        vec = np.array(vec, complex)
         kin = np.clip(np.asarray(kin, float).reshape(len(lam), 4), 0, None)
         order = np.lexsort((np.round(lam.real, 9), np.round(lam.imag, 6)))
         total = kin[order].sum(1, keepdims=True)
         lams.append(lam[order])
-        vecs.append(vec[:, order])
+        vecs.append(np.asarray(vec)[:, order])  # a copy: the caller's array is never changed
         energies.append(kin[order] / np.where(total > 0, total, 1.0))
-    lam, vec, energy = np.concatenate(lams), np.hstack(vecs), np.vstack(energies)
+    lam, energy = np.concatenate(lams), np.vstack(energies)
+    vec = (vecs[0] if len(vecs) == 1 else np.hstack(vecs)).astype(complex, copy=False)  # one copy of each block
 
     maps = _label_matrices(observer, system, case)
     c, proj, blocks = _observe_for_labels(maps, vec)

@@ -19,6 +19,8 @@ Example
 """
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 import scipy.sparse as sp
 from skfem import Basis
@@ -55,8 +57,6 @@ class BasePart:
         self.units = units if units is not None else plate_units(mesh, element)
         self.mesh, self.plate, self.element = self.units.mesh, plate, element
         self.elem, self.basis = self.units.elem, self.units.basis
-        self.K = self.units.bending(plate.D, plate.nu)
-        self.M = self.units.mass(plate.rho * plate.h)
         memo = self.units.memo
         if ("fixed", plate.edges, plate.La, plate.Lb) not in memo:  # geometry only: once per mesh and supports
             memo["fixed", plate.edges, plate.La, plate.Lb] = self._fixed()
@@ -65,6 +65,20 @@ class BasePart:
         #: what the matrices are of the mesh's units: K = D [K_lap - (1 - nu) K_twist], M = rho_h M_1
         self.scale = {"D": plate.D, "nu": plate.nu, "rho_h": plate.rho * plate.h}
         self.geometry_key = (self.units.key, plate.edges, plate.La, plate.Lb)  # mesh and supports
+
+    @cached_property
+    def K(self):
+        """Bending stiffness on all plate DOFs (made on first use: a coupled build scales the units itself)."""
+        return self.units.bending(self.plate.D, self.plate.nu)
+
+    @cached_property
+    def M(self):
+        """Consistent mass on all plate DOFs (made on first use)."""
+        return self.units.mass(self.plate.rho * self.plate.h)
+
+    def free_mass_unit(self):
+        """``M_1`` on the free DOFs as a block-product operator (``fem.spmm``), kept per mesh and supports."""
+        return self.units.free_mass(("fixed", self.plate.edges, self.plate.La, self.plate.Lb), self.free)
 
     @property
     def ndof(self) -> int:

@@ -18,9 +18,13 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from diskxval.cache import LRU
+from diskxval.cache import LRU, memo, pattern_key
 
+from .pattern import UnionPattern
 from .units import combine
+
+UNIONS_KEPT = 2  #: system patterns kept per layout (one per bearing/foot pattern met lately)
+SHARED = ("M1", "K_lap", "K_twist")  #: a part's units stored on one pattern (every build sums them)
 
 Z, X, Y, TX, TY = range(5)
 
@@ -87,19 +91,48 @@ class Projection:
         self.maps, self.n, self.layout = part_maps(system, disk, base)
         self._units = {"disk": disk.units if disk is not None else None, "base": base.units if base is not None else None}
         self._done = {}
+        self._unions = {}  # extra-term patterns -> UnionPattern (diskxval.cache.memo)
+        self.observed = {}  # (part, point-set key) -> observation map (fem.shapes.FemObserver)
 
     def unit(self, part: str, name: str, nu: float | None = None, disk=None) -> sp.csr_matrix:
-        """``T^T X T`` for the part's unit matrix ``name``: K_lap, K_twist, M1, A1 (as A1 - A1^T), B1, S1."""
+        """``T^T X T`` for the part's unit matrix ``name``: K_lap, K_twist, M1, A1 (as A1 - A1^T), B1, S1.
+
+        The part's stiffness and mass units (:data:`SHARED`) are stored on one pattern, the union of
+        theirs (stored zeros where a product cancelled exactly), so their sums are value-vector sums."""
         key = (part, name, nu, None if disk is None else (disk.a, disk.b))
         if key not in self._done:
-            u, T = self._units[part], self.maps[part]
-            X = {"K_lap": lambda: u.K_lap, "K_twist": lambda: u.K_twist, "M1": lambda: u.M1,
-                 "A1": lambda: u.spin_units()[0] - u.spin_units()[0].T, "B1": lambda: u.spin_units()[1],
-                 "S1": lambda: u.prestress_unit(disk)}[name]()
-            P = sp.csr_matrix(T.T @ X @ T)
-            P.sort_indices()
-            self._done[key] = P
+            if name in SHARED:
+                units = [self._project(part, n) for n in SHARED]
+                common = UnionPattern(units)
+                for n, P in zip(SHARED, units):
+                    data = np.zeros(common.nnz)
+                    data[common.positions(P)] = P.data
+                    self._done[(part, n, None, None)] = common.matrix(data)
+            else:
+                self._done[key] = self._project(part, name, disk)
         return self._done[key]
+
+    def _project(self, part: str, name: str, disk=None) -> sp.csr_matrix:
+        u, T = self._units[part], self.maps[part]
+        X = {"K_lap": lambda: u.K_lap, "K_twist": lambda: u.K_twist, "M1": lambda: u.M1,
+             "A1": lambda: u.spin_units()[0] - u.spin_units()[0].T, "B1": lambda: u.spin_units()[1],
+             "S1": lambda: u.prestress_unit(disk)}[name]()
+        P = sp.csr_matrix(T.T @ X @ T)
+        P.sum_duplicates()  # canonical (sorted, no duplicates): what UnionPattern positions need
+        return P
+
+    def union(self, extra=()) -> UnionPattern:
+        """The layout's stored system pattern: its parts' projected stiffness and mass units plus the
+        ``extra`` terms (spindle hub and bearing blocks, small), kept for the last few ``extra`` patterns."""
+        key = tuple(pattern_key(E) for E in extra)
+
+        def make():
+            units = [self.unit(part, name) for part in ("disk", "base") if part in self.layout for name in SHARED]
+            union = UnionPattern(units + list(extra))
+            for U in units:
+                union.keep(U)
+            return union
+        return memo(self._unions, key, make, UNIONS_KEPT)
 
     def bending(self, part: str, scale: dict) -> sp.csr_matrix:
         """The part's bending stiffness on the global DOFs, ``D [K_lap - (1 - nu) K_twist]`` projected."""
@@ -143,6 +176,10 @@ def spin_terms(system: str, case, disk, base, frame: str = "space"):
 def assemble(system: str, case, disk, base):
     """Speed-independent matrices of the system.
 
+    ``M`` and ``K0`` are filled on the layout's one stored pattern (:meth:`Projection.union`): value-vector
+    operations, the same values as summing the sparse terms, and one pattern for both (stored zeros where
+    only the other matrix has an entry), so the solvers' ``K - sigma M`` needs no sparse sum either.
+
     Returns
     -------
     dict
@@ -150,13 +187,14 @@ def assemble(system: str, case, disk, base):
     """
     proj = projection(system, disk, base)  # geometry only: projected unit matrices, reused between builds
     maps, n, lay = dict(proj.maps), proj.n, proj.layout
-    M = sp.csr_matrix((n, n))
-    K0, C = M.copy(), M.copy()
-    inertia = {}
+    m_terms, k_terms, extra = [], [], []
     for name, part in (("disk", disk), ("base", base)):
         if name in lay:  # T^T (D K_1) T = D T^T K_1 T: the part's scalings applied to its projected units
-            M = M + combine(proj.unit(name, "M1"), part.scale["rho_h"])
-            K0 = K0 + proj.bending(name, part.scale)
+            sc = part.scale
+            m_terms.append((proj.unit(name, "M1"), sc["rho_h"]))
+            k_terms += [(proj.unit(name, "K_lap"), sc["D"]), (proj.unit(name, "K_twist"), -sc["D"] * (1 - sc["nu"]))]
+    C = sp.csr_matrix((n, n))
+    inertia = {}
     if "spindle" in lay:
         hub = case.rotor.hub(case.disk)
         r = case.rotor
@@ -165,11 +203,14 @@ def assemble(system: str, case, disk, base):
         # z, tilt inertia of the disk come through W; radial translation of the disk is added here
         hub_mass = np.array([hub["mass"], hub["mass"] + m_d, hub["mass"] + m_d, hub["It"], hub["It"]])
         P = maps["spindle"]
-        M = M + P.T @ sp.diags(hub_mass) @ P
+        H = sp.csr_matrix(P.T @ sp.diags(hub_mass) @ P)
         L = bearing_operator(maps, base.foot_operator(case.joint) if "base" in lay else None, case.joint.l, n)
-        K0 = K0 + L.T @ sp.diags([r.kz, r.kr, r.kr, r.k_theta, r.k_theta]) @ L
-        C = C + L.T @ sp.diags([r.cz, r.cr, r.cr, r.ctheta, r.ctheta]) @ L
-    clean = {k: sp.csr_matrix(v) for k, v in dict(M=M, C=C, K0=K0).items()}
-    for v in clean.values():
-        v.eliminate_zeros()
-    return dict(clean, maps=maps, layout=lay, ndof=n, inertia=inertia)
+        B = sp.csr_matrix(L.T @ sp.diags([r.kz, r.kr, r.kr, r.k_theta, r.k_theta]) @ L)
+        m_terms.append((H, 1.0))
+        k_terms.append((B, 1.0))
+        extra = [H, B]
+        C = sp.csr_matrix(L.T @ sp.diags([r.cz, r.cr, r.cr, r.ctheta, r.ctheta]) @ L)
+        C.eliminate_zeros()
+    union = proj.union(extra)
+    return dict(M=union.fill(m_terms), C=C, K0=union.fill(k_terms), maps=maps, layout=lay, ndof=n,
+                inertia=inertia)

@@ -21,6 +21,8 @@ Example
 """
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 
 from .elements import facet_normals
@@ -58,8 +60,6 @@ class DiskPart:
         self.units = units if units is not None else plate_units(mesh, element)
         self.mesh, self.disk, self.element = self.units.mesh, disk, element
         self.basis = self.units.basis
-        self.K = self.units.bending(disk.D, disk.nu)
-        self.M = self.units.mass(disk.rho * disk.h)
         self._spin = None
         memo = self.units.memo
         if ("clamped", disk.a, disk.b) not in memo:  # geometry only: once per mesh
@@ -70,6 +70,20 @@ class DiskPart:
         #: what the matrices are of the mesh's units: K = D [K_lap - (1 - nu) K_twist], M = rho_h M_1
         self.scale = {"D": disk.D, "nu": disk.nu, "rho_h": disk.rho * disk.h}
         self.geometry_key = (self.units.key, disk.a, disk.b)  # mesh and clamp: what the DOF maps depend on
+
+    @cached_property
+    def K(self):
+        """Bending stiffness on all disk DOFs (made on first use: a coupled build scales the units itself)."""
+        return self.units.bending(self.disk.D, self.disk.nu)
+
+    @cached_property
+    def M(self):
+        """Consistent mass on all disk DOFs (made on first use)."""
+        return self.units.mass(self.disk.rho * self.disk.h)
+
+    def free_mass_unit(self):
+        """``M_1`` on the elastic DOFs as a block-product operator (``fem.spmm``), kept per mesh and clamp."""
+        return self.units.free_mass(("clamped", self.disk.a, self.disk.b), self.free)
 
     def _spin_matrices(self):
         # only needed when spinning: scaled from the mesh's unit matrices on first use
@@ -125,10 +139,15 @@ class DiskPart:
 
     def mass_total(self) -> float:
         """FE mass of the disk [kg] (1^T M 1 over the polygonal domain)."""
-        one = self.rigid[:, 0]
-        return float(one @ (self.M @ one))
+        return self.scale["rho_h"] * self._rigid_gram()[0, 0]
 
     def tilt_inertia(self) -> float:
         """FE diametral inertia of the disk about x [kg m^2]."""
-        t = self.rigid[:, 1]
-        return float(t @ (self.M @ t))
+        return self.scale["rho_h"] * self._rigid_gram()[1, 1]
+
+    def _rigid_gram(self) -> np.ndarray:
+        """``R^T M_1 R`` of the unit rigid fields (geometry only: once per mesh)."""
+        memo = self.units.memo
+        if "rigid gram" not in memo:
+            memo["rigid gram"] = self.rigid.T @ (self.units.M1 @ self.rigid)
+        return memo["rigid gram"]

@@ -35,8 +35,9 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
-from diskxval.cache import LRU, pattern_key
+from diskxval.cache import LRU, frozen, pattern_key
 from diskxval.errors import CaseError, NumericalError
+from fem.pattern import same_array, same_pattern
 from fem.lanczos import SEED, block_lanczos  # SEED: also the Arnoldi start vectors' (determinism)
 
 SHIFT = -(2 * np.pi * 10.0) ** 2  # rad^2/s^2: below every wanted eigenvalue, safe for floating plates
@@ -63,6 +64,15 @@ def _pardiso():
     """The fem.pardiso module if MKL PARDISO loads in this process, else None."""
     from fem import pardiso
     return pardiso if pardiso.available() else None
+
+
+def _mass_product(M, backend: str | None):
+    """``M`` for the Lanczos's block products: through MKL's sparse BLAS with the PARDISO backend (2x SciPy's
+    kernel, fem/spmm.py), SciPy's own with SuperLU (so the no-MKL path stays testable where MKL loads)."""
+    if _backend(backend) != "pardiso":
+        return M
+    from fem import spmm
+    return spmm.product(M)
 
 
 def factorize(A, symmetric: bool = True, backend: str | None = None):
@@ -248,10 +258,40 @@ def scaled(A, s) -> sp.csr_matrix:
     """``diag(s) A diag(s)`` as CSR by scaling the stored entries (the same values as ``S @ A @ S``,
     ``(s_i a_ij) s_j``, without two general sparse products: 5-10x cheaper at 1M entries)."""
     A = sp.csr_matrix(A)
-    rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
-    out = sp.csr_matrix((A.data * s[rows] * s[A.indices], A.indices.copy(), A.indptr.copy()), shape=A.shape)
+    r, c = _entry_factors(A, s)
+    out = sp.csr_matrix(((A.data * r) * c, A.indices.copy(), A.indptr.copy()), shape=A.shape)
     out.eliminate_zeros()  # as the sparse product does: no explicit zeros reach the orderings
     return out
+
+
+def _entry_factors(A, s):
+    """``(s_i, s_j)`` of each stored entry ``a_ij`` of a CSR matrix (row factors by repetition, not a gather)."""
+    return np.repeat(s, np.diff(A.indptr)), s.take(_intp_indices(A))
+
+
+_INTP = (np.zeros(0, np.int32), np.zeros(0, np.intp))  # a read-only index array held, and its intp copy
+
+
+def _intp_indices(A) -> np.ndarray:
+    """``A.indices`` as intp (``s.take`` converts int32 on every call), kept for a stored pattern."""
+    global _INTP
+    held, wide = _INTP
+    if same_array(held, A.indices):
+        return wide
+    wide = A.indices.astype(np.intp)
+    if not A.indices.flags.writeable:  # a stored pattern (fem.pattern): met again by the next build
+        _INTP = (A.indices, wide)
+    return wide
+
+
+def shifted(Ks, Ms, sigma: float) -> sp.csr_matrix:
+    """``Ks - sigma Ms``; one operation on the value vectors when both store one pattern (:func:`scaled_pencil`
+    of matrices built on a :class:`fem.pattern.UnionPattern`), with the same values as the sparse difference."""
+    if same_pattern(Ks, Ms):
+        A = sp.csr_matrix((Ks.data - sigma * Ms.data, Ks.indices, Ks.indptr), shape=Ks.shape)
+        A.has_canonical_format = Ks.has_canonical_format
+        return A
+    return Ks - sigma * Ms
 
 
 def solve_symmetric(K, M, k: int, sigma: float = SHIFT, backend: str | None = None, return_solver: bool = False,
@@ -286,8 +326,8 @@ def solve_symmetric(K, M, k: int, sigma: float = SHIFT, backend: str | None = No
     n = K.shape[0]
     s, Ks, Ms = pencil if pencil is not None else scaled_pencil(K, M)
     k = min(k, n - 1)
-    solve = factorize(Ks - sigma * Ms, symmetric=True, backend=backend)
-    w2, Y = block_lanczos(Ks, Ms, solve, sigma, k, accurate=accurate)
+    solve = factorize(shifted(Ks, Ms, sigma), symmetric=True, backend=backend)
+    w2, Y = block_lanczos(Ks, _mass_product(Ms, backend), solve, sigma, k, accurate=accurate)
     order = np.argsort(w2, kind="stable")
     V = s[:, None] * Y[:, order]
     if return_solver:
@@ -297,9 +337,24 @@ def solve_symmetric(K, M, k: int, sigma: float = SHIFT, backend: str | None = No
 
 def scaled_pencil(K, M):
     """``(s, diag(s) K diag(s), diag(s) M diag(s))`` with ``s = 1/sqrt|diag K|``: the DOF scaling every solve
-    and count applies (pass it to :func:`solve_symmetric` and :func:`check_symmetric_count` to scale once)."""
+    and count applies (pass it to :func:`solve_symmetric` and :func:`check_symmetric_count` to scale once).
+
+    K and M of one stored pattern (``fem.coupling.assemble``) give scaled matrices on that same read-only
+    pattern (stored zeros kept), so :func:`shifted` needs no sparse sum."""
     s = _scale_factors(K)
-    return s, scaled(K, s), scaled(M, s)
+    K, M = sp.csr_matrix(K), sp.csr_matrix(M)
+    if not same_pattern(K, M):
+        return s, scaled(K, s), scaled(M, s)
+    indices, indptr = K.indices, K.indptr
+    if indices.flags.writeable or indptr.flags.writeable:  # not a stored pattern: a frozen copy for both
+        indices, indptr = frozen(indices.copy(), indptr.copy())
+    r, c = _entry_factors(K, s)
+    out = []
+    for A in (K, M):
+        X = sp.csr_matrix(((A.data * r) * c, indices, indptr), shape=A.shape)
+        X.has_canonical_format = K.has_canonical_format
+        out.append(X)
+    return (s, *out)
 
 
 def _scale_rows(s, x):
@@ -485,7 +540,7 @@ def check_symmetric_count(K, M, w2, top: int, pencil=None) -> int:
     if count is None:
         return 0
     _, Ks, Ms = pencil if pencil is not None else scaled_pencil(K, M)
-    neg = inertia(Ks - shift * Ms)
+    neg = inertia(shifted(Ks, Ms, shift))
     if neg != count:
         raise NumericalError(f"FE spectrum incomplete: K - sigma M has {neg} eigenvalues below "
                              f"{np.sqrt(max(shift, 0)) / (2 * np.pi):.2f} Hz, the Lanczos solve found {count}")

@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from diskxval import CaseError
+from diskxval.cache import LRU, frozen
 from meshes.annulus import standard_annulus
 from meshes.check import check_annulus, check_rectangle, read_mesh, snap_to_circles
 from meshes.rectangle import foot_cells, rectangle
@@ -23,6 +24,7 @@ from meshes.rectangle import foot_cells, rectangle
 
 # interior size / clamp-ring spacing: Argyris's error is nearly all polygon geometry (docs/fem.md)
 BOUNDARY_REFINE = {"morley": 4.0, "argyris": 8.0}
+_DISK_MESHES = LRU("fem disk meshes", 4)  # (a, b, mesh size, refine) -> read-only (p, t)
 
 
 def _user_mesh(case):
@@ -57,7 +59,9 @@ def disk_mesh(case):
     user = _user_mesh(case)
     if user is not None and user[0] == "disk":
         return user[1], user[2]
-    return standard_annulus(case.disk.a, case.disk.b, case.fem.mesh_size, refine=BOUNDARY_REFINE[case.fem.element])
+    args = (case.disk.a, case.disk.b, case.fem.mesh_size, BOUNDARY_REFINE[case.fem.element])
+    # a sweep over anything but the disk radii and mesh size meets the same mesh again: generated once
+    return _DISK_MESHES.get(args, lambda: frozen(*standard_annulus(*args)))
 
 
 def base_mesh(case):

@@ -25,6 +25,8 @@ Example
 """
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 import scipy.linalg as la
 
@@ -36,6 +38,19 @@ SEED = 20240917    #: fixed seed of the random start block (determinism)
 DENSE_BELOW = 64   #: smaller problems are solved densely (``scipy.linalg.eigh``)
 ORTH_SKIP = 1e-12  #: a block whose components on the basis are below this (relative) skips the Gram-Schmidt update
 GUARD_TOL = 1e-6   #: residual of guard pairs: eigenvalues then good to ~1e-12, far inside a 1e-3 count gap
+
+
+_WORK = threading.local()
+
+
+def _workspace(n: int, cols: int):
+    """Basis storage ``(Q, MQ)``, kept between solves of one thread: a fresh array of this size (16 MB each
+    on the paper case) is mapped from the system and pays a page fault per 4 KiB on its first write
+    (measured 20 ms of a 0.45 s solve).  Every entry is written before it is read."""
+    w = getattr(_WORK, "basis", None)
+    if w is None or w[0].shape[0] != n or w[0].shape[1] < cols:
+        w = _WORK.basis = (np.empty((n, cols), order="F"), np.empty((n, cols), order="F"))
+    return w[0][:, :cols], w[1][:, :cols]
 
 
 def _dense(K, M, sigma: float, k: int):
@@ -83,7 +98,7 @@ def _orthonormal_extension(W, MW, Q, MQ, removed=None):
         if np.all(np.linalg.norm(C, axis=0) <= ORTH_SKIP * norm_in):
             # M-orthogonal to round-off already (the local pass did the work; measured 1e-14..3e-13 on the paper
             # case): the update would move W by less than ORTH_SKIP, so its two passes over the basis are saved
-            return _normalised(W, MW, Q, MQ, C, norm0, norm_in)
+            return _normalised(W, MW, Q, MQ, C, norm0, norm_in, skipped=True)
         W, MW = W - Q @ C, MW - MQ @ C
         norm1 = _m_norms(W, MW)
         if np.any(norm1 < norm_in / np.sqrt(2.0)):
@@ -93,20 +108,25 @@ def _orthonormal_extension(W, MW, Q, MQ, removed=None):
     return _normalised(W, MW, Q, MQ, C, norm0, norm1)
 
 
-def _normalised(W, MW, Q, MQ, C, norm0, norm1):
-    """Cholesky QR of the projected block (see :func:`_orthonormal_extension`), None if rank deficient."""
+def _normalised(W, MW, Q, MQ, C, norm0, norm1, skipped: bool = False):
+    """Cholesky QR of the projected block (see :func:`_orthonormal_extension`), None if rank deficient.
+
+    Returns ``(X, MX, C, R, left)``: ``left = Q^T M X`` where the Gram-Schmidt update was skipped
+    (``C R^-1``: what the block keeps of the basis, below :data:`ORTH_SKIP`), else None (round-off only)."""
     if not np.all(np.isfinite(norm1)) or norm1.min() <= 1e-13 * max(norm0.max(), 1e-300):
         return None
     try:
         X, MX, R = _chol_qr(W, MW)
+        left = la.solve_triangular(R, C.T, trans="T").T if skipped and C.size else None  # C R^-1
         if Q.shape[1] and norm1.min() < 1e-4 * norm0.max():
             X, MX, C3 = _project_out(X, MX, Q, MQ)
             C += C3 @ R
             X, MX, R2 = _chol_qr(X, MX)
             R = R2 @ R
+            left = None
     except la.LinAlgError:  # not positive definite: rank deficient to round-off
         return None
-    return X, MX, C, R
+    return X, MX, C, R, left
 
 
 def block_lanczos(K, M, solve, sigma: float, k: int, block: int = BLOCK, tol: float = TOL,
@@ -154,9 +174,9 @@ def block_lanczos(K, M, solve, sigma: float, k: int, block: int = BLOCK, tol: fl
     cap = min(n, max_basis or max(3 * k, k + 8 * block))
     cap = max(cap, min(n, k + 2 * block))
     rng = np.random.default_rng(SEED)
-    Q = np.empty((n, cap + block), order="F")  # column-major: a block of basis vectors is contiguous
-    MQ = np.empty_like(Q)
+    Q, MQ = _workspace(n, cap + block)  # column-major: a block of basis vectors is contiguous
     H = np.zeros((cap + block, cap + block))
+    S = np.zeros_like(H)  # Q^T M Q - I as far as measured: the products skipped updates left (ORTH_SKIP)
     W = rng.standard_normal((n, block))
     start = _orthonormal_extension(W, M @ W, Q[:, :0], MQ[:, :0])
     if start is None:
@@ -186,10 +206,13 @@ def block_lanczos(K, M, solve, sigma: float, k: int, block: int = BLOCK, tol: fl
                 ext = _orthonormal_extension(W, M @ W, Q[:, :m], MQ[:, :m])
                 if ext is None:
                     raise NumericalError("block Lanczos: cannot extend the basis (rank lost)")
-                ext, invariant = (ext[0], ext[1], np.zeros((m, b)), np.zeros((block, b))), True
-            X, MX, Cf, R = ext
+                ext, invariant = (ext[0], ext[1], np.zeros((m, b)), np.zeros((block, b)), ext[4]), True
+            X, MX, Cf, R, left = ext
             H[:m, m - b:m] = Cf
             H[lo:m, m - b:m] += Cl
+            if left is not None:  # the next block keeps these M-products with the basis (skipped update)
+                S[:m, m:m + X.shape[1]] = left
+                S[m:m + X.shape[1], :m] = left.T
         Hs = np.triu(H[:m, :m]) + np.triu(H[:m, :m], 1).T
         theta, Y = np.linalg.eigh(Hs)
         order = np.argsort(-np.abs(theta), kind="stable")[:k]
@@ -209,13 +232,17 @@ def block_lanczos(K, M, solve, sigma: float, k: int, block: int = BLOCK, tol: fl
             MQ[:, :len(keep)] = MQ[:, :m] @ Yk
             H[:] = 0.0
             H[np.arange(len(keep)), np.arange(len(keep))] = theta[keep]
+            Sk = Yk.T @ S[:m, :m] @ Yk  # the kept Ritz vectors' Gram matrix is I + Yk^T S Yk (Yk orthonormal)
+            S[:] = 0.0
+            S[:len(keep), :len(keep)] = Sk
             # the coupling of the kept Ritz vectors to X (R times their last-block rows) is recomputed exactly by
             # the next step's projection of T X onto them (T self-adjoint): H stays the projected operator
             m = fresh = len(keep)
-    V = Q[:, :m] @ Y[:, order]
+    Yo = Y[:, order]
+    V = Q[:, :m] @ Yo
     # skipped updates leave the basis M-orthogonal to ~1e-13, not 1e-15: one Cholesky step on the k Ritz
-    # vectors restores it (their M-products come from the stored MQ, no sparse product)
-    G = V.T @ (MQ[:, :m] @ Y[:, order])
+    # vectors restores it, from their Gram matrix I + Y^T S Y (the measured products: no pass over n)
+    G = np.eye(len(order)) + Yo.T @ S[:m, :m] @ Yo
     V = la.solve_triangular(la.cholesky(0.5 * (G + G.T), lower=False), V.T, trans="T").T
     lam = sigma + 1.0 / theta[order]
     return lam, V

@@ -60,7 +60,6 @@ class FEModel:
         self._M, self._C, self._K0 = data["M"], data["C"], data["K0"]
         self._spin = None  # (G1, K2), assembled on the first speed > 0
         self._basis = None  # (n, RestBasis) for spinning solves
-        self._Mff = {}  # part -> mass on its free DOFs (kinetic-energy shares)
         # inertia of K(Omega) by t = Omega^2 (counts made), Ritz estimates of the critical t
         self._negatives, self._t_crit = {}, None
         self.maps, self.layout, self.ndof, self.inertia = data["maps"], data["layout"], data["ndof"], data["inertia"]
@@ -155,8 +154,8 @@ class FEModel:
                                      f"certified complete with {n_req} computed ({self.system}, {speed_rpm:g} rpm)")
         t_eig = time.perf_counter() - t0
         if conservative[0] == "symmetric":  # real and M-orthonormal already (fem.lanczos): energies in real arithmetic
-            shares = self.kinetic(V[:, :m])
-            V = V[:, :m].astype(complex)
+            V = V[:, :m]
+            shares = self.kinetic(V)  # make_modes makes the complex copy
         else:
             V = mass_normalise(V[:, :m], M)
             shares = self.kinetic(V)
@@ -302,11 +301,9 @@ class FEModel:
         return float(below[len(below) - (neg - j)])
 
     def _free_mass(self, name: str):
-        """A part's mass on its free (elastic) DOFs, extracted once per model."""
-        if name not in self._Mff:
-            part = self.disk if name == "disk" else self.base
-            self._Mff[name] = part.M[part.free][:, part.free]
-        return self._Mff[name]
+        """``(M_1 on the part's free DOFs, rho h)``: the unit operator is geometry only, kept per mesh."""
+        part = self.disk if name == "disk" else self.base
+        return part.free_mass_unit(), part.scale["rho_h"]
 
     def kinetic(self, V: np.ndarray) -> np.ndarray:
         """Kinetic-energy shares (disk elastic, rocking, axial, baseplate) of the columns of V.
@@ -322,9 +319,9 @@ class FEModel:
         out = np.zeros((V.shape[1], 4))
         if "disk" in self.layout:
             s, k = self.layout["disk"]
-            Mff = self._free_mass("disk")
+            M1, rho_h = self._free_mass("disk")
             w = V[s:s + k]
-            out[:, 0] = 0.5 * np.real(np.einsum("ij,ij->j", w.conj(), Mff @ w))
+            out[:, 0] = 0.5 * rho_h * np.real(np.einsum("ij,ij->j", w.conj(), M1 @ w))
         if "spindle" in self.layout:
             s = self.layout["spindle"][0]
             q = V[s:s + 5]
@@ -333,9 +330,9 @@ class FEModel:
             out[:, 2] = 0.5 * mt * abs(q[0]) ** 2
         if "base" in self.layout:
             s, k = self.layout["base"]
-            Mff = self._free_mass("base")
+            M1, rho_h = self._free_mass("base")
             b = V[s:s + k]
-            out[:, 3] = 0.5 * np.real(np.einsum("ij,ij->j", b.conj(), Mff @ b))
+            out[:, 3] = 0.5 * rho_h * np.real(np.einsum("ij,ij->j", b.conj(), M1 @ b))
         return out
 
 

@@ -323,8 +323,27 @@ class _Pattern:
 _PATTERNS = LRU("fem pardiso patterns", PATTERNS_KEPT)
 
 
+_RECENT: list = []  # (indptr, indices, key) of the patterns met last, most recent first
+_RECENT_LOCK = threading.Lock()
+
+
 def _pattern(A: sp.csr_matrix) -> _Pattern:
-    return _PATTERNS.get(pattern_key(A), lambda: _Pattern(A))
+    return _PATTERNS.get(_key(A), lambda: _Pattern(A))
+
+
+def _key(A: sp.csr_matrix) -> str:
+    """The pattern's cache key; a pattern met lately is recognised by comparing index arrays (a sweep's
+    factorisations repeat one or two patterns), which reads them once instead of hashing them."""
+    with _RECENT_LOCK:
+        for indptr, indices, key in _RECENT:
+            if len(indptr) == len(A.indptr) and len(indices) == len(A.indices) and np.array_equal(
+                    indptr, A.indptr) and np.array_equal(indices, A.indices):
+                return key
+    key = pattern_key(A)
+    with _RECENT_LOCK:
+        _RECENT.insert(0, (A.indptr.copy(), A.indices.copy(), key))
+        del _RECENT[PATTERNS_KEPT:]
+    return key
 
 
 def _canonical(A) -> sp.csr_matrix:

@@ -17,6 +17,10 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
+from diskxval.cache import array_key, memo
+
+KEEP_POINTS = 5000  #: point sets up to this size have their observation maps kept per layout (label grids)
+
 
 def locate(mesh, x: np.ndarray, k: int = 10) -> np.ndarray:
     """Index of the element containing (or nearest to) each point.
@@ -89,7 +93,7 @@ class FemObserver:
             return None
         r, theta = np.broadcast_arrays(np.asarray(r, float).ravel(), np.asarray(theta, float).ravel())
         x = np.vstack([r * np.cos(theta), r * np.sin(theta)])
-        return (interpolation(m.disk.basis, m.disk.basis.elem, x) @ m.maps["disk"]).tocsr()
+        return self._kept("disk", x, lambda: (interpolation(m.disk.basis, m.disk.basis.elem, x) @ m.maps["disk"]).tocsr())
 
     def base(self, x, y):
         """Baseplate w at (x, y), shape (npoints, ndof), or None."""
@@ -97,7 +101,17 @@ class FemObserver:
         if m.base is None:
             return None
         x, y = np.broadcast_arrays(np.asarray(x, float).ravel(), np.asarray(y, float).ravel())
-        return (interpolation(m.base.basis, m.base.basis.elem, np.vstack([x, y])) @ m.maps["base"]).tocsr()
+        xy = np.vstack([x, y])
+        return self._kept("base", xy, lambda: (interpolation(m.base.basis, m.base.basis.elem, xy) @ m.maps["base"]).tocsr())
+
+    def _kept(self, part: str, x: np.ndarray, make):
+        """``make()``, kept per layout for small point sets: the labelling grid of every sweep point is the same
+        geometry-only map (locating and evaluating it took ~10 ms of the paper case's FE point)."""
+        if x.shape[1] > KEEP_POINTS:
+            return make()
+        from .coupling import projection
+        proj = projection(self._m.system, self._m.disk, self._m.base)
+        return memo(proj.observed, (part, array_key(x)), make, size=8)
 
     def spindle(self):
         """Spindle (z, x, y, theta_x, theta_y), shape (5, ndof), or None."""

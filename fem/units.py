@@ -36,6 +36,7 @@ from diskxval.cache import LRU, array_key
 
 from .assembly import assemble
 from .elements import make_element
+from .pattern import same_pattern
 from .forms import bending_laplacian, bending_twist, mass, prestress, spin, spin_softening
 
 INTORDER = {"morley": 4, "argyris": 10}  # exact for the mass-type forms (degree 2p)
@@ -46,14 +47,10 @@ _CACHE = LRU("fem plate units", CACHE_SIZE)
 def combine(A, a: float, B=None, b: float = 0.0) -> sp.csr_matrix:
     """``a A + b B`` as a new CSR matrix (index arrays copied: the cached units are never shared);
     entry by entry when B has A's stored pattern (one element-DOF layout), one pass over the values."""
-    if B is None or _same_pattern(A, B):
+    if B is None or same_pattern(A, B):
         data = a * A.data if B is None else a * A.data + b * B.data
         return sp.csr_matrix((data, A.indices.copy(), A.indptr.copy()), shape=A.shape)
     return sp.csr_matrix(a * A + b * B)
-
-
-def _same_pattern(A, B) -> bool:
-    return A.shape == B.shape and np.array_equal(A.indptr, B.indptr) and np.array_equal(A.indices, B.indices)
 
 
 class PlateUnits:
@@ -98,6 +95,15 @@ class PlateUnits:
     def mass(self, rho_h: float) -> sp.csr_matrix:
         """Consistent mass ``rho h int u v``."""
         return combine(self.M1, rho_h)
+
+    def free_mass(self, key: tuple, free: np.ndarray):
+        """``M_1[free][:, free]`` as a block-product operator (:func:`fem.spmm.product`), kept in :attr:`memo`
+        under ``("free mass",) + key`` (``key``: what ``free`` is a function of, e.g. the clamp radii)."""
+        k = ("free mass",) + tuple(key)
+        if k not in self.memo:
+            from .spmm import product
+            self.memo[k] = product(self.M1[free][:, free])
+        return self.memo[k]
 
     def spin_units(self):
         """Unit (``rho h = 1``) spin matrix ``A_1`` and spin softening ``B_1``, assembled on first use."""

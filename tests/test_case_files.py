@@ -107,7 +107,7 @@ def test_sections_round_trip_through_toml(tmp_path):
 
 
 @pytest.mark.parametrize("name", ["diskxval.case", "diskxval.casefile", "diskxval.io", "diskxval.limits",
-                                  "diskxval.modes", "diskxval.cache", "fem.estimate", "reduced.estimate"])
+                                  "diskxval.modes", "diskxval.cache", "diskxval.memory", "fem.estimate", "reduced.estimate"])
 def test_docstring_examples(name):
     import doctest
     import importlib

@@ -5,7 +5,7 @@ import importlib
 import pytest
 
 MODULES = ["fem.elements", "fem.forms", "fem.plane_stress", "fem.disk", "fem.baseplate", "fem.coupling",
-           "fem.eigen", "fem.lanczos", "fem.pardiso", "fem.shapes", "fem.export", "fem.model", "fem.geometry", "fem.extrapolate",
+           "fem.eigen", "fem.lanczos", "fem.pardiso", "fem.pattern", "fem.spmm", "fem.shapes", "fem.export", "fem.model", "fem.geometry", "fem.extrapolate",
            "meshes.annulus", "meshes.rectangle", "meshes.check", "meshes.ladder"]
 
 

@@ -19,6 +19,8 @@ import sys
 import threading
 from pathlib import Path
 
+from diskxval.memory import keep_freed_memory
+
 
 class _Interrupted(KeyboardInterrupt):
     """Ctrl-C.  A subclass, because Python kills itself with SIGINT at exit (exit status -2, not 130) once
@@ -409,6 +411,7 @@ def _parser() -> argparse.ArgumentParser:  # built once per process (main may be
 
 def main(argv=None) -> int:
     """Run one command; returns the exit code of :data:`EXIT_CODES`."""
+    keep_freed_memory()  # many models built and solved: reuse freed arrays instead of faulting in new pages
     previous = None
     if threading.current_thread() is threading.main_thread():  # handlers only where Python allows them
         previous = (signal.signal(signal.SIGINT, _on_sigint), signal.signal(signal.SIGTERM, _on_sigterm))

@@ -24,6 +24,7 @@ import numpy as np
 import diskxval
 from diskxval.cache import LRU
 from diskxval.io import jsonable
+from diskxval.memory import keep_freed_memory
 from diskxval.threads import single_threaded_blas
 
 #: bump when the record layout or what a point computes changes (old stores are then recomputed)
@@ -94,6 +95,7 @@ def solve_point(case, system: str, speed_rpm: float, fe: bool, n_modes: int, fma
     dict
         See :data:`PER_MODE`, :data:`PER_POINT`, :data:`TIMINGS`.
     """
+    keep_freed_memory()  # a worker process builds and solves model after model (diskxval/memory.py)
     try:
         with single_threaded_blas():
             return _solve(case, system, speed_rpm, fe, n_modes, fmax)

@@ -1,0 +1,137 @@
+"""Sparse matrix times dense block by MKL's sparse BLAS (``mkl_sparse_d_mm``), SciPy where MKL is absent.
+
+The block Lanczos multiplies the mass matrix by one block of basis vectors per step; SciPy's CSR kernel
+does that at about 4.4 ms for the paper case's mass (21359 DOFs, 1.07 M entries, 4 columns), MKL's
+inspector-executor kernel in 1.3 ms on one thread with row-major blocks (2.0 ms column-major; 8.5 against
+SciPy's 10.7 ms for 30 columns; measured, docs/fem.md).  Both sum each row's products
+in stored order up to SIMD regrouping, so the two differ by rounding (2e-16 relative); each is
+deterministic: MKL runs sequential (``fem.pardiso`` loads it so) on 64-byte aligned copies.
+
+Example
+-------
+>>> import numpy as np, scipy.sparse as sp
+>>> A = sp.random(50, 50, density=0.1, random_state=1, format="csr")
+>>> X = np.arange(100.0).reshape(50, 2)
+>>> bool(np.allclose(product(A) @ X, A @ X, rtol=1e-14, atol=1e-12))
+True
+"""
+from __future__ import annotations
+
+import ctypes
+
+import numpy as np
+import scipy.sparse as sp
+
+from diskxval.errors import NumericalError
+
+from . import pardiso
+
+_NON_TRANSPOSE, _GENERAL, _UPPER, _NON_UNIT, _ROW_MAJOR = 10, 20, 41, 50, 101  # mkl_spblas.h enums
+
+
+class _Descr(ctypes.Structure):
+    _fields_ = [("type", ctypes.c_int), ("mode", ctypes.c_int), ("diag", ctypes.c_int)]
+
+
+def _bind(lib):
+    """Argument types of the three sparse BLAS calls used (once per process)."""
+    if getattr(lib, "_diskxval_spmm", False):
+        return lib
+    lib.mkl_sparse_d_create_csr.restype = lib.mkl_sparse_d_mm.restype = lib.mkl_sparse_destroy.restype = ctypes.c_int
+    lib.mkl_sparse_d_create_csr.argtypes = [ctypes.POINTER(ctypes.c_void_p), ctypes.c_int, ctypes.c_int, ctypes.c_int,
+                                            ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+    lib.mkl_sparse_d_mm.argtypes = [ctypes.c_int, ctypes.c_double, ctypes.c_void_p, _Descr, ctypes.c_int,
+                                    ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.c_double, ctypes.c_void_p,
+                                    ctypes.c_int]
+    lib.mkl_sparse_destroy.argtypes = [ctypes.c_void_p]
+    lib._diskxval_spmm = True
+    return lib
+
+
+class MKLProduct:
+    """``A @ X`` for a fixed real CSR matrix and dense ``X`` (vector or block) through ``mkl_sparse_d_mm``.
+
+    Parameters
+    ----------
+    A : scipy.sparse matrix, real
+        Copied (int32 indices, 64-byte aligned values); later changes to ``A`` are not seen.
+
+    Attributes
+    ----------
+    shape : tuple
+    matrix : scipy.sparse.csr_matrix
+        The matrix multiplied (for callers that need it as a matrix, e.g. dense fallbacks).
+    """
+
+    def __init__(self, A):
+        lib = pardiso._load()
+        if lib is None:
+            raise NumericalError(f"MKL sparse BLAS unavailable: {pardiso.unavailable_reason()}")
+        self._lib = _bind(lib)
+        A = sp.csr_matrix(A, dtype=np.float64)
+        self.matrix, self.shape = A, A.shape
+        self._ptr = _copy(A.indptr, np.int32)
+        self._idx = _copy(A.indices, np.int32)
+        self._val = _copy(A.data, np.float64)
+        self._h = ctypes.c_void_p()
+        err = lib.mkl_sparse_d_create_csr(ctypes.byref(self._h), 0, A.shape[0], A.shape[1], self._ptr.ctypes.data,
+                                          self._ptr.ctypes.data + 4, self._idx.ctypes.data, self._val.ctypes.data)
+        if err != 0:
+            self._h = None
+            raise NumericalError(f"mkl_sparse_d_create_csr failed: status {err}")
+        self._descr = _Descr(_GENERAL, _UPPER, _NON_UNIT)
+
+    def __matmul__(self, X) -> np.ndarray:
+        X = np.asarray(X)
+        if np.iscomplexobj(X):
+            return self.matrix @ X
+        vec = X.ndim == 1
+        m, n = self.shape
+        k = 1 if vec else X.shape[1]
+        if X.shape[0] != n:
+            raise ValueError(f"MKLProduct: X has {X.shape[0]} rows, the matrix {n} columns")
+        if k == 0 or m == 0 or n == 0:
+            return self.matrix @ X
+        B = pardiso._aligned(n * k).reshape(n, k)
+        B[...] = X.reshape(n, k)  # row-major block, 64-byte aligned (one code path: the same bits every call)
+        C = pardiso._aligned(m * k).reshape(m, k)
+        # row-major: 1.34 ms against 1.96 ms column-major for 4 columns of the paper case's mass (measured)
+        err = self._lib.mkl_sparse_d_mm(_NON_TRANSPOSE, 1.0, self._h, self._descr, _ROW_MAJOR, B.ctypes.data, k,
+                                        k, 0.0, C.ctypes.data, k)
+        if err != 0:
+            raise NumericalError(f"mkl_sparse_d_mm failed: status {err}")
+        return C[:, 0] if vec else C
+
+    def toarray(self) -> np.ndarray:
+        return self.matrix.toarray()
+
+    def __del__(self):
+        h = getattr(self, "_h", None)
+        if h is not None:
+            try:
+                self._lib.mkl_sparse_destroy(h)
+            except Exception:  # noqa: BLE001 -- at interpreter shutdown ctypes may be gone; nothing to report
+                pass
+            self._h = None
+
+
+def _copy(a, dtype) -> np.ndarray:
+    out = pardiso._aligned(len(a), dtype)
+    out[:] = a
+    return out
+
+
+def product(A):
+    """``A`` itself where MKL is absent, else an :class:`MKLProduct` of it: either way ``op @ X`` is ``A X``.
+
+    Parameters
+    ----------
+    A : scipy.sparse matrix
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix or MKLProduct
+    """
+    if not pardiso.available() or np.iscomplexobj(A.data) or A.shape[0] == 0:
+        return A
+    return MKLProduct(A)
