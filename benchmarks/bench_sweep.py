@@ -5,8 +5,9 @@ coarse FE).  Tables printed:
 
 1. throughput -- points/s of reduced-only and reduced+FE sweeps of the ``full`` system over baseplate
    thickness, on 1 and 2 LocalCluster workers (steady state: both clusters are started and warmed up before
-   the clock starts; their runs alternate, best of ``--repeats``), and the 2-worker speed-up;
-2. FE point cost -- build + solve of one FE point (``seconds_fem`` of its record: build, block Lanczos, the
+   the clock starts; their runs alternate, best of ``--repeats``), and the 2-worker speed-up; then the
+   machine's ceiling: the same points solved by two plain processes at once (no Dask) against one alone;
+2. FE point cost (printed first, before any cluster runs) -- build + solve of one FE point (``seconds_fem`` of its record: build, block Lanczos, the
    spectrum count) against one factorisation of its shifted stiffness ``K - SHIFT M`` (DOFs scaled by
    ``1/sqrt(diag K)``, one thread): SuperLU from scratch (MMD ordering included, the reference of earlier
    sessions), PARDISO from scratch (analysis + numeric) and PARDISO numeric alone (the analysis cached, what
@@ -76,6 +77,37 @@ def throughput(case, n_red: int, n_fe: int, repeats: int) -> tuple:
     return [best[k] for k in sorted(best, key=lambda k: (k[0] != "reduced only", k[1]))], mem
 
 
+def _timed_points(case, fe: bool, n: int, offset: float, out):
+    """Per-point seconds of ``n`` sweep points solved in this process (after two warm-up points)."""
+    from diskxval.threads import single_threaded_blas
+    from workflows.sweep.point import solve_point
+    with single_threaded_blas():
+        for k in range(2):
+            solve_point(case.with_overrides([f"baseplate.h={0.4e-3 + 1e-5 * k!r}"]), "full", 0.0, fe, 12)
+        t0 = time.perf_counter()
+        for k in range(n):
+            solve_point(case.with_overrides([f"baseplate.h={0.5e-3 + offset + 1e-5 * k!r}"]), "full", 0.0, fe, 12)
+    out.put((time.perf_counter() - t0) / n)
+
+
+def ceiling(case, fe: bool, n: int) -> tuple:
+    """(per-point seconds of one process alone, mean of two processes running at once): what two cores give
+    two independent solvers here (shared memory bandwidth and caches), the ceiling of any 2-worker speed-up."""
+    import multiprocessing as mp
+    ctx = mp.get_context("spawn")
+    times = []
+    for count in (1, 2):
+        q = ctx.Queue()
+        procs = [ctx.Process(target=_timed_points, args=(case, fe, n, 0.3e-3 * i, q)) for i in range(count)]
+        for pr in procs:
+            pr.start()
+        res = [q.get() for _ in procs]
+        for pr in procs:
+            pr.join()
+        times.append(sum(res) / len(res))
+    return times[0], times[1]
+
+
 def fe_cost(case, points: int = 3) -> tuple:
     """(median seconds of one FE point, {reference: median seconds of one factorisation}, DOFs).
 
@@ -116,7 +148,7 @@ def fe_cost(case, points: int = 3) -> tuple:
                 t0 = time.perf_counter()
                 pardiso.SymmetricFactor(A).close()  # the pattern analysed by the point itself
                 refs["PARDISO numeric"].append(time.perf_counter() - t0)
-    return (float(np.median(t_point)), {k: float(np.median(v)) for k, v in refs.items() if v}, model.ndof)
+    return (float(np.median(t_point)), {k: float(np.median(v)) for k, v in refs.items() if v}, model.ndof, points)
 
 
 def big_map(case, n: int, every: int) -> tuple:
@@ -133,9 +165,9 @@ def big_map(case, n: int, every: int) -> tuple:
     return wall, t_plot, len(res.points), n_fe, len(res.failed()), res
 
 
-def _print_cost(t_fe: float, refs: dict, ndof: int) -> None:
+def _print_cost(t_fe: float, refs: dict, ndof: int, points: int) -> None:
     from fem import eigen
-    print(f"Table 2: FE point cost (baseplate-thickness points, medians of 3; build + block Lanczos + spectrum "
+    print(f"Table 2: FE point cost (baseplate-thickness points, medians of {points}; build + block Lanczos + spectrum "
           f"count; backend {eigen._backend(None)}), {ndof} DOFs: FE point {t_fe:.3f} s")
     print(f"{'one factorisation of K - SHIFT M':<34} {'[s]':>7} {'point / it':>10}")
     for name, t in refs.items():
@@ -152,13 +184,15 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     case = load_case("paper", ["fem.element=morley", "fem.mesh_size=3e-3"] if args.quick else [])
     if args.cost_only:
-        _print_cost(*fe_cost(case))
+        _print_cost(*fe_cost(case, points=5))
         print(f"load average {os.getloadavg()[0]:.1f}")
         return 0
     n_red, n_fe = (12, 4) if args.quick else (200, 8)  # 200 cheap points: the steady state, not the start-up
     print(f"case paper{' (quick: Morley 3 mm)' if args.quick else ''}, system full; cores {os.cpu_count()}, "
           f"load average {os.getloadavg()[0]:.1f} at start")
 
+    _print_cost(*fe_cost(case, points=5))  # first, in a quiet process: no cluster started or closing yet
+    print()
     rows, mem = throughput(case, n_red, n_fe, repeats=args.repeats)
     print(f"\nTable 1: throughput (steady state, warm workers, best of {args.repeats} interleaved runs; "
           "task = median in-task seconds per point)")
@@ -169,9 +203,10 @@ def main(argv=None) -> int:
         one = next(r[4] for r in rows if r[0] == label and r[1] == 1)
         two = next(r[4] for r in rows if r[0] == label and r[1] == 2)
         print(f"speed-up on 2 workers, {label}: {two / one:.2f}x (target >= 1.7x)")
-
-    print()
-    _print_cost(*fe_cost(case))
+    print("ceiling of this machine (the same points in two plain processes at once, no Dask; per-point seconds):")
+    for label, fe, n in (("reduced only", False, 3 * n_red // 10), ("reduced + FE", True, n_fe // 2)):
+        alone, both = ceiling(case, fe, n)
+        print(f"  {label}: {alone:.3f} s alone, {both:.3f} s with two -> at most {2 * alone / both:.2f}x")
 
     print("\nTable 3: memory per worker (peak resident)")
     print(f"{'cluster':>7} {'worker':<24} {'peak [MB]':>9}")

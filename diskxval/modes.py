@@ -541,10 +541,11 @@ def make_modes_many(model: str, system: str, case: Case, speeds_rpm, eigenvalues
         vecs.append(np.asarray(vec)[:, order])  # a copy: the caller's array is never changed
         energies.append(kin[order] / np.where(total > 0, total, 1.0))
     lam, energy = np.concatenate(lams), np.vstack(energies)
-    vec = (vecs[0] if len(vecs) == 1 else np.hstack(vecs)).astype(complex, copy=False)  # one copy of each block
+    vec = vecs[0] if len(vecs) == 1 else np.hstack(vecs)
 
     maps = _label_matrices(observer, system, case)
-    c, proj, blocks = _observe_for_labels(maps, vec)
+    c, proj, blocks = _observe_for_labels(maps, vec)  # real vectors (a symmetric solve) observed as real: half the work
+    vec = vec.astype(complex, copy=False)
     vec /= _phases(blocks)
     spin = blocks[-1] if maps.spindle is not None else None
     floating = system in ("base", "full") and set(case.baseplate.edges) == {"F"}

@@ -19,22 +19,20 @@ Example
 """
 from __future__ import annotations
 
-from functools import cached_property
-
 import numpy as np
 import scipy.sparse as sp
 from skfem import Basis
 
 from meshes.rectangle import foot_cells
 from .forms import integral, integral_dx, integral_dy
-from .units import INTORDER, plate_units
+from .units import INTORDER, PartMatrices, plate_units
 # Argyris nodal DOF rows: u, u_x, u_y, u_xx, u_xy, u_yy
 _SS = {0: (0, 2, 5), 1: (0, 1, 3), 2: (0, 2, 5), 3: (0, 1, 3)}   # u, u_t, u_tt per edge
 _CC = (0, 1, 2, 4)                                                 # u, u_x, u_y, u_xy ...
 _TT = {0: 5, 1: 3, 2: 5, 3: 3}                                     # ... plus u_tt
 
 
-class BasePart:
+class BasePart(PartMatrices):
     """Matrices of the supported baseplate.
 
     Parameters
@@ -56,6 +54,7 @@ class BasePart:
     def __init__(self, mesh, plate, element: str, units=None):
         self.units = units if units is not None else plate_units(mesh, element)
         self.mesh, self.plate, self.element = self.units.mesh, plate, element
+        self.material = plate  # D, nu, rho, h of K and M (PartMatrices)
         self.elem, self.basis = self.units.elem, self.units.basis
         memo = self.units.memo
         if ("fixed", plate.edges, plate.La, plate.Lb) not in memo:  # geometry only: once per mesh and supports
@@ -65,16 +64,6 @@ class BasePart:
         #: what the matrices are of the mesh's units: K = D [K_lap - (1 - nu) K_twist], M = rho_h M_1
         self.scale = {"D": plate.D, "nu": plate.nu, "rho_h": plate.rho * plate.h}
         self.geometry_key = (self.units.key, plate.edges, plate.La, plate.Lb)  # mesh and supports
-
-    @cached_property
-    def K(self):
-        """Bending stiffness on all plate DOFs (made on first use: a coupled build scales the units itself)."""
-        return self.units.bending(self.plate.D, self.plate.nu)
-
-    @cached_property
-    def M(self):
-        """Consistent mass on all plate DOFs (made on first use)."""
-        return self.units.mass(self.plate.rho * self.plate.h)
 
     def free_mass_unit(self):
         """``M_1`` on the free DOFs as a block-product operator (``fem.spmm``), kept per mesh and supports."""

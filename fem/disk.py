@@ -21,15 +21,13 @@ Example
 """
 from __future__ import annotations
 
-from functools import cached_property
-
 import numpy as np
 
 from .elements import facet_normals
-from .units import INTORDER, plate_units  # noqa: F401  (INTORDER re-exported)
+from .units import INTORDER, PartMatrices, plate_units  # noqa: F401  (INTORDER re-exported)
 
 
-class DiskPart:
+class DiskPart(PartMatrices):
     """Matrices of the clamped-at-the-hub annulus.
 
     Parameters
@@ -59,6 +57,7 @@ class DiskPart:
     def __init__(self, mesh, disk, element: str, units=None):
         self.units = units if units is not None else plate_units(mesh, element)
         self.mesh, self.disk, self.element = self.units.mesh, disk, element
+        self.material = disk  # D, nu, rho, h of K and M (PartMatrices)
         self.basis = self.units.basis
         self._spin = None
         memo = self.units.memo
@@ -70,16 +69,6 @@ class DiskPart:
         #: what the matrices are of the mesh's units: K = D [K_lap - (1 - nu) K_twist], M = rho_h M_1
         self.scale = {"D": disk.D, "nu": disk.nu, "rho_h": disk.rho * disk.h}
         self.geometry_key = (self.units.key, disk.a, disk.b)  # mesh and clamp: what the DOF maps depend on
-
-    @cached_property
-    def K(self):
-        """Bending stiffness on all disk DOFs (made on first use: a coupled build scales the units itself)."""
-        return self.units.bending(self.disk.D, self.disk.nu)
-
-    @cached_property
-    def M(self):
-        """Consistent mass on all disk DOFs (made on first use)."""
-        return self.units.mass(self.disk.rho * self.disk.h)
 
     def free_mass_unit(self):
         """``M_1`` on the elastic DOFs as a block-product operator (``fem.spmm``), kept per mesh and clamp."""

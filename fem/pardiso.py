@@ -41,6 +41,8 @@ import scipy.sparse as sp
 from diskxval.cache import LRU, pattern_key
 from diskxval.errors import NumericalError
 
+from .pattern import same_array
+
 ENV_LIBRARY = "DISKXVAL_MKL_RT"  #: path of libmkl_rt, overriding the search
 MTYPE = -2                       #: real symmetric indefinite
 PATTERNS_KEPT = 6                #: sparsity patterns whose analysis a process keeps
@@ -332,16 +334,20 @@ def _pattern(A: sp.csr_matrix) -> _Pattern:
 
 
 def _key(A: sp.csr_matrix) -> str:
-    """The pattern's cache key; a pattern met lately is recognised by comparing index arrays (a sweep's
-    factorisations repeat one or two patterns), which reads them once instead of hashing them."""
+    """The pattern's cache key; a pattern met lately is recognised without hashing (a sweep's factorisations
+    repeat one or two patterns): by address when its index arrays are a stored read-only pattern's
+    (``fem.pattern``), else by comparing them (one read)."""
     with _RECENT_LOCK:
         for indptr, indices, key in _RECENT:
-            if len(indptr) == len(A.indptr) and len(indices) == len(A.indices) and np.array_equal(
-                    indptr, A.indptr) and np.array_equal(indices, A.indices):
+            if len(indptr) == len(A.indptr) and len(indices) == len(A.indices) and (
+                    (same_array(indptr, A.indptr) and same_array(indices, A.indices))
+                    or (np.array_equal(indptr, A.indptr) and np.array_equal(indices, A.indices))):
                 return key
     key = pattern_key(A)
+    frozen_in = not (A.indptr.flags.writeable or A.indices.flags.writeable)  # held as they are: nobody edits them
     with _RECENT_LOCK:
-        _RECENT.insert(0, (A.indptr.copy(), A.indices.copy(), key))
+        _RECENT.insert(0, (A.indptr if frozen_in else A.indptr.copy(), A.indices if frozen_in else A.indices.copy(),
+                           key))
         del _RECENT[PATTERNS_KEPT:]
     return key
 

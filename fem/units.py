@@ -28,6 +28,8 @@ True
 """
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 import scipy.sparse as sp
 from skfem import Basis
@@ -130,6 +132,21 @@ class PlateUnits:
     def prestress(self, disk) -> sp.csr_matrix:
         """Membrane geometric stiffness per (rad/s)^2, ``rho h S_1(nu)``, of the spinning annulus ``disk``."""
         return combine(self.prestress_unit(disk), disk.rho * disk.h)
+
+
+class PartMatrices:
+    """``K`` and ``M`` of a plate part on all its DOFs, made on first use from its mesh's units (a coupled
+    build scales the projected units itself and never needs them): needs ``units`` and ``material``."""
+
+    @cached_property
+    def K(self) -> sp.csr_matrix:
+        """Bending stiffness ``D [K_lap - (1 - nu) K_twist]``."""
+        return self.units.bending(self.material.D, self.material.nu)
+
+    @cached_property
+    def M(self) -> sp.csr_matrix:
+        """Consistent mass ``rho h M_1``."""
+        return self.units.mass(self.material.rho * self.material.h)
 
 
 class _UnitMaterial:

@@ -347,18 +347,25 @@ def solve_batch(items, system: str, n_modes: int, fmax):
 
 def batches(todo, home: dict, n_workers: int) -> list:
     """``todo`` cut into tasks: an FE point alone (seconds each); reduced-only points, which cost
-    milliseconds, in runs of up to :data:`BATCH_MAX` with the same preferred worker, at least four tasks per
-    worker so that the load still balances; tasks in the sweep's order. Each point is still solved, stored and
-    failed on its own."""
+    milliseconds, in runs of up to :data:`BATCH_MAX` with the same preferred worker; the number of runs a
+    multiple of the workers (at least four each) and their lengths differing by at most one, so that the
+    workers finish together (200 points: 14 runs of 14-15, not 13 of 16 of which one worker takes 7); tasks
+    in the sweep's order. Each point is still solved, stored and failed on its own."""
     cheap = sum(1 for p, _, _ in todo if not p.fe)
-    size = max(1, min(BATCH_MAX, cheap // (4 * max(n_workers, 1))))
+    w = max(n_workers, 1)
+    runs = w * max(4, -(-cheap // (w * BATCH_MAX)))
+    q, r = divmod(cheap, runs)
+    sizes = iter([q + 1] * r + [q] * (runs - r)) if q else iter(())
+    size = next(sizes, 1)
     out, run = [], []
     for item in todo:
         p = item[0]
         if run and (p.fe or len(run) == size or home.get(run[0][0].flat) != home.get(p.flat)):
             out.append(run)
             run = []
-        if p.fe or size == 1:
+            if not p.fe:
+                size = next(sizes, size)
+        if p.fe or size <= 1:
             out.append([item])
         else:
             run.append(item)
