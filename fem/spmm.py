@@ -70,9 +70,11 @@ class MKLProduct:
         self._lib = _bind(lib)
         A = sp.csr_matrix(A, dtype=np.float64)
         self.matrix, self.shape = A, A.shape
-        self._ptr = _copy(A.indptr, np.int32)
-        self._idx = _copy(A.indices, np.int32)
-        self._val = _copy(A.data, np.float64)
+        keep = A.data != 0  # stored zeros of a shared pattern (fem.pattern) cost 8 % of a product, add nothing
+        rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))[keep]
+        self._ptr = _copy(np.searchsorted(rows, np.arange(A.shape[0] + 1)), np.int32)
+        self._idx = _copy(A.indices[keep], np.int32)
+        self._val = _copy(A.data[keep], np.float64)
         self._h = ctypes.c_void_p()
         err = lib.mkl_sparse_d_create_csr(ctypes.byref(self._h), 0, A.shape[0], A.shape[1], self._ptr.ctypes.data,
                                           self._ptr.ctypes.data + 4, self._idx.ctypes.data, self._val.ctypes.data)

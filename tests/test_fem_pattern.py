@@ -109,6 +109,11 @@ def test_mkl_block_products_equal_scipys_to_rounding():
         assert got.shape == ref.shape
         np.testing.assert_allclose(got, ref, rtol=0, atol=1e-14 * np.abs(ref).max())
     assert np.array_equal(op @ X, op @ X)  # deterministic
+    # stored zeros (a shared pattern) and empty rows: dropped from MKL's copy, the product unchanged
+    Z = sp.csr_matrix(A.multiply(np.arange(300)[:, None] % 7 != 0))  # every 7th row empty
+    Zs = sp.csr_matrix((np.where(np.arange(A.nnz) % 3 == 0, 0.0, A.data), A.indices, A.indptr), shape=A.shape)
+    for B in (Z, Zs):
+        np.testing.assert_allclose(spmm.MKLProduct(B) @ X, B @ X, rtol=0, atol=1e-14 * np.abs(B @ X).max())
     with pytest.raises(ValueError, match="rows"):
         op @ np.ones((3, 2))
 
