@@ -29,6 +29,7 @@ Example
 """
 from __future__ import annotations
 
+import functools
 import os
 
 import numpy as np
@@ -102,7 +103,7 @@ def factorize(A, symmetric: bool = True, backend: str | None = None):
     """
     name = _backend(backend)
     if name == "pardiso" and symmetric and _real(A):
-        return _pardiso().SymmetricFactor(A).solve
+        return functools.partial(_pardiso().SymmetricFactor(A).solve, order="F")  # blocks as PARDISO makes them
     A = sp.csc_matrix(A)
     if name == "cholmod" and symmetric:
         from sksparse.cholmod import CholmodError, cholesky

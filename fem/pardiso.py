@@ -469,17 +469,19 @@ class SymmetricFactor:
             raise NumericalError(f"PARDISO inertia: {self.n - self._pos - self._neg} zero pivot(s) "
                                  "(matrix singular at this shift)")
 
-    def solve(self, b) -> np.ndarray:
+    def solve(self, b, order: str = "C") -> np.ndarray:
         """``x = A^-1 b`` for one right-hand side or a block (one PARDISO phase-33 call).
 
         Parameters
         ----------
         b : array_like, shape (n,) or (n, k)
             Any memory order.
+        order : str
+            ``"C"`` or ``"F"``: the memory order of a block result (``"F"`` is PARDISO's own, no copy).
 
         Returns
         -------
-        ndarray of float64, C-contiguous, the shape of ``b``
+        ndarray of float64, the shape of ``b``, C- or F-contiguous as asked
 
         Example
         -------
@@ -501,7 +503,10 @@ class SymmetricFactor:
             if self._handle is None:
                 raise ValueError("SymmetricFactor.solve: the factor was closed")
             _check(self._call(33, nrhs=k, b=rhs, x=x), "solve")
-        return x if b.ndim == 1 else np.ascontiguousarray(x.reshape((k, self.n)).T)
+        if b.ndim == 1:
+            return x
+        x = x.reshape((k, self.n)).T  # column-major block: PARDISO's layout
+        return x if order == "F" else np.ascontiguousarray(x)
 
     def close(self):
         """Release PARDISO's memory for this factor (phase 0 of its slot, or -1 of its own instance);
