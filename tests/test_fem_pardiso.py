@@ -166,6 +166,9 @@ def test_block_solve_equals_column_solves_in_any_memory_order(fe):
     wide[:, ::2] = B
     assert f.solve(wide[:, ::2]).tobytes() == X.tobytes()
     assert f.solve(B[:, 0]).shape == (A.shape[0],)
+    # order="F": PARDISO's own column-major block, the same values without the transposing copy
+    XF = f.solve(B, order="F")
+    assert XF.flags.f_contiguous and np.array_equal(XF, X)
 
 
 @needs_mkl
