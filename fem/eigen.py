@@ -330,7 +330,8 @@ def solve_symmetric(K, M, k: int, sigma: float = SHIFT, backend: str | None = No
     solve = factorize(shifted(Ks, Ms, sigma), symmetric=True, backend=backend)
     w2, Y = block_lanczos(Ks, _mass_product(Ms, backend), solve, sigma, k, accurate=accurate)
     order = np.argsort(w2, kind="stable")
-    V = s[:, None] * Y[:, order]
+    V = Y[:, order]
+    V *= s[:, None]  # in place on the reordered copy: the same values as s[:, None] * Y[:, order]
     if return_solver:
         return w2[order], V, lambda x: _scale_rows(s, solve(np.asarray(_scale_rows(s, x), float)))
     return w2[order], V

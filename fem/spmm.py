@@ -25,6 +25,7 @@ import scipy.sparse as sp
 from diskxval.errors import NumericalError
 
 from . import pardiso
+from .pattern import same_array
 
 _NON_TRANSPOSE, _GENERAL, _UPPER, _NON_UNIT, _ROW_MAJOR = 10, 20, 41, 50, 101  # mkl_spblas.h enums
 
@@ -71,10 +72,9 @@ class MKLProduct:
         A = sp.csr_matrix(A, dtype=np.float64)
         self.matrix, self.shape = A, A.shape
         keep = A.data != 0  # stored zeros of a shared pattern (fem.pattern) cost 8 % of a product, add nothing
-        rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))[keep]
-        self._ptr = _copy(np.searchsorted(rows, np.arange(A.shape[0] + 1)), np.int32)
-        self._idx = _copy(A.indices[keep], np.int32)
-        self._val = _copy(A.data[keep], np.float64)
+        self._ptr, self._idx = _pruned_pattern(A, keep)
+        self._val = pardiso._aligned(len(self._idx))
+        np.compress(keep, A.data, out=self._val)
         self._h = ctypes.c_void_p()
         err = lib.mkl_sparse_d_create_csr(ctypes.byref(self._h), 0, A.shape[0], A.shape[1], self._ptr.ctypes.data,
                                           self._ptr.ctypes.data + 4, self._idx.ctypes.data, self._val.ctypes.data)
@@ -115,6 +115,27 @@ class MKLProduct:
             except Exception:  # noqa: BLE001 -- at interpreter shutdown ctypes may be gone; nothing to report
                 pass
             self._h = None
+
+
+_PRUNED: list = []  # [(indptr, indices, keep, ptr, idx)] of the last stored (read-only) pattern met
+
+
+def _pruned_pattern(A, keep):
+    """64-byte aligned int32 ``(indptr, indices)`` of ``A`` without the entries ``~keep``; kept for a stored
+    read-only pattern (every sweep point's mass has the layout's pattern and the same stored zeros)."""
+    for indptr, indices, k, ptr, idx in _PRUNED:
+        if same_array(indptr, A.indptr) and same_array(indices, A.indices) and np.array_equal(k, keep):
+            return ptr, idx
+    if A.nnz:  # kept entries per row; reduceat gives an empty row the next entry's value, so those are zeroed
+        counts = np.add.reduceat(keep.astype(np.int64), np.minimum(A.indptr[:-1], A.nnz - 1))
+        counts[np.diff(A.indptr) == 0] = 0
+    else:
+        counts = np.zeros(A.shape[0], np.int64)
+    ptr = _copy(np.concatenate([[0], np.cumsum(counts)]), np.int32)
+    idx = _copy(A.indices[keep], np.int32)
+    if not (A.indptr.flags.writeable or A.indices.flags.writeable):
+        _PRUNED[:] = [(A.indptr, A.indices, keep, ptr, idx)]
+    return ptr, idx
 
 
 def _copy(a, dtype) -> np.ndarray:

@@ -112,8 +112,9 @@ def test_mkl_block_products_equal_scipys_to_rounding():
     # stored zeros (a shared pattern) and empty rows: dropped from MKL's copy, the product unchanged
     Z = sp.csr_matrix(A.multiply(np.arange(300)[:, None] % 7 != 0))  # every 7th row empty
     Zs = sp.csr_matrix((np.where(np.arange(A.nnz) % 3 == 0, 0.0, A.data), A.indices, A.indptr), shape=A.shape)
-    for B in (Z, Zs):
-        np.testing.assert_allclose(spmm.MKLProduct(B) @ X, B @ X, rtol=0, atol=1e-14 * np.abs(B @ X).max())
+    T = sp.csr_matrix(A.multiply(np.arange(300)[:, None] < 290))  # trailing empty rows
+    for B in (Z, Zs, T, sp.csr_matrix((300, 200))):
+        np.testing.assert_allclose(spmm.MKLProduct(B) @ X, B @ X, rtol=0, atol=1e-14 * max(np.abs(B @ X).max(), 1.0))
     with pytest.raises(ValueError, match="rows"):
         op @ np.ones((3, 2))
 
