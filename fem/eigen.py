@@ -250,9 +250,19 @@ def _scaling(K) -> sp.dia_matrix:
 
 def _scale_factors(K) -> np.ndarray:
     """``1/sqrt|diag K|`` (1 where the diagonal is 0): the DOF scaling of every solve and count."""
-    d = np.abs(K.diagonal())
+    K = sp.csr_matrix(K)
+    info = _stored(K)
+    d = np.abs(K.diagonal() if info is None else _diagonal(K, info))
     d = np.where(d > 0, d, 1.0)
     return 1 / np.sqrt(d)
+
+
+def _diagonal(K, info) -> np.ndarray:
+    """The diagonal of a matrix of a stored pattern from its cached positions (0 where none is stored)."""
+    rows, pos = info[3], info[4]
+    d = np.zeros(K.shape[0])
+    d[rows] = K.data[pos]
+    return d
 
 
 def scaled(A, s) -> sp.csr_matrix:
@@ -267,22 +277,29 @@ def scaled(A, s) -> sp.csr_matrix:
 
 def _entry_factors(A, s):
     """``(s_i, s_j)`` of each stored entry ``a_ij`` of a CSR matrix (row factors by repetition, not a gather)."""
-    return np.repeat(s, np.diff(A.indptr)), s.take(_intp_indices(A))
+    info = _stored(A)
+    if info is None:
+        return np.repeat(s, np.diff(A.indptr)), s.take(A.indices)
+    return np.repeat(s, info[1]), s.take(info[2])
 
 
-_INTP = (np.zeros(0, np.int32), np.zeros(0, np.intp))  # a read-only index array held, and its intp copy
+_STORED: list = []  # [(indices, row counts, intp indices, diagonal rows, diagonal positions)] of a stored pattern
 
 
-def _intp_indices(A) -> np.ndarray:
-    """``A.indices`` as intp (``s.take`` converts int32 on every call), kept for a stored pattern."""
-    global _INTP
-    held, wide = _INTP
-    if same_array(held, A.indices):
-        return wide
-    wide = A.indices.astype(np.intp)
-    if not A.indices.flags.writeable:  # a stored pattern (fem.pattern): met again by the next build
-        _INTP = (A.indices, wide)
-    return wide
+def _stored(A):
+    """Cached index data of a stored (read-only, ``fem.pattern``) pattern, met again by every build of its
+    layout (``s.take`` converts int32 indices on every call; the diagonal is found once); None otherwise."""
+    if A.indices.flags.writeable or A.indptr.flags.writeable:
+        return None
+    for info in _STORED:
+        if same_array(info[0], A.indices) and len(info[1]) == A.shape[0]:
+            return info
+    counts = np.diff(A.indptr)
+    rows = np.repeat(np.arange(A.shape[0]), counts)
+    on = np.flatnonzero(A.indices == rows)
+    info = (A.indices, counts, A.indices.astype(np.intp), rows[on], on)
+    _STORED[:] = [info]
+    return info
 
 
 def shifted(Ks, Ms, sigma: float) -> sp.csr_matrix:
