@@ -38,7 +38,7 @@ import scipy.sparse.linalg as sla
 
 from diskxval.cache import LRU, frozen, pattern_key
 from diskxval.errors import CaseError, NumericalError
-from fem.pattern import same_array, same_pattern
+from fem.pattern import derived, same_pattern, stored
 from fem.lanczos import SEED, block_lanczos  # SEED: also the Arnoldi start vectors' (determinism)
 
 SHIFT = -(2 * np.pi * 10.0) ** 2  # rad^2/s^2: below every wanted eigenvalue, safe for floating plates
@@ -250,19 +250,22 @@ def _scaling(K) -> sp.dia_matrix:
 
 def _scale_factors(K) -> np.ndarray:
     """``1/sqrt|diag K|`` (1 where the diagonal is 0): the DOF scaling of every solve and count."""
-    K = sp.csr_matrix(K)
-    info = _stored(K)
-    d = np.abs(K.diagonal() if info is None else _diagonal(K, info))
+    if sp.isspmatrix_csr(K) and stored(K):  # the diagonal from its positions, found once per stored pattern
+        rows, pos = derived(K, "diagonal", _diagonal_positions)
+        d = np.zeros(K.shape[0])
+        d[rows] = K.data[pos]
+    else:
+        d = K.diagonal()
+    d = np.abs(d)
     d = np.where(d > 0, d, 1.0)
     return 1 / np.sqrt(d)
 
 
-def _diagonal(K, info) -> np.ndarray:
-    """The diagonal of a matrix of a stored pattern from its cached positions (0 where none is stored)."""
-    rows, pos = info[3], info[4]
-    d = np.zeros(K.shape[0])
-    d[rows] = K.data[pos]
-    return d
+def _diagonal_positions(A):
+    """``(rows, positions)`` of the stored diagonal entries of a canonical CSR matrix."""
+    rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
+    on = np.flatnonzero(A.indices == rows)
+    return rows[on], on
 
 
 def scaled(A, s) -> sp.csr_matrix:
@@ -276,30 +279,10 @@ def scaled(A, s) -> sp.csr_matrix:
 
 
 def _entry_factors(A, s):
-    """``(s_i, s_j)`` of each stored entry ``a_ij`` of a CSR matrix (row factors by repetition, not a gather)."""
-    info = _stored(A)
-    if info is None:
-        return np.repeat(s, np.diff(A.indptr)), s.take(A.indices)
-    return np.repeat(s, info[1]), s.take(info[2])
-
-
-_STORED: list = []  # [(indices, row counts, intp indices, diagonal rows, diagonal positions)] of a stored pattern
-
-
-def _stored(A):
-    """Cached index data of a stored (read-only, ``fem.pattern``) pattern, met again by every build of its
-    layout (``s.take`` converts int32 indices on every call; the diagonal is found once); None otherwise."""
-    if A.indices.flags.writeable or A.indptr.flags.writeable:
-        return None
-    for info in _STORED:
-        if same_array(info[0], A.indices) and len(info[1]) == A.shape[0]:
-            return info
-    counts = np.diff(A.indptr)
-    rows = np.repeat(np.arange(A.shape[0]), counts)
-    on = np.flatnonzero(A.indices == rows)
-    info = (A.indices, counts, A.indices.astype(np.intp), rows[on], on)
-    _STORED[:] = [info]
-    return info
+    """``(s_i, s_j)`` of each stored entry ``a_ij`` of a CSR matrix (row factors by repetition, not a gather;
+    the row counts and intp column indices kept per stored pattern: ``s.take`` converts int32 every call)."""
+    counts, columns = derived(A, "entry index", lambda A: (np.diff(A.indptr), A.indices.astype(np.intp)))
+    return np.repeat(s, counts), s.take(columns)
 
 
 def shifted(Ks, Ms, sigma: float) -> sp.csr_matrix:
@@ -365,7 +348,7 @@ def scaled_pencil(K, M):
     if not same_pattern(K, M):
         return s, scaled(K, s), scaled(M, s)
     indices, indptr = K.indices, K.indptr
-    if indices.flags.writeable or indptr.flags.writeable:  # not a stored pattern: a frozen copy for both
+    if not stored(K):  # not a stored pattern: a frozen copy for both
         indices, indptr = frozen(indices.copy(), indptr.copy())
     r, c = _entry_factors(K, s)
     out = []

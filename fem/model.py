@@ -153,12 +153,10 @@ class FEModel:
                 raise NumericalError(f"FE spectrum count: only {certified} of the {m} lowest modes could be "
                                      f"certified complete with {n_req} computed ({self.system}, {speed_rpm:g} rpm)")
         t_eig = time.perf_counter() - t0
-        if conservative[0] == "symmetric":  # real and M-orthonormal already (fem.lanczos): energies in real arithmetic
-            V = V[:, :m]
-            shares = self.kinetic(V)  # make_modes makes the complex copy
-        else:
-            V = mass_normalise(V[:, :m], M)
-            shares = self.kinetic(V)
+        # a symmetric solve's vectors are real and M-orthonormal already (fem.lanczos): energies in real arithmetic,
+        # and make_modes makes the complex copy
+        V = V[:, :m] if conservative[0] == "symmetric" else mass_normalise(V[:, :m], M)
+        shares = self.kinetic(V)
         lam = lam[:m]
         info = dict(self.info, t_eigen=t_eig, n_requested=n_req,
                     solver="symmetric" if G.nnz == 0 and C.nnz == 0 else ("direct" if method == "direct" else

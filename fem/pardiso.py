@@ -41,7 +41,7 @@ import scipy.sparse as sp
 from diskxval.cache import LRU, pattern_key
 from diskxval.errors import NumericalError
 
-from .pattern import same_array
+from .pattern import same_array, stored
 
 ENV_LIBRARY = "DISKXVAL_MKL_RT"  #: path of libmkl_rt, overriding the search
 MTYPE = -2                       #: real symmetric indefinite
@@ -344,7 +344,7 @@ def _key(A: sp.csr_matrix) -> str:
                     or (np.array_equal(indptr, A.indptr) and np.array_equal(indices, A.indices))):
                 return key
     key = pattern_key(A)
-    frozen_in = not (A.indptr.flags.writeable or A.indices.flags.writeable)  # held as they are: nobody edits them
+    frozen_in = stored(A)  # held as they are: nobody edits them
     with _RECENT_LOCK:
         _RECENT.insert(0, (A.indptr if frozen_in else A.indptr.copy(), A.indices if frozen_in else A.indices.copy(),
                            key))

@@ -144,6 +144,35 @@ def _runs(pos: np.ndarray):
     return [(int(a), int(pos[a]), int(b - a)) for a, b in zip(starts, ends)]
 
 
+DERIVED_KEPT = 2  #: stored patterns whose derived index data (:func:`derived`) a process keeps
+_DERIVED: list = []  # [(indptr, indices, {name: value})], most recent first
+
+
+def stored(A) -> bool:
+    """Whether ``A``'s index arrays are read-only, as those of a :class:`UnionPattern`'s matrices are."""
+    return not (A.indices.flags.writeable or A.indptr.flags.writeable)
+
+
+def derived(A, name: str, make):
+    """``make(A)``, a function of ``A``'s pattern alone, kept while ``A`` stores a :class:`UnionPattern`'s
+    read-only index arrays (every build of a layout meets them again: the DOF scaling's row counts and
+    diagonal positions, the MKL product's pruned pattern); computed afresh for any other matrix.
+
+    The pattern is recognised by address (:func:`same_array`): the arrays are held here, so their memory is
+    not reused while an entry lives, and read-only, so their contents cannot change.
+    """
+    if not stored(A):
+        return make(A)
+    for indptr, indices, values in _DERIVED:
+        if same_array(indptr, A.indptr) and same_array(indices, A.indices):
+            if name not in values:
+                values[name] = make(A)
+            return values[name]
+    values = {name: make(A)}
+    _DERIVED[:] = [(A.indptr, A.indices, values)] + _DERIVED[:DERIVED_KEPT - 1]
+    return values[name]
+
+
 def same_pattern(A, B) -> bool:
     """Whether two CSR matrices store exactly the same entries (shape and index arrays)."""
     return A.shape == B.shape and A.nnz == B.nnz and (

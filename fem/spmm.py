@@ -25,7 +25,7 @@ import scipy.sparse as sp
 from diskxval.errors import NumericalError
 
 from . import pardiso
-from .pattern import same_array
+from .pattern import derived
 
 _NON_TRANSPOSE, _GENERAL, _UPPER, _NON_UNIT, _ROW_MAJOR = 10, 20, 41, 50, 101  # mkl_spblas.h enums
 
@@ -117,25 +117,20 @@ class MKLProduct:
             self._h = None
 
 
-_PRUNED: list = []  # [(indptr, indices, keep, ptr, idx)] of the last stored (read-only) pattern met
-
-
 def _pruned_pattern(A, keep):
     """64-byte aligned int32 ``(indptr, indices)`` of ``A`` without the entries ``~keep``; kept for a stored
-    read-only pattern (every sweep point's mass has the layout's pattern and the same stored zeros)."""
-    for indptr, indices, k, ptr, idx in _PRUNED:
-        if same_array(indptr, A.indptr) and same_array(indices, A.indices) and np.array_equal(k, keep):
-            return ptr, idx
+    pattern (every sweep point's mass has the layout's pattern and the same stored zeros: ``fem.pattern``)."""
+    held, ptr, idx = derived(A, "mkl pruned", lambda A: (keep, *_prune(A, keep)))
+    return (ptr, idx) if np.array_equal(held, keep) else _prune(A, keep)
+
+
+def _prune(A, keep):
     if A.nnz:  # kept entries per row; reduceat gives an empty row the next entry's value, so those are zeroed
         counts = np.add.reduceat(keep.astype(np.int64), np.minimum(A.indptr[:-1], A.nnz - 1))
         counts[np.diff(A.indptr) == 0] = 0
     else:
         counts = np.zeros(A.shape[0], np.int64)
-    ptr = _copy(np.concatenate([[0], np.cumsum(counts)]), np.int32)
-    idx = _copy(A.indices[keep], np.int32)
-    if not (A.indptr.flags.writeable or A.indices.flags.writeable):
-        _PRUNED[:] = [(A.indptr, A.indices, keep, ptr, idx)]
-    return ptr, idx
+    return _copy(np.concatenate([[0], np.cumsum(counts)]), np.int32), _copy(A.indices[keep], np.int32)
 
 
 def _copy(a, dtype) -> np.ndarray:
