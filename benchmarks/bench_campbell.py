@@ -47,8 +47,8 @@ def _count_solves(model):
 
 def run(model_name: str, speeds, case):
     """Wall time and counts of one ``run_campbell`` (a fresh model: no cache shared between sweeps)."""
-    import workflows.campbell as wc
-    from compare.models import build_model
+    import diskxval.workflows.campbell as wc
+    from diskxval.compare.models import build_model
     built = {}
 
     def build(case_, system, name, progress=None):

@@ -28,11 +28,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import fem  # noqa: E402
+from diskxval import fem  # noqa: E402
 from diskxval import load_case  # noqa: E402
 from diskxval.exact import annulus_frequency  # noqa: E402
-from fem import eigen  # noqa: E402
-from fem.extrapolate import richardson  # noqa: E402
+from diskxval.fem import eigen  # noqa: E402
+from diskxval.fem.extrapolate import richardson  # noqa: E402
 from diskxval.threads import single_threaded_blas  # noqa: E402
 
 

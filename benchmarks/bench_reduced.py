@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-import reduced
+from diskxval import reduced
 from diskxval import load_case
 from diskxval.case import parse_speed_range
 
@@ -93,8 +93,8 @@ BAND_HZ = 2600.0   # issue 14: every paired mode below 2.6 kHz
 
 def bases():
     """Largest in-band error against the FE per rung, both bases; DOFs and Campbell time at 0.1 %."""
-    import fem
-    from compare.run import compare_modes
+    from diskxval import fem
+    from diskxval.compare.run import compare_modes
     case = load_case("paper")
     t0 = time.perf_counter()
     ref = fem.build(case, "full").solve(0.0)
@@ -147,7 +147,7 @@ def sweep(rounds: int = 3):
     fresh process, what every point cost before the caches) against the sweep in order (warm); the two
     alternate sweep by sweep, ``rounds`` times, so machine load hits both alike.  Then a 20 x 20 (h, xi)
     map, warm, in one process."""
-    from reduced import cache
+    from diskxval.reduced import cache
     _point(load_case("paper"))                      # imports and first-call costs out of the table
     print(f"{'sweep (paper, full, 0 rpm)':<28} {'points':>6} {'cold wall/CPU s/pt':>19} {'warm wall/CPU s/pt':>19} "
           f"{'cold/warm CPU':>14}")

@@ -30,7 +30,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from diskxval import load_case  # noqa: E402
-from workflows.sweep import SweepDefinition, run_sweep  # noqa: E402
+from diskxval.workflows.sweep import SweepDefinition, run_sweep  # noqa: E402
 
 
 def _peak_rss_mb() -> float:
@@ -80,7 +80,7 @@ def throughput(case, n_red: int, n_fe: int, repeats: int) -> tuple:
 def _timed_points(case, fe: bool, n: int, offset: float, out):
     """Per-point seconds of ``n`` sweep points solved in this process (after two warm-up points)."""
     from diskxval.threads import single_threaded_blas
-    from workflows.sweep.point import solve_point
+    from diskxval.workflows.sweep.point import solve_point
     with single_threaded_blas():
         for k in range(2):
             solve_point(case.with_overrides([f"baseplate.h={0.4e-3 + 1e-5 * k!r}"]), "full", 0.0, fe, 12)
@@ -120,10 +120,10 @@ def fe_cost(case, points: int = 3) -> tuple:
     what the point pays per factorisation; it makes two, the Lanczos shift and the Sturm count)."""
     import numpy as np
     import scipy.sparse.linalg as sla
-    import fem
+    from diskxval import fem
     from diskxval.threads import single_threaded_blas
-    from fem import eigen
-    from workflows.sweep.point import solve_point
+    from diskxval.fem import eigen
+    from diskxval.workflows.sweep.point import solve_point
     solve_point(case.with_overrides(["baseplate.h=0.5e-3"]), "full", 0.0, True, 12)  # imports, first calls
     t_point, refs = [], {"SuperLU from scratch": [], "PARDISO from scratch": [], "PARDISO numeric": []}
     for k in range(points):
@@ -140,7 +140,7 @@ def fe_cost(case, points: int = 3) -> tuple:
             refs["SuperLU from scratch"].append(time.perf_counter() - t0)
             if eigen._pardiso() is not None:
                 from diskxval.cache import disabled
-                from fem import pardiso
+                from diskxval.fem import pardiso
                 with disabled():  # no cached analysis: ordering + symbolic + numeric
                     t0 = time.perf_counter()
                     pardiso.SymmetricFactor(A).close()
@@ -166,7 +166,7 @@ def big_map(case, n: int, every: int) -> tuple:
 
 
 def _print_cost(t_fe: float, refs: dict, ndof: int, points: int) -> None:
-    from fem import eigen
+    from diskxval.fem import eigen
     print(f"Table 2: FE point cost (baseplate-thickness points, medians of {points}; build + block Lanczos + spectrum "
           f"count; backend {eigen._backend(None)}), {ndof} DOFs: FE point {t_fe:.3f} s")
     print(f"{'one factorisation of K - SHIFT M':<34} {'[s]':>7} {'point / it':>10}")

@@ -13,8 +13,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from workflows import validate
-from workflows.validate import run_validate
+from diskxval.workflows import validate
+from diskxval.workflows.validate import run_validate
 from diskxval.case import load_case
 
 

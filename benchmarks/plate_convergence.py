@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-import reduced
+from diskxval import reduced
 from diskxval import load_case
 
 LADDERS = {"legendre": (8, 12, 16, 24, 32, 48, 64, 96, 128, 192, 256),
@@ -32,7 +32,7 @@ FLOOR = 1e-5   # below this the FE reference's own error (1e-6 .. 1e-5) dominate
 
 
 def _fe(case, system):
-    import fem
+    from diskxval import fem
     t0 = time.perf_counter()
     f = fem.build(case, system).solve(0.0, n_modes=20).frequency_hz
     return f, time.perf_counter() - t0

@@ -128,8 +128,8 @@ def find_critical_speeds(tr, solve_fn, model=None, orders=(0, 1)) -> list:
     Example
     -------
     >>> from diskxval import load_case
-    >>> from compare.models import build_model
-    >>> from compare.tracking import track
+    >>> from diskxval.compare.models import build_model
+    >>> from diskxval.compare.tracking import track
     >>> model = build_model(load_case("paper"), "disk", "reduced")
     >>> tr = track(range(24000, 28001, 1000), lambda s: model.solve(s, fmax=1500), n_branches=6)
     >>> [(c.n, round(c.speed_rpm, 1)) for c in find_critical_speeds(tr, model.solve, model)]

@@ -346,8 +346,8 @@ def match_events(ta, tb, speed_tol: float | None = None) -> list:
     Example
     -------
     >>> from diskxval import load_case
-    >>> from compare.models import build_model
-    >>> from compare.tracking import track
+    >>> from diskxval.compare.models import build_model
+    >>> from diskxval.compare.tracking import track
     >>> model = build_model(load_case("paper-fit"), "full", "reduced")
     >>> a = track(range(0, 3001, 500), model.solve, n_branches=4)
     >>> [(e["kind"], e["speed_a"] == e["speed_b"]) for e in match_events(a, a)]   # a model against itself

@@ -30,10 +30,10 @@ def build_model(case: Case, system: str, model: str, progress: Progress = SILENT
     """
     case.check_system(system)
     if model == "reduced":
-        import reduced
+        from diskxval import reduced
         return reduced.build(case, system)
     if model == "fem":
-        import fem
+        from diskxval import fem
         return fem.build(case, system, progress=progress)
     raise CaseError(f"model = {model!r}: expected one of {', '.join(MODELS)}")
 

@@ -3,8 +3,8 @@
 Example
 -------
 >>> from diskxval import load_case
->>> from compare.models import build_model
->>> from compare.run import compare_modes
+>>> from diskxval.compare.models import build_model
+>>> from diskxval.compare.run import compare_modes
 >>> case = load_case("paper-fit")
 >>> a = build_model(case, "disk", "reduced").solve(0.0)
 >>> b = build_model(case.with_overrides(["disk.E=2.6e9"]), "disk", "reduced").solve(0.0)
@@ -197,7 +197,7 @@ def compare_modes(modes_a: Modes, modes_b: Modes, case: Case | None = None, *, m
     Example
     -------
     >>> from diskxval import load_case
-    >>> from compare.models import build_model
+    >>> from diskxval.compare.models import build_model
     >>> case = load_case("paper-fit")
     >>> stiffer = case.with_overrides([f"disk.E={case.disk.E * 1.02**2!r}"])   # f ~ sqrt(E): +2 %
     >>> a = build_model(case, "disk", "reduced").solve(0.0)

@@ -439,7 +439,7 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
     Example
     -------
     >>> from diskxval import load_case
-    >>> from compare.models import build_model
+    >>> from diskxval.compare.models import build_model
     >>> model = build_model(load_case("paper-fit"), "full", "reduced")
     >>> tr = track(range(0, 3001, 500), model.solve, n_branches=4)
     >>> [round(v.speed_rpm, -2) for v in tr.veerings]   # axial and backward rocking veer (Fig. 4)

@@ -4,7 +4,8 @@ Never imports ``reduced`` or ``compare``.  See ``docs/fem.md``.
 
 Example
 -------
->>> import fem, diskxval
+>>> import diskxval
+>>> from diskxval import fem
 >>> model = fem.build(diskxval.load_case("paper"), "disk")   # doctest: +SKIP
 >>> modes = model.solve(speed_rpm=0.0)                        # doctest: +SKIP
 >>> fem.export.write_vtu(modes, "disk.vtu")                   # doctest: +SKIP

@@ -15,8 +15,8 @@ Same matrix as ``form.assemble(basis)`` (tests/test_fem_solvers.py checks it to
 Example
 -------
 >>> from skfem import MeshTri, Basis
->>> from fem.elements import Morley
->>> from fem.forms import mass
+>>> from diskxval.fem.elements import Morley
+>>> from diskxval.fem.forms import mass
 >>> b = Basis(MeshTri(), Morley(), intorder=4)
 >>> float(abs(assemble(mass, b, rho_h=1.0) - mass.assemble(b, rho_h=1.0)).max()) < 1e-14
 True

@@ -10,7 +10,7 @@ Example
 -------
 >>> from diskxval import load_case
 >>> from skfem import MeshTri
->>> from meshes.rectangle import rectangle
+>>> from diskxval.meshes.rectangle import rectangle
 >>> case = load_case("paper")
 >>> p = case.baseplate
 >>> part = BasePart(MeshTri(*rectangle(p.La, p.Lb, 8e-3)), p, "morley")
@@ -23,7 +23,7 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import Basis
 
-from meshes.rectangle import foot_cells
+from diskxval.meshes.rectangle import foot_cells
 from .forms import integral, integral_dx, integral_dy
 from .units import INTORDER, PartMatrices, plate_units
 # Argyris nodal DOF rows: u, u_x, u_y, u_xx, u_xy, u_yy

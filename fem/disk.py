@@ -13,7 +13,7 @@ Example
 -------
 >>> from diskxval import load_case
 >>> from skfem import MeshTri
->>> from meshes.annulus import annulus
+>>> from diskxval.meshes.annulus import annulus
 >>> case = load_case("paper")
 >>> part = DiskPart(MeshTri(*annulus(case.disk.a, case.disk.b, 3e-3)), case.disk, "morley")
 >>> part.rigid.shape[1]

@@ -38,8 +38,8 @@ import scipy.sparse.linalg as sla
 
 from diskxval.cache import LRU, frozen, pattern_key
 from diskxval.errors import CaseError, NumericalError
-from fem.pattern import derived, same_pattern, stored
-from fem.lanczos import SEED, block_lanczos  # SEED: also the Arnoldi start vectors' (determinism)
+from diskxval.fem.pattern import derived, same_pattern, stored
+from diskxval.fem.lanczos import SEED, block_lanczos  # SEED: also the Arnoldi start vectors' (determinism)
 
 SHIFT = -(2 * np.pi * 10.0) ** 2  # rad^2/s^2: below every wanted eigenvalue, safe for floating plates
 GAP_TOL = 1e-3                     # relative gap in which a spectrum-count shift is placed (above FE mesh splits)
@@ -56,14 +56,14 @@ def _backend(name: str | None) -> str:
     if name == "auto":  # PARDISO where MKL loads (3x faster factorisations, 4x faster block solves), else SuperLU;
         return "pardiso" if _pardiso() is not None else "superlu"  # CHOLMOD measured no faster below 50k DOFs
     if name == "pardiso" and _pardiso() is None:
-        from fem import pardiso
+        from diskxval.fem import pardiso
         raise CaseError(f"DISKXVAL_FEM_SOLVER = pardiso: MKL PARDISO is not available ({pardiso.unavailable_reason()})")
     return name
 
 
 def _pardiso():
     """The fem.pardiso module if MKL PARDISO loads in this process, else None."""
-    from fem import pardiso
+    from diskxval.fem import pardiso
     return pardiso if pardiso.available() else None
 
 
@@ -72,7 +72,7 @@ def _mass_product(M, backend: str | None):
     kernel, fem/spmm.py), SciPy's own with SuperLU (so the no-MKL path stays testable where MKL loads)."""
     if _backend(backend) != "pardiso":
         return M
-    from fem import spmm
+    from diskxval.fem import spmm
     return spmm.product(M)
 
 

@@ -26,7 +26,7 @@ neighbours, so the space is conforming in ``u_n``).
 Example
 -------
 >>> from skfem import MeshTri, Basis
->>> from fem.elements import Argyris
+>>> from diskxval.fem.elements import Argyris
 >>> basis = Basis(MeshTri().refined(2), Argyris())
 >>> int(basis.N)
 206

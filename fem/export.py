@@ -7,7 +7,8 @@ displacement at the nodes (through the model's Observer, not raw DOFs).
 
 Example
 -------
->>> import fem, diskxval
+>>> import diskxval
+>>> from diskxval import fem
 >>> case = diskxval.load_case("paper", ["fem.mesh_size=3e-3"])
 >>> modes = fem.build(case, "disk").solve(n_modes=2)
 >>> import tempfile, os

@@ -10,7 +10,7 @@ about the disk centre (the origin of the disk mesh).
 Example
 -------
 >>> from skfem import MeshTri, Basis
->>> from fem.elements import Morley
+>>> from diskxval.fem.elements import Morley
 >>> basis = Basis(MeshTri(), Morley(), intorder=4)
 >>> mass.assemble(basis, rho_h=1.0).shape
 (9, 9)

@@ -17,9 +17,9 @@ import numpy as np
 
 from diskxval import CaseError
 from diskxval.cache import LRU, frozen
-from meshes.annulus import standard_annulus
-from meshes.check import check_annulus, check_rectangle, read_mesh, snap_to_circles
-from meshes.rectangle import foot_cells, rectangle
+from diskxval.meshes.annulus import standard_annulus
+from diskxval.meshes.check import check_annulus, check_rectangle, read_mesh, snap_to_circles
+from diskxval.meshes.rectangle import foot_cells, rectangle
 
 
 # interior size / clamp-ring spacing: Argyris's error is nearly all polygon geometry (docs/fem.md)

@@ -17,7 +17,7 @@ Example
 -------
 >>> import numpy as np, scipy.sparse as sp
 >>> K = sp.diags(np.arange(1.0, 301.0) ** 2).tocsr(); M = sp.identity(300, format="csr")
->>> from fem.eigen import factorize
+>>> from diskxval.fem.eigen import factorize
 >>> solve = factorize((K + M).tocsc())
 >>> lam, V = block_lanczos(K, M, solve, sigma=-1.0, k=5)
 >>> lam.round(8).tolist()

@@ -2,7 +2,8 @@
 
 Example
 -------
->>> import fem, diskxval
+>>> import diskxval
+>>> from diskxval import fem
 >>> case = diskxval.load_case("paper", ["fem.mesh_size=3e-3"])
 >>> model = fem.build(case, "disk")
 >>> modes = model.solve(0.0, n_modes=4)

@@ -7,7 +7,7 @@ stresses scale with Omega^2.
 Example
 -------
 >>> from skfem import MeshTri
->>> from meshes.annulus import annulus
+>>> from diskxval.meshes.annulus import annulus
 >>> from diskxval.case import load_case
 >>> mesh = MeshTri(*annulus(5.5e-3, 23e-3, 3e-3))
 >>> sol = SpinStress(mesh, load_case("paper").disk)

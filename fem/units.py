@@ -18,7 +18,7 @@ Scaling a unit matrix agrees with a fresh assembly to rounding (tests/test_fem_u
 Example
 -------
 >>> from skfem import MeshTri
->>> from meshes.rectangle import rectangle
+>>> from diskxval.meshes.rectangle import rectangle
 >>> u = plate_units(MeshTri(*rectangle(0.1, 0.08, 2e-2)), "morley")
 >>> u is plate_units(MeshTri(*rectangle(0.1, 0.08, 2e-2)), "morley")   # same mesh: cached
 True

@@ -14,9 +14,9 @@ tell two modes apart) and the largest off-diagonal value ``automac_max_offdiag``
 Example
 -------
 >>> from diskxval import load_case
->>> from compare.models import build_model
->>> from measured import SYNTHETIC
->>> from measured.source import load_test
+>>> from diskxval.compare.models import build_model
+>>> from diskxval.measured import SYNTHETIC
+>>> from diskxval.measured.source import load_test
 >>> case = load_case("paper")
 >>> test = load_test(SYNTHETIC, case, "full")
 >>> cor = correlate(test, {"reduced": build_model(case, "full", "reduced").solve(0.0)}, case)
@@ -33,8 +33,8 @@ from typing import Mapping
 
 import numpy as np
 
-from compare.mac import automac
-from compare.run import Comparison, compare_modes
+from diskxval.compare.mac import automac
+from diskxval.compare.run import Comparison, compare_modes
 from diskxval.case import Case
 from diskxval.io import jsonable
 
@@ -157,7 +157,7 @@ class Correlation:
         ``long_heads``: each model's error column says ``(<model> - test)/test [%]`` (for a report
         table read on its own) instead of ``diff [%]``.
         """
-        from compare.tables import no_negative_zero
+        from diskxval.compare.tables import no_negative_zero
         names = list(self.comparisons)
         cols = [("label", "mode", "s"), ("test_label", "test label", "s"), ("test_hz", "experiment [Hz]", ".2f")]
         for n in names:

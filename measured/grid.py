@@ -17,7 +17,7 @@ Example
 -------
 >>> import numpy as np
 >>> from diskxval import load_case
->>> from compare.models import build_model
+>>> from diskxval.compare.models import build_model
 >>> case = load_case("paper")
 >>> m = build_model(case, "disk", "reduced").solve(0.0)
 >>> g = MeasuredGrid("disk", np.array(["disk"] * 3), np.array([0.01, 0.015, 0.02]), np.zeros(3),

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from compare.mac import find_clusters
+from diskxval.compare.mac import find_clusters
 from diskxval.case import Case
 from diskxval.errors import CaseError
 

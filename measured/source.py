@@ -14,7 +14,7 @@ fit of ``sin(m pi x / La) sin(n pi y / Lb)``, the part from the mass-weighted sq
 Example
 -------
 >>> from diskxval import load_case
->>> from measured import SYNTHETIC
+>>> from diskxval.measured import SYNTHETIC
 >>> t = load_test(SYNTHETIC, load_case("paper"), "full")
 >>> t.modes.model, len(t.modes) > 5, t.grid.size
 ('test', True, 36)

@@ -21,7 +21,7 @@ wider fields are misread without an error (docs/measured.md, "Precision and dete
 Example
 -------
 >>> import numpy as np, tempfile, os
->>> from measured.data import MeasuredData
+>>> from diskxval.measured.data import MeasuredData
 >>> d = MeasuredData("m", np.array([1, 2]), np.array([[0.0, 0, 0], [0.01, 0, 0]]), np.array([0, 1]),
 ...                  np.array([[0.0, 0, 1], [0.0, 0, 1]]), np.array([[1.0], [-0.5]]) * 1e-3,
 ...                  np.array([100.0]), np.array([0.01]))

@@ -7,7 +7,7 @@
 
 Example
 -------
->>> from meshes.annulus import standard_annulus
+>>> from diskxval.meshes.annulus import standard_annulus
 >>> p, t = standard_annulus(5.5e-3, 23e-3, 3e-3)
 >>> p.shape[0]
 2

@@ -7,7 +7,7 @@ polygonal boundary converges to the circle as the mesh is refined.
 
 Example
 -------
->>> from meshes.annulus import annulus
+>>> from diskxval.meshes.annulus import annulus
 >>> p, t = annulus(5.5e-3, 23e-3, 2e-3)
 >>> p.shape[0], t.shape[0]
 (2, 3)

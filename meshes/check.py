@@ -9,7 +9,7 @@ edges.  Orphan nodes are removed silently.  :func:`check_annulus` and
 Example
 -------
 >>> import tempfile, os
->>> from meshes.annulus import annulus
+>>> from diskxval.meshes.annulus import annulus
 >>> p, t = annulus(1.0, 2.0, 0.5)
 >>> path = os.path.join(tempfile.mkdtemp(), "a.vtu")
 >>> write_mesh(path, p, t)
@@ -189,7 +189,7 @@ def check_annulus(p: np.ndarray, t: np.ndarray, a: float, b: float, name: str = 
 
     Example
     -------
-    >>> from meshes.annulus import annulus
+    >>> from diskxval.meshes.annulus import annulus
     >>> check_annulus(*annulus(1.0, 2.0, 0.5), 1.0, 2.0)
     """
     r = np.hypot(*p[:, boundary_nodes(t)])
@@ -213,7 +213,7 @@ def check_rectangle(p: np.ndarray, t: np.ndarray, La: float, Lb: float, name: st
 
     Example
     -------
-    >>> from meshes.rectangle import rectangle
+    >>> from diskxval.meshes.rectangle import rectangle
     >>> check_rectangle(*rectangle(2.0, 1.0, 0.5), 2.0, 1.0)
     """
     q = p[:, boundary_nodes(t)]
@@ -232,7 +232,7 @@ def snap_to_circles(p: np.ndarray, t: np.ndarray, a: float, b: float) -> np.ndar
 
     Example
     -------
-    >>> from meshes.annulus import annulus
+    >>> from diskxval.meshes.annulus import annulus
     >>> p, t = annulus(1.0, 2.0, 0.5)
     >>> bool(np.allclose(snap_to_circles(p, t, 1.0, 2.0), p))
     True

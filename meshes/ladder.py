@@ -4,7 +4,7 @@
 with refine 4), ``disk_argyris_<h_um>um.vtu`` (graded for Argyris, refine 8) and
 ``base_<h_um>um.vtu`` (baseplate with the paper's foot patch) for the sizes in
 :data:`SIZES` -- the meshes ``fem.build`` generates for ``fem.mesh_size = h``.  Any of them can be given as ``case.fem.mesh``.  Regenerate with
-``python -m meshes.ladder``.
+``python -m diskxval.meshes.ladder``.
 
 Example
 -------

@@ -7,7 +7,7 @@ is split along alternating diagonals.
 
 Example
 -------
->>> from meshes.rectangle import rectangle
+>>> from diskxval.meshes.rectangle import rectangle
 >>> p, t = rectangle(74e-3, 53e-3, 4e-3, foot=(26.5e-3, 26.5e-3, 4e-3))
 >>> p.shape[0], t.shape[0]
 (2, 3)

@@ -25,7 +25,7 @@ the FE model's caches use too (so these act on both models' caches); its docstri
 Example
 -------
 >>> import diskxval.cache
->>> from reduced import cache
+>>> from diskxval.reduced import cache
 >>> cache.LRU is diskxval.cache.LRU and cache.disabled is diskxval.cache.disabled
 True
 """

@@ -2,7 +2,7 @@
 
 Example
 -------
->>> import reduced
+>>> from diskxval import reduced
 >>> from diskxval import load_case
 >>> model = reduced.build(load_case("paper-fit"), "full")
 >>> M, C, G, K = model.matrices(3000.0)

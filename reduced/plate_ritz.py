@@ -44,7 +44,7 @@ geometry, edges, count and foot with ``D = rho h = 1`` and scaled (:data:`PLATES
 Example
 -------
 >>> from diskxval import load_case
->>> from reduced.plate_ritz import build_legendre_plate
+>>> from diskxval.reduced.plate_ritz import build_legendre_plate
 >>> case = load_case("paper")
 >>> pb = build_legendre_plate(case.baseplate, 20, case.joint)
 >>> pb.size, pb.M.shape

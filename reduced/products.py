@@ -14,8 +14,8 @@ products (:func:`kron_stiffness`), built without index gathers.
 Example
 -------
 >>> import numpy as np
->>> from reduced.plate_ritz import family
->>> from reduced.baseplate import product_matrices
+>>> from diskxval.reduced.plate_ritz import family
+>>> from diskxval.reduced.baseplate import product_matrices
 >>> fx, fy = family("C", "F", 5), family("S", "S", 4)
 >>> Ax, Ay = fx.matrices(0.07), fy.matrices(0.05)
 >>> pi, pj = np.array([0, 1, 0, 2]), np.array([0, 0, 1, 3])

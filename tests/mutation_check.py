@@ -39,7 +39,7 @@ def _case_mutant(model: str, overrides):
     """Build ``model`` from ``case.with_overrides(overrides(case))``; the caller's case is untouched."""
     def apply():
         import importlib
-        pkg, mod = importlib.import_module(model), importlib.import_module(model + ".model")
+        pkg, mod = importlib.import_module("diskxval." + model), importlib.import_module(f"diskxval.{model}.model")
         orig = mod.build
 
         def build(case, system, *args, **kw):
@@ -49,21 +49,23 @@ def _case_mutant(model: str, overrides):
 
 
 def _reduced_speed():
-    import reduced.model as mod
+    import diskxval.reduced.model as mod
     mod._rpm = lambda s: 1.02 * float(s)  # every omega the reduced model forms is 2 % high
 
 
 def _reduced_disk_blocks(change):
     def apply():
-        import reduced.assemble as asm
+        import diskxval.reduced.assemble as asm
         orig = asm.build_disk
         asm.build_disk = lambda *a, **k: change(orig(*a, **k))
     return apply
 
 
 def _fem_speed():
-    import fem.eigen
-    import fem.model
+    import diskxval.fem.eigen
+    from diskxval import fem
+    import diskxval.fem.model
+    from diskxval import fem
     orig_m, orig_r = fem.model.FEModel.matrices, fem.eigen.RestBasis.solve
     fem.model.FEModel.matrices = lambda self, speed_rpm=0.0: orig_m(self, 1.02 * speed_rpm)
     fem.eigen.RestBasis.solve = lambda self, omega, k, damped=True: orig_r(self, 1.02 * omega, k, damped)
@@ -71,8 +73,10 @@ def _fem_speed():
 
 def _fem_disk_property(name: str, factor: float):
     def apply():
-        import fem.disk
-        import fem.model
+        import diskxval.fem.disk
+        from diskxval import fem
+        import diskxval.fem.model
+        from diskxval import fem
         base = fem.disk.DiskPart
         prop = getattr(base, name)
         mutant = type("MutantDiskPart", (base,), {name: property(lambda self: factor * prop.fget(self))})

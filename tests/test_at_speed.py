@@ -12,9 +12,9 @@ reduced model runs at the case's own (converged) settings.
 import numpy as np
 import pytest
 
-import fem
-import reduced
-from compare.run import compare_modes
+from diskxval import fem
+from diskxval import reduced
+from diskxval.compare.run import compare_modes
 from diskxval import load_case
 
 SPEEDS = (4000.0, 8000.0, 12000.0)

@@ -3,11 +3,11 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-import fem
-import reduced
+from diskxval import fem
+from diskxval import reduced
 from diskxval import load_case
 from diskxval.exact import annulus_critical_speed
-from workflows.campbell import run_campbell
+from diskxval.workflows.campbell import run_campbell
 
 #: three disks: the paper's, a thicker one and a stiffer one (critical speeds 25-35 krpm, inside max_rpm)
 DISKS = [[], ["disk.h=0.8e-3"], ["disk.E=3.5e9"]]
@@ -111,7 +111,7 @@ def test_merged_result_keeps_what_each_model_reported():
     import dataclasses as dc
 
     from diskxval import load_case
-    from workflows.campbell import run_campbell
+    from diskxval.workflows.campbell import run_campbell
     case = load_case("paper", ["reduced.radial=2"])
     a = run_campbell(case, "disk", "reduced", np.linspace(24000.0, 27000.0, 7))
     b = dc.replace(a, tracked=tuple(dc.replace(t, model="fem") for t in a.tracked),
@@ -125,7 +125,7 @@ def test_merged_result_keeps_what_each_model_reported():
 def test_summary_lists_an_approach_with_the_criterion_it_misses():
     import dataclasses
 
-    from compare.events import Veering
+    from diskxval.compare.events import Veering
     case = load_case("paper")
     res = run_campbell(case, "full", "reduced", np.linspace(0, 1000, 6), n_branches=4)
     near = Veering(branches=(0, 1), speed_rpm=512.0, gap_hz=0.01, freq_hz=420.0, gap_rel=2.4e-5, zone_rpm=(400.0, 600.0),

@@ -11,7 +11,7 @@ from diskxval.case import (CHECK_NAMES, SECTIONS, CaseError, FemSettings, Reduce
 
 def test_check_names_are_the_validation_checks():
     # the case layer keeps its own copy of the names (it never imports workflows); they must agree
-    from workflows.validate import DEFAULT_CHECKS
+    from diskxval.workflows.validate import DEFAULT_CHECKS
     assert set(CHECK_NAMES) == set(DEFAULT_CHECKS)
 
 
@@ -74,7 +74,7 @@ def test_base_by_relative_path_and_chain(tmp_path):
 
 
 def test_relative_mesh_path_resolves_from_the_case_file(tmp_path, monkeypatch):
-    from meshes.ladder import ladder_path
+    from diskxval.meshes.ladder import ladder_path
     mesh = Path(ladder_path("disk", 6e-3))
     (tmp_path / "cases").mkdir()
     (tmp_path / "cases" / "m.vtu").write_bytes(mesh.read_bytes())
@@ -82,7 +82,7 @@ def test_relative_mesh_path_resolves_from_the_case_file(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # the working folder has no m.vtu: only the file's folder does
     case = load_case("cases/c.toml")
     assert Path(case.fem.mesh) == (tmp_path / "cases" / "m.vtu").absolute()
-    import fem
+    from diskxval import fem
     assert fem.build(case, "disk").info["mesh"] == case.fem.mesh
 
 
@@ -107,7 +107,7 @@ def test_sections_round_trip_through_toml(tmp_path):
 
 
 @pytest.mark.parametrize("name", ["diskxval.case", "diskxval.casefile", "diskxval.io", "diskxval.limits",
-                                  "diskxval.modes", "diskxval.cache", "diskxval.memory", "fem.estimate", "reduced.estimate"])
+                                  "diskxval.modes", "diskxval.cache", "diskxval.memory", "diskxval.fem.estimate", "diskxval.reduced.estimate"])
 def test_docstring_examples(name):
     import doctest
     import importlib

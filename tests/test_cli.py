@@ -5,11 +5,11 @@ import sys
 
 import pytest
 
-from workflows.cli import main
+from diskxval.workflows.cli import main
 
 
 def run(*args):
-    proc = subprocess.run([sys.executable, "-m", "workflows.cli", *args], capture_output=True, text=True, timeout=300)
+    proc = subprocess.run([sys.executable, "-m", "diskxval.workflows.cli", *args], capture_output=True, text=True, timeout=300)
     return proc.returncode, proc.stdout, proc.stderr
 
 

@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from workflows.cli import EXIT_CODES, build_parser, main
+from diskxval.workflows.cli import EXIT_CODES, build_parser, main
 
 COMMANDS = ("case", "modes", "campbell", "compare", "converge", "shapes", "validate")
 PAPER_STEP = ["validate", "--case", "paper-fit", "--steps", "paper", "--quiet"]  # ~3 s: the cheapest step
@@ -84,12 +84,12 @@ def test_modes_json_is_reproducible_and_has_no_timings(capsys):
 
 
 CALLS = {  # command -> the library call it makes (patched to fail), extra argv
-    "modes": ("compare.models", "build_model", []),
-    "compare": ("compare.models", "compare_both", []),
-    "campbell": ("workflows.campbell", "run_campbell", ["--out", "o"]),
-    "converge": ("workflows.convergence", "run_convergence", ["--out", "o"]),
-    "shapes": ("compare.models", "compare_both", ["--out", "o"]),
-    "validate": ("workflows.validate", "run_validate", ["--out", "o"]),
+    "modes": ("diskxval.compare.models", "build_model", []),
+    "compare": ("diskxval.compare.models", "compare_both", []),
+    "campbell": ("diskxval.workflows.campbell", "run_campbell", ["--out", "o"]),
+    "converge": ("diskxval.workflows.convergence", "run_convergence", ["--out", "o"]),
+    "shapes": ("diskxval.compare.models", "compare_both", ["--out", "o"]),
+    "validate": ("diskxval.workflows.validate", "run_validate", ["--out", "o"]),
 }
 
 
@@ -115,7 +115,8 @@ def test_exit_3_and_130_for_every_command(command, failure, code, line, monkeypa
 
 
 def test_exit_2_on_an_output_error_after_the_checks(monkeypatch, tmp_path, capsys):
-    import workflows.campbell
+    import diskxval.workflows.campbell
+    from diskxval import workflows
 
     def disk_full(*args, **kwargs):
         raise OSError(28, "No space left on device", str(tmp_path / "x.csv"))
@@ -125,7 +126,7 @@ def test_exit_2_on_an_output_error_after_the_checks(monkeypatch, tmp_path, capsy
 
 
 def test_ctrl_c_exits_130_with_one_line(tmp_path):
-    proc = subprocess.Popen([sys.executable, "-m", "workflows.cli", "modes", "--model", "fem", "--quiet",
+    proc = subprocess.Popen([sys.executable, "-m", "diskxval.workflows.cli", "modes", "--model", "fem", "--quiet",
                              "--set", "fem.mesh_size=1e-3"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, cwd=tmp_path)
     time.sleep(2.0)  # past the imports of workflows.cli, inside the build or solve
@@ -156,11 +157,15 @@ def test_exit_0_writing_commands_use_their_own_folder(argv, wrote, tmp_path, mon
 
 
 def test_sigterm_exits_143_and_leaves_no_temporaries(tmp_path):
-    proc = subprocess.Popen([sys.executable, "-m", "workflows.cli", "validate", "--case", "paper-fit", "--quiet",
+    proc = subprocess.Popen([sys.executable, "-m", "diskxval.workflows.cli", "validate", "--case", "paper-fit", "--quiet",
                              "--steps", "at_rest", "--out", "r", "--set", "fem.element=morley",
                              "--set", "fem.mesh_size=4e-3"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, cwd=tmp_path)
-    time.sleep(2.5)  # inside the at-rest step: the staging folder exists
+    # signal inside the at-rest step, once the staging folder exists (polled: a fixed sleep raced a fast machine)
+    deadline = time.monotonic() + 60
+    while not (tmp_path / "r").is_dir() or not any((tmp_path / "r").iterdir()):
+        assert proc.poll() is None and time.monotonic() < deadline, "validate ended before its staging folder"
+        time.sleep(0.02)
     proc.send_signal(signal.SIGTERM)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 143, (proc.returncode, err)

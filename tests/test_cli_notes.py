@@ -1,5 +1,5 @@
 """Plain words under ``modes`` tables: units on every column, the band cut, what the reduced basis lacks."""
-from workflows.cli import DEFAULT_BAND_HZ, main
+from diskxval.workflows.cli import DEFAULT_BAND_HZ, main
 
 
 def _modes(capsys, *extra):

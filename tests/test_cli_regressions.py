@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from workflows.cli import main
+from diskxval.workflows.cli import main
 
 # (id, argv, words that must appear in the one stderr line); every one of these exits 2
 OPTIONS = [
@@ -222,6 +222,6 @@ def test_bom_case_file_is_accepted(work, capsys):
 
 def test_python_m_entry_point_returns_the_code():
     import subprocess
-    proc = subprocess.run([sys.executable, "-m", "workflows.cli", "modes", "--count", "0"], capture_output=True,
+    proc = subprocess.run([sys.executable, "-m", "diskxval.workflows.cli", "modes", "--count", "0"], capture_output=True,
                           text=True, timeout=120)
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1

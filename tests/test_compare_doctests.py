@@ -6,8 +6,8 @@ import pytest
 
 import toys
 
-MODULES = ["compare.mac", "compare.observe", "compare.pairing", "compare.tables", "compare.run",
-           "compare.events", "compare.tracking"]
+MODULES = ["diskxval.compare.mac", "diskxval.compare.observe", "diskxval.compare.pairing", "diskxval.compare.tables", "diskxval.compare.run",
+           "diskxval.compare.events", "diskxval.compare.tracking"]
 
 
 @pytest.mark.parametrize("name", MODULES)

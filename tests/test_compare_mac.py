@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from compare.mac import assign, automac, find_clusters, mac_matrix, procrustes, subspace_mac
+from diskxval.compare.mac import assign, automac, find_clusters, mac_matrix, procrustes, subspace_mac
 
 
 def _rand(shape, seed=0):

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from diskxval import load_case
-from compare.observe import make_grid
+from diskxval.compare.observe import make_grid
 from toys import FieldObserver, annulus_modes, plate_modes
 from diskxval.modes import make_modes
 

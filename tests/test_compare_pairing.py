@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from diskxval import load_case
-from compare.run import compare_modes
+from diskxval.compare.run import compare_modes
 from toys import annulus_modes
 
 
@@ -128,8 +128,8 @@ def test_symmetric_and_validates_inputs(case):
 def test_aligned_b_turns_a_rotated_pair_onto_a():
     # the "FE" annulus turned by pi/8: its n = 2 pair is rotated by pi/4 against the reduced one, so the
     # best single FE member has MAC cos^2(pi/4) = 0.5; the aligned combination matches to round-off
-    from compare.mac import mac_matrix as mac
-    from compare.run import compare_modes
+    from diskxval.compare.mac import mac_matrix as mac
+    from diskxval.compare.run import compare_modes
     from toys import annulus_modes
     from diskxval import load_case
     case = load_case("paper")
@@ -147,7 +147,7 @@ def test_aligned_b_turns_a_rotated_pair_onto_a():
 def test_unpaired_reasons_name_the_sides():
     # a mode with no counterpart in band is explained in the caller's words, for every kind of reason
     import numpy as np
-    from compare.pairing import pair_observed
+    from diskxval.compare.pairing import pair_observed
     A, B = np.eye(3), np.eye(3)[:, [0, 2]]
     res = pair_observed(A, [10.0, 15.0, 20.0], B, [10.0, 20.0], names=("reduced", "fem"), freq_tol=0.6)
     (u,) = res.unpaired

@@ -8,10 +8,10 @@ import json
 import numpy as np
 import pytest
 
-import fem
-import reduced
-from compare.run import compare_modes
-from compare.tracking import track
+from diskxval import fem
+from diskxval import reduced
+from diskxval.compare.run import compare_modes
+from diskxval.compare.tracking import track
 from diskxval import load_case
 
 

@@ -6,8 +6,8 @@ import json
 import pytest
 
 from diskxval import load_case
-from compare.run import compare_modes
-from compare.tables import attach_reference, reference_slots
+from diskxval.compare.run import compare_modes
+from diskxval.compare.tables import attach_reference, reference_slots
 from toys import annulus_frequency, annulus_modes
 
 
@@ -82,7 +82,7 @@ def test_renderings(cmp):
 
 
 def test_only_the_reference_columns_a_source_fills_are_shown(cmp):
-    from compare.tables import render
+    from diskxval.compare.tables import render
     rows = cmp.rows(reference=False)
     for r in rows:   # a modal test fills only the experiment column (measured.correlation.fill_experiment)
         r.update(experiment=(r["f_b"] or r["f_a"]) * 1.01, ref_source="test")

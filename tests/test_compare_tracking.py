@@ -6,7 +6,7 @@ import pytest
 
 from diskxval import load_case
 from toys import annulus_modes, two_dof_frequencies, two_dof_modes
-from compare.tracking import match_events, track
+from diskxval.compare.tracking import match_events, track
 
 # the toy frequency matrix [[400 + 0.02 rpm, c], [c, 500]]: diagonal entries meet at 5000 rpm, gap there 2c
 V_RPM = 5000.0
@@ -89,7 +89,7 @@ def test_plot_writes_one_figure_atomically(case, tmp_path):
 
 
 def test_backward_wave_branch_continues_through_zero_with_the_exact_signed_frequency():
-    import reduced
+    from diskxval import reduced
     from diskxval.exact import spinning_annulus_frequency
     case = load_case("paper")
     model = reduced.build(case, "disk")
@@ -107,15 +107,17 @@ def test_backward_wave_branch_continues_through_zero_with_the_exact_signed_frequ
 
 def test_critical_and_plot_module_examples_run():
     import doctest
-    import compare.campbell_plot
-    import compare.critical
+    import diskxval.compare.campbell_plot
+    from diskxval import compare
+    import diskxval.compare.critical
+    from diskxval import compare
     for mod in (compare.critical, compare.campbell_plot):
         res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
         assert res.attempted > 0 and res.failed == 0
 
 
 def test_plot_labels_never_overlap():
-    from compare.campbell_plot import spread_labels
+    from diskxval.compare.campbell_plot import spread_labels
     rng = np.random.default_rng(3)
     for _ in range(50):
         y = np.concatenate([rng.uniform(0, 1000, 12), np.full(5, 500.0)])   # clusters of equal end points
@@ -131,11 +133,11 @@ def test_disk_sweep_through_critical_speeds_crosses_different_n_and_reports_no_v
     # critical speeds the reflected (0,3) wave and the (0,3) forward wave have one observed shape (MAC 1);
     # rotating a near-degenerate group onto both mixed the (0,3) forward / (1,2) backward crossing 50/50
     # and reported it as a 0.00 Hz "veering". Different n on an axisymmetric disk never couple: they cross.
-    import reduced
+    from diskxval import reduced
     from scipy.optimize import brentq
     from diskxval.exact import spinning_annulus_frequency
     from diskxval.modes import reflected_text
-    from workflows.campbell import run_campbell
+    from diskxval.workflows.campbell import run_campbell
     case = load_case("paper")
     res = run_campbell(case, "disk", "reduced", np.linspace(20000, 30000, 51))
     (tr,) = res.tracked
@@ -173,7 +175,7 @@ def _two_branches(gap_mid, labels=("(0,0) disk", "(1,0) disk")):
 
 
 def test_a_veering_needs_a_resolved_gap_and_two_waves_that_can_couple():
-    from compare.events import find_veerings
+    from diskxval.compare.events import find_veerings
     args = dict(veer_tol=0.1, exchange_min=0.5, zone_factor=3.0, data=None, tie_tol=1e-3)
     # a 1 Hz gap at 100 Hz (1e-2, ten times the tie tolerance) with a full exchange: a veering
     (v,), appr = find_veerings(*_two_branches(1.0), **args)
@@ -195,7 +197,7 @@ def test_paper_full_system_axial_rocking_veering_is_still_found(model):
     # paper section 4 / Fig. 4: the (0,1) and (0,0) disk-dominated modes couple through the hub heave and
     # tilt on the plate and veer near 440 rpm with a 6.87 Hz gap (measured: reduced 443.7 rpm, 6.868 Hz;
     # FE at 6 mm 441.7 rpm, 6.870 Hz) -- 1.7e-2 of 410 Hz, 17 times the tie tolerance
-    from compare.models import build_model
+    from diskxval.compare.models import build_model
     case = load_case("paper", ["fem.mesh_size=6e-3", "fem.n_modes=12"])   # coarse FE: its gap is converged
     tr = track(np.linspace(0, 1500, 7), build_model(case, "full", model).solve, n_branches=6)
     (v,) = tr.veerings

@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 
-from workflows.convergence import fitted_order, observed_order, richardson
+from diskxval.workflows.convergence import fitted_order, observed_order, richardson
 
 
 def test_observed_order_and_richardson_recover_a_known_power_law():

@@ -3,8 +3,8 @@ import math
 
 import numpy as np
 
-from workflows.cli import main
-from workflows.convergence import run_convergence
+from diskxval.workflows.cli import main
+from diskxval.workflows.convergence import run_convergence
 from diskxval.case import load_case
 from diskxval.exact import annulus_frequency
 
@@ -51,7 +51,7 @@ def test_converge_and_shapes_commands_write_their_files(tmp_path, capsys):
 
 
 def _study(values_by_label, dofs, exact=None):
-    from workflows.convergence import Convergence, ModeSequence
+    from diskxval.workflows.convergence import Convergence, ModeSequence
     modes = tuple(ModeSequence(lab, (), tuple(v), 2.0, float(v[-1]), 0.0, exact) for lab, v in values_by_label)
     return Convergence("fem", "disk", "fem.mesh_size", tuple(() for _ in dofs), tuple(dofs),
                        tuple(0.01 * d for d in dofs), 2, modes)
@@ -65,7 +65,7 @@ def _overlapping(texts, renderer):
 def test_convergence_plot_ticks_readable_and_legend_only_for_drawn_lines(tmp_path):
     import matplotlib.colors as mcolors
     from matplotlib.figure import Figure
-    from workflows.image_checks import read_png
+    from diskxval.workflows.image_checks import read_png
     # the report's FE-disk ladder (1138, 1599, 2801 DOFs: less than half a decade) and a cos/sin pair;
     # two modes equal their reference on every rung (error zero: nothing to draw on a log axis)
     dofs = (1138, 1599, 2801)

@@ -4,15 +4,15 @@ import json
 import numpy as np
 import pytest
 
-from compare.models import build_model
+from diskxval.compare.models import build_model
 from diskxval import load_case
-from measured import SYNTHETIC
-from measured.correlation import correlate
-from measured.csvio import write_csv
-from measured.examples.make_synthetic import LEFT_OUT, N_MODES
-from measured.source import load_test
-from measured.uff import read_uff, write_uff
-from workflows.cli import main
+from diskxval.measured import SYNTHETIC
+from diskxval.measured.correlation import correlate
+from diskxval.measured.csvio import write_csv
+from diskxval.measured.examples.make_synthetic import LEFT_OUT, N_MODES
+from diskxval.measured.source import load_test
+from diskxval.measured.uff import read_uff, write_uff
+from diskxval.workflows.cli import main
 
 #: Morley 2 mm (~2 s instead of Argyris' ~7 s): pairs the synthetic test with MAC >= 0.99; a 4 mm Morley
 #: mesh distorts the (0,4) and plate shapes enough (MAC 0.85) to blur what these tests check
@@ -138,7 +138,7 @@ def test_out_that_is_a_file_is_refused_before_work(tmp_path, capsys):
 
 
 def test_a_spinning_test_correlates_with_its_own_model_exactly(tmp_path):
-    from measured.planning import default_points, model_data
+    from diskxval.measured.planning import default_points, model_data
     case = load_case("paper", ["reduced.diameters=3", "reduced.radial=3", "reduced.plate_modes=12"])
     modes = build_model(case, "full", "reduced").solve(6000.0)
     ids, xyz = default_points(case, "full")
@@ -156,8 +156,8 @@ def test_a_spinning_test_correlates_with_its_own_model_exactly(tmp_path):
 
 
 def test_experiment_column_of_the_model_table():
-    from compare.run import compare_modes
-    from measured.correlation import fill_experiment
+    from diskxval.compare.run import compare_modes
+    from diskxval.measured.correlation import fill_experiment
     case = load_case("paper")
     red = build_model(case, "full", "reduced").solve(0.0)
     cor = correlate(load_test(SYNTHETIC, case, "full"), {"reduced": red}, case)
@@ -175,8 +175,8 @@ def test_experiment_column_of_the_model_table():
 
 
 def test_a_test_column_beside_the_published_experiment_column():
-    from compare.run import compare_modes
-    from measured.correlation import fill_experiment
+    from diskxval.compare.run import compare_modes
+    from diskxval.measured.correlation import fill_experiment
     case = load_case("paper", ["reduced.radial=4", "reduced.plate_modes=16"])
     red = build_model(case, "full", "reduced").solve(0.0)
     cor = correlate(load_test(SYNTHETIC, case, "full"), {"reduced": red}, case)

@@ -1,8 +1,8 @@
 """Same inputs, same numbers: eigenvectors are phase-normalised before anything is saved or compared."""
 import numpy as np
 
-import fem
-import reduced
+from diskxval import fem
+from diskxval import reduced
 from diskxval.case import load_case
 
 

@@ -6,12 +6,12 @@ from contextlib import redirect_stdout
 import numpy as np
 import pytest
 
-from compare.models import build_model
+from diskxval.compare.models import build_model
 from diskxval import load_case
-from measured import SYNTHETIC
-from measured.planning import candidate_points, effective_independence, model_data
-from measured.source import load_test
-from workflows.cli import main
+from diskxval.measured import SYNTHETIC
+from diskxval.measured.planning import candidate_points, effective_independence, model_data
+from diskxval.measured.source import load_test
+from diskxval.workflows.cli import main
 
 COARSE = ["--set", "reduced.diameters=3", "--set", "reduced.radial=3", "--set", "reduced.plate_modes=12"]
 
@@ -119,7 +119,7 @@ def test_bad_export_input(tmp_path, capsys, monkeypatch, args, words):
 
 
 def test_committed_example_is_what_its_script_makes(tmp_path):
-    from measured.examples.make_synthetic import make
+    from diskxval.measured.examples.make_synthetic import make
     path = make(tmp_path)
     # the script is deterministic (seeded noise, fixed dates): it re-makes the committed files byte for byte
     assert path.read_bytes() == SYNTHETIC.read_bytes()
@@ -127,7 +127,7 @@ def test_committed_example_is_what_its_script_makes(tmp_path):
 
 
 def test_degenerate_pairs_are_exported_in_one_basis_whatever_the_solver_returns():
-    from measured.planning import canonical_pairs
+    from diskxval.measured.planning import canonical_pairs
     rng = np.random.default_rng(3)
     t = np.linspace(0.0, 2 * np.pi, 24, endpoint=False)
     pair = np.c_[np.cos(2 * t), np.sin(2 * t)] * (1 + 0.1 * rng.standard_normal((24, 1)))

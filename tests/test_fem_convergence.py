@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 from skfem import MeshTri
 
-import fem
+from diskxval import fem
 from diskxval import load_case
 from diskxval.exact import annulus_frequency, ss_plate_frequency
-from fem import eigen
-from fem.baseplate import BasePart
-from meshes.rectangle import rectangle
+from diskxval.fem import eigen
+from diskxval.fem.baseplate import BasePart
+from diskxval.meshes.rectangle import rectangle
 
 CASE = load_case("paper")
 

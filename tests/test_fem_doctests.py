@@ -4,9 +4,9 @@ import importlib
 
 import pytest
 
-MODULES = ["fem.elements", "fem.forms", "fem.plane_stress", "fem.disk", "fem.baseplate", "fem.coupling",
-           "fem.eigen", "fem.lanczos", "fem.pardiso", "fem.pattern", "fem.spmm", "fem.shapes", "fem.export", "fem.model", "fem.geometry", "fem.extrapolate",
-           "meshes.annulus", "meshes.rectangle", "meshes.check", "meshes.ladder"]
+MODULES = ["diskxval.fem.elements", "diskxval.fem.forms", "diskxval.fem.plane_stress", "diskxval.fem.disk", "diskxval.fem.baseplate", "diskxval.fem.coupling",
+           "diskxval.fem.eigen", "diskxval.fem.lanczos", "diskxval.fem.pardiso", "diskxval.fem.pattern", "diskxval.fem.spmm", "diskxval.fem.shapes", "diskxval.fem.export", "diskxval.fem.model", "diskxval.fem.geometry", "diskxval.fem.extrapolate",
+           "diskxval.meshes.annulus", "diskxval.meshes.rectangle", "diskxval.meshes.check", "diskxval.meshes.ladder"]
 
 
 @pytest.mark.parametrize("name", MODULES)

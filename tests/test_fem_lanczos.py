@@ -7,8 +7,8 @@ import scipy.sparse.linalg as sla
 
 from diskxval import load_case
 from diskxval.errors import NumericalError
-from fem import eigen
-from fem.lanczos import block_lanczos
+from diskxval.fem import eigen
+from diskxval.fem.lanczos import block_lanczos
 
 
 def _pencil(n, seed, spectrum):

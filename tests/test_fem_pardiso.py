@@ -9,12 +9,12 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
-import fem
+from diskxval import fem
 from diskxval import cache
 from diskxval.case import load_case
 from diskxval.errors import NumericalError
-from fem import eigen
-from fem import pardiso as P
+from diskxval.fem import eigen
+from diskxval.fem import pardiso as P
 
 # CI installs the mkl wheel on x86_64 Linux/Windows: there a missing MKL must FAIL these tests, not skip them
 EXPECTED = platform.machine().lower() in ("x86_64", "amd64") and sys.platform in ("linux", "win32")

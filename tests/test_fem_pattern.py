@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-import fem
+from diskxval import fem
 from diskxval import load_case
 from diskxval.memory import keep_freed_memory
-from fem import coupling, eigen, pardiso, spmm
-from fem.pattern import MAX_RUNS, UnionPattern, same_array, same_pattern
+from diskxval.fem import coupling, eigen, pardiso, spmm
+from diskxval.fem.pattern import MAX_RUNS, UnionPattern, same_array, same_pattern
 
 COARSE = ["fem.element=morley", "fem.mesh_size=4e-3"]
 

@@ -3,10 +3,10 @@ import numpy as np
 import pytest
 from skfem import MeshTri
 
-import fem
+from diskxval import fem
 from diskxval import CaseError, load_case
-from fem.plane_stress import SpinStress
-from meshes.annulus import annulus
+from diskxval.fem.plane_stress import SpinStress
+from diskxval.meshes.annulus import annulus
 
 CASE = load_case("paper", ["fem.element=morley", "fem.mesh_size=3e-3"])
 

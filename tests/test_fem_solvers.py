@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 import scipy.linalg as la
 
-import fem
+from diskxval import fem
 from diskxval import load_case
-from fem import eigen
+from diskxval.fem import eigen
 
 CASE = load_case("paper", ["fem.element=morley", "fem.mesh_size=4e-3"])
 
@@ -59,7 +59,7 @@ def test_the_superlu_fallback_gives_the_default_answer(monkeypatch):
 
 
 def test_auto_falls_back_to_superlu_and_a_forced_pardiso_says_why(monkeypatch):
-    from fem import pardiso
+    from diskxval.fem import pardiso
     monkeypatch.delenv("DISKXVAL_FEM_SOLVER", raising=False)
     monkeypatch.setattr(pardiso, "available", lambda: False)
     monkeypatch.setattr(pardiso, "unavailable_reason", lambda: "libmkl_rt not found")
@@ -69,7 +69,7 @@ def test_auto_falls_back_to_superlu_and_a_forced_pardiso_says_why(monkeypatch):
 
 
 def test_a_bad_solver_setting_is_one_line_and_exit_2(monkeypatch, capsys, tmp_path):
-    from workflows.cli import main
+    from diskxval.workflows.cli import main
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("DISKXVAL_FEM_SOLVER", "bogus")
     rc = main(["modes", "--model", "fem", "--set", "fem.element=morley", "--set", "fem.mesh_size=6e-3"])
@@ -95,10 +95,10 @@ def test_a_repeated_pair_is_never_cut_in_half():
 
 def test_fast_assembly_equals_scikit_fem_assembly():
     from skfem import Basis, MeshTri
-    from fem.assembly import assemble
-    from fem.elements import Argyris, Morley
-    from fem.forms import bending, mass, prestress, spin, spin_softening
-    from meshes.annulus import standard_annulus
+    from diskxval.fem.assembly import assemble
+    from diskxval.fem.elements import Argyris, Morley
+    from diskxval.fem.forms import bending, mass, prestress, spin, spin_softening
+    from diskxval.meshes.annulus import standard_annulus
     mesh = MeshTri(*standard_annulus(5.5e-3, 23e-3, 6e-3))
     for elem, order in ((Morley(), 4), (Argyris(), 10)):
         b = Basis(mesh, elem, intorder=order)

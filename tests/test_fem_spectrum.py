@@ -6,11 +6,11 @@ import pytest
 import scipy.sparse as sp
 from scipy.optimize import brentq
 
-import fem
-import reduced
+from diskxval import fem
+from diskxval import reduced
 from diskxval import load_case
 from diskxval.errors import NumericalError
-from fem import eigen
+from diskxval.fem import eigen
 
 
 def test_inertia_counts_negative_eigenvalues_like_a_dense_solver():

@@ -5,13 +5,13 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from skfem import MeshTri
 
-import fem
+from diskxval import fem
 from diskxval import load_case
-from fem import eigen, units
-from fem.assembly import assemble
-from fem.forms import bending, mass, prestress, spin, spin_softening
-from fem.plane_stress import SpinStress
-from meshes.annulus import annulus
+from diskxval.fem import eigen, units
+from diskxval.fem.assembly import assemble
+from diskxval.fem.forms import bending, mass, prestress, spin, spin_softening
+from diskxval.fem.plane_stress import SpinStress
+from diskxval.meshes.annulus import annulus
 
 COARSE = ["fem.mesh_size=6e-3", "fem.n_modes=8"]
 
@@ -102,7 +102,7 @@ def test_scaled_equals_the_diagonal_products():
 def test_coupled_matrices_from_projected_units_equal_a_direct_projection():
     # the system matrices from cached T^T X_1 T, scaled, against T^T X T of freshly assembled part matrices
     # plus the joint terms (the pre-cache route); rounding only (1e-12)
-    from fem import coupling
+    from diskxval.fem import coupling
     case = load_case("paper", COARSE + ["baseplate.h=0.8e-3", "disk.nu=0.25"])
     model = fem.build(case, "full")
     d, b, maps = model.disk, model.base, model.maps
@@ -134,7 +134,7 @@ def test_coupled_matrices_from_projected_units_equal_a_direct_projection():
 def test_cache_hit_at_speed_gives_the_numbers_of_a_fresh_build():
     # spin, softening and the unit prestress come from the cache on the second build; the first one
     # builds them (and every ordering) from nothing: bit-identical frequencies and shares at 6000 rpm
-    from fem import coupling
+    from diskxval.fem import coupling
     case = load_case("paper", COARSE)
     units.clear()
     coupling._PROJECTIONS.clear()

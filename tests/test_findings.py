@@ -7,11 +7,11 @@ import math
 
 import pytest
 
-from compare.models import build_model
-from compare.run import compare_modes
-from compare.tables import condition_mismatches, match_reference, no_negative_zero
+from diskxval.compare.models import build_model
+from diskxval.compare.run import compare_modes
+from diskxval.compare.tables import condition_mismatches, match_reference, no_negative_zero
 from diskxval.case import CaseError, load_case
-from workflows import findings, studies
+from diskxval.workflows import findings, studies
 
 CHEAP = ["reduced.radial=4", "reduced.plate_modes=16"]
 

@@ -9,15 +9,15 @@ import json
 import numpy as np
 import pytest
 
-from compare.models import build_model
+from diskxval.compare.models import build_model
 from diskxval import load_case
 from diskxval.errors import CaseError
-from workflows.cli import main
-from workflows.fit.cli import run_fit
-from workflows.fit.params import parse_params
-from workflows.fit.residuals import Problem
-from workflows.fit.solve import best_start, fit
-from workflows.fit.targets import TargetSet
+from diskxval.workflows.cli import main
+from diskxval.workflows.fit.cli import run_fit
+from diskxval.workflows.fit.params import parse_params
+from diskxval.workflows.fit.residuals import Problem
+from diskxval.workflows.fit.solve import best_start, fit
+from diskxval.workflows.fit.targets import TargetSet
 
 
 def _model_targets(case, system, overrides):
@@ -119,14 +119,14 @@ def test_bounds_outside_valid_range_names_range():
 def test_fit_doctests(name):
     import doctest
     import importlib
-    mod = importlib.import_module(f"workflows.fit.{name}")
+    mod = importlib.import_module(f"diskxval.workflows.fit.{name}")
     res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
     # every module's runnable example runs and prints what its docstring says
     assert res.attempted > 0 and res.failed == 0
 
 
 def test_model_form_error_flagged():
-    from workflows.fit import report
+    from diskxval.workflows.fit import report
     # the paper-fit reading has one radial function per n: 1.8 % stiffer than the FE at the fitted E (docs/fit.md);
     # Argyris 4 mm is within 0.1 % of the converged disk, so the flag is the reduced model's, not the mesh's
     case = load_case("paper-fit", ["fem.mesh_size=4e-3"])
@@ -143,7 +143,7 @@ def test_model_form_error_flagged():
 @pytest.mark.parametrize("failure, code, line", [("numerical", 3, "diskxval: numerical failure: fit: every start"),
                                                  ("ctrl-c", 130, "diskxval: interrupted")])
 def test_exit_3_and_130_nothing_left(failure, code, line, monkeypatch, tmp_path, capsys):
-    import workflows.fit.solve as solve
+    import diskxval.workflows.fit.solve as solve
     from diskxval.errors import NumericalError
 
     def boom(*args, **kwargs):
@@ -167,8 +167,8 @@ def test_help_states_contract(capsys):
 
 def test_noiseless_test_file_recovered(tmp_path):
     """The measured-test path: a CSV test exported from the reduced model at a known E, read back by measured/."""
-    from measured.csvio import write_csv
-    from measured.planning import default_points, model_data
+    from diskxval.measured.csvio import write_csv
+    from diskxval.measured.planning import default_points, model_data
     case = load_case("paper-fit")
     known = case.with_overrides(["disk.E=2.55e9"])
     modes = build_model(known, "disk", "reduced").solve(0.0)
@@ -196,7 +196,7 @@ def two_workers():
     """The scheduler address of a 2-worker LocalCluster as the sweep engine makes it (``fit --workers 2``)."""
     from contextlib import ExitStack
 
-    from workflows.sweep.engine import dask_client
+    from diskxval.workflows.sweep.engine import dask_client
     with ExitStack() as stack:
         yield dask_client(stack, 2, None).scheduler.address
 
@@ -219,8 +219,8 @@ def test_dask_multistart_equals_serial(two_workers):
 def test_failed_starts_reported_others_go_on(capsys, two_workers):
     """A start that fails is recorded with its message, in process and on Dask alike; the best of the rest wins."""
     from diskxval.progress import Progress
-    from workflows.fit.solve import start_points
-    from workflows.fit.targets import load_targets
+    from diskxval.workflows.fit.solve import start_points
+    from diskxval.workflows.fit.targets import load_targets
     case = load_case("paper-fit", ["disk.E=2.5e9"])
     prob = _FailsHigh(case, "disk", "reduced", parse_params("disk.E", case), load_targets("paper:analytical", case,
                                                                                            "disk"),

@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from diskxval.case import CHECK_NAMES, SECTIONS, Case, CaseError, case_from_dict, load_case
-from workflows.cli import main
+from diskxval.workflows.cli import main
 
 PAPER = load_case("paper").to_dict()
 FIELDS = [(sec, f.name) for sec, cls in SECTIONS.items() for f in fields(cls)]

@@ -19,8 +19,8 @@ import pytest
 
 from diskxval import load_case, make_modes
 
-from workflows import image_checks as ic
-from workflows import images
+from diskxval.workflows import image_checks as ic
+from diskxval.workflows import images
 
 # Colour read-back error: 256-entry colour map (step 2/256 = 0.008), 8-bit PNG
 # and nearest-pixel sampling give ~0.015 measured; 0.03 leaves a factor 2.
@@ -296,7 +296,7 @@ def test_nodal_diameter_on_the_seam_is_drawn_on_both_sides(backend, tmp_path, n,
 @pytest.mark.parametrize("model", ["reduced", "fem"])
 def test_real_models_draw_nodal_diameters_across_the_disk(backend, tmp_path, model):
     # both models' own (0,1) and (0,2) pairs, whatever orientation each solver picked for them
-    from compare.models import build_model
+    from diskxval.compare.models import build_model
     case = load_case("paper", ["reduced.radial=4", "fem.element=morley", "fem.mesh_size=4e-3"])
     modes = build_model(case, "disk", model).solve(0.0)
     picked = [i for i, lab in enumerate(modes.labels) if lab.s == 0 and lab.n in (1, 2)]
@@ -310,7 +310,7 @@ def test_no_stray_nodal_marks_at_clamped_plate_corners(backend, tmp_path, monkey
     # a real FE plate (CCCC): w ~ x^2 y^2 at a corner, where the FE field's sign is noise; no dark
     # (nodal-line) pixel may appear in a 6 % corner square, while the (2,1) mode's real nodal line
     # x = La/2 is drawn across the plate
-    import fem
+    from diskxval import fem
     case = load_case("paper", ["fem.element=argyris", "fem.mesh_size=4e-3"])
     assert case.baseplate.edges.upper() == "CCCC"
     modes = fem.build(case, "base").solve(0.0, n_modes=3)
@@ -332,7 +332,7 @@ def test_no_stray_nodal_marks_at_clamped_plate_corners(backend, tmp_path, monkey
 
 def test_harmonic_share_weighs_a_heave_tilt_mix():
     # w = 1 + cos(theta): mean-square energies 1 (n = 0) and 1/2 (n = 1), so n = 1 carries 1/3
-    from workflows.image_checks import PURE_HARMONIC, harmonic_share
+    from diskxval.workflows.image_checks import PURE_HARMONIC, harmonic_share
     th = np.linspace(0, 2 * np.pi, 181)
     W = np.outer(np.linspace(0.2, 1, 5), 1 + np.cos(th))
     assert abs(harmonic_share(W, 1) - 1 / 3) < 1e-12 and abs(harmonic_share(W, 0) - 2 / 3) < 1e-12

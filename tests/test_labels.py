@@ -4,11 +4,11 @@ import warnings
 import numpy as np
 import pytest
 
-import fem
-import reduced
+from diskxval import fem
+from diskxval import reduced
 from diskxval import load_case
 from diskxval.modes import ModeLabel, UnsupportedPlateWarning, unique_labels
-from compare.run import compare_modes
+from diskxval.compare.run import compare_modes
 
 
 def _repeats_are_degenerate(modes, tol):
@@ -74,7 +74,7 @@ def test_free_plate_rigid_body_modes_are_labelled_paired_and_warned():
 def test_reflected_backward_waves_past_the_critical_speed_in_both_models():
     # 28000 rpm: past the paper disk's n = 2 (25217 rpm) and n = 3 (26521 rpm) critical speeds; coarse FE
     # (4 mm, 14 modes: up to the (0,3) forward wave at 2758 Hz) -- the test is the labelling rule, not accuracy
-    from compare.models import build_model
+    from diskxval.compare.models import build_model
     from diskxval.exact import spinning_annulus_frequency
     from diskxval.modes import REFLECTED
     case = load_case("paper", ["fem.mesh_size=4e-3", "fem.n_modes=14"])

@@ -2,15 +2,15 @@
 import numpy as np
 import pytest
 
-from compare.models import build_model
+from diskxval.compare.models import build_model
 from diskxval import load_case
 from diskxval.errors import CaseError
-from measured import SYNTHETIC
-from measured.csvio import write_csv
-from measured.geometry import fit_rigid, load_geometry, rotation_from_angles
-from measured.planning import default_points, model_data
-from measured.source import load_test
-from measured.uff import read_uff, write_uff
+from diskxval.measured import SYNTHETIC
+from diskxval.measured.csvio import write_csv
+from diskxval.measured.geometry import fit_rigid, load_geometry, rotation_from_angles
+from diskxval.measured.planning import default_points, model_data
+from diskxval.measured.source import load_test
+from diskxval.measured.uff import read_uff, write_uff
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +40,7 @@ def test_fit_from_named_points_equals_the_given_transform(tmp_path, case):
     data = read_uff(SYNTHETIC)
     ids = list(range(1, 5))
     extra = (np.array(list(marks.values()), float) - t) @ R
-    from measured.data import MeasuredData
+    from diskxval.measured.data import MeasuredData
     d2 = MeasuredData("f", np.concatenate([data.node_ids, ids]), np.vstack([data.coords, extra]), data.dof_node,
                       data.dof_dir, data.shapes, data.frequency_hz, data.damping, data.mode_ids)
     path = write_uff(tmp_path / "fit.uff", d2, units="mm")      # dataset 15 keeps geometry-only nodes
@@ -69,7 +69,7 @@ def test_points_on_no_part_are_reported_and_dropped(tmp_path, case):
     modes = build_model(case, "full", "reduced").solve(0.0).select(np.arange(6))
     ids, xyz = default_points(case, "full")
     data, _ = model_data(modes, case, ids, xyz)
-    from measured.data import MeasuredData
+    from diskxval.measured.data import MeasuredData
     far = np.array([[0.2, 0.2, 0.0], [0.06, 0.04, 0.03]])      # off the plate; above the plate between planes
     d2 = MeasuredData("x", np.concatenate([data.node_ids, [77, 78]]), np.vstack([data.coords, far]),
                       np.concatenate([data.dof_node, [36, 37]]), np.vstack([data.dof_dir, [[0, 0, 1]] * 2]),
@@ -125,7 +125,7 @@ def test_uff_direction_from_the_toml(tmp_path, case):
 
 
 def test_nearer_plane_wins_when_the_planes_are_close(case):
-    from measured.geometry import Geometry, map_points
+    from diskxval.measured.geometry import Geometry, map_points
     g = Geometry(disk_height=1e-3, plane_tolerance=2e-3)
     x, y = case.joint.xi + 0.015, case.joint.zeta          # over the disk and over the plate at once
     m = map_points(case, "full", [1, 2, 3, 4], [[x, y, 0.2e-3], [x, y, 0.6e-3], [x, y, 0.5e-3], [x, y, 2.5e-3]], g)

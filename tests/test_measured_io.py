@@ -6,13 +6,13 @@ import math
 import numpy as np
 import pytest
 
-from compare.models import build_model
+from diskxval.compare.models import build_model
 from diskxval import load_case
 from diskxval.errors import CaseError
-from measured.csvio import read_csv, write_csv
-from measured.planning import canonical_pairs, default_points, model_data
-from measured.source import load_test
-from measured.uff import quantise, read_uff, write_uff
+from diskxval.measured.csvio import read_csv, write_csv
+from diskxval.measured.planning import canonical_pairs, default_points, model_data
+from diskxval.measured.source import load_test
+from diskxval.measured.uff import quantise, read_uff, write_uff
 
 #: a coarse reduced model: the round trip does not depend on how converged the shapes are
 COARSE = ["reduced.diameters=3", "reduced.radial=3", "reduced.plate_modes=12"]
@@ -29,10 +29,10 @@ def modes(request, case):
     return build_model(case, "full", "reduced").solve(request.param).select(np.arange(12))
 
 
-@pytest.mark.parametrize("module", ["measured.units", "measured.data", "measured.uff", "measured.csvio",
-                                    "measured.geometry", "measured.planning", "measured.grid", "measured",
-                                    "measured.source", "measured.correlation", "workflows.export",
-                                    "workflows.correlate"])
+@pytest.mark.parametrize("module", ["diskxval.measured.units", "diskxval.measured.data", "diskxval.measured.uff", "diskxval.measured.csvio",
+                                    "diskxval.measured.geometry", "diskxval.measured.planning", "diskxval.measured.grid", "measured",
+                                    "diskxval.measured.source", "diskxval.measured.correlation", "diskxval.workflows.export",
+                                    "diskxval.workflows.correlate"])
 def test_doctests(module):
     # the docstring Examples are the API's documentation: each runs and shows what it says
     res = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)

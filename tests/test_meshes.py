@@ -3,12 +3,12 @@ import numpy as np
 import pytest
 import meshio
 
-import fem
+from diskxval import fem
 from diskxval import CaseError, load_case
-from meshes.annulus import annulus, standard_annulus
-from meshes.check import boundary_nodes, check_annulus, read_mesh, write_mesh
-from meshes.ladder import SIZES, ladder_path
-from meshes.rectangle import foot_cells, rectangle
+from diskxval.meshes.annulus import annulus, standard_annulus
+from diskxval.meshes.check import boundary_nodes, check_annulus, read_mesh, write_mesh
+from diskxval.meshes.ladder import SIZES, ladder_path
+from diskxval.meshes.rectangle import foot_cells, rectangle
 
 CASE = load_case("paper", ["fem.element=morley", "fem.mesh_size=3e-3"])
 
@@ -61,7 +61,7 @@ def test_ladder_files_exist_pass_the_checks_and_halve():
         c = foot_cells(p, t, j.xi, j.zeta, j.foot)
         e1, e2 = p[:, t[1, c]] - p[:, t[0, c]], p[:, t[2, c]] - p[:, t[0, c]]
         # the stored plate meshes resolve the paper case's foot patch (regenerate if the case changes:
-        # python -m meshes.ladder)
+        # python -m diskxval.meshes.ladder)
         assert 0.5 * np.abs(e1[0] * e2[1] - e1[1] * e2[0]).sum() == pytest.approx(j.foot**2, rel=1e-9)
     # halving h multiplies the cell count by 2.4, 2.9, 3.3 (measured): the graded boundary rings are
     # a large share of the coarse meshes, the ratio tends to 4 as the interior takes over

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-import reduced
+from diskxval import reduced
 from diskxval import load_case
 
 CASE = load_case("paper-fit")  # cheap reduced settings: the rule tested does not depend on convergence

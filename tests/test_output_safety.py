@@ -77,7 +77,7 @@ def test_file_modes_follow_the_umask(tmp_path, umask, mode):
 
 
 def test_campbell_keeps_a_users_file_and_cleans_a_dead_runs_temporary(tmp_path, monkeypatch, capsys):
-    from workflows.cli import main
+    from diskxval.workflows.cli import main
     monkeypatch.chdir(tmp_path)
     out = tmp_path / "reports" / "paper-fit" / "campbell"
     out.mkdir(parents=True)

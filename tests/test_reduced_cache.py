@@ -5,13 +5,13 @@ import numpy as np
 import pytest
 from scipy.linalg import cho_factor, cho_solve, eigh
 
-import reduced
+from diskxval import reduced
 from diskxval import load_case
-from reduced import cache
-from reduced.assemble import DISKS
-from reduced.baseplate import BEAM_PLATES, product_matrices
-from reduced.plate_ritz import PLATES, _patch_rows, build_legendre_plate
-from reduced.products import SeparableProducts, kron_stiffness
+from diskxval.reduced import cache
+from diskxval.reduced.assemble import DISKS
+from diskxval.reduced.baseplate import BEAM_PLATES, product_matrices
+from diskxval.reduced.plate_ritz import PLATES, _patch_rows, build_legendre_plate
+from diskxval.reduced.products import SeparableProducts, kron_stiffness
 
 MATRICES = ("M", "G1", "K0", "K2", "C")
 

@@ -4,10 +4,10 @@ import math
 import numpy as np
 import pytest
 
-import reduced
+from diskxval import reduced
 from diskxval import CaseError, load_case
 from diskxval import exact
-from reduced.membrane import radial_displacement, stresses
+from diskxval.reduced.membrane import radial_displacement, stresses
 
 
 def _per_harmonic(model, omega=0.0):
@@ -36,7 +36,7 @@ def test_radial_basis_converges_to_bessel_annulus():
 def test_paper_radial_function_meets_natural_bcs():
     # the paper's R_n (eq. 20) must be a comparison function: zero moment and Kirchhoff shear at b
     # (to round-off, 1e-9 of the typical term), clamped at a, normalised R_n(b) = 1.
-    from reduced.disk_basis import RadialSet
+    from diskxval.reduced.disk_basis import RadialSet
     d = load_case("paper").disk
     for n in range(4):
         rs = RadialSet(d, n, 1)

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-import reduced
+from diskxval import reduced
 from diskxval import load_case
 
 # measured worst 0.41 % (the (0,1) pair, 426.8 vs 425 Hz), all others <= 0.21 %; the paper prints 3
@@ -51,7 +51,7 @@ def test_axial_and_backward_rocking_exchange_with_speed():
     # (in-phase) one; as the speed rises the backward rocking branch falls through it, the two mix
     # (veering, both carry axial energy) and exchange character: at 3000 rpm the lowest is rocking.
     # Shares are ratios of kinetic energies; 0.1 vs 0.02 separates "carries axial" from "does not".
-    from reduced.energy import kinetic_shares
+    from diskxval.reduced.energy import kinetic_shares
     case = load_case("paper-fit")
     model = reduced.build(case, "full")
 

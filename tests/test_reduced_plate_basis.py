@@ -9,11 +9,11 @@ import math
 import numpy as np
 import pytest
 
-import reduced
+from diskxval import reduced
 from diskxval import exact, load_case
-from reduced.c1_space import C1Space
-from reduced.plate_ritz import legendre_functions
-from reduced.polynomials import gauss_legendre
+from diskxval.reduced.c1_space import C1Space
+from diskxval.reduced.plate_ritz import legendre_functions
+from diskxval.reduced.polynomials import gauss_legendre
 
 
 def _plate_hz(edges, P, extra=()):

@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-import reduced
+from diskxval import reduced
 from diskxval import load_case
-from reduced.energy import kinetic_shares
+from diskxval.reduced.energy import kinetic_shares
 
 
 def _f(model, rpm=0.0):

@@ -11,9 +11,9 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-import fem
-import reduced
-from compare.run import compare_modes
+from diskxval import fem
+from diskxval import reduced
+from diskxval.compare.run import compare_modes
 from diskxval import load_case
 
 BAND_HZ = 2600.0   # issue 14: every paired mode below 2.6 kHz

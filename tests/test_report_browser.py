@@ -16,7 +16,7 @@ from urllib.parse import unquote, urlparse
 import pytest
 
 from diskxval.case import load_case
-from workflows import validate
+from diskxval.workflows import validate
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -51,8 +51,8 @@ def _browser():
 def opened(tmp_path_factory):
     sync_playwright = _browser()
     out = tmp_path_factory.mktemp("browser") / "report"
-    from measured import SYNTHETIC
-    from workflows.validate_measured import with_test
+    from diskxval.measured import SYNTHETIC
+    from diskxval.workflows.validate_measured import with_test
     # with the committed synthetic test, so the modal-test section (tables, MAC figures) is checked too
     validate.run_validate(with_test(load_case("paper", COARSE), SYNTHETIC), out, steps=("at_rest", "convergence"))
     messages = []

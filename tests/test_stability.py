@@ -4,13 +4,13 @@ import math
 import numpy as np
 import pytest
 
-import fem
-import reduced
+from diskxval import fem
+from diskxval import reduced
 from diskxval import load_case
 from diskxval.modes import make_modes
-from compare.critical import find_instabilities
-from compare.run import compare_modes
-from compare.tracking import track
+from diskxval.compare.critical import find_instabilities
+from diskxval.compare.run import compare_modes
+from diskxval.compare.tracking import track
 from toys import FieldObserver, radial
 
 K1, K2 = (2 * math.pi * 400.0) ** 2, (2 * math.pi * 500.0) ** 2

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from diskxval.case import load_case
-from workflows import studies
+from diskxval.workflows import studies
 
 CHEAP = ["reduced.radial=3", "reduced.plate_modes=16"]
 
@@ -77,8 +77,8 @@ CHEAP_FE = CHEAP + ["fem.mesh_size=6e-3", "fem.n_modes=12"]
 def _direct_pairs(case, h):
     """FE pairs at thickness ``h`` solved here, without the engine: ``[(reduced mode's eigenfrequency, FE Hz)]``
     (a pair's own ``freq_a`` is that of the rotated reduced vector when a cluster was combined)."""
-    from compare.models import build_model
-    from compare.run import compare_modes
+    from diskxval.compare.models import build_model
+    from diskxval.compare.run import compare_modes
     c = case.with_overrides([f"baseplate.h={h!r}"])
     red = build_model(c, "full", "reduced").solve(0.0)
     fe = build_model(c, "full", "fem").solve(0.0)
@@ -112,7 +112,7 @@ def test_thickness_fe_points_through_the_engine_are_the_direct_pairs():
 
 
 def test_pivot_through_the_engine_is_the_direct_coupling():
-    from compare.models import build_model
+    from diskxval.compare.models import build_model
     case = load_case("paper", CHEAP_FE)
     p = case.baseplate
     centre = case.with_overrides([f"joint.xi={p.La / 2!r}", f"joint.zeta={p.Lb / 2!r}"])

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from diskxval import CaseError, load_case
-from workflows.cli import main
-from workflows.sweep import SweepDefinition, parse_param, run_sweep
-from workflows.sweep.definition import from_section
-from workflows.sweep import store
+from diskxval.workflows.cli import main
+from diskxval.workflows.sweep import SweepDefinition, parse_param, run_sweep
+from diskxval.workflows.sweep.definition import from_section
+from diskxval.workflows.sweep import store
 
 COARSE = ["fem.element=morley", "fem.mesh_size=6e-3", "fem.n_modes=8"]
 
@@ -201,10 +201,10 @@ def test_out_that_is_a_file_is_refused_with_exit_2(tmp_path, capsys):
     assert f.read_text() == "x"
 
 
-@pytest.mark.parametrize("name", ["workflows.sweep", "workflows.sweep.definition", "workflows.sweep.point",
-                                  "workflows.sweep.adaptive",
-                                  "workflows.sweep.store", "workflows.sweep.engine", "workflows.sweep.result",
-                                  "workflows.sweep.trustmap", "workflows.sweep.embedded", "workflows.sweep.cli"])
+@pytest.mark.parametrize("name", ["diskxval.workflows.sweep", "diskxval.workflows.sweep.definition", "diskxval.workflows.sweep.point",
+                                  "diskxval.workflows.sweep.adaptive",
+                                  "diskxval.workflows.sweep.store", "diskxval.workflows.sweep.engine", "diskxval.workflows.sweep.result",
+                                  "diskxval.workflows.sweep.trustmap", "diskxval.workflows.sweep.embedded", "diskxval.workflows.sweep.cli"])
 def test_docstring_examples(name):
     import doctest
     import importlib
@@ -248,7 +248,7 @@ def test_exact_values_and_listed_points(coarse):
 
 def test_solve_points_returns_records_in_order_and_raises_on_a_failed_point():
     from diskxval.errors import NumericalError
-    from workflows.sweep.engine import solve_points
+    from diskxval.workflows.sweep.engine import solve_points
     case = load_case("paper", ["fem.element=morley", "fem.mesh_size=8e-3"])
     rows = solve_points(case, SweepDefinition.from_values({"disk.E": [2e9, 8e9]}, fe="none"), "disk", n_modes=3)
     # K ~ E, M independent of it: 4 x E doubles every frequency (1e-9: solver round-off is ~1e-12)
@@ -263,7 +263,7 @@ def test_solve_points_returns_records_in_order_and_raises_on_a_failed_point():
 def test_cheap_points_are_batched_and_every_point_is_in_exactly_one_task():
     from types import SimpleNamespace
 
-    from workflows.sweep.engine import BATCH_MAX, batches
+    from diskxval.workflows.sweep.engine import BATCH_MAX, batches
     todo = [(SimpleNamespace(flat=i, fe=(i % 10 == 0)), None, f"k{i}") for i in range(100)]
     tasks = batches(todo, {}, n_workers=2)
     flat = [item[2] for task in tasks for item in task]

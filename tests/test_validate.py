@@ -6,8 +6,8 @@ import sys
 
 import pytest
 
-from workflows import validate
-from workflows.image_checks import is_blank
+from diskxval.workflows import validate
+from diskxval.workflows.image_checks import is_blank
 from diskxval.case import load_case
 
 COARSE = ["fem.mesh_size=3e-3", "fem.n_modes=14", "reduced.radial=4", "reduced.plate_modes=16"]
@@ -72,7 +72,7 @@ def test_interrupted_run_keeps_the_old_report(tmp_path, monkeypatch):
 
 
 def test_exit_code_follows_the_checks(tmp_path):
-    base = [sys.executable, "-m", "workflows.cli", "validate", "--case", "paper-fit", "--steps", "paper", "--quiet"]
+    base = [sys.executable, "-m", "diskxval.workflows.cli", "validate", "--case", "paper-fit", "--steps", "paper", "--quiet"]
     ok = subprocess.run(base + ["--out", str(tmp_path / "a")], capture_output=True, text=True, timeout=300)
     assert ok.returncode == 0, ok.stdout + ok.stderr
     bad = subprocess.run(base + ["--out", str(tmp_path / "b"), "--set", "checks.paper_fit_pct=1e-9"],
@@ -107,8 +107,8 @@ def test_at_rest_and_reading_values(report_dir):
 # ----------------------------------------------------------------------------- a modal test (issue 12)
 @pytest.fixture(scope="module")
 def tested_dir(tmp_path_factory):
-    from measured import SYNTHETIC
-    from workflows.validate_measured import with_test
+    from diskxval.measured import SYNTHETIC
+    from diskxval.workflows.validate_measured import with_test
     out = tmp_path_factory.mktemp("rep") / "tested"
     case = with_test(load_case("paper", COARSE), SYNTHETIC)
     return out, validate.run_validate(case, out, steps=("at_rest",))
@@ -137,7 +137,7 @@ def test_a_test_adds_to_the_report_and_changes_nothing_else(report_dir, tested_d
 
 
 def test_experiment_column_is_filled_by_mac_pairing(tested_dir):
-    from measured.examples.make_synthetic import N_MODES
+    from diskxval.measured.examples.make_synthetic import N_MODES
     out, _ = tested_dir
     table = _at_rest_table((out / "report.md").read_text(), "full")
     head, rows = table[0], table[1:]
@@ -191,8 +191,8 @@ def test_test_section_figures_exist(tested_dir):
 
 
 def test_a_tolerance_from_the_case_applies(tmp_path):
-    from measured import SYNTHETIC
-    from workflows import validate_measured as vm
+    from diskxval.measured import SYNTHETIC
+    from diskxval.workflows import validate_measured as vm
     case = vm.with_test(load_case("paper", COARSE + ["checks.test_reduced_pct=7"]), SYNTHETIC)
     assert validate.tolerance(case, "test_reduced_pct") == 7.0 and validate.DEFAULT_CHECKS["test_unpaired"] == 0
 
@@ -203,7 +203,7 @@ PLATE_CSV = ("point,x,y,z,direction,mode,frequency,damping,real,imag\n"
 
 def _bad_tests(tmp):
     """(what, argv after `validate`, words the one line must hold) for each refused test input."""
-    from measured import SYNTHETIC
+    from diskxval.measured import SYNTHETIC
     garbage = tmp / "garbage.uff"
     garbage.write_text("not a universal file\n")
     plate = tmp / "plate.csv"
@@ -226,7 +226,7 @@ def _bad_tests(tmp):
 @pytest.mark.parametrize("kind", ["missing", "unreadable", "system", "system field", "no point", "spinning",
                                   "no at_rest", "geometry", "system alone"])
 def test_bad_test_input_exits_2_before_any_work(tmp_path, capsys, monkeypatch, kind):
-    from workflows.cli import main
+    from diskxval.workflows.cli import main
     _, argv, words = next(b for b in _bad_tests(tmp_path) if b[0] == kind)
 
     def no_models(*a, **k):  # the refusal must come before any model is built
@@ -241,8 +241,8 @@ def test_bad_test_input_exits_2_before_any_work(tmp_path, capsys, monkeypatch, k
 
 
 def test_case_file_names_its_test_relative_to_itself(tmp_path, monkeypatch):
-    from measured import SYNTHETIC
-    from workflows import validate_measured as vm
+    from diskxval.measured import SYNTHETIC
+    from diskxval.workflows import validate_measured as vm
     (tmp_path / "drive").mkdir()
     for suffix in (".uff", ".toml"):   # the test and its geometry TOML beside the case file
         (tmp_path / "drive" / f"synthetic{suffix}").write_bytes(SYNTHETIC.with_suffix(suffix).read_bytes())
@@ -261,6 +261,6 @@ def test_case_file_names_its_test_relative_to_itself(tmp_path, monkeypatch):
 
 def test_validate_measured_docstring_example_runs():
     import doctest
-    from workflows import validate_measured
+    from diskxval.workflows import validate_measured
     res = doctest.testmod(validate_measured)
     assert res.attempted >= 3 and res.failed == 0  # the module's example is part of its documentation

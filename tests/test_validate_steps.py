@@ -7,7 +7,7 @@ import pytest
 
 from diskxval.case import load_case
 from diskxval.progress import SILENT
-from workflows import validate
+from diskxval.workflows import validate
 
 CHEAP = ["fem.mesh_size=5e-3", "fem.n_modes=10", "reduced.radial=3", "reduced.plate_modes=16",
          "speeds.campbell=0:6000:7"]
@@ -41,7 +41,7 @@ def test_campbell_step(paper, tmp_path):
 def no_cluster(monkeypatch):
     """Any attempt to start a Dask cluster fails the test (validate --jobs 1 solves its points in-process)."""
     import dask.distributed
-    from workflows.sweep import engine
+    from diskxval.workflows.sweep import engine
 
     def refuse(*args, **kwargs):
         raise AssertionError("a Dask cluster was started")
@@ -73,7 +73,7 @@ def test_jobs_1_pivot_runs_its_points_in_process(paper, tmp_path, no_cluster):
     assert all(r["coupling_centre"] < 1e-12 and r["coupling_case"] > 1e-3 for r in rows)
     assert report.passed and len(report.checks) == 4
     # the guard is live: asking the same study for workers does reach for a cluster
-    from workflows import studies
+    from diskxval.workflows import studies
     with pytest.raises(AssertionError, match="cluster was started"):
         studies.pivot_couplings(paper, [0.0], workers=2)
 

@@ -37,10 +37,10 @@ from diskxval.case import Case, CaseError
 from diskxval.io import atomic_write_text
 from diskxval.progress import SILENT, Progress
 
-from compare.critical import (CriticalSpeed, InstabilityZone, find_critical_speeds, find_instabilities,
+from diskxval.compare.critical import (CriticalSpeed, InstabilityZone, find_critical_speeds, find_instabilities,
                               pair_critical_speeds, parse_ns)
-from compare.models import build_model
-from compare.tracking import Tracked, track
+from diskxval.compare.models import build_model
+from diskxval.compare.tracking import Tracked, track
 
 __all__ = ["Campbell", "CriticalSpeed", "InstabilityZone", "run_campbell", "exact_disk_reference"]
 
@@ -102,7 +102,7 @@ class Campbell:
         """
         if len(self.tracked) < 2 or len(self.end) < 2:
             return []
-        from compare.run import compare_modes
+        from diskxval.compare.run import compare_modes
         ta, tb = self.tracked
         cmp = compare_modes(self.end[0], self.end[1])
         a_of = {int(i): b for b, i in enumerate(ta.mode_index[:, -1]) if i >= 0}

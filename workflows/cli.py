@@ -39,7 +39,7 @@ def _on_sigterm(signum, frame):
     raise _Terminated
 
 
-if __name__ == "__main__":  # python -m workflows.cli: a Ctrl-C during the imports below is handled too
+if __name__ == "__main__":  # python -m diskxval.workflows.cli: a Ctrl-C during the imports below is handled too
     signal.signal(signal.SIGINT, _on_sigint)
     signal.signal(signal.SIGTERM, _on_sigterm)
 try:
@@ -60,7 +60,7 @@ EXIT_CODES = ("exit codes: 0 success (all checks pass), 1 a check failed, 2 bad 
 
 
 #: modules with ``register(subparsers, common)`` adding one command each (keeps this file small)
-COMMAND_MODULES: tuple = ("workflows.sweep.cli", "workflows.export", "workflows.correlate", "workflows.fit.cli")
+COMMAND_MODULES: tuple = ("diskxval.workflows.sweep.cli", "diskxval.workflows.export", "diskxval.workflows.correlate", "diskxval.workflows.fit.cli")
 
 
 class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
@@ -166,7 +166,7 @@ def model_notes(case, system: str, model: str, fmax: float, default: bool) -> li
 
 
 def cmd_modes(args) -> int:
-    from compare.models import build_model
+    from diskxval.compare.models import build_model
     case = _case(args)
     case.omega(args.speed)
     if args.vtu is not None:
@@ -186,7 +186,7 @@ def cmd_modes(args) -> int:
         for line in model_notes(case, args.system, args.model, fmax, args.fmax is None):
             print(line)
     if args.vtu:
-        from fem.export import write_vtu
+        from diskxval.fem.export import write_vtu
         print(f"wrote {write_vtu(modes, args.vtu)}", file=sys.stderr if args.json else sys.stdout)
     return 0
 
@@ -208,7 +208,7 @@ def cmd_campbell(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    from compare.models import compare_both
+    from diskxval.compare.models import compare_both
     case = _case(args)
     case.omega(args.speed)
     cmp, _ = compare_both(case, args.system, args.speed, Progress(args.quiet))
@@ -233,8 +233,8 @@ def _steps(text):
 
 def _check_sizes(case) -> None:
     """Both models' size guards for every system at the case's settings, before a long run starts."""
-    from fem.estimate import check_size as fem_size
-    from reduced.estimate import check_size as reduced_size
+    from diskxval.fem.estimate import check_size as fem_size
+    from diskxval.reduced.estimate import check_size as reduced_size
     for system in SYSTEMS:
         reduced_size(case, system)
         fem_size(case, system)
@@ -289,7 +289,7 @@ def cmd_converge(args) -> int:
 
 def cmd_shapes(args) -> int:
     from .images import render_modes, render_pair
-    from compare.models import build_model, compare_both
+    from diskxval.compare.models import build_model, compare_both
     case = _case(args)
     case.omega(args.speed)
     out = _out_dir(args, case, "shapes")

@@ -13,7 +13,7 @@ exists, the distance to it.
 Example
 -------
 >>> from diskxval.case import load_case
->>> from workflows.convergence import run_convergence
+>>> from diskxval.workflows.convergence import run_convergence
 >>> study = run_convergence(load_case("paper"), "disk", "reduced",
 ...                         [["reduced.radial=%d" % s] for s in (1, 2, 4, 8)])   # doctest: +SKIP
 >>> study.modes[0].order                                                       # doctest: +SKIP
@@ -82,7 +82,7 @@ def richardson(h: Sequence[float], f: Sequence[float], p: float) -> float:
     >>> round(richardson([0.2, 0.1], [100.12, 100.03], 2.0), 9)   # f = 100 + 3 h^2
     100.0
     """
-    from fem.extrapolate import richardson as extrapolate
+    from diskxval.fem.extrapolate import richardson as extrapolate
     return float(extrapolate(float(f[-2]), float(f[-1]), ratio=float(h[-2]) / float(h[-1]), order=p))
 
 
@@ -277,7 +277,7 @@ def run_convergence(case, system: str, model: str, ladder: Sequence[Sequence[str
     Convergence
     """
     if build is None:
-        from compare.models import build_model as build
+        from diskxval.compare.models import build_model as build
     dim = dim or (2 if model == "fem" else 1)
     results, dofs, secs = [], [], []
     for i, rung in enumerate(ladder):

@@ -9,8 +9,8 @@ test's speed and paired with the test on its DOFs (:mod:`measured.correlation`).
 
 Example
 -------
->>> from workflows.cli import main
->>> from measured import SYNTHETIC
+>>> from diskxval.workflows.cli import main
+>>> from diskxval.measured import SYNTHETIC
 >>> import tempfile
 >>> main(["correlate", "--test", str(SYNTHETIC), "--system", "disk", "--set", "fem.element=morley",
 ...       "--set", "fem.mesh_size=4e-3", "--out", tempfile.mkdtemp(), "--quiet", "--json"])  # doctest: +ELLIPSIS
@@ -127,8 +127,8 @@ def model_rows(cor) -> list:
     Both models are cut at 1.5 x the test's highest frequency before pairing (cheaper, and a partner just
     above the shown band is still there); rows are shown up to 1.25 x.  Empty without both models.
     """
-    from compare.run import compare_modes
-    from measured.correlation import fill_experiment
+    from diskxval.compare.run import compare_modes
+    from diskxval.measured.correlation import fill_experiment
     if not {"reduced", "fem"} <= set(cor.comparisons):
         return []
     top = float(cor.test.modes.frequency_hz.max())
@@ -144,7 +144,7 @@ def model_rows(cor) -> list:
 
 def models_table(cor, fmt: str, rows=None) -> str:
     """:func:`model_rows` rendered (``text``, ``md``, ...); "" without both models."""
-    from compare.tables import render
+    from diskxval.compare.tables import render
     rows = model_rows(cor) if rows is None else rows
     if not rows:
         return ""
@@ -160,9 +160,9 @@ def _fmt(v, f):
 def run_correlate(case, system: str, test_path, geometry=None, weighting: str = "unit", models=MODELS,
                   progress: Progress | None = None):
     """Load the test, solve the models at its speed and correlate; returns a :class:`Correlation`."""
-    from compare.models import build_model
-    from measured.correlation import correlate
-    from measured.source import load_test
+    from diskxval.compare.models import build_model
+    from diskxval.measured.correlation import correlate
+    from diskxval.measured.source import load_test
     progress = progress or Progress(True)
     test = load_test(test_path, case, system, geometry, weighting)
     try:

@@ -8,7 +8,7 @@ the N best of the candidates (``--points`` or :func:`measured.planning.candidate
 
 Example
 -------
->>> from workflows.cli import main
+>>> from diskxval.workflows.cli import main
 >>> import tempfile, os
 >>> out = os.path.join(tempfile.mkdtemp(), "disk.csv")
 >>> main(["export", "--model", "reduced", "--system", "disk", "--format", "csv", "--out", out, "--quiet"])
@@ -37,10 +37,10 @@ UNITS = ("m", "mm", "cm", "in", "ft")
 
 def read_points(path, case, system):
     """Node ids, model-frame coordinates [m] and directions of a points file (CSV or a test file)."""
-    from measured.data import parse_direction
-    from measured.geometry import find_geometry, transform
-    from measured.source import UFF_SUFFIXES, read_test
-    from measured.units import length_factor
+    from diskxval.measured.data import parse_direction
+    from diskxval.measured.geometry import find_geometry, transform
+    from diskxval.measured.source import UFF_SUFFIXES, read_test
+    from diskxval.measured.units import length_factor
     path = Path(path)
     if not path.is_file():
         raise CaseError(f"--points {path}: no such file")
@@ -90,8 +90,8 @@ def choose_sensors(modes, case, ids, xyz, n_sensors: int, k: int):
     automac : ndarray (k, k)
         AutoMAC of the ``k`` modes on the chosen sensors.
     """
-    from compare.mac import automac
-    from measured.planning import effective_independence, model_data
+    from diskxval.compare.mac import automac
+    from diskxval.measured.planning import effective_independence, model_data
     data, _ = model_data(modes.select(np.arange(k)), case, ids, xyz)
     keep_rows = effective_independence(data.shapes, n_sensors)
     chosen = set(data.node_ids[keep_rows].tolist())
@@ -126,10 +126,10 @@ def run_export(case, model: str, system: str, speed: float, fmt: str, out, point
     -------
     dict
     """
-    from compare.models import build_model
-    from measured.csvio import write_csv
-    from measured.planning import candidate_points, default_points, model_data
-    from measured.uff import quantise, write_uff
+    from diskxval.compare.models import build_model
+    from diskxval.measured.csvio import write_csv
+    from diskxval.measured.planning import candidate_points, default_points, model_data
+    from diskxval.measured.uff import quantise, write_uff
     progress = progress or Progress(True)
     case.check_system(system)
     case.omega(speed)
@@ -182,7 +182,7 @@ def run_export(case, model: str, system: str, speed: float, fmt: str, out, point
 
 def _merge(parts):
     """One MeasuredData from per-direction pieces (same modes), points in id order."""
-    from measured.data import MeasuredData
+    from diskxval.measured.data import MeasuredData
     if len(parts) == 1:
         return parts[0]
     ids = np.concatenate([p.node_ids for p in parts])

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from collections import Counter
 
-from compare.tables import REF_COLUMNS, condition_mismatches, no_negative_zero, reference_slots, reference_source
+from diskxval.compare.tables import REF_COLUMNS, condition_mismatches, no_negative_zero, reference_slots, reference_source
 
 #: a reference value "agrees" with the converged value within this many percent
 AGREE_PCT = 1.0

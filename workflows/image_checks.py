@@ -17,8 +17,8 @@ in :mod:`workflows.images` alone.
 
 Example
 -------
->>> from workflows.images import render_mode
->>> from workflows.image_checks import is_blank, nodal_diameters_from_image
+>>> from diskxval.workflows.images import render_mode
+>>> from diskxval.workflows.image_checks import is_blank, nodal_diameters_from_image
 >>> p = render_mode(modes, 2, "m2.png", view="top")      # doctest: +SKIP
 >>> is_blank(p), nodal_diameters_from_image(p)           # doctest: +SKIP
 (False, 2)

@@ -30,7 +30,7 @@ so the same input gives the same picture.
 
 Example
 -------
->>> from workflows.images import render_mode, render_pair
+>>> from diskxval.workflows.images import render_mode, render_pair
 >>> render_mode(modes, 3, "out/mode03.png")                    # doctest: +SKIP
 >>> render_pair(red, 3, fem, 4, "out/pair03.png", view="top")  # doctest: +SKIP
 """
@@ -82,7 +82,7 @@ ensure_offscreen()
 
 _PROBE = """
 import sys
-from workflows.images import ensure_offscreen
+from diskxval.workflows.images import ensure_offscreen
 ensure_offscreen()
 import pyvista as pv
 pl = pv.Plotter(off_screen=True, window_size=[64, 48])

@@ -26,8 +26,8 @@ from diskxval.case import Case, CaseError, load_case
 from diskxval.exact import annulus_frequency, ss_plate_frequency
 from diskxval.progress import SILENT, Progress
 
-from compare.models import build_model, compare_both
-from compare.tables import REF_COLUMNS, match_reference
+from diskxval.compare.models import build_model, compare_both
+from diskxval.compare.tables import REF_COLUMNS, match_reference
 
 #: the thickness sweep's "rigid" plate: foot stiffness this many times the rotor's support stiffness
 RIGID_RATIO = 1000.0
@@ -219,7 +219,7 @@ def _rigid_match(rotor, thick, n_modes: int) -> list:
     repeated-frequency cluster; one-to-one by least ``1 - share``, only within 25 % in frequency and a
     share >= 0.6 (the pairing floor of the tables).
     """
-    from compare.mac import assign, find_clusters, normalise_columns
+    from diskxval.compare.mac import assign, find_clusters, normalise_columns
     d = rotor.case.disk
     R, T = np.meshgrid(np.linspace(d.a, d.b, 6)[1:], np.linspace(0, 2 * np.pi, 32, endpoint=False))
     scale = np.array([1.0, 1.0, 1.0, d.b, d.b])[:, None]
@@ -255,8 +255,8 @@ def _records(case: Case, grid: dict, listed: dict, workers, scheduler, progress:
     Every mode is recorded (:data:`workflows.sweep.engine.MAX_MODES` slots); a record whose slots are all
     filled may have cut the model's spectrum, and the study refuses it rather than judge a part of it.
     """
-    from workflows.sweep.definition import SweepDefinition
-    from workflows.sweep.engine import MAX_MODES, solve_points
+    from diskxval.workflows.sweep.definition import SweepDefinition
+    from diskxval.workflows.sweep.engine import MAX_MODES, solve_points
     d = SweepDefinition.from_values(grid, listed, fe=fe)
     rows = solve_points(case, d, "full", n_modes=MAX_MODES, workers=workers, scheduler=scheduler,
                         quiet=progress.quiet)
@@ -301,7 +301,7 @@ def thickness_sweep(case: Case, thicknesses, fem_thicknesses=(), n_modes: int = 
         thickest plate's mode with the same disk and spindle motion, ``error_pct`` =
         (full - rotor)/rotor [%], None when none matches); ``reduced`` also ``events`` (tracker counts).
     """
-    from compare.tracking import track
+    from diskxval.compare.tracking import track
     hs = np.asarray(sorted(thicknesses), float)
     solved = {}
 

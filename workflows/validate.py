@@ -60,7 +60,7 @@ def _fmt(x, spec=".2f"):
 # ----------------------------------------------------------------------------- steps
 def _signed(x, digits=2) -> str:
     """Signed number without a negative zero; ``-`` for a missing value."""
-    from compare.tables import no_negative_zero
+    from diskxval.compare.tables import no_negative_zero
     return "-" if x is None or not math.isfinite(x) else no_negative_zero(f"{x:+.{digits}f}")
 
 
@@ -93,7 +93,7 @@ def settings_text(case, model: str = "both") -> str:
 
 
 def _ref_intro(case) -> str:
-    from compare.tables import reference_source
+    from diskxval.compare.tables import reference_source
     ref = case.reference
     if not ref.get("rows"):
         return "The case carries no reference rows: no published values are compared."
@@ -107,7 +107,7 @@ def _ref_intro(case) -> str:
 
 
 def step_at_rest(case, progress, folder, state):
-    from compare.tables import reference_source
+    from diskxval.compare.tables import reference_source
     from . import findings as fnd
     results = {"at_rest": {}}
     sec = Section("Natural frequencies at rest: reduced vs FE")
@@ -194,7 +194,7 @@ def _comparison_table(r, rows, source="reference"):
 
 
 def step_paper_reading(case, progress, folder, state):
-    from compare.tables import reference_source
+    from diskxval.compare.tables import reference_source
     from . import findings as fnd
     if not studies.has_reading(case):
         from diskxval.errors import CaseError

@@ -12,7 +12,7 @@ report section: the test-analysis table, cross-MAC and AutoMAC figures, unpaired
 Example
 -------
 >>> from diskxval.case import load_case
->>> from measured import SYNTHETIC
+>>> from diskxval.measured import SYNTHETIC
 >>> case = with_test(load_case("paper"), SYNTHETIC)
 >>> test = load(case)
 >>> test.modes.system, len(test.modes), load(load_case("paper")) is None
@@ -68,7 +68,7 @@ def load(case):
         One line: a missing or unreadable file, a bad geometry TOML, no point on the system, a test
         spinning (``validate`` compares at rest), or a geometry given without a test.
     """
-    from measured.source import load_test
+    from diskxval.measured.source import load_test
     m = case.measured
     if not m.test:
         if m.geometry:
@@ -87,7 +87,7 @@ def load(case):
 
 def correlate_at_rest(test, at_rest, case):
     """The test paired with the at-rest comparison's own reduced (``a``) and FE (``b``) modes."""
-    from measured.correlation import correlate
+    from diskxval.measured.correlation import correlate
     cmp = at_rest.comparison
     return correlate(test, {"reduced": cmp.modes_a, "fem": cmp.modes_b}, case)
 
@@ -100,7 +100,7 @@ def fill_rows(rows: list, cor) -> int:
     int
         Rows that received a test frequency.
     """
-    from measured.correlation import fill_experiment
+    from diskxval.measured.correlation import fill_experiment
     n = fill_experiment(rows, cor, "reduced", "fem", column="test")
     for r in rows:
         t = r.get("test")
@@ -109,7 +109,7 @@ def fill_rows(rows: list, cor) -> int:
 
 
 def _signed(x, digits=2) -> str:
-    from compare.tables import no_negative_zero
+    from diskxval.compare.tables import no_negative_zero
     return "-" if x is None or not math.isfinite(x) else no_negative_zero(f"{x:+.{digits}f}")
 
 
@@ -123,7 +123,7 @@ def check_values(cor, band_hz: float) -> dict:
         ``worst_error_pct`` (signed), ``min_mac`` (NaN without a pair), ``unpaired`` (test indices in
         band without a reduced partner).
     """
-    from measured.correlation import error_pct
+    from diskxval.measured.correlation import error_pct
     red = cor.comparisons["reduced"]
     ft = cor.test.modes.frequency_hz
     inband = [i for i in range(len(ft)) if ft[i] <= band_hz]

@@ -24,12 +24,12 @@ import numpy as np
 if __package__ in (None, ""):  # run as a script
     sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from compare.models import build_model          # noqa: E402
+from diskxval.compare.models import build_model          # noqa: E402
 from diskxval import load_case                  # noqa: E402
-from measured.data import MeasuredData           # noqa: E402
-from measured.geometry import rotation_from_angles  # noqa: E402
-from measured.planning import default_points, model_data  # noqa: E402
-from measured.uff import write_uff               # noqa: E402
+from diskxval.measured.data import MeasuredData           # noqa: E402
+from diskxval.measured.geometry import rotation_from_angles  # noqa: E402
+from diskxval.measured.planning import default_points, model_data  # noqa: E402
+from diskxval.measured.uff import write_uff               # noqa: E402
 
 PERTURB = ["disk.E=2.6e9", "joint.foot=12e-3"]
 N_MODES = 14

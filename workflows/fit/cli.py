@@ -8,7 +8,7 @@ folder, each file atomically: ``fit.json`` (what ``--json`` prints), ``fit.md``,
 
 Example
 -------
->>> from workflows.cli import main
+>>> from diskxval.workflows.cli import main
 >>> import tempfile
 >>> main(["fit", "--case", "paper-fit", "--system", "disk", "--params", "disk.E", "--to", "paper:analytical",
 ...       "--no-fe-check", "--starts", "1", "--out", tempfile.mkdtemp(), "--quiet"])  # doctest: +ELLIPSIS
@@ -24,7 +24,7 @@ from pathlib import Path
 from diskxval.errors import CaseError
 from diskxval.io import OwnedFolder, atomic_write_text, check_out_dir
 from diskxval.progress import Progress
-from workflows.sweep.engine import check_dask_args
+from diskxval.workflows.sweep.engine import check_dask_args
 
 from .params import parse_params
 from .sensitivity import SV_THRESHOLD
@@ -75,7 +75,7 @@ def run_fit(case, system: str, model: str, params: str, to: str, bounds=None, we
     -------
     dict
     """
-    from workflows.validate import tolerance
+    from diskxval.workflows.validate import tolerance
     from . import report
     from .residuals import Problem
     from .solve import fit
@@ -96,7 +96,7 @@ def run_fit(case, system: str, model: str, params: str, to: str, bounds=None, we
 
 
 def cmd_fit(args) -> int:
-    from workflows.cli import _case
+    from diskxval.workflows.cli import _case
     from . import report
     case = _case(args)
     if args.model not in ("reduced", "fem"):
@@ -123,7 +123,7 @@ def cmd_fit(args) -> int:
 
 def register(sub, common) -> None:
     """Add ``fit`` to the CLI."""
-    from workflows.cli import POSITIVE, POSITIVE_INT, SPEED
+    from diskxval.workflows.cli import POSITIVE, POSITIVE_INT, SPEED
     p = sub.add_parser("fit", help="update parameters to a test, the FE model or a paper column (sensitivities, "
                                    "identifiability, intervals)",
                        description="Model updating: bounded multi-start least squares on MAC-paired relative "

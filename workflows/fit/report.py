@@ -9,7 +9,7 @@
 Example
 -------
 >>> from diskxval import load_case
->>> from workflows.fit.cli import run_fit
+>>> from diskxval.workflows.fit.cli import run_fit
 >>> d = run_fit(load_case("paper-fit"), "disk", "reduced", "disk.E", "paper:analytical", starts=1, fe_check=False)
 >>> print(summary_lines(d)[0])
 fit reduced disk to paper analytical: 7 pairs, cost 7.814e-06 (start 1.907e-05), RMS 0.149 %, converged
@@ -31,8 +31,8 @@ def model_form(prob, values, tol_pct: float) -> dict:
 
     Returns ``{"tolerance_pct", "max_abs_error_pct", "modes": [...], "unpaired", "agree", "fe_settings"}``.
     """
-    from compare.models import build_model
-    from compare.run import compare_modes
+    from diskxval.compare.models import build_model
+    from diskxval.compare.run import compare_modes
     ev = prob.evaluate(values)
     speed = prob.targets.speed_rpm
     used = [ev.match[i][0] for i in prob.fit_set if ev.match[i][0] is not None]

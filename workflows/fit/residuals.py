@@ -15,8 +15,8 @@ differences of the paired frequencies at ``p (1 +- FREQUENCY_STEP)``.
 Example
 -------
 >>> from diskxval import load_case
->>> from workflows.fit.params import parse_params
->>> from workflows.fit.targets import load_targets
+>>> from diskxval.workflows.fit.params import parse_params
+>>> from diskxval.workflows.fit.targets import load_targets
 >>> case = load_case("paper-fit")
 >>> prob = Problem(case, "disk", "reduced", parse_params("disk.E", case), load_targets("paper:analytical", case, "disk"))
 >>> len(prob.fit_set), prob.jacobian_method
@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from compare.models import build_model
+from diskxval.compare.models import build_model
 from diskxval.errors import CaseError
 
 from .params import case_at

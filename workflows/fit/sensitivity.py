@@ -44,7 +44,7 @@ SV_THRESHOLD = 1e-3
 
 
 def _assembly(case: Case, system: str):
-    import reduced
+    from diskxval import reduced
     return reduced.build(case, system).assembly
 
 
@@ -94,9 +94,9 @@ def eigen_derivatives(model, modes, derivs) -> np.ndarray:
 
     Example
     -------
-    >>> import reduced
+    >>> from diskxval import reduced
     >>> from diskxval import load_case
-    >>> from workflows.fit.params import parse_params
+    >>> from diskxval.workflows.fit.params import parse_params
     >>> case = load_case("paper-fit")
     >>> model = reduced.build(case, "disk")
     >>> modes = model.solve(0.0)

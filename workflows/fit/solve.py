@@ -18,9 +18,9 @@ matrix.  A parameter in an unidentifiable direction gets no standard error (``No
 Example
 -------
 >>> from diskxval import load_case
->>> from workflows.fit.params import parse_params
->>> from workflows.fit.targets import load_targets
->>> from workflows.fit.residuals import Problem
+>>> from diskxval.workflows.fit.params import parse_params
+>>> from diskxval.workflows.fit.targets import load_targets
+>>> from diskxval.workflows.fit.residuals import Problem
 >>> case = load_case("paper-fit")
 >>> prob = Problem(case, "disk", "reduced", parse_params("disk.E", case.with_overrides(["disk.E=2.5e9"])),
 ...                load_targets("paper:analytical", case, "disk"))
@@ -99,9 +99,9 @@ def run_start(prob, u0, lo, hi, scale) -> dict:
     Example
     -------
     >>> from diskxval import load_case
-    >>> from workflows.fit.params import parse_params
-    >>> from workflows.fit.targets import load_targets
-    >>> from workflows.fit.residuals import Problem
+    >>> from diskxval.workflows.fit.params import parse_params
+    >>> from diskxval.workflows.fit.targets import load_targets
+    >>> from diskxval.workflows.fit.residuals import Problem
     >>> case = load_case("paper-fit")
     >>> prob = Problem(case, "disk", "reduced", parse_params("disk.E", case), load_targets("paper:analytical", case, "disk"))
     >>> one = np.ones(1)
@@ -216,7 +216,7 @@ def _on_dask(prob, points, lo, hi, scale, workers, scheduler, finished):
 
     from dask.distributed import as_completed
 
-    from workflows.sweep.engine import dask_client, default_workers
+    from diskxval.workflows.sweep.engine import dask_client, default_workers
     with ExitStack() as stack:
         client = dask_client(stack, min(default_workers(), len(points)) if workers is None else workers, scheduler)
         shared = client.scatter(prob, broadcast=True, hash=False)

@@ -15,7 +15,7 @@ Each target set lists target frequencies and pairs them with a model's :class:`d
 Example
 -------
 >>> from diskxval import load_case
->>> from compare.models import build_model
+>>> from diskxval.compare.models import build_model
 >>> case = load_case("paper-fit")
 >>> t = load_targets("paper:analytical", case, "disk")
 >>> [round(f) for f in t.frequency_hz]
@@ -32,8 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
-from compare.observe import make_grid
-from compare.tables import REF_COLUMNS, match_reference, reference_source
+from diskxval.compare.observe import make_grid
+from diskxval.compare.tables import REF_COLUMNS, match_reference, reference_source
 from diskxval.case import Case
 from diskxval.errors import CaseError
 
@@ -74,13 +74,13 @@ class TargetSet:
         """``(model mode index or None, MAC or None)`` for every target, paired afresh with ``modes``."""
         out = [(None, None)] * len(self)
         if self.kind == "test":
-            from compare.run import compare_modes
+            from diskxval.compare.run import compare_modes
             test = self._data
             cmp = compare_modes(test.modes, modes, self.case, grid=test.grid)
             for p in cmp.pairs:
                 out[p.a_index] = (p.b_index, p.mac)
         elif self.kind == "fem":
-            from compare.run import compare_modes
+            from diskxval.compare.run import compare_modes
             cmp = compare_modes(modes, self._data, self.case)
             for p in cmp.pairs:
                 out[p.b_index] = (p.a_index, p.mac)
@@ -168,7 +168,7 @@ def load_targets(spec: str, case: Case, system: str, geometry=None, progress=Non
     if spec.startswith(PAPER_PREFIX):
         return _paper(spec[len(PAPER_PREFIX):], case, system)
     if spec == "fem":
-        from compare.models import build_model
+        from diskxval.compare.models import build_model
         from diskxval.progress import SILENT
         fe = build_model(case, system, "fem", progress or SILENT).solve(0.0)
         fe = dataclasses.replace(fe, observer=RecordedObserver(fe.observer))
@@ -179,7 +179,7 @@ def load_targets(spec: str, case: Case, system: str, geometry=None, progress=Non
     if not path.is_file():
         raise CaseError(f"--to {spec!r}: expected a test file (.uff/.unv/.csv), fem, or paper:COLUMN with "
                         f"COLUMN one of {', '.join(REF_COLUMNS)}")
-    from measured.source import load_test
+    from diskxval.measured.source import load_test
     test = load_test(path, case, system, geometry)
     try:
         case.omega(test.modes.speed_rpm)
@@ -191,7 +191,7 @@ def load_targets(spec: str, case: Case, system: str, geometry=None, progress=Non
 
 
 def _paper(column: str, case: Case, system: str) -> TargetSet:
-    from compare.tables import reference_slots
+    from diskxval.compare.tables import reference_slots
     if column not in REF_COLUMNS:
         raise CaseError(f"--to paper:{column}: unknown column; expected one of {', '.join(REF_COLUMNS)}")
     slots = reference_slots(case.reference, system, case)

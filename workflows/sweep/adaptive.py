@@ -13,7 +13,7 @@ N places rather than crowding one cell).
 
 Example
 -------
->>> from workflows.sweep.definition import SweepDefinition
+>>> from diskxval.workflows.sweep.definition import SweepDefinition
 >>> d = SweepDefinition.from_specs(["disk.h=1:9:9"], fe="adaptive:4:1")
 >>> pts = d.points()
 >>> worst = {0: 0.2, 4: 0.5, 8: 3.0}   # flat index -> worst |error| % at the FE points

@@ -91,7 +91,7 @@ def _sweep_section(case_arg):
 
 def cmd_sweep(args) -> int:
     from diskxval.io import check_out_dir
-    from workflows.cli import _case, _out_dir
+    from diskxval.workflows.cli import _case, _out_dir
     from .engine import run_sweep
     if args.out is not None:
         check_out_dir(args.out)  # an existing file, or an unwritable place: refused before anything loads

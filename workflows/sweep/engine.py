@@ -9,7 +9,7 @@ in this process, one point after the other (no Dask; what validate and the tests
 Example
 -------
 >>> from diskxval import load_case
->>> from workflows.sweep.definition import SweepDefinition
+>>> from diskxval.workflows.sweep.definition import SweepDefinition
 >>> case = load_case("paper", ["fem.element=morley", "fem.mesh_size=4e-3"])
 >>> d = SweepDefinition.from_specs(["disk.E=2e9,3e9"], fe="none")
 >>> res = run_sweep(case, d, "disk", workers=0, n_modes=3)
@@ -266,7 +266,7 @@ def solve_points(case, definition, system: str = "full", *, n_modes: int = MAX_M
     Example
     -------
     >>> from diskxval import load_case
-    >>> from workflows.sweep.definition import SweepDefinition
+    >>> from diskxval.workflows.sweep.definition import SweepDefinition
     >>> case = load_case("paper", ["fem.element=morley", "fem.mesh_size=4e-3"])
     >>> rows = solve_points(case, SweepDefinition.from_values({"disk.E": [2e9, 3e9]}, fe="none"), "disk")
     >>> [(p.values["disk.E"], rec["status"]) for p, rec in rows]

@@ -53,7 +53,7 @@ def _built(case, system: str, model: str):
     unit-coefficient matrices, their projection on the system DOFs and each sparsity pattern's ordering
     (fem/units.py, fem/coupling.py, fem/eigen.py), so a point that changes only material, thickness,
     bearing or lever fields scales and adds matrices instead of meshing and assembling (docs/fem.md)."""
-    from compare.models import build_model
+    from diskxval.compare.models import build_model
     return _CACHE.get((case.to_toml(), system, model), lambda: build_model(case, system, model))
 
 
@@ -109,13 +109,13 @@ def solve_point(case, system: str, speed_rpm: float, fe: bool, n_modes: int, fma
 def coupling_measure(modes) -> float:
     """Largest ``min(axial share, rocking share)`` of kinetic energy over the modes (0: the foot decouples
     them, the paper's pivot result); :func:`workflows.studies.coupling_measure`."""
-    from workflows.studies import coupling_measure as measure
+    from diskxval.workflows.studies import coupling_measure as measure
     return measure(modes)
 
 
 def _solve(case, system, speed_rpm, fe, n_modes, fmax):
-    from compare.run import compare_modes
-    from workflows.studies import band_limit
+    from diskxval.compare.run import compare_modes
+    from diskxval.workflows.studies import band_limit
     rec = empty_record(n_modes, "ok")
     t0 = time.perf_counter()
     red = _built(case, system, "reduced").solve(speed_rpm)

@@ -3,8 +3,8 @@
 Example
 -------
 >>> from diskxval import load_case
->>> from workflows.sweep.definition import SweepDefinition
->>> from workflows.sweep.engine import run_sweep
+>>> from diskxval.workflows.sweep.definition import SweepDefinition
+>>> from diskxval.workflows.sweep.engine import run_sweep
 >>> case = load_case("paper", ["fem.element=morley", "fem.mesh_size=4e-3"])
 >>> res = run_sweep(case, SweepDefinition.from_specs(["disk.h=0.5e-3,0.6e-3"]), "disk", workers=0, n_modes=3)
 >>> d = res.to_dict()

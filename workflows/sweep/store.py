@@ -12,7 +12,7 @@ Layout of ``<out>/sweep.zarr``:
 Example
 -------
 >>> import tempfile, pathlib
->>> from workflows.sweep.point import empty_record
+>>> from diskxval.workflows.sweep.point import empty_record
 >>> d = pathlib.Path(tempfile.mkdtemp()) / "s.zarr"
 >>> append(d, [dict(empty_record(3), key="k1")], {"system": "disk"})
 >>> sorted(read_log(d))
