@@ -359,12 +359,17 @@ def jsonable(obj):
     return obj
 
 
-#: keys that hold wall-clock times (model info ``t_eigen``/``assembly_s``, study ``seconds``)
-TIMING_KEY = re.compile(r"^(t_\w+|\w*seconds\w*|\w+_s|\w+_time)$")
+#: the one key under which a result object keeps its wall-clock times: a dict ``{what_s: seconds}`` (a value
+#: may be a list of seconds, one per step). A result says which of its fields are timings by putting them
+#: there; no other key is ever treated as a time, whatever its name (``growth_rate_per_s`` is a result).
+TIMINGS_KEY = "timings"
 
 
 def split_timings(obj, path: str = ""):
     """Separate wall-clock times from results, so results depend on the inputs alone.
+
+    Exactly the entries named :data:`TIMINGS_KEY` of nested dicts are moved, whole; every other key
+    stays, whatever its name.
 
     Parameters
     ----------
@@ -374,21 +379,21 @@ def split_timings(obj, path: str = ""):
 
     Returns
     -------
-    clean : same structure without the timing keys (:data:`TIMING_KEY`)
+    clean : same structure without the :data:`TIMINGS_KEY` entries
     timings : dict
-        ``{"a.b.t_eigen": value}`` for every removed key.
+        ``{"a.b.timings": {...}}``: each removed entry under the path it was found at.
 
     Example
     -------
-    >>> split_timings({"f": 1.0, "info": {"t_eigen": 0.2}})
-    ({'f': 1.0, 'info': {}}, {'info.t_eigen': 0.2})
+    >>> split_timings({"f": 1.0, "growth_rate_per_s": [0.0], "info": {"timings": {"eigen_s": 0.2}}})
+    ({'f': 1.0, 'growth_rate_per_s': [0.0], 'info': {}}, {'info.timings': {'eigen_s': 0.2}})
     """
     timings = {}
     if isinstance(obj, dict):
         clean = {}
         for k, v in obj.items():
             key = f"{path}.{k}" if path else str(k)
-            if isinstance(k, str) and TIMING_KEY.match(k):
+            if k == TIMINGS_KEY:
                 timings[key] = v
                 continue
             clean[k], sub = split_timings(v, key)

@@ -50,7 +50,7 @@ class FEModel:
     maps : dict
         Part DOF vectors from global vectors (``"disk"`` gives absolute W).
     info : dict
-        Element, DOFs, mesh sizes and timings.
+        Element, DOFs, mesh sizes; wall-clock times under ``"timings"`` (``assembly_s``).
     """
 
     def __init__(self, case, system, disk, base, frame, progress, info):
@@ -159,7 +159,8 @@ class FEModel:
         V = V[:, :m] if conservative[0] == "symmetric" else mass_normalise(V[:, :m], M)
         shares = self.kinetic(V)
         lam = lam[:m]
-        info = dict(self.info, t_eigen=t_eig, n_requested=n_req,
+        # wall-clock times only under "timings" (diskxval.io.split_timings keeps them out of results)
+        info = dict(self.info, timings=dict(self.info.get("timings", {}), eigen_s=t_eig), n_requested=n_req,
                     solver="symmetric" if G.nnz == 0 and C.nnz == 0 else ("direct" if method == "direct" else
                                                                            "projection"))
         return make_modes("fem", self.system, self.case, speed_rpm, lam, V, self.observer, shares,
@@ -390,5 +391,5 @@ def _build(case, system, progress, frame, element, info):
             p, t = base_mesh(case)
             base = BasePart(MeshTri(p, t), case.baseplate, element)
         info.update(base_cells=int(t.shape[1]), base_dofs=int(base.ndof))
-    info["t_assembly"] = time.perf_counter() - t0
+    info["timings"] = {"assembly_s": time.perf_counter() - t0}
     return FEModel(case, system, disk, base, frame, progress, info)

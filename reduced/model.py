@@ -106,8 +106,9 @@ class ReducedModel:
                           info=info)
 
     def _info(self, t_solve: float) -> dict:
+        # wall-clock times only under "timings" (diskxval.io.split_timings keeps them out of results)
         return dict(ndof=self.ndof, settings=self.settings, groups=[len(g) for g in self.assembly.groups],
-                    assembly_s=self.assembly_time, solve_s=t_solve)
+                    timings={"assembly_s": self.assembly_time, "solve_s": t_solve})
 
     def eigen(self, speed_rpm: float = 0.0, frame: str = "space"):
         """Raw eigen-solution (no labels): ``lam`` (Im >= 0) and ``V`` (``v^H M v = 1``), unsorted."""

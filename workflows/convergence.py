@@ -131,7 +131,7 @@ class Convergence:
     parameter: str
     ladder: tuple
     dofs: tuple
-    seconds: tuple
+    seconds: tuple   #: wall-clock build + solve of each rung [s]; ``to_dict`` puts it under ``"timings"``
     dim: int
     modes: tuple = field(default=())
 
@@ -143,7 +143,9 @@ class Convergence:
     def to_dict(self) -> dict:
         return {"model": self.model, "system": self.system, "parameter": self.parameter,
                 "ladder": [list(r) for r in self.ladder], "dofs": list(self.dofs),
-                "seconds": list(self.seconds), "dim": self.dim, "modes": [m.to_dict() for m in self.modes]}
+                "dim": self.dim, "modes": [m.to_dict() for m in self.modes],
+                # wall-clock times only here (diskxval.io.split_timings): build + solve of each rung
+                "timings": {"rung_s": list(self.seconds)}}
 
     def save(self, path) -> None:
         atomic_write_text(path, json.dumps(self.to_dict(), indent=2))

@@ -157,6 +157,9 @@ class Report:
 
         Timings go to ``timings.json`` only: the other three files depend on the inputs alone, so
         identical inputs give byte-identical files (a committed example report does not change on re-runs).
+        ``timings.json`` holds ``steps`` (each step's wall-clock seconds and ``total``) and ``results``:
+        every ``"timings"`` entry of the results (:func:`diskxval.io.split_timings`) under its path, e.g.
+        ``"results.at_rest.disk.timings": {"reduced_s": ..., "fem_s": ...}``; nothing else is moved.
 
         Parameters
         ----------
@@ -172,7 +175,7 @@ class Report:
         timeless = dataclasses.replace(self, timings={})
         data = timeless.to_dict()
         data.pop("timings", None)
-        data, inner = split_timings(data)  # model and study times (t_eigen, seconds, ...) too
+        data, inner = split_timings(data)  # each result's own "timings" entry (at-rest solves, convergence rungs)
         timings = {"steps": dict(self.timings), "results": inner}
         texts = {"index.html": timeless.html(), "report.md": timeless.markdown(),
                  "results.json": json.dumps(data, indent=2) + "\n",

@@ -136,7 +136,8 @@ class AtRest:
         return out
 
     def to_dict(self) -> dict:
-        return {"system": self.system, "band_hz": self.band_hz, "seconds": self.seconds,
+        return {"system": self.system, "band_hz": self.band_hz,
+                "timings": {f"{model}_s": t for model, t in self.seconds.items()},  # diskxval.io.split_timings
                 "max_abs_error_pct": self.max_error_pct(), "worst_error_pct": self.worst_error_pct(),
                 "min_mac": self.min_mac(), "unpaired_in_band": len(self.unpaired_in_band()),
                 "exact_error_pct_reduced": self.exact_errors_pct("a"),
