@@ -92,3 +92,15 @@ def test_the_suite_runs_against_the_installed_wheel():
     # not the source tree: a file missing from the wheel would otherwise be found in the checkout
     assert ROOT not in Path(diskxval.__file__).resolve().parents
     assert "site-packages" in Path(diskxval.__file__).resolve().parts
+
+
+@pytest.mark.parametrize("module", ["diskxval", "diskxval.workflows.cli", "diskxval.compare", "diskxval.measured",
+                                    "diskxval.workflows.sweep"])
+def test_heavy_libraries_are_imported_only_where_used(module, tmp_path):
+    # `import diskxval` and the CLI's parser load none of the rendering, cluster, storage or plotting stacks
+    # (benchmarks/bench_import.py measures the times); a module-level `import pyvista` anywhere on the path fails
+    heavy = ("pyvista", "vtk", "dask", "distributed", "zarr", "xarray", "pyuff", "matplotlib", "skfem", "mkl")
+    code = f"import sys, {module}; print(','.join(h for h in {heavy!r} if h in sys.modules))"
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == ""
