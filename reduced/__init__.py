@@ -4,7 +4,7 @@
 ``matrices(speed_rpm)``, ``solve(speed_rpm)`` and ``campbell(speeds_rpm)``.
 Modules, one idea each: ``polynomials`` (Jacobi, Gauss), ``disk_basis`` (R_n(r)),
 ``membrane`` (sigma_r, sigma_theta), ``disk`` (disk energies), ``beam_functions`` and
-``baseplate`` (beam plate basis, ``build_plate``), ``plate_ritz`` and ``c1_space`` (Legendre plate
+``baseplate`` (beam plate basis), ``plate`` (``build_plate``, picks the basis), ``plate_ritz`` and ``c1_space`` (Legendre plate
 basis with static foot shapes, ``reduced.plate_basis``), ``spindle``, ``joint``, ``assemble``, ``solve``,
 ``energy``, ``observer``, ``model``.  Never imports ``fem`` or ``compare``.
 """

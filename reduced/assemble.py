@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .baseplate import build_plate
+from .plate import build_plate
 from .cache import LRU, frozen
 from .disk import build_disk
 from .joint import joint_matrices

@@ -102,33 +102,6 @@ def _one_d(fns, L: float, lam_max: float):
     return A0, A1, A2, A20
 
 
-def build_plate(plate, count: int, basis: str = "beam", joint=None):
-    """The baseplate basis of ``case.reduced.plate_basis`` with its ``M_B`` (eq. 9) and ``K_B`` (eq. 2).
-
-    Parameters
-    ----------
-    plate : diskxval.case.Baseplate
-    count : int
-        ``case.reduced.plate_modes`` (plate DOFs).
-    basis : str
-        ``"beam"``: beam-function products (this module, the paper's eqs. 17-18);
-        ``"legendre"``: Legendre products and static foot shapes (:mod:`reduced.plate_ritz`).
-    joint : diskxval.case.Joint, optional
-        The foot (needed by ``"legendre"``).
-
-    Returns
-    -------
-    PlateBasis or reduced.plate_ritz.LegendrePlateBasis
-        Both give ``size``, ``names``, ``M``, ``K``, ``evaluate`` and ``patch_average``.
-    """
-    if basis == "legendre":
-        from .plate_ritz import build_legendre_plate
-        return build_legendre_plate(plate, count, joint)
-    if basis != "beam":
-        raise ValueError(f"plate_basis = {basis!r}: expected 'beam' or 'legendre'")
-    return build_beam_plate(plate, count)
-
-
 def rank_products(Ax, Ay, D, nu, rho_h, count):
     """The ``count`` products of lowest single-product Rayleigh quotient, ties by (i, j).
 

@@ -7,6 +7,7 @@ hand-written package list broke (``workflows.fit`` was missing, so every command
 """
 import os
 import runpy
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -55,8 +56,12 @@ def wheel(tmp_path_factory):
     if os.environ.get("DISKXVAL_WHEEL"):  # .ci/run hands over the one it built
         return Path(os.environ["DISKXVAL_WHEEL"])
     out = tmp_path_factory.mktemp("wheel")
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(out),
-                    str(ROOT)], check=True, capture_output=True, cwd=out)
+    # built from a copy: setuptools writes build/ and *.egg-info/ beside the sources, and the checkout is not ours
+    src = out / "src"
+    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(".git", "reports", "build", "*.egg-info", "__pycache__",
+                                                              ".pytest_cache", ".hypothesis"))
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(out), str(src)],
+                   check=True, capture_output=True, cwd=out)
     return next(out.glob("diskxval-*.whl"))
 
 

@@ -110,7 +110,7 @@ def test_free_edges_give_rigid_plate_modes():
 
 def test_patch_average_tends_to_point_value():
     # a patch average differs from the point value by O(foot^2): 1e-6 m foot -> 1e-9 relative
-    from diskxval.reduced.baseplate import build_plate
+    from diskxval.reduced.plate import build_plate
     p = load_case("paper").baseplate
     pb = build_plate(p, 10)
     point = pb.patch_average(0.03, 0.02, 0.0)
