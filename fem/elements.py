@@ -8,15 +8,15 @@ matrix per element.  Two properties of the stock implementation matter here:
 * the monomials are ``x**i * y**j`` in global coordinates, so on a fine mesh
   far from the origin the Vandermonde matrix is badly conditioned (degree 5
   for Argyris);
-* ``gbasis`` re-evaluates every monomial for every basis function, which
-  costs about 4 ms per Argyris element.
+* ``gbasis`` re-evaluates every monomial for every basis function (21 times
+  per quadrature point for Argyris).
 
 The subclasses below keep the same polynomial spaces, DOF sets and DOF order
 (so ``Basis``, ``get_dofs`` and the assemblers work unchanged) but use
 monomials in element-local scaled coordinates ``((x - x_c)/s, (y - y_c)/s)``
 and evaluate them once per quadrature set for all basis functions (one batched
-matrix product per derivative).  Basis construction: 0.10 ms per Argyris element
-against 2.1 ms for the stock element (docs/fem.md).
+matrix product per derivative).  Both constructions are timed in
+``benchmarks/bench_fem.py`` (docs/fem.md).
 
 Facet normals: DOF ``u_n`` on facet ``f`` is the derivative along
 :func:`facet_normals` ``(mesh)[:, f]``, the left normal of the facet's

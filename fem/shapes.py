@@ -106,7 +106,7 @@ class FemObserver:
 
     def _kept(self, part: str, x: np.ndarray, make):
         """``make()``, kept per layout for small point sets: the labelling grid of every sweep point is the same
-        geometry-only map (locating and evaluating it took ~10 ms of the paper case's FE point)."""
+        geometry-only map, located and evaluated once instead of at every point."""
         if x.shape[1] > KEEP_POINTS:
             return make()
         from .coupling import projection

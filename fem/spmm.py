@@ -1,9 +1,8 @@
 """Sparse matrix times dense block by MKL's sparse BLAS (``mkl_sparse_d_mm``), SciPy where MKL is absent.
 
-The block Lanczos multiplies the mass matrix by one block of basis vectors per step; SciPy's CSR kernel
-does that at about 4.4 ms for the paper case's mass (21359 DOFs, 1.07 M entries, 4 columns), MKL's
-inspector-executor kernel in 1.3 ms on one thread with row-major blocks (2.0 ms column-major; 8.5 against
-SciPy's 10.7 ms for 30 columns; measured, docs/fem.md).  Both sum each row's products
+The block Lanczos multiplies the mass matrix by one block of basis vectors per step; MKL's
+inspector-executor kernel does it on one thread with row-major blocks faster than SciPy's CSR kernel
+(``benchmarks/bench_fem.py`` times both; docs/fem.md quotes the figures).  Both sum each row's products
 in stored order up to SIMD regrouping, so the two differ by rounding (2e-16 relative); each is
 deterministic: MKL runs sequential (``fem.pardiso`` loads it so) on 64-byte aligned copies.
 
