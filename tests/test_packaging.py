@@ -109,3 +109,16 @@ def test_heavy_libraries_are_imported_only_where_used(module, tmp_path):
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip() == ""
+
+
+@pytest.mark.skipif(not (ROOT / "setup.py").exists(), reason="needs the source tree")
+def test_a_checkout_first_on_sys_path_finds_its_own_subpackages():
+    # `python -m ...` inside the checkout puts its diskxval/ first on sys.path, shadowing any installed copy; its
+    # sub-packages (folders beside it) must still import, and from the checkout, without an editable finder
+    code = ("import sys\n"
+            "sys.meta_path[:] = [f for f in sys.meta_path if 'editable' not in repr(f).lower()]\n"
+            "import diskxval.fem, diskxval.workflows.fit.cli\n"
+            "print(diskxval.__file__, diskxval.fem.__file__, sep='\\n')\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert res.returncode == 0, res.stderr
+    assert [Path(p) for p in res.stdout.split()] == [ROOT / "diskxval/__init__.py", ROOT / "fem/__init__.py"]
