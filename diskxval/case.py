@@ -43,6 +43,7 @@ SYSTEMS = ("disk", "base", "rotor", "full")
 
 
 from .errors import CaseError  # noqa: E402  (re-exported: ``from diskxval.case import CaseError``)
+from .case_reference import normalise_reference  # noqa: E402
 
 #: names a case's ``[checks]`` table may set: the checks of ``workflows.validate.DEFAULT_CHECKS``
 #: (kept here so diskxval never imports the application layer; a test keeps the two equal)
@@ -56,7 +57,7 @@ REQUIRED = dataclasses.MISSING
 
 
 def _f(default, lo=None, hi=None, *, lo_open=False, hi_open=False, kind=float, choices=None, doc=""):
-    """A field with a range; the range is checked by :func:`_check`; ``default=REQUIRED``: no default."""
+    """A field with a range; the range is checked by :func:`check_value`; ``default=REQUIRED``: no default."""
     md = dict(lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, kind=kind, choices=choices, doc=doc)
     return field(metadata=md) if default is REQUIRED else field(default=default, metadata=md)
 
@@ -271,7 +272,8 @@ def _plain(obj):
     return obj
 
 
-def _range_text(md) -> str:
+def range_text(md) -> str:
+    """A field's allowed values in words (``"> 0"``, ``"one of morley, argyris"``) from its metadata."""
     if md["choices"]:
         return "one of " + ", ".join(md["choices"])
     lo, hi = md["lo"], md["hi"]
@@ -283,7 +285,8 @@ def _range_text(md) -> str:
     return " and ".join(parts) if parts else "any value"
 
 
-def _check(section: str, f: dataclasses.Field, value):
+def check_value(section: str, f: dataclasses.Field, value):
+    """``value`` of field ``f`` of ``section``, type- and range-checked (``CaseError`` names field and range)."""
     md = f.metadata
     name = f"{section}.{f.name}"
     kind = md["kind"]
@@ -295,27 +298,27 @@ def _check(section: str, f: dataclasses.Field, value):
         if not isinstance(value, str):
             raise CaseError(f"{name} = {value!r}: expected a string")
         if md["choices"] and value not in md["choices"]:
-            raise CaseError(f"{name} = {value!r}: expected {_range_text(md)}")
+            raise CaseError(f"{name} = {value!r}: expected {range_text(md)}")
         return value
     if kind is int:
         if isinstance(value, bool) or not isinstance(value, int):
             if isinstance(value, float) and value.is_integer():
                 value = int(value)
             else:
-                raise CaseError(f"{name} = {value!r}: expected an integer {_range_text(md)}")
+                raise CaseError(f"{name} = {value!r}: expected an integer {range_text(md)}")
     else:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise CaseError(f"{name} = {value!r}: expected a number {_range_text(md)} (SI units)")
+            raise CaseError(f"{name} = {value!r}: expected a number {range_text(md)} (SI units)")
         value = float(value)
         if math.isnan(value) and isinstance(f.default, float) and math.isnan(f.default):
             return value  # NaN = absent (rotor.ktheta, d1, d2)
         if not math.isfinite(value):
-            raise CaseError(f"{name} = {value!r}: expected a finite number {_range_text(md)}")
+            raise CaseError(f"{name} = {value!r}: expected a finite number {range_text(md)}")
     lo, hi = md["lo"], md["hi"]
     bad = (lo is not None and (value <= lo if md["lo_open"] else value < lo)) or \
           (hi is not None and (value >= hi if md["hi_open"] else value > hi))
     if bad:
-        raise CaseError(f"{name} = {value!r}: expected {_range_text(md)}")
+        raise CaseError(f"{name} = {value!r}: expected {range_text(md)}")
     return value
 
 
@@ -326,15 +329,16 @@ def _build_section(section: str, cls, data: Mapping):
     for key in data:
         if key not in known:
             raise CaseError(f"{section}.{key}: unknown field; allowed: {', '.join(known)}")
-    missing = [f"{section}.{k}" for k, f in known.items() if k not in data and _required(f)]
+    missing = [f"{section}.{k}" for k, f in known.items() if k not in data and is_required(f)]
     if missing:
         raise CaseError(f"{', '.join(missing)}: required field{'s' if len(missing) > 1 else ''} missing "
                         f"({known[missing[0].split('.')[1]].metadata['doc']}{', ...' if len(missing) > 1 else ''})")
-    kwargs = {k: _check(section, f, data[k]) for k, f in known.items() if k in data}
+    kwargs = {k: check_value(section, f, data[k]) for k, f in known.items() if k in data}
     return cls(**kwargs)
 
 
-def _required(f: dataclasses.Field) -> bool:
+def is_required(f: dataclasses.Field) -> bool:
+    """Whether a case field has no default (a case file or its ``base`` must give it)."""
     return f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
 
 
@@ -411,7 +415,7 @@ def case_from_dict(data: Mapping, source: str = "<dict>") -> Case:
         raise CaseError(f"[checks]: expected a table, got {checks!r}")
     kwargs.update({sec: _build_section(sec, cls, data.get(sec, {})) for sec, cls in OPTIONAL_SECTIONS.items()})
     case = Case(name=data.get("name", "custom"), description=data.get("description", ""),
-                checks=dict(checks), reference=data.get("reference", {}), **kwargs)
+                checks=dict(checks), reference=normalise_reference(data.get("reference", {})), **kwargs)
     try:
         _cross_checks(case)
     except (OverflowError, ZeroDivisionError) as exc:  # any other derived quantity out of range: one line, exit 2

@@ -95,12 +95,12 @@ def _read_toml(path: Path) -> dict:
 def _missing_required(data: Mapping) -> list:
     from dataclasses import fields
 
-    from .case import SECTIONS, _required
+    from .case import SECTIONS, is_required
     out = []
     for sec, cls in SECTIONS.items():
         given = data.get(sec, {})
         given = given if isinstance(given, Mapping) else {}
-        out += [f"{sec}.{f.name}" for f in fields(cls) if _required(f) and f.name not in given]
+        out += [f"{sec}.{f.name}" for f in fields(cls) if is_required(f) and f.name not in given]
     return out
 
 

@@ -28,6 +28,7 @@ import os
 import re
 import shutil
 import tempfile
+import threading
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -41,9 +42,36 @@ STALE_AGE_S = 86400.0   # a temporary older than a day is stale whatever its PID
 
 def _file_mode() -> int:
     """0666 minus the umask: the mode ``open()`` would give a new file."""
-    mask = os.umask(0)
-    os.umask(mask)
-    return 0o666 & ~mask
+    return 0o666 & ~_umask()
+
+
+_UMASK_LOCK = threading.Lock()
+_UMASK: list = []  # the fallback's one reading, cached for the process
+
+
+def _umask() -> int:
+    """The process umask, read without changing it where the system allows.
+
+    POSIX can only read the umask by setting it (``os.umask(0)``, then back): between the two calls
+    every file any other thread of the process creates gets mode 0666, and two threads doing it at
+    once can leave the umask at 0 for good (the second reads the first's 0 and restores it).  Linux
+    (>= 4.7) reports it in ``/proc/self/status`` instead, read on each call (so a umask the caller
+    changes later is followed).  Elsewhere the set-and-restore is done once per process, under a lock,
+    and cached.
+    """
+    try:
+        with open("/proc/self/status", "rb") as fh:
+            for line in fh:
+                if line.startswith(b"Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    with _UMASK_LOCK:
+        if not _UMASK:
+            mask = os.umask(0o077)  # restrictive while it is away, not 0
+            os.umask(mask)
+            _UMASK.append(mask)
+        return _UMASK[0]
 
 
 def _tmp_prefix(name: str) -> str:

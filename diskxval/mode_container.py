@@ -79,7 +79,9 @@ class Modes:
     frame : str
         ``"space"`` (default) or ``"rotating"``.
     info : dict
-        DOFs, settings and timings from the model.
+        DOFs and settings from the model; its wall-clock times only under ``info["timings"]``
+        (``{"assembly_s", "solve_s"}`` reduced, ``{"assembly_s", "eigen_s"}`` FE), the one key
+        :func:`diskxval.io.split_timings` moves out of results.
 
     Example
     -------

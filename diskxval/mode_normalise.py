@@ -129,7 +129,7 @@ def make_modes(model: str, system: str, case: Case, speed_rpm: float, eigenvalue
     frame : str
         ``"space"`` or ``"rotating"``.
     info : mapping, optional
-        Model details (DOFs, timings); stored as given.
+        Model details (DOFs, settings; wall-clock times under ``"timings"`` only); stored as given.
 
     Returns
     -------

@@ -24,6 +24,13 @@ The code lives in three modules, one idea each; every name is importable from he
 Observed quantities (SI): disk ``w(r, theta)`` = absolute transverse
 displacement of the disk mid-plane in the space-fixed frame (rigid hub motion
 included); baseplate ``w(x, y)``; spindle ``(z, x, y, theta_x, theta_y)``.
+
+Example
+-------
+>>> from diskxval.modes import ModeLabel
+>>> lab = ModeLabel(2, 0, "forward", "disk", index=2)   # a second, distinct (0,2) forward wave
+>>> lab.text, lab.to_dict()["label_repeat"]
+('(0,2) disk forward #2', 2)
 """
 from __future__ import annotations
 

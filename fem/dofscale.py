@@ -9,7 +9,7 @@ Example
 -------
 >>> import scipy.sparse as sp
 >>> s, Ks, Ms = scaled_pencil(sp.diags([4.0, 100.0]).tocsr(), sp.identity(2, format="csr"))
->>> s.tolist(), Ks.diagonal().tolist(), Ms.diagonal().tolist()
+>>> s.tolist(), Ks.diagonal().tolist(), Ms.diagonal().round(12).tolist()
 ([0.5, 0.1], [1.0, 1.0], [0.25, 0.01])
 """
 from __future__ import annotations
@@ -65,7 +65,8 @@ def _entry_factors(A, s):
 
 def shifted(Ks, Ms, sigma: float) -> sp.csr_matrix:
     """``Ks - sigma Ms``; one operation on the value vectors when both store one pattern (:func:`scaled_pencil`
-    of matrices built on a :class:`diskxval.fem.pattern.UnionPattern`), with the same values as the sparse difference."""
+    of matrices built on a :class:`diskxval.fem.pattern.UnionPattern`), with the same values as the sparse
+    difference."""
     if same_pattern(Ks, Ms):
         A = sp.csr_matrix((Ks.data - sigma * Ms.data, Ks.indices, Ks.indptr), shape=Ks.shape)
         A.has_canonical_format = Ks.has_canonical_format

@@ -87,6 +87,7 @@ def factorize(A, symmetric: bool = True, backend: str | None = None):
 
     Example
     -------
+    >>> import numpy as np, scipy.sparse as sp
     >>> solve = factorize(sp.diags([2.0, 4.0]).tocsc())
     >>> solve(np.ones(2)).tolist()
     [0.5, 0.25]
@@ -169,7 +170,9 @@ def _real(A) -> bool:
 
 
 def symmetric_factor(A, backend: str | None = None):
-    """``(negative eigenvalue count, solve)`` of a sparse symmetric/Hermitian matrix (see :func:`inertia`)."""
+    """``(negative eigenvalue count, solve)`` of a sparse symmetric/Hermitian matrix.
+
+    See :func:`diskxval.fem.spectrum.inertia` for the count (PARDISO's, else SuperLU's without pivoting)."""
     if _backend(backend) == "pardiso" and _real(A):
         f = _pardiso().SymmetricFactor(A)
         try:

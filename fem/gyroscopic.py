@@ -128,6 +128,7 @@ class RestBasis:
 
     Example
     -------
+    >>> import scipy.sparse as sp
     >>> K0 = sp.diags([4.0, 9.0, 16.0, 25.0]).tocsr(); M = sp.identity(4, format="csr")
     >>> Z = sp.csr_matrix((4, 4))
     >>> rb = RestBasis(M, Z, K0, Z, Z, 1)

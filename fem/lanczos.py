@@ -8,7 +8,9 @@ eigenvalues nearest ``sigma`` (Grimes, Lewis & Simon, SIAM J. Matrix Anal. Appl.
 single-vector Lanczos makes one triangular solve per step and three mass products per
 solve, while a sparse factor is read from memory once per *block* of right-hand sides
 (measured on the paper case, 21359 DOFs: 10 ms for one column with SuperLU, 1.9 ms per
-column in blocks of 16 with PARDISO) and each basis vector needs one mass product.
+column in blocks of 16 with PARDISO) and each basis vector needs one mass product.  ARPACK on the same
+factorisation stays selectable as the fallback and cross-check (``DISKXVAL_FEM_EIGENSOLVER=arpack``,
+:func:`diskxval.fem.symmetric.arpack`).
 
 Deterministic: the start block comes from a fixed seed and every step is a fixed
 sequence of BLAS calls, so a given problem gives the same bits whatever ran before.

@@ -3,14 +3,18 @@ and block solves (a thin ctypes binding; no pypardiso).
 
 ``mtype = -2`` (real symmetric indefinite): 1x1 and 2x2 pivots inside supernodes, so a shifted
 ``K - sigma M`` (and matrices with zero diagonal entries) factorise where SuperLU's no-pivot Sturm count
-(``fem.eigen.inertia``) must refuse, and ``iparm(22)/iparm(23)`` give the inertia (Sylvester's law).
-One MKL thread always (threading layer SEQUENTIAL): sweep workers run one BLAS thread each and the result
-does not depend on thread timing.  The analysis (phase 11: fill-reducing ordering -- minimum degree
-below :data:`ORDERING_SWITCH` DOFs, METIS above, as measured in docs/fem.md -- and symbolic factorisation)
-is a function of the sparsity pattern alone: it is done once per pattern on a diagonally dominant matrix
-of that pattern, and every matrix of the pattern (the next sweep point, speed or shift) costs one numeric
-factorisation (phase 22) in a slot of that analysis.  So the factor of a given matrix never depends on
-what the process factorised before (determinism).
+(``diskxval.fem.spectrum.inertia``) must refuse, and ``iparm(22)/iparm(23)`` give the inertia (Sylvester's law).
+One MKL thread always, so the result does not depend on thread timing: every PARDISO call runs inside
+:func:`diskxval.threads.single_threaded_blas` (MKL's per-thread limit, restored after), and the processes
+diskxval owns (the CLI, its sweep workers) also select the SEQUENTIAL threading layer
+(:func:`diskxval.threads.prefer_sequential_mkl`); a library caller's MKL threading layer is never changed.
+
+The analysis (phase 11: fill-reducing ordering -- minimum degree below :data:`ORDERING_SWITCH` DOFs, METIS
+above, as measured in docs/fem.md -- and symbolic factorisation) is a function of the sparsity pattern
+alone: it is done once per pattern on a diagonally dominant matrix of that pattern, and every matrix of
+the pattern (the next sweep point, speed or shift) costs one numeric factorisation (phase 22) in a slot of
+that analysis.  So the factor of a given matrix never depends on what the process factorised before
+(determinism).
 
 MKL is loaded lazily, once, from ``$DISKXVAL_MKL_RT`` or the ``mkl`` wheel (``sys.prefix/lib``); where it
 cannot be loaded :func:`available` is False and :func:`unavailable_reason` says why (callers fall back to
@@ -38,27 +42,18 @@ import threading
 import numpy as np
 import scipy.sparse as sp
 
+from diskxval import threads
 from diskxval.cache import LRU, pattern_key
 from diskxval.errors import NumericalError
 
-from .pattern import same_array, stored
+from .pardiso_iparm import ERRORS, ORDERING_SWITCH, _check, _iparm  # noqa: F401  (re-exported)
+from .pattern import stored
 
 ENV_LIBRARY = "DISKXVAL_MKL_RT"  #: path of libmkl_rt, overriding the search
 MTYPE = -2                       #: real symmetric indefinite
 PATTERNS_KEPT = 6                #: sparsity patterns whose analysis a process keeps
 SLOTS = 4                        #: live numeric factors sharing one analysis (maxfct); more get their own
-ORDERING_SWITCH = 50_000         #: DOFs: minimum degree below (less fill), METIS from here (measured, docs/fem.md)
 _ALIGN = 64                      # bytes: MKL's results may depend on array alignment; ours is fixed
-
-#: PARDISO error codes and their documented meanings (oneMKL developer reference, pardiso ``error``)
-ERRORS = {
-    -1: "input inconsistent", -2: "not enough memory", -3: "reordering problem",
-    -4: "zero pivot, numerical factorization or iterative refinement problem",
-    -5: "unclassified (internal) error", -6: "reordering failed", -7: "diagonal matrix is singular",
-    -8: "32-bit integer overflow problem", -9: "not enough memory for OOC", -10: "error opening OOC files",
-    -11: "read/write error with OOC files", -12: "pardiso_64 called from 32-bit library",
-    -13: "interrupted by the mkl_progress function", -15: "internal error (iparm(24)=10 with iparm(13)=1)",
-}
 
 _LOCK = threading.Lock()
 _MKL: dict = {}   # filled once by _load(): "lib", "pardiso", "reason", "path", "version", "threading"
@@ -83,21 +78,26 @@ def _candidates() -> list[str]:
     return found + ([name] if name else [])
 
 
+#: mkl.h MKL_THREADING_*; -1: MKL not initialised yet (it picks its layer at its first call)
+_LAYERS = {0: "intel", 1: "sequential", 2: "pgi", 3: "gnu", 4: "tbb", -1: "not chosen yet"}
+
+
 def _open(path: str):
-    """``(lib, threading)`` for one libmkl_rt: LP64 interface, SEQUENTIAL threading set before any MKL call."""
+    """``(lib, threading)`` for one libmkl_rt: LP64 interface; SEQUENTIAL threading only if asked for."""
     lib = ctypes.CDLL(path)
-    for f in ("MKL_Set_Interface_Layer", "MKL_Set_Threading_Layer", "MKL_Domain_Set_Num_Threads"):
+    for f in ("MKL_Set_Interface_Layer", "MKL_Set_Threading_Layer"):
         getattr(lib, f).restype = ctypes.c_int
     lib.MKL_Set_Interface_Layer.argtypes = lib.MKL_Set_Threading_Layer.argtypes = [ctypes.c_int]
-    lib.MKL_Domain_Set_Num_Threads.argtypes = [ctypes.c_int, ctypes.c_int]
     if lib.MKL_Set_Interface_Layer(0) != 0:  # 0 = MKL_INTERFACE_LP64: 32-bit MKL_INT, as bound below
         raise OSError(f"{path}: the LP64 interface could not be selected (MKL already initialised as ILP64)")
-    layer = lib.MKL_Set_Threading_Layer(1)  # 1 = MKL_THREADING_SEQUENTIAL
-    if layer != 1:  # MKL was initialised by someone else first: still one thread in PARDISO's domain (4)
-        lib.MKL_Domain_Set_Num_Threads(1, 4)
+    # MKL's threading layer is process-wide and can be chosen only before its first call (oneMKL developer
+    # reference, mkl_set_threading_layer), not for a scope: 1 = SEQUENTIAL where the process is diskxval's
+    # own (threads.prefer_sequential_mkl, called by the CLI and its sweep workers); elsewhere -1, an invalid
+    # value that only reports the layer (as threadpoolctl reads it), so a library caller's MKL is left as it is
+    layer = lib.MKL_Set_Threading_Layer(1 if threads.mkl_sequential_preferred() else -1)
     lib.pardiso.restype = None
     lib.pardiso.argtypes = [ctypes.c_void_p] * 16
-    return lib, ("sequential" if layer == 1 else f"layer {layer}, PARDISO domain set to 1 thread")
+    return lib, _LAYERS.get(layer, "unknown")
 
 
 def _version(lib) -> str:
@@ -122,6 +122,7 @@ def _load():
                     continue
                 _MKL.update(lib=lib, pardiso=lib.pardiso, reason=None, path=path, threading=layer,
                             version=_version(lib))
+                threads.refresh()  # MKL is a BLAS that single_threaded_blas limits from now on
                 break
             else:
                 _MKL.update(lib=None, pardiso=None, reason="MKL runtime (libmkl_rt) not loadable: " + (
@@ -168,14 +169,20 @@ def info() -> dict:
     -------
     dict
         ``{"path", "version", "threading"}`` of the loaded libmkl_rt (empty when unavailable);
-        ``threading`` is ``"sequential"`` unless MKL had been initialised by someone else first.
+        ``threading`` is MKL's threading layer: ``"sequential"`` where
+        :func:`diskxval.threads.prefer_sequential_mkl` was called first (a process diskxval owns), else
+        the one MKL picked (``"intel"`` by default).
 
     Example
     -------
-    >>> info() == {} or info()["threading"] == "sequential"
+    >>> info() == {} or info()["threading"] in ("sequential", "intel", "gnu", "tbb", "not chosen yet")
     True
     """
-    return {k: _MKL[k] for k in ("path", "version", "threading")} if available() else {}
+    if not available():
+        return {}
+    with _LOCK:  # read now: MKL may have been initialised (its layer chosen) since it was loaded
+        _MKL["threading"] = _LAYERS.get(_MKL["lib"].MKL_Set_Threading_Layer(-1), "unknown")
+    return {k: _MKL[k] for k in ("path", "version", "threading")}
 
 
 # ----------------------------------------------------------------------------------------------- handle
@@ -185,28 +192,6 @@ def _aligned(n: int, dtype=np.float64) -> np.ndarray:
     raw = np.empty(n * dtype.itemsize + _ALIGN, np.uint8)
     start = -raw.ctypes.data % _ALIGN
     return raw[start:start + n * dtype.itemsize].view(dtype)
-
-
-def _iparm(user_perm: int, n: int) -> np.ndarray:
-    """The control array (0-based positions; the comments use the manual's 1-based iparm(i))."""
-    p = np.zeros(64, np.int32)
-    p[0] = 1      # iparm(1): every value below is ours, none of PARDISO's defaults
-    p[1] = 0 if n < ORDERING_SWITCH else 2  # iparm(2): minimum degree / METIS by size (measured, docs/fem.md)
-    p[4] = user_perm  # iparm(5): 2 = return the permutation in perm, 1 = use the one given
-    p[7] = 0      # iparm(8): refinement only when pivots were perturbed (then .negatives refuses anyway)
-    p[9] = 8      # iparm(10): perturb pivots below 1e-8 ||A||: the default for -2; any perturbation is reported
-    p[10] = 0     # iparm(11): no scaling -- it is value dependent, the analysis must depend on the pattern only
-    p[12] = 0     # iparm(13): no weighted matching -- value dependent likewise; measured not needed
-    p[17] = -1    # iparm(18): report the nonzeros of the factor
-    p[20] = 1     # iparm(21): Bunch-Kaufman 1x1 and 2x2 pivoting (zero diagonals, indefinite shifts)
-    p[23] = 0     # iparm(24): classic factorisation (one thread: the two-level algorithm buys nothing)
-    p[24] = 0     # iparm(25): sequential forward/backward solve
-    p[26] = 0     # iparm(27): no matrix checker -- the CSR is built here, sorted with a full diagonal
-    p[27] = 0     # iparm(28): double precision
-    p[33] = 1     # iparm(34): conditional numerical reproducibility on one thread -- measured free, and the
-    #               result then equals the one under MKL_CBWR=AVX2 (without it, it differs): env-independent
-    p[34] = 1     # iparm(35): zero-based ia, ja and perm
-    return p
 
 
 class _Handle:
@@ -232,9 +217,10 @@ class _Handle:
         ints[1], ints[3], ints[5], ints[7] = mnum, phase, nrhs, 0
         addr = ctypes.addressof(ints)
         ptr = lambda arr: (self._dummy if arr is None else arr).ctypes.data  # noqa: E731
-        self.fn(self.pt.ctypes.data, addr, addr + 4, addr + 8, addr + 12, addr + 16, ptr(a), self.ia.ctypes.data,
-                self.ja.ctypes.data, ptr(perm), addr + 20, ptr(self.iparm if iparm is None else iparm), addr + 24,
-                ptr(b), ptr(x), addr + 28)
+        with threads.single_threaded_blas():  # one MKL thread whatever the layer (nested: a counter only)
+            self.fn(self.pt.ctypes.data, addr, addr + 4, addr + 8, addr + 12, addr + 16, ptr(a), self.ia.ctypes.data,
+                    self.ja.ctypes.data, ptr(perm), addr + 20, ptr(self.iparm if iparm is None else iparm), addr + 24,
+                    ptr(b), ptr(x), addr + 28)
         self.live = self.live or phase > 0
         return int(ints[7])
 
@@ -243,11 +229,6 @@ class _Handle:
         if self.live:
             self.live = False
             self.call(-1, None, None)
-
-
-def _check(error: int, what: str):
-    if error != 0:
-        raise NumericalError(f"PARDISO {what} failed: error {error} ({ERRORS.get(error, 'undocumented code')})")
 
 
 # ---------------------------------------------------------------------------------------------- patterns
@@ -323,8 +304,6 @@ class _Pattern:
 
 
 _PATTERNS = LRU("fem pardiso patterns", PATTERNS_KEPT)
-
-
 _RECENT: list = []  # (indptr, indices, key) of the patterns met last, most recent first
 _RECENT_LOCK = threading.Lock()
 
@@ -335,13 +314,11 @@ def _pattern(A: sp.csr_matrix) -> _Pattern:
 
 def _key(A: sp.csr_matrix) -> str:
     """The pattern's cache key; a pattern met lately is recognised without hashing (a sweep's factorisations
-    repeat one or two patterns): by address when its index arrays are a stored read-only pattern's
-    (``fem.pattern``), else by comparing them (one read)."""
+    repeat one or two patterns) by comparing its index arrays with theirs, element by element (one read).
+    No shortcut by address: equal contents are the only evidence of an equal pattern."""
     with _RECENT_LOCK:
         for indptr, indices, key in _RECENT:
-            if len(indptr) == len(A.indptr) and len(indices) == len(A.indices) and (
-                    (same_array(indptr, A.indptr) and same_array(indices, A.indices))
-                    or (np.array_equal(indptr, A.indptr) and np.array_equal(indices, A.indices))):
+            if np.array_equal(indptr, A.indptr) and np.array_equal(indices, A.indices):
                 return key
     key = pattern_key(A)
     frozen_in = stored(A)  # held as they are: nobody edits them

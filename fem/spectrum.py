@@ -7,7 +7,8 @@ spectra").  A disagreement raises :class:`diskxval.errors.NumericalError` naming
 
 Example
 -------
->>> count_shift([1.0, 1.0, 4.0, 9.0], 1)
+>>> count, shift = count_shift([1.0, 1.0, 4.0, 9.0], 1)
+>>> count, float(shift)
 (2, 2.5)
 """
 from __future__ import annotations
@@ -46,6 +47,7 @@ def inertia(A) -> int:
 
     Example
     -------
+    >>> import scipy.sparse as sp
     >>> inertia(sp.diags([3.0, -1.0, 2.0, -5.0]))
     2
     """
@@ -78,7 +80,7 @@ def check_symmetric_count(K, M, w2, top: int, pencil=None) -> int:
     top : int
         The modes that will be reported: the check shift lies at or above ``w2[top - 1]``.
     pencil : tuple, optional
-        :func:`scaled_pencil` of ``(K, M)``, as the solve used it.
+        :func:`diskxval.fem.dofscale.scaled_pencil` of ``(K, M)``, as the solve used it.
 
     Returns
     -------
@@ -126,7 +128,7 @@ def check_gyroscopic_count(M, G, K, lam, V, top: int, floating: bool = False, st
         The structure has rigid-body modes: the lower shift is placed above them instead of at 0.
     stiffness_negatives : callable, optional
         ``() -> int``, the inertia of ``K = H(0)`` when the caller knows it without a factorisation
-        (:meth:`fem.model.FEModel.stiffness_inertia`); used only when the lower shift is 0.
+        (:meth:`diskxval.fem.model.FEModel.stiffness_inertia`); used only when the lower shift is 0.
 
     Returns
     -------

@@ -21,6 +21,7 @@ import ctypes
 import numpy as np
 import scipy.sparse as sp
 
+from diskxval import threads
 from diskxval.errors import NumericalError
 
 from . import pardiso
@@ -97,8 +98,9 @@ class MKLProduct:
         B[...] = X.reshape(n, k)  # row-major block, 64-byte aligned (one code path: the same bits every call)
         C = pardiso._aligned(m * k).reshape(m, k)
         # row-major: 1.34 ms against 1.96 ms column-major for 4 columns of the paper case's mass (measured)
-        err = self._lib.mkl_sparse_d_mm(_NON_TRANSPOSE, 1.0, self._h, self._descr, _ROW_MAJOR, B.ctypes.data, k,
-                                        k, 0.0, C.ctypes.data, k)
+        with threads.single_threaded_blas():  # one MKL thread whatever the caller's MKL (nested: a counter only)
+            err = self._lib.mkl_sparse_d_mm(_NON_TRANSPOSE, 1.0, self._h, self._descr, _ROW_MAJOR, B.ctypes.data,
+                                            k, k, 0.0, C.ctypes.data, k)
         if err != 0:
             raise NumericalError(f"mkl_sparse_d_mm failed: status {err}")
         return C[:, 0] if vec else C

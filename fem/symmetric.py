@@ -35,7 +35,7 @@ SHIFT = -(2 * np.pi * 10.0) ** 2  # rad^2/s^2: below every wanted eigenvalue, sa
 
 EIGENSOLVERS = ("lanczos", "arpack")  #: values of DISKXVAL_FEM_EIGENSOLVER
 ENV_EIGENSOLVER = "DISKXVAL_FEM_EIGENSOLVER"
-ARPACK_RESTARTS = 50  #: ARPACK restarts (maxiter / ncv) before NumericalError; measured well below 10 on FE pencils
+ARPACK_RESTARTS = 100  #: implicit restarts (eigsh maxiter) before NumericalError; the FE solves measured need 1
 
 
 def _eigensolver(name: str | None) -> str:
@@ -148,7 +148,7 @@ def arpack(K, M, solve, sigma: float, k: int, tol: float = TOL):
     ncv = min(n, max(2 * k + 1, k + 20))
     try:
         lam, V = sla.eigsh(K, k, M, sigma=sigma, which="LM", OPinv=op, mode="normal", ncv=ncv, tol=tol,
-                           maxiter=ARPACK_RESTARTS * ncv, v0=np.random.default_rng(SEED).standard_normal(n))
+                           maxiter=ARPACK_RESTARTS, v0=np.random.default_rng(SEED).standard_normal(n))
     except sla.ArpackNoConvergence as exc:
         raise NumericalError(f"ARPACK: {len(exc.eigenvalues)} of {k} eigenpairs converged "
                              f"(DISKXVAL_FEM_EIGENSOLVER=arpack)") from None

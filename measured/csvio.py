@@ -63,35 +63,42 @@ def read_csv(path, length_unit: str | None = None) -> MeasuredData:
         raise CaseError(f"{path}: no such file")
     text = Path(path).read_text(errors="replace")
     lines = text.splitlines()
-    body = [ln for ln in lines if not ln.lstrip().startswith("#")]
     declared = [m.group(1) for ln in lines if (m := _UNIT_LINE.match(ln.strip()))]
     if declared and length_unit and declared[0].lower() != length_unit.lower():
         raise CaseError(f"{path}: '# length_unit = {declared[0]}' disagrees with the geometry's "
                         f"length_unit = {length_unit!r}")
     unit = (declared[0] if declared else length_unit) or "m"
     factor = length_factor(unit, f"{path}: length_unit")
-    reader = csv.DictReader(io.StringIO("\n".join(body)))
-    head = [h.strip().lower() for h in (reader.fieldnames or [])]
+    # comment lines become empty lines, not gaps: the reader's line_num is then the file's own line number
+    body = ["" if ln.lstrip().startswith("#") else ln for ln in lines]
+    reader = csv.reader(io.StringIO("\n".join(body)))
+    rows = ((reader.line_num, row) for row in reader if row)  # line_num: the record's last line, read just now
+    lineno, header = next(rows, (0, []))
+    head = [h.strip().lower() for h in header]
     missing = [c for c in COLUMNS if c not in head]
     if missing:
         raise CaseError(f"{path}: missing columns {', '.join(missing)}; expected {','.join(COLUMNS)}")
-    reader.fieldnames = head
     nodes: dict = {}
     dofs: dict = {}
     modes: dict = {}
     values: dict = {}
-    for lineno, row in enumerate(reader, start=2):
+    for lineno, cells in rows:
         where = f"{path}: line {lineno}"
+        row = dict(zip(head, cells))  # a short row lacks its last columns: "" below, "is not a number"
 
         def num(col, kind=float):
             raw = (row.get(col) or "").strip()
             try:
-                v = kind(raw) if kind is float else int(float(raw))
+                v = float(raw)
             except ValueError:
                 raise CaseError(f"{where}: column {col} = {raw!r} is not a number") from None
-            if kind is float and col in ("real", "imag") and not math.isfinite(v):
+            if kind is int:  # an id: "3.0" is 3, "3.7" is no id (truncating it would merge two points)
+                if not (v.is_integer() and abs(v) < 2**63):  # also what numpy's int64 ids hold
+                    raise CaseError(f"{where}: column {col} = {raw!r}: expected an integer id")
+                return int(v)
+            if col in ("real", "imag") and not math.isfinite(v):
                 raise CaseError(f"{where}: column {col} = {raw!r}: NaN or infinite shape value")
-            if kind is float and not math.isfinite(v):
+            if not math.isfinite(v):
                 raise CaseError(f"{where}: column {col} = {raw!r}: expected a finite number")
             return v
         pid, mode = num("point", int), num("mode", int)

@@ -85,10 +85,10 @@ class MeasuredData:
             raise CaseError(f"{src}: no measured degrees of freedom")
         ids, counts = np.unique(self.node_ids, return_counts=True)
         if np.any(counts > 1):
-            raise CaseError(f"{src}: node ids defined twice: {_ids(ids[counts > 1])}")
+            raise CaseError(f"{src}: node ids defined twice: {id_list(ids[counts > 1])}")
         if not np.all(np.isfinite(self.coords)):
             bad = self.node_ids[~np.all(np.isfinite(self.coords), axis=1)]
-            raise CaseError(f"{src}: node coordinates are NaN or infinite at nodes {_ids(bad)}")
+            raise CaseError(f"{src}: node coordinates are NaN or infinite at nodes {id_list(bad)}")
         bad = ~np.isfinite(self.shapes)
         if bad.any():
             dof, mode = np.argwhere(bad)[0]
@@ -107,7 +107,7 @@ class MeasuredData:
         return self
 
 
-def _ids(ids, limit: int = 12) -> str:
+def id_list(ids, limit: int = 12) -> str:
     """Node ids for a message: ``1, 2, 3`` or ``1, 2, ... (40 in all)``."""
     ids = [int(i) for i in ids]
     text = ", ".join(str(i) for i in ids[:limit])

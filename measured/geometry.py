@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 try:  # Python >= 3.11
     import tomllib
@@ -47,7 +48,7 @@ except ModuleNotFoundError:  # pragma: no cover
 from diskxval.case import Case
 from diskxval.errors import CaseError
 
-from .data import _ids, parse_direction
+from .data import id_list, parse_direction
 
 PART_OF_SYSTEM = {"disk": ("disk",), "base": ("base",), "rotor": ("disk", "spindle"),
                   "full": ("disk", "spindle", "base")}
@@ -101,13 +102,17 @@ def _vector(src, key, v):
 
 
 def rotation_from_angles(deg) -> np.ndarray:
-    """``R = Rz Ry Rx`` from angles [deg] about x, then y, then z (fixed axes)."""
-    ax, ay, az = np.radians(np.asarray(deg, float))
-    cx, sx, cy, sy, cz, sz = np.cos(ax), np.sin(ax), np.cos(ay), np.sin(ay), np.cos(az), np.sin(az)
-    Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-    Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-    Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-    return Rz @ Ry @ Rx
+    """``R = Rz Ry Rx`` from angles [deg] about x, then y, then z (fixed axes).
+
+    SciPy's ``Rotation.from_euler`` with lower-case (extrinsic, fixed-axis) ``"xyz"``: the first angle is
+    applied first, about the fixed x axis.
+
+    Example
+    -------
+    >>> rotation_from_angles([0, 0, 90]).round(12).tolist()
+    [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+    """
+    return Rotation.from_euler("xyz", np.asarray(deg, float), degrees=True).as_matrix()
 
 
 def load_geometry(path) -> Geometry:
@@ -224,10 +229,10 @@ def fit_rigid(test_xyz: np.ndarray, model_xyz: np.ndarray):
     True
     """
     cp, cq = test_xyz.mean(axis=0), model_xyz.mean(axis=0)
-    H = (test_xyz - cp).T @ (model_xyz - cq)
-    U, _, Vt = np.linalg.svd(H)
-    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(Vt.T @ U.T)) or 1.0])
-    R = Vt.T @ D @ U.T
+    # Rotation.align_vectors(a, b) minimises sum |a_i - R b_i|^2 over proper rotations: Kabsch on the centred
+    # points (SVD of their cross-covariance with the det correction, so never a reflection)
+    rot = Rotation.align_vectors(model_xyz - cq, test_xyz - cp)[0]
+    R = rot.as_matrix()
     return R, cq - R @ cp
 
 
@@ -239,13 +244,13 @@ def transform(case: Case, node_ids, coords, geom: Geometry, source: str = ""):
     row = {int(n): i for i, n in enumerate(node_ids)}
     missing = [n for n in geom.fit_points if n not in row]
     if missing:
-        raise CaseError(f"{geom.source}: fit.points nodes {_ids(missing)} are not in {source}")
+        raise CaseError(f"{geom.source}: fit.points nodes {id_list(missing)} are not in {source}")
     ids = list(geom.fit_points)
     P = coords[[row[n] for n in ids]]
     Q = np.array([landmark(case, v, geom) if isinstance(v, str) else v for v in geom.fit_points.values()])
     sv = np.linalg.svd(P - P.mean(axis=0), compute_uv=False)
     if sv[1] <= 1e-6 * max(sv[0], 1e-300):
-        raise CaseError(f"{geom.source}: fit.points {_ids(ids)} are collinear: a rotation cannot be fitted")
+        raise CaseError(f"{geom.source}: fit.points {id_list(ids)} are collinear: a rotation cannot be fitted")
     R, t = fit_rigid(P, Q)
     err = np.linalg.norm(P @ R.T + t - Q, axis=1)
     if err.max() > geom.fit_tolerance:

@@ -26,7 +26,7 @@ from diskxval.compare.mac import find_clusters
 from diskxval.case import Case
 from diskxval.errors import CaseError
 
-from .data import MeasuredData, _ids
+from .data import MeasuredData, id_list
 from .geometry import Geometry, disk_height, map_points
 from .grid import MeasuredGrid
 
@@ -96,7 +96,7 @@ def model_data(modes, case: Case, node_ids, xyz, direction=(0.0, 0.0, 1.0), geom
     keep = np.flatnonzero(pm.part != "")
     dropped = [int(i) for i in np.asarray(node_ids)[pm.part == ""]]
     if not len(keep):
-        raise CaseError(f"{source}: no point lands on a part of system {modes.system!r} (points {_ids(node_ids)})")
+        raise CaseError(f"{source}: no point lands on a part of system {modes.system!r} (points {id_list(node_ids)})")
     d = np.asarray(direction, float) / np.linalg.norm(direction)
     grid = MeasuredGrid(modes.system, pm.part[keep], pm.r[keep], pm.theta[keep], pm.x[keep], pm.y[keep],
                         np.tile(d, (len(keep), 1)))

@@ -31,7 +31,7 @@ from diskxval.errors import CaseError
 from diskxval.modes import ModeLabel, Modes
 
 from .csvio import read_csv
-from .data import MeasuredData, _ids
+from .data import MeasuredData, id_list
 from .geometry import Geometry, PointMap, find_geometry, load_geometry, map_points, transform
 from .grid import MeasuredGrid, TestObserver, mass_weights
 from .uff import read_uff
@@ -139,7 +139,7 @@ def load_test(path, case: Case, system: str, geometry=None, weighting: str = "un
     keep = np.flatnonzero(pm.part[data.dof_node] != "")
     if not len(keep):
         raise CaseError(f"{path}: no measured point lands on a part of system {system!r} "
-                        f"(on no part: {_ids(unmapped) or 'none'}; on other parts: {_ids(off) or 'none'})")
+                        f"(on no part: {id_list(unmapped) or 'none'}; on other parts: {id_list(off) or 'none'})")
     n = data.dof_node[keep]
     part = pm.part[n]
     w = mass_weights(case, part)

@@ -34,6 +34,7 @@ Example
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -41,7 +42,7 @@ import numpy as np
 from diskxval.errors import CaseError
 from diskxval.io import atomic_path
 
-from .data import MeasuredData, _ids
+from .data import MeasuredData, id_list
 from .units import UFF_CODES, length_factor, uff_length_factor, uff_units_record
 
 SUPPORTED = {15: "nodes", 2411: "nodes", 55: "mode shapes", 151: "header", 164: "units"}
@@ -56,10 +57,41 @@ def _pyuff():
     return pyuff
 
 
+#: a dataset delimiter: ``-1`` right-aligned in columns 1-6, nothing but blanks after it (pyuff's own rule)
+_DELIMITER = re.compile(rb"^    -1 *\r?$", re.M)
+
+
+def _block_type(block: bytes) -> str:
+    """The dataset number on the line after a block's opening delimiter ("?" if the file ends first)."""
+    lines = block.splitlines()
+    return (lines[1][:6].decode("ascii", "replace").strip() or "?") if len(lines) > 1 else "?"
+
+
+def _check_complete(path: str, raw: bytes) -> None:
+    """Refuse a file whose last dataset has no closing delimiter: a copy or download cut off.
+
+    pyuff pairs the delimiters and silently drops an unpaired last one, so the first third of a file
+    would read as a complete test with a third of its modes.
+    """
+    marks = [m.start() for m in _DELIMITER.finditer(raw)]
+    if len(marks) % 2 == 0:
+        return
+    found = [_block_type(raw[a:b]) for a, b in zip(marks[0:-1:2], marks[1::2])]
+    counts = ", ".join(f"{found.count(t)} x {t}" for t in dict.fromkeys(found)) or "none"
+    raise CaseError(f"{path}: cut off: {len(found)} complete datasets ({counts}), then dataset "
+                    f"{_block_type(raw[marks[-1]:])} (block {len(found) + 1}) has no closing -1 delimiter line before "
+                    "the end of the file; copy or export the file again")
+
+
 def _read_sets(path: str):
-    """(types, datasets) of a UFF file; CaseError for unreadable or unsupported datasets."""
+    """(types, datasets) of a UFF file; CaseError for unreadable, cut-off or unsupported datasets."""
     if not Path(path).is_file():
         raise CaseError(f"{path}: no such file")
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise CaseError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    _check_complete(path, raw)
     try:
         uff = _pyuff().UFF(path)
         types = [int(t) for t in uff.get_set_types()]
@@ -72,11 +104,9 @@ def _read_sets(path: str):
             raise CaseError(f"{path}: dataset {t} (block {k + 1}) is not supported; expected "
                             f"{', '.join(f'{n} ({w})' for n, w in SUPPORTED.items())}")
     sets = []
-    raw = None
     offsets = getattr(uff, "_block_ind", None)   # pyuff's own block offsets (private, present since pyuff 1.x)
     for k, t in enumerate(types):
         if t == 55 and offsets is not None:   # pyuff misreads 1 value per node (every 6th) or refuses it (complex)
-            raw = Path(path).read_bytes() if raw is None else raw
             si, ei = (int(i) for i in offsets[k])   # the same block pyuff counts as block k
             text = raw[si:ei + 1].decode("utf-8", errors="replace")
             if _values_per_node(text) == 1:
@@ -164,7 +194,7 @@ def _nodes(path: str, sets, factor: float):
     if len(uniq) < len(ids):
         dup = [i for i in uniq if np.ptp(coords[ids == i], axis=0).max() > 0]
         if dup:
-            raise CaseError(f"{path}: nodes {_ids(dup)} are defined twice with different coordinates")
+            raise CaseError(f"{path}: nodes {id_list(dup)} are defined twice with different coordinates")
         keep = np.sort(first)
         ids, coords = ids[keep], coords[keep]
     return ids, coords
@@ -237,11 +267,11 @@ def read_uff(path, direction=None) -> MeasuredData:
     for j, (mode, _, _, nodes, vec) in enumerate(modes):
         missing = [n for n in nodes if int(n) not in row]
         if missing:
-            raise CaseError(f"{path}: dataset 55 of mode {mode}: nodes {_ids(missing)} are not in the geometry "
+            raise CaseError(f"{path}: dataset 55 of mode {mode}: nodes {id_list(missing)} are not in the geometry "
                             "(datasets 15/2411)")
         bad = ~np.all(np.isfinite(vec), axis=1)
         if bad.any():
-            raise CaseError(f"{path}: dataset 55 of mode {mode}: NaN or infinite shape at nodes {_ids(nodes[bad])}")
+            raise CaseError(f"{path}: dataset 55 of mode {mode}: NaN or infinite shape at nodes {id_list(nodes[bad])}")
         field[[row[int(n)] for n in nodes], :, j] = vec / factor
     if direction is not None:
         d = np.asarray(direction, float)

@@ -80,7 +80,7 @@ def test_modes_json_is_reproducible_and_has_no_timings(capsys):
     info = json.loads(first)["info"]
     assert not any(k.endswith("_s") or k.startswith("t_") for k in info), info
     assert main(argv + ["--timings"]) == 0
-    assert "solve_s" in json.loads(capsys.readouterr().out)["info"]  # only when asked for
+    assert "solve_s" in json.loads(capsys.readouterr().out)["info"]["timings"]  # only when asked for
 
 
 CALLS = {  # command -> the library call it makes (patched to fail), extra argv

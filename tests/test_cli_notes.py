@@ -1,5 +1,6 @@
 """Plain words under ``modes`` tables: units on every column, the band cut, what the reduced basis lacks."""
-from diskxval.workflows.cli import DEFAULT_BAND_HZ, main
+from diskxval.workflows.cli import main
+from diskxval.workflows.commands.modes import DEFAULT_BAND_HZ
 
 
 def _modes(capsys, *extra):

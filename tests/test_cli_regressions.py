@@ -200,15 +200,22 @@ def test_existing_vtu_of_an_earlier_run_is_rewritten(work, capsys):
     assert (work / "m.vtu").stat().st_size == first > 0
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only-mode folders")
 def test_unwritable_out_is_refused(work, capsys):
-    ro = work / "ro"
-    ro.mkdir()
-    ro.chmod(0o500)
-    try:
-        _run_refused(["campbell", "--out", "ro/out"], ["--out", "cannot write"], work, capsys)
-    finally:
-        ro.chmod(0o700)
+    if os.geteuid() != 0:
+        ro = work / "ro"
+        ro.mkdir()
+        ro.chmod(0o500)
+        try:
+            _run_refused(["campbell", "--out", "ro/out"], ["--out", "cannot write"], work, capsys)
+        finally:
+            ro.chmod(0o700)
+        return
+    # root (CI's container) ignores mode bits (CAP_DAC_OVERRIDE); procfs refuses new entries in /proc/sys to
+    # every user, root included, so that is a folder root cannot write in
+    if not os.path.isdir("/proc/sys") or os.access("/proc/sys", os.W_OK):
+        pytest.skip("running as root without a /proc/sys that refuses root: no folder here is unwritable to root")
+    _run_refused(["campbell", "--out", "/proc/sys/diskxval-out"], ["--out", "cannot write", "/proc/sys"], work,
+                 capsys)
 
 
 def test_bom_case_file_is_accepted(work, capsys):

@@ -5,7 +5,7 @@ import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
-from diskxval import load_case
+from diskxval import fem, load_case
 from diskxval.errors import NumericalError
 from diskxval.fem import eigen
 from diskxval.fem.lanczos import block_lanczos
@@ -112,7 +112,7 @@ def test_same_problem_gives_the_same_bits():
 def test_fe_plate_modes_agree_with_arpack():
     # the paper's disk (Morley, 4 mm): the same pencil solved by ARPACK's single-vector Lanczos; both converge to
     # round-off of the shifted operator, whose conditioning (1e8 on these plate matrices) leaves ~1e-11
-    model = __import__("fem").build(load_case("paper", ["fem.element=morley", "fem.mesh_size=4e-3"]), "disk")
+    model = fem.build(load_case("paper", ["fem.element=morley", "fem.mesh_size=4e-3"]), "disk")
     M, _, _, K = model.matrices(0.0)
     s = eigen._scale_factors(K)
     Ks, Ms = eigen.scaled(K, s), eigen.scaled(M, s)

@@ -11,6 +11,7 @@ import scipy.sparse.linalg as sla
 
 from diskxval import fem
 from diskxval import cache
+from diskxval import threads
 from diskxval.case import load_case
 from diskxval.errors import NumericalError
 from diskxval.fem import eigen
@@ -26,7 +27,11 @@ def test_available_where_the_wheel_exists():
         pytest.skip("the mkl wheel exists for x86_64 Linux/Windows only")
     # exact: CI installs mkl (a runtime dependency on x86_64 Linux/Windows), so it must load
     assert P.available(), P.unavailable_reason()
-    assert P.unavailable_reason() is None and P.info()["threading"] == "sequential"
+    # the threading layer is SEQUENTIAL only in a process that asked for it (threads.prefer_sequential_mkl: the
+    # CLI, its workers); a library caller such as this test process keeps MKL's own, which is then a known layer
+    layer = P.info()["threading"]
+    assert P.unavailable_reason() is None and layer not in ("unknown", "not chosen yet")
+    assert layer == "sequential" or not threads.mkl_sequential_preferred()
 
 
 def test_missing_library_is_reported(monkeypatch, tmp_path):
@@ -42,11 +47,11 @@ def test_missing_library_is_reported(monkeypatch, tmp_path):
 
 @needs_mkl
 def test_library_override_is_used(monkeypatch):
-    path = P.info()["path"]
+    path, layer = P.info()["path"], P.info()["threading"]
     monkeypatch.setenv(P.ENV_LIBRARY, path)
     monkeypatch.setattr(P, "_MKL", {})
-    # exact: the override alone is tried, and the same library (already sequential) loads again
-    assert P.available() and P.info()["path"] == path and P.info()["threading"] == "sequential"
+    # exact: the override alone is tried, and the same library (already initialised: its layer kept) loads again
+    assert P.available() and P.info()["path"] == path and P.info()["threading"] == layer
     assert P.SymmetricFactor(sp.diags([4.0, -2.0]).tocsr()).negatives == 1
 
 
@@ -122,6 +127,35 @@ def test_inertia_of_fe_matrix_between_two_eigenvalues(fe, monkeypatch):
         # exact: j eigenvalues lie below the shift; SuperLU's Sturm count of the same matrix agrees
         assert f.negatives == j == eigen.inertia(A)
         assert f.positives == A.shape[0] - j
+
+
+@needs_mkl
+def test_patterns_of_equal_size_and_nonzero_count_are_not_confused():
+    # 4 x 4, two off-diagonal pairs each: the same shape, nnz and (here) even the same indptr, other columns.
+    # A pattern taken for another would factorise the wrong entries: the solve would not be A^-1 b.
+    pairs = {"01,23": [(0, 1), (2, 3)], "02,13": [(0, 2), (1, 3)], "03,12": [(0, 3), (1, 2)]}
+    mats = {}
+    for name, offdiag in pairs.items():
+        A = sp.lil_matrix((4, 4))
+        A.setdiag([4.0, 5.0, 6.0, 7.0])
+        for i, j in offdiag:
+            A[i, j] = A[j, i] = 1.0 + i + j
+        mats[name] = A.tocsr()
+    assert len({A.indptr.tobytes() for A in mats.values()}) == 1 and len({A.nnz for A in mats.values()}) == 1
+    assert len({A.indices.tobytes() for A in mats.values()}) == 3
+    b = np.array([1.0, 2.0, 3.0, 4.0])
+    for _ in range(2):  # the second round finds every pattern among the recent ones
+        for name, A in mats.items():
+            f = P.SymmetricFactor(A)
+            # a 4 x 4 solve: exact to a few ulps against the dense one; a confused pattern is off by O(1)
+            np.testing.assert_allclose(f.solve(b), np.linalg.solve(A.toarray(), b), rtol=1e-14, err_msg=name)
+            f.close()
+    # a matrix whose index arrays are edited in place after a factorisation: the same arrays (one address),
+    # another pattern -- recognised by contents, so factorised as what it now is
+    A = mats["01,23"].copy()
+    P.SymmetricFactor(A).close()
+    A.indices[:], A.data[:] = mats["02,13"].indices, mats["02,13"].data
+    np.testing.assert_allclose(P.SymmetricFactor(A).solve(b), np.linalg.solve(mats["02,13"].toarray(), b), rtol=1e-14)
 
 
 def _backward_error(A, X, B):

@@ -31,6 +31,10 @@ DECODE_TOL = 0.03
 def backend():
     ok, detail = images.rendering_available()
     if not ok:
+        import ctypes.util
+        # CI (.ci/run) installs Mesa's EGL, so these tests run there: with libEGL present a failed render is
+        # a failure, not a skip; only a machine without libEGL at all (no off-screen GL to test) skips
+        assert ctypes.util.find_library("EGL") is None, f"libEGL installed, off-screen rendering failed: {detail}"
         pytest.skip(f"off-screen rendering impossible here: {detail} "
                     "(needs Debian libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1)")
     return detail

@@ -30,7 +30,7 @@ def modes(request, case):
 
 
 @pytest.mark.parametrize("module", ["diskxval.measured.units", "diskxval.measured.data", "diskxval.measured.uff", "diskxval.measured.csvio",
-                                    "diskxval.measured.geometry", "diskxval.measured.planning", "diskxval.measured.grid", "measured",
+                                    "diskxval.measured.geometry", "diskxval.measured.planning", "diskxval.measured.grid", "diskxval.measured",
                                     "diskxval.measured.source", "diskxval.measured.correlation", "diskxval.workflows.export",
                                     "diskxval.workflows.correlate"])
 def test_doctests(module):
@@ -166,6 +166,46 @@ def test_bad_csv_names_file_column_and_problem(tmp_path, text, words):
     assert "\n" not in msg and str(path) in msg
     for w in words:
         assert w in msg
+
+
+def test_csv_errors_name_the_file_line_after_comment_and_blank_lines(tmp_path):
+    # physical line numbers: 2 comment lines, the header (3), a row (4), a comment (5), a blank line (6), row 7
+    text = ("# written by hand\n# length_unit = mm\n" + HEADER + "1,70,0,0,+z,1,400,0.01,1,0\n# more\n\n"
+            + "2,72,0,0,+z,1,400,0.01,{},0\n")
+    path = tmp_path / "c.csv"
+    path.write_text(text.format("1"))
+    assert read_csv(path).node_ids.tolist() == [1, 2]   # the comments and the blank line are no rows
+    path.write_text(text.format("nan"))
+    with pytest.raises(CaseError, match=r"c\.csv: line 7: column real = 'nan'"):
+        read_csv(path)
+
+
+@pytest.mark.parametrize("column, value", [("point", "3.7"), ("point", "1e300"), ("mode", "1.5")])
+def test_a_non_integer_id_is_one_line_naming_the_line_and_the_value(tmp_path, column, value):
+    # "3.7" used to become point 3 (int(float(...))): a silent merge with another point's row
+    row = dict(point="1", x="0.07", y="0", z="0", direction="+z", mode="1", frequency="400", damping="0.01",
+               real="1", imag="0")
+    row[column] = value
+    path = tmp_path / "ids.csv"
+    path.write_text("# a comment first\n" + HEADER + "3,0.08,0,0,+z,1,400,0.01,1,0\n" + ",".join(row.values()) + "\n")
+    with pytest.raises(CaseError) as exc:
+        read_csv(path)
+    assert str(exc.value) == f"{path}: line 4: column {column} = {value!r}: expected an integer id"
+    path.write_text(HEADER + "3.0,0.08,0,0,+z,2.0,400,0.01,1,0\n")  # an integral value written as a float is fine
+    assert read_csv(path).node_ids.tolist() == [3] and read_csv(path).mode_ids.tolist() == [2]
+
+
+@pytest.mark.parametrize("values", [[1e-3, -5e-4], [1e-3 + 2e-4j, -5e-4 - 1e-4j]], ids=["real", "complex"])
+@pytest.mark.xfail(strict=True, reason="pyuff 2.5 reads a scalar dataset 55 (one value per node) as every 6th "
+                   "value (real) or refuses it (complex), so measured/uff.py parses those blocks itself "
+                   "(_scalar55). If this XPASSes, pyuff got it right: drop the workaround and this canary.")
+def test_canary_pyuff_reads_a_scalar_dataset_55_itself(tmp_path, values):
+    import pyuff
+    path = _uff_blocks(tmp_path, "canary.uff", [NODES, _scalar55(values)])
+    s = pyuff.UFF(str(path)).read_sets(1)
+    # E13.5 holds these values exactly (5 significant digits); what the workaround returns for the same file
+    assert np.asarray(s["node_nums"]).tolist() == [1, 2]
+    assert np.asarray(s["r1"]).tolist() == pytest.approx(values, rel=1e-12)
 
 
 def test_damping_and_complex_eigenvalue_survive(tmp_path, case, modes):

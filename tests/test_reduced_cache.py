@@ -45,6 +45,40 @@ def test_cache_hit_is_the_fresh_build(overrides):
     np.testing.assert_allclose(_eigs(warm), _eigs(fresh), rtol=1e-12, atol=0)  # the brief's tolerance
 
 
+def test_disabled_builds_afresh_and_leaves_every_cache_alone():
+    # every cache-hit test above compares a warm build with _fresh(); if cache.disabled() stopped bypassing the
+    # caches, "fresh" would be the cached build itself and those comparisons could not fail.  So: exact counts
+    # and object identities
+    cache.clear()
+    case = load_case("paper")
+    warm = reduced.build(case, "full")
+    before = cache.stats()
+    fresh = _fresh(case)
+    assert cache.stats() == before                   # no hit, no miss, no entry added or evicted
+    for name in ("T", "M", "K"):                     # the geometry-only arrays were built again: new objects
+        assert getattr(fresh.assembly.plate, name) is not getattr(warm.assembly.plate, name), name
+    assert fresh.assembly.disk.M is not warm.assembly.disk.M
+    again = reduced.build(case, "full")              # outside the block the cache serves the stored values
+    assert again.assembly.plate.T is warm.assembly.plate.T and again.assembly.disk.M is warm.assembly.disk.M
+
+
+def test_disabled_bypasses_the_lru_and_memo_themselves():
+    import diskxval.cache as shared
+    lru, store, built = shared.LRU("test: disabled bypass", 4), {}, []
+
+    def make():
+        built.append(object())
+        return built[-1]
+
+    first = lru.get("k", make)
+    with cache.disabled():
+        inside = [lru.get("k", make), shared.memo(store, "k", make)]
+    # exact: inside the block both build (two more calls), return what they built, count and store nothing
+    assert len(built) == 3 and inside == built[1:] and first is built[0]
+    assert (lru.hits, lru.misses, len(lru)) == (0, 1, 1) and store == {}
+    assert lru.get("k", make) is first and len(built) == 3  # and the stored value is served again afterwards
+
+
 @pytest.mark.parametrize("override, store", [
     ("baseplate.La=0.08", PLATES), ("baseplate.Lb=0.05", PLATES), ("baseplate.nu=0.28", PLATES),
     ("baseplate.edges=CCCS", PLATES), ("joint.xi=0.03", PLATES), ("joint.zeta=0.02", PLATES),

@@ -204,7 +204,9 @@ def test_out_that_is_a_file_is_refused_with_exit_2(tmp_path, capsys):
 @pytest.mark.parametrize("name", ["diskxval.workflows.sweep", "diskxval.workflows.sweep.definition", "diskxval.workflows.sweep.point",
                                   "diskxval.workflows.sweep.adaptive",
                                   "diskxval.workflows.sweep.store", "diskxval.workflows.sweep.engine", "diskxval.workflows.sweep.result",
-                                  "diskxval.workflows.sweep.trustmap", "diskxval.workflows.sweep.embedded", "diskxval.workflows.sweep.cli"])
+                                  "diskxval.workflows.sweep.trustmap", "diskxval.workflows.sweep.embedded", "diskxval.workflows.sweep.cli",
+                                  "diskxval.workflows.sweep.cluster", "diskxval.workflows.sweep.fingerprint",
+                                  "diskxval.workflows.sweep.measures", "diskxval.workflows.sweep.sizing"])
 def test_docstring_examples(name):
     import doctest
     import importlib

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Optional, Sequence
 
 import numpy as np
+from scipy.optimize import brentq
 
 from diskxval.io import atomic_path, atomic_write_text
 from diskxval.progress import SILENT, Progress
@@ -35,8 +36,16 @@ from diskxval.progress import SILENT, Progress
 def observed_order(h: Sequence[float], f: Sequence[float]) -> float:
     """Observed order ``p`` from the last three values of a sequence (any refinement ratios).
 
-    Solves ``(f1 - f2)/(f2 - f3) = (h1^p - h2^p)/(h2^p - h3^p)`` for ``p`` by bisection.
-    Returns ``nan`` when the sequence is not monotone (no asymptotic range yet).
+    Solves ``(f1 - f2)/(f2 - f3) = (h1^p - h2^p)/(h2^p - h3^p)`` for ``p`` in ``[1e-3, 40]`` by Brent's
+    method (``scipy.optimize.brentq``, to ``4 eps`` relative: what 200 bisection steps reached, in a few
+    dozen evaluations).  Returns ``nan`` when the sequence is not monotone (no asymptotic range yet) or
+    the ratio is not bracketed in that range.
+
+    Example
+    -------
+    >>> h = [0.4, 0.2, 0.1]
+    >>> round(observed_order(h, [1 + 3 * x**2 for x in h]), 10)
+    2.0
     """
     h1, h2, h3 = (float(x) for x in h[-3:])
     f1, f2, f3 = (float(x) for x in f[-3:])
@@ -51,13 +60,7 @@ def observed_order(h: Sequence[float], f: Sequence[float]) -> float:
     lo, hi = 1e-3, 40.0
     if g(lo) * g(hi) > 0:
         return float("nan")
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        if g(lo) * g(mid) <= 0:
-            hi = mid
-        else:
-            lo = mid
-    return 0.5 * (lo + hi)
+    return float(brentq(g, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200))
 
 
 def richardson(h: Sequence[float], f: Sequence[float], p: float) -> float:
@@ -201,13 +204,11 @@ class Convergence:
         rungs themselves (labelled in plain numbers, any closer than 15 % to the previous
         labelled one left unlabelled), so narrow ladders get readable, non-overlapping ticks.
         """
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
         from matplotlib.ticker import FixedLocator, NullFormatter
+        from .figure_agg import subplots  # no pyplot: the caller's backend and figure list are untouched
         x = np.asarray(self.dofs if against == "dofs" else self.seconds, float)
         drawn, undrawn = self.curves()
-        fig, ax = plt.subplots(figsize=(6.4, 4.6))
+        fig, ax = subplots(figsize=(6.4, 4.6))
         for k, (label, errs) in enumerate(drawn):
             for j, err in enumerate(errs):
                 ok = np.isfinite(err)
@@ -234,11 +235,9 @@ class Convergence:
 
     def plot(self, path, against: str = "dofs") -> None:
         """Save :meth:`figure` to ``path`` (PNG, written atomically)."""
-        import matplotlib.pyplot as plt
-        fig = self.figure(against)
+        fig = self.figure(against)  # a pyplot-free figure: freed with its last reference, nothing to close
         with atomic_path(path) as tmp:
             fig.savefig(tmp, dpi=120)
-        plt.close(fig)
 
 
 def mode_keys(modes) -> list:

@@ -26,17 +26,17 @@ from pathlib import Path
 import numpy as np
 
 from diskxval.errors import CaseError
-from diskxval.io import OwnedFolder, atomic_path, atomic_write_text, check_out_dir
+from diskxval.io import OwnedFolder, atomic_path, atomic_write_text
 from diskxval.progress import Progress
+
+from .args import case_from_args, check_folder, check_input, check_sizes
 
 MODELS = ("reduced", "fem")
 
 
 def _plot_mac(mac, f_rows, f_cols, title, xlabel, ylabel, path) -> Path:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(1.2 + 0.42 * len(f_cols), 1.2 + 0.42 * len(f_rows)), dpi=110)
+    from .figure_agg import subplots  # no pyplot: the caller's backend and figure list are untouched
+    fig, ax = subplots(figsize=(1.2 + 0.42 * len(f_cols), 1.2 + 0.42 * len(f_rows)), dpi=110)
     im = ax.imshow(mac, vmin=0, vmax=1, cmap="viridis", origin="upper")
     ax.set_xticks(range(len(f_cols)), [f"{f:.0f}" for f in f_cols], rotation=90, fontsize=7)
     ax.set_yticks(range(len(f_rows)), [f"{f:.0f}" for f in f_rows], fontsize=7)
@@ -52,7 +52,6 @@ def _plot_mac(mac, f_rows, f_cols, title, xlabel, ylabel, path) -> Path:
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, metadata={"Software": None})
-    plt.close(fig)
     return Path(path)
 
 
@@ -177,9 +176,11 @@ def run_correlate(case, system: str, test_path, geometry=None, weighting: str = 
 
 
 def cmd_correlate(args) -> int:
-    from .cli import _case
-    case = _case(args)
-    out = check_out_dir(args.out if args.out is not None else Path("reports") / case.name / "correlate")
+    case = case_from_args(args)
+    check_input(args.test, "--test", "a UFF (.uff, .unv, .uf) or CSV modal test")
+    check_input(args.geometry, "--geometry", "the test's geometry TOML")
+    check_sizes(case, (args.system,), MODELS)
+    out = check_folder(args.out if args.out is not None else Path("reports") / case.name / "correlate")
     cor = run_correlate(case, args.system, args.test, args.geometry, args.weighting, progress=Progress(args.quiet))
     s = cor.test.summary()
     if s["unmapped_points"]:
@@ -209,9 +210,18 @@ def cmd_correlate(args) -> int:
 
 def register(sub, common) -> None:
     """Add ``correlate`` to the CLI."""
-    p = sub.add_parser("correlate", help="correlate a modal test (UFF/CSV) with both models: MAC, errors, AutoMAC")
+    p = sub.add_parser("correlate", help="correlate a modal test (UFF/CSV) with both models: MAC, errors, AutoMAC",
+                       description="Read a modal test (UFF or CSV, geometry TOML beside it), solve both models at "
+                                   "its speed and pair\nthem with it by MAC on the test DOFs: frequency errors, "
+                                   "cross-MAC and AutoMAC plots, the report\nsection (docs/measured.md). The test is "
+                                   "read and checked before any model is built.",
+                       epilog="examples:\n"
+                              "  diskxval correlate --test measured/examples/synthetic.uff --system full\n"
+                              "  diskxval correlate --test mine.csv --geometry mine_frame.toml --weighting mass --json\n"
+                              "writes correlate.json, correlate.md, correlate.txt, mac_reduced.png, mac_fem.png and\n"
+                              "  automac_test.png; replaces only its own files of an earlier run")
     common(p)
-    p.add_argument("--test", required=True, metavar="FILE", help="UFF (.uff/.unv) or CSV modal test")
+    p.add_argument("--test", required=True, metavar="FILE", help="UFF (.uff/.unv/.uf) or CSV modal test")
     p.add_argument("--geometry", default=None, metavar="TOML", help="geometry TOML (default <test stem>.toml beside it)")
     p.add_argument("--weighting", default="unit", choices=("unit", "mass"), help="sensor weights in the MAC")
     p.add_argument("--out", default=None, help="output folder (default reports/<case>/correlate)")

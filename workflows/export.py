@@ -21,15 +21,15 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from diskxval.case import CaseError
-from diskxval.io import check_out_file
 from diskxval.progress import Progress
+
+from .args import POSITIVE_INT, SPEED, case_from_args, check_file, check_sizes
 
 FORMATS = ("uff", "csv")
 UNITS = ("m", "mm", "cm", "in", "ft")
@@ -135,22 +135,19 @@ def run_export(case, model: str, system: str, speed: float, fmt: str, out, point
     case.omega(speed)
     if fmt not in FORMATS:
         raise CaseError(f"--format {fmt!r}: expected one of {', '.join(FORMATS)}")
+    if n_modes is not None and n_modes < 1:
+        raise CaseError(f"--modes {n_modes}: expected >= 1")
     suffixes = {"uff": (".uff", ".unv", ".uf"), "csv": (".csv",)}[fmt]
     suffix = Path(out).suffix.lower()
-    if Path(out).is_file() and suffix in suffixes:
-        # re-exporting over an earlier file is allowed (check_out_file refuses any existing path)
-        if not os.access(out, os.W_OK) or not os.access(Path(out).resolve().parent, os.W_OK):
-            raise CaseError(f"--out {str(out)!r}: cannot be replaced (permission denied)")
-        out = Path(out)
-    else:
-        out = check_out_file(out, "--out", suffix if suffix in suffixes else suffixes[0])
+    out = check_file(out, "--out", suffix if suffix in suffixes else suffixes[0])  # an earlier export: replaced
+    check_sizes(case, (system,), (model,))
     if points is not None:
         ids, xyz, dirs = read_points(points, case, system)
     else:
         ids, xyz = (candidate_points if sensors else default_points)(case, system)
         dirs = np.tile([0.0, 0.0, 1.0], (len(ids), 1))
-    if n_modes is not None and n_modes < 1:
-        raise CaseError(f"--modes {n_modes}: expected >= 1")
+    if sensors is not None:
+        _check_sensors(sensors, len(ids), _fewest_modes(case, system, model, n_modes))
     with progress.step(f"{model} {system}: build and solve"):
         modes = build_model(case, system, model, progress).solve(speed)
     k = min(len(modes), n_modes or case.fem.n_modes)
@@ -180,6 +177,21 @@ def run_export(case, model: str, system: str, speed: float, fmt: str, out, point
     return result
 
 
+def _fewest_modes(case, system: str, model: str, n_modes) -> int:
+    """Modes the export writes at least, known before the solve: the reduced model has one per DOF, the FE
+    model at least ``fem.n_modes``."""
+    from diskxval.reduced.estimate import estimate
+    have = estimate(case, system)["dofs"] if model == "reduced" else case.fem.n_modes
+    return min(have, n_modes or case.fem.n_modes)
+
+
+def _check_sensors(sensors: int, candidates: int, modes: int) -> None:
+    """Effective independence keeps ``modes <= sensors <= candidates``: refused before the model is solved."""
+    if not (1 <= modes <= sensors <= candidates):
+        raise CaseError(f"--sensors = {sensors}: expected {modes} (modes written, --modes) <= sensors <= "
+                        f"{candidates} (candidate points)")
+
+
 def _merge(parts):
     """One MeasuredData from per-direction pieces (same modes), points in id order."""
     from diskxval.measured.data import MeasuredData
@@ -195,8 +207,7 @@ def _merge(parts):
 
 
 def cmd_export(args) -> int:
-    from .cli import _case
-    case = _case(args)
+    case = case_from_args(args)
     res = run_export(case, args.model, args.system, args.speed, args.format, args.out, args.points, args.units,
                      args.modes, args.sensors, Progress(args.quiet))
     if res["dropped_points"]:
@@ -215,17 +226,27 @@ def cmd_export(args) -> int:
 
 def register(sub, common) -> None:
     """Add ``export`` to the CLI."""
-    p = sub.add_parser("export", help="a model's modes at test points as UFF 15 + 55 or CSV (pre-test planning)")
+    p = sub.add_parser("export", help="a model's modes at test points as UFF 15 + 55 or CSV (pre-test planning)",
+                       description="Solve one model and write its lowest modes at test points as UFF (datasets "
+                                   "151, 164, 15, 55)\nor CSV, for modal-test software; --sensors first picks the "
+                                   "N best points by effective\nindependence (docs/measured.md).",
+                       epilog="examples:\n"
+                              "  diskxval export --model fem --system full --format uff --out plan.uff --units mm\n"
+                              "  diskxval export --model reduced --system disk --format csv --out disk.csv\n"
+                              "  diskxval export --model fem --format uff --out best.uff --sensors 24 --modes 12\n"
+                              "the file is replaced if it exists; its folder must exist")
     common(p)
-    p.add_argument("--model", required=True, choices=("reduced", "fem"))
-    p.add_argument("--speed", type=float, default=0.0, help="spin speed [rpm]")
+    p.add_argument("--model", required=True, choices=("reduced", "fem"), help="which model's modes are written")
+    p.add_argument("--speed", type=SPEED, default=0.0, help="spin speed [rpm]")
     p.add_argument("--points", default=None, metavar="FILE",
                    help="points CSV (point,x,y,z[,direction], metres) or a test file; default 24 disk + 12 plate points")
-    p.add_argument("--format", required=True, choices=FORMATS)
-    p.add_argument("--out", required=True, metavar="FILE")
+    p.add_argument("--format", required=True, choices=FORMATS, help="uff (.uff, .unv, .uf) or csv (.csv)")
+    p.add_argument("--out", required=True, metavar="FILE", help="file written (suffix of --format; the folder must "
+                   "exist)")
     p.add_argument("--units", default="m", choices=UNITS, help="length unit written (default m)")
-    p.add_argument("--modes", type=int, default=None, help="lowest modes written (default fem.n_modes)")
-    p.add_argument("--sensors", type=int, default=None, metavar="N",
-                   help="choose N of the points by effective independence for the written modes")
+    p.add_argument("--modes", type=POSITIVE_INT, default=None, help="lowest modes written (default fem.n_modes)")
+    p.add_argument("--sensors", type=POSITIVE_INT, default=None, metavar="N",
+                   help="choose N of the points (default candidates: a denser set than the default points) by "
+                        "effective independence for the written modes; N from the modes written to the candidates")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     p.set_defaults(func=cmd_export)

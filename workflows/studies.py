@@ -9,7 +9,9 @@
   reference's Ritz column, with the one matching rule of :func:`compare.tables.match_reference`.
 
 The thickness study's FE points and the pivot's points run through the sweep engine
-(:func:`workflows.sweep.engine.solve_points`), the one way the application runs many points.
+(:func:`workflows.sweep.engine.solve_points`), the one way the application runs many points.  Data
+flows one way: this module imports the sweep, never the reverse; the two numbers both judge a point by
+(:func:`band_limit`, :func:`coupling_measure`) live below both, in :mod:`workflows.sweep.measures`.
 
 Error convention everywhere: ``100 (model - reference) / reference``, positive = the model over-predicts.
 A missing value (a reference row or branch without a counterpart) is ``None`` and makes
@@ -28,6 +30,9 @@ from diskxval.progress import SILENT, Progress
 
 from diskxval.compare.models import build_model, compare_both
 from diskxval.compare.tables import REF_COLUMNS, match_reference
+from diskxval.workflows.sweep.definition import SweepDefinition
+from diskxval.workflows.sweep.engine import MAX_MODES, solve_points
+from diskxval.workflows.sweep.measures import band_limit, coupling_measure  # noqa: F401 (studies' API too)
 
 #: the thickness sweep's "rigid" plate: foot stiffness this many times the rotor's support stiffness
 RIGID_RATIO = 1000.0
@@ -78,21 +83,6 @@ def exact_name(case: Case, system: str) -> str:
     """What :func:`exact_for` compares against, in words ("" when nothing)."""
     return {"disk": "the Bessel-function clamped-free annulus",
             "base": "the closed-form simply supported plate" if case.baseplate.edges == "SSSS" else ""}.get(system, "")
-
-
-def band_limit(modes_b, diameters: int, band_hz: float = 0.0) -> float:
-    """Upper frequency [Hz] where both models claim to represent every mode.
-
-    Below the FE's highest computed mode (less 5 %, so a pair is not cut),
-    below the first FE mode with more nodal diameters than the reduced basis has,
-    and below the case's band of interest ``compare.band_hz`` when it is set (> 0).
-    """
-    f = modes_b.frequency_hz
-    top = 0.95 * float(f.max())
-    if band_hz > 0:
-        top = min(top, band_hz)
-    beyond = [float(fi) for fi, lab in zip(f, modes_b.labels) if lab.n > diameters and lab.part == "disk"]
-    return min([top] + [0.999 * fi for fi in beyond])  # strictly below the first mode the basis lacks
 
 
 @dataclass
@@ -256,8 +246,6 @@ def _records(case: Case, grid: dict, listed: dict, workers, scheduler, progress:
     Every mode is recorded (:data:`workflows.sweep.engine.MAX_MODES` slots); a record whose slots are all
     filled may have cut the model's spectrum, and the study refuses it rather than judge a part of it.
     """
-    from diskxval.workflows.sweep.definition import SweepDefinition
-    from diskxval.workflows.sweep.engine import MAX_MODES, solve_points
     d = SweepDefinition.from_values(grid, listed, fe=fe)
     rows = solve_points(case, d, "full", n_modes=MAX_MODES, workers=workers, scheduler=scheduler,
                         quiet=progress.quiet)
@@ -364,12 +352,6 @@ def doubly_symmetric(edges: str) -> bool:
     (True, True, False)
     """
     return edges[0] == edges[2] and edges[1] == edges[3]
-
-
-def coupling_measure(modes) -> float:
-    """Largest ``min(axial share, rocking share)`` over the modes: 0 when no mode mixes the two."""
-    e = np.asarray(modes.energy)
-    return float(np.max(np.minimum(e[:, 1], e[:, 2]))) if len(e) else float("nan")
 
 
 def pivot_couplings(case: Case, speeds_rpm, models=("reduced", "fem"), workers: int = 0,

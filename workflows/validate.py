@@ -292,10 +292,8 @@ def step_campbell(case, progress, folder, state, fem_speeds: int = 11):
 
 
 def _plot_thickness(path, red, fe, plan):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7, 4.8))
+    from .figure_agg import subplots  # no pyplot: the caller's backend and figure list are untouched
+    fig, ax = subplots(figsize=(7, 4.8))
     # reduced: tracked branches, joined; FE: a few thicknesses far apart, markers only (a line would invent the
     # curve between them)
     for sweep, style, colour, name in ((red, "-", "C0", "reduced"), (fe, "none", "C3", "FE")):
@@ -322,7 +320,6 @@ def _plot_thickness(path, red, fe, plan):
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=120)
-    plt.close(fig)
 
 
 def step_thickness(case, progress, folder, state):
@@ -503,6 +500,26 @@ def default_steps(case) -> tuple:
     return tuple(s for s in STEPS if s != "paper" or studies.has_reading(case))
 
 
+def check_steps(case, steps=None) -> tuple:
+    """``steps`` (None: :func:`default_steps`) checked against the case before any step runs.
+
+    Refused (``CaseError``, exit 2): an unknown step, ``paper`` for a case without Ritz reference rows,
+    and leaving out ``at_rest`` when the case carries a modal test (it is correlated there).
+    """
+    from diskxval.case import CaseError
+    steps = default_steps(case) if steps is None else tuple(steps)
+    unknown = [s for s in steps if s not in STEPS]
+    if unknown:
+        raise CaseError(f"--steps {','.join(unknown)}: expected a subset of {', '.join(STEPS)}")
+    if "paper" in steps and not studies.has_reading(case):
+        raise CaseError(f"--steps paper: case {case.name!r} carries no reference rows in a Ritz column "
+                        "(reference.ritz_columns); there is nothing to read")
+    if case.measured.test and "at_rest" not in steps:
+        raise CaseError(f"--steps {','.join(steps)}: a modal test (measured.test = {case.measured.test!r}) is "
+                        "correlated in the at_rest step; add at_rest or leave the test out")
+    return steps
+
+
 # ----------------------------------------------------------------------------- entry point
 STEPS = {"at_rest": step_at_rest, "paper": step_paper_reading, "campbell": step_campbell,
          "thickness": step_thickness, "pivot": step_pivot, "convergence": step_convergence, "images": step_images}
@@ -553,17 +570,11 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
         ``report.passed`` decides the exit code.
     """
     from diskxval.case import CaseError
-    steps = default_steps(case) if steps is None else tuple(steps)
-    unknown = [s for s in steps if s not in STEPS]
-    if unknown:
-        raise CaseError(f"--steps {','.join(unknown)}: expected a subset of {', '.join(STEPS)}")
+    steps = check_steps(case, steps)
     if jobs < 1:
         raise CaseError(f"--jobs = {jobs}: expected >= 1")
     from .validate_measured import load
     test = load(case)  # the case's modal test, if any: read and mapped before any model is built
-    if test is not None and "at_rest" not in steps:
-        raise CaseError(f"--steps {','.join(steps)}: a modal test (measured.test = {case.measured.test!r}) is "
-                        "correlated in the at_rest step; add at_rest or leave the test out")
     report = Report(f"diskxval validation report: case {case.name}",
                     intro=(f"{case.description} Settings: {settings_text(case)} (edges in the order x=0, y=0, "
                            "x=La, y=Lb). Every error in this report is (reduced - reference)/reference, the "

@@ -22,24 +22,35 @@ import sys
 from pathlib import Path
 
 from diskxval.errors import CaseError
-from diskxval.io import OwnedFolder, atomic_write_text, check_out_dir
+from diskxval.io import OwnedFolder, atomic_write_text
 from diskxval.progress import Progress
+from diskxval.workflows.args import (POSITIVE, POSITIVE_INT, SPEED, case_from_args, check_folder, check_input,
+                                    check_sizes)
 from diskxval.workflows.sweep.engine import check_dask_args
 
 from .params import parse_params
 from .sensitivity import SV_THRESHOLD
 
 
-def _weights(text, n):
+def _weights(text, n=None):
+    """``--weights`` as floats >= 0; with ``n``, exactly one per target (``n`` is known once the targets are)."""
     if text is None:
         return None
     try:
         w = [float(v) for v in text.split(",")]
     except ValueError:
         raise CaseError(f"--weights {text!r}: expected comma-separated numbers, one per target") from None
-    if len(w) != n or any(not (v >= 0) for v in w):
-        raise CaseError(f"--weights {text!r}: expected {n} numbers >= 0 (one per target)")
+    if (n is not None and len(w) != n) or any(not (0 <= v < float("inf")) for v in w):
+        raise CaseError(f"--weights {text!r}: expected {'' if n is None else f'{n} '}finite numbers >= 0 "
+                        "(one per target)")
     return w
+
+
+def _check_target(to: str) -> None:
+    """``--to`` names ``fem``, ``paper:COLUMN`` or an existing file: a missing file is said as such."""
+    from .targets import PAPER_PREFIX
+    if to != "fem" and not to.startswith(PAPER_PREFIX):
+        check_input(to, "--to", "a test file .uff/.unv/.uf/.csv, or fem, or paper:COLUMN")
 
 
 def run_fit(case, system: str, model: str, params: str, to: str, bounds=None, weights=None, mac_weight=0.0,
@@ -96,14 +107,20 @@ def run_fit(case, system: str, model: str, params: str, to: str, bounds=None, we
 
 
 def cmd_fit(args) -> int:
-    from diskxval.workflows.cli import _case
     from . import report
-    case = _case(args)
+    case = case_from_args(args)
     if args.model not in ("reduced", "fem"):
         raise CaseError(f"--model {args.model!r}: expected reduced or fem")
     parse_params(args.params, case, args.bounds)          # bad parameters: exit 2 before any model is built
+    _check_target(args.to)
+    check_input(args.geometry, "--geometry", "the test's geometry TOML")
+    if args.bounds is not None and not args.bounds.strip():   # "" is not "no bounds": that is leaving it out
+        raise CaseError(f"--bounds {args.bounds!r}: expected KEY=LO:HI,... (leave the option out for the defaults)")
+    _weights(args.weights)                                 # their count is checked once the targets are known
     check_dask_args(args.workers, args.scheduler)
-    out = check_out_dir(args.out if args.out is not None else Path("reports") / case.name / "fit")
+    fe = not args.no_fe_check or args.to == "fem" or args.model == "fem"
+    check_sizes(case, (args.system,), ("reduced", "fem") if fe else ("reduced",))
+    out = check_folder(args.out if args.out is not None else Path("reports") / case.name / "fit")
     d = run_fit(case, args.system, args.model, args.params, args.to, args.bounds, args.weights, args.mac_weight,
                 args.starts, args.sv_threshold, not args.no_fe_check, args.geometry, Progress(args.quiet),
                 args.workers, args.scheduler)
@@ -123,7 +140,6 @@ def cmd_fit(args) -> int:
 
 def register(sub, common) -> None:
     """Add ``fit`` to the CLI."""
-    from diskxval.workflows.cli import POSITIVE, POSITIVE_INT, SPEED
     p = sub.add_parser("fit", help="update parameters to a test, the FE model or a paper column (sensitivities, "
                                    "identifiability, intervals)",
                        description="Model updating: bounded multi-start least squares on MAC-paired relative "

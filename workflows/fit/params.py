@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-from diskxval.case import SECTIONS, Case, _range_text
+from diskxval.case import SECTIONS, Case, range_text
 from diskxval.errors import CaseError
 
 #: sections whose numeric fields may be fitted (model settings are not physical parameters)
@@ -140,7 +140,7 @@ def parse_params(text: str, case: Case, bounds: str | None = None) -> list:
         lo, hi = given.get(key) or _default_bounds(key, start, meta)
         for v in (lo, hi):
             if not in_range(meta, v):
-                raise CaseError(f"--bounds {key} = {v!r}: expected {_range_text(meta)} (the field's valid range)")
+                raise CaseError(f"--bounds {key} = {v!r}: expected {range_text(meta)} (the field's valid range)")
         if not lo <= start <= hi:
             raise CaseError(f"--bounds {key} = {lo!r}:{hi!r}: expected to contain the start {key} = {start!r}")
         for v in (lo, hi):  # cross-checks of the case (foot on the plate, rotor heavier than the disk, ...)

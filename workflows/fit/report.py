@@ -193,23 +193,19 @@ def summary_lines(d: dict) -> list:
 
 
 def _save(fig, path) -> Path:
-    import matplotlib.pyplot as plt
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, metadata={"Software": None})
-    plt.close(fig)
     return Path(path)
 
 
 def plots(d: dict, out: Path) -> list:
     """``sensitivity.png`` (heatmap of relative sensitivities) and ``fit.png`` (errors before/after)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..figure_agg import subplots  # no pyplot: the caller's backend and figure list are untouched
     keys = list(d["params"])
     rows = d["sensitivity"]["rows"]
     S = np.array([r["relative"] for r in rows]).reshape(len(rows), len(keys))
-    fig, ax = plt.subplots(figsize=(2.5 + 1.1 * len(keys), 1.5 + 0.3 * len(rows)), dpi=110)
+    fig, ax = subplots(figsize=(2.5 + 1.1 * len(keys), 1.5 + 0.3 * len(rows)), dpi=110)
     vmax = max(float(np.abs(S).max(initial=0.0)), 1e-12)
     im = ax.imshow(S, cmap="coolwarm", vmin=-vmax, vmax=vmax, aspect="auto")
     ax.set_xticks(range(len(keys)), keys, fontsize=7, rotation=30)
@@ -221,7 +217,7 @@ def plots(d: dict, out: Path) -> list:
     fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04)
     paths = [_save(fig, Path(out) / "sensitivity.png")]
     t = d["targets"]
-    fig, ax = plt.subplots(figsize=(6.4, 3.2), dpi=110)
+    fig, ax = subplots(figsize=(6.4, 3.2), dpi=110)
     x = np.arange(len(t))
     nan = float("nan")
     ax.bar(x - 0.2, [nan if r["error_start_pct"] is None else r["error_start_pct"] for r in t], 0.4, label="start")

@@ -55,6 +55,11 @@ def register(sub, common) -> None:
     p.add_argument("--skip-invalid", action="store_true", help="record invalid points as failed instead of "
                                                                 "refusing the sweep")
     p.add_argument("--netcdf", action="store_true", help="also write sweep.nc (the gridded Dataset)")
+    p.add_argument("--recompute", action="store_true", help="a store written by another diskxval model (source "
+                                                             "fingerprint) is discarded and its points solved "
+                                                             "again, instead of refusing the run")
+    p.add_argument("--max-points", type=int, default=None, metavar="N",
+                   help="most points of a sweep (default: what half of this machine's memory holds)")
     p.add_argument("--out", default=None, help="output folder (default reports/<case>/sweep)")
     p.add_argument("--json", action="store_true", help="print the summary JSON on stdout")
     p.set_defaults(func=cmd_sweep)
@@ -91,7 +96,7 @@ def _sweep_section(case_arg):
 
 def cmd_sweep(args) -> int:
     from diskxval.io import check_out_dir
-    from diskxval.workflows.cli import _case, _out_dir
+    from diskxval.workflows.args import case_from_args as _case, out_dir as _out_dir
     from .engine import run_sweep
     if args.out is not None:
         check_out_dir(args.out)  # an existing file, or an unwritable place: refused before anything loads
@@ -106,7 +111,8 @@ def cmd_sweep(args) -> int:
     try:
         res = run_sweep(case, definition, system, out=out, n_modes=args.modes, fmax=args.fmax,
                         workers=args.workers, scheduler=args.scheduler, skip_invalid=args.skip_invalid,
-                        tol_pct=args.tol, netcdf=args.netcdf, quiet=args.quiet)
+                        tol_pct=args.tol, netcdf=args.netcdf, quiet=args.quiet, recompute=args.recompute,
+                        max_points=args.max_points)
     except KeyboardInterrupt:
         print(f"diskxval: interrupted; finished points are kept in {zstore} (run again to resume)", file=sys.stderr)
         return 130
@@ -116,6 +122,10 @@ def cmd_sweep(args) -> int:
     else:
         print(res.summary())
         print(f"wrote {zstore}, " + ", ".join(str(p) for p in paths))
+    if res.unfinished():  # not a result: the sweep is incomplete until a run solves them
+        raise NumericalError(f"{len(res.unfinished())} of the {len(res.points)} points not finished (not the "
+                             f"points' own failure; traceback in {out / 'sweep.log'}): run the same command "
+                             f"again to solve them; first: {res.unfinished()[0][1]}")
     if res.points and len(res.failed()) == len(res.points):
         raise NumericalError(f"every one of the {len(res.points)} points failed; first: {res.failed()[0][1]}")
     return 0

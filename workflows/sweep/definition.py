@@ -314,10 +314,18 @@ class SweepDefinition:
             out["sample"] = np.arange(self.samples)
         return out
 
-    def points(self) -> list:
-        """Every point in C order of :attr:`shape` (the last dimension fastest)."""
+    @property
+    def n_points(self) -> int:
+        """How many points the sweep has (the product of :attr:`shape`), without building them."""
+        return math.prod(self.shape)
+
+    def iter_points(self):
+        """Every point in C order of :attr:`shape` (the last dimension fastest), one at a time.
+
+        A generator, so that asking for the first point or counting does not build a 1e8-point grid
+        (the size guard, :mod:`workflows.sweep.sizing`, refuses such a grid before it exists).
+        """
         step = _fe_step(self.fe)
-        pts = []
         for flat, idx in enumerate(product(*(range(n) for n in self.shape))):
             vals, k = {}, 0
             if self.sampled:
@@ -329,8 +337,11 @@ class SweepDefinition:
             if SPEED_DIM not in vals and self.speed_rpm:
                 vals[SPEED_DIM] = float(self.speed_rpm)
             fe = step is not None and all(i % step == 0 for i in idx)
-            pts.append(Point(flat, tuple(idx), vals, fe))
-        return pts
+            yield Point(flat, tuple(idx), vals, fe)
+
+    def points(self) -> list:
+        """Every point in C order of :attr:`shape` (:meth:`iter_points` as a list)."""
+        return list(self.iter_points())
 
     def to_dict(self) -> dict:
         """JSON-able definition (what the store records)."""

@@ -1,10 +1,15 @@
-"""Run a sweep: resolve and check every point, skip the stored ones, solve the rest on Dask, store as they finish.
+"""Run a sweep: resolve and check every point, skip the stored ones, solve the rest, store as they finish.
 
-One Dask task per point (:func:`workflows.sweep.point.solve_point`); reduced-only points, which take
-milliseconds, go in runs of up to 16 per task (:func:`batches`), still solved and stored one by one.  By default a
-``dask.distributed.LocalCluster`` with one single-threaded worker process per core; ``scheduler=
-"tcp://HOST:PORT"`` uses an existing cluster (its workers need diskxval installed); ``workers=0`` solves
-in this process, one point after the other (no Dask; what validate and the tests use for small sweeps).
+:func:`run_sweep` is the entry point; a :class:`SweepRun` is one run of it: **plan** (the size guard,
+then every point resolved and checked), **resume** (the store's layout and model fingerprint checked,
+its points taken by key), **submit** (the rest solved here or on Dask, :mod:`workflows.sweep.cluster`)
+and **collect** (each record stored as it finishes), then **summarise** (the :class:`SweepResult`).
+
+What is stored is final: a point's result, or its failure when the failure is the point's own (a
+:class:`CaseError` or :class:`NumericalError`).  A point whose solve failed for another reason (a lost
+worker, a bug, memory) is logged with its traceback in ``<out>/sweep.log``, reported on stderr and not
+stored, so the next run solves it again.  A store written by another model (another fingerprint of the
+source files, :mod:`workflows.sweep.fingerprint`) is refused unless ``recompute``, which discards it.
 
 Example
 -------
@@ -20,42 +25,26 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import logging
 import math
-import os
-import re
 import sys
 import time
-from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 import diskxval
-from diskxval.case import CaseError
+from diskxval.errors import CaseError, NumericalError
 
 from . import store
 from .adaptive import pick_extra
-from .definition import SPEED_DIM, adaptive_spec
-from .point import RECORD_VERSION, empty_record, point_key, solve_point
+from .cluster import (BATCH_MAX, batches, check_dask_args, dask_client, default_workers,  # noqa: F401
+                      executor, solve_batch)
+from .definition import adaptive_spec
+from .fingerprint import model_fingerprint, short
+from .point import RECORD_VERSION, RETRY, empty_record, point_key
 from .result import SweepResult
+from .sizing import check_max_points, check_size
 
 FLUSH_SECONDS = 1.0  #: finished points reach the store at least this often (what a kill can lose)
 MAX_MODES = 500  #: most modes a point records (``--modes``); a study wanting every mode asks for this many
-
-
-def check_dask_args(workers, scheduler) -> None:
-    """``--workers`` / ``--scheduler`` of any workflow that runs on the engine (exit 2 before any work)."""
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
-        raise CaseError(f"--workers = {workers!r}: expected an integer >= 0")
-    if scheduler is not None and not re.fullmatch(r"(tcp|tls|ws|wss|ucx)://[^\s/]+:\d+", str(scheduler)):
-        raise CaseError(f"--scheduler = {scheduler!r}: expected an address like tcp://HOST:PORT")
-
-
-def default_workers() -> int:
-    """Cores this process may use."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not Linux
-        return os.cpu_count() or 1
 
 
 class Eta:
@@ -100,7 +89,7 @@ def resolve(case, definition, skip_invalid: bool = False):
         ``sweep point 3 (baseplate.h=0.02): baseplate.h = 0.02: expected < ...`` -- the first bad point.
     """
     out = []
-    for p in definition.points():
+    for p in definition.iter_points():
         try:
             c = case.with_overrides(p.overrides(case))
             c.omega(p.speed_rpm)
@@ -113,11 +102,197 @@ def resolve(case, definition, skip_invalid: bool = False):
     return out
 
 
+def check_run_args(n_modes, fmax, tol_pct) -> None:
+    """``--modes``, ``--fmax``, ``--tol``: one line naming the option, the value and the range."""
+    if isinstance(n_modes, bool) or not isinstance(n_modes, int) or not 1 <= n_modes <= MAX_MODES:
+        raise CaseError(f"--modes = {n_modes!r}: expected an integer 1 <= modes <= {MAX_MODES}")
+    if fmax is not None and not (math.isfinite(fmax) and fmax > 0):
+        raise CaseError(f"--fmax = {fmax!r}: expected a frequency > 0 Hz")
+    if not (math.isfinite(tol_pct) and tol_pct > 0):
+        raise CaseError(f"--tol = {tol_pct!r}: expected a tolerance > 0 %")
+
+
+class SweepRun:
+    """One run (or resume) of a sweep: plan, resume, submit, collect, summarise (:func:`run_sweep`).
+
+    Parameters are those of :func:`run_sweep`.  The attributes hold the run's state between its steps:
+    ``points`` and ``cases`` (the plan), ``log`` (the stored records by key), ``records`` (every point's
+    record so far), and the sets of flat indices ``solved`` (a final record computed by this run),
+    ``refined`` (solved again with the FE by the adaptive pass), ``from_log`` and ``stale`` (held by a
+    store of another model that ``recompute`` discarded).
+    """
+
+    def __init__(self, case, definition, system: str = "full", *, out=None, n_modes: int | None = None,
+                 fmax: float | None = None, workers: int | None = None, scheduler: str | None = None,
+                 skip_invalid: bool = False, tol_pct: float = 1.0, netcdf: bool = False, quiet: bool = True,
+                 on_point=None, recompute: bool = False, max_points: int | None = None):
+        self.case, self.definition, self.system = case, definition, system
+        self.n_modes = case.fem.n_modes if n_modes is None else n_modes
+        self.fmax, self.workers, self.scheduler, self.skip_invalid = fmax, workers, scheduler, skip_invalid
+        self.tol_pct, self.netcdf, self.quiet, self.on_point = tol_pct, netcdf, quiet, on_point
+        self.recompute, self.max_points = recompute, max_points
+        self.folder = Path(out) if out is not None else None
+        self.path = self.folder / "sweep.zarr" if self.folder is not None else None
+        self.model = model_fingerprint()
+        self.points, self.cases, self.log, self.records, self.pending = [], {}, {}, {}, []
+        self.solved, self.refined, self.from_log, self.stale = set(), set(), set(), set()
+        self.stale_model, self.tracebacks, self.attrs = None, {}, {}
+        self._last = time.perf_counter()
+
+    def _key(self, p, c, model: str | None = None) -> str:
+        return point_key(c, self.system, p.speed_rpm, p.fe, self.n_modes, self.fmax, model)
+
+    def plan(self) -> None:
+        """Check the arguments and the size (before any point exists), then resolve every point."""
+        self.case.check_system(self.system)
+        check_run_args(self.n_modes, self.fmax, self.tol_pct)
+        check_dask_args(self.workers, self.scheduler)
+        check_max_points(self.max_points)
+        check_size(self.definition, self.case, self.n_modes, self.folder, self.max_points)
+        resolved = resolve(self.case, self.definition, self.skip_invalid)
+        self.points = [p for p, _, _ in resolved]
+        self.cases = {p.flat: c for p, c, _ in resolved}
+        for p, c, refusal in resolved:
+            if c is None:  # --skip-invalid: a failed record, never solved (and never stored: no key to find it)
+                key = "refused-" + hashlib.sha256(p.describe().encode()).hexdigest()[:16]
+                self.records[p.flat] = dict(empty_record(self.n_modes, "failed", refusal), key=key)
+        self.attrs = {"case_toml": self.case.to_toml(), "definition": self.definition.to_json(),
+                      "system": self.system, "n_modes": self.n_modes,
+                      "fmax": self.fmax if self.fmax is not None else "none",
+                      "diskxval_version": diskxval.__version__, "record_version": RECORD_VERSION,
+                      "model_fingerprint": self.model}
+
+    def resume(self) -> None:
+        """Read the store's log, if there is one of this layout and this model; else refuse or discard it."""
+        if self.path is None:
+            return
+        try:
+            attrs = store.check_layout(self.path)
+        except CaseError:
+            if not (self.recompute and store.is_store(self.path)):
+                raise
+            self._discard(None, None)  # another record layout: an older diskxval, its rows unreadable here
+            return
+        if not attrs:  # no store yet
+            return
+        stored = attrs.get("model_fingerprint")
+        if stored == self.model:
+            self.log = store.read_log(self.path)
+        elif not self.recompute:
+            raise CaseError(f"{self.path}: written by diskxval model {short(stored)}, this is {short(self.model)} "
+                            "(the source files differ); run with --recompute to recompute its points, or "
+                            "choose another --out")
+        else:
+            self._discard(stored, store.read_log(self.path))
+
+    def _discard(self, stored, old_log) -> None:
+        """``recompute``: note which of this sweep's points the stale store held, then remove the store."""
+        if stored is not None:  # their keys under the old fingerprint: the same design, another model
+            self.stale = {p.flat for p in self.points
+                          if self.cases[p.flat] is not None and self._key(p, self.cases[p.flat], stored) in old_log}
+        self.stale_model = short(stored)
+        store.discard(self.path)
+        held = f"its {len(old_log)} points" if old_log is not None else "it (another record layout)"
+        ours = f"; {len(self.stale)} of them are points of this sweep, solved again" if stored is not None else ""
+        text = (f"--recompute: {self.path} was written by diskxval model {short(stored)}, this is "
+                f"{short(self.model)}: discarded {held}{ours}")
+        store.log_event(self.folder, text)
+        if not self.quiet:
+            print(f"[diskxval] sweep: {text}", file=sys.stderr, flush=True)
+
+    def todo(self, points) -> list:
+        """Take the stored points from the log; return ``(point, case, key)`` of the ones to solve."""
+        out = []
+        for p in points:
+            c = self.cases[p.flat]
+            if c is None:
+                continue
+            key = self._key(p, c)
+            if key in self.log:
+                self.records[p.flat] = self.log[key]
+                self.from_log.add(p.flat)
+            else:
+                out.append((p, c, key))
+        return out
+
+    def submit(self, execute, todo, refined: bool = False) -> None:
+        """Solve ``todo`` (one pass) and collect each point as it finishes."""
+        eta = Eta(len(todo), self.quiet)
+        execute(todo, lambda p, key, rec, force=False: self.collect(p, key, rec, eta, force, refined))
+
+    def collect(self, p, key, rec, eta, force: bool = False, refined: bool = False) -> None:
+        """One finished point: a final record is stored; a ``"retry"`` one is logged and reported, not stored."""
+        rec = dict(rec, key=key)
+        if rec["status"] == RETRY:
+            self._report_retry(p, key, rec["message"], rec.pop("traceback", ""))
+        else:
+            self.pending.append(rec)
+            self.solved.add(p.flat)
+            if refined:
+                self.refined.add(p.flat)
+        self.records[p.flat] = rec
+        eta.tick(rec["status"] != "ok")
+        if force or time.perf_counter() - self._last >= FLUSH_SECONDS:
+            self.flush()
+        if self.on_point is not None:
+            self.on_point(p, rec)
+
+    def _report_retry(self, p, key: str, message: str, trace: str) -> None:
+        """The traceback in the sweep's log, one line on stderr (whatever ``quiet``: it is not progress)."""
+        self.tracebacks[p.flat] = trace
+        where = store.log_event(self.folder, f"point {p.flat} ({p.describe()}), key {key}: {message}; not stored, "
+                                             f"solved again on the next run\n{trace}")
+        tail = f" (traceback in {where})" if where is not None else ""
+        print(f"[diskxval] sweep: point {p.flat} ({p.describe()}): {message}; not stored: solved again on the "
+              f"next run{tail}", file=sys.stderr, flush=True)
+
+    def flush(self) -> None:
+        """Append the finished points to the store's log."""
+        if self.path is not None and self.pending:
+            store.append(self.path, self.pending, self.attrs)
+        self.pending.clear()
+        self._last = time.perf_counter()
+
+    def run(self) -> SweepResult:
+        """Plan, resume, solve (a second, adaptive pass when ``fe`` is ``adaptive:K:N``) and summarise."""
+        self.plan()
+        self.resume()
+        t0 = time.perf_counter()
+        adaptive = adaptive_spec(self.definition.fe)
+        try:
+            with executor(self.workers, self.scheduler, self.system, self.n_modes, self.fmax) as execute:
+                self.submit(execute, self.todo(self.points))
+                if adaptive is not None:  # second pass: FE where the first pass says the error changes or crosses
+                    before = {p.flat for p in self.points if p.fe}
+                    self.points = _with_extra_fe(self.points, self.records, adaptive, self.tol_pct)
+                    extra = [p for p in self.points if p.fe and p.flat not in before]
+                    self.submit(execute, self.todo(extra), refined=True)
+        finally:  # what finished is kept, even on Ctrl-C
+            self.flush()
+        return self.summarise(time.perf_counter() - t0)
+
+    def summarise(self, seconds: float) -> SweepResult:
+        """The :class:`SweepResult`; the grid (and NetCDF) written beside the log."""
+        logged = self.path is not None and (self.path / "zarr.json").exists()
+        if logged:
+            store.update_attrs(self.path, self.attrs)  # the store records the latest definition it was run with
+        result = SweepResult(self.case, self.definition, self.system, self.points, self.records, self.n_modes,
+                             self.tol_pct, store=self.path, attrs=self.attrs, computed=len(self.solved),
+                             reused=len(self.from_log - self.solved), seconds=seconds, refined=len(self.refined),
+                             recomputed=len(self.stale & self.solved), stale_model=self.stale_model,
+                             tracebacks=self.tracebacks)
+        if logged:  # no log, no grid: a grid alone would make the folder look like a store of another layout
+            store.write_grid(self.path, result.dataset)
+        if self.folder is not None and self.netcdf:
+            store.write_netcdf(self.folder / "sweep.nc", result.dataset)
+        return result
+
+
 def run_sweep(case, definition, system: str = "full", *, out=None, n_modes: int | None = None,
               fmax: float | None = None, workers: int | None = None, scheduler: str | None = None,
               skip_invalid: bool = False, tol_pct: float = 1.0, netcdf: bool = False, quiet: bool = True,
-              on_point=None) -> SweepResult:
-    """Run (or resume) a sweep and return its results.
+              on_point=None, recompute: bool = False, max_points: int | None = None) -> SweepResult:
+    """Run (or resume) a sweep and return its results (a :class:`SweepRun`).
 
     Parameters
     ----------
@@ -127,7 +302,7 @@ def run_sweep(case, definition, system: str = "full", *, out=None, n_modes: int 
     system : str
         ``disk``, ``base``, ``rotor`` or ``full``.
     out : path, optional
-        Folder of the store ``sweep.zarr`` (resumed if it exists); no store when None.
+        Folder of the store ``sweep.zarr`` (resumed if it exists) and its log ``sweep.log``; no store when None.
     n_modes : int, optional
         Lowest reduced modes recorded per point (default ``case.fem.n_modes``).
     fmax : float, optional
@@ -143,100 +318,28 @@ def run_sweep(case, definition, system: str = "full", *, out=None, n_modes: int 
     netcdf : bool
         Also write ``sweep.nc`` (the gridded Dataset) in ``out``.
     quiet : bool
-        No progress on stderr.
+        No progress on stderr (a point left to retry is still reported).
     on_point : callable, optional
-        ``on_point(point, record)`` after each finished point is stored.
+        ``on_point(point, record)`` after each finished point is collected.
+    recompute : bool
+        A store written by another model (fingerprint) or record layout is discarded and its points of
+        this sweep solved again, instead of refusing the run.
+    max_points : int, optional
+        The size guard's count limit instead of the memory-derived one (:mod:`workflows.sweep.sizing`).
 
     Returns
     -------
     SweepResult
+
+    Raises
+    ------
+    CaseError
+        Bad arguments, a sweep too large for this machine, an invalid point (unless ``skip_invalid``), or a
+        store of another model or layout (unless ``recompute``): before anything is solved or written.
     """
-    case.check_system(system)
-    n_modes = case.fem.n_modes if n_modes is None else n_modes
-    if isinstance(n_modes, bool) or not isinstance(n_modes, int) or not 1 <= n_modes <= MAX_MODES:
-        raise CaseError(f"--modes = {n_modes!r}: expected an integer 1 <= modes <= {MAX_MODES}")
-    if fmax is not None and not (math.isfinite(fmax) and fmax > 0):
-        raise CaseError(f"--fmax = {fmax!r}: expected a frequency > 0 Hz")
-    if not (math.isfinite(tol_pct) and tol_pct > 0):
-        raise CaseError(f"--tol = {tol_pct!r}: expected a tolerance > 0 %")
-    check_dask_args(workers, scheduler)
-    resolved = resolve(case, definition, skip_invalid)
-    path = Path(out) / "sweep.zarr" if out is not None else None
-    attrs = {"case_toml": case.to_toml(), "definition": definition.to_json(), "system": system,
-             "n_modes": n_modes, "fmax": fmax if fmax is not None else "none",
-             "diskxval_version": diskxval.__version__, "record_version": RECORD_VERSION}
-    if path is not None:
-        store.check_layout(path)
-    log = store.read_log(path) if path is not None else {}
-    records, pending = {}, []
-    points = [p for p, _, _ in resolved]
-    cases = {p.flat: c for p, c, _ in resolved}
-    for p, c, refusal in resolved:
-        if c is None:
-            key = "refused-" + hashlib.sha256(p.describe().encode()).hexdigest()[:16]
-            records[p.flat] = dict(empty_record(n_modes, "failed", refusal), key=key)
-    last = [time.perf_counter()]
-    counts = {"computed": 0}
-    from_log = set()  # points whose final record is the stored one
-
-    def plan(pts):
-        """Take stored points from the log; return ``(point, case, key)`` of the ones to solve."""
-        todo = []
-        for p in pts:
-            c = cases[p.flat]
-            if c is None:
-                continue
-            key = point_key(c, system, p.speed_rpm, p.fe, n_modes, fmax)
-            if key in log:
-                records[p.flat] = log[key]
-                from_log.add(p.flat)
-            else:
-                todo.append((p, c, key))
-                from_log.discard(p.flat)
-        counts["computed"] += len(todo)
-        return todo
-
-    def reporter(n_todo):
-        """``finished(point, key, record, force=False)`` for one pass of ``n_todo`` points."""
-        eta = Eta(n_todo, quiet)
-        return lambda p, key, rec, force=False: finished(p, key, rec, eta, force)
-
-    def finished(p, key, rec, eta, force=False):
-        rec = dict(rec, key=key)
-        records[p.flat] = rec
-        pending.append(rec)
-        eta.tick(rec["status"] != "ok")
-        if path is not None and (force or time.perf_counter() - last[0] >= FLUSH_SECONDS):
-            store.append(path, pending, attrs)
-            pending.clear()
-            last[0] = time.perf_counter()
-        if on_point is not None:
-            on_point(p, rec)
-
-    t0 = time.perf_counter()
-    adaptive = adaptive_spec(definition.fe)
-    try:
-        with _executor(workers, scheduler, system, n_modes, fmax) as execute:
-            todo = plan(points)
-            execute(todo, reporter(len(todo)))
-            if adaptive is not None:  # second pass: FE where the first pass says the error changes or crosses
-                before = {p.flat for p in points if p.fe}
-                points = _with_extra_fe(points, records, adaptive, tol_pct)
-                todo = plan([p for p in points if p.fe and p.flat not in before])
-                execute(todo, reporter(len(todo)))
-    finally:  # what finished is kept, even on Ctrl-C
-        if path is not None:
-            store.append(path, pending, attrs)
-    wall = time.perf_counter() - t0
-    if path is not None and (path / "zarr.json").exists():
-        store.update_attrs(path, attrs)  # the store records the latest definition it was run with
-    result = SweepResult(case, definition, system, points, records, n_modes, tol_pct, store=path, attrs=attrs,
-                         computed=counts["computed"], reused=len(from_log), seconds=wall)
-    if path is not None:
-        store.write_grid(path, result.dataset)
-        if netcdf:
-            store.write_netcdf(Path(out) / "sweep.nc", result.dataset)
-    return result
+    return SweepRun(case, definition, system, out=out, n_modes=n_modes, fmax=fmax, workers=workers,
+                    scheduler=scheduler, skip_invalid=skip_invalid, tol_pct=tol_pct, netcdf=netcdf, quiet=quiet,
+                    on_point=on_point, recompute=recompute, max_points=max_points).run()
 
 
 def solve_points(case, definition, system: str = "full", *, n_modes: int = MAX_MODES, fmax: float | None = None,
@@ -272,10 +375,9 @@ def solve_points(case, definition, system: str = "full", *, n_modes: int = MAX_M
     >>> [(p.values["disk.E"], rec["status"]) for p, rec in rows]
     [(2000000000.0, 'ok'), (3000000000.0, 'ok')]
     """
-    from diskxval.errors import NumericalError
     res = run_sweep(case, definition, system, n_modes=n_modes, fmax=fmax, workers=workers, scheduler=scheduler,
                     quiet=quiet)
-    for p, msg in res.failed():
+    for p, msg in res.failed() + res.unfinished():  # neither a failed point nor one left to retry is a result
         raise NumericalError(f"sweep point {p.flat} ({p.describe()}): {msg}")
     return [(p, res.records[p.flat]) for p in res.points]
 
@@ -289,126 +391,3 @@ def _with_extra_fe(points, records, adaptive, tol_pct):
     broken = {p.flat for p in points if records[p.flat]["status"] != "ok"}
     extra = set(pick_extra(points, worst, broken, n_extra, tol_pct, step))
     return [dataclasses.replace(p, fe=True) if p.flat in extra else p for p in points]
-
-
-@contextmanager
-def _executor(workers, scheduler, system, n_modes, fmax):
-    """``execute(todo, finished)``: solve here (``workers=0``) or on one Dask client kept for every pass."""
-    if workers == 0 and scheduler is None:
-        def serial(todo, finished):
-            for p, c, key in todo:
-                finished(p, key, solve_point(c, system, p.speed_rpm, p.fe, n_modes, fmax), force=True)
-        yield serial
-        return
-    with ExitStack() as stack:
-        holder = {}
-
-        def on_dask(todo, finished):
-            if not todo:
-                return
-            if "client" not in holder:  # the cluster starts only when there is something to solve
-                holder["client"] = dask_client(stack, workers, scheduler)
-            _run_dask(holder["client"], todo, system, n_modes, fmax, finished)
-        yield on_dask
-
-
-def dask_client(stack, workers, scheduler):
-    """A Dask client of ``scheduler``, or of a new LocalCluster closed with ``stack`` (the one way any
-    workflow gets a cluster: sweeps, validate's studies and fit's multi-start)."""
-    import dask
-    from dask.distributed import Client, LocalCluster
-    if scheduler is not None:
-        try:
-            return stack.enter_context(Client(scheduler, timeout="10s"))
-        except (OSError, TimeoutError) as exc:
-            raise CaseError(f"--scheduler = {scheduler!r}: no Dask scheduler answers there ({exc})") from None
-    n = default_workers() if workers is None else workers
-    # Dask starts workers with OPENBLAS/OMP/MKL_NUM_THREADS=1; OpenBLAS initialised that way rounds
-    # differently (1e-14) from this process, which goes single-threaded at run time
-    # (diskxval.threads). Workers inherit this process's environment instead, so a LocalCluster run
-    # is identical to the serial one; each task still runs BLAS on one thread.
-    env = {k: v for k, v in dask.config.get("distributed.nanny.pre-spawn-environ").items()
-           if not k.endswith("_NUM_THREADS")}
-    stack.enter_context(dask.config.set({"distributed.nanny.pre-spawn-environ": env}))
-    # loopback only, any free port for its status page (8787 may be taken by another cluster)
-    cluster = stack.enter_context(LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                               host="127.0.0.1", dashboard_address="127.0.0.1:0",
-                                               silence_logs=logging.ERROR))
-    return stack.enter_context(Client(cluster))
-
-
-BATCH_MAX = 16  #: most reduced-only points in one task (each ~0.03 s: Dask's per-task cost would dominate)
-
-
-def solve_batch(items, system: str, n_modes: int, fmax):
-    """Records of several points in one task: ``items`` = ``[(case, speed_rpm, fe), ...]``."""
-    return [solve_point(c, system, speed, fe, n_modes, fmax) for c, speed, fe in items]
-
-
-def batches(todo, home: dict, n_workers: int) -> list:
-    """``todo`` cut into tasks: an FE point alone (seconds each); reduced-only points, which cost
-    milliseconds, in runs of up to :data:`BATCH_MAX` with the same preferred worker; the number of runs a
-    multiple of the workers (at least four each) and their lengths differing by at most one, so that the
-    workers finish together (200 points: 14 runs of 14-15, not 13 of 16 of which one worker takes 7); tasks
-    in the sweep's order. Each point is still solved, stored and failed on its own."""
-    cheap = sum(1 for p, _, _ in todo if not p.fe)
-    w = max(n_workers, 1)
-    runs = w * max(4, -(-cheap // (w * BATCH_MAX)))
-    q, r = divmod(cheap, runs)
-    sizes = iter([q + 1] * r + [q] * (runs - r)) if q else iter(())
-    size = next(sizes, 1)
-    out, run = [], []
-    for item in todo:
-        p = item[0]
-        if run and (p.fe or len(run) == size or home.get(run[0][0].flat) != home.get(p.flat)):
-            out.append(run)
-            run = []
-            if not p.fe:
-                size = next(sizes, size)
-        if p.fe or size <= 1:
-            out.append([item])
-        else:
-            run.append(item)
-    if run:
-        out.append(run)
-    return out
-
-
-def _run_dask(client, todo, system, n_modes, fmax, finished):
-    """Submit the points (:func:`batches`) and store each as its task completes (any order)."""
-    from dask.distributed import as_completed
-    addrs = sorted(client.scheduler_info().get("workers", {}))
-    home = _homes(todo, addrs)
-    futures, where = [], {}
-    for group in batches(todo, home, len(addrs)):
-        first = group[0][0]
-        kw = {"workers": [home[first.flat]], "allow_other_workers": True} if first.flat in home else {}
-        key = group[0][2] if len(group) == 1 else hashlib.sha256("".join(k for _, _, k in group).encode()).hexdigest()
-        fut = client.submit(solve_batch, [(c, p.speed_rpm, p.fe) for p, c, _ in group], system, n_modes, fmax,
-                            key=f"diskxval-{key}", pure=False, **kw)
-        futures.append(fut)
-        where[fut.key] = group
-    for fut in as_completed(futures):
-        group = where[fut.key]
-        if fut.status == "error":  # the worker itself failed (e.g. killed): its points are failures
-            exc = fut.exception()
-            msg = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
-            recs = [empty_record(n_modes, "failed", msg) for _ in group]
-        else:
-            recs = fut.result()
-        for (p, _, key), rec in zip(group, recs):
-            finished(p, key, rec)
-
-
-def _homes(todo, addrs) -> dict:
-    """``{flat: worker address}``: the speeds of one design on one worker, whose model cache then builds it
-    once (a loose preference: idle workers may still take them). Only when there are at least as many
-    designs as workers, so that no worker is left without work."""
-    groups = {}
-    for p, _, _ in todo:  # one design = the point's values but speed (cheaper than comparing case TOMLs)
-        design = tuple(sorted((k, repr(v)) for k, v in p.values.items() if k != SPEED_DIM))
-        groups.setdefault((design, p.fe), []).append(p.flat)
-    if len(groups) == len(todo) or len(groups) < len(addrs) or len(addrs) < 2:
-        return {}
-    return {flat: addrs[g % len(addrs)] for g, flats in enumerate(groups.values()) for flat in flats}
-

@@ -4,6 +4,12 @@ The result is a plain dict of fixed-length lists (``n_modes`` entries, NaN / ``"
 point can be stored beside any other and sent between processes cheaply.  Error is
 ``100 (reduced - FE) / FE``: the reduced model judged against the FE reference.
 
+Which failures are results: a point the models refuse (:class:`diskxval.CaseError`, e.g. more FE modes
+than the mesh has) or whose numerics fail (:class:`diskxval.NumericalError`) is a ``"failed"`` record,
+stored and final -- solving it again gives the same answer.  Anything else (a bug, a lost worker, memory
+running out) says nothing about the design point: :func:`attempt` turns it into a ``"retry"`` record
+with its traceback, which the engine logs and never stores, so the next run solves the point again.
+
 Example
 -------
 >>> from diskxval import load_case
@@ -18,17 +24,22 @@ import hashlib
 import json
 import math
 import time
+import traceback
 
 import numpy as np
 
-import diskxval
 from diskxval.cache import LRU
+from diskxval.errors import CaseError, NumericalError
 from diskxval.io import jsonable
-from diskxval.memory import keep_freed_memory
 from diskxval.threads import single_threaded_blas
 
-#: bump when the record layout or what a point computes changes (old stores are then recomputed)
+from .fingerprint import model_fingerprint
+from .measures import band_limit, coupling_measure
+
+#: bump when the record layout changes (which fields, their types); what a point computes is in the
+#: key through the model's fingerprint (:mod:`workflows.sweep.fingerprint`), not here
 RECORD_VERSION = 2
+RETRY = "retry"  #: status of a point whose solve failed for a reason that is not the point's (not stored)
 _CACHE = LRU("sweep built models", 2)  # per worker process: built models of the last few designs
 
 PER_MODE = ("reduced_hz", "reduced_label", "reduced_part", "fem_hz", "pair_fem_hz", "error_pct", "mac",
@@ -38,10 +49,14 @@ PER_POINT = ("status", "message", "fe", "n_unpaired_reduced", "n_unpaired_fem", 
 TIMINGS = ("seconds_reduced", "seconds_fem")
 
 
-def point_key(case, system: str, speed_rpm: float, fe: bool, n_modes: int, fmax: float | None) -> str:
-    """Hash of everything a point's numbers depend on (the resolved case, system, speed, FE flag, band)."""
+def point_key(case, system: str, speed_rpm: float, fe: bool, n_modes: int, fmax: float | None,
+              model: str | None = None) -> str:
+    """Hash of everything a point's numbers depend on: the resolved case (every field), system, speed,
+    FE flag, band, record layout and the model code (``model``: a fingerprint, default this process's
+    :func:`workflows.sweep.fingerprint.model_fingerprint`)."""
     blob = json.dumps({"case": jsonable(case.to_dict()), "system": system, "speed_rpm": float(speed_rpm),
-                       "fe": bool(fe), "n_modes": int(n_modes), "fmax": fmax, "version": diskxval.__version__,
+                       "fe": bool(fe), "n_modes": int(n_modes), "fmax": fmax,
+                       "model": model if model is not None else model_fingerprint(),
                        "record": RECORD_VERSION}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:24]
 
@@ -75,7 +90,7 @@ def _pad(values, n, fill):
 
 
 def solve_point(case, system: str, speed_rpm: float, fe: bool, n_modes: int, fmax: float | None = None) -> dict:
-    """Solve one point; a failure becomes a ``status="failed"`` record with its one-line message.
+    """Solve one point; a refused input or failed numerics become a ``"failed"`` record (one-line message).
 
     Parameters
     ----------
@@ -94,28 +109,46 @@ def solve_point(case, system: str, speed_rpm: float, fe: bool, n_modes: int, fma
     -------
     dict
         See :data:`PER_MODE`, :data:`PER_POINT`, :data:`TIMINGS`.
+
+    Raises
+    ------
+    Exception
+        Anything but :class:`CaseError` / :class:`NumericalError` (those are ``"failed"`` records): not a
+        result of the point (:func:`attempt` makes it a ``"retry"`` record).
     """
-    keep_freed_memory()  # a worker process builds and solves model after model (diskxval/memory.py)
+    # no process-wide setting here (an in-process sweep runs this in the caller's process): worker
+    # processes get them from their setup hook (workflows/sweep/worker_setup.py)
     try:
         with single_threaded_blas():
             return _solve(case, system, speed_rpm, fe, n_modes, fmax)
-    except Exception as exc:  # a failing point is a result: stored with its message, the sweep goes on
-        msg = " ".join(str(exc).split()) or type(exc).__name__
-        if not isinstance(exc, (diskxval.CaseError, diskxval.NumericalError)):
-            msg = f"{type(exc).__name__}: {msg}"
-        return empty_record(n_modes, "failed", msg)
+    except (CaseError, NumericalError) as exc:  # the point's own answer: stored, the sweep goes on
+        return empty_record(n_modes, "failed", " ".join(str(exc).split()) or type(exc).__name__)
 
 
-def coupling_measure(modes) -> float:
-    """Largest ``min(axial share, rocking share)`` of kinetic energy over the modes (0: the foot decouples
-    them, the paper's pivot result); :func:`workflows.studies.coupling_measure`."""
-    from diskxval.workflows.studies import coupling_measure as measure
-    return measure(modes)
+def retry_record(n_modes: int, exc: BaseException, trace: str) -> dict:
+    """A ``"retry"`` record: the one-line reason in ``message``, the traceback in ``traceback``."""
+    text = " ".join(str(exc).split())
+    return dict(empty_record(n_modes, RETRY, f"{type(exc).__name__}: {text}" if text else type(exc).__name__),
+                traceback=trace)
+
+
+def attempt(case, system: str, speed_rpm: float, fe: bool, n_modes: int, fmax: float | None = None) -> dict:
+    """:func:`solve_point`, with any other exception a :func:`retry_record` (what a task returns).
+
+    Example
+    -------
+    >>> rec = attempt(None, "disk", 0.0, False, 2)     # not a case: a bug, not a result of the point
+    >>> rec["status"], rec["message"].split(":")[0], "Traceback" in rec["traceback"]
+    ('retry', 'AttributeError', True)
+    """
+    try:
+        return solve_point(case, system, speed_rpm, fe, n_modes, fmax)
+    except Exception as exc:  # not the point's answer: reported, and solved again on the next run
+        return retry_record(n_modes, exc, traceback.format_exc())
 
 
 def _solve(case, system, speed_rpm, fe, n_modes, fmax):
     from diskxval.compare.run import compare_modes
-    from diskxval.workflows.studies import band_limit
     rec = empty_record(n_modes, "ok")
     t0 = time.perf_counter()
     red = _built(case, system, "reduced").solve(speed_rpm)

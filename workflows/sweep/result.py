@@ -25,6 +25,7 @@ from diskxval.io import atomic_write_text, jsonable
 
 from . import store
 from .definition import SPEED, SPEED_DIM
+from .point import RETRY
 
 
 class SweepResult:
@@ -45,17 +46,27 @@ class SweepResult:
     store : Path or None
         The Zarr store.
     computed, reused : int
-        Points solved by this run / taken from the store.
+        Points solved by this run (each counted once) / taken from the store with nothing solved.
+    refined : int
+        Of the computed points, those the adaptive pass solved a second time, with the FE.
+    recomputed : int
+        Of the computed points, those a store of another model held (``recompute`` discarded it).
+    stale_model : str or None
+        That store's short fingerprint.
     seconds : float
         Wall time of the solves (kept out of the JSON: timings are not results).
+    tracebacks : dict
+        ``{flat: traceback}`` of the points left to retry (:meth:`unfinished`).
     """
 
     def __init__(self, case, definition, system, points, records, n_modes, tol_pct, store=None, attrs=None,
-                 computed=0, reused=0, seconds=0.0):
+                 computed=0, reused=0, seconds=0.0, refined=0, recomputed=0, stale_model=None, tracebacks=None):
         self.case, self.definition, self.system, self.points = case, definition, system, points
         self.records, self.n_modes, self.tol_pct, self.store = records, n_modes, tol_pct, store
         self.attrs = dict(attrs or {})
         self.computed, self.reused, self.seconds = computed, reused, seconds
+        self.refined, self.recomputed, self.stale_model = refined, recomputed, stale_model
+        self.tracebacks = dict(tracebacks or {})
 
     @cached_property
     def dataset(self):
@@ -90,17 +101,22 @@ class SweepResult:
         Identical inputs give identical output (no timings here).
         """
         from .trustmap import answer
-        n_failed = sum(self.records[p.flat]["status"] != "ok" for p in self.points)
         return jsonable({"store": str(self.store) if self.store is not None else None, "case": self.case.name,
                          "system": self.system, "definition": self.definition.to_dict(),
                          "n_modes": self.n_modes, "tolerance_pct": self.tol_pct,
-                         "n_points": len(self.points), "n_failed": n_failed,
+                         "n_points": len(self.points), "n_failed": len(self.failed()),
+                         "n_unfinished": len(self.unfinished()),
                          "n_fe": sum(bool(self.records[p.flat]["fe"]) for p in self.points),
                          "answer": answer(self), "points": [self.point_dict(p) for p in self.points]})
 
     def failed(self) -> list:
-        """``(point, message)`` of every failed point."""
-        return [(p, self.records[p.flat]["message"]) for p in self.points if self.records[p.flat]["status"] != "ok"]
+        """``(point, message)`` of every failed point (a final result: refused input, failed numerics)."""
+        return [(p, self.records[p.flat]["message"]) for p in self.points
+                if self.records[p.flat]["status"] not in ("ok", RETRY)]
+
+    def unfinished(self) -> list:
+        """``(point, message)`` of every point left to retry (not stored: the next run solves it again)."""
+        return [(p, self.records[p.flat]["message"]) for p in self.points if self.records[p.flat]["status"] == RETRY]
 
     def save(self, out) -> list:
         """Write ``sweep.json`` (the summary) in ``out``; the store is written by the run itself."""
@@ -117,12 +133,21 @@ class SweepResult:
         """A few lines for the terminal: counts and the answer in words."""
         from .trustmap import answer
         d = self.definition
+        solved = f"{self.computed} solved"
+        if self.refined:  # the adaptive pass solves some points twice: counted once, said so
+            solved += f", {self.refined} of them again with the FE (adaptive)"
+        if self.recomputed:
+            solved += f", {self.recomputed} recomputed (the store was of model {self.stale_model})"
+        left = f", {len(self.unfinished())} left to retry" if self.unfinished() else ""
         lines = [f"sweep {self.case.name} {self.system}: {len(self.points)} points over "
                  f"{' x '.join(f'{n} {k}' for k, n in zip(d.dims, d.shape))} "
-                 f"({self.computed} solved, {self.reused} from the store, {len(self.failed())} failed)"]
+                 f"({solved}{'; ' if ', ' in solved else ', '}{self.reused} from the store, "
+                 f"{len(self.failed())} failed{left})"]
         lines += [f"  {s}" for s in answer(self)]
         for p, msg in self.failed()[:5]:
             lines.append(f"  failed point {p.flat} ({p.describe()}): {msg}")
+        for p, msg in self.unfinished()[:5]:
+            lines.append(f"  not finished, point {p.flat} ({p.describe()}): {msg}")
         return "\n".join(lines)
 
     def family_errors(self):

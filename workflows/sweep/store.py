@@ -5,7 +5,11 @@ Layout of ``<out>/sweep.zarr``:
 * root group -- the log: dimensions ``point`` x ``mode``; one row per finished point, appended as points
   finish (so a killed sweep keeps what it finished); ``key`` (hash of the resolved case, see
   :func:`workflows.sweep.point.point_key`) says which design point a row is.  Attributes: the resolved
-  base case (TOML), the sweep definition (JSON), the system and the diskxval version.
+  base case (TOML), the sweep definition (JSON), the system, the diskxval version and the model's
+  fingerprint (``model_fingerprint``, :mod:`workflows.sweep.fingerprint`): the code every row was
+  computed with.
+* ``<out>/sweep.log`` -- text: the traceback of every point left to retry (not stored), and each
+  ``--recompute`` of a stale store.
 * group ``grid`` -- the same numbers on the sweep's own dimensions (parameters (+ speed) x mode), written
   when the sweep ends.
 
@@ -31,14 +35,16 @@ from diskxval.case import CaseError
 
 from .point import PER_MODE, PER_POINT, RECORD_VERSION, TIMINGS
 
-_STRING = {"reduced_label", "reduced_part", "status", "message", "key"}
-_BOOL = {"paired", "in_band", "fe"}
+#: fields stored as strings / as flags (the rest are numbers); the size guard reads them too
+STRING_FIELDS = frozenset({"reduced_label", "reduced_part", "status", "message", "key"})
+BOOL_FIELDS = frozenset({"paired", "in_band", "fe"})
+LOG_NAME = "sweep.log"  #: the text log beside the store: tracebacks of points left to retry, recomputes
 
 
 def _column(name, values):
-    if name in _STRING:
+    if name in STRING_FIELDS:
         return np.array(values, dtype=object)
-    if name in _BOOL:
+    if name in BOOL_FIELDS:
         return np.array(values, dtype=bool)
     if name.startswith("n_"):
         return np.array(values, dtype=np.int64)
@@ -80,8 +86,13 @@ def update_attrs(path, attrs: dict) -> None:
     g.attrs.update(attrs)
 
 
-def check_layout(path) -> None:
-    """Refuse a store written with another record layout (another diskxval version), before any work.
+def check_layout(path) -> dict:
+    """Refuse what is not a diskxval sweep store of this record layout, before any work.
+
+    Returns
+    -------
+    dict
+        The store's attributes (empty when there is no store yet).
 
     Raises
     ------
@@ -90,18 +101,55 @@ def check_layout(path) -> None:
     """
     path = Path(path)
     if not path.exists():
-        return
+        return {}
     import zarr
     try:
         g = zarr.open_group(str(path), mode="r")
         names = {n for n, _ in g.arrays()}
-        version = g.attrs.get("record_version")
+        attrs = dict(g.attrs)
     except Exception as exc:  # not a Zarr group at all
         raise CaseError(f"{path}: not a diskxval sweep store ({type(exc).__name__}); choose another --out") from None
     want = set(PER_MODE + PER_POINT + TIMINGS) | {"key"}
+    version = attrs.get("record_version")
     if version != RECORD_VERSION or names != want:
         raise CaseError(f"{path}: written with another record layout (record_version {version!r}, this diskxval "
-                        f"writes {RECORD_VERSION}); choose another --out or move the old store away")
+                        f"writes {RECORD_VERSION}); run with --recompute to recompute its points, or choose "
+                        "another --out")
+    return attrs
+
+
+def is_store(path) -> bool:
+    """Whether ``path`` is a Zarr group (of any layout): what ``--recompute`` may discard."""
+    path = Path(path)
+    if not (path / "zarr.json").is_file():
+        return False
+    try:
+        meta = json.loads((path / "zarr.json").read_text())
+    except (OSError, ValueError):
+        return False
+    return meta.get("node_type") == "group"
+
+
+def discard(path) -> None:
+    """Remove a stale store (``--recompute``): its rows are of another model and never mixed with new ones."""
+    import shutil
+    shutil.rmtree(path)
+
+
+def log_event(folder, text: str) -> Path | None:
+    """Append ``text`` (a line or a traceback) to the sweep's log ``<folder>/sweep.log``, with a UTC time.
+
+    The log is for people: times are in it, and nothing machine-readable reads it.
+    """
+    if folder is None:
+        return None
+    import datetime
+    path = Path(folder) / LOG_NAME
+    path.parent.mkdir(parents=True, exist_ok=True)
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    with open(path, "a", encoding="utf-8") as fh:
+        fh.write(f"{stamp} {text.rstrip()}\n")
+    return path
 
 
 def _repair(path: Path) -> None:
@@ -146,9 +194,9 @@ def read_log(path) -> dict:
 
 
 def _py(name, x):
-    if name in _STRING:
+    if name in STRING_FIELDS:
         return str(x)
-    if name in _BOOL:
+    if name in BOOL_FIELDS:
         return bool(x)
     if name.startswith("n_"):
         return int(x)
@@ -174,9 +222,9 @@ def grid_dataset(definition, points, records: dict, attrs: dict):
     for name in PER_MODE + PER_POINT + TIMINGS:
         per_mode = name in PER_MODE
         full = shape + ((n_modes,) if per_mode else ())
-        if name in _STRING:
+        if name in STRING_FIELDS:
             arr = np.full(full, "", dtype=object)
-        elif name in _BOOL:
+        elif name in BOOL_FIELDS:
             arr = np.zeros(full, dtype=bool)
         elif name.startswith("n_"):
             arr = np.full(full, -1, dtype=np.int64)

@@ -164,9 +164,7 @@ def _savefig(fig, path: Path) -> Path:
 
 def write_trust_map(res, out) -> list:
     """PNGs of the trust map and ``index.html`` showing them with the answer in words."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..figure_agg import subplots  # no pyplot: the caller's backend and figure list are untouched
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     fams = res.family_errors()
@@ -175,21 +173,21 @@ def write_trust_map(res, out) -> list:
     if not fams:
         pass
     elif d.sampled:
-        pngs += _plot_sampled(plt, res, fams, out)
+        pngs += _plot_sampled(subplots, res, fams, out)
     elif len(d.dims) == 1:
-        pngs.append(_plot_1d(plt, res, fams, out))
+        pngs.append(_plot_1d(subplots, res, fams, out))
     else:
         n3 = d.shape[2] if len(d.shape) > 2 else 1
         for s in range(min(n3, 6)):
-            pngs.append(_plot_2d(plt, res, fams, out, s))
+            pngs.append(_plot_2d(subplots, res, fams, out, s))
     page = _html(res, pngs)
     return pngs + [atomic_write_text(out / "index.html", page)]
 
 
-def _plot_1d(plt, res, fams, out):
+def _plot_1d(subplots, res, fams, out):
     x = _axis_values(res, 0)
     name = res.definition.dims[0]
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    fig, (ax1, ax2) = subplots(2, 1, figsize=(7, 6), sharex=True)
     for f, (e, mac, _) in fams.items():
         k = np.isfinite(e)
         ax1.plot(x[k], e[k], "o-", label=f)
@@ -203,12 +201,10 @@ def _plot_1d(plt, res, fams, out):
     ax1.legend(fontsize=8)
     ax1.set_title(f"trust map: {res.case.name}, system {res.system}")
     fig.tight_layout()
-    path = _savefig(fig, out / "trust_1d.png")
-    plt.close(fig)
-    return path
+    return _savefig(fig, out / "trust_1d.png")
 
 
-def _plot_2d(plt, res, fams, out, s3):
+def _plot_2d(subplots, res, fams, out, s3):
     d = res.definition
     xv, yv = _axis_values(res, 0), _axis_values(res, 1)
     ax_fe = _fe_axes(res)
@@ -217,7 +213,7 @@ def _plot_2d(plt, res, fams, out, s3):
     ds = res.dataset
     part = ds["reduced_part"].values[sl].astype(str)
     fred = ds["reduced_hz"].values[sl]
-    fig, axes = plt.subplots(len(fams), 2, figsize=(10, 3.6 * len(fams)), squeeze=False)
+    fig, axes = subplots(len(fams), 2, figsize=(10, 3.6 * len(fams)), squeeze=False)
     for row, (f, (e, _, _)) in zip(axes, fams.items()):
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # a point without a mode of this family: NaN
@@ -257,14 +253,12 @@ def _plot_2d(plt, res, fams, out, s3):
     extra = f", {d.dims[2]} = {_g(_axis_values(res, 2)[s3])}" if len(d.dims) > 2 else ""
     fig.suptitle(f"trust map: {res.case.name}, system {res.system}{extra}")
     fig.tight_layout()
-    path = _savefig(fig, out / f"trust_2d_{s3}.png")
-    plt.close(fig)
-    return path
+    return _savefig(fig, out / f"trust_2d_{s3}.png")
 
 
-def _plot_sampled(plt, res, fams, out):
+def _plot_sampled(subplots, res, fams, out):
     d = res.definition
-    fig, axes = plt.subplots(1, len(d.sampled), figsize=(5 * len(d.sampled), 4), squeeze=False)
+    fig, axes = subplots(1, len(d.sampled), figsize=(5 * len(d.sampled), 4), squeeze=False)
     for ax, prm in zip(axes[0], d.sampled):
         x = np.asarray(res.dataset[prm.dim].values)
         for c, (f, (e, _, _)) in enumerate(fams.items()):
@@ -277,9 +271,7 @@ def _plot_sampled(plt, res, fams, out):
         ax.set_ylabel("worst |error| [%]")
     axes[0][0].legend(fontsize=8)
     fig.tight_layout()
-    path = _savefig(fig, out / "trust_sampled.png")
-    plt.close(fig)
-    return [path]
+    return [_savefig(fig, out / "trust_sampled.png")]
 
 
 def _cell(v, fmt: str) -> str:

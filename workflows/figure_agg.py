@@ -1,0 +1,39 @@
+"""Matplotlib figures without pyplot: no backend switched, no global figure list, nothing to close.
+
+``matplotlib.use("Agg")`` in a library switches the caller's backend (a notebook's inline or widget
+backend, a GUI session's), and ``pyplot`` figures live in pyplot's global list until closed.  A
+:class:`matplotlib.figure.Figure` with its own Agg canvas needs neither: it draws and saves like a
+pyplot figure under Agg (same size, dpi and pixels) and is freed with its last reference.
+
+Example
+-------
+>>> fig, ax = subplots(figsize=(2, 1), dpi=50)
+>>> ax.plot([0, 1], [0, 1])[0].get_xydata().shape, fig.canvas.get_width_height()
+((2, 2), (100, 50))
+"""
+from __future__ import annotations
+
+
+def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, dpi=None, **kwargs):
+    """``pyplot.subplots`` without pyplot: a new Figure on an Agg canvas and its axes.
+
+    Parameters
+    ----------
+    nrows, ncols : int
+    figsize : (float, float), optional
+        Inches; default ``rcParams["figure.figsize"]``, as pyplot.
+    dpi : float, optional
+        Default ``rcParams["figure.dpi"]``, as pyplot.
+    **kwargs
+        Passed to :meth:`matplotlib.figure.Figure.subplots` (``sharex``, ``squeeze``, ...).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    axes : Axes or array of Axes
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=figsize, dpi=dpi)
+    FigureCanvasAgg(fig)  # draws, measures text (tight_layout) and saves PNG as the Agg backend does
+    return fig, fig.subplots(nrows, ncols, **kwargs)

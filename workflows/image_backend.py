@@ -1,0 +1,113 @@
+"""The off-screen render window of the images: EGL without a display, set per window, nothing on import.
+
+VTK (>= 9.4) picks its OpenGL window class when a render window is created, from the environment
+variable ``VTK_DEFAULT_OPENGL_WINDOW`` (VTK's "Runtime settings" documentation); without it, and with
+no display, it first tries X, logs "bad X server connection" and falls back to EGL.  pyvista creates
+its window inside ``Plotter()`` and takes no window class, so the variable is the one way to ask for
+EGL -- but a library must not leave it in the caller's environment (child processes, a later GUI
+plot in the same notebook would inherit it).  :func:`ensure_offscreen` sets it only around the
+creation of one window and restores the environment right after; the window keeps its class.
+
+Example
+-------
+>>> import os
+>>> before = dict(os.environ)
+>>> with ensure_offscreen():
+...     pass
+>>> dict(os.environ) == before
+True
+"""
+from __future__ import annotations
+
+import os
+import threading
+from contextlib import contextmanager
+
+WINDOW_VARIABLE = "VTK_DEFAULT_OPENGL_WINDOW"
+EGL_WINDOW = "vtkEGLRenderWindow"
+_ENV_LOCK = threading.Lock()  # our own threads never see each other's temporary variable half-restored
+
+
+@contextmanager
+def ensure_offscreen():
+    """Inside the block, VTK's new render windows are EGL ones when there is no display.
+
+    Sets ``VTK_DEFAULT_OPENGL_WINDOW=vtkEGLRenderWindow`` if neither ``DISPLAY`` nor
+    ``WAYLAND_DISPLAY`` is set and the user has not chosen a window class, and removes it again on
+    leaving (also on an error).  Create the plotter inside the block; render after it.
+
+    Yields
+    ------
+    None
+    """
+    with _ENV_LOCK:
+        headless = not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY")
+        added = headless and WINDOW_VARIABLE not in os.environ
+        if added:
+            os.environ[WINDOW_VARIABLE] = EGL_WINDOW
+        try:
+            yield
+        finally:
+            if added:
+                os.environ.pop(WINDOW_VARIABLE, None)
+
+
+def offscreen_plotter(**kwargs):
+    """A ``pyvista.Plotter(off_screen=True, **kwargs)`` whose window is EGL when there is no display.
+
+    Returns
+    -------
+    pyvista.Plotter
+    """
+    import pyvista as pv
+    with ensure_offscreen():
+        return pv.Plotter(off_screen=True, **kwargs)
+
+
+_PROBE = """
+from diskxval.workflows.image_backend import offscreen_plotter
+import pyvista as pv
+pl = offscreen_plotter(window_size=[64, 48])
+pl.add_mesh(pv.Sphere(), color="red")
+img = pl.screenshot(return_img=True)
+name = pl.render_window.GetClassName()
+pl.close()
+assert img.shape == (48, 64, 3) and img.std() > 0, "empty picture"
+print(name)
+"""
+
+
+def rendering_available(timeout: float = 120.0) -> tuple:
+    """Try a tiny off-screen render in a child process (a broken GL stack may crash it).
+
+    Parameters
+    ----------
+    timeout : float
+        Seconds allowed for the child process.
+
+    Returns
+    -------
+    ok : bool
+        Whether a picture was rendered.
+    detail : str
+        The VTK render-window class used (e.g. ``"vtkEGLRenderWindow"``), or
+        the reason it failed (last lines of the child's stderr).
+
+    Example
+    -------
+    >>> rendering_available()          # doctest: +SKIP
+    (True, 'vtkEGLRenderWindow')
+    """
+    import re
+    import subprocess
+    import sys
+    try:
+        res = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True, timeout=timeout,
+                             env=dict(os.environ))
+    except subprocess.TimeoutExpired:
+        return False, f"off-screen render probe timed out after {timeout:g} s"
+    if res.returncode != 0:
+        err = re.sub(r"\x1b\[[0-9;]*m", "", res.stderr).strip().splitlines()
+        tail = " | ".join(dict.fromkeys(line.strip() for line in err[-3:]))
+        return False, f"off-screen render probe failed (exit {res.returncode}): {tail}"
+    return True, res.stdout.strip().splitlines()[-1] if res.stdout.strip() else "unknown"

@@ -1,0 +1,263 @@
+"""Mode-shape fields for the images: a Modes' complex shapes sampled on the drawing grids, made real.
+
+The geometry half of :mod:`workflows.images`, with no renderer: the disk's polar grid ``(r, theta)`` and
+the baseplate's ``(x, y)`` grid, the complex observed displacement of one mode on them, its real shape
+(one phase for all parts, or the phase that matches another model's), and where each panel sits in the
+picture with which world extent.  :mod:`workflows.image_checks` reads PNGs back with the same layout
+rules, so both modules share these constants and functions.
+
+Example
+-------
+>>> layout(("disk",), pair=False)[1]
+(800, 600)
+"""
+from __future__ import annotations
+
+from typing import Optional, Sequence
+
+import numpy as np
+
+# -- fixed drawing parameters shared with the checks ---------------------------------------
+CMAP = "coolwarm"          #: diverging colour map, blue < 0 < red
+N_COLORS = 256             #: colour-map entries (pyvista's default)
+DISK_VIEW_SCALE = 1.45     #: half the panel height / disk radius b (parallel projection)
+PLATE_VIEW_SCALE = 1.25    #: half the panel extent / half the plate size that must fit
+DISK_NR, DISK_NT = 32, 181  #: disk grid: radial points, angular points (seam repeated)
+PLATE_NX = 75              #: plate grid points along x (y in proportion)
+PANEL_PX = 600             #: nominal panel size [px]
+
+
+# -- fields ---------------------------------------------------------------------------
+def disk_grid(case, nr: int = DISK_NR, nt: int = DISK_NT):
+    """Polar grid on the annulus ``a <= r <= b``, ``0 <= theta <= 2 pi`` (seam repeated).
+
+    Parameters
+    ----------
+    case : diskxval.Case
+    nr, nt : int
+        Radial and angular point counts.
+
+    Returns
+    -------
+    R, T : ndarray, shape (nr, nt)
+        Radius [m] and angle [rad] of every grid point.
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> R, T = disk_grid(load_case("paper"), 4, 9)
+    >>> R.shape
+    (4, 9)
+    """
+    r = np.linspace(case.disk.a, case.disk.b, nr)
+    t = np.linspace(0.0, 2 * np.pi, nt)
+    return np.meshgrid(r, t, indexing="ij")
+
+
+def plate_grid(case, nx: int = PLATE_NX):
+    """Rectangular grid on the baseplate ``[0, La] x [0, Lb]``.
+
+    Parameters
+    ----------
+    case : diskxval.Case
+    nx : int
+        Points along x; along y in proportion to ``Lb / La`` (at least 3).
+
+    Returns
+    -------
+    X, Y : ndarray, shape (nx, ny)
+        Coordinates [m].
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> X, Y = plate_grid(load_case("paper"), 11)
+    >>> X.shape[0]
+    11
+    """
+    p = case.baseplate
+    ny = max(3, int(round(nx * p.Lb / p.La)))
+    return np.meshgrid(np.linspace(0, p.La, nx), np.linspace(0, p.Lb, ny), indexing="ij")
+
+
+def drawn_parts(modes, other=None) -> tuple:
+    """Parts drawn for one model, or for a pair (present in either model).
+
+    Parameters
+    ----------
+    modes : diskxval.Modes
+    other : diskxval.Modes, optional
+        The second model of a pair.
+
+    Returns
+    -------
+    tuple of str
+        ``("disk",)``, ``("base",)`` or ``("disk", "base")``.
+
+    Example
+    -------
+    >>> drawn_parts(full_modes)     # doctest: +SKIP
+    ('disk', 'base')
+    """
+    return tuple(p for p in ("disk", "base")
+                 if modes.has_part(p) or (other is not None and other.has_part(p)))
+
+
+def mode_fields(modes, i: int, parts: Optional[Sequence[str]] = None) -> dict:
+    """Complex observed displacement of mode ``i`` on the drawing grids.
+
+    Parameters
+    ----------
+    modes : diskxval.Modes
+    i : int
+        Mode index.
+    parts : sequence of str, optional
+        ``"disk"`` and/or ``"base"``; default: the parts the system has.
+
+    Returns
+    -------
+    dict
+        ``{"disk": W (DISK_NR, DISK_NT) complex, "base": W (nx, ny) complex}``
+        for the parts asked for (a part the system lacks is all zeros).
+
+    Example
+    -------
+    >>> mode_fields(modes, 0)["disk"].shape     # doctest: +SKIP
+    (32, 181)
+    """
+    if modes.case is None:
+        raise ValueError(f"{modes.model} modes have no case: images need its geometry (make_modes sets it)")
+    parts = drawn_parts(modes) if parts is None else tuple(parts)
+    out = {}
+    if "disk" in parts:
+        R, T = disk_grid(modes.case)
+        out["disk"] = modes.disk_w(R, T)[:, i].reshape(R.shape)
+    if "base" in parts:
+        X, Y = plate_grid(modes.case)
+        out["base"] = modes.base_w(X, Y)[:, i].reshape(X.shape)
+    return out
+
+
+def real_shapes(fields: dict, reference: Optional[dict] = None) -> dict:
+    """Real shapes of a complex mode, one common phase for all its parts.
+
+    Without ``reference`` the phase ``phi = arg(sum w^2) / 2`` maximises
+    ``sum (Re w e^{-i phi})^2`` and the sign makes the largest value positive.
+    With ``reference`` (real fields of another model on the same grids) the
+    phase maximises the correlation ``sum ref * Re(w e^{-i phi})`` instead, so
+    a pair is drawn in the same orientation and sign.
+
+    Parameters
+    ----------
+    fields : dict of str to ndarray (complex)
+        As returned by :func:`mode_fields`.
+    reference : dict of str to ndarray (real), optional
+        Real shapes to align with (keys in common are used).
+
+    Returns
+    -------
+    dict of str to ndarray (real)
+
+    Example
+    -------
+    >>> w = {"disk": np.exp(-2j * np.linspace(0, 2 * np.pi, 9))[None, :]}
+    >>> np.round(real_shapes(w)["disk"][0, :3], 3) + 0.0
+    array([ 1.,  0., -1.])
+    """
+    keys = list(fields)
+    if not keys:
+        return {}
+    v = np.concatenate([np.asarray(fields[k], complex).ravel() for k in keys])
+    common = [k for k in keys if reference is not None and k in reference]
+    if common:
+        ref = np.concatenate([np.asarray(reference[k], float).ravel() for k in common])
+        vc = np.concatenate([np.asarray(fields[k], complex).ravel() for k in common])
+        c = np.sum(ref * vc)
+        if abs(c) > 1e-9 * np.linalg.norm(ref) * np.linalg.norm(vc):
+            rot = np.exp(-1j * np.angle(c))
+            return {k: (np.asarray(fields[k], complex) * rot).real for k in keys}
+    s2 = np.sum(v * v)
+    rot = np.exp(-0.5j * np.angle(s2)) if abs(s2) > 1e-9 * np.vdot(v, v).real else 1.0
+    re = (v * rot).real
+    sign = -1.0 if re.size and re[int(np.argmax(np.abs(re)))] < 0 else 1.0
+    return {k: sign * (np.asarray(fields[k], complex) * rot).real for k in keys}
+
+
+# -- layout ------------------------------------------------------------------------------
+def layout(parts: Sequence[str], pair: bool) -> tuple:
+    """Plotter shape, window size and panel of every ``(part, column)``.
+
+    Parameters
+    ----------
+    parts : sequence of str
+        ``"disk"`` and/or ``"base"`` in drawing order.
+    pair : bool
+        Two models side by side (column 0 reduced, column 1 FE).
+
+    Returns
+    -------
+    shape : tuple of int
+        ``(rows, columns)`` of the plotter.
+    window : tuple of int
+        ``(width, height)`` [px].
+    panels : dict
+        ``{(part, column): (row, col)}``; ``column`` is 0 (left model) or 1.
+
+    Example
+    -------
+    >>> layout(("disk", "base"), pair=True)[0]
+    (2, 2)
+    >>> layout(("disk",), pair=False)
+    ((1, 1), (800, 600), {('disk', 0): (0, 0)})
+    """
+    parts = tuple(parts)
+    if pair:
+        shape = (len(parts), 2)
+        panels = {(p, c): (r, c) for r, p in enumerate(parts) for c in (0, 1)}
+        window = (2 * PANEL_PX, PANEL_PX if len(parts) == 1 else 2 * PANEL_PX * 5 // 6)
+    else:
+        shape = (1, len(parts))
+        panels = {(p, 0): (0, c) for c, p in enumerate(parts)}
+        window = (len(parts) * PANEL_PX if len(parts) > 1 else 4 * PANEL_PX // 3, PANEL_PX)
+    return shape, window, panels
+
+
+def view_scale(part: str, case, panel_aspect: float) -> float:
+    """World half-height of a panel (VTK parallel scale) [m].
+
+    Parameters
+    ----------
+    part : str
+        ``"disk"`` or ``"base"``.
+    case : diskxval.Case
+    panel_aspect : float
+        Panel width / height.
+
+    Returns
+    -------
+    float
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> round(view_scale("disk", load_case("paper"), 1.0) / load_case("paper").disk.b, 2)
+    1.45
+    """
+    if part == "disk":
+        return DISK_VIEW_SCALE * case.disk.b
+    p = case.baseplate
+    return PLATE_VIEW_SCALE * max(p.Lb / 2, p.La / 2 / panel_aspect)
+
+
+def view_center(part: str, case) -> tuple:
+    """World point at the centre of a panel: disk axis or plate centre [m].
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> view_center("disk", load_case("paper"))
+    (0.0, 0.0)
+    """
+    if part == "disk":
+        return (0.0, 0.0)
+    return (case.baseplate.La / 2, case.baseplate.Lb / 2)
