@@ -62,7 +62,7 @@ def scaling(case, max_dofs: int) -> list[str]:
             c = case.with_overrides([f"fem.element={element}", f"fem.mesh_size={h}"])
             model, t_asm = timed(lambda: fem.build(c, "disk"))
             M, _, _, K = model.matrices(0.0)
-            S = eigen._scaling(K)
+            S = eigen.scaling_matrix(K)
             A = (S @ K @ S - eigen.SHIFT * (S @ M @ S)).tocsc()
             import scipy.sparse.linalg as sla
             with single_threaded_blas():
@@ -180,7 +180,7 @@ def counts(case, quick: bool, repeats: int = 3) -> list[str]:
 
     def factor_time(model, rpm):
         M, _, _, K = model.matrices(rpm)
-        S = eigen._scaling(K)
+        S = eigen.scaling_matrix(K)
         A = (S @ K @ S).tocsc()
         with single_threaded_blas():
             t0 = time.perf_counter()

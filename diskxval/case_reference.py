@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import fields
 from typing import Mapping
 
+from .case_schema import OPTIONAL_SECTIONS, SECTIONS, check_value
 from .errors import CaseError
 
 
@@ -55,7 +56,6 @@ def normalise_conditions(conds, where: str) -> dict:
     CaseError
         Not a table, a key that is not ``section.field``, an unknown section or field, a bad value.
     """
-    from .case import OPTIONAL_SECTIONS, SECTIONS, check_value
     if not isinstance(conds, Mapping):
         raise CaseError(f"{where} = {conds!r}: expected a table of case fields, e.g. "
                         '{ "baseplate.edges" = "CCCC" }')

@@ -39,6 +39,7 @@ try:  # Python >= 3.11
 except ModuleNotFoundError:  # pragma: no cover
     import tomli as tomllib
 
+from .case_schema import OPTIONAL_SECTIONS, SECTIONS, is_required
 from .errors import CaseError
 
 CASES_DIR = Path(__file__).with_name("cases")
@@ -95,7 +96,6 @@ def _read_toml(path: Path) -> dict:
 def _missing_required(data: Mapping) -> list:
     from dataclasses import fields
 
-    from .case import SECTIONS, is_required
     out = []
     for sec, cls in SECTIONS.items():
         given = data.get(sec, {})
@@ -107,7 +107,6 @@ def _missing_required(data: Mapping) -> list:
 def _refuse_unknown(data: Mapping) -> None:
     from dataclasses import fields
 
-    from .case import OPTIONAL_SECTIONS, SECTIONS
     every = {**SECTIONS, **OPTIONAL_SECTIONS}
     allowed = {"name", "description", "checks", "reference", "sweep", *every}  # [sweep]: workflows.sweep
     for key, val in data.items():

@@ -43,11 +43,11 @@ EDGE_TOL = 1e-9
 
 def _observed_or(zeros, mat, vectors):
     """The observer's field, or ``zeros`` where the system has no such part."""
-    out = _apply(mat, vectors)
+    out = apply_matrix(mat, vectors)
     return zeros if out is None else out
 
 
-def _apply(mat, vectors):
+def apply_matrix(mat, vectors):
     if mat is None:
         return None
     if isinstance(mat, np.ndarray) and not np.iscomplexobj(mat) and np.iscomplexobj(vectors):
@@ -211,7 +211,7 @@ class Modes:
 
     def spindle_q(self) -> np.ndarray:
         """Spindle ``(z, x, y, theta_x, theta_y)``, shape (5, nmodes)."""
-        out = _apply(self.observer.spindle(), self.vectors)
+        out = apply_matrix(self.observer.spindle(), self.vectors)
         return np.zeros((5, len(self)), complex) if out is None else out
 
     def has_part(self, part: str) -> bool:

@@ -4,7 +4,7 @@
 * :func:`label_fields` / :func:`reflected_text`: the one reader and the one reflection rule of label texts;
 * the label grid (:func:`label_grid`, :func:`disk_harmonics`, the plate sine projections) the labels
   and the phase rule are read on;
-* the labelling rules (:func:`_labels`: nodal diameters, nodal circles, whirl, dominant part, rigid
+* the labelling rules (:func:`label_modes`: nodal diameters, nodal circles, whirl, dominant part, rigid
   body; :func:`unique_labels`: texts unique within one speed).
 
 Everything here is a function of observed quantities only, identical for every model;
@@ -58,7 +58,7 @@ class ModeLabel:
     Rigid-body modes of an unsupported (FFFF) plate read ``rigid-body``.  A disk wave past its
     critical speed whose space-frame whirl reads forward below ``n Omega / 2 pi`` is a backward
     wave reflected through 0 Hz: whirl :data:`REFLECTED`, e.g. ``(0,3) disk backward (reflected)``
-    (the rule and where it applies: :func:`_labels`).
+    (the rule and where it applies: :func:`label_modes`).
     """
     n: int            #: nodal diameters of the disk's response
     s: int            #: nodal circles of the disk's response
@@ -147,7 +147,7 @@ def _sine_tables(La: float, Lb: float):
     return np.sin(k * np.pi * x / La), np.sin(k * np.pi * y / Lb)
 
 
-def _project_plate(W, La: float, Lb: float):
+def project_plate(W, La: float, Lb: float):
     """Sine-product projections of plate fields (npoints, cols) -> (PLATE_WAVES^2, cols), (m, n) row order."""
     sx, sy = _sine_tables(La, Lb)
     return np.einsum("ax,by,xyj->abj", sx, sy, W.reshape(PLATE_GRID, PLATE_GRID, -1),
@@ -172,7 +172,7 @@ class UnsupportedPlateWarning(UserWarning):
     """The baseplate has no support (FFFF): rigid-body modes at 0 Hz."""
 
 
-def _labels(c, proj, energy, lam, spin=None, floating: bool = False, spin_hz=None) -> tuple:
+def label_modes(c, proj, energy, lam, spin=None, floating: bool = False, spin_hz=None) -> tuple:
     """Labels of all modes at once from disk harmonics ``c``, plate projections and spindle motion.
 
     Whirl of a mode dominated by the rocking part is read from the spindle (tilt and radial

@@ -17,14 +17,14 @@ from typing import Any, Mapping
 import numpy as np
 
 from .case import Case
-from .mode_container import Modes, _apply
-from .mode_labels import (LABEL_NR, LABEL_NT, PLATE_GRID, UnsupportedPlateWarning, _labels, _project_plate,
+from .mode_container import Modes, apply_matrix
+from .mode_labels import (LABEL_NR, LABEL_NT, PLATE_GRID, UnsupportedPlateWarning, label_modes, project_plate,
                           disk_harmonics, label_grid, unique_labels)
 
 #: rows of the label grid used for the phase rule (a fixed subset: cheap, and the same for every model):
 #: disk radii 4, 8, 12, 16 of 16 at every other angle; plate every third point in x and y
-_PHASE_DISK = (np.arange(3, LABEL_NR, 4)[:, None] * LABEL_NT + np.arange(0, LABEL_NT, 2)[None, :]).ravel()
-_PHASE_BASE = (np.arange(0, PLATE_GRID, 3)[:, None] * PLATE_GRID + np.arange(0, PLATE_GRID, 3)[None, :]).ravel()
+PHASE_POINTS_DISK = (np.arange(3, LABEL_NR, 4)[:, None] * LABEL_NT + np.arange(0, LABEL_NT, 2)[None, :]).ravel()
+PHASE_POINTS_BASE = (np.arange(0, PLATE_GRID, 3)[:, None] * PLATE_GRID + np.arange(0, PLATE_GRID, 3)[None, :]).ravel()
 _DENSE_LIMIT = 4000  # DOFs up to which dense observation maps are precomposed with the FFT / projections
 
 
@@ -63,7 +63,7 @@ def _label_matrices(observer, system: str, case: Case) -> _LabelMaps:
     if system in ("base", "full"):
         maps.base = observer.base(X.ravel(), Y.ravel())
         if isinstance(maps.base, np.ndarray) and maps.base.shape[1] <= _DENSE_LIMIT:
-            maps.projections = _project_plate(maps.base, p.La, p.Lb)
+            maps.projections = project_plate(maps.base, p.La, p.Lb)
     if system in ("rotor", "full"):
         Ms = observer.spindle()
         Ms = Ms.toarray() if hasattr(Ms, "toarray") else np.asarray(Ms)
@@ -86,22 +86,22 @@ def _observe_for_labels(maps: _LabelMaps, vec: np.ndarray):
     if maps.disk is not None:
         if maps.harmonics is not None:
             c = (maps.harmonics @ vec).reshape(LABEL_NR, LABEL_NT, m)
-            blocks.append(_apply(maps.disk[_PHASE_DISK], vec))
+            blocks.append(apply_matrix(maps.disk[PHASE_POINTS_DISK], vec))
         else:
-            W = _apply(maps.disk, vec)
+            W = apply_matrix(maps.disk, vec)
             c = disk_harmonics(W.reshape(LABEL_NR, LABEL_NT, m))
-            blocks.append(W[_PHASE_DISK])
+            blocks.append(W[PHASE_POINTS_DISK])
     if maps.base is not None:
         if maps.projections is not None:
             proj = maps.projections @ vec
-            blocks.append(_apply(maps.base[_PHASE_BASE], vec))
+            blocks.append(apply_matrix(maps.base[PHASE_POINTS_BASE], vec))
         else:
-            Wb = _apply(maps.base, vec)
-            proj = _project_plate(Wb, *maps.lengths)
-            blocks.append(Wb[_PHASE_BASE])
+            Wb = apply_matrix(maps.base, vec)
+            proj = project_plate(Wb, *maps.lengths)
+            blocks.append(Wb[PHASE_POINTS_BASE])
         proj = np.abs(proj).T
     if maps.spindle is not None:
-        blocks.append(_apply(maps.spindle, vec))
+        blocks.append(apply_matrix(maps.spindle, vec))
     return c, proj, blocks
 
 
@@ -167,7 +167,7 @@ def make_modes_many(model: str, system: str, case: Case, speeds_rpm, eigenvalues
     # labels are invariant to each column's phase; the spin frequency of each mode's speed reads reflected waves
     spin_hz = (np.concatenate([np.full(len(l), float(s) / 60.0) for s, l in zip(speeds_rpm, lams)])
                if frame == "space" and len(lam) else None)
-    labels = _labels(c, proj, energy, lam, spin=spin, floating=floating, spin_hz=spin_hz)
+    labels = label_modes(c, proj, energy, lam, spin=spin, floating=floating, spin_hz=spin_hz)
     if floating and any(l.rigid for l in labels):
         warnings.warn(f"baseplate.edges = {case.baseplate.edges!r}: the plate is unsupported; its rigid-body modes "
                       "(0 Hz) are labelled 'rigid-body'", UnsupportedPlateWarning, stacklevel=3)

@@ -38,7 +38,7 @@ from .mode_container import EDGE_TOL, PARTS, SPINDLE_DOFS, Modes, Observer
 from .mode_labels import (LABEL_NR, LABEL_NT, MIX_DOMINANT, MIX_SECOND, PLATE_GRID, PLATE_WAVES, REFLECTED,
                           RIGID_HZ, WHIRL_MIN, ModeLabel, UnsupportedPlateWarning, disk_harmonics, label_fields,
                           label_grid, reflected_text, unique_labels)
-from .mode_normalise import _PHASE_BASE, _PHASE_DISK, make_modes, make_modes_many, mass_normalise
+from .mode_normalise import PHASE_POINTS_BASE, PHASE_POINTS_DISK, make_modes, make_modes_many, mass_normalise
 
 __all__ = ["Modes", "Observer", "ModeLabel", "make_modes", "make_modes_many", "mass_normalise", "PARTS",
            "SPINDLE_DOFS", "EDGE_TOL", "REFLECTED", "reflected_text", "label_fields", "label_grid",

@@ -21,15 +21,15 @@ from diskxval.cache import frozen
 from diskxval.fem.pattern import derived, same_pattern, stored
 
 
-def _scaling(K) -> sp.dia_matrix:
-    """``diag(s)`` of :func:`_scale_factors` as a sparse matrix (for the general ``S @ A @ S`` route)."""
-    return sp.diags(_scale_factors(K))
+def scaling_matrix(K) -> sp.dia_matrix:
+    """``diag(s)`` of :func:`scale_factors` as a sparse matrix (for the general ``S @ A @ S`` route)."""
+    return sp.diags(scale_factors(K))
 
 
-def _scale_factors(K) -> np.ndarray:
+def scale_factors(K) -> np.ndarray:
     """``1/sqrt|diag K|`` (1 where the diagonal is 0): the DOF scaling of every solve and count."""
     if sp.isspmatrix_csr(K) and stored(K):  # the diagonal from its positions, found once per stored pattern
-        rows, pos = derived(K, "diagonal", _diagonal_positions)
+        rows, pos = derived(K, "diagonal", diagonal_positions)
         d = np.zeros(K.shape[0])
         d[rows] = K.data[pos]
     else:
@@ -39,7 +39,7 @@ def _scale_factors(K) -> np.ndarray:
     return 1 / np.sqrt(d)
 
 
-def _diagonal_positions(A):
+def diagonal_positions(A):
     """``(rows, positions)`` of the stored diagonal entries of a canonical CSR matrix."""
     rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
     on = np.flatnonzero(A.indices == rows)
@@ -50,13 +50,13 @@ def scaled(A, s) -> sp.csr_matrix:
     """``diag(s) A diag(s)`` as CSR by scaling the stored entries (the same values as ``S @ A @ S``,
     ``(s_i a_ij) s_j``, without two general sparse products: 5-10x cheaper at 1M entries)."""
     A = sp.csr_matrix(A)
-    r, c = _entry_factors(A, s)
+    r, c = entry_factors(A, s)
     out = sp.csr_matrix(((A.data * r) * c, A.indices.copy(), A.indptr.copy()), shape=A.shape)
     out.eliminate_zeros()  # as the sparse product does: no explicit zeros reach the orderings
     return out
 
 
-def _entry_factors(A, s):
+def entry_factors(A, s):
     """``(s_i, s_j)`` of each stored entry ``a_ij`` of a CSR matrix (row factors by repetition, not a gather;
     the row counts and intp column indices kept per stored pattern: ``s.take`` converts int32 every call)."""
     counts, columns = derived(A, "entry index", lambda A: (np.diff(A.indptr), A.indices.astype(np.intp)))
@@ -81,14 +81,14 @@ def scaled_pencil(K, M):
 
     K and M of one stored pattern (``fem.coupling.assemble``) give scaled matrices on that same read-only
     pattern (stored zeros kept), so :func:`shifted` needs no sparse sum."""
-    s = _scale_factors(K)
+    s = scale_factors(K)
     K, M = sp.csr_matrix(K), sp.csr_matrix(M)
     if not same_pattern(K, M):
         return s, scaled(K, s), scaled(M, s)
     indices, indptr = K.indices, K.indptr
     if not stored(K):  # not a stored pattern: a frozen copy for both
         indices, indptr = frozen(indices.copy(), indptr.copy())
-    r, c = _entry_factors(K, s)
+    r, c = entry_factors(K, s)
     out = []
     for A in (K, M):
         X = sp.csr_matrix(((A.data * r) * c, indices, indptr), shape=A.shape)
@@ -97,7 +97,7 @@ def scaled_pencil(K, M):
     return (s, *out)
 
 
-def _scale_rows(s, x):
+def scale_rows(s, x):
     """``diag(s) x`` for a vector or an (n, k) block."""
     x = np.asarray(x)
     return s * x if x.ndim == 1 else s[:, None] * x

@@ -25,15 +25,15 @@ Example
 from __future__ import annotations
 
 # re-exports, the private names too (model.py, the tests and the benchmarks use them)
-from diskxval.fem.dofscale import (_diagonal_positions, _entry_factors, _scale_factors, _scale_rows, _scaling,
+from diskxval.fem.dofscale import (diagonal_positions, entry_factors, scale_factors, scale_rows, scaling_matrix,
                                    scaled, scaled_pencil, shifted)  # noqa: F401
-from diskxval.fem.factorization import (BACKENDS, ORDERINGS_KEPT, _ORDERINGS, _PermutedLU, _backend,
-                                        _mass_product, _new_ordering, _ordering, _pardiso, _real, _symmetric_lu,
+from diskxval.fem.factorization import (BACKENDS, ORDERINGS_KEPT, ORDERINGS, PermutedLU, factor_backend,
+                                        mass_product, new_ordering, pattern_ordering, pardiso_module, is_real, symmetric_lu,
                                         factorize, symmetric_factor)  # noqa: F401
 from diskxval.fem.gyroscopic import RestBasis, solve_gyroscopic, upper_half
 from diskxval.fem.lanczos import SEED, block_lanczos  # SEED: also the Arnoldi start vectors' (determinism)
 from diskxval.fem.spectrum import GAP_TOL, check_gyroscopic_count, check_symmetric_count, count_shift, inertia
-from diskxval.fem.symmetric import EIGENSOLVERS, SHIFT, _eigensolver, arpack, solve_symmetric  # noqa: F401
+from diskxval.fem.symmetric import EIGENSOLVERS, SHIFT, eigensolver_name, arpack, solve_symmetric  # noqa: F401
 
 __all__ = ["BACKENDS", "EIGENSOLVERS", "GAP_TOL", "SEED", "SHIFT", "RestBasis", "arpack", "block_lanczos",
            "check_gyroscopic_count", "check_symmetric_count", "count_shift", "factorize", "inertia", "scaled",

@@ -38,8 +38,8 @@ def _dofs(element: str, V: float, T: float) -> float:
 def _user_part(case):
     if not case.fem.mesh:
         return None
-    from .geometry import _user_mesh
-    role, p, t = _user_mesh(case)
+    from .geometry import user_mesh
+    role, p, t = user_mesh(case)
     return role, p.shape[1], t.shape[1]
 
 

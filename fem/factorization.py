@@ -38,29 +38,29 @@ from diskxval.errors import CaseError, NumericalError
 BACKENDS = ("auto", "pardiso", "superlu", "superlu-colamd", "cholmod")
 
 
-def _backend(name: str | None) -> str:
+def factor_backend(name: str | None) -> str:
     name = name or os.environ.get("DISKXVAL_FEM_SOLVER", "auto")
     if name not in BACKENDS:
         # a user's setting (a CaseError: one line and exit 2 from the CLI; a ValueError to library callers)
         raise CaseError(f"DISKXVAL_FEM_SOLVER = {name!r}: expected one of {', '.join(BACKENDS)}")
     if name == "auto":  # PARDISO where MKL loads (3x faster factorisations, 4x faster block solves), else SuperLU;
-        return "pardiso" if _pardiso() is not None else "superlu"  # CHOLMOD measured no faster below 50k DOFs
-    if name == "pardiso" and _pardiso() is None:
+        return "pardiso" if pardiso_module() is not None else "superlu"  # CHOLMOD measured no faster below 50k DOFs
+    if name == "pardiso" and pardiso_module() is None:
         from diskxval.fem import pardiso
         raise CaseError(f"DISKXVAL_FEM_SOLVER = pardiso: MKL PARDISO is not available ({pardiso.unavailable_reason()})")
     return name
 
 
-def _pardiso():
+def pardiso_module():
     """The fem.pardiso module if MKL PARDISO loads in this process, else None."""
     from diskxval.fem import pardiso
     return pardiso if pardiso.available() else None
 
 
-def _mass_product(M, backend: str | None):
+def mass_product(M, backend: str | None):
     """``M`` for the Lanczos's block products: through MKL's sparse BLAS with the PARDISO backend (2x SciPy's
     kernel, fem/spmm.py), SciPy's own with SuperLU (so the no-MKL path stays testable where MKL loads)."""
-    if _backend(backend) != "pardiso":
+    if factor_backend(backend) != "pardiso":
         return M
     from diskxval.fem import spmm
     return spmm.product(M)
@@ -92,9 +92,9 @@ def factorize(A, symmetric: bool = True, backend: str | None = None):
     >>> solve(np.ones(2)).tolist()
     [0.5, 0.25]
     """
-    name = _backend(backend)
-    if name == "pardiso" and symmetric and _real(A):
-        return functools.partial(_pardiso().SymmetricFactor(A).solve, order="F")  # blocks as PARDISO makes them
+    name = factor_backend(backend)
+    if name == "pardiso" and symmetric and is_real(A):
+        return functools.partial(pardiso_module().SymmetricFactor(A).solve, order="F")  # blocks as PARDISO makes them
     A = sp.csc_matrix(A)
     if name == "cholmod" and symmetric:
         from sksparse.cholmod import CholmodError, cholesky
@@ -106,10 +106,10 @@ def factorize(A, symmetric: bool = True, backend: str | None = None):
         return sla.splu(A, permc_spec="COLAMD").solve
     if not symmetric:
         return sla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=1.0).solve
-    return _symmetric_lu(A, diag_pivot_thresh=0.1).solve
+    return symmetric_lu(A, diag_pivot_thresh=0.1).solve
 
 
-class _PermutedLU:
+class PermutedLU:
     """SuperLU of ``A[q][:, q]`` (``q`` the cached symmetric ordering) solving ``A x = b``."""
 
     def __init__(self, lu, q, dtype):
@@ -129,20 +129,20 @@ class _PermutedLU:
 
 
 ORDERINGS_KEPT = 6  #: sparsity patterns whose symmetric ordering a process remembers
-_ORDERINGS = LRU("fem orderings", ORDERINGS_KEPT)
+ORDERINGS = LRU("fem orderings", ORDERINGS_KEPT)
 
 
-def _ordering(A: sp.csc_matrix):
+def pattern_ordering(A: sp.csc_matrix):
     """``(q, indices, indptr, take)`` for a canonical CSC ``A``: ``A[q][:, q]`` has these index arrays
     and the values ``A.data[take]``.  ``q`` is SuperLU's ``MMD_AT_PLUS_A`` column order (with its
     elimination-tree postorder), a function of the pattern alone: it is computed once per pattern, on a
     diagonally dominant matrix of that pattern, so the factor of a given matrix never depends on what
     the process factorised before (determinism) and every later matrix of the pattern (the next sweep
     point, speed or shift) skips the ordering, about a quarter of a factorisation."""
-    return _ORDERINGS.get(pattern_key(A), lambda: _new_ordering(A))
+    return ORDERINGS.get(pattern_key(A), lambda: new_ordering(A))
 
 
-def _new_ordering(A: sp.csc_matrix):
+def new_ordering(A: sp.csc_matrix):
     P = sp.csc_matrix((np.ones(A.nnz), A.indices, A.indptr), shape=A.shape)
     P = P + P.T
     B = sp.csc_matrix(sp.diags(np.asarray(abs(P).sum(axis=0)).ravel() + 1.0) - P)  # SPD, pattern of A + A^T
@@ -154,17 +154,17 @@ def _new_ordering(A: sp.csc_matrix):
     return q, Lq.indices, Lq.indptr, Lq.data.astype(np.int64) - 1
 
 
-def _symmetric_lu(A, diag_pivot_thresh: float):
+def symmetric_lu(A, diag_pivot_thresh: float):
     """SuperLU in symmetric mode of a structurally symmetric ``A`` on the cached ordering of its pattern."""
     A = sp.csc_matrix(A, copy=True)
     A.sum_duplicates()  # canonical: sorted indices, no duplicates (the pattern key)
-    q, indices, indptr, take = _ordering(A)
+    q, indices, indptr, take = pattern_ordering(A)
     Aq = sp.csc_matrix((A.data[take], indices, indptr), shape=A.shape)
     lu = sla.splu(Aq, permc_spec="NATURAL", diag_pivot_thresh=diag_pivot_thresh, options=dict(SymmetricMode=True))
-    return _PermutedLU(lu, q, Aq.dtype)
+    return PermutedLU(lu, q, Aq.dtype)
 
 
-def _real(A) -> bool:
+def is_real(A) -> bool:
     """A real matrix (PARDISO's symmetric LDL^T here takes real ones; it reads the upper triangle)."""
     return not np.iscomplexobj(A.data if sp.issparse(A) else A)
 
@@ -173,14 +173,14 @@ def symmetric_factor(A, backend: str | None = None):
     """``(negative eigenvalue count, solve)`` of a sparse symmetric/Hermitian matrix.
 
     See :func:`diskxval.fem.spectrum.inertia` for the count (PARDISO's, else SuperLU's without pivoting)."""
-    if _backend(backend) == "pardiso" and _real(A):
-        f = _pardiso().SymmetricFactor(A)
+    if factor_backend(backend) == "pardiso" and is_real(A):
+        f = pardiso_module().SymmetricFactor(A)
         try:
             return f.negatives, f.solve
         except NumericalError:  # perturbed pivots: PARDISO's inertia is no proof, count with SuperLU below
             f.close()
     try:
-        lu = _symmetric_lu(A, diag_pivot_thresh=0.0)
+        lu = symmetric_lu(A, diag_pivot_thresh=0.0)
     except RuntimeError as exc:  # "Factor is exactly singular"
         raise NumericalError(f"inertia count: factorisation failed ({exc})") from None
     if not np.array_equal(lu.perm_r, lu.perm_c):

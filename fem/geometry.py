@@ -27,7 +27,7 @@ BOUNDARY_REFINE = {"morley": 4.0, "argyris": 8.0}
 _DISK_MESHES = LRU("fem disk meshes", 4)  # (a, b, mesh size, refine) -> read-only (p, t)
 
 
-def _user_mesh(case):
+def user_mesh(case):
     """(role, p, t) of case.fem.mesh, role 'disk' or 'base'; None if unset."""
     path = case.fem.mesh
     if not path:
@@ -56,7 +56,7 @@ def disk_mesh(case):
     p : ndarray, shape (2, npoints)
     t : ndarray, shape (3, ncells)
     """
-    user = _user_mesh(case)
+    user = user_mesh(case)
     if user is not None and user[0] == "disk":
         return user[1], user[2]
     args = (case.disk.a, case.disk.b, case.fem.mesh_size, BOUNDARY_REFINE[case.fem.element])
@@ -80,7 +80,7 @@ def base_mesh(case):
     CaseError
         A mesh file that does not resolve the foot patch.
     """
-    user = _user_mesh(case)
+    user = user_mesh(case)
     b, j = case.baseplate, case.joint
     if user is not None and user[0] == "base":
         p, t = user[1], user[2]

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse.linalg as sla
 
-from diskxval.fem.dofscale import _scaling
+from diskxval.fem.dofscale import scaling_matrix
 from diskxval.fem.factorization import factorize
 from diskxval.fem.lanczos import SEED  # also the Arnoldi start vectors' (determinism)
 from diskxval.fem.symmetric import solve_symmetric
@@ -50,7 +50,7 @@ def solve_gyroscopic(M, D, K, k: int, sigma: float = 0.0, backend: str | None = 
         Displacement parts.
     """
     n = K.shape[0]
-    S = _scaling(K)
+    S = scaling_matrix(K)
     Ms, Ds, Ks = (S @ M @ S).tocsr(), (S @ D @ S).tocsr(), (S @ K @ S).tocsr()
     Q = Ks + sigma * Ds + sigma**2 * Ms
     solve = factorize(Q, symmetric=(sigma == 0.0), backend=backend)

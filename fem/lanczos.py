@@ -56,7 +56,7 @@ def _workspace(n: int, cols: int):
     return w[0][:, :cols], w[1][:, :cols]
 
 
-def _dense(K, M, sigma: float, k: int):
+def dense_eigenpairs(K, M, sigma: float, k: int):
     """The ``k`` eigenpairs nearest ``sigma`` of the dense pencil (M-orthonormal vectors)."""
     lam, V = la.eigh(K.toarray(), M.toarray())
     order = np.argsort(np.abs(lam - sigma), kind="stable")[:k]
@@ -187,7 +187,7 @@ def block_lanczos(K, M, solve, sigma: float, k: int, block: int = BLOCK, tol: fl
     if not 1 <= k < n:
         raise ValueError(f"k = {k}: expected 1 <= k < n = {n}")
     if n < max(k + 3 * block, DENSE_BELOW):  # no room for a Krylov space: the dense pencil is exact and cheap
-        return _dense(K, M, sigma, k)
+        return dense_eigenpairs(K, M, sigma, k)
     cap = min(n, max_basis or max(3 * k, k + 8 * block))
     cap = max(cap, min(n, k + 2 * block))
     rng = np.random.default_rng(SEED)

@@ -261,7 +261,7 @@ class FEModel:
     def _stiffness_factor_t(self, t: float):
         self.matrices(1.0)  # make sure the spin terms exist
         K = (self._K0 + t * self._spin[1]).tocsr() if t > 0 else self._K0
-        s = eigen._scale_factors(self._K0)
+        s = eigen.scale_factors(self._K0)
         Ks, Ms = eigen.scaled(K, s), eigen.scaled(self._M, s)
         return Ks, Ms, eigen.symmetric_factor(Ks)
 

@@ -46,7 +46,7 @@ from diskxval import threads
 from diskxval.cache import LRU, pattern_key
 from diskxval.errors import NumericalError
 
-from .pardiso_iparm import ERRORS, ORDERING_SWITCH, _check, _iparm  # noqa: F401  (re-exported)
+from .pardiso_iparm import ERRORS, ORDERING_SWITCH, check_error, control_array  # noqa: F401  (re-exported)
 from .pattern import stored
 
 ENV_LIBRARY = "DISKXVAL_MKL_RT"  #: path of libmkl_rt, overriding the search
@@ -56,7 +56,7 @@ SLOTS = 4                        #: live numeric factors sharing one analysis (m
 _ALIGN = 64                      # bytes: MKL's results may depend on array alignment; ours is fixed
 
 _LOCK = threading.Lock()
-_MKL: dict = {}   # filled once by _load(): "lib", "pardiso", "reason", "path", "version", "threading"
+_MKL: dict = {}   # filled once by load_library(): "lib", "pardiso", "reason", "path", "version", "threading"
 
 
 # ----------------------------------------------------------------------------------------------- loading
@@ -109,7 +109,7 @@ def _version(lib) -> str:
     return buf.value.decode(errors="replace").strip()
 
 
-def _load():
+def load_library():
     """The loaded library (or None), loading it on the first call only."""
     with _LOCK:
         if "reason" not in _MKL:
@@ -143,7 +143,7 @@ def available() -> bool:
     >>> isinstance(available(), bool)
     True
     """
-    return _load() is not None
+    return load_library() is not None
 
 
 def unavailable_reason() -> str | None:
@@ -158,7 +158,7 @@ def unavailable_reason() -> str | None:
     >>> unavailable_reason() is None or "libmkl_rt" in unavailable_reason()
     True
     """
-    _load()
+    load_library()
     return _MKL["reason"]
 
 
@@ -186,7 +186,7 @@ def info() -> dict:
 
 
 # ----------------------------------------------------------------------------------------------- handle
-def _aligned(n: int, dtype=np.float64) -> np.ndarray:
+def aligned_empty(n: int, dtype=np.float64) -> np.ndarray:
     """Uninitialised 1-D array of ``n`` items starting on a 64-byte boundary."""
     dtype = np.dtype(dtype)
     raw = np.empty(n * dtype.itemsize + _ALIGN, np.uint8)
@@ -198,14 +198,14 @@ class _Handle:
     """One PARDISO instance (``pt``) of an upper-triangle CSR pattern: one analysis, ``maxfct`` numeric factors."""
 
     def __init__(self, ia, ja, user_perm: int, maxfct: int = 1):
-        _load()
+        load_library()
         self.fn = _MKL["pardiso"]
         if self.fn is None:
             raise NumericalError(f"PARDISO unavailable: {_MKL['reason']}")
         self.pt = np.zeros(64, np.int64)  # opaque pointers; zero before the first call
         self.ia, self.ja = ia, ja
         self.n = len(ia) - 1
-        self.iparm = _iparm(user_perm, self.n)
+        self.iparm = control_array(user_perm, self.n)
         # maxfct, mnum, mtype, phase, n, nrhs, msglvl, error: the scalar arguments, passed by address
         self.ints = (ctypes.c_int32 * 8)(maxfct, 1, MTYPE, 0, self.n, 1, 0, 0)
         self.live = False
@@ -267,7 +267,7 @@ class _Pattern:
 
     def values(self, data) -> np.ndarray:
         """The upper-triangle values of a matrix of this pattern (64-byte aligned)."""
-        a = _aligned(self.nnz)
+        a = aligned_empty(self.nnz)
         if len(data):
             np.take(data, self.take, out=a)
         a[self.missing] = 0.0
@@ -277,14 +277,14 @@ class _Pattern:
         """Phase 11 of ``shared`` on a diagonally dominant matrix of the pattern (values -1 off the diagonal,
         row degree + 1 on it); returns the fill-reducing permutation it chose."""
         n = len(self.ia) - 1
-        a = _aligned(self.nnz)
+        a = aligned_empty(self.nnz)
         a[:] = -1.0
         deg = np.bincount(np.repeat(np.arange(n), np.diff(self.ia))[~diag], minlength=n) \
             + np.bincount(self.ja[~diag], minlength=n)
         a[diag] = deg + 1.0
         perm = np.zeros(n, np.int32)
         try:
-            _check(self.shared.call(11, a, perm), "analysis (ordering)")
+            check_error(self.shared.call(11, a, perm), "analysis (ordering)")
         except NumericalError:
             self.shared.release()
             raise
@@ -400,24 +400,24 @@ class SymmetricFactor:
         try:
             if self._mnum is not None:  # a numeric factor of the pattern's one analysis: phase 22 only
                 self._lock, self._handle = pattern.lock, pattern.shared
-                self._iparm = pattern.shared.iparm.copy()
+                self.control_array = pattern.shared.iparm.copy()
                 with self._lock:
-                    _check(self._call(22), "numerical factorisation")
+                    check_error(self._call(22), "numerical factorisation")
             else:  # every slot live: an instance of its own on the same permutation (the same factor, bytewise)
                 self._mnum, self._handle = 1, _Handle(pattern.ia, pattern.ja, user_perm=1)
-                self._iparm = self._handle.iparm
-                _check(self._call(11), "symbolic analysis")
-                _check(self._call(22), "numerical factorisation")
+                self.control_array = self._handle.iparm
+                check_error(self._call(11), "symbolic analysis")
+                check_error(self._call(22), "numerical factorisation")
         except NumericalError:
             self.close()
             raise
-        ip = self._iparm
+        ip = self.control_array
         self.perturbed = int(ip[13])
         self._pos, self._neg = int(ip[21]), int(ip[22])
         self.factor_nonzeros = int(ip[17])
 
     def _call(self, phase: int, nrhs: int = 1, b=None, x=None) -> int:
-        return self._handle.call(phase, self._a, self._perm, nrhs, b, x, mnum=self._mnum, iparm=self._iparm)
+        return self._handle.call(phase, self._a, self._perm, nrhs, b, x, mnum=self._mnum, iparm=self.control_array)
 
     @property
     def negatives(self) -> int:
@@ -474,12 +474,12 @@ class SymmetricFactor:
         k = 1 if b.ndim == 1 else b.shape[1]
         if k == 0 or self.n == 0:
             return np.zeros(b.shape)
-        rhs, x = _aligned(self.n * k), _aligned(self.n * k)
+        rhs, x = aligned_empty(self.n * k), aligned_empty(self.n * k)
         rhs.reshape((k, self.n)).T[...] = b.reshape(self.n, k)  # column-major block, 64-byte aligned
         with self._lock:
             if self._handle is None:
                 raise ValueError("SymmetricFactor.solve: the factor was closed")
-            _check(self._call(33, nrhs=k, b=rhs, x=x), "solve")
+            check_error(self._call(33, nrhs=k, b=rhs, x=x), "solve")
         if b.ndim == 1:
             return x
         x = x.reshape((k, self.n)).T  # column-major block: PARDISO's layout
@@ -502,7 +502,7 @@ class SymmetricFactor:
                 h.release()
 
     def _call_on(self, h, phase: int):
-        h.call(phase, self._a, self._perm, mnum=self._mnum, iparm=self._iparm)
+        h.call(phase, self._a, self._perm, mnum=self._mnum, iparm=self.control_array)
 
     def __del__(self):
         try:

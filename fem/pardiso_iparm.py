@@ -6,7 +6,7 @@ behaviour is the list below; the error table is the oneMKL developer reference's
 
 Example
 -------
->>> p = _iparm(user_perm=2, n=100)
+>>> p = control_array(user_perm=2, n=100)
 >>> int(p[1]), int(p[20]), int(p[33])   # minimum degree, Bunch-Kaufman pivots, reproducible results
 (0, 1, 1)
 """
@@ -29,7 +29,7 @@ ERRORS = {
 }
 
 
-def _iparm(user_perm: int, n: int) -> np.ndarray:
+def control_array(user_perm: int, n: int) -> np.ndarray:
     """The control array (0-based positions; the comments use the manual's 1-based iparm(i))."""
     p = np.zeros(64, np.int32)
     p[0] = 1      # iparm(1): every value below is ours, none of PARDISO's defaults
@@ -51,7 +51,7 @@ def _iparm(user_perm: int, n: int) -> np.ndarray:
     return p
 
 
-def _check(error: int, what: str):
+def check_error(error: int, what: str):
     """Raise :class:`NumericalError` naming a non-zero PARDISO error code and its documented meaning."""
     if error != 0:
         raise NumericalError(f"PARDISO {what} failed: error {error} ({ERRORS.get(error, 'undocumented code')})")

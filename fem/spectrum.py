@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from diskxval.errors import NumericalError
-from diskxval.fem.dofscale import _scale_factors, scaled, scaled_pencil, shifted
+from diskxval.fem.dofscale import scale_factors, scaled, scaled_pencil, shifted
 from diskxval.fem.factorization import symmetric_factor
 
 GAP_TOL = 1e-3                     # relative gap in which a spectrum-count shift is placed (above FE mesh splits)
@@ -150,7 +150,7 @@ def check_gyroscopic_count(M, G, K, lam, V, top: int, floating: bool = False, st
     if floating or np.any(w <= 1e-6 * wc):  # rigid-body modes, or a backward wave at its critical speed:
         nz = w[w > 1e-6 * wc]                 # K is singular, count from a shift above those zero roots
         w0 = 0.5 * nz[0] if len(nz) else 0.0
-    s = _scale_factors(K)
+    s = scale_factors(K)
 
     def neg(x):
         H = (K - x * x * M) if x == 0 else (K - x * x * M + 1j * x * G)

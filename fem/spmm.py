@@ -65,7 +65,7 @@ class MKLProduct:
     """
 
     def __init__(self, A):
-        lib = pardiso._load()
+        lib = pardiso.load_library()
         if lib is None:
             raise NumericalError(f"MKL sparse BLAS unavailable: {pardiso.unavailable_reason()}")
         self._lib = _bind(lib)
@@ -73,7 +73,7 @@ class MKLProduct:
         self.matrix, self.shape = A, A.shape
         keep = A.data != 0  # stored zeros of a shared pattern (fem.pattern) cost 8 % of a product, add nothing
         self._ptr, self._idx = _pruned_pattern(A, keep)
-        self._val = pardiso._aligned(len(self._idx))
+        self._val = pardiso.aligned_empty(len(self._idx))
         np.compress(keep, A.data, out=self._val)
         self._h = ctypes.c_void_p()
         err = lib.mkl_sparse_d_create_csr(ctypes.byref(self._h), 0, A.shape[0], A.shape[1], self._ptr.ctypes.data,
@@ -94,9 +94,9 @@ class MKLProduct:
             raise ValueError(f"MKLProduct: X has {X.shape[0]} rows, the matrix {n} columns")
         if k == 0 or m == 0 or n == 0:
             return self.matrix @ X
-        B = pardiso._aligned(n * k).reshape(n, k)
+        B = pardiso.aligned_empty(n * k).reshape(n, k)
         B[...] = X.reshape(n, k)  # row-major block, 64-byte aligned (one code path: the same bits every call)
-        C = pardiso._aligned(m * k).reshape(m, k)
+        C = pardiso.aligned_empty(m * k).reshape(m, k)
         # row-major: 1.34 ms against 1.96 ms column-major for 4 columns of the paper case's mass (measured)
         with threads.single_threaded_blas():  # one MKL thread whatever the caller's MKL (nested: a counter only)
             err = self._lib.mkl_sparse_d_mm(_NON_TRANSPOSE, 1.0, self._h, self._descr, _ROW_MAJOR, B.ctypes.data,
@@ -135,7 +135,7 @@ def _prune(A, keep):
 
 
 def _copy(a, dtype) -> np.ndarray:
-    out = pardiso._aligned(len(a), dtype)
+    out = pardiso.aligned_empty(len(a), dtype)
     out[:] = a
     return out
 

@@ -27,9 +27,9 @@ import scipy.linalg as la
 import scipy.sparse.linalg as sla
 
 from diskxval.errors import CaseError, NumericalError
-from diskxval.fem.dofscale import _scale_rows, scaled_pencil, shifted
-from diskxval.fem.factorization import _mass_product, factorize
-from diskxval.fem.lanczos import DENSE_BELOW, SEED, TOL, _dense, block_lanczos
+from diskxval.fem.dofscale import scale_rows, scaled_pencil, shifted
+from diskxval.fem.factorization import mass_product, factorize
+from diskxval.fem.lanczos import DENSE_BELOW, SEED, TOL, dense_eigenpairs, block_lanczos
 
 SHIFT = -(2 * np.pi * 10.0) ** 2  # rad^2/s^2: below every wanted eigenvalue, safe for floating plates
 
@@ -38,7 +38,7 @@ ENV_EIGENSOLVER = "DISKXVAL_FEM_EIGENSOLVER"
 ARPACK_RESTARTS = 100  #: implicit restarts (eigsh maxiter) before NumericalError; the FE solves measured need 1
 
 
-def _eigensolver(name: str | None) -> str:
+def eigensolver_name(name: str | None) -> str:
     """The symmetric eigen-solver: ``name``, else the environment's, else ``"lanczos"``; a bad one is a CaseError."""
     name = name or os.environ.get(ENV_EIGENSOLVER, "lanczos")
     if name not in EIGENSOLVERS:
@@ -87,7 +87,7 @@ def solve_symmetric(K, M, k: int, sigma: float = SHIFT, backend: str | None = No
     NumericalError
         The Krylov solver did not converge.
     """
-    method = _eigensolver(eigensolver)
+    method = eigensolver_name(eigensolver)
     n = K.shape[0]
     s, Ks, Ms = pencil if pencil is not None else scaled_pencil(K, M)
     k = min(k, n - 1)
@@ -95,12 +95,12 @@ def solve_symmetric(K, M, k: int, sigma: float = SHIFT, backend: str | None = No
     if method == "arpack":
         w2, Y = arpack(Ks, Ms, solve, sigma, k)
     else:
-        w2, Y = block_lanczos(Ks, _mass_product(Ms, backend), solve, sigma, k, accurate=accurate)
+        w2, Y = block_lanczos(Ks, mass_product(Ms, backend), solve, sigma, k, accurate=accurate)
     order = np.argsort(w2, kind="stable")
     V = Y[:, order]
     V *= s[:, None]  # in place on the reordered copy: the same values as s[:, None] * Y[:, order]
     if return_solver:
-        return w2[order], V, lambda x: _scale_rows(s, solve(np.asarray(_scale_rows(s, x), float)))
+        return w2[order], V, lambda x: scale_rows(s, solve(np.asarray(scale_rows(s, x), float)))
     return w2[order], V
 
 
@@ -141,7 +141,7 @@ def arpack(K, M, solve, sigma: float, k: int, tol: float = TOL):
     if not 1 <= k < n:
         raise ValueError(f"k = {k}: expected 1 <= k < n = {n}")
     if n < max(k + 12, DENSE_BELOW):  # as block_lanczos: ARPACK needs ncv <= n, and the dense pencil is cheap
-        lam, V = _dense(K, M, sigma, k)
+        lam, V = dense_eigenpairs(K, M, sigma, k)
         order = np.argsort(lam, kind="stable")
         return lam[order], V[:, order]
     op = sla.LinearOperator((n, n), matvec=lambda x: solve(np.asarray(x, float).ravel()), dtype=float)

@@ -114,7 +114,7 @@ def test_fe_plate_modes_agree_with_arpack():
     # round-off of the shifted operator, whose conditioning (1e8 on these plate matrices) leaves ~1e-11
     model = fem.build(load_case("paper", ["fem.element=morley", "fem.mesh_size=4e-3"]), "disk")
     M, _, _, K = model.matrices(0.0)
-    s = eigen._scale_factors(K)
+    s = eigen.scale_factors(K)
     Ks, Ms = eigen.scaled(K, s), eigen.scaled(M, s)
     lu = sla.splu((Ks - eigen.SHIFT * Ms).tocsc())
     n = Ks.shape[0]

@@ -2,6 +2,7 @@
 count, solves against SuperLU, determinism, refusal of a count with perturbed pivots, loading."""
 import doctest
 import platform
+import subprocess
 import sys
 
 import numpy as np
@@ -11,7 +12,6 @@ import scipy.sparse.linalg as sla
 
 from diskxval import fem
 from diskxval import cache
-from diskxval import threads
 from diskxval.case import load_case
 from diskxval.errors import NumericalError
 from diskxval.fem import eigen
@@ -27,11 +27,20 @@ def test_available_where_the_wheel_exists():
         pytest.skip("the mkl wheel exists for x86_64 Linux/Windows only")
     # exact: CI installs mkl (a runtime dependency on x86_64 Linux/Windows), so it must load
     assert P.available(), P.unavailable_reason()
-    # the threading layer is SEQUENTIAL only in a process that asked for it (threads.prefer_sequential_mkl: the
-    # CLI, its workers); a library caller such as this test process keeps MKL's own, which is then a known layer
-    layer = P.info()["threading"]
-    assert P.unavailable_reason() is None and layer not in ("unknown", "not chosen yet")
-    assert layer == "sequential" or not threads.mkl_sequential_preferred()
+    assert P.unavailable_reason() is None and P.info()["threading"] not in ("unknown", "not chosen yet")
+
+
+@needs_mkl
+@pytest.mark.parametrize("entry_point", [True, False])
+def test_sequential_layer_only_where_an_entry_point_asked_before_loading(entry_point):
+    # MKL's threading layer is process-wide and fixed at its first call: SEQUENTIAL in a process that asked for
+    # it first (threads.prefer_sequential_mkl: the CLI, its workers), MKL's own in a library caller's (fresh
+    # processes, since an in-process CLI main() in another test may have asked after MKL was loaded)
+    code = ("from diskxval import threads\n"
+            + ("threads.prefer_sequential_mkl()\n" if entry_point else "")
+            + "from diskxval.fem import pardiso\nassert pardiso.available()\nprint(pardiso.info()['threading'])\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+    assert (out == "sequential") == entry_point, out
 
 
 def test_missing_library_is_reported(monkeypatch, tmp_path):
@@ -110,7 +119,7 @@ def fe():
     """A small FE plate model (Morley, 4 mm: 2274 DOFs) scaled as fem.eigen scales it."""
     m = fem.build(load_case("paper", ["fem.element=morley", "fem.mesh_size=4e-3"]), "full")
     M, _, _, K = m.matrices(0.0)
-    s = eigen._scale_factors(K)
+    s = eigen.scale_factors(K)
     Ks, Ms = eigen.scaled(K, s), eigen.scaled(M, s)
     w2, _ = eigen.solve_symmetric(K, M, 12)
     return Ks, Ms, w2
@@ -286,10 +295,10 @@ def test_perturbed_or_zero_pivots_refuse_the_count():
 def test_pardiso_error_codes_are_named():
     # exact: the documented meaning of error -4 and -2 appears with the code
     with pytest.raises(NumericalError, match=r"error -4 \(zero pivot"):
-        P._check(-4, "numerical factorisation")
+        P.check_error(-4, "numerical factorisation")
     with pytest.raises(NumericalError, match=r"error -2 \(not enough memory\)"):
-        P._check(-2, "symbolic analysis")
-    P._check(0, "solve")  # no error, no exception
+        P.check_error(-2, "symbolic analysis")
+    P.check_error(0, "solve")  # no error, no exception
 
 
 @needs_mkl

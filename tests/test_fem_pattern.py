@@ -90,7 +90,7 @@ def test_scaled_pencil_and_shift_on_the_stored_pattern_equal_the_general_route()
     M, _, _, K = fem.build(case, "full").matrices(0.0)
     s, Ks, Ms = eigen.scaled_pencil(K, M)
     assert same_array(Ks.indices, Ms.indices)
-    s2 = eigen._scale_factors(K)
+    s2 = eigen.scale_factors(K)
     assert np.array_equal(s, s2)
     assert _bitwise(Ks, eigen.scaled(K, s)) and _bitwise(Ms, eigen.scaled(M, s))
     assert _bitwise(eigen.shifted(Ks, Ms, -3.5), eigen.scaled(K, s) - (-3.5) * eigen.scaled(M, s))
@@ -122,7 +122,7 @@ def test_mkl_block_products_equal_scipys_to_rounding():
 def test_without_the_pardiso_backend_the_mass_products_stay_scipys(monkeypatch):
     monkeypatch.setenv("DISKXVAL_FEM_SOLVER", "superlu")
     M = sp.identity(4, format="csr")
-    assert eigen._mass_product(M, None) is M
+    assert eigen.mass_product(M, None) is M
 
 
 def test_keep_freed_memory_is_set_once_and_answers_the_same():

@@ -53,7 +53,7 @@ def test_the_superlu_fallback_gives_the_default_answer(monkeypatch):
     default = fem.build(CASE, "full").solve(0.0)
     monkeypatch.setenv("DISKXVAL_FEM_SOLVER", "superlu")
     fallback = fem.build(CASE, "full").solve(0.0)
-    assert eigen._backend(None) == "superlu"
+    assert eigen.factor_backend(None) == "superlu"
     assert fallback.frequency_hz == pytest.approx(default.frequency_hz, rel=1e-10)
     assert [lab.text for lab in fallback.labels] == [lab.text for lab in default.labels]
 
@@ -63,9 +63,9 @@ def test_auto_falls_back_to_superlu_and_a_forced_pardiso_says_why(monkeypatch):
     monkeypatch.delenv("DISKXVAL_FEM_SOLVER", raising=False)
     monkeypatch.setattr(pardiso, "available", lambda: False)
     monkeypatch.setattr(pardiso, "unavailable_reason", lambda: "libmkl_rt not found")
-    assert eigen._backend(None) == "superlu"
+    assert eigen.factor_backend(None) == "superlu"
     with pytest.raises(ValueError, match="pardiso: MKL PARDISO is not available .libmkl_rt not found"):
-        eigen._backend("pardiso")
+        eigen.factor_backend("pardiso")
 
 
 def test_a_bad_solver_setting_is_one_line_and_exit_2(monkeypatch, capsys, tmp_path):

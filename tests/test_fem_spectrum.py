@@ -100,6 +100,6 @@ def test_stiffness_inertia_from_monotonicity_equals_a_factorisation_at_every_spe
     assert model.stiffness_inertia(12000.0) == 0 and len(model._negatives) == made   # bracketed: no factorisation
     for rpm in (3000.0, 24000.0, 25800.0, 27000.0, 30000.0, 24500.0, 26000.0):
         M, _, _, K = model.matrices(rpm)
-        s = eigen._scale_factors(model._K0)
+        s = eigen.scale_factors(model._K0)
         assert model.stiffness_inertia(rpm) == eigen.inertia(eigen.scaled(K, s)), rpm
     assert model.stiffness_inertia(27000.0) == 4 and model.stiffness_inertia(25800.0) == 2

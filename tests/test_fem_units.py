@@ -77,10 +77,10 @@ def test_disk_modulus_scales_every_frequency_by_sqrt_e_through_the_cache():
 def test_cached_ordering_is_deterministic_and_solves():
     model = fem.build(load_case("paper", COARSE), "full")
     M, _, _, K = model.matrices(0.0)
-    s = eigen._scale_factors(K)
+    s = eigen.scale_factors(K)
     A = (eigen.scaled(K, s) - eigen.SHIFT * eigen.scaled(M, s)).tocsc()
     b = np.random.default_rng(3).standard_normal(A.shape[0])
-    eigen._ORDERINGS.clear()
+    eigen.ORDERINGS.clear()
     x1 = eigen.factorize(A)(b)                  # computes the ordering
     x2 = eigen.factorize(A)(b)                  # reuses it
     assert np.array_equal(x1, x2)               # the factor never depends on what was factorised before
@@ -138,7 +138,7 @@ def test_cache_hit_at_speed_gives_the_numbers_of_a_fresh_build():
     case = load_case("paper", COARSE)
     units.clear()
     coupling._PROJECTIONS.clear()
-    eigen._ORDERINGS.clear()
+    eigen.ORDERINGS.clear()
     fresh = fem.build(case, "rotor").solve(6000.0)
     hit = fem.build(case, "rotor").solve(6000.0)
     assert np.array_equal(hit.eigenvalues, fresh.eigenvalues)

@@ -139,7 +139,7 @@ def test_the_eigensolver_is_chosen_by_the_environment(monkeypatch):
     case = load_case("paper-fit", ["fem.element=morley", "fem.mesh_size=6e-3"])
     default = fem.build(case, "full").solve(0.0)
     monkeypatch.setenv("DISKXVAL_FEM_EIGENSOLVER", "arpack")
-    assert eigen._eigensolver(None) == "arpack"
+    assert eigen.eigensolver_name(None) == "arpack"
     fallback = fem.build(case, "full").solve(0.0)  # the whole solve: ARPACK, then the Sturm count certifies it
     assert fallback.frequency_hz == pytest.approx(default.frequency_hz, rel=1e-10)  # as above
     assert [lab.text for lab in fallback.labels] == [lab.text for lab in default.labels]

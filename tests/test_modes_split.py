@@ -35,7 +35,7 @@ def test_every_name_importers_use_is_still_in_diskxval_modes():
     # the grep of the split: the public five plus what fem, compare, workflows and tests take from it
     assert {"Modes", "ModeLabel", "make_modes", "make_modes_many", "PARTS", "mass_normalise", "label_fields",
             "reflected_text", "disk_harmonics", "REFLECTED", "unique_labels", "UnsupportedPlateWarning",
-            "_PHASE_DISK", "label_grid"} <= names
+            "PHASE_POINTS_DISK", "label_grid"} <= names
     missing = [n for n in sorted(names) if not hasattr(modes, n)]
     assert not missing, missing
 

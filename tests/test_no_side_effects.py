@@ -90,7 +90,7 @@ print(json.dumps(result))
 PLAIN_MKL = r"""
 import json
 from diskxval.fem import pardiso
-pardiso._load()  # the library loaded and initialised, nothing else: MKL's own choice of layer and threads
+pardiso.load_library()  # the library loaded and initialised, nothing else: MKL's own choice of layer and threads
 from threadpoolctl import threadpool_info
 print(json.dumps([(i["threading_layer"], i["num_threads"]) for i in threadpool_info() if i["internal_api"] == "mkl"]))
 """

@@ -28,7 +28,7 @@ from typing import Optional
 import numpy as np
 
 from .image_fields import view_center
-from .image_pixels import (DARK_LEVEL, _sample, blank_stats, colours_to_values, dark_pixels, is_blank,
+from .image_pixels import (DARK_LEVEL, sample_pixels, blank_stats, colours_to_values, dark_pixels, is_blank,
                            panel_geometry, read_png)
 
 __all__ = ["AUTO_RADII", "DARK_LEVEL", "PURE_HARMONIC", "blank_stats", "colours_to_values", "count_sign_changes",
@@ -72,7 +72,7 @@ def disk_circle_values(path, case, radius: float = 0.8, nsamples: int = 720, max
     rho = radius * case.disk.b * g["px_per_m"]
     t = 2 * np.pi * np.arange(nsamples) / nsamples
     # the PNG's first row is the top of the picture: world +y is up
-    return t, _sample(img, cy - 0.5 - rho * np.sin(t), cx - 0.5 + rho * np.cos(t), max_dist)
+    return t, sample_pixels(img, cy - 0.5 - rho * np.sin(t), cx - 0.5 + rho * np.cos(t), max_dist)
 
 
 def count_sign_changes(values: np.ndarray, dead_band: float = 0.2, cyclic: bool = False) -> int:
@@ -189,7 +189,7 @@ def plate_values(path, case, nx: int = 120, ny: Optional[int] = None, inset: flo
     cy, cx = g["center"]
     x0, y0 = view_center("base", case)
     k = g["px_per_m"]
-    V = _sample(img, cy - 0.5 - (Y - y0) * k, cx - 0.5 + (X - x0) * k, max_dist)
+    V = sample_pixels(img, cy - 0.5 - (Y - y0) * k, cx - 0.5 + (X - x0) * k, max_dist)
     return X, Y, V
 
 

@@ -197,7 +197,7 @@ def panel_geometry(image_shape, case, part: str, panel: Optional[tuple] = None,
             "cols": slice(int(round(pw * col)), int(round(pw * (col + 1))))}
 
 
-def _sample(img: np.ndarray, rows: np.ndarray, cols: np.ndarray, max_dist: float) -> np.ndarray:
+def sample_pixels(img: np.ndarray, rows: np.ndarray, cols: np.ndarray, max_dist: float) -> np.ndarray:
     ri = np.clip(np.round(rows).astype(int), 0, img.shape[0] - 1)
     ci = np.clip(np.round(cols).astype(int), 0, img.shape[1] - 1)
     return colours_to_values(img[ri, ci], max_dist=max_dist)

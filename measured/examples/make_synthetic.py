@@ -10,7 +10,7 @@ square foot 10 -> 12 mm), system ``full`` at rest, at the 24 disk and 12 plate p
 * written in millimetres in a test frame with its origin at the shaft foot and x along the case's y
   (rotated 90 deg about z), so the geometry TOML's transform is exercised.
 
-Run from the repository root (about 10 s)::
+Run from the repository root::
 
     python3 measured/examples/make_synthetic.py
 """

@@ -275,7 +275,7 @@ class SweepDefinition:
                 raise CaseError(f"sweep: listed parameters need {n} values per point, got {np.shape(self._sample)}")
         elif designs and not 2 <= self.samples <= 100000:
             raise CaseError(f"--samples = {self.samples}: expected 2 <= samples <= 100000")
-        _fe_step(self.fe)
+        fe_step(self.fe)
         if designs and adaptive_spec(self.fe) is not None:  # neighbours are grid neighbours: no meaning in a sample
             raise CaseError(f"--fe = {self.fe!r}: adaptive FE needs grid parameters; a sampled design takes "
                             "all, none or every:K")
@@ -325,7 +325,7 @@ class SweepDefinition:
         A generator, so that asking for the first point or counting does not build a 1e8-point grid
         (the size guard, :mod:`workflows.sweep.sizing`, refuses such a grid before it exists).
         """
-        step = _fe_step(self.fe)
+        step = fe_step(self.fe)
         for flat, idx in enumerate(product(*(range(n) for n in self.shape))):
             vals, k = {}, 0
             if self.sampled:
@@ -353,7 +353,7 @@ class SweepDefinition:
         return json.dumps(self.to_dict(), sort_keys=True)
 
 
-def _fe_step(fe: str):
+def fe_step(fe: str):
     """``None`` for ``none``, 1 for ``all``, K for ``every:K`` and ``adaptive:K:N``; refuse anything else."""
     if fe == "none":
         return None

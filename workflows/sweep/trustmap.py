@@ -58,8 +58,8 @@ def _ranges(x, ok, name: str, whole: bool = True) -> str:
 
 def _fe_axes(res):
     """Index arrays, one per dimension, of the regular FE sub-grid (every K-th value; adaptive extras aside)."""
-    from .definition import _fe_step
-    step = _fe_step(res.definition.fe) or 1
+    from .definition import fe_step
+    step = fe_step(res.definition.fe) or 1
     return [np.arange(0, n, step) for n in res.definition.shape]
 
 
