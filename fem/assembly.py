@@ -10,7 +10,7 @@ batched matrix products over the quadrature points:
     K_e[t, i, j] = sum_ab sum_q c_ab[t, q] dx[t, q] v_b[i, t, q] u_a[j, t, q]
 
 Same matrix as ``form.assemble(basis)`` (tests/test_fem_solvers.py checks it to
-1e-12); the two are timed side by side in ``benchmarks/bench_fem.py`` (docs/fem.md).
+1e-12); the two are timed side by side in ``benchmarks/bench_kernels.py`` (docs/fem.md).
 
 Example
 -------

@@ -16,7 +16,7 @@ The subclasses below keep the same polynomial spaces, DOF sets and DOF order
 monomials in element-local scaled coordinates ``((x - x_c)/s, (y - y_c)/s)``
 and evaluate them once per quadrature set for all basis functions (one batched
 matrix product per derivative).  Both constructions are timed in
-``benchmarks/bench_fem.py`` (docs/fem.md).
+``benchmarks/bench_kernels.py`` (docs/fem.md).
 
 Facet normals: DOF ``u_n`` on facet ``f`` is the derivative along
 :func:`facet_normals` ``(mesh)[:, f]``, the left normal of the facet's

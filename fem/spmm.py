@@ -2,9 +2,10 @@
 
 The block Lanczos multiplies the mass matrix by one block of basis vectors per step; MKL's
 inspector-executor kernel does it on one thread with row-major blocks faster than SciPy's CSR kernel
-(``benchmarks/bench_fem.py`` times both; docs/fem.md quotes the figures).  Both sum each row's products
+(``benchmarks/bench_kernels.py`` times both).  Both sum each row's products
 in stored order up to SIMD regrouping, so the two differ by rounding (2e-16 relative); each is
-deterministic: MKL runs sequential (``fem.pardiso`` loads it so) on 64-byte aligned copies.
+deterministic: MKL runs on one thread (inside :func:`diskxval.threads.single_threaded_blas`) on 64-byte
+aligned copies (:func:`diskxval.fem.mkl_runtime.aligned_empty`).
 
 Example
 -------

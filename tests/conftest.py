@@ -16,7 +16,7 @@ def _tempfile_in_pytest_dirs(tmp_path_factory):
 #: test files that make the fast subset CI also runs against the built wheel in a clean venv (``-m wheel``):
 #: every package's doctests (so every module imports from the wheel), the case and exact references, the CLI
 #: as a subprocess, and the packaging checks themselves
-WHEEL_SUBSET = {"test_packaging.py", "test_compare_doctests.py", "test_fem_doctests.py", "test_case.py",
+WHEEL_SUBSET = {"test_packaging.py", "test_docstring_examples.py", "test_package_map.py", "test_case.py",
                 "test_exact.py", "test_cli.py"}
 
 

@@ -20,11 +20,11 @@ def test_two_builds_give_identical_modes():
 
 def test_phase_rule_makes_the_largest_observed_value_real_positive():
     # the rule is applied on a fixed subset of the label grid, identically for both models
-    from diskxval.modes import _PHASE_DISK, label_grid
+    from diskxval.modes import PHASE_POINTS_DISK, label_grid
     case = load_case("paper-fit")
     m = reduced.build(case, "disk").solve(3000.0)  # travelling waves: genuinely complex shapes
     R, T, _, _ = label_grid(case)
-    W = m.disk_w(R.ravel()[_PHASE_DISK], T.ravel()[_PHASE_DISK])
+    W = m.disk_w(R.ravel()[PHASE_POINTS_DISK], T.ravel()[PHASE_POINTS_DISK])
     mag = np.abs(W)
     k = np.argmax(mag >= (1 - 1e-6) * mag.max(axis=0), axis=0)  # first value within 1e-6 of the largest
     top = W[k, np.arange(W.shape[1])]

@@ -16,6 +16,7 @@ from diskxval.case import load_case
 from diskxval.errors import NumericalError
 from diskxval.fem import eigen
 from diskxval.fem import pardiso as P
+from diskxval.fem import mkl_runtime
 
 # CI installs the mkl wheel on x86_64 Linux/Windows: there a missing MKL must FAIL these tests, not skip them
 EXPECTED = platform.machine().lower() in ("x86_64", "amd64") and sys.platform in ("linux", "win32")
@@ -46,7 +47,7 @@ def test_sequential_layer_only_where_an_entry_point_asked_before_loading(entry_p
 def test_missing_library_is_reported(monkeypatch, tmp_path):
     missing = str(tmp_path / "libmkl_rt.so.3")
     monkeypatch.setenv(P.ENV_LIBRARY, missing)
-    monkeypatch.setattr(P, "_MKL", {})  # a fresh process: nothing loaded yet
+    monkeypatch.setattr(mkl_runtime, "_MKL", {})  # a fresh process: nothing loaded yet
     # exact: the override names a file that does not exist, so nothing loads and the reason says which path
     assert P.available() is False
     assert missing in P.unavailable_reason() and "libmkl_rt" in P.unavailable_reason()
@@ -58,7 +59,7 @@ def test_missing_library_is_reported(monkeypatch, tmp_path):
 def test_library_override_is_used(monkeypatch):
     path, layer = P.info()["path"], P.info()["threading"]
     monkeypatch.setenv(P.ENV_LIBRARY, path)
-    monkeypatch.setattr(P, "_MKL", {})
+    monkeypatch.setattr(mkl_runtime, "_MKL", {})
     # exact: the override alone is tried, and the same library (already initialised: its layer kept) loads again
     assert P.available() and P.info()["path"] == path and P.info()["threading"] == layer
     assert P.SymmetricFactor(sp.diags([4.0, -2.0]).tocsr()).negatives == 1

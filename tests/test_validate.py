@@ -212,7 +212,7 @@ def _bad_tests(tmp):
     spin.parent.mkdir()
     spin.write_bytes(SYNTHETIC.read_bytes())
     spin.with_suffix(".toml").write_text("speed_rpm = 6000.0\n" + SYNTHETIC.with_suffix(".toml").read_text())
-    yield "missing", ["--test", str(tmp / "nope.uff")], ["measured.test", "nope.uff", "no such file"]
+    yield "missing", ["--test", str(tmp / "nope.uff")], ["--test", "nope.uff", "no such file"]
     yield "unreadable", ["--test", str(garbage)], [str(garbage), "no UFF datasets"]
     yield "system", ["--test", str(SYNTHETIC), "--test-system", "plate"], ["--test-system", "plate"]
     yield "system field", ["--test", str(SYNTHETIC), "--set", "measured.system=plate"], ["measured.system", "plate"]
