@@ -22,6 +22,7 @@ import time
 
 import numpy as np
 
+from diskxval.workflows.process_setup import configure_process
 from diskxval import load_case
 from diskxval.threads import single_threaded_blas
 
@@ -67,6 +68,7 @@ def run(model_name: str, speeds, case):
 
 
 def main(argv=None):
+    configure_process()  # an application's process settings, as the CLI's (glibc thresholds, MKL's layer)
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="11 speeds, FE at 4 mm")
     args = ap.parse_args(argv)

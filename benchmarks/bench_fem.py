@@ -28,6 +28,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from diskxval.workflows.process_setup import configure_process  # noqa: E402
 from diskxval import fem  # noqa: E402
 from diskxval import load_case  # noqa: E402
 from diskxval.exact import annulus_frequency  # noqa: E402
@@ -204,6 +205,7 @@ def counts(case, quick: bool, repeats: int = 3) -> list[str]:
 
 
 def main(argv=None) -> int:
+    configure_process()  # an application's process settings, as the CLI's (glibc thresholds, MKL's layer)
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="stop at ~30k DOFs; coarser references")
     ap.add_argument("--only", choices=("scaling", "accuracy", "full", "defaults", "counts"), help="one table")

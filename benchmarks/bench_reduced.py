@@ -27,6 +27,7 @@ import time
 
 import numpy as np
 
+from diskxval.workflows.process_setup import configure_process
 from diskxval import reduced
 from diskxval import load_case
 from diskxval.case import parse_speed_range
@@ -64,6 +65,7 @@ def bench(name: str, labelled_speeds: int | None = None, overrides=(), label=Non
 
 
 def main(argv=None):
+    configure_process()  # an application's process settings, as the CLI's (glibc thresholds, MKL's layer)
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="label only 21 speeds of `paper` and extrapolate")
     p.add_argument("--bases", action="store_true", help="both plate bases at equal accuracy against the FE")

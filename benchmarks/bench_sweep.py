@@ -29,6 +29,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from diskxval.workflows.process_setup import configure_process  # noqa: E402
 from diskxval import load_case  # noqa: E402
 from diskxval.workflows.sweep import SweepDefinition, run_sweep  # noqa: E402
 
@@ -176,6 +177,7 @@ def _print_cost(t_fe: float, refs: dict, ndof: int, points: int) -> None:
 
 
 def main(argv=None) -> int:
+    configure_process()  # an application's process settings, as the CLI's (glibc thresholds, MKL's layer)
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small sweeps, coarse FE (Morley 3 mm)")
     ap.add_argument("--repeats", type=int, default=2, help="interleaved repetitions of table 1 (best kept)")

@@ -13,6 +13,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from diskxval.workflows.process_setup import configure_process
 from diskxval.workflows import validate
 from diskxval.workflows.validate import run_validate
 from diskxval.case import load_case
@@ -44,6 +45,7 @@ def count_step_cpu(cpu: dict) -> None:
 
 
 def main():
+    configure_process()  # an application's process settings, as the CLI's (glibc thresholds, MKL's layer)
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case", default="paper")
     ap.add_argument("--jobs", type=int, default=1)

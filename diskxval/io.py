@@ -196,6 +196,13 @@ def _check_place(path: Path, option: str, shown: Path | None = None) -> None:
         raise CaseError(f"{option} {str(shown)!r}: {str(anchor)!r} is a file, not a folder")
     if not os.access(anchor, os.W_OK | os.X_OK):
         raise CaseError(f"{option} {str(shown)!r}: cannot write in {str(anchor)!r} (permission denied or read-only)")
+    # permission bits are not enough (root passes os.access on /proc and on read-only mounts): create and remove
+    # an empty folder there, the only sure test; it carries the temporary tag, so a kill in between leaves
+    # nothing a later run keeps
+    try:
+        os.rmdir(tempfile.mkdtemp(dir=anchor, prefix=f".probe.{TMP_TAG}.{os.getpid()}."))
+    except OSError as exc:
+        raise CaseError(f"{option} {str(shown)!r}: cannot write in {str(anchor)!r} ({exc.strerror or exc})") from None
 
 
 def check_out_dir(path, option: str = "--out") -> Path:

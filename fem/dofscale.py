@@ -48,7 +48,7 @@ def diagonal_positions(A):
 
 def scaled(A, s) -> sp.csr_matrix:
     """``diag(s) A diag(s)`` as CSR by scaling the stored entries (the same values as ``S @ A @ S``,
-    ``(s_i a_ij) s_j``, without two general sparse products: 5-10x cheaper at 1M entries)."""
+    ``(s_i a_ij) s_j``, without two general sparse products)."""
     A = sp.csr_matrix(A)
     r, c = entry_factors(A, s)
     out = sp.csr_matrix(((A.data * r) * c, A.indices.copy(), A.indptr.copy()), shape=A.shape)

@@ -6,12 +6,12 @@
 
 * ``pardiso`` (default where MKL loads, fem/pardiso.py) -- MKL PARDISO's
   LDL^T with Bunch-Kaufman pivoting on an analysis made once per sparsity
-  pattern; measured on the paper case (21359 DOFs, one thread) 0.08 s per
-  factorisation against SuperLU's 0.24 s, and 2.4 ms per right-hand side in
-  blocks of 8 against 7.7 ms; its inertia needs no pivoting restriction;
+  pattern; faster than SuperLU per factorisation and per block of right-hand
+  sides (``benchmarks/bench_fem.py``, docs/fem.md); its inertia needs no
+  pivoting restriction;
 * ``superlu`` -- SciPy's SuperLU with the symmetric ``MMD_AT_PLUS_A``
-  ordering and diagonal pivoting preference; 1.5-2.5x faster and less fill
-  than the default ``COLAMD`` ordering on these plate matrices (docs/fem.md);
+  ordering and diagonal pivoting preference (faster and less fill than the
+  default ``COLAMD`` ordering on these plate matrices: bench_fem's table 1);
 * ``cholmod`` -- scikit-sparse's CHOLMOD for symmetric positive definite
   matrices (opt-in with ``DISKXVAL_FEM_SOLVER=cholmod``; falls back to SuperLU
   if the matrix is not positive definite).
@@ -58,8 +58,8 @@ def pardiso_module():
 
 
 def mass_product(M, backend: str | None):
-    """``M`` for the Lanczos's block products: through MKL's sparse BLAS with the PARDISO backend (2x SciPy's
-    kernel, fem/spmm.py), SciPy's own with SuperLU (so the no-MKL path stays testable where MKL loads)."""
+    """``M`` for the Lanczos's block products: through MKL's sparse BLAS with the PARDISO backend (faster than
+    SciPy's kernel: ``benchmarks/bench_kernels.py``), SciPy's own with SuperLU (so the no-MKL path stays testable where MKL loads)."""
     if factor_backend(backend) != "pardiso":
         return M
     from diskxval.fem import spmm

@@ -7,8 +7,7 @@ eigenvalues nearest ``sigma`` (Grimes, Lewis & Simon, SIAM J. Matrix Anal. Appl.
 228 -- the block shift-invert Lanczos of production FE codes).  Why not ARPACK: its
 single-vector Lanczos makes one triangular solve per step and three mass products per
 solve, while a sparse factor is read from memory once per *block* of right-hand sides
-(measured on the paper case, 21359 DOFs: 10 ms for one column with SuperLU, 1.9 ms per
-column in blocks of 16 with PARDISO) and each basis vector needs one mass product.  ARPACK on the same
+(far cheaper per column than one at a time: docs/fem.md) and each basis vector needs one mass product.  ARPACK on the same
 factorisation stays selectable as the fallback and cross-check (``DISKXVAL_FEM_EIGENSOLVER=arpack``,
 :func:`diskxval.fem.symmetric.arpack`).
 
@@ -48,8 +47,8 @@ _WORK = threading.local()
 
 def _workspace(n: int, cols: int):
     """Basis storage ``(Q, MQ)``, kept between solves of one thread: a fresh array of this size (16 MB each
-    on the paper case) is mapped from the system and pays a page fault per 4 KiB on its first write
-    (measured 20 ms of a 0.45 s solve).  Every entry is written before it is read."""
+    on the paper case) is mapped from the system and pays a page fault per 4 KiB on its first write.
+    Every entry is written before it is read."""
     w = getattr(_WORK, "basis", None)
     if w is None or w[0].shape[0] != n or w[0].shape[1] < cols:
         w = _WORK.basis = (np.empty((n, cols), order="F"), np.empty((n, cols), order="F"))
@@ -90,7 +89,7 @@ def _project_out(W, MW, Q, MQ):
 
 def _subtract(W, Q, C):
     """``W - Q C``, in place by one GEMM (``beta = 1``) when W and Q are column-major: no temporary block and
-    one pass over W fewer (0.95 against 1.23 ms for 40 basis columns, 1.9 against 2.6 ms for 80)."""
+    one pass over W fewer."""
     if Q.shape[1] and W.flags.f_contiguous and W.flags.writeable and Q.flags.f_contiguous:
         return _dgemm(-1.0, Q, C, 1.0, W, overwrite_c=1)
     return W - Q @ C

@@ -133,6 +133,8 @@ def test_library_calls_leave_the_callers_process_as_it_was(run):
 def test_mode_shape_image_leaves_the_process_as_it_was(run):
     out, _, ok, detail = run
     if not ok:
+        if os.environ.get("CI"):  # .ci/run installs Mesa's EGL: there the render must run
+            pytest.fail(f"off-screen rendering unavailable in CI: {detail}")
         pytest.skip(f"off-screen rendering unavailable: {detail}")
     # the render ran in the same child before the state above was read: environment (VTK's window
     # variable set only around the window's creation), backend and umask are covered by that test too

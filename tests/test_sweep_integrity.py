@@ -295,3 +295,23 @@ def test_adaptive_points_are_counted_once(coarse, tmp_path):
         res.summary()
     again = run_sweep(coarse, d, "disk", workers=0, n_modes=4, out=tmp_path)
     assert "(0 solved, 5 from the store, 0 failed)" in again.summary()
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's mallopt: Linux only")
+def test_local_cluster_workers_get_the_entry_point_settings(monkeypatch):
+    # the workers diskxval starts are its own processes: glibc's thresholds set (Dask's own
+    # MALLOC_TRIM_THRESHOLD_ is not passed on, or keep_freed_memory would defer to it) and MKL's layer chosen
+    import contextlib
+    from diskxval.workflows.sweep.cluster import dask_client
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    monkeypatch.delenv("MALLOC_MMAP_THRESHOLD_", raising=False)
+
+    def settings():
+        import os
+        from diskxval import memory, threads
+        return memory.keep_freed_memory(), threads.mkl_sequential_preferred(), "MALLOC_TRIM_THRESHOLD_" in os.environ
+
+    with contextlib.ExitStack() as stack:
+        client = dask_client(stack, 1, None)
+        got = list(client.run(settings).values())
+    assert got == [(True, True, False)]

@@ -19,13 +19,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import tempfile
 from pathlib import Path
 
 from diskxval.case import SYSTEMS, embedded_cases, load_case
 from diskxval.errors import CaseError
-from diskxval.io import TMP_TAG, check_out_dir, check_out_file, remove_stale, split_timings
+from diskxval.io import check_out_dir, check_out_file, remove_stale, split_timings
 
 
 def number(kind, lo, hi=None, *, lo_open=False):
@@ -93,26 +91,8 @@ def case_from_args(args):
     return load_case(args.case, overrides)
 
 
-def _probe(folder: Path, option: str, shown: str) -> None:
-    """Create and remove an empty folder in ``folder``: the only sure test that it takes new files.
-
-    Permission bits are not enough: root passes ``os.access`` on ``/proc`` and on read-only mounts.
-    The probe carries the temporary tag, so a run killed in between leaves nothing the next run keeps.
-    """
-    try:
-        os.rmdir(tempfile.mkdtemp(dir=folder, prefix=f".probe.{TMP_TAG}.{os.getpid()}."))
-    except OSError as exc:
-        raise CaseError(f"{option} {shown!r}: cannot write in {str(folder)!r} ({exc.strerror or exc})") from None
-
-
-def _existing(path: Path) -> Path:
-    while not path.exists() and path != path.parent:
-        path = path.parent
-    return path
-
-
 def check_folder(path, option: str = "--out") -> Path:
-    """An output folder that can be made and written: :func:`diskxval.io.check_out_dir` and a write probe.
+    """An output folder that can be made and written (:func:`diskxval.io.check_out_dir`, which probes it).
 
     Parameters
     ----------
@@ -127,13 +107,11 @@ def check_folder(path, option: str = "--out") -> Path:
     ------
     CaseError
     """
-    out = check_out_dir(path, option)
-    _probe(_existing(out.absolute()), option, str(path))
-    return out
+    return check_out_dir(path, option)
 
 
 def check_file(path, option: str, suffix: str) -> Path:
-    """An output file in an existing, writable folder: :func:`diskxval.io.check_out_file`, the folder, a probe.
+    """An output file in an existing, writable folder (:func:`diskxval.io.check_out_file`, which probes it).
 
     A missing folder is refused rather than made: a file path is typed by hand, and a typo there
     would otherwise leave a tree of new folders behind.
@@ -154,10 +132,8 @@ def check_file(path, option: str, suffix: str) -> Path:
     CaseError
     """
     out = check_out_file(path, option, suffix)
-    folder = out.absolute().parent
-    if not folder.is_dir():
+    if not out.absolute().parent.is_dir():
         raise CaseError(f"{option} {str(path)!r}: folder {str(out.parent)!r} does not exist (create it first)")
-    _probe(folder, option, str(path))
     return out
 
 

@@ -95,8 +95,10 @@ def dask_client(stack, workers, scheduler):
     # differently (1e-14) from this process, which goes single-threaded at run time
     # (diskxval.threads). Workers inherit this process's environment instead, so a LocalCluster run
     # is identical to the serial one; each task still runs BLAS on one thread.
+    # Dask also sets MALLOC_TRIM_THRESHOLD_=65536, which would make keep_freed_memory defer to it as to a
+    # user's setting and leave the workers faulting in fresh pages; a user's own setting is inherited instead.
     env = {k: v for k, v in dask.config.get("distributed.nanny.pre-spawn-environ").items()
-           if not k.endswith("_NUM_THREADS")}
+           if not k.endswith("_NUM_THREADS") and k != "MALLOC_TRIM_THRESHOLD_"}
     stack.enter_context(dask.config.set({"distributed.nanny.pre-spawn-environ": env}))
     # loopback only, any free port for its status page (8787 may be taken by another cluster)
     cluster = stack.enter_context(LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
