@@ -166,3 +166,28 @@ def _private_uses(path: Path) -> list:
 def test_no_private_names_across_modules(package):
     found = [u for m, p in MODULES.items() if _package(m) == package for u in _private_uses(p)]
     assert found == []
+
+
+MAX_MODULE_LINES = 500    # the guide: modules of a few hundred lines, one idea each
+MAX_FUNCTION_LINES = 80   # lines of code: docstring, blank and comment lines not counted
+
+
+def _function_sizes(path: Path):
+    src = path.read_text()
+    lines = src.splitlines()
+    for node in ast.walk(ast.parse(src)):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            first = node.body[0]
+            docstring = isinstance(first, ast.Expr) and isinstance(getattr(first, "value", None), ast.Constant) \
+                and isinstance(first.value.value, str)
+            start = first.end_lineno + 1 if docstring else first.lineno
+            code = [s for s in lines[start - 1:node.end_lineno] if s.strip() and not s.strip().startswith("#")]
+            yield node.name, node.lineno, len(code)
+
+
+def test_modules_and_functions_stay_small():
+    big = [f"{p.relative_to(ROOT)}: {n} lines" for p in MODULES.values()
+           if (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES]
+    long = [f"{p.relative_to(ROOT)}:{line} {name}: {n} lines of code" for p in MODULES.values()
+            for name, line, n in _function_sizes(p) if n > MAX_FUNCTION_LINES]
+    assert big + long == []
