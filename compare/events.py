@@ -3,11 +3,20 @@
 Used by :func:`compare.tracking.track` once the branches are known:
 
 * a **crossing** is a sign change of the frequency difference of two branches
-  (ties at a sample are bridged over);
+  (ties at a sample are bridged over); its speed is the root of the re-solved
+  difference (Brent's method), not the linear interpolation of the samples;
 * a **veering** is an interior local minimum of the relative gap of two
   frequency-adjacent branches, below ``veer_tol``, whose characters are
-  exchanged across it; its speed and gap are refined by a bounded scalar
-  minimisation of the gap between the two sorted modes, with extra solves.
+  exchanged across it.
+
+The samples only *bracket* an event; with the tracker's solutions (``data``) every candidate is placed by
+solves of its own (:mod:`compare.event_refine`), so any grid that brackets it gives the same event: the
+minimum is a bounded scalar minimisation of the gap of the two *branches* (followed by MAC, not by sorted
+index, so the other member of a degenerate pair cannot stand in); a discrete minimum at the first or last
+sample is a candidate too (a finer grid may have a sample inside the first step), kept only if its refined
+minimum lies inside the sweep by more than ``EDGE_REL`` of it; a refined minimum at an interior end of its
+bracket is no minimum (a tie assigned at will made it); the zone's edges are Brent roots of
+``gap = zone_factor x minimum``, and the characters (exchange, labels before/after) are read there.
 
 A candidate is a veering only if all of these hold (else it is listed as an *approach* with the
 ``reason``; docs/compare.md):
@@ -20,10 +29,13 @@ A candidate is a veering only if all of these hold (else it is listed as an *app
    pair) and the eigen-solver's vectors of a near-degenerate pair are an arbitrary basis of their
    span, so neither the "exchange" nor the "mixing" read there says anything about coupling; a
    crossing refined to 2e-5 Hz of 2889 Hz (7e-9) is a crossing;
-3. **a real exchange**: ``exchange >= exchange_min``, the characters read outside the zone (where
-   the two are least mixed).  ``mixing`` is reported, read off the eigenvector solved at the refined
-   minimum (not the tracker's basis), but not required: its reference characters are the branches
-   far from the zone, which need not be the uncoupled modes (at rest a (0,1) reference is a standing
+3. **a real exchange**: ``exchange >= exchange_min``, the characters read at the zone's edges (a
+   two-mode veering has exchanged ``1 - 1/zone_factor**2`` = 8/9 there; farther out other couplings
+   and the sweep's range would decide), blind to the direction of travel (:func:`_char`: a standing
+   wave at rest and the travelling wave it becomes are one character).
+   ``mixing`` is reported, read off the eigenvector solved at the refined minimum (not the tracker's
+   basis), but not required: its reference characters are the branches at the zone's lower edge,
+   which need not be the uncoupled modes (at rest a (0,1) reference is a standing
    wave, the veering partner at speed a travelling one: paper-fit's 625 rpm veering mixes 0.10).
 """
 from __future__ import annotations
@@ -32,10 +44,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from diskxval.modes import label_fields
 
+from .event_refine import EDGE_REL, PairProbe, place_zone, refine_crossing, refine_minimum
 from .mac import mac_matrix
 
 
@@ -54,17 +66,18 @@ class Veering:
     gap_rel : float
         ``gap / freq``.
     zone_rpm : tuple of float
-        Speeds where the gap is back to ``zone_factor`` times its minimum.
+        Speeds where the gap is back to ``zone_factor`` times its minimum (Brent roots when
+        ``refined``; the sweep's end, or the last sample before the pair crosses, where it never is).
     exchange : float
-        Mean MAC of each branch after the zone with the other branch before
-        it: ~1 for a full exchange of character, ~0 for none.
+        Mean MAC of each branch at the upper zone edge with the other branch at
+        the lower one: ~1 for a full exchange of character, ~0 for none.
     mixing : float
         At the minimum, ``2 min(a, b) / (a + b)`` with ``a, b`` the MACs of the
         lower branch with the two incoming shapes: 1 = half/half.
     labels_before, labels_after : tuple of str
         Labels of (lower, upper) at the zone edges.
     refined, partial : bool
-        Minimum refined with extra solves; zone cut by the end of the sweep.
+        Minimum, zone and characters placed by extra solves; zone cut by the end of the sweep (or a crossing).
     reason : str
         Empty for a veering; for an approach, which criterion it fails (module docstring).
     """
@@ -153,9 +166,35 @@ class Ambiguity:
                 "macs": list(self.macs), "rivals": list(self.rivals), "reason": self.reason}
 
 
-def find_crossings(S, freq, mac_step, shapes, labels, mac_min, verified, tie_tol):
+def find_crossings(S, freq, mac_step, shapes, labels, mac_min, verified, tie_tol, data=None, sign=None):
+    """Crossings of tracked branches: sign changes of their frequency difference (ties bridged over).
+
+    Parameters
+    ----------
+    S, freq, mac_step, shapes, labels
+        Speeds, branch frequencies (``|f|``), step MACs, observed shapes per speed and label texts.
+    mac_min : float
+        Smallest MAC of a clean crossing.
+    verified : dict
+        ``(b1, b2, speed) -> MAC`` of the tracker's solves at would-be crossings.
+    tie_tol : float
+        Relative gap below which two branches are tied at a sample.
+    data : callable ``rpm -> step``, optional
+        The tracker's solutions: the crossing speed is then the root of the re-solved difference (Brent's
+        method, :func:`compare.event_refine.refine_crossing`), the same on any grid; without it, the linear
+        interpolation of the sampled difference.
+    sign : ndarray, optional
+        +-1 per branch and speed (the signed branches of the tracker).
+
+    Returns
+    -------
+    list of Crossing
+        Sorted by speed.
+    """
     out = []
     nb = freq.shape[0]
+    sgn = np.ones(freq.shape, int) if sign is None else np.asarray(sign)
+    probe = PairProbe(data, S, sgn * freq, shapes) if data is not None else None
     for i in range(nb):
         for j in range(i + 1, nb):
             d = freq[i] - freq[j]
@@ -168,6 +207,9 @@ def find_crossings(S, freq, mac_step, shapes, labels, mac_min, verified, tie_tol
                 t = d[p] / (d[p] - d[q])
                 s = S[p] + t * (S[q] - S[p])
                 f = freq[i, p] + t * (freq[i, q] - freq[i, p])
+                root = refine_crossing(probe, (i, j), p, q) if probe is not None else None
+                if root is not None:
+                    s, f = root
                 own = float(np.nanmin(np.r_[mac_step[i, p + 1:q + 1], mac_step[j, p + 1:q + 1]]))
                 cross = float(mac_matrix(shapes[p][:, [i]], shapes[q][:, [j]])[0, 0])
                 at = [m for (b1, b2, sx), m in verified.items() if {b1, b2} == {i, j} and S[p] <= sx <= S[q]]
@@ -225,7 +267,9 @@ def find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_fac
     veer_tol, exchange_min, zone_factor : float
         See :func:`compare.tracking.track`.
     data : callable ``rpm -> step`` or None
-        The tracker's solutions (``.freq``, ``.obs``); refines the minimum with extra solves.
+        The tracker's solutions (``.freq``, ``.obs``, ``.labels``): with it each candidate's minimum, zone
+        and exchange are placed by extra solves (:mod:`compare.event_refine`), so that they do not depend on
+        the grid; without it they are read at the samples.
     sign : ndarray, optional
         +-1 per branch and speed: the frequencies are signed, so a backward wave reflected through
         0 Hz is not taken to approach a branch it merely passes in ``|f|``.
@@ -246,51 +290,116 @@ def find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_fac
     nb, ns = freq.shape
     sgn = np.ones(freq.shape, int) if sign is None else np.asarray(sign)
     freq = sgn * freq
-
-    def mac(a, ka, b, kb):
-        return float(mac_matrix(shapes[ka][:, [a]], shapes[kb][:, [b]])[0, 0])
-
+    probe = PairProbe(data, S, freq, shapes) if data is not None else None
     for i in range(nb):
         for j in range(i + 1, nb):
-            fi, fj = freq[i], freq[j]
-            d = fi - fj
-            g = np.abs(d) / (0.5 * np.abs(fi + fj))
-            for k in range(1, ns - 1):
-                gk = g[k]
-                if not (np.isfinite(g[k - 1:k + 2]).all() and gk < veer_tol and gk <= g[k - 1]
-                        and gk <= g[k + 1] and (gk < g[k - 1] or gk < g[k + 1]) and d[k - 1] * d[k + 1] > 0):
-                    continue  # not an interior minimum, too wide, or the two cross (sign change)
-                lo_f, hi_f = sorted((fi[k], fj[k]))
+            d = freq[i] - freq[j]
+            g = np.abs(d) / (0.5 * np.abs(freq[i] + freq[j]))
+            for k in _minima(g, d, veer_tol, probe is not None):
+                lo_f, hi_f = sorted((freq[i, k], freq[j, k]))
                 others = np.delete(freq[:, k], [i, j])
                 if np.any((others > lo_f) & (others < hi_f)):
                     continue  # not adjacent: a third branch lies between
-                L, R = _zone(g, d, k, zone_factor)
-                partial = bool(g[L] < zone_factor * gk or g[R] < zone_factor * gk)
-                lo, hi = (i, j) if fi[k] < fj[k] else (j, i)
-                # characters are read farther out than the zone, where the two are least mixed
-                L2, R2 = _zone(g, d, k, 10 * zone_factor)
-                before, after = (labels[lo][L2], labels[hi][L2]), (labels[lo][R2], labels[hi][R2])
-                exchange = 0.5 * (mac(lo, R2, hi, L2) + mac(hi, R2, lo, L2))
-                mixing = _mixing(shapes[L2][:, lo], shapes[L2][:, hi], shapes[k][:, lo])
-                s_min, gap, fmid, refined = float(S[k]), float(abs(d[k])), float(0.5 * abs(fi[k] + fj[k])), False
-                sym = decoupled(*before, axisymmetric) or decoupled(*after, axisymmetric)
-                if data is not None and not sym and abs(int(idx[i, k]) - int(idx[j, k])) == 1:
-                    lower = int(min(idx[i, k], idx[j, k]))
-                    s_min, gap, fmid, refined = _refine_gap(data, S[k - 1], S[k + 1], lower, s_min, gap, fmid)
-                    if refined:  # the mixing of the eigenvector at the minimum, not of the tracker's rotated basis
-                        w = data(s_min).obs[:, lower]
-                        w = w.conj() if sgn[lo, k] < 0 else w
-                        mixing = _mixing(shapes[L2][:, lo], shapes[L2][:, hi], w)
-                reason = ("different n: orthogonal by symmetry, they cross" if sym else
-                          f"gap {gap / fmid:.1e} of f below the tie tolerance {tie_tol:g}: unresolved, a crossing"
-                          if gap < tie_tol * fmid else
-                          f"exchange {exchange:.2f} < {exchange_min:g}" if exchange < exchange_min else "")
-                v = Veering((int(lo), int(hi)), s_min, gap, fmid, gap / fmid, (float(S[L]), float(S[R])),
-                            float(exchange), float(mixing), before, after, refined, partial, reason)
-                (appr if reason else veer).append(v)
+                v = _candidate(S, freq, shapes, labels, (i, j), k, g, d, probe,
+                               dict(exchange_min=exchange_min, zone_factor=zone_factor, tie_tol=tie_tol,
+                                    axisymmetric=axisymmetric))
+                if v is not None:
+                    (appr if v.reason else veer).append(v)
     veer.sort(key=lambda v: v.speed_rpm)
     appr.sort(key=lambda v: v.speed_rpm)
     return veer, appr
+
+
+def _minima(g, d, veer_tol, ends: bool):
+    """Samples of a discrete minimum of the relative gap ``g`` below ``veer_tol`` without a sign change of ``d``.
+
+    With ``ends`` the first and last samples count too (their minimum may lie inside the first or last step,
+    where a finer grid has an interior sample; the refinement decides).
+    """
+    ns = len(g)
+    out = []
+    for k in range(ns):
+        nbr = [m for m in (k - 1, k + 1) if 0 <= m < ns]
+        if not ends and len(nbr) < 2:
+            continue
+        if not (np.isfinite(g[[k] + nbr]).all() and g[k] < veer_tol and all(g[k] <= g[m] for m in nbr)
+                and any(g[k] < g[m] for m in nbr) and d[nbr[0]] * d[nbr[-1]] > 0 and d[k] * d[nbr[0]] > 0):
+            continue  # not a minimum, too wide, or the two cross (sign change)
+        out.append(k)
+    return out
+
+
+def _candidate(S, freq, shapes, labels, pair, k, g, d, probe, p):
+    """One close approach at sample ``k``: refined, its zone and exchange placed, classified (None: not one)."""
+    i, j = pair
+    lo, hi = (i, j) if freq[i, k] < freq[j, k] else (j, i)
+    ns = len(S)
+    s_min, gap, fmid, refined = float(S[k]), float(abs(d[k])), float(0.5 * abs(freq[i, k] + freq[j, k])), False
+    if probe is not None:
+        a, b = float(S[max(k - 1, 0)]), float(S[min(k + 1, ns - 1)])
+        # a sweep end must be left by EDGE_REL of the sweep (a threshold of its own, not of the grid); an
+        # interior bracket end by round-off of the minimiser
+        tol = [EDGE_REL * float(S[-1] - S[0]) if e in (0, ns - 1) else 1e-3 * (b - a)
+               for e in (max(k - 1, 0), min(k + 1, ns - 1))]
+        got = refine_minimum(probe, (lo, hi), k, a, b, tol)
+        if got is None:
+            return None
+        (s_min, gap, fmid), refined = got, True
+    # re-solved: the characters are read at the zone's edges, placed by the gap; off the samples (no solves):
+    # farther out than the zone, where the two are least mixed
+    if refined:
+        (zone, partial), (before, after, uL, vL, uR, vR) = place_zone(probe, labels, (lo, hi), g, d, k, s_min,
+                                                                  gap / fmid, p["zone_factor"])
+    else:
+        L, R = _zone(g, d, k, p["zone_factor"])
+        zone = (float(S[L]), float(S[R]))
+        partial = bool(g[L] < p["zone_factor"] * g[k] or g[R] < p["zone_factor"] * g[k])
+        L2, R2 = _zone(g, d, k, 10 * p["zone_factor"])
+        before, after = (labels[lo][L2], labels[hi][L2]), (labels[lo][R2], labels[hi][R2])
+        uL, vL, uR, vR = shapes[L2][:, lo], shapes[L2][:, hi], shapes[R2][:, lo], shapes[R2][:, hi]
+    exchange = _exchange(uL, vL, uR, vR)
+    mixing = _mixing(uL, vL, shapes[k][:, lo])
+    if refined:  # the mixing of the eigenvector at the minimum, not of the tracker's rotated basis
+        mixing = _mixing(uL, vL, probe(s_min, (lo, hi), k)[1][:, 0])
+    sym = decoupled(*before, p["axisymmetric"]) or decoupled(*after, p["axisymmetric"])
+    tie_tol, exchange_min = p["tie_tol"], p["exchange_min"]
+    reason = ("different n: orthogonal by symmetry, they cross" if sym else
+              f"gap {gap / fmid:.1e} of f below the tie tolerance {tie_tol:g}: unresolved, a crossing"
+              if gap < tie_tol * fmid else
+              f"exchange {exchange:.2f} < {exchange_min:g}" if exchange < exchange_min else "")
+    return Veering((int(lo), int(hi)), s_min, gap, fmid, gap / fmid, zone, float(exchange), float(mixing),
+                   before, after, refined, partial, reason)
+
+
+def _char(u, v) -> float:
+    """Share of ``u``'s character in ``v``'s, blind to the direction of travel.
+
+    A wave's character is its family (nodal circles, diameters, part), not whether it stands or travels:
+    a standing ``cos n theta`` (a split pair at rest) has MAC 1/2 with the travelling wave it becomes, but
+    lies in the span of that wave and its conjugate (the opposite travelling wave).  So: the larger of the
+    two ways round of the MAC of one shape with the span ``{w, conj w}`` of the other (a real shape spans one
+    direction: the plain MAC).
+    """
+    def share(x, w):
+        q, r = np.linalg.qr(np.column_stack([w, w.conj()]))
+        q = q[:, np.abs(np.diag(r)) > 1e-9 * max(abs(r[0, 0]), 1e-300)]
+        return float(np.sum(np.abs(q.conj().T @ x) ** 2) / max(np.vdot(x, x).real, 1e-300))
+    return max(share(u, v), share(v, u))
+
+
+def _exchange(uL, vL, uR, vR) -> float:
+    """Mean share of each branch at the upper edge in the other branch at the lower edge (:func:`_char`).
+
+    Where the two branches are one family (a forward and a backward wave of one ``n``), the span cannot tell
+    them apart: the plain MAC is used.
+    """
+    if _char(uL, vL) >= 0.5 or _char(uR, vR) >= 0.5:
+        return 0.5 * (_mac1(uR, vL) + _mac1(vR, uL))
+    return 0.5 * (_char(uR, vL) + _char(vR, uL))
+
+
+def _mac1(u, v) -> float:
+    return float(mac_matrix(u[:, None], v[:, None])[0, 0])
 
 
 def _mixing(u, v, w) -> float:
@@ -306,22 +415,6 @@ def _mixing(u, v, w) -> float:
     e2 = v2 / np.linalg.norm(v2)
     a, b = abs(e1.conj() @ w) ** 2, abs(e2.conj() @ w) ** 2
     return float(2 * min(a, b) / (a + b)) if a + b > 0 else 0.0
-
-
-def _refine_gap(data, s_lo, s_hi, lower, s0, gap0, f0):
-    """Minimise the gap between sorted modes ``lower`` and ``lower + 1`` on ``[s_lo, s_hi]``."""
-    def gap(s):
-        f = data(s).freq
-        return float(f[lower + 1] - f[lower]) if lower + 1 < len(f) else math.inf
-    res = minimize_scalar(gap, bounds=(float(s_lo), float(s_hi)), method="bounded",
-                          options={"xatol": 1e-5 * max(float(s_hi - s_lo), 1e-9)})
-    if not res.success:
-        return s0, gap0, f0, False
-    if res.fun > gap0:  # the sample itself was the better minimum; it has been checked
-        return s0, gap0, f0, True
-    f = data(res.x).freq
-    return float(res.x), float(res.fun), float(0.5 * (f[lower] + f[lower + 1])), True
-
 
 
 def match_events(ta, tb, speed_tol: float | None = None) -> list:

@@ -29,7 +29,10 @@ character — the axial / backward-rocking coupling of the paper's Fig. 4).
   ``veer_tol``, across which the branches exchange character (MAC of each
   branch after the zone with the *other* branch before it, ``exchange``
   >= ``exchange_min``).  Its speed and minimum gap are refined by a bounded
-  scalar minimisation of the gap with extra solves.  It also needs two branches
+  scalar minimisation of the gap with extra solves, and its zone edges and the
+  speeds where the characters are read are placed by the gap itself (Brent's
+  method), so the sample grid only brackets an event: any grid that brackets
+  it gives the same event (:mod:`compare.event_refine`).  It also needs two branches
   that can couple (different n never veer on an axisymmetric system, nor a disk
   wave with n >= 2 on any) and a minimum gap resolved above ``degenerate_tol``
   (:mod:`compare.events`).  A close approach that fails any of these is listed
@@ -322,7 +325,10 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
     zone_factor : float
         The zone ends where the gap is back to this multiple of its minimum.
     refine_veering : bool
-        Refine the speed and gap of each veering with extra solves.
+        Place every event by extra solves (:mod:`compare.event_refine`), so that it does not depend on the
+        grid: a crossing's speed is the root of the re-solved frequency difference, a close approach's
+        minimum is minimised, its zone edges root-found, its characters read there.  Without it, all are
+        read off the samples.
     verify_crossings : bool
         Check each crossing with one solve at the interpolated crossing speed
         (a narrow veering skipped by a coarse step looks like a crossing); if
@@ -355,11 +361,15 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
     tk.run(speeds)
     S, freq, idx, sign, mac_step, energy, growth, labels = tk.branches()
     shapes = tk.rec_shape  # list over speeds of (nobs, nb)
-    crossings = find_crossings(S, freq, mac_step, shapes, labels, mac_min, tk.verified, degenerate_tol)
-    veer, appr = find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_factor,
-                               tk.data if refine_veering else None, sign=sign, tie_tol=degenerate_tol,
-                               axisymmetric=first.system in AXISYMMETRIC)
-    settings = dict(settings, grid=grid.to_dict(), solves=len(tk.cache), f_scale_hz=tk.f_scale)
+    n_track = len(tk.cache)
+    data = tk.data if refine_veering else None
+    crossings = find_crossings(S, freq, mac_step, shapes, labels, mac_min, tk.verified, degenerate_tol, data,
+                               sign=sign)
+    veer, appr = find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_factor, data,
+                               sign=sign, tie_tol=degenerate_tol, axisymmetric=first.system in AXISYMMETRIC)
+    # solves: what following the branches took; event_solves: the extra ones that place the events
+    settings = dict(settings, grid=grid.to_dict(), solves=n_track, event_solves=len(tk.cache) - n_track,
+                    f_scale_hz=tk.f_scale)
     return Tracked(first.model, first.system, S, freq, idx, mac_step, tuple(tuple(l) for l in labels), energy,
                    tuple(veer), tuple(appr), tuple(crossings), tuple(tk.ambiguous), tuple(sorted(tk.refined)),
                    settings, sign=sign, growth=growth, shapes=tuple(shapes), grid=grid)

@@ -42,7 +42,7 @@ CASES_DIR = Path(__file__).with_name("cases")
 
 
 from .errors import CaseError  # noqa: E402  (re-exported: ``from diskxval.case import CaseError``)
-from .case_reference import normalise_reference  # noqa: E402
+from .case_reference import normalise_reference, resolve_reference  # noqa: E402
 from .case_schema import (OPTIONAL_SECTIONS, REQUIRED, SECTIONS, Baseplate, CompareSettings, Disk,  # noqa: E402,F401
                           FemSettings, Joint, MeasuredSettings, ReducedSettings, Rotor, Speeds, build_section,
                           case_field, check_value, is_required, plain, range_text, SYSTEMS)
@@ -73,6 +73,10 @@ class Case:
     checks: Mapping[str, float] = field(default_factory=dict)
     reference: Mapping[str, Any] = field(default_factory=dict)
     measured: MeasuredSettings = field(default_factory=MeasuredSettings)
+    #: why the ``[reference]`` given for another drive was dropped ("" when none was): one sentence
+    reference_dropped: str = ""
+    #: that dropped reference, unused by compare and validate (a fit to published values may start elsewhere)
+    reference_other_drive: Mapping[str, Any] = field(default_factory=dict)
 
     def with_overrides(self, overrides: Sequence[str]) -> "Case":
         """Apply ``section.key=value`` strings (the CLI's ``--set``) and re-validate."""
@@ -90,14 +94,27 @@ class Case:
             out[sec] = {f.name: getattr(obj, f.name) for f in fields(obj)
                         if not (isinstance(getattr(obj, f.name), float) and math.isnan(getattr(obj, f.name)))}
         out["checks"] = dict(self.checks)
-        out["reference"] = plain(self.reference)
+        # a dropped reference is written with its reason; read back, the drives are compared again
+        ref = plain(self.reference_other_drive if self.reference_dropped else self.reference)
+        if "drive" in ref:  # the drive first: in TOML it reads right under [reference], above the rows
+            ref = {"drive": ref.pop("drive"), **ref}
+        out["reference"] = {"dropped": self.reference_dropped, **ref} if self.reference_dropped else ref
         if self.measured != MeasuredSettings():
             out["measured"] = dataclasses.asdict(self.measured)
         return out
 
     def to_toml(self) -> str:
-        """The case as TOML text; ``load_case`` of it gives the same case."""
-        return tomli_w.dumps(self.to_dict())
+        """The case as TOML text; ``load_case`` of it gives the same case.
+
+        A comment above ``[reference]`` says that its numbers hold only for ``reference.drive``.
+        """
+        text = tomli_w.dumps(self.to_dict())
+        if not (self.reference or self.reference_dropped):
+            return text  # no published values: nothing to say
+        note = (f"# {self.reference_dropped}\n" if self.reference_dropped else
+                "# published values of ONE drive: used only while [disk], [rotor], [baseplate] and [joint] equal\n"
+                "# [reference.drive]; change a drive field and the reference is dropped (docs/cases.md)\n")
+        return text.replace("\n[reference]\n", f"\n{note}[reference]\n", 1)
 
     def check_system(self, system: str) -> str:
         """Validate a system name (``disk``, ``base``, ``rotor``, ``full``)."""
@@ -186,8 +203,10 @@ def case_from_dict(data: Mapping, source: str = "<dict>") -> Case:
     if not isinstance(checks, Mapping):
         raise CaseError(f"[checks]: expected a table, got {checks!r}")
     kwargs.update({sec: build_section(sec, cls, data.get(sec, {})) for sec, cls in OPTIONAL_SECTIONS.items()})
-    case = Case(name=data.get("name", "custom"), description=data.get("description", ""),
-                checks=dict(checks), reference=normalise_reference(data.get("reference", {})), **kwargs)
+    # published numbers hold for the drive they were measured on: kept only on that drive
+    reference, dropped, other = resolve_reference(normalise_reference(data.get("reference", {})), kwargs)
+    case = Case(name=data.get("name", "custom"), description=data.get("description", ""), checks=dict(checks),
+                reference=reference, reference_dropped=dropped, reference_other_drive=other, **kwargs)
     try:
         _cross_checks(case)
     except (OverflowError, ZeroDivisionError) as exc:  # any other derived quantity out of range: one line, exit 2

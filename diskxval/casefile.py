@@ -11,8 +11,10 @@ Rules that keep a derived case honest:
 
 * ``name`` is never inherited: it is the file's own ``name`` or its stem
   (the name picks the default output folder ``reports/<name>/``);
-* ``reference`` (published numbers of one physical drive) is inherited only if
-  the file changes no field of ``disk``, ``rotor``, ``baseplate`` or ``joint``;
+* ``reference`` (published numbers of one physical drive) is inherited with the
+  base's drive recorded in it (``reference.drive``); the case uses it only if
+  its own ``disk``, ``rotor``, ``baseplate`` and ``joint`` equal that drive, else
+  drops it with one sentence saying so (:mod:`diskxval.case_reference`);
 * ``fem.mesh``, ``measured.test`` and ``measured.geometry`` given as relative paths
   are resolved from the folder of the file that gives them (on the command line,
   ``--set fem.mesh=...`` is relative to the working folder).
@@ -39,12 +41,11 @@ try:  # Python >= 3.11
 except ModuleNotFoundError:  # pragma: no cover
     import tomli as tomllib
 
+from .case_reference import DRIVE_SECTIONS, stamp_drive  # noqa: F401  (DRIVE_SECTIONS re-exported)
 from .case_schema import OPTIONAL_SECTIONS, SECTIONS, is_required
 from .errors import CaseError
 
 CASES_DIR = Path(__file__).with_name("cases")
-#: sections that describe the physical drive (a change there drops inherited reference numbers)
-DRIVE_SECTIONS = ("disk", "rotor", "baseplate", "joint")
 START_HINT = ('start from an embedded case: `diskxval case --case paper > mine.toml`, '
               'or add base = "paper" at the top to extend it')
 
@@ -140,10 +141,9 @@ def _merge(base: dict, top: dict) -> dict:
             out[key].update(val)
         else:
             out[key] = val
-    changed = any(isinstance(top.get(sec), Mapping) and any(
-        base.get(sec, {}).get(k) != v for k, v in top[sec].items()) for sec in DRIVE_SECTIONS)
-    if "reference" not in top and "reference" in base and not changed:
-        out["reference"] = base["reference"]  # same drive, other settings: its published numbers still apply
+    if "reference" not in top and "reference" in base:
+        # the base's numbers travel with the base's drive: case_from_dict keeps them only on that drive
+        out["reference"] = stamp_drive(base["reference"], base)
     return out
 
 

@@ -170,6 +170,10 @@ def spin_terms(system: str, case, disk, base, frame: str = "space"):
         skew = sp.csr_matrix(([Ip, -Ip], ([TX, TY], [TY, TX])), shape=(5, 5))
         P = maps["spindle"]
         G1 = G1 + P.T @ skew @ P
+        # the hub's reaction to the disk's clamp pull (physics.md "Hub reaction"): a potential, both frames
+        H = disk.scale["rho_h"] * disk.units.hub_reaction_unit(disk.disk)
+        hub = sp.csr_matrix((H.ravel(), ([TX, TX, TY, TY], [TX, TY, TX, TY])), shape=(5, 5))
+        K2 = K2 + P.T @ hub @ P
     return sp.csr_matrix(G1), sp.csr_matrix(K2)
 
 

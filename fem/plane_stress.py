@@ -4,6 +4,12 @@ P2 vector elements on the disk mesh, ``u = 0`` on r = a, traction-free at
 r = b, body force ``rho Omega^2 (x, y)``.  Solved once for Omega = 1 rad/s;
 stresses scale with Omega^2.
 
+:meth:`SpinStress.hub_reaction` is the hub's share of the prestress (docs/physics.md "Hub
+reaction"): the disk's pull on the hub is the discrete clamp reaction ``f - K u`` on the fixed
+DOFs, and a tilt of the rigid hub moves its rim against these (dead) forces at second order.
+Using the discrete reaction, not the computed ``sigma_r(a)``, makes it cancel the disk's own
+prestress of a rigid tilt exactly (the test field ``x_j e_i`` is in the P2 space).
+
 Example
 -------
 >>> from skfem import MeshTri
@@ -52,6 +58,28 @@ class SpinStress:
         inner = bf[np.hypot(*mid[:, bf]) < 0.5 * (disk.a + disk.b)]
         fixed = self.basis.get_dofs(facets=inner).all()
         self.u = _solve(K, f, fixed, self.basis.N)
+        self._fixed, self._reaction = fixed, (f - K @ self.u)[fixed]  # the disk's pull on the hub
+
+    def hub_reaction(self) -> np.ndarray:
+        """The hub's stiffness on ``(theta_x, theta_y)`` [N m / rad per (rad/s)^2, per unit thickness].
+
+        With the disk's clamp forces ``F_k`` at the clamp DOF locations ``x_k`` (in-plane, dead),
+        a hub rotation ``phi = (theta_x, theta_y, 0)`` moves ``x_k`` by ``1/2 phi x (phi x x_k)`` at
+        second order, so the forces' potential is ``1/2 phi^T H phi`` with
+        ``H = (sum F . x) I - sym(sum F x^T)``.  An axisymmetric pull ``f`` per unit rim length gives
+        ``H = pi a^2 f I``.
+
+        Returns
+        -------
+        ndarray, shape (2, 2)
+        """
+        dofs = self.basis.dofs  # ElementVector(P2): row 0 of the nodal and facet DOFs is u_x, row 1 u_y
+        xy = self.basis.doflocs[:, self._fixed]
+        F = np.zeros((2, self._fixed.size))
+        is_x = np.isin(self._fixed, np.concatenate([dofs.nodal_dofs[0], dofs.facet_dofs[0]]))
+        F[0, is_x], F[1, ~is_x] = self._reaction[is_x], self._reaction[~is_x]
+        m = F @ xy.T  # sum F_a x_b over the clamp DOFs
+        return np.trace(m) * np.eye(2) - 0.5 * (m + m.T)
 
     def stress(self, basis) -> dict:
         """Cartesian stresses [Pa per (rad/s)^2] at the quadrature points of ``basis``.

@@ -147,8 +147,11 @@ def check_gyroscopic_count(M, G, K, lam, V, top: int, floating: bool = False, st
     if count is None:
         return 0
     w0 = 0.0
-    if floating or np.any(w <= 1e-6 * wc):  # rigid-body modes, or a backward wave at its critical speed:
-        nz = w[w > 1e-6 * wc]                 # K is singular, count from a shift above those zero roots
+    # a floating structure's zero roots come out at sqrt(eps |K|/|M|), 4e-6 wc on a 6 mm Morley mesh (more when
+    # finer), and at speed a free plate has two (axial and the slow precession): a shift between them miscounts
+    zero = (1e-3 if floating else 1e-6) * wc
+    if floating or np.any(w <= zero):  # rigid-body modes, or a backward wave at its critical speed:
+        nz = w[w > zero]               # K is singular, count from a shift above those zero roots
         w0 = 0.5 * nz[0] if len(nz) else 0.0
     s = scale_factors(K)
 

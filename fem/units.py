@@ -81,7 +81,7 @@ class PlateUnits:
         self.M1 = assemble(mass, self.basis, rho_h=1.0)
         self._release()
         self._spin = None
-        self._prestress = {}  # (nu, a, b) -> S_1
+        self._prestress = {}  # (nu, a, b) -> (S_1, H_1)
         self.memo = {}  # geometry-only results of the parts (clamp DOFs, rigid fields, foot operators)
 
     def _release(self):
@@ -120,12 +120,20 @@ class PlateUnits:
 
     def prestress_unit(self, disk) -> sp.csr_matrix:
         """``S_1(nu)``: the prestress matrix of unit density and thickness (one plane-stress solve per nu)."""
+        return self._prestress_solve(disk)[0]
+
+    def hub_reaction_unit(self, disk) -> np.ndarray:
+        """``H_1(nu)``: the hub's (theta_x, theta_y) stiffness of unit density and thickness, from the same
+        plane-stress solve as :meth:`prestress_unit` (:meth:`fem.plane_stress.SpinStress.hub_reaction`)."""
+        return self._prestress_solve(disk)[1]
+
+    def _prestress_solve(self, disk):
         from .plane_stress import SpinStress
         key = (disk.nu, disk.a, disk.b)  # the radii mark the clamped edge of the plane-stress solve
         if key not in self._prestress:
-            unit = _UnitMaterial(disk.a, disk.b, disk.nu)
-            stress = SpinStress(self.mesh, unit).stress(self.basis)
-            self._prestress[key] = assemble(prestress, self.basis, h=1.0, **stress)
+            sol = SpinStress(self.mesh, _UnitMaterial(disk.a, disk.b, disk.nu))
+            self._prestress[key] = (assemble(prestress, self.basis, h=1.0, **sol.stress(self.basis)),
+                                    sol.hub_reaction())
             self._release()
         return self._prestress[key]
 

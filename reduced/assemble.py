@@ -5,7 +5,8 @@ speed-independent pieces are stored so that, at a speed ``Omega``::
 
     M,  C,  G = Omega G1,  K = K0 + Omega^2 K2
 
-``K2`` holds the membrane stiffening (eqs. 4-7) and the kinetic softening (eq. 14);
+``K2`` holds the membrane stiffening (eqs. 4-7), the kinetic softening (eq. 14) and the
+hub's reaction to the disk's clamp pull (docs/physics.md "Hub reaction");
 ``G1`` the disk's and hub's gyroscopic terms (eqs. 14-15).
 
 Harmonics ``n >= 2`` of the disk touch neither the hub nor the baseplate (the hub
@@ -22,7 +23,7 @@ from .plate import build_plate
 from .cache import LRU, frozen
 from .disk import build_disk
 from .joint import joint_matrices
-from .spindle import hub_matrices
+from .spindle import hub_matrices, hub_reaction
 
 
 DISKS = LRU("disk blocks", 64)   #: (disk, diameters, radial) -> DiskBlocks (read-only, shared by models)
@@ -90,6 +91,7 @@ def assemble(case, system: str) -> Assembly:
         Mh, Gh = hub_matrices(case.rotor, case.disk)
         M[sl, sl] += Mh
         G1[sl, sl] += Gh
+        K2[sl, sl] += hub_reaction(case.disk)  # potential energy: not in K2_stress (the disk's own membrane part)
         avg = pb.patch_average(case.joint.xi, case.joint.zeta, case.joint.foot) if pb else None
         Kj, Cj = joint_matrices(case.rotor, case.joint, avg)
         sj = slice(nd, n)

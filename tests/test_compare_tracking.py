@@ -28,10 +28,21 @@ def test_veering_speed_and_gap_match_analytic(case):
     assert v.gap_hz == pytest.approx(2 * c, abs=1e-6)
     f = two_dof_frequencies(v.speed_rpm, coupling=c)
     assert v.freq_hz == pytest.approx(f.mean(), rel=1e-9)
-    # the two branches swap character: (0,0) below -> above, and vice versa (exchange MAC ~0.96, limited by
-    # the sweep ends where the modes are still 6 % mixed)
+    # the two branches swap character: (0,0) below -> above, and vice versa
     assert v.labels_before == ("(0,0) disk", "(1,0) disk") and v.labels_after == ("(1,0) disk", "(0,0) disk")
-    assert v.exchange > 0.9
+    # the zone edges are where the relative gap is back to 3x its minimum: Brent on the re-solved gap puts them
+    # at the analytic speeds (xtol 1e-7 of 10000 rpm = 1e-3 rpm; 1e-2 allows the minimum's own 1e-5 rel. error)
+    from scipy.optimize import brentq
+
+    def rel(s):
+        f = two_dof_frequencies(s, coupling=c)
+        return (f[1] - f[0]) / f.mean()
+    edges = [brentq(lambda s: rel(s) - 3 * v.gap_rel, *b, xtol=1e-9) for b in ((0, V_RPM), (V_RPM, 10000))]
+    assert v.zone_rpm == pytest.approx(edges, abs=1e-2) and not v.partial
+    # the characters are read at those edges: a two-mode veering there has exchanged 1 - 1/3^2 = 8/9 (orthonormal
+    # shapes: the MAC is the squared cosine of twice the mixing angle, asin(1/3) at the edge); 4e-5 off because
+    # the gap is relative to a mean frequency that moves across the zone
+    assert v.exchange == pytest.approx(8 / 9, abs=1e-3)
     # frequency-continuous branches: the lower branch stays the lower one everywhere
     assert np.all(tr.freq[0] < tr.freq[1])
     json.dumps(tr.to_dict())
@@ -201,7 +212,8 @@ def test_paper_full_system_axial_rocking_veering_is_still_found(model):
     case = load_case("paper", ["fem.mesh_size=6e-3", "fem.n_modes=12"])   # coarse FE: its gap is converged
     tr = track(np.linspace(0, 1500, 7), build_model(case, "full", model).solve, n_branches=6)
     (v,) = tr.veerings
-    assert set(v.labels_before) == {"(0,1) disk standing", "(0,0) disk"} and v.exchange >= 0.5
+    # the upper member of the plate-split (0,1) pair (403.5 Hz at rest) is the one that veers: "#2" (issue 22)
+    assert set(v.labels_before) == {"(0,1) disk standing #2", "(0,0) disk"} and v.exchange >= 0.5
     # 440 +- 10 rpm: the two models' minima differ by 2 rpm, a 6 mm mesh moves it by 1.3 rpm (4 mm: 443.0)
     assert v.speed_rpm == pytest.approx(442.7, abs=10.0)
     # gap 6.87 Hz: the coupling stiffness through the plate, both models within 0.02 Hz of each other

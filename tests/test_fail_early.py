@@ -6,6 +6,7 @@ fail the test: a refusal that comes after a model was built (the old behaviour o
 with "model built", not with a slow pass.  The wall-clock bound is loose on purpose (a shared, loaded
 machine); the patched builders are the real check.
 """
+import dataclasses
 import os
 import time
 from pathlib import Path
@@ -169,7 +170,8 @@ def test_nested_conditions_read_as_the_dotted_key(tmp_path, capsys):
     nested = _case_file(tmp_path, "nested", {"baseplate": {"edges": "CCCC"}})
     assert load_case(nested).reference == load_case(dotted).reference == load_case("paper-fit").reference
     # the condition is applied, not dropped: another edge support makes the base rows inapplicable
-    soft = load_case(nested, ["baseplate.edges=SSSS"])
+    # another plate drops the reference (tests/test_reference_drive.py): carried over by hand to test the condition
+    soft = dataclasses.replace(load_case(nested, ["baseplate.edges=SSSS"]), reference=load_case(nested).reference)
     assert condition_mismatches(soft.reference, {"system": "base"}, soft) == [("baseplate.edges", "CCCC", "SSSS")]
     # and compare, which crashed on it (AttributeError, exit 1), prints the same table as for the dotted key
     outs = []

@@ -126,9 +126,12 @@ def test_coupled_matrices_from_projected_units_equal_a_direct_projection():
     Ip = r.hub(case.disk)["Ip"]
     skew = sp.csr_matrix(([Ip, -Ip], ([3, 4], [4, 3])), shape=(5, 5))
     assert _rel(G1, Td.T @ (A - A.T) @ Td + P.T @ skew @ P) < 1e-12
-    S = assemble(prestress, d.basis, h=case.disk.h, **SpinStress(d.mesh, case.disk).stress(d.basis))
+    sol = SpinStress(d.mesh, case.disk)
+    S = assemble(prestress, d.basis, h=case.disk.h, **sol.stress(d.basis))
     B = assemble(spin_softening, d.basis, rho_h=case.disk.rho * case.disk.h)
-    assert _rel(K2, Td.T @ (S - B) @ Td) < 1e-12
+    H = np.zeros((5, 5))
+    H[3:, 3:] = case.disk.h * sol.hub_reaction()                       # the hub reaction (physics.md)
+    assert _rel(K2, Td.T @ (S - B) @ Td + P.T @ sp.csr_matrix(H) @ P) < 1e-12
 
 
 def test_cache_hit_at_speed_gives_the_numbers_of_a_fresh_build():

@@ -3,6 +3,7 @@
 All on the reduced model (cheap): findings are a function of table rows and the case, so comparing the
 reduced model with itself gives rows whose 'converged' values are the exact annulus (disk) or the model.
 """
+import dataclasses
 import math
 
 import pytest
@@ -32,7 +33,9 @@ def test_missing_values_fail_never_dropped():
 
 def test_all_clamped_reference_not_attached_to_another_plate():
     ccc = load_case("paper", CHEAP)
-    sss = load_case("paper", CHEAP + ["baseplate.edges=SSSS"])
+    # another plate drops the paper's reference (tests/test_reference_drive.py); carried over by hand here,
+    # the conditions still keep its CCCC rows off the SSSS plate
+    sss = dataclasses.replace(load_case("paper", CHEAP + ["baseplate.edges=SSSS"]), reference=ccc.reference)
     assert condition_mismatches(sss.reference, {"system": "base"}, sss) == [("baseplate.edges", "CCCC", "SSSS")]
     assert condition_mismatches(sss.reference, {"system": "disk"}, sss) == []   # the disk has no plate
     clamped = {r["paper_label"]: r["analytical"] for r in _rows(ccc, "base") if r["paper_label"]}
@@ -54,7 +57,7 @@ def test_findings_follow_the_numbers():
     assert fs[("agreement", "(0,1)", "analytical")]["verdict"] == "agrees"     # within 1 %
     assert fs[("agreement", "(0,3)", "fem")]["verdict"] == "disagrees"         # 994 vs 1008.4: -1.4 %
     # changing a case field changes the findings: at E = 2.4 GPa (0,1) is 419.2 Hz, below 425: no bound
-    soft = load_case("paper", CHEAP + ["disk.E=2.4e9"])
+    soft = dataclasses.replace(load_case("paper", CHEAP + ["disk.E=2.4e9"]), reference=case.reference)  # by hand
     fs2 = findings.row_findings(soft, "disk", _rows(soft, "disk"))
     assert not [f for f in fs2 if f["rule"] == "ritz_bound" and f["label"] == "(0,1)"]
     f01 = next(f for f in fs2 if f["rule"] == "agreement" and f["label"] == "(0,1)" and f["column"] == "analytical")

@@ -120,7 +120,9 @@ def test_set_values_exit_0_or_2_in_one_line(key, value, tmp_path_factory, capsys
         _one_line(err)
         assert out == ""
     else:
-        assert out.startswith('name = "paper"') and err == ""
+        # a drive field changed drops the paper's reference: said in one line (tests/test_reference_drive.py)
+        dropped = load_case("paper", [f"{key[0]}.{key[1]}={value}"]).reference_dropped
+        assert out.startswith('name = "paper"') and err == (f"{dropped}\n" if dropped else "")
     assert os.listdir(folder) == []  # `case` prints, never writes
 
 

@@ -137,9 +137,8 @@ def test_paper_settings_are_converged():
 def test_rigid_rotor_gyroscopic_whirl_frequencies():
     # eq. 15 with the disk's own share (physics.md): a stiff disk leaves the rigid rotor
     # I_t w^2 -+ I_p Omega w - k_theta = 0 with the *total* I_p, I_t; the residual disk flexibility
-    # (E x 1e5: measured 2e-5 at rest) and the hub stress term physics.md neglects
-    # (h pi a^2 sigma_r(a) = 9e-4 k_theta at 10000 rpm -> -4.5e-4 in frequency, measured -4.4e-4 and
-    # -5.1e-4) stay below 1e-3, which still catches a wrong I_p (a 5 % effect on the split).
+    # (E x 1e5: measured 2e-5 at rest; -1.6e-5 / -2.7e-5 at 10000 rpm now that the hub reaction term is in,
+    # tests/test_hub_reaction.py checks 6e-5) stays below 1e-3, which catches a wrong I_p (5 % of the split).
     case = load_case("paper", ["disk.E=2.5e14", "reduced.radial=2", "reduced.diameters=1"])
     r = case.rotor
     rpm = 10000.0

@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from pathlib import Path
 
 from diskxval.case import SYSTEMS, embedded_cases, load_case
@@ -84,11 +85,17 @@ def common(p: argparse.ArgumentParser, system_default: str = "full") -> None:
 
 
 def case_from_args(args):
-    """The validated case of ``--case``, ``--set`` and ``--max-dofs``."""
+    """The validated case of ``--case``, ``--set`` and ``--max-dofs``.
+
+    A ``[reference]`` the case's drive no longer matches is dropped; that is said once, on stderr.
+    """
     overrides = list(args.overrides)
     if getattr(args, "max_dofs", None) is not None:
         overrides += [f"fem.max_dofs={args.max_dofs}", f"reduced.max_dofs={args.max_dofs}"]
-    return load_case(args.case, overrides)
+    case = load_case(args.case, overrides)
+    if case.reference_dropped:  # not progress: shown under --quiet too, as the numbers it hides would mislead
+        print(case.reference_dropped, file=sys.stderr)
+    return case
 
 
 def check_folder(path, option: str = "--out") -> Path:

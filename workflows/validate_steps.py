@@ -32,7 +32,10 @@ def step_at_rest(case, progress, folder, state):
                 "are (reduced - FE)/FE: positive = the reduced model over-predicts. "
                 + (f"'exact' is {'; '.join(exacts)}. " if exacts else "")
                 + "Checks apply below each system's band limit, where both models represent every mode.\n\n"
-                + reference_intro(case))
+                + reference_intro(case)
+                + (" The case's [reference] was dropped: "
+                   f"{case.reference_dropped.removeprefix('reference dropped: ')}; published values hold only for "
+                   "the drive they were measured on." if case.reference_dropped else ""))
     test = state.get("test")  # a modal test (validate_measured.load): paired with its system's at-rest modes
     tested = None
     out = state.setdefault("at_rest", {})

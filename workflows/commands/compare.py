@@ -13,7 +13,10 @@ def cmd_compare(args) -> int:
     check_sizes(case, (args.system,))
     cmp, _ = compare_both(case, args.system, args.speed, Progress(args.quiet))
     if args.json:
-        print(json_text(cmp.to_dict()))
+        out = cmp.to_dict()
+        if case.reference_dropped:  # why the table has no reference column
+            out["reference_dropped"] = case.reference_dropped
+        print(json_text(out))
     else:
         print(cmp.table(fmt=args.format))
     return 0

@@ -194,6 +194,8 @@ def _paper(column: str, case: Case, system: str) -> TargetSet:
     from diskxval.compare.tables import reference_slots
     if column not in REF_COLUMNS:
         raise CaseError(f"--to paper:{column}: unknown column; expected one of {', '.join(REF_COLUMNS)}")
+    if case.reference_dropped:  # a fit to published values starts from another drive on purpose: use them
+        case = dataclasses.replace(case, reference=case.reference_other_drive)
     slots = reference_slots(case.reference, system, case)
     ids = [i for i, s in enumerate(slots) if s["values"][column] is not None]
     if not ids:
