@@ -17,9 +17,9 @@ from typing import Any, Mapping
 import numpy as np
 
 from .case import Case
-from .mode_container import Modes, apply_matrix
-from .mode_labels import (LABEL_NR, LABEL_NT, PLATE_GRID, UnsupportedPlateWarning, label_modes, project_plate,
-                          disk_harmonics, label_grid, unique_labels)
+from .mode_container import PARTS, Modes, apply_matrix
+from .mode_labels import (LABEL_NR, LABEL_NT, MIX_SECOND, PLATE_GRID, UnsupportedPlateWarning, disk_harmonics,
+                          label_grid, label_modes, unique_labels)
 
 #: rows of the label grid used for the phase rule (a fixed subset: cheap, and the same for every model):
 #: disk radii 4, 8, 12, 16 of 16 at every other angle; plate every third point in x and y
@@ -33,16 +33,15 @@ class _LabelMaps:
     """Linear maps from DOFs to what the labels need, built once per observer."""
     disk: Any = None          #: (nr*nt, ndof) observation
     base: Any = None          #: (nplate, ndof) observation
+    base_phase: Any = None    #: its rows PHASE_POINTS_BASE
     spindle: Any = None       #: (5, ndof), tilts scaled by the disk radius
     harmonics: Any = None     #: theta-FFT of ``disk`` (small dense models only)
-    projections: Any = None   #: sine-product projections of ``base`` (small dense models only)
-    lengths: tuple = ()       #: (La, Lb)
 
 
 def _label_matrices(observer, system: str, case: Case) -> _LabelMaps:
     """Observation maps on the label grid, cached per observer (a sweep reuses one observer).
 
-    For small dense models the theta-FFT and the plate projections are composed with the maps once,
+    For small dense models the theta-FFT is composed with the disk map once,
     so each sweep step costs one product per quantity; large (sparse) models observe, then transform.
     Both orders compute the same quantities.
     """
@@ -55,15 +54,14 @@ def _label_matrices(observer, system: str, case: Case) -> _LabelMaps:
     if cached is not None and cached[0] == key:
         return cached[1]
     R, T, X, Y = label_grid(case)
-    maps = _LabelMaps(lengths=(p.La, p.Lb))
+    maps = _LabelMaps()
     if system in ("disk", "rotor", "full"):
         maps.disk = observer.disk(R.ravel(), T.ravel())
         if isinstance(maps.disk, np.ndarray) and maps.disk.shape[1] <= _DENSE_LIMIT:
             maps.harmonics = disk_harmonics(maps.disk.reshape(LABEL_NR, LABEL_NT, -1)).reshape(LABEL_NR * LABEL_NT, -1)
     if system in ("base", "full"):
         maps.base = observer.base(X.ravel(), Y.ravel())
-        if isinstance(maps.base, np.ndarray) and maps.base.shape[1] <= _DENSE_LIMIT:
-            maps.projections = project_plate(maps.base, p.La, p.Lb)
+        maps.base_phase = maps.base[PHASE_POINTS_BASE]
     if system in ("rotor", "full"):
         Ms = observer.spindle()
         Ms = Ms.toarray() if hasattr(Ms, "toarray") else np.asarray(Ms)
@@ -78,10 +76,10 @@ def _label_matrices(observer, system: str, case: Case) -> _LabelMaps:
 _LABEL_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
-def _observe_for_labels(maps: _LabelMaps, vec: np.ndarray):
-    """Disk harmonics (nr, nt, m), |plate projections| (m, PLATE_WAVES^2) and the phase-rule blocks."""
+def _observe_for_labels(maps: _LabelMaps, vec: np.ndarray, plate_cols):
+    """Disk harmonics (nr, nt, m), the plate fields of modes ``plate_cols`` (PLATE_GRID^2, k), the phase blocks."""
     m = vec.shape[1]
-    c = proj = None
+    c = plate = None
     blocks = []
     if maps.disk is not None:
         if maps.harmonics is not None:
@@ -92,17 +90,11 @@ def _observe_for_labels(maps: _LabelMaps, vec: np.ndarray):
             c = disk_harmonics(W.reshape(LABEL_NR, LABEL_NT, m))
             blocks.append(W[PHASE_POINTS_DISK])
     if maps.base is not None:
-        if maps.projections is not None:
-            proj = maps.projections @ vec
-            blocks.append(apply_matrix(maps.base[PHASE_POINTS_BASE], vec))
-        else:
-            Wb = apply_matrix(maps.base, vec)
-            proj = project_plate(Wb, *maps.lengths)
-            blocks.append(Wb[PHASE_POINTS_BASE])
-        proj = np.abs(proj).T
+        plate = apply_matrix(maps.base, vec[:, plate_cols])
+        blocks.append(apply_matrix(maps.base_phase, vec))
     if maps.spindle is not None:
         blocks.append(apply_matrix(maps.spindle, vec))
-    return c, proj, blocks
+    return c, plate, blocks
 
 
 def make_modes(model: str, system: str, case: Case, speed_rpm: float, eigenvalues, vectors, observer,
@@ -159,7 +151,10 @@ def make_modes_many(model: str, system: str, case: Case, speeds_rpm, eigenvalues
     vec = vecs[0] if len(vecs) == 1 else np.hstack(vecs)
 
     maps = _label_matrices(observer, system, case)
-    c, proj, blocks = _observe_for_labels(maps, vec)  # real vectors (a symmetric solve) observed as real: half the work
+    # plate labels only where the plate carries a visible share (MIX_SECOND): the others never show one
+    plate_cols = np.flatnonzero(energy[:, PARTS.index("baseplate")] >= MIX_SECOND)
+    # real vectors (a symmetric solve) observed as real: half the work
+    c, plate, blocks = _observe_for_labels(maps, vec, plate_cols)
     vec = vec.astype(complex, copy=False)
     vec /= _phases(blocks)
     spin = blocks[-1] if maps.spindle is not None else None
@@ -167,7 +162,9 @@ def make_modes_many(model: str, system: str, case: Case, speeds_rpm, eigenvalues
     # labels are invariant to each column's phase; the spin frequency of each mode's speed reads reflected waves
     spin_hz = (np.concatenate([np.full(len(l), float(s) / 60.0) for s, l in zip(speeds_rpm, lams)])
                if frame == "space" and len(lam) else None)
-    labels = label_modes(c, proj, energy, lam, spin=spin, floating=floating, spin_hz=spin_hz)
+    speeds = np.concatenate([np.full(len(l), float(s)) for s, l in zip(speeds_rpm, lams)]) if len(lam) else None
+    labels = label_modes(c, plate, energy, lam, spin=spin, floating=floating, spin_hz=spin_hz, speed_rpm=speeds,
+                         hub_ratio=case.disk.a / case.disk.b, plate_cols=plate_cols)
     if floating and any(l.rigid for l in labels):
         warnings.warn(f"baseplate.edges = {case.baseplate.edges!r}: the plate is unsupported; its rigid-body modes "
                       "(0 Hz) are labelled 'rigid-body'", UnsupportedPlateWarning, stacklevel=3)
@@ -175,7 +172,8 @@ def make_modes_many(model: str, system: str, case: Case, speeds_rpm, eigenvalues
     infos = infos if infos is not None else [None] * len(lams)
     for speed, l, info in zip(speeds_rpm, lams, infos):
         sl = slice(start, start + len(l))
-        labs = unique_labels(labels[sl], l.imag / (2 * math.pi), case.compare.cluster_tol)
+        labs = unique_labels(labels[sl], l.imag / (2 * math.pi), unsplit_tol=case.compare.cluster_tol,
+                             axisymmetric=system in ("disk", "rotor"))
         out.append(Modes(model, system, float(speed), lam[sl], vec[:, sl], observer, energy[sl], labs, case,
                          frame, dict(info or {})))
         start += len(l)

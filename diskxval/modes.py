@@ -11,7 +11,8 @@ identically for every model:
   the same physical rule;
 * labels read off the observed field: nodal diameters ``n`` (dominant
   circumferential harmonic), nodal circles ``s`` (sign changes of its radial
-  profile), whirl (forward/backward travelling-wave content) and the dominant
+  profile, elastic part), plate half-waves from nodal lines, whirl (forward/backward travelling-wave content;
+  ``forward+backward`` for an exactly repeated pair at speed) and the dominant
   part (largest kinetic-energy share).
 
 The code lives in three modules, one idea each; every name is importable from here:
@@ -35,12 +36,12 @@ Example
 from __future__ import annotations
 
 from .mode_container import EDGE_TOL, PARTS, SPINDLE_DOFS, Modes, Observer
-from .mode_labels import (LABEL_NR, LABEL_NT, MIX_DOMINANT, MIX_SECOND, PLATE_GRID, PLATE_WAVES, REFLECTED,
-                          RIGID_HZ, WHIRL_MIN, ModeLabel, UnsupportedPlateWarning, disk_harmonics, label_fields,
-                          label_grid, reflected_text, unique_labels)
+from .mode_labels import (BOTH_WHIRLS, LABEL_NR, LABEL_NT, MIX_DOMINANT, MIX_SECOND, PLATE_GRID, REFLECTED,
+                          REPEAT_TOL, RIGID_HZ, WHIRL_MIN, ModeLabel, UnsupportedPlateWarning, disk_harmonics,
+                          label_fields, label_grid, plate_half_waves, reflected_text, unique_labels)
 from .mode_normalise import PHASE_POINTS_BASE, PHASE_POINTS_DISK, make_modes, make_modes_many, mass_normalise
 
 __all__ = ["Modes", "Observer", "ModeLabel", "make_modes", "make_modes_many", "mass_normalise", "PARTS",
            "SPINDLE_DOFS", "EDGE_TOL", "REFLECTED", "reflected_text", "label_fields", "label_grid",
            "disk_harmonics", "unique_labels", "UnsupportedPlateWarning", "LABEL_NR", "LABEL_NT", "PLATE_GRID",
-           "PLATE_WAVES", "MIX_DOMINANT", "MIX_SECOND", "WHIRL_MIN", "RIGID_HZ"]
+           "MIX_DOMINANT", "MIX_SECOND", "WHIRL_MIN", "RIGID_HZ", "REPEAT_TOL", "BOTH_WHIRLS", "plate_half_waves"]

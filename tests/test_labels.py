@@ -112,3 +112,69 @@ def test_rocking_forward_whirl_below_1x_is_not_a_reflection():
     # the disk's waves past their critical speeds on this rotor (n = 2, 3, 4: 25217, 26521, 32285 rpm, the
     # fixed-hub values, test_campbell_critical) are reflected, each once: the hub does not feel n >= 2
     assert sorted(l.n for l in modes.labels if l.reflected) == [2, 3, 4]
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# issue 22: distinct modes never share a text; exactly repeated pairs at speed; nodal circles of the elastic part
+# ---------------------------------------------------------------------------------------------------------------
+from diskxval.compare.models import build_model  # noqa: E402
+from diskxval.modes import BOTH_WHIRLS, REPEAT_TOL  # noqa: E402
+
+
+def _near(modes, f0, rel=1e-3):
+    """Labels of the modes within ``rel`` of ``f0`` [Hz]."""
+    return [l for f, l in zip(modes.frequency_hz, modes.labels) if abs(f / f0 - 1) < rel]
+
+
+@pytest.mark.parametrize("model", ["reduced", "fem"])
+def test_full_system_at_rest_distinct_modes_have_distinct_texts(model):
+    # default FE mesh: its cos/sin pairs are repeated to ~3e-8 (a 4 mm Morley mesh splits them by ~1e-3,
+    # more than REPEAT_TOL, and would number them as two modes); 40 modes reach 5 kHz
+    case = load_case("paper", ["fem.n_modes=40"])
+    modes = build_model(case, "full", model).solve(0.0)
+    # a text shared by two modes only within an exactly repeated group
+    assert _repeats_are_degenerate(modes, REPEAT_TOL)
+    # the rocking pair split 1.4 % by the rectangular plate: two modes, two texts
+    assert [l.text for l in _near(modes, 397.79)] == ["(0,1) disk standing"]
+    assert [l.text for l in _near(modes, 403.52)] == ["(0,1) disk standing #2"]
+    # the (1,1) disk pair split 0.4 % likewise; an exact cos/sin pair ((0,2), 547.6 Hz) still shares
+    assert [l.text for l in _near(modes, 3099.3)] == ["(1,1) disk standing #2"]
+    assert [l.text for l in _near(modes, 547.57)] == ["(0,2) disk standing"] * 2
+
+
+@pytest.mark.parametrize("rpm", [10000.0, 20000.0])
+@pytest.mark.parametrize("model", ["reduced", "fem"])
+def test_repeated_radial_translation_pair_at_speed_reads_both_whirls(model, rpm):
+    case = load_case("paper", ["fem.n_modes=30"])           # 30 FE modes reach the 5683 Hz pair
+    modes = build_model(case, "rotor", model).solve(rpm)
+    pair = _near(modes, 5683.35, rel=2e-5)
+    # the hub's radial translation: x and y decoupled from the tilt, so forward and backward whirl share one
+    # frequency at any speed (split ~1e-15) and the solver's basis is arbitrary: both read forward+backward
+    assert len(pair) == 2 and all(l.whirl == BOTH_WHIRLS for l in pair)
+    assert {l.text for l in pair} == {"(0,1) rocking forward+backward"}
+    # no other mode is taken for a repeated pair (the gyroscopically split ones keep their sense; the axial
+    # mode 7e-4 / 1.3e-4 away is not a member), and the split tilt pair still reads backward below forward
+    assert sum(l.whirl == BOTH_WHIRLS for l in modes.labels) == 2
+    assert [l.whirl for f, l in zip(modes.frequency_hz, modes.labels) if l.part == "rocking" and f < 2500] == [
+        "backward", "forward"]
+
+
+@pytest.mark.parametrize("model", ["reduced", "fem"])
+def test_nodal_circles_of_the_elastic_deflection_when_the_hub_moves(model):
+    case = load_case("paper", ["fem.n_modes=30"])
+    rotor = build_model(case, "rotor", model).solve(0.0)
+    full = build_model(case, "full", model).solve(0.0)
+    # disk-dominated: the absolute field of these modes has a ~6 % circle at r ~ 6.5 mm from the hub's
+    # motion (two sign changes on 400 radii from a); the disk's elastic deflection (field minus the rigid hub
+    # motion) has one: s = 1
+    assert {l.s for l in _near(rotor, 3073.6)} == {1}
+    assert [l.text for l in _near(full, 2845.0)] == ["(1,0) disk"]
+    assert {(l.s, l.n) for l in _near(full, 3086.8) + _near(full, 3099.3)} == {(1, 1)}
+    # a softer tilt bearing (50 N m/rad) moves the hub's circle out past the first label radius: counted on the
+    # space-fixed field it reads s = 2 (the old rule did); the elastic deflection still has one circle
+    soft = build_model(load_case("paper", ["fem.n_modes=30", "rotor.ktheta=50"]), "rotor", model).solve(0.0)
+    assert [l.text for l in _near(soft, 3172.5)] == ["(1,1) disk standing"] * 2
+    # a mode dominated by the hub's motion is read on the space-fixed field from the clamp radius on: the
+    # rocking pair and the axial mode, whose disk rim moves against the hub (one circle; elastic part: none)
+    assert {(l.s, l.n) for l in _near(rotor, 1938.31)} == {(1, 1)}
+    assert [l.text for l in _near(full, 592.15)] == ["(1,0) axial+disk"]

@@ -27,7 +27,8 @@ def test_modes_json_on_the_command_line(capsys):
     assert main(["modes", "--case", "paper-fit", "--system", "full", "--json"]) == 0
     items = json.loads(capsys.readouterr().out)["modes"]
     assert [m["index"] for m in items] == list(range(len(items))) and len(items) >= 13
-    assert [m["label_repeat"] for m in items if "#2" in m["label"]] == [2, 2]
+    # three "#2": the plate-split (0,1) pair (414.9 / 417.8 Hz, distinct modes since issue 22) and two rocking
+    assert [m["label_repeat"] for m in items if "#2" in m["label"]] == [2, 2, 2]
 
 
 def test_exact_values_keyed_by_mode_index_reach_that_mode(full):
