@@ -367,3 +367,67 @@ def pair_critical_speeds(crit_a, crit_b) -> list:
             out.append({"order": y.order, "n": y.n, "s": y.s, "label": y.label, "speed_a": None,
                         "speed_b": y.speed_rpm, "diff_rpm": None, "diff_rel": None})
     return sorted(out, key=lambda p: p["speed_a"] if p["speed_a"] is not None else p["speed_b"])
+
+
+#: systems whose disk is clamped on a hub that moves: the clamped-annulus estimate is approximate there
+_MOVING_HUB = ("rotor", "full")
+#: the highest n tried (``reduced.diameters`` allows 30); the scan stops long before in any real range
+_N_SCAN_MAX = 30
+
+
+def critical_outside_basis(disk, speed_lo: float, speed_hi: float, n_basis: int, system: str = "disk",
+                           model: str = "reduced") -> list:
+    """Order-0 critical speeds in a speed range of nodal diameters ``n > n_basis`` (not computed by the model).
+
+    A model whose basis holds only ``n <= n_basis`` cannot have a critical speed of a higher ``n``;
+    instead of leaving it out silently, each one whose exact clamped-free annulus critical speed
+    (:func:`diskxval.exact.annulus_critical_speed`, the lowest, ``s = 0``) lies in
+    ``[speed_lo, speed_hi]`` is listed with that estimate. The scan goes up in ``n`` and stops at the
+    first ``n >= 3`` whose critical speed is above the range: from ``n = 3`` on the ``s = 0``
+    frequency grows roughly like ``n^2`` and its critical speed ``60 f_rot / n`` with it (``n = 2``
+    may lie above ``n = 3``, so it never stops the scan).
+
+    Parameters
+    ----------
+    disk : diskxval.case.Disk
+    speed_lo, speed_hi : float
+        The sweep's speed range [rpm].
+    n_basis : int
+        Highest nodal-diameter count the model's basis holds.
+    system : str
+        ``"disk"`` (the estimate is the exact reference) or ``"rotor"``/``"full"`` (approximate: said in
+        the reason); ``"base"`` has no disk and gets an empty list.
+    model : str
+        Named in each entry.
+
+    Returns
+    -------
+    list of dict
+        ``{"model", "n", "s", "speed_rpm_exact", "reason"}``, increasing ``n``.
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> [(c["n"], round(c["speed_rpm_exact"])) for c in
+    ...  critical_outside_basis(load_case("paper").disk, 0, 40000, 4)]
+    [(5, 38399)]
+    """
+    from diskxval.exact import annulus_critical_speed
+    if system not in ("disk",) + _MOVING_HUB:
+        return []
+    out = []
+    for n in range(max(2, int(n_basis) + 1), _N_SCAN_MAX + 1):
+        c = annulus_critical_speed(disk, n, 0, max_rpm=2 * float(speed_hi) + 1.0)
+        if c is None or c > speed_hi:
+            if n >= 3:
+                break
+            continue
+        if c < speed_lo:
+            continue
+        reason = (f"not computed: outside the basis (n = {n}; the {model} basis holds n <= {n_basis}), the exact "
+                  f"clamped annulus puts it at {c:.2f} rpm")
+        if system in _MOVING_HUB:
+            reason += (f" (approximate on system {system}: the annulus is clamped at a, here the hub moves, which "
+                       "couples n = 0, 1 only; an n >= 2 disk mode hardly moves the hub)")
+        out.append({"model": model, "n": n, "s": 0, "speed_rpm_exact": float(c), "reason": reason})
+    return out

@@ -13,6 +13,9 @@ from diskxval import fem, load_case, reduced
 from diskxval.reduced.membrane import stresses
 from diskxval.reduced.spindle import hub_reaction
 
+# an FFFF plate is the point here: its UnsupportedPlateWarning (rigid-body modes labelled) is expected
+pytestmark = pytest.mark.filterwarnings("ignore::diskxval.mode_labels.UnsupportedPlateWarning")
+
 RPM = 3000.0
 FREE = ["baseplate.edges=FFFF", "rotor.cz=0", "rotor.cr=0", "rotor.ctheta=0",
         "fem.element=morley", "fem.mesh_size=6e-3", "reduced.plate_modes=20", "reduced.radial=4"]

@@ -18,7 +18,9 @@ Each model's critical speeds are reported with (n, s, label, speed) and paired
 between the models with their difference; eigenvalues with a positive real part
 are reported as instability zones (mode, speed range, growth rate); on system
 ``disk`` the exact spinning annulus (:mod:`diskxval.exact`) adds its critical
-speeds and curves.
+speeds and curves.  A critical speed in range of a nodal diameter the reduced basis lacks
+(``n > reduced.diameters``) is listed in ``critical_outside_basis`` with the exact clamped-annulus
+estimate (:func:`compare.critical.critical_outside_basis`), never left out silently.
 """
 from __future__ import annotations
 
@@ -37,8 +39,8 @@ from diskxval.case import Case, CaseError
 from diskxval.io import atomic_write_text
 from diskxval.progress import SILENT, Progress
 
-from diskxval.compare.critical import (CriticalSpeed, InstabilityZone, find_critical_speeds, find_instabilities,
-                              pair_critical_speeds, parse_ns)
+from diskxval.compare.critical import (CriticalSpeed, InstabilityZone, critical_outside_basis, find_critical_speeds,
+                                       find_instabilities, pair_critical_speeds, parse_ns)
 from diskxval.compare.models import build_model
 from diskxval.compare.tracking import Tracked, track
 
@@ -62,6 +64,8 @@ class Campbell:
     end: tuple = field(default=(), repr=False)   #: each model's Modes at the last speed
     instabilities: tuple = ()                    #: InstabilityZone of every model
     exact: Optional[dict] = None                 #: system disk: exact critical speeds and curves
+    #: critical speeds in range of nodal diameters a model's basis lacks (exact clamped-annulus estimates)
+    critical_outside_basis: tuple = ()
 
     def merged(self, other: "Campbell") -> "Campbell":
         """One result of two sweeps of the same case and system (e.g. reduced here, FE at fewer speeds).
@@ -73,7 +77,8 @@ class Campbell:
             raise ValueError(f"cannot merge {other.case_name}/{other.system} into {self.case_name}/{self.system}")
         return dataclasses.replace(self, tracked=self.tracked + other.tracked, critical=self.critical + other.critical,
                                    end=self.end + other.end, instabilities=self.instabilities + other.instabilities,
-                                   exact=self.exact or other.exact)
+                                   exact=self.exact or other.exact,
+                                   critical_outside_basis=self.critical_outside_basis + other.critical_outside_basis)
 
     def critical_of(self, model: str) -> list:
         """Critical speeds of one model."""
@@ -132,6 +137,7 @@ class Campbell:
         return {"case": self.case_name, "system": self.system, "orders": list(self.orders), "fmax_hz": self.fmax,
                 "critical_speeds": [c.to_dict() for c in self.critical],
                 "critical_speed_pairs": self.critical_pairs(),
+                "critical_outside_basis": [dict(c) for c in self.critical_outside_basis],
                 "instabilities": [z.to_dict() for z in self.instabilities],
                 "exact": self.exact, "exact_errors": self.exact_errors(),
                 "models": [t.to_dict() for t in self.tracked], "branch_agreement": self.branch_errors_pct(),
@@ -193,6 +199,8 @@ class Campbell:
             lines.append("critical speeds (root-found):")
             lines += [f"  {c.model} (s,n) = ({c.s},{c.n}) {c.label} meets {c.order}X at {c.speed_rpm:.2f} rpm"
                       + (f" ({c.frequency_hz:.1f} Hz)" if c.order else "") for c in self.critical]
+        elif self.critical_outside_basis:
+            lines.append("no critical speed computed in range")
         else:
             lines.append("no critical speed in range (no backward wave reaches 0 Hz, no forward rocking whirl meets 1X)")
         pairs = self.critical_pairs()
@@ -206,6 +214,9 @@ class Campbell:
         for e in self.exact_errors():
             lines.append(f"  exact ({e['s']},{e['n']}) {e['exact_rpm']:.2f} rpm: {e['model']} {e['speed_rpm']:.2f} rpm "
                          f"({e['error_rel']:+.2e})")
+        if self.critical_outside_basis:
+            lines.append("critical speeds outside the basis (not computed):")
+            lines += [f"  {c['model']} (s,n) = ({c['s']},{c['n']}): {c['reason']}" for c in self.critical_outside_basis]
         if self.instabilities:
             lines.append("instability zones (Re lambda > 0):")
             lines += [f"  {z.model} {z.label}: {z.speed_from:.0f}-{z.speed_to:.0f} rpm"
@@ -280,7 +291,7 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
     names = ("reduced", "fem") if model == "both" else (model,)
     if model not in ("reduced", "fem", "both"):
         raise CaseError(f"model = {model!r}: expected reduced, fem or both")
-    tracked, ends, crit, zones, nmax = [], [], [], [], 0
+    tracked, ends, crit, zones, outside, nmax = [], [], [], [], [], 0
     for name in names:
         m = build_model(case, system, name, progress)
         first = m.solve(float(speeds_rpm[0]))
@@ -307,6 +318,9 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
         with progress.step(f"campbell {name} {system}: critical speeds and stability"):
             crit += find_critical_speeds(tr, solve, m)
             zones += find_instabilities(tr, solve)
+        if name == "reduced":  # the FE holds every n its mesh resolves; the reduced basis stops at n_basis
+            outside += critical_outside_basis(case.disk, float(speeds_rpm[0]), float(speeds_rpm[-1]),
+                                              _basis_diameters(m, case), system, name)
     if orders is None:
         orders = tuple(range(1, nmax + 2))
     exact = None
@@ -314,4 +328,13 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
         fams = {parse_ns(t.labels[b][0]) for t in tracked for b in range(t.n_branches)}
         exact = exact_disk_reference(case, speeds_rpm, [f for f in fams if f[0] is not None])
     return Campbell(case.name, system, tuple(tracked), tuple(orders), tuple(crit), fmax, end=tuple(ends),
-                    instabilities=tuple(zones), exact=exact)
+                    instabilities=tuple(zones), exact=exact, critical_outside_basis=tuple(outside))
+
+
+def _basis_diameters(model, case: Case) -> int:
+    """Highest nodal-diameter count of a reduced model's disk basis (as built, else as configured)."""
+    n = getattr(model, "settings", {}).get("diameters", case.reduced.diameters)
+    try:
+        return int(n)
+    except (TypeError, ValueError):  # a size not resolved to a number ("auto" before the model chose one)
+        return int(case.reduced.diameters)
