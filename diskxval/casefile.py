@@ -41,7 +41,7 @@ try:  # Python >= 3.11
 except ModuleNotFoundError:  # pragma: no cover
     import tomli as tomllib
 
-from .case_reference import DRIVE_SECTIONS, stamp_drive  # noqa: F401  (DRIVE_SECTIONS re-exported)
+from .case_reference import stamp_drive
 from .case_schema import OPTIONAL_SECTIONS, SECTIONS, is_required
 from .errors import CaseError
 

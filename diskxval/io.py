@@ -242,7 +242,10 @@ def check_out_dir(path, option: str = "--out") -> Path:
 
 
 def check_out_file(path, option: str, suffix: str) -> Path:
-    """Refuse an unusable output file path (a folder, a wrong suffix, an unwritable place).
+    """Refuse an unusable output file path (a folder, a wrong suffix, a missing folder, an unwritable place).
+
+    A missing folder is refused rather than made: a file path is typed by hand, and a typo there would
+    otherwise leave a tree of new folders behind.
 
     Parameters
     ----------
@@ -270,6 +273,8 @@ def check_out_file(path, option: str, suffix: str) -> Path:
     if path.exists() and not os.access(path, os.W_OK):  # re-writing one's own earlier output is allowed
         raise CaseError(f"{option} {text!r}: cannot overwrite (permission denied or read-only)")
     _check_place(path.parent, option, shown=path)
+    if not path.absolute().parent.is_dir():
+        raise CaseError(f"{option} {text!r}: folder {str(path.parent)!r} does not exist (create it first)")
     return path
 
 

@@ -24,7 +24,7 @@ Example
 """
 from __future__ import annotations
 
-# re-exports, the private names too (model.py, the tests and the benchmarks use them)
+# re-exports: also the helpers fem.model, the tests and the benchmarks reach through this module
 from diskxval.fem.dofscale import (diagonal_positions, entry_factors, scale_factors, scale_rows, scaling_matrix,
                                    scaled, scaled_pencil, shifted)  # noqa: F401
 from diskxval.fem.factorization import (BACKENDS, ORDERINGS_KEPT, ORDERINGS, PermutedLU, factor_backend,

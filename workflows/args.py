@@ -24,7 +24,7 @@ from pathlib import Path
 
 from diskxval.case import SYSTEMS, embedded_cases, load_case
 from diskxval.errors import CaseError
-from diskxval.io import check_out_dir, check_out_file, remove_stale, split_timings
+from diskxval.io import check_out_dir, remove_stale, split_timings
 
 
 def number(kind, lo, hi=None, *, lo_open=False):
@@ -98,52 +98,6 @@ def case_from_args(args):
     return case
 
 
-def check_folder(path, option: str = "--out") -> Path:
-    """An output folder that can be made and written (:func:`diskxval.io.check_out_dir`, which probes it).
-
-    Parameters
-    ----------
-    path : str or Path
-    option : str
-
-    Returns
-    -------
-    Path
-
-    Raises
-    ------
-    CaseError
-    """
-    return check_out_dir(path, option)
-
-
-def check_file(path, option: str, suffix: str) -> Path:
-    """An output file in an existing, writable folder (:func:`diskxval.io.check_out_file`, which probes it).
-
-    A missing folder is refused rather than made: a file path is typed by hand, and a typo there
-    would otherwise leave a tree of new folders behind.
-
-    Parameters
-    ----------
-    path : str or Path
-    option : str
-    suffix : str
-        Required suffix, e.g. ``".vtu"``.
-
-    Returns
-    -------
-    Path
-
-    Raises
-    ------
-    CaseError
-    """
-    out = check_out_file(path, option, suffix)
-    if not out.absolute().parent.is_dir():
-        raise CaseError(f"{option} {str(path)!r}: folder {str(out.parent)!r} does not exist (create it first)")
-    return out
-
-
 def check_input(path, option: str, what: str):
     """An input file the user named: an existing regular file (None passes: the option was not given).
 
@@ -178,7 +132,7 @@ def check_input(path, option: str, what: str):
 
 def out_dir(args, case, command: str) -> Path:
     """``--out`` or ``reports/<case>/<command>``, checked before any work; stale temporaries removed."""
-    out = check_folder(args.out if args.out is not None else Path("reports") / case.name / command)
+    out = check_out_dir(args.out if args.out is not None else Path("reports") / case.name / command)
     remove_stale(out)
     return out
 

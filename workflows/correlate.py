@@ -26,10 +26,10 @@ from pathlib import Path
 import numpy as np
 
 from diskxval.errors import CaseError
-from diskxval.io import OwnedFolder, atomic_path, atomic_write_text
+from diskxval.io import OwnedFolder, atomic_path, atomic_write_text, check_out_dir
 from diskxval.progress import Progress
 
-from .args import case_from_args, check_folder, check_input, check_sizes
+from .args import case_from_args, check_input, check_sizes
 
 MODELS = ("reduced", "fem")
 
@@ -180,7 +180,7 @@ def cmd_correlate(args) -> int:
     check_input(args.test, "--test", "a UFF (.uff, .unv, .uf) or CSV modal test")
     check_input(args.geometry, "--geometry", "the test's geometry TOML")
     check_sizes(case, (args.system,), MODELS)
-    out = check_folder(args.out if args.out is not None else Path("reports") / case.name / "correlate")
+    out = check_out_dir(args.out if args.out is not None else Path("reports") / case.name / "correlate")
     cor = run_correlate(case, args.system, args.test, args.geometry, args.weighting, progress=Progress(args.quiet))
     s = cor.test.summary()
     if s["unmapped_points"]:

@@ -27,9 +27,10 @@ from pathlib import Path
 import numpy as np
 
 from diskxval.case import CaseError
+from diskxval.io import check_out_file
 from diskxval.progress import Progress
 
-from .args import POSITIVE_INT, SPEED, case_from_args, check_file, check_sizes
+from .args import POSITIVE_INT, SPEED, case_from_args, check_sizes
 
 FORMATS = ("uff", "csv")
 UNITS = ("m", "mm", "cm", "in", "ft")
@@ -139,7 +140,7 @@ def run_export(case, model: str, system: str, speed: float, fmt: str, out, point
         raise CaseError(f"--modes {n_modes}: expected >= 1")
     suffixes = {"uff": (".uff", ".unv", ".uf"), "csv": (".csv",)}[fmt]
     suffix = Path(out).suffix.lower()
-    out = check_file(out, "--out", suffix if suffix in suffixes else suffixes[0])  # an earlier export: replaced
+    out = check_out_file(out, "--out", suffix if suffix in suffixes else suffixes[0])  # an earlier export: replaced
     check_sizes(case, (system,), (model,))
     if points is not None:
         ids, xyz, dirs = read_points(points, case, system)

@@ -4,10 +4,10 @@ from __future__ import annotations
 import sys
 
 from diskxval.errors import CaseError
-from diskxval.io import remove_stale
+from diskxval.io import check_out_file, remove_stale
 from diskxval.progress import Progress
 
-from ..args import POSITIVE, POSITIVE_INT, SPEED, case_from_args, check_file, check_sizes, json_text
+from ..args import POSITIVE, POSITIVE_INT, SPEED, case_from_args, check_sizes, json_text
 
 #: ``modes`` lists this band by default [Hz] when the case sets no ``compare.band_hz``
 DEFAULT_BAND_HZ = 10000.0
@@ -35,7 +35,7 @@ def cmd_modes(args) -> int:
     if args.vtu is not None:
         if args.model != "fem":
             raise CaseError(f"--vtu {args.vtu}: mode shapes are exported from the FE mesh; use --model fem")
-        remove_stale(check_file(args.vtu, "--vtu", ".vtu").parent)
+        remove_stale(check_out_file(args.vtu, "--vtu", ".vtu").parent)
     check_sizes(case, (args.system,), (args.model,))
     progress = Progress(args.quiet)
     with progress.step(f"{args.model} {args.system}: build"):

@@ -22,9 +22,9 @@ import sys
 from pathlib import Path
 
 from diskxval.errors import CaseError
-from diskxval.io import OwnedFolder, atomic_write_text
+from diskxval.io import OwnedFolder, atomic_write_text, check_out_dir
 from diskxval.progress import Progress
-from diskxval.workflows.args import (POSITIVE, POSITIVE_INT, SPEED, case_from_args, check_folder, check_input,
+from diskxval.workflows.args import (POSITIVE, POSITIVE_INT, SPEED, case_from_args, check_input,
                                     check_sizes)
 from diskxval.workflows.sweep.engine import check_dask_args
 
@@ -120,7 +120,7 @@ def cmd_fit(args) -> int:
     check_dask_args(args.workers, args.scheduler)
     fe = not args.no_fe_check or args.to == "fem" or args.model == "fem"
     check_sizes(case, (args.system,), ("reduced", "fem") if fe else ("reduced",))
-    out = check_folder(args.out if args.out is not None else Path("reports") / case.name / "fit")
+    out = check_out_dir(args.out if args.out is not None else Path("reports") / case.name / "fit")
     d = run_fit(case, args.system, args.model, args.params, args.to, args.bounds, args.weights, args.mac_weight,
                 args.starts, args.sv_threshold, not args.no_fe_check, args.geometry, Progress(args.quiet),
                 args.workers, args.scheduler)
