@@ -6,10 +6,15 @@ Usage::
     python benchmarks/bench_reduced.py --quick    # 21 speeds for the labelled sweep of `paper`
     python benchmarks/bench_reduced.py --bases    # both plate bases at equal accuracy (runs the FE once)
     python benchmarks/bench_reduced.py --sweep    # cost of one sweep point, caches cold vs warm (issue 11)
+    python benchmarks/bench_reduced.py --auto     # the "auto" sizes per plate support and their cost (issue 22)
 
 Rows: ``paper-fit``, ``paper`` (its default Legendre plate basis) and ``paper`` with the beam
 basis at the old default (60 plate modes, 137 DOFs), so the new default's cost is measured
 against the old one on the same machine.
+
+``--auto``: for SSSS, SCSC, FCFC, CFFF and CCCC (the paper), system ``full``: the sizes chosen from the
+5 kHz band, the sizing's own time (caches cold), the build, one solve and a 201-speed Campbell of the modes
+in the band, against the old fixed default of the paper (N = 4, S = 8, P = 40) on the same machine.
 
 ``--bases``: the largest error against the FE (the case's own Argyris 2 mm mesh, one build) over
 the paired modes below 2.6 kHz of the full system at rest, for each basis on a ladder of plate DOFs;
@@ -70,7 +75,10 @@ def main(argv=None):
     p.add_argument("--quick", action="store_true", help="label only 21 speeds of `paper` and extrapolate")
     p.add_argument("--bases", action="store_true", help="both plate bases at equal accuracy against the FE")
     p.add_argument("--sweep", action="store_true", help="per-point cost of typical sweeps, caches cold vs warm")
+    p.add_argument("--auto", action="store_true", help="the automatic sizes per plate support and their cost")
     args = p.parse_args(argv)
+    if args.auto:
+        return auto()
     if args.bases:
         return bases()
     if args.sweep:
@@ -87,6 +95,44 @@ def main(argv=None):
               f"{r['sweep']:>11.3f} {r['camp']:>12.2f} {r['labels']:>20.2f} {r['band']:>22.3f}{r['est']}")
     print("times in seconds; 'make_modes' = campbell minus the eigen sweep (labels, phase, observation);")
     print(f"'f<2.5kHz': campbell(speeds, fmax={FMAX:g}) labels only the modes below 2.5 kHz (the Campbell band)")
+
+
+OLD_DEFAULT = ["reduced.diameters=4", "reduced.radial=8", "reduced.plate_modes=40"]   # before issue 22
+
+
+def _cost(case) -> dict:
+    """Sizing (cold caches), build, one solve and the 201-speed band Campbell of ``case``'s full system."""
+    from diskxval import cache
+    from diskxval.reduced import choose_sizes
+    speeds = parse_speed_range(case.speeds.campbell)
+    band = case.compare.band_hz
+    with cache.disabled():
+        t_size, sizes = _time(lambda: choose_sizes(case, "full"))
+    t_build, model = _time(lambda: reduced.build(case, "full"))
+    t_solve, _ = _time(lambda: model.solve(0.0), repeat=2)
+    t_camp, _ = _time(lambda: model.campbell(speeds, fmax=band))
+    return dict(sizes=f"N={sizes.diameters} S={sizes.radial} P={sizes.plate_modes}", dofs=model.ndof,
+                group=max(len(g) for g in model.assembly.groups), size=t_size if sizes.chosen else 0.0,
+                build=t_build, solve=t_solve, camp=t_camp, est=sizes.estimate)
+
+
+def auto():
+    """The automatic sizes per plate support, their cost, and the ratio to the old fixed default (CCCC)."""
+    old = _cost(load_case("paper", OLD_DEFAULT))
+    ref = old["build"] + old["camp"]
+    head = (f"{'edges':<6} {'sizes':<20} {'DOFs [group]':>13} {'estimate':>9} {'sizing':>7} {'build':>6} "
+            f"{'solve':>6} {'201 campbell':>12} {'total / old':>11}")
+    print(head)
+    print("-" * len(head))
+    rows = [("old", old)] + [(e, _cost(load_case("paper", [f"baseplate.edges={e}"])))
+                             for e in ("CCCC", "SSSS", "SCSC", "FCFC", "CFFF")]
+    for e, r in rows:
+        total = r["size"] + r["build"] + r["camp"]
+        est = "fixed" if e == "old" else f"{r['est']:.1e}"
+        print(f"{e:<6} {r['sizes']:<20} {r['dofs']:>6} [{r['group']:>4}] {est:>9} {r['size']:>7.2f} {r['build']:>6.2f} "
+              f"{r['solve']:>6.3f} {r['camp']:>12.2f} {total / ref:>11.2f}")
+    print("old: the paper's fixed sizes before issue 22 (CCCC); seconds; the Campbell labels the modes below the")
+    print("5 kHz band at the 201 speeds of speeds.campbell; 'total / old' = (sizing + build + campbell) / old's")
 
 
 LADDERS = {"legendre": (8, 12, 16, 20, 24, 32, 40, 60), "beam": (60, 100, 150, 200, 300, 400, 600)}

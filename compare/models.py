@@ -9,8 +9,8 @@ from diskxval.progress import SILENT, Progress
 MODELS = ("reduced", "fem")
 
 
-def build_model(case: Case, system: str, model: str, progress: Progress = SILENT):
-    """Return ``reduced.build(case, system)`` or ``fem.build(case, system)``.
+def build_model(case: Case, system: str, model: str, progress: Progress = SILENT, speeds_rpm=None):
+    """Return ``reduced.build(case, system, speeds_rpm)`` or ``fem.build(case, system)``.
 
     Parameters
     ----------
@@ -22,6 +22,9 @@ def build_model(case: Case, system: str, model: str, progress: Progress = SILENT
         ``"reduced"`` or ``"fem"``.
     progress : Progress
         Where long steps report.
+    speeds_rpm : sequence of float, optional
+        Speeds the model will be solved at: the reduced model's ``"auto"`` sizes cover them
+        (:func:`diskxval.band.top_rpm`); the FE sizes itself per solve.
 
     Returns
     -------
@@ -31,7 +34,7 @@ def build_model(case: Case, system: str, model: str, progress: Progress = SILENT
     case.check_system(system)
     if model == "reduced":
         from diskxval import reduced
-        return reduced.build(case, system)
+        return reduced.build(case, system, speeds_rpm)
     if model == "fem":
         from diskxval import fem
         return fem.build(case, system, progress=progress)
@@ -53,6 +56,6 @@ def compare_both(case: Case, system: str, speed_rpm: float = 0.0, progress: Prog
     for name in MODELS:
         t0 = time.perf_counter()
         with progress.step(f"{name} {system}: build and solve"):
-            modes.append(build_model(case, system, name, progress).solve(speed_rpm))
+            modes.append(build_model(case, system, name, progress, [speed_rpm]).solve(speed_rpm))
         seconds[name] = time.perf_counter() - t0
     return compare_modes(modes[0], modes[1], case), seconds

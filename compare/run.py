@@ -160,10 +160,17 @@ class Comparison:
             d.update(p.to_dict())
             pairs.append(d)
         return {"model_a": a.model, "model_b": b.model, "system": a.system, "speed_rpm": float(a.speed_rpm),
-                "settings": dict(self.settings), "summary": self.summary, "pairs": pairs,
+                "settings": dict(self.settings), "sizes": {"a": model_sizes(a), "b": model_sizes(b)},
+                "summary": self.summary, "pairs": pairs,
                 "unpaired": [dict(u) for u in self.unpaired],
                 "clusters_a": [list(c) for c in self.clusters_a], "clusters_b": [list(c) for c in self.clusters_b],
                 "table": self.rows(exact)}
+
+
+def model_sizes(modes: Modes) -> dict:
+    """The sizes a model solved with (``Modes.info``): ``ndof``, ``settings`` and, for automatic sizes, why
+    (the reduced model's ``sizing``, the FE's ``n_modes``)."""
+    return {k: modes.info[k] for k in ("ndof", "settings", "sizing", "n_modes") if k in modes.info}
 
 
 def compare_modes(modes_a: Modes, modes_b: Modes, case: Case | None = None, *, mac_floor: float | None = None,

@@ -19,9 +19,17 @@ SYSTEMS = ("disk", "base", "rotor", "full")
 REQUIRED = dataclasses.MISSING
 
 
-def case_field(default, lo=None, hi=None, *, lo_open=False, hi_open=False, kind=float, choices=None, doc=""):
-    """A field with a range; the range is checked by :func:`check_value`; ``default=REQUIRED``: no default."""
-    md = dict(lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, kind=kind, choices=choices, doc=doc)
+#: the value of a size field chosen by the model itself from the band (``reduced.*``, ``fem.n_modes``)
+AUTO = "auto"
+
+
+def case_field(default, lo=None, hi=None, *, lo_open=False, hi_open=False, kind=float, choices=None, doc="",
+               auto=False):
+    """A field with a range; the range is checked by :func:`check_value`; ``default=REQUIRED``: no default.
+
+    ``auto=True``: the string ``"auto"`` is accepted too (a size the model chooses from the band).
+    """
+    md = dict(lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, kind=kind, choices=choices, doc=doc, auto=auto)
     return field(metadata=md) if default is REQUIRED else field(default=default, metadata=md)
 
 
@@ -114,10 +122,14 @@ class Joint:
 
 @dataclass(frozen=True)
 class ReducedSettings:
-    # defaults = the converged settings of the embedded paper case (docs/cases.md), not the paper-fit reading
-    diameters: int = case_field(4, 0, 30, kind=int, doc="nodal diameters n = 0..N")
-    radial: int = case_field(8, 1, 40, kind=int, doc="radial functions per n (1 = paper's R_n)")
-    plate_modes: int = case_field(40, 1, 900, kind=int, doc="baseplate assumed modes (plate DOFs)")
+    # "auto": sized from compare.band_hz to reduced.accuracy by the model's own convergence estimate
+    # (diskxval.reduced.sizing, docs/reduced.md "Automatic sizes"); a number wins
+    diameters: int = case_field(AUTO, 0, 30, kind=int, auto=True, doc="nodal diameters n = 0..N")
+    radial: int = case_field(AUTO, 1, 40, kind=int, auto=True, doc="radial functions per n (1 = paper's R_n)")
+    plate_modes: int = case_field(AUTO, 1, 900, kind=int, auto=True, doc="baseplate assumed modes (plate DOFs)")
+    accuracy: float = case_field(1e-4, 0, 0.1, lo_open=True,
+                                 doc="largest relative change of a mode in the band from the next-richer basis, "
+                                     "for the \"auto\" sizes")
     plate_basis: str = case_field("legendre", kind=str, choices=("legendre", "beam"),
                                   doc="baseplate basis: Legendre products + static foot shapes, or beam-function products")
     max_dofs: int = case_field(0, 0, None, kind=int, doc="refuse a model above this many DOFs; 0 = from this machine's memory")
@@ -130,7 +142,8 @@ class FemSettings:
     mesh_size: float = case_field(2e-3, 0, None, lo_open=True, doc="target element size [m]")
     mesh: str = case_field("", kind=str, doc="path of a triangle mesh to use instead of generating one "
                            "(relative paths: from the case file's folder)")
-    n_modes: int = case_field(20, 1, 500, kind=int, doc="modes to compute")
+    n_modes: int = case_field(AUTO, 1, 500, kind=int, auto=True,
+                              doc="modes to compute; \"auto\": every mode to the band edge plus a margin (Sturm count)")
     max_dofs: int = case_field(0, 0, None, kind=int, doc="refuse a model above this many DOFs; 0 = from this machine's memory")
 
 
@@ -139,8 +152,9 @@ class CompareSettings:
     mac_floor: float = case_field(0.6, 0, 1, doc="lowest MAC accepted for a pair")
     freq_tol: float = case_field(0.25, 0, None, lo_open=True, doc="largest relative frequency difference for a pair")
     cluster_tol: float = case_field(0.02, 0, None, doc="relative gap below which modes form a repeated cluster")
-    band_hz: float = case_field(0.0, 0, None, doc="upper frequency of the checks [Hz] (the drive's band of interest); "
-                                "0 = automatic: everything both models compute")
+    band_hz: float = case_field(5000.0, 0, None, doc="the drive's band of interest [Hz]: the \"auto\" sizes of both "
+                                "models cover it and the checks stop at it; 0 = everything both models compute "
+                                "(explicit sizes only)")
 
 
 @dataclass(frozen=True)
@@ -179,6 +193,8 @@ def range_text(md) -> str:
     """A field's allowed values in words (``"> 0"``, ``"one of morley, argyris"``) from its metadata."""
     if md["choices"]:
         return "one of " + ", ".join(md["choices"])
+    if md.get("auto"):
+        return range_text({**md, "auto": False}) + ' or "auto"'
     lo, hi = md["lo"], md["hi"]
     parts = []
     if lo is not None:
@@ -193,6 +209,8 @@ def check_value(section: str, f: dataclasses.Field, value):
     md = f.metadata
     name = f"{section}.{f.name}"
     kind = md["kind"]
+    if md.get("auto") and value == AUTO:
+        return value
     if kind is bool:
         if not isinstance(value, bool):
             raise CaseError(f"{name} = {value!r}: expected true or false")

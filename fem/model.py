@@ -21,6 +21,7 @@ from skfem import MeshTri
 from diskxval import CaseError, make_modes
 from diskxval.errors import NumericalError
 from diskxval.modes import mass_normalise
+from diskxval.band import band_edge_hz, is_auto
 from diskxval.progress import SILENT, Progress
 
 from . import coupling, eigen
@@ -63,6 +64,7 @@ class FEModel:
         self._basis = None  # (n, RestBasis) for spinning solves
         # inertia of K(Omega) by t = Omega^2 (counts made), Ritz estimates of the critical t
         self._negatives, self._t_crit = {}, None
+        self._band_count = None
         self.maps, self.layout, self.ndof, self.inertia = data["maps"], data["layout"], data["ndof"], data["inertia"]
         self.info = dict(info, ndof=self.ndof)
         self.observer = FemObserver(self)
@@ -111,8 +113,9 @@ class FEModel:
         speed_rpm : float
             Spin speed [rpm].
         n_modes : int, optional
-            Modes to report (default ``case.fem.n_modes``); more are computed so
-            that a repeated pair is never cut in half (its partner is kept).
+            Modes to report (default ``case.fem.n_modes``; ``"auto"``: every mode to the band edge,
+            :meth:`band_count`); more are computed so that a repeated pair is never cut in half (its
+            partner is kept).
         method : str
             For spinning or damped systems: ``"projection"`` (default with ``"auto"``;
             Rayleigh-Ritz on rest modes plus static corrections, built once and reused for
@@ -128,7 +131,47 @@ class FEModel:
         -------
         >>> modes = fem.build(case, "rotor").solve(5000.0)   # doctest: +SKIP
         """
+        if n_modes is None and is_auto(self.case.fem.n_modes):
+            return self._solve_band(speed_rpm, method)
         n_modes = self.case.fem.n_modes if n_modes is None else n_modes
+        return self._solve_count(speed_rpm, n_modes, method)
+
+    def band_count(self) -> int:
+        """Modes below the band edge at rest: the Sturm count of ``K0 - (2 pi f_edge)^2 M`` (cached).
+
+        ``f_edge = compare.band_hz (1 + BAND_MARGIN)`` (:func:`diskxval.band.band_edge_hz`): the negative
+        pivots of the shifted pencil's symmetric factorisation count the eigenvalues below it (rigid-body
+        zeros included), whatever the solver would find.
+        """
+        if self._band_count is None:
+            w2 = (2 * np.pi * band_edge_hz(self.case)) ** 2
+            _, Ks, Ms = eigen.scaled_pencil(self._K0, self._M)
+            self._band_count = eigen.inertia(eigen.shifted(Ks, Ms, w2))
+        return self._band_count
+
+    def _solve_band(self, speed_rpm, method):
+        """``fem.n_modes = "auto"``: every mode to the band edge and the first above it.
+
+        At rest the Sturm count is exact; at speed the gyroscopic splitting moves modes across the edge, so
+        the count is only the first try: while the highest certified mode is below the edge the solve asks
+        for half as many again.
+        """
+        edge = band_edge_hz(self.case)
+        count = self.band_count()
+        n = min(count + 1, self.ndof - 3)
+        while True:
+            modes = self._solve_count(speed_rpm, n, method)
+            top = float(np.max(modes.frequency_hz)) if len(modes.frequency_hz) else 0.0
+            if top >= edge or n >= self.ndof - 3:
+                break
+            n = min(int(np.ceil(1.5 * n)) + 2, self.ndof - 3)
+        modes.info["n_modes"] = {
+            "value": len(modes.frequency_hz), "chosen": "auto", "edge_hz": edge, "sturm_count_at_rest": count,
+            "why": f"{count} modes below the band edge {edge:.0f} Hz at rest (Sturm count of K - w^2 M); "
+                   f"{len(modes.frequency_hz)} computed at {speed_rpm:g} rpm, the highest {top:.0f} Hz"}
+        return modes
+
+    def _solve_count(self, speed_rpm, n_modes, method):
         if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or not (
                 1 <= n_modes <= self.ndof - 3):
             raise CaseError(f"n_modes = {n_modes!r}: expected an integer 1 <= n_modes <= {self.ndof - 3} (ndof - 3)")

@@ -27,6 +27,7 @@ def estimate(case, system: str) -> dict:
     Parameters
     ----------
     case : diskxval.Case
+        ``"auto"`` sizes are chosen first (:func:`diskxval.reduced.sizing.choose_sizes`, cached).
     system : str
 
     Returns
@@ -34,7 +35,8 @@ def estimate(case, system: str) -> dict:
     dict
         ``dofs`` (exact count) and ``memory`` [bytes] (upper estimate).
     """
-    st = case.reduced
+    from .sizing import choose_sizes
+    st = choose_sizes(case, system).apply(case).reduced   # "auto" sizes: chosen (and cached) first
     dofs = 0
     if system in ("disk", "rotor", "full"):
         dofs += st.radial * (2 * st.diameters + 1)
@@ -58,8 +60,9 @@ def check_size(case, system: str) -> dict:
     dict
         The estimate (:func:`estimate`).
     """
+    from .sizing import choose_sizes
     est = estimate(case, system)
-    st = case.reduced
+    st = choose_sizes(case, system).apply(case).reduced
     what = (f"reduced.diameters = {st.diameters}, reduced.radial = {st.radial}, "
             f"reduced.plate_modes = {st.plate_modes} (system {system})")
     refuse_if_too_big("reduced", "reduced.max_dofs", est["dofs"], est["memory"], st.max_dofs, what)

@@ -23,6 +23,7 @@ from diskxval.threads import single_threaded_blas
 from .observer import ReducedObserver
 from .solve import GroupSolver, Solver
 from .estimate import check_size
+from .sizing import choose_sizes
 
 
 def _rpm(speed_rpm):
@@ -47,9 +48,10 @@ class ReducedModel:
     observer : reduced.observer.ReducedObserver
     """
 
-    def __init__(self, case, system: str):
-        self.case = case
+    def __init__(self, case, system: str, sizes=None):
         self.system = case.check_system(system)
+        self.sizes = sizes if sizes is not None else choose_sizes(case, system)
+        self.case = self.sizes.apply(case)
         t0 = time.perf_counter()
         with single_threaded_blas():
             self.assembly = assemble(case, system)
@@ -68,6 +70,11 @@ class ReducedModel:
         st = self.case.reduced
         return dict(diameters=st.diameters, radial=st.radial, plate_modes=st.plate_modes,
                     plate_basis=st.plate_basis, foot=self.case.joint.foot, edges=self.case.baseplate.edges)
+
+    @property
+    def sizing(self) -> dict:
+        """Which sizes were chosen automatically and why (:class:`diskxval.reduced.sizing.Sizes`)."""
+        return self.sizes.to_dict()
 
     def matrices(self, speed_rpm: float = 0.0, frame: str = "space"):
         """``M, C, G, K`` (dense) at a speed.
@@ -107,7 +114,7 @@ class ReducedModel:
 
     def _info(self, t_solve: float) -> dict:
         # wall-clock times only under "timings" (diskxval.io.split_timings keeps them out of results)
-        return dict(ndof=self.ndof, settings=self.settings, groups=[len(g) for g in self.assembly.groups],
+        return dict(ndof=self.ndof, settings=self.settings, sizing=self.sizing, groups=[len(g) for g in self.assembly.groups],
                     timings={"assembly_s": self.assembly_time, "solve_s": t_solve})
 
     def eigen(self, speed_rpm: float = 0.0, frame: str = "space"):
@@ -199,13 +206,19 @@ class ReducedModel:
             return out
 
 
-def build(case, system: str) -> ReducedModel:
+def build(case, system: str, speeds_rpm=None) -> ReducedModel:
     """Build the reduced model of ``system`` (``disk``, ``base``, ``rotor``, ``full``) of ``case``.
+
+    ``"auto"`` sizes (the default) are chosen first (:func:`diskxval.reduced.sizing.choose_sizes`) for the
+    band ``compare.band_hz`` over ``0 .. top`` rpm, ``top`` the largest of ``speeds.campbell`` and
+    ``speeds_rpm``; the model's case holds the chosen numbers and :attr:`ReducedModel.sizing` says why.
 
     Raises
     ------
     diskxval.CaseError
         On an unknown system, or a model larger than the size limit (``reduced.max_dofs``).
     """
-    check_size(case, case.check_system(system))  # refuse before assembling anything
-    return ReducedModel(case, system)
+    sizes = choose_sizes(case, case.check_system(system), speeds_rpm)
+    sized = sizes.apply(case)
+    check_size(sized, system)  # refuse before assembling anything
+    return ReducedModel(sized, system, sizes)

@@ -61,13 +61,14 @@ def test_label_changes_without_a_zero_crossing_are_not_critical_speeds():
 def test_sweep_reports_each_critical_speed_once_paired_between_models(tmp_path):
     case = load_case("paper", ["fem.mesh_size=4e-3", "fem.n_modes=10"])   # coarse FE: the test is the bookkeeping
     # 2000 rpm steps: the n = 2 (25217) and n = 3 (26521) zeros fall inside steps, not on samples
-    res = run_campbell(case, "disk", "both", np.linspace(22000, 30000, 5), n_branches=8)
+    speeds = np.linspace(22000, 30000, 5)
+    res = run_campbell(case, "disk", "both", speeds, n_branches=8)
     for tr in res.tracked:
         crit = res.critical_of(tr.model)
         # exactly the n = 2 and n = 3 backward waves, once each, nothing false (no n = 0, 1 or 4 zero here)
         assert [(c.n, c.s, c.order) for c in crit] == [(2, 0, 0), (3, 0, 0)], tr.model
         assert all("backward" in c.label and c.branch >= 0 for c in crit)
-        model = (reduced.build if tr.model == "reduced" else fem.build)(case, "disk")
+        model = reduced.build(case, "disk", speeds) if tr.model == "reduced" else fem.build(case, "disk")
         for c in crit:
             # root-found to xtol 1e-9 of the speed: agrees with an independent brentq to its xtol (1e-3 rpm)
             assert c.speed_rpm == pytest.approx(_model_critical(model, c.speed_rpm), abs=2e-3)
@@ -91,19 +92,25 @@ def test_order_one_forward_rocking_whirl_meets_1x():
     # a rotor with transverse inertia well above its polar one (It = 2e-6 > Ip = 0.4e-6 kg m^2): the forward
     # rocking whirl rises slower than the spin and meets 1X (the paper's rotor, Ip > It, never does)
     case = load_case("paper", ["rotor.It=2e-6"])
-    res = run_campbell(case, "rotor", "reduced", np.linspace(0, 40000, 21), n_branches=12)
+    speeds = np.linspace(0, 40000, 21)
+    res = run_campbell(case, "rotor", "reduced", speeds, n_branches=12)
     (c,) = [c for c in res.critical if c.order == 1]
     assert c.n == 1 and "rocking forward" in c.label
-    # the model's own value: at the root its forward rocking whirl is at rpm / 60 (Brent xtol 1e-9 of the speed)
-    modes = reduced.build(case, "rotor").solve(c.speed_rpm)
+    # the model's own value: at the root its forward rocking whirl is at rpm / 60 (Brent xtol 1e-9 of the speed);
+    # the same model: "auto" sizes for the sweep's range
+    modes = reduced.build(case, "rotor", speeds).solve(c.speed_rpm)
     f = [f for f, l in zip(modes.frequency_hz, modes.labels) if l.part == "rocking" and l.whirl == "forward"][0]
     assert f == pytest.approx(c.speed_rpm / 60, rel=1e-8)
     # rigid-rotor check (It w^2 - Ip W w - k_theta = 0 at w = W): sqrt(k / (It - Ip)) = 38273 rpm; the flexible
     # disk and the translation coupling lower it by 3.1 % (measured 37079 rpm)
     rigid = np.sqrt(case.rotor.k_theta / (case.rotor.It - case.rotor.Ip)) * 60 / (2 * np.pi)
     assert 0.95 * rigid < c.speed_rpm < rigid
-    # the order-0 critical speeds of the disk are unchanged by the rotor (n >= 2 waves do not move the hub)
-    assert [round(x.speed_rpm, 1) for x in res.critical if x.order == 0] == [25217.3, 26521.5, 32285.3]
+    # the order-0 critical speeds of the disk are unchanged by the rotor (n >= 2 waves do not move the hub): the
+    # exact fixed-hub annulus values within the "auto" basis's accuracy 1e-4 (n = 5 at 38399 rpm: the auto basis
+    # sized for 0-40000 rpm holds it)
+    got = [x.speed_rpm for x in res.critical if x.order == 0]
+    exact = [annulus_critical_speed(case.disk, n) for n in (2, 3, 4, 5)]
+    assert len(got) == 4 and np.allclose(got, exact, rtol=1e-4), (got, exact)
 
 
 def test_merged_result_keeps_what_each_model_reported():

@@ -21,7 +21,9 @@ def test_setting_defaults_are_the_converged_paper_settings():
     for cls, section in ((ReducedSettings, paper.reduced), (FemSettings, paper.fem)):
         for f in dataclasses.fields(cls):
             assert f.default == getattr(section, f.name), (cls.__name__, f.name)
-    assert (paper.reduced.radial, paper.reduced.plate_modes, paper.fem.element) == (8, 40, "argyris")
+    # issue 22: sizes chosen from the band, not fixed numbers tuned to one drive
+    assert (paper.reduced.radial, paper.reduced.plate_modes, paper.fem.n_modes, paper.fem.element) == (
+        "auto", "auto", "auto", "argyris")
 
 
 def test_every_drive_field_is_required():
@@ -54,7 +56,7 @@ def test_partial_file_extends_its_base(tmp_path):
     path.write_text('base = "paper"\n[disk]\nE = 2.0e9\n[reduced]\nradial = 4\n')
     case, paper = load_case(path), load_case("paper")
     assert case.disk.E == 2.0e9 and case.reduced.radial == 4
-    assert case.disk.a == paper.disk.a and case.rotor == paper.rotor and case.reduced.plate_modes == 40
+    assert case.disk.a == paper.disk.a and case.rotor == paper.rotor and case.reduced.plate_modes == "auto"
     assert case.name == "soft_disk"  # never the base's name: the name picks reports/<name>/
     assert case.reference == {}  # a different disk: the paper's published numbers do not apply
 

@@ -17,7 +17,9 @@ def test_default_band_is_stated_and_applied(capsys):
 
 
 def test_default_band_without_a_case_band(capsys):
-    out = _modes(capsys, "--count", "500", "--set", "compare.band_hz=0")
+    # band 0 needs every size a number (the band sizes the "auto" bases: tests/test_auto_sizes.py)
+    out = _modes(capsys, "--count", "500", "--set", "compare.band_hz=0", "--set", "reduced.diameters=8",
+                 "--set", "reduced.radial=8")
     freqs = [float(line.split()[1]) for line in out.splitlines() if line[:3].strip().isdigit()]
     assert max(freqs) <= DEFAULT_BAND_HZ and f"up to {DEFAULT_BAND_HZ:g} Hz" in out
 

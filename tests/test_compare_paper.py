@@ -36,8 +36,9 @@ def test_full_system_at_rest_reduced_and_fe_agree(full_case):
     # bound test_paper_settings_are_converged guarantees for the reduced settings)
     assert min(p.mac for p in cmp.pairs) > 1 - 1e-5
     assert max(abs(p.error_pct) for p in cmp.pairs) < 0.1
-    # the only FE modes left are the (0,5) pair, which the reduced basis (n <= 4) cannot represent
-    assert {u["label"] for u in cmp.unpaired if not u["out_of_band"]} == {"(0,5) disk standing"}
+    # no in-band FE mode is left: the "auto" basis holds every n reaching the 5 kHz band (n <= 8; the old fixed
+    # n <= 4 left the (0,5) pair unpaired)
+    assert {u["label"] for u in cmp.unpaired if not u["out_of_band"]} == set()
     # the mass-weighted observation space reproduces mass orthogonality: distinct in-band modes of either
     # model have AutoMAC < 1e-3 (measured ~4e-5 for both), so a MAC near 1 really means "same shape"
     assert cmp.summary["automac_offdiag_max_a"] < 1e-3 and cmp.summary["automac_offdiag_max_b"] < 1e-3

@@ -149,7 +149,7 @@ def test_disk_sweep_through_critical_speeds_crosses_different_n_and_reports_no_v
     from diskxval.exact import spinning_annulus_frequency
     from diskxval.modes import reflected_text
     from diskxval.workflows.campbell import run_campbell
-    case = load_case("paper")
+    case = load_case("paper", ["reduced.diameters=4", "reduced.radial=8"])   # the branch set of the original report
     res = run_campbell(case, "disk", "reduced", np.linspace(20000, 30000, 51))
     (tr,) = res.tracked
     assert not tr.veerings and not tr.approaches and not tr.ambiguous

@@ -9,6 +9,9 @@ from diskxval.compare.critical import critical_outside_basis
 from diskxval.exact import annulus_critical_speed
 from diskxval.workflows.campbell import run_campbell
 
+#: an explicit basis of n <= 4 (the "auto" one grows to hold every critical speed in range: test_auto_sizes)
+FIXED = ["reduced.diameters=4"]
+
 #: the issue's sweep: reaches n = 2..5 critical speeds of the paper disk (n = 5 at 38399 rpm)
 SPEEDS = np.linspace(0.0, 40000.0, 81)
 #: the issue's figure for n = 5 (Rayleigh-Ritz exact annulus, 38399.298 rpm)
@@ -17,7 +20,7 @@ N5_RPM = 38399.0
 
 @pytest.fixture(scope="module")
 def default_run():
-    return run_campbell(load_case("paper"), "disk", "reduced", SPEEDS)
+    return run_campbell(load_case("paper", FIXED), "disk", "reduced", SPEEDS)
 
 
 @pytest.fixture(scope="module")
@@ -58,7 +61,7 @@ def test_range_reaching_no_missing_n_lists_nothing():
     disk = load_case("paper").disk
     assert critical_outside_basis(disk, 0.0, 30000.0, 3) == []
     assert [c["n"] for c in critical_outside_basis(disk, 0.0, 30000.0, 2)] == [3]
-    res = run_campbell(load_case("paper"), "disk", "reduced", np.linspace(0.0, 30000.0, 31))
+    res = run_campbell(load_case("paper", FIXED), "disk", "reduced", np.linspace(0.0, 30000.0, 31))
     assert res.critical_outside_basis == () and res.to_dict()["critical_outside_basis"] == []
 
 
@@ -85,7 +88,8 @@ def test_cli_prints_and_writes_the_outside_list(tmp_path, capsys):
     # the command on the top of its range (30000-40000 rpm, fewer solves, still reaches n = 5): the
     # summary names n = 5 and the JSON file written carries the list
     from diskxval.workflows.cli import main
-    args = ["campbell", "--system", "disk", "--model", "reduced", "--speeds", "30000:40000:21", "--out", str(tmp_path)]
+    args = ["campbell", "--system", "disk", "--model", "reduced", "--speeds", "30000:40000:21", "--out", str(tmp_path),
+            "--set", "reduced.diameters=4"]
     assert main(args + ["--quiet"]) == 0
     out = capsys.readouterr().out
     assert "critical speeds outside the basis (not computed):" in out and "(n = 5;" in out and "38399.30 rpm" in out

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from diskxval.compare.models import build_model
-from diskxval import load_case
+from diskxval import load_case, reduced
 from diskxval.measured import SYNTHETIC
 from diskxval.measured.planning import candidate_points, effective_independence, model_data
 from diskxval.measured.source import load_test
@@ -33,8 +33,9 @@ def test_export_is_deterministic_and_reads_back(tmp_path):
     assert a.read_bytes() == b.read_bytes()
     case = load_case("paper", [s for s in COARSE if s != "--set"])
     test = load_test(a, case, "full")
-    # the default point set: 24 disk + 12 plate points, the 20 lowest modes (fem.n_modes)
-    assert test.grid.size == 36 and len(test.modes) == case.fem.n_modes
+    # the default point set: 24 disk + 12 plate points; fem.n_modes = "auto": every reduced mode in the band
+    in_band = sum(f <= case.compare.band_hz for f in reduced.build(case, "full").solve().frequency_hz)
+    assert test.grid.size == 36 and len(test.modes) == in_band >= 20
 
 
 def test_points_file_with_directions(tmp_path):

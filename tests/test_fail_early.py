@@ -84,8 +84,9 @@ def test_an_unwritable_place_that_passes_permission_bits_is_refused_first(argv, 
 
 
 @pytest.mark.parametrize("argv, words", [
-    (["export", "--model", "fem", "--system", "disk", "--format", "csv", "--out", "e.csv", "--sensors", "8"],
-     ["--sensors = 8", "20 (modes written", "64 (candidate points)"]),  # default fem.n_modes, candidate set
+    (["export", "--model", "fem", "--system", "disk", "--format", "csv", "--out", "e.csv", "--sensors", "8",
+      "--set", "fem.n_modes=20"],   # a number: known before the solve ("auto" is checked after it)
+     ["--sensors = 8", "20 (modes written", "64 (candidate points)"]),
     (["export", "--model", "reduced", "--system", "disk", "--case", "paper-fit", "--format", "csv", "--out", "e.csv",
       "--sensors", "6"], ["--sensors = 6", "expected 7"]),  # paper-fit's reduced disk: 1 x (2 x 3 + 1) DOFs = 7 modes
     (["export", "--model", "fem", "--format", "csv", "--out", "e.csv", "--sensors", "0"], ["--sensors", "'0'"]),
@@ -104,7 +105,8 @@ def test_an_unwritable_place_that_passes_permission_bits_is_refused_first(argv, 
     (["converge", "--case", "paper-fit", "--model", "fem", "--max-dofs", "3000"],
      ["converge ladder fem.mesh_size (morley), rung 4", "fem.max_dofs = 3000"]),  # rungs 1-3 fit, rung 4 not
     # compare used to build and solve the reduced model before the FE size guard spoke
-    (["compare", "--system", "disk", "--max-dofs", "100"], ["fem model too large", "fem.max_dofs = 100"]),
+    (["compare", "--system", "disk", "--set", "reduced.diameters=4", "--max-dofs", "100"],   # reduced: 72 DOFs
+     ["fem model too large", "fem.max_dofs = 100"]),
     (["shapes", "--system", "disk", "--model", "fem", "--max-dofs", "100"], ["fem.max_dofs = 100"]),
 ])
 def test_known_late_failures_now_fail_first(argv, words, work, capsys):

@@ -69,7 +69,7 @@ def test_multiplicities_match_the_reduced_model_with_40_modes(system):
         """Multiplicities of the frequency groups below ``top`` (FE mesh splits < 1e-4 < 5e-4; the axial mode
         and the radial-translation pair are 1e-3 apart) among the
         families the reduced basis holds (n <= 4 diameters)."""
-        f = np.array([x for x, l in zip(m.frequency_hz, m.labels) if x < top and l.n <= case.reduced.diameters])
+        f = np.array([x for x, l in zip(m.frequency_hz, m.labels) if x < top and l.n <= a.info['settings']['diameters']])
         edges = np.flatnonzero(np.diff(f) > 5e-4 * f[1:]) + 1
         return [len(g) for g in np.split(f, edges)], [float(g[0]) for g in np.split(f, edges)]
 

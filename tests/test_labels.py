@@ -109,9 +109,9 @@ def test_rocking_forward_whirl_below_1x_is_not_a_reflection():
     modes = reduced.build(case, "rotor").solve(rpm)
     rock = [(f, l) for f, l in zip(modes.frequency_hz, modes.labels) if l.part == "rocking" and f < rpm / 60]
     assert any(l.whirl == "forward" for _, l in rock) and not any(l.reflected for _, l in rock)
-    # the disk's waves past their critical speeds on this rotor (n = 2, 3, 4: 25217, 26521, 32285 rpm, the
-    # fixed-hub values, test_campbell_critical) are reflected, each once: the hub does not feel n >= 2
-    assert sorted(l.n for l in modes.labels if l.reflected) == [2, 3, 4]
+    # the disk's waves past their critical speeds on this rotor (n = 2, 3, 4, 5: 25217, 26521, 32285, 38399 rpm,
+    # the fixed-hub values, test_campbell_critical) are reflected, each once: the hub does not feel n >= 2
+    assert sorted(l.n for l in modes.labels if l.reflected) == [2, 3, 4, 5]
 
 
 # ---------------------------------------------------------------------------------------------------------------

@@ -14,6 +14,8 @@ from diskxval.reduced.plate_ritz import PLATES, _patch_rows, build_legendre_plat
 from diskxval.reduced.products import SeparableProducts, kron_stiffness
 
 MATRICES = ("M", "G1", "K0", "K2", "C")
+#: fixed sizes: the "auto" sizing builds plates and disks of its own, which these exact hit/miss counts would see
+FIXED = ["reduced.diameters=4", "reduced.radial=8", "reduced.plate_modes=40"]
 
 
 def _eigs(model):
@@ -88,9 +90,9 @@ def test_disabled_bypasses_the_lru_and_memo_themselves():
 ])
 def test_a_changed_dependency_misses(override, store):
     cache.clear()
-    reduced.build(load_case("paper"), "full")
+    reduced.build(load_case("paper", FIXED), "full")
     misses = store.misses
-    case = load_case("paper", [override])
+    case = load_case("paper", FIXED + [override])
     warm = reduced.build(case, "full")
     assert store.misses == misses + 1          # exactly one new entry for the changed field
     np.testing.assert_allclose(_eigs(warm), _eigs(_fresh(case)), rtol=1e-12, atol=0)
@@ -101,8 +103,9 @@ def test_material_and_thickness_hit_the_plate_and_scale_it_exactly():
     # (D / rho h = E h^2 / 12 (1 - nu^2) rho).  Doubling h and E, quartering rho: factor 2 sqrt(8) exactly,
     # up to the eigen-solver's round-off (measured 1e-15; 1e-12 leaves room, a wrong scaling is O(1))
     cache.clear()
-    a = reduced.build(load_case("paper"), "base")
-    b = reduced.build(load_case("paper", ["baseplate.h=8e-4", "baseplate.E=420e9", "baseplate.rho=2050"]), "base")
+    a = reduced.build(load_case("paper", FIXED), "base")
+    b = reduced.build(load_case("paper", FIXED + ["baseplate.h=8e-4", "baseplate.E=420e9", "baseplate.rho=2050"]),
+                      "base")
     assert PLATES.hits == 1 and PLATES.misses == 1
     fa, fb = _eigs(a), _eigs(b)
     np.testing.assert_allclose(fb / fa, 2 * np.sqrt(8.0), rtol=1e-12)

@@ -18,7 +18,10 @@ def test_matrix_properties(system):
     case = load_case("paper", ["reduced.radial=3", "reduced.plate_modes=12"])
     model = reduced.build(case, system)
     M, C, G, K = model.matrices(6000.0)
-    assert M.shape == (model.ndof, model.ndof) and model.system == system and model.case is case
+    assert M.shape == (model.ndof, model.ndof) and model.system == system
+    # the model's case is the given one with the "auto" sizes (here: diameters) as chosen, nothing else changed
+    assert model.case == model.sizes.apply(case) and model.case.disk is case.disk
+    assert isinstance(model.case.reduced.diameters, int) or system == "base"
     np.linalg.cholesky(M)
     for A, sign in ((M, 1), (K, 1), (C, 1), (G, -1)):
         assert np.max(np.abs(A - sign * A.T)) <= 1e-12 * max(np.max(np.abs(A)), 1e-300)

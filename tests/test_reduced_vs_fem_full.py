@@ -39,7 +39,8 @@ def test_full_system_within_0p1_percent_of_fe_at_the_defaults(rpm):
     # issue 14 target: <= 0.1 % on every paired mode below 2.6 kHz at 117 DOFs (<= 137 of the old
     # default).  Measured against 1 mm: <= 2.3e-5 at both speeds; against these 2 mm runs <= 7.3e-5 at
     # rest and 1.1e-4 at 10000 rpm (disk-dominated (0,4) waves: the FE's own 2 mm error, docstring).
-    case = load_case("paper")
+    # issue 14's fixed sizes (n <= 4, 8 radial, P = 40), before the "auto" sizes of issue 22 (test_auto_sizes)
+    case = load_case("paper", ["reduced.diameters=4", "reduced.radial=8", "reduced.plate_modes=40", "fem.n_modes=20"])
     pairs, _ = _pairs(case, "full", rpm)
     assert reduced.build(case, "full").ndof <= 137
     assert len(pairs) >= 13   # all in-band FE modes but the (0,5) pair (diameters = 4) at 10000 rpm

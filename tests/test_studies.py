@@ -13,8 +13,9 @@ CHEAP = ["reduced.radial=3", "reduced.plate_modes=16"]
 def test_foot_stiffness_is_the_plate_point_stiffness():
     # simply supported square plate, central point load: w = alpha P a^2 / D, alpha = 0.01160
     # (Timoshenko & Woinowsky-Krieger, Table 8); the table's 4 digits limit the agreement to ~5e-4
+    # fixed plate size: "auto" would size the thicker plate's basis anew, and the h^3 law holds for one basis
     case = load_case("paper", ["baseplate.edges=SSSS", "baseplate.La=60e-3", "baseplate.Lb=60e-3",
-                               "joint.xi=30e-3", "joint.zeta=30e-3", "joint.foot=0.0"])
+                               "joint.xi=30e-3", "joint.zeta=30e-3", "joint.foot=0.0", "reduced.plate_modes=40"])
     p = case.baseplate
     k = studies.foot_stiffness(case)
     assert k["axial"] == pytest.approx(p.D / (0.01160 * p.La**2), rel=5e-4)

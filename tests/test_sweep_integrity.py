@@ -12,6 +12,8 @@ import os
 import shutil
 import sys
 import time
+
+from diskxval.workflows.sweep.engine import recorded_modes
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -247,9 +249,12 @@ def test_a_1e8_point_grid_is_refused_at_once_with_one_line(tmp_path, capsys):
     assert code == 2 and len(err) == 1
     case = load_case("paper")
     d = SweepDefinition.from_specs(BIG[1:4:2], fe="none")
-    per = sizing.memory_bytes_per_point(d, case, case.fem.n_modes)
+    per = sizing.memory_bytes_per_point(d, case, recorded_modes(case))
     limit = int(0.5 * sizing.machine_memory() // per)
-    assert "sweep of 100000000 points: about " in err[0] and f"the limit is {limit} points" in err[0]
+    assert "sweep of 100000000 points: about " in err[0]
+    # the per-point estimate measures Python objects (deep_size): equal to a few hundred bytes, not bit for bit
+    said = int(err[0].split("the limit is ")[1].split(" points")[0])
+    assert abs(said - limit) <= 0.005 * limit, (said, limit)
     assert not out.exists()  # nothing written
     # building the grid would take minutes and tens of GB; the refusal (a count and one sample point) does not
     assert seconds < 1.0, seconds

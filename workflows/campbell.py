@@ -41,6 +41,7 @@ from diskxval.progress import SILENT, Progress
 
 from diskxval.compare.critical import (CriticalSpeed, InstabilityZone, critical_outside_basis, find_critical_speeds,
                                        find_instabilities, pair_critical_speeds, parse_ns)
+from diskxval.compare.run import model_sizes
 from diskxval.compare.models import build_model
 from diskxval.compare.tracking import Tracked, track
 
@@ -141,6 +142,7 @@ class Campbell:
                 "instabilities": [z.to_dict() for z in self.instabilities],
                 "exact": self.exact, "exact_errors": self.exact_errors(),
                 "models": [t.to_dict() for t in self.tracked], "branch_agreement": self.branch_errors_pct(),
+                "sizes": {m.model: model_sizes(m) for m in self.end},
                 "info": self.info}
 
     def csv(self) -> str:
@@ -293,7 +295,7 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
         raise CaseError(f"model = {model!r}: expected reduced, fem or both")
     tracked, ends, crit, zones, outside, nmax = [], [], [], [], [], 0
     for name in names:
-        m = build_model(case, system, name, progress)
+        m = build_model(case, system, name, progress, speeds_rpm)
         first = m.solve(float(speeds_rpm[0]))
         if fmax is None:
             fmax = 1.3 * float(first.frequency_hz[min(9, len(first) - 1)])

@@ -118,7 +118,8 @@ def run_export(case, model: str, system: str, speed: float, fmt: str, out, point
     units : str
         Length unit written.
     n_modes : int, optional
-        Lowest modes written (default ``case.fem.n_modes``, at most all computed).
+        Lowest modes written (default ``case.fem.n_modes``; ``"auto"``: every mode in the band; at most all
+        computed).
     sensors : int, optional
         Choose this many points by effective independence first.
     progress : Progress, optional
@@ -150,9 +151,11 @@ def run_export(case, model: str, system: str, speed: float, fmt: str, out, point
     if sensors is not None:
         _check_sensors(sensors, len(ids), _fewest_modes(case, system, model, n_modes))
     with progress.step(f"{model} {system}: build and solve"):
-        modes = build_model(case, system, model, progress).solve(speed)
-    k = min(len(modes), n_modes or case.fem.n_modes)
+        modes = build_model(case, system, model, progress, [speed]).solve(speed)
+    k = min(len(modes), n_modes or _default_count(case, modes))
     modes = modes.select(np.arange(k))
+    if sensors is not None:
+        _check_sensors(sensors, len(ids), k)   # the count "auto" gives is known only now
     result = {"model": model, "system": system, "speed_rpm": speed, "modes": k, "format": fmt, "units": units}
     if sensors:
         keep, am = choose_sensors(modes, case, ids, xyz, sensors, k)
@@ -178,12 +181,20 @@ def run_export(case, model: str, system: str, speed: float, fmt: str, out, point
     return result
 
 
+def _default_count(case, modes) -> int:
+    """Modes written without ``--modes``: ``fem.n_modes``, or with ``"auto"`` every mode in the band."""
+    if not isinstance(case.fem.n_modes, str):
+        return case.fem.n_modes
+    return max(1, int(np.count_nonzero(np.asarray(modes.frequency_hz) <= case.compare.band_hz)))
+
+
 def _fewest_modes(case, system: str, model: str, n_modes) -> int:
     """Modes the export writes at least, known before the solve: the reduced model has one per DOF, the FE
-    model at least ``fem.n_modes``."""
+    model at least ``fem.n_modes`` (``"auto"``: at least one; the count is checked again after the solve)."""
     from diskxval.reduced.estimate import estimate
-    have = estimate(case, system)["dofs"] if model == "reduced" else case.fem.n_modes
-    return min(have, n_modes or case.fem.n_modes)
+    fe = 1 if isinstance(case.fem.n_modes, str) else case.fem.n_modes
+    have = estimate(case, system)["dofs"] if model == "reduced" else fe
+    return min(have, n_modes or fe)
 
 
 def _check_sensors(sensors: int, candidates: int, modes: int) -> None:
@@ -245,7 +256,7 @@ def register(sub, common) -> None:
     p.add_argument("--out", required=True, metavar="FILE", help="file written (suffix of --format; the folder must "
                    "exist)")
     p.add_argument("--units", default="m", choices=UNITS, help="length unit written (default m)")
-    p.add_argument("--modes", type=POSITIVE_INT, default=None, help="lowest modes written (default fem.n_modes)")
+    p.add_argument("--modes", type=POSITIVE_INT, default=None, help="lowest modes written (default fem.n_modes; \"auto\": every mode in compare.band_hz)")
     p.add_argument("--sensors", type=POSITIVE_INT, default=None, metavar="N",
                    help="choose N of the points (default candidates: a denser set than the default points) by "
                         "effective independence for the written modes; N from the modes written to the candidates")

@@ -132,13 +132,21 @@ class AtRest:
                 "min_mac": self.min_mac(), "unpaired_in_band": len(self.unpaired_in_band()),
                 "exact_error_pct_reduced": self.exact_errors_pct("a"),
                 "exact_error_pct_fem": self.exact_errors_pct("b"),
+                "sizes": self.sizes(),
                 "comparison": self.comparison.to_dict(self.exact)}
+
+    def sizes(self) -> dict:
+        """The sizes both models used and, for the automatic ones, why (``Modes.info``)."""
+        a, b = self.comparison.modes_a.info, self.comparison.modes_b.info
+        return {"reduced": dict(a.get("sizing") or {}, ndof=a.get("ndof")),
+                "fem": dict(b.get("n_modes") or {"value": len(self.comparison.modes_b), "chosen": "fem.n_modes"},
+                            ndof=b.get("ndof"))}
 
 
 def at_rest(case: Case, system: str, progress: Progress = SILENT) -> AtRest:
     """Solve ``system`` at 0 rpm with both models and pair the modes."""
     cmp, t = compare_both(case, system, 0.0, progress)
-    return AtRest(system, cmp, band_limit(cmp.modes_b, case.reduced.diameters, case.compare.band_hz), exact_for(case, system), t)
+    return AtRest(system, cmp, band_limit(cmp.modes_b, cmp.modes_a.info['settings']['diameters'], case.compare.band_hz), exact_for(case, system), t)
 
 
 # ----------------------------------------------------------------------------- thickness

@@ -21,6 +21,25 @@ from .validate_text import (fmt_value, mm_text, reference_intro, settings_text, 
                             tolerance)
 
 
+def _sizes_row(system, r) -> list:
+    """One row of the sizes table: what each model used for ``system`` at rest and why."""
+    sz = r.sizes()
+    red, fe = sz["reduced"], sz["fem"]
+    chosen = set(red.get("chosen", ()))
+    parts = []
+    for key, name in (("diameters", "n <= {}"), ("radial", "{} radial"), ("plate_modes", "{} plate")):
+        val = red.get(key)
+        if isinstance(val, int):
+            parts.append(name.format(val) + (" (auto)" if key in chosen else ""))
+    est = red.get("estimate")
+    why = "; ".join(f"{k}: {v}" for k, v in red.get("reasons", {}).items() if k != "system")
+    if fe.get("chosen") == "auto":
+        why += ("; " if why else "") + f"FE: {fe['why']}"
+    return [system, str(red.get("ndof", "")), ", ".join(parts) or "(as given)",
+            fmt_value(est, ".1e") if est is not None else "-", f"{fe['value']}" + (" (auto)" if fe.get("chosen") == "auto"
+                                                                               else ""), why or "-"]
+
+
 def step_at_rest(case, progress, folder, state):
     from diskxval.compare.tables import reference_source
     from . import findings as fnd
@@ -39,7 +58,7 @@ def step_at_rest(case, progress, folder, state):
     test = state.get("test")  # a modal test (validate_measured.load): paired with its system's at-rest modes
     tested = None
     out = state.setdefault("at_rest", {})
-    found = []
+    found, sizes_rows = [], []
     for system in SYSTEMS:
         with progress.step(f"at rest: {system}"):
             r = studies.at_rest(case, system, progress)
@@ -57,6 +76,7 @@ def step_at_rest(case, progress, folder, state):
         found += fnd.row_findings(case, system, rows) + fnd.coverage_findings(case, system, rows)
         sec.tables.append(Table(*_comparison_table(r, rows, reference_source(case.reference)),
                                 caption=f"System {system} at rest (band <= {r.band_hz:.0f} Hz)"))
+        sizes_rows.append(_sizes_row(system, r))
         n_un = len(r.unpaired_in_band())
         tol_un = tolerance(case, "unpaired")
         w = r.worst_error_pct()
@@ -89,6 +109,9 @@ def step_at_rest(case, progress, folder, state):
         from . import validate_measured as vm
         ts, results["test_correlation"] = vm.section(case, *tested, folder, tolerance)
         sections.append(ts)
+    sec.tables.append(Table(["system", "reduced DOFs", "reduced sizes", "estimate", "FE modes", "why"], sizes_rows,
+                            caption="Sizes: chosen from the band compare.band_hz unless the case gives a number "
+                                    "(reduced: docs/reduced.md section 5; FE: docs/fem.md)"))
     return sections, results
 
 
@@ -315,7 +338,8 @@ def step_convergence(case, progress, folder, state):
 
     def exact(lab):
         return annulus_frequency(case.disk, lab.n, lab.s) if lab.part == "disk" else None
-    r = case.reduced
+    from diskxval.reduced import choose_sizes
+    r = choose_sizes(case, "full").apply(case).reduced   # the sizes the at-rest tables used ("auto": as chosen)
     radial = sorted({s for s in (1, 2, 3, 4, 6) if s < r.radial} | {r.radial})
     plates = sorted({p for p in (4, 8, 16, 32) if p < r.plate_modes} | {r.plate_modes})
     h0 = case.fem.mesh_size

@@ -60,12 +60,19 @@ def foot_text(case) -> str:
     return f"{what} at (xi, zeta) = ({j.xi * 1e3:g}, {j.zeta * 1e3:g}) mm"
 
 
-def settings_text(case, model: str = "both") -> str:
-    """The model settings a table or figure used, in one phrase."""
-    r, f = case.reduced, case.fem
-    red = (f"reduced: n = 0..{r.diameters}, {r.radial} radial function{'s' if r.radial != 1 else ''} per n, "
-           f"{r.plate_modes} plate modes ({r.plate_basis} basis)")
-    fe = f"FE: {f.element}, mesh {mm_text(f.mesh_size)}, {f.n_modes} modes"
+def settings_text(case, model: str = "both", system: str = "full") -> str:
+    """The model settings a table or figure used, in one phrase (``"auto"`` sizes as chosen for ``system``)."""
+    from diskxval.band import BAND_MARGIN
+    from diskxval.reduced import choose_sizes
+    sizes = choose_sizes(case, system)
+    r, f = sizes.apply(case).reduced, case.fem
+    auto = lambda k: " (auto)" if k in sizes.chosen else ""
+    red = (f"reduced: n = 0..{r.diameters}{auto('diameters')}, {r.radial}{auto('radial')} radial "
+           f"function{'s' if r.radial != 1 else ''} per n, {r.plate_modes}{auto('plate_modes')} plate modes "
+           f"({r.plate_basis} basis)")
+    count = (f"every mode to {case.compare.band_hz * (1 + BAND_MARGIN):g} Hz (auto)" if isinstance(f.n_modes, str)
+             else f"{f.n_modes} modes")
+    fe = f"FE: {f.element}, mesh {mm_text(f.mesh_size)}, {count}"
     parts = {"reduced": [red], "fem": [fe], "both": [red, fe]}[model]
     return "; ".join(parts) + f"; edges {case.baseplate.edges}, {foot_text(case)}"
 

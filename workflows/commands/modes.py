@@ -7,6 +7,7 @@ from diskxval.errors import CaseError
 from diskxval.io import check_out_file, remove_stale
 from diskxval.progress import Progress
 
+from ..sizes_text import size_lines
 from ..args import POSITIVE, POSITIVE_INT, SPEED, case_from_args, check_sizes, json_text
 
 #: ``modes`` lists this band by default [Hz] when the case sets no ``compare.band_hz``
@@ -18,12 +19,14 @@ def default_band_hz(case) -> float:
     return case.compare.band_hz if case.compare.band_hz > 0 else DEFAULT_BAND_HZ
 
 
-def model_notes(case, system: str, model: str, fmax: float, default: bool) -> list:
-    """Plain-words notes under a mode table: the band cut, and what the reduced basis cannot show."""
+def model_notes(modes, fmax: float, default: bool) -> list:
+    """Plain-words notes under a mode table: the band cut, the sizes used (and why), what the basis cannot show."""
     notes = [f"note: modes listed up to {fmax:g} Hz" + (" (default band; --fmax to change)" if default else "")]
-    if model == "reduced" and system != "base":
-        d = case.reduced.diameters
-        notes.append(f"note: the reduced disk basis holds n = 0..{d} nodal diameters with {case.reduced.radial} "
+    notes += size_lines(modes.info, modes.model, modes.system, why=True)
+    if modes.model == "reduced" and modes.system != "base":
+        st = modes.info["settings"]
+        d = st["diameters"]
+        notes.append(f"note: the reduced disk basis holds n = 0..{d} nodal diameters with {st['radial']} "
                      f"radial functions each: disk modes with n > {d} are not represented (reduced.diameters)")
     return notes
 
@@ -39,7 +42,7 @@ def cmd_modes(args) -> int:
     check_sizes(case, (args.system,), (args.model,))
     progress = Progress(args.quiet)
     with progress.step(f"{args.model} {args.system}: build"):
-        model = build_model(case, args.system, args.model, progress)
+        model = build_model(case, args.system, args.model, progress, [args.speed])
     with progress.step(f"{args.model} {args.system}: solve"):
         modes = model.solve(args.speed)
     if args.json:
@@ -47,7 +50,7 @@ def cmd_modes(args) -> int:
     else:
         fmax = args.fmax if args.fmax is not None else default_band_hz(case)
         print(modes.table(fmax=fmax, count=args.count))
-        for line in model_notes(case, args.system, args.model, fmax, args.fmax is None):
+        for line in model_notes(modes, fmax, args.fmax is None):
             print(line)
     if args.vtu:
         from diskxval.fem.export import write_vtu

@@ -45,7 +45,7 @@ def register(sub, common) -> None:
     p.add_argument("--samples", type=int, default=None, help="points of an lhs/sobol design (default 16)")
     p.add_argument("--seed", type=int, default=None, help="seed of the sampled design (default 0)")
     p.add_argument("--speed", type=float, default=None, help="speed of every point [rpm] when speed is not swept")
-    p.add_argument("--modes", type=int, default=None, help="lowest reduced modes recorded (default fem.n_modes)")
+    p.add_argument("--modes", type=int, default=None, help="lowest reduced modes recorded (default fem.n_modes; 40 when it is \"auto\")")
     p.add_argument("--fmax", type=float, default=None, help="record modes up to this frequency [Hz]")
     p.add_argument("--tol", type=float, default=1.0, help="trust tolerance on |reduced - FE| / FE [%%]")
     g = p.add_mutually_exclusive_group()

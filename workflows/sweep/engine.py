@@ -102,6 +102,15 @@ def resolve(case, definition, skip_invalid: bool = False):
     return out
 
 
+#: modes recorded per point when ``fem.n_modes = "auto"`` (the store's width is fixed before any solve)
+AUTO_RECORDED = 40
+
+
+def recorded_modes(case) -> int:
+    """Lowest modes recorded per point: ``fem.n_modes``, or :data:`AUTO_RECORDED` when it is ``"auto"``."""
+    return AUTO_RECORDED if isinstance(case.fem.n_modes, str) else case.fem.n_modes
+
+
 def check_run_args(n_modes, fmax, tol_pct) -> None:
     """``--modes``, ``--fmax``, ``--tol``: one line naming the option, the value and the range."""
     if isinstance(n_modes, bool) or not isinstance(n_modes, int) or not 1 <= n_modes <= MAX_MODES:
@@ -127,7 +136,7 @@ class SweepRun:
                  skip_invalid: bool = False, tol_pct: float = 1.0, netcdf: bool = False, quiet: bool = True,
                  on_point=None, recompute: bool = False, max_points: int | None = None):
         self.case, self.definition, self.system = case, definition, system
-        self.n_modes = case.fem.n_modes if n_modes is None else n_modes
+        self.n_modes = recorded_modes(case) if n_modes is None else n_modes
         self.fmax, self.workers, self.scheduler, self.skip_invalid = fmax, workers, scheduler, skip_invalid
         self.tol_pct, self.netcdf, self.quiet, self.on_point = tol_pct, netcdf, quiet, on_point
         self.recompute, self.max_points = recompute, max_points
@@ -304,7 +313,7 @@ def run_sweep(case, definition, system: str = "full", *, out=None, n_modes: int 
     out : path, optional
         Folder of the store ``sweep.zarr`` (resumed if it exists) and its log ``sweep.log``; no store when None.
     n_modes : int, optional
-        Lowest reduced modes recorded per point (default ``case.fem.n_modes``).
+        Lowest reduced modes recorded per point (default :func:`recorded_modes`).
     fmax : float, optional
         Record modes up to this frequency [Hz] only.
     workers : int, optional

@@ -28,8 +28,9 @@ def band_limit(modes_b, diameters: int, band_hz: float = 0.0) -> float:
     ----------
     modes_b : diskxval.modes.Modes
         The reference (FE) modes.
-    diameters : int
-        Most nodal diameters of the reduced basis (``reduced.diameters``).
+    diameters : int or str
+        Most nodal diameters of the reduced basis as built (``Modes.info["settings"]["diameters"]``);
+        ``"auto"`` (a system without the disk, never sized): no limit.
     band_hz : float
         The case's band of interest (0: none).
 
@@ -41,6 +42,8 @@ def band_limit(modes_b, diameters: int, band_hz: float = 0.0) -> float:
     top = 0.95 * float(f.max())
     if band_hz > 0:
         top = min(top, band_hz)
+    if not isinstance(diameters, int):
+        diameters = 10**9
     beyond = [float(fi) for fi, lab in zip(f, modes_b.labels) if lab.n > diameters and lab.part == "disk"]
     return min([top] + [0.999 * fi for fi in beyond])  # strictly below the first mode the basis lacks
 

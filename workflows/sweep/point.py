@@ -165,7 +165,7 @@ def _solve(case, system, speed_rpm, fe, n_modes, fmax):
     femm = _built(case, system, "fem").solve(speed_rpm)
     rec["seconds_fem"] = time.perf_counter() - t0
     cmp = compare_modes(red, femm, case)
-    band = band_limit(femm, case.reduced.diameters, case.compare.band_hz)
+    band = band_limit(femm, red.info['settings']['diameters'], case.compare.band_hz)
     if fmax is not None:
         band = min(band, fmax)
     fb = femm.frequency_hz
