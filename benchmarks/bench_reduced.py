@@ -13,7 +13,7 @@ basis at the old default (60 plate modes, 137 DOFs), so the new default's cost i
 against the old one on the same machine.
 
 ``--auto``: for SSSS, SCSC, FCFC, CFFF and CCCC (the paper), system ``full``: the sizes chosen from the
-5 kHz band, the sizing's own time (caches cold), the build, one solve and a 201-speed Campbell of the modes
+5 kHz band, the sizing's own time (caches emptied first, as in a fresh process), the build, one solve and a 201-speed Campbell of the modes
 in the band, against the old fixed default of the paper (N = 4, S = 8, P = 40) on the same machine.
 
 ``--bases``: the largest error against the FE (the case's own Argyris 2 mm mesh, one build) over
@@ -101,13 +101,14 @@ OLD_DEFAULT = ["reduced.diameters=4", "reduced.radial=8", "reduced.plate_modes=4
 
 
 def _cost(case) -> dict:
-    """Sizing (cold caches), build, one solve and the 201-speed band Campbell of ``case``'s full system."""
+    """Sizing (empty caches, as a fresh process), build, one solve and the 201-speed band Campbell of ``case``'s
+    full system; the build reuses the plates and disks the sizing built, as in a run."""
     from diskxval import cache
     from diskxval.reduced import choose_sizes
     speeds = parse_speed_range(case.speeds.campbell)
     band = case.compare.band_hz
-    with cache.disabled():
-        t_size, sizes = _time(lambda: choose_sizes(case, "full"))
+    cache.clear()
+    t_size, sizes = _time(lambda: choose_sizes(case, "full"))
     t_build, model = _time(lambda: reduced.build(case, "full"))
     t_solve, _ = _time(lambda: model.solve(0.0), repeat=2)
     t_camp, _ = _time(lambda: model.campbell(speeds, fmax=band))

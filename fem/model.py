@@ -64,7 +64,7 @@ class FEModel:
         self._basis = None  # (n, RestBasis) for spinning solves
         # inertia of K(Omega) by t = Omega^2 (counts made), Ritz estimates of the critical t
         self._negatives, self._t_crit = {}, None
-        self._band_count = None
+        self._band_count = {}
         self.maps, self.layout, self.ndof, self.inertia = data["maps"], data["layout"], data["ndof"], data["inertia"]
         self.info = dict(info, ndof=self.ndof)
         self.observer = FemObserver(self)
@@ -105,7 +105,8 @@ class FEModel:
                 self._basis = (n_req, eigen.RestBasis(self._M, self._C, self._K0, K2, G1, n_req))
         return self._basis[1]
 
-    def solve(self, speed_rpm: float = 0.0, n_modes: int | None = None, method: str = "auto"):
+    def solve(self, speed_rpm: float = 0.0, n_modes: int | None = None, method: str = "auto",
+              fmax: float | None = None):
         """Lowest modes at a spin speed.
 
         Parameters
@@ -121,6 +122,9 @@ class FEModel:
             Rayleigh-Ritz on rest modes plus static corrections, built once and reused for
             every speed, relative frequency error < 1e-6 measured against ``"direct"``)
             or ``"direct"`` (sparse shift-invert Arnoldi on the linearised problem).
+        fmax : float, optional
+            With ``fem.n_modes = "auto"``: every mode to this frequency [Hz] instead of the band edge (a
+            Campbell diagram's window); an explicit ``n_modes`` ignores it.
 
         Returns
         -------
@@ -132,33 +136,33 @@ class FEModel:
         >>> modes = fem.build(case, "rotor").solve(5000.0)   # doctest: +SKIP
         """
         if n_modes is None and is_auto(self.case.fem.n_modes):
-            return self._solve_band(speed_rpm, method)
+            return self._solve_band(speed_rpm, method, fmax)
         n_modes = self.case.fem.n_modes if n_modes is None else n_modes
         return self._solve_count(speed_rpm, n_modes, method)
 
-    def band_count(self) -> int:
-        """Modes below the band edge at rest: the Sturm count of ``K0 - (2 pi f_edge)^2 M`` (cached).
+    def band_count(self, edge_hz: float | None = None) -> int:
+        """Modes below ``edge_hz`` at rest: the Sturm count of ``K0 - (2 pi f_edge)^2 M`` (cached per edge).
 
-        ``f_edge = compare.band_hz (1 + BAND_MARGIN)`` (:func:`diskxval.band.band_edge_hz`): the negative
+        Default edge ``compare.band_hz (1 + BAND_MARGIN)`` (:func:`diskxval.band.band_edge_hz`): the negative
         pivots of the shifted pencil's symmetric factorisation count the eigenvalues below it (rigid-body
         zeros included), whatever the solver would find.
         """
-        if self._band_count is None:
-            w2 = (2 * np.pi * band_edge_hz(self.case)) ** 2
+        edge = band_edge_hz(self.case) if edge_hz is None else float(edge_hz)
+        if edge not in self._band_count:
             _, Ks, Ms = eigen.scaled_pencil(self._K0, self._M)
-            self._band_count = eigen.inertia(eigen.shifted(Ks, Ms, w2))
-        return self._band_count
+            self._band_count[edge] = eigen.inertia(eigen.shifted(Ks, Ms, (2 * np.pi * edge) ** 2))
+        return self._band_count[edge]
 
-    def _solve_band(self, speed_rpm, method):
-        """``fem.n_modes = "auto"``: every mode to the band edge and the first above it.
+    def _solve_band(self, speed_rpm, method, fmax=None):
+        """``fem.n_modes = "auto"``: every mode to the band edge (or ``fmax``) and the first above it.
 
-        At rest the Sturm count is exact; at speed the gyroscopic splitting moves modes across the edge, so
-        the count is only the first try: while the highest certified mode is below the edge the solve asks
-        for half as many again.
+        At rest the Sturm count is exact; at speed the gyroscopic splitting moves modes across the edge (backward
+        waves come down from above it), so the count plus an eighth is the first try, and while the highest
+        certified mode is below the edge the solve asks for half as many again.
         """
-        edge = band_edge_hz(self.case)
-        count = self.band_count()
-        n = min(count + 1, self.ndof - 3)
+        edge = band_edge_hz(self.case) if fmax is None else float(fmax)
+        count = self.band_count(edge)
+        n = min(count + 1 + (max(2, count // 8) if speed_rpm else 0), self.ndof - 3)
         while True:
             modes = self._solve_count(speed_rpm, n, method)
             top = float(np.max(modes.frequency_hz)) if len(modes.frequency_hz) else 0.0

@@ -117,12 +117,15 @@ class ReducedModel:
         return dict(ndof=self.ndof, settings=self.settings, sizing=self.sizing, groups=[len(g) for g in self.assembly.groups],
                     timings={"assembly_s": self.assembly_time, "solve_s": t_solve})
 
-    def eigen(self, speed_rpm: float = 0.0, frame: str = "space"):
-        """Raw eigen-solution (no labels): ``lam`` (Im >= 0) and ``V`` (``v^H M v = 1``), unsorted."""
+    def eigen(self, speed_rpm: float = 0.0, frame: str = "space", fmax: float | None = None):
+        """Raw eigen-solution (no labels): ``lam`` (Im >= 0) and ``V`` (``v^H M v = 1``), unsorted.
+
+        ``fmax`` [Hz]: every root up to it, and (where the solver can skip them) not all of those above.
+        """
         omega = self.case.omega(_rpm(speed_rpm))
         with single_threaded_blas():
             if frame == "space":
-                return self.solver.solve(omega)
+                return self.solver.solve(omega, None if fmax is None else 2 * np.pi * fmax)
             M, C, G, K = self.matrices(speed_rpm, frame)
             a = self.assembly
             return GroupSolver(M, C, G, a.K0, a.K2_stress).solve(omega)
@@ -145,7 +148,7 @@ class ReducedModel:
         diskxval.Modes
         """
         t0 = time.perf_counter()
-        lam, V = self.eigen(speed_rpm, frame)
+        lam, V = self.eigen(speed_rpm, frame, fmax)
         if fmax is not None:
             keep = lam.imag <= 2 * np.pi * fmax
             lam, V = lam[keep], V[:, keep]
@@ -187,7 +190,7 @@ class ReducedModel:
         with single_threaded_blas():
             for s in speeds_rpm:
                 t0 = time.perf_counter()
-                lam, V = self.eigen(_rpm(s))
+                lam, V = self.eigen(_rpm(s), fmax=fmax)
                 if fmax is not None:
                     keep = lam.imag <= 2 * np.pi * fmax
                     lam, V = lam[keep], V[:, keep]

@@ -286,7 +286,7 @@ def _system_changes(sizes, case, system, omegas, edge, floor, keys) -> dict:
 
     def spectra(sz):
         sv = Solver(assemble(sz.apply(case), system))
-        return [np.sort(np.abs(sv.solve(om)[0].imag)) / (2 * np.pi) for om in omegas]
+        return [sv.frequencies(om) / (2 * np.pi) for om in omegas]
 
     keys = [k for k in keys if isinstance(getattr(sizes, k), int)]
     if not keys:

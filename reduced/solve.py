@@ -24,6 +24,7 @@ import numpy as np
 import scipy.linalg as sla
 
 ZERO_TOL = 1e-7
+SUBSET_MIN = 40   #: group size from which a band-limited solve computes only the band's roots (below: numpy's call)
 
 
 def _undamped(w):
@@ -58,8 +59,14 @@ class GroupSolver:
         self.damped = bool(np.any(C))
         self.gyro = bool(np.any(G1))
 
-    def solve(self, omega: float):
-        """Roots ``lambda`` (Im >= 0) and displacement vectors ``V`` (``v^H M v = 1``) at ``omega``."""
+    def solve(self, omega: float, wmax: float | None = None):
+        """Roots ``lambda`` (Im >= 0) and displacement vectors ``V`` (``v^H M v = 1``) at ``omega``.
+
+        ``wmax`` [rad/s]: in the gyroscopic Hermitian route, only the roots up to it (LAPACK's bisection and
+        inverse iteration on the tridiagonal form, ``?heevx``): the reduction still costs ``O(n^3)``, the
+        eigenvectors are those of the band's roots alone (benchmarks/bench_reduced.py --auto measures the
+        gain).  The other routes return every root (callers cut at ``wmax``).
+        """
         n = self.n
         K = self.K0 + omega**2 * self.K2
         if not self.damped and (omega == 0 or not self.gyro):
@@ -79,7 +86,10 @@ class GroupSolver:
                 H[:n, n:] = -1j * Lk.T
                 H[n:, :n] = 1j * Lk
                 H[n:, n:] = 1j * G
-                w, X = np.linalg.eigh(H)
+                if wmax is not None and n >= SUBSET_MIN:
+                    w, X = sla.eigh(H, driver="evx", subset_by_value=(0.0, wmax), check_finite=False)
+                else:
+                    w, X = np.linalg.eigh(H)
                 keep = w > 0
                 U = np.linalg.solve(Lk.T, X[:n, keep])  # tiny groups: scipy's wrapper costs more than the solve
                 return _undamped(w[keep]), self._vectors(U)
@@ -89,6 +99,27 @@ class GroupSolver:
         A[n:, n:] = -(self.C + G)
         ev, X = np.linalg.eig(A)
         return self._select(ev, X[:n])
+
+    def frequencies(self, omega: float) -> np.ndarray:
+        """``|Im lambda|`` [rad/s] of the kept roots, ascending, without eigenvectors (the sizing's checks)."""
+        n = self.n
+        K = self.K0 + omega**2 * self.K2
+        if not self.damped and (omega == 0 or not self.gyro):
+            return np.sort(np.sqrt(np.abs(np.linalg.eigvalsh(K))))
+        if not self.damped:
+            try:
+                Lk = np.linalg.cholesky(K)
+            except np.linalg.LinAlgError:
+                Lk = None
+            if Lk is not None:
+                H = np.zeros((2 * n, 2 * n), complex)
+                H[:n, n:] = -1j * Lk.T
+                H[n:, :n] = 1j * Lk
+                H[n:, n:] = 1j * omega * self.G1
+                w = np.linalg.eigvalsh(H)
+                return w[w > 0]
+        lam, _ = self.solve(omega)
+        return np.sort(np.abs(lam.imag))
 
     def _vectors(self, U):
         """``T U`` with unit mass norm (``T^T M T = I`` so ``v^H M v = u^H u``)."""
@@ -116,6 +147,10 @@ class GroupSolver:
 class Solver:
     """All groups of an assembly, factored once; ``solve(omega)`` per speed."""
 
+    def frequencies(self, omega: float) -> np.ndarray:
+        """Every group's :meth:`GroupSolver.frequencies` [rad/s], ascending."""
+        return np.sort(np.concatenate([gs.frequencies(omega) for gs in self.solvers]))
+
     def __init__(self, assembly):
         a = assembly
         self.ndof = a.ndof
@@ -125,8 +160,8 @@ class Solver:
             ix = np.ix_(g, g)
             self.solvers.append(GroupSolver(a.M[ix], a.C[ix], a.G1[ix], a.K0[ix], a.K2[ix]))
 
-    def solve(self, omega: float):
-        """Roots and full-size displacement vectors at spin ``omega`` [rad/s].
+    def solve(self, omega: float, wmax: float | None = None):
+        """Roots and full-size displacement vectors at spin ``omega`` [rad/s] (``wmax``: see GroupSolver.solve).
 
         Returns
         -------
@@ -135,7 +170,7 @@ class Solver:
         """
         lams, blocks = [], []
         for g, gs in zip(self.groups, self.solvers):
-            lam, Vg = gs.solve(omega)
+            lam, Vg = gs.solve(omega, wmax)
             lams.append(lam)
             blocks.append((g, Vg))
         m = sum(len(l) for l in lams)

@@ -168,3 +168,32 @@ def test_zero_band_with_auto_sizes_is_refused(capsys):
     assert len(err) == 1 and "compare.band_hz = 0" in err[0] and "Traceback" not in err[0]
     assert main(["modes", "--system", "disk", "--set", "compare.band_hz=0", "--set", "reduced.diameters=3",
                  "--set", "reduced.radial=4"]) == 0
+
+
+def test_band_limited_solve_is_the_full_solve_cut_at_the_band():
+    # the Campbell's fmax solve (LAPACK ?heevx on the coupled group) against the full eigh, cut at the same
+    # frequency: the same roots to round-off (1e-10 relative: both are backward-stable Hermitian solvers) and
+    # the same shapes (|v_a^H M v_b| = 1 to 1e-8)
+    case = load_case("paper")
+    model = reduced.build(case, "full")
+    for rpm in (3000.0, 10000.0):
+        full, cut = model.solve(rpm), model.solve(rpm, fmax=BAND)
+        keep = np.asarray(full.frequency_hz) <= BAND
+        np.testing.assert_allclose(cut.frequency_hz, np.asarray(full.frequency_hz)[keep], rtol=1e-10)
+        lam_f, V_f = model.eigen(rpm)
+        lam_c, V_c = model.eigen(rpm, fmax=BAND)
+        M = model.assembly.M
+        for j in range(len(lam_c)):
+            i = int(np.argmin(np.abs(lam_f - lam_c[j])))
+            assert abs(V_f[:, i].conj() @ M @ V_c[:, j]) == pytest.approx(1.0, abs=1e-8)
+
+
+def test_frequencies_without_vectors_are_the_solve_s():
+    # the sizing's eigenvalue-only route against the full solve, at rest (symmetric), spinning (Hermitian) and
+    # damped (general): the same sorted |Im lambda| to round-off
+    for over in ([], ["rotor.cz=5.0", "rotor.ctheta=1e-4"]):
+        model = reduced.build(load_case("paper", over), "full")
+        for rpm in (0.0, 7000.0):
+            om = model.case.omega(rpm)
+            f = np.sort(np.abs(model.solver.solve(om)[0].imag))
+            np.testing.assert_allclose(model.solver.frequencies(om), f, rtol=1e-9, atol=1e-6)

@@ -157,9 +157,10 @@ def check_sizes(case, systems=SYSTEMS, models=("reduced", "fem"), where: str = "
     CaseError
         A model above ``fem.max_dofs`` / ``reduced.max_dofs`` (``--max-dofs``) or this machine's memory.
     """
-    from diskxval.fem.estimate import check_size as fem_size
-    from diskxval.reduced.estimate import check_size as reduced_size
-    guards = {"reduced": reduced_size, "fem": fem_size}
+    import importlib
+    # only the guards asked for: importing the FE package (scikit-fem, SciPy's sparse stack) for a reduced-only
+    # command cost more than the command itself
+    guards = {m: importlib.import_module(f"diskxval.{m}.estimate").check_size for m in models}
     try:
         for system in systems:
             for model in models:

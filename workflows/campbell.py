@@ -304,7 +304,7 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
         with progress.step(f"campbell {name} {system}: {len(speeds_rpm)} speeds"):
             cache = {}
             # ask for modes well above fmax (branches rising out of the window must find their continuation)
-            kw = {"fmax": 2.0 * fmax} if name == "reduced" else {}
+            kw = {"fmax": 2.0 * fmax}   # the FE's "auto" count covers it too (an explicit fem.n_modes wins)
             if hasattr(m, "campbell"):
                 cache.update({float(s): r for s, r in zip(speeds_rpm, m.campbell(list(map(float, speeds_rpm)), **kw))})
             else:
