@@ -45,7 +45,7 @@ from .errors import CaseError  # noqa: E402  (re-exported: ``from diskxval.case 
 from .case_reference import normalise_reference, resolve_reference  # noqa: E402
 from .case_schema import (OPTIONAL_SECTIONS, REQUIRED, SECTIONS, Baseplate, CompareSettings, Disk,  # noqa: E402,F401
                           FemSettings, Joint, MeasuredSettings, ReducedSettings, Rotor, Speeds, build_section,
-                          case_field, check_value, is_required, plain, range_text, SYSTEMS)
+                          absent_field, case_field, check_value, is_required, plain, range_text, toml_value, SYSTEMS)
 
 #: names a case's ``[checks]`` table may set: the checks of ``workflows.validate.DEFAULT_CHECKS``
 #: (kept here so diskxval never imports the application layer; a test keeps the two equal)
@@ -80,10 +80,19 @@ class Case:
 
     def with_overrides(self, overrides: Sequence[str]) -> "Case":
         """Apply ``section.key=value`` strings (the CLI's ``--set``) and re-validate."""
+        from .casefile import SHAPE_FIELDS
         data = self.to_dict()
+        given = set()
         for item in overrides:
             key, value = _parse_override(item)
             _assign(data, key, value)
+            given.add(key)
+        plate = data.get("baseplate", {})
+        if plate.get("shape", "rectangle") != self.baseplate.shape:
+            # another plate shape: the old shape's fields do not apply (unless set here too)
+            for name in SHAPE_FIELDS:
+                if f"baseplate.{name}" not in given:
+                    plate.pop(name, None)
         return case_from_dict(data, source=self.name)
 
     def to_dict(self) -> dict:
@@ -91,8 +100,7 @@ class Case:
         out = {"name": self.name, "description": self.description}
         for sec in SECTIONS:
             obj = getattr(self, sec)
-            out[sec] = {f.name: getattr(obj, f.name) for f in fields(obj)
-                        if not (isinstance(getattr(obj, f.name), float) and math.isnan(getattr(obj, f.name)))}
+            out[sec] = {f.name: toml_value(getattr(obj, f.name)) for f in fields(obj) if not absent_field(f, getattr(obj, f.name))}
         out["checks"] = dict(self.checks)
         # a dropped reference is written with its reason; read back, the drives are compared again
         ref = plain(self.reference_other_drive if self.reference_dropped else self.reference)
@@ -140,6 +148,44 @@ def _cross_checks(case: Case) -> None:
                         "or give rotor.d1 and rotor.d2 for eq. 1, k_theta = kr (d1^2 + d2^2)")
     if d.h >= d.b - d.a:
         raise CaseError(f"disk.h = {d.h!r}: expected < disk.b - disk.a = {d.b - d.a:g} (thin plate)")
+    if p.shape == "outline":
+        _outline_checks(p, j)
+    else:
+        _rectangle_checks(p, j)
+    try:  # a radius of 1e135 m passes its own range (> 0) but b^4 overflows: refuse it here, by name
+        derived = (d.mass, d.diametral_inertia, d.D)
+    except OverflowError:
+        derived = (math.inf,)
+    _finite_disk(d, derived)
+    _rest_checks(case)
+
+
+def _outline_checks(p, j) -> None:
+    """A general baseplate: its geometry (diskxval.plate_geometry.check_plate) and no rectangle fields."""
+    from .plate_geometry import check_plate
+    for key in ("La", "Lb"):
+        if not math.isnan(getattr(p, key)):
+            raise CaseError(f"baseplate.{key} = {getattr(p, key)!r}: a field of shape = \"rectangle\"; "
+                            "shape = \"outline\" takes its size from baseplate.outline")
+    if p.edges:
+        raise CaseError(f"baseplate.edges = {p.edges!r}: a field of shape = \"rectangle\"; with an outline "
+                        "give baseplate.supports instead")
+    check_plate(p, j)
+    if p.h >= p.outline.size() / 5:
+        raise CaseError(f"baseplate.h = {p.h!r}: expected < the outline's size / 5 = {p.outline.size() / 5:g} "
+                        "(thin plate)")
+
+
+def _rectangle_checks(p, j) -> None:
+    for key, what in (("La", "length along x [m]"), ("Lb", "length along y [m]")):
+        if math.isnan(getattr(p, key)):
+            raise CaseError(f"baseplate.{key}: required field missing ({what})")
+    if not p.edges:
+        raise CaseError("baseplate.edges: required field missing (supports S/C/F at x=0, y=0, x=La, y=Lb)")
+    for key in ("outline", "holes", "regions", "supports"):
+        if getattr(p, key):
+            raise CaseError(f"baseplate.{key}: a field of shape = \"outline\"; set baseplate.shape = \"outline\" "
+                            "(the rectangle takes La, Lb and edges)")
     if not re.fullmatch(r"[SCF]{4}", p.edges):
         raise CaseError(f"baseplate.edges = {p.edges!r}: expected 4 letters from S, C, F "
                         "(order x=0, y=0, x=La, y=Lb)")
@@ -155,14 +201,17 @@ def _cross_checks(case: Case) -> None:
     if not (half < j.zeta < p.Lb - half):
         raise CaseError(f"joint.zeta = {j.zeta!r}: expected joint.foot/2 = {half:g} < zeta < baseplate.Lb - joint.foot/2 = "
                         f"{p.Lb - half:g} (the foot on the plate)")
-    try:  # a radius of 1e135 m passes its own range (> 0) but b^4 overflows: refuse it here, by name
-        derived = (d.mass, d.diametral_inertia, d.D)
-    except OverflowError:
-        derived = (math.inf,)
+
+
+def _finite_disk(d, derived) -> None:
     if not all(math.isfinite(x) for x in derived):
         raise CaseError(f"disk.a = {d.a!r}, disk.b = {d.b!r}, disk.h = {d.h!r}, disk.rho = {d.rho!r}, disk.E = {d.E!r}: "
                         "the disk's mass, inertia or flexural rigidity is beyond floating-point range; expected "
                         "physical SI values (m, kg/m^3, Pa)")
+
+
+def _rest_checks(case) -> None:
+    d, r = case.disk, case.rotor
     hub = r.hub(d)
     if r.includes_disk:
         for key, val in (("mass", hub["mass"]), ("It", hub["It"])):

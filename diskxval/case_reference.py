@@ -26,7 +26,7 @@ Example
 >>> normalise_reference({"conditions": {"baseplate": {"edge": "CCCC"}}})
 Traceback (most recent call last):
 ...
-diskxval.errors.CaseError: reference.conditions.baseplate.edge: unknown field; allowed in [baseplate]: La, Lb, h, rho, E, nu, edges
+diskxval.errors.CaseError: reference.conditions.baseplate.edge: unknown field; allowed in [baseplate]: La, Lb, h, rho, E, nu, edges, shape, outline, holes, regions, supports
 """
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ import math
 from dataclasses import fields
 from typing import Mapping
 
-from .case_schema import OPTIONAL_SECTIONS, SECTIONS, build_section, check_value
+from .case_schema import OPTIONAL_SECTIONS, SECTIONS, absent_field, build_section, check_value
 from .errors import CaseError
 
 #: sections that describe the physical drive: a reference holds only while they are unchanged
@@ -156,8 +156,7 @@ def drive_of(sections: Mapping) -> dict:
         obj = sections.get(sec, {})
         obj = build_section(sec, SECTIONS[sec], obj) if isinstance(obj, Mapping) else obj
         # NaN marks an unset optional field (e.g. rotor.ktheta given by d1, d2): left out, as in Case.to_dict
-        out[sec] = {f.name: getattr(obj, f.name) for f in fields(obj)
-                    if not (isinstance(getattr(obj, f.name), float) and math.isnan(getattr(obj, f.name)))}
+        out[sec] = {f.name: getattr(obj, f.name) for f in fields(obj) if not absent_field(f, getattr(obj, f.name))}
     return out
 
 

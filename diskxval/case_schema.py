@@ -96,15 +96,30 @@ class Rotor:
                     Ip=max(self.Ip - disk.polar_inertia, 0.0))
 
 
-@dataclass(frozen=True)
+#: baseplate shapes: the rectangle of La x Lb with per-edge supports, or a general plate (diskxval.plate_geometry)
+SHAPES = ("rectangle", "outline")
+
+
+@dataclass(frozen=True, kw_only=True)
 class Baseplate:
-    La: float = case_field(REQUIRED, 0, None, lo_open=True, doc="length along x [m]")
-    Lb: float = case_field(REQUIRED, 0, None, lo_open=True, doc="length along y [m]")
+    # La, Lb, edges: required for shape = "rectangle" (checked in diskxval.case); an outline does not use them
+    La: float = case_field(float("nan"), 0, None, lo_open=True, doc="length along x [m] (rectangle)")
+    Lb: float = case_field(float("nan"), 0, None, lo_open=True, doc="length along y [m] (rectangle)")
     h: float = case_field(REQUIRED, 0, None, lo_open=True, doc="thickness [m]")
     rho: float = case_field(REQUIRED, 0, None, lo_open=True, doc="density [kg/m^3]")
     E: float = case_field(REQUIRED, 0, None, lo_open=True, doc="Young's modulus [Pa]")
     nu: float = case_field(REQUIRED, 0, 0.5, hi_open=True, doc="Poisson's ratio [-]")
-    edges: str = case_field(REQUIRED, kind=str, doc="supports S/C/F at x=0, y=0, x=La, y=Lb")
+    edges: str = case_field("", kind=str, doc="supports S/C/F at x=0, y=0, x=La, y=Lb (rectangle)")
+    shape: str = case_field("rectangle", kind=str, choices=SHAPES,
+                            doc="rectangle (La, Lb, edges) or outline (outline, holes, regions, supports)")
+    outline: object = case_field(None, kind="geometry", doc="counter-clockwise polygon [[x, y], ...] [m] or "
+                                 "{ circle = [cx, cy, r] } (outline)")
+    holes: tuple = case_field((), kind="geometry", doc="free-edged cut-outs: [{ circle = [...] }, "
+                              "{ polygon = [[x, y], ...] }] (outline)")
+    regions: tuple = case_field((), kind="geometry", doc="parts of another h, E, rho or nu: [{ circle = [...], "
+                                "h = ... }] (outline)")
+    supports: tuple = case_field((), kind="geometry", doc="[{ kind = clamped | simply, on = outline | edge:K | "
+                                 "hole:K }, { kind = point, at = [x, y], kz = ..., ktheta = ... }] (outline)")
 
     @property
     def D(self) -> float:
@@ -181,7 +196,26 @@ SECTIONS = {"disk": Disk, "rotor": Rotor, "baseplate": Baseplate, "joint": Joint
 OPTIONAL_SECTIONS = {"measured": MeasuredSettings}
 
 
+def absent_field(f, value) -> bool:
+    """A field left out of ``to_dict``: NaN (absent), and a general baseplate's fields while unused (a rectangle
+    case reads as before)."""
+    if isinstance(value, float) and math.isnan(value):
+        return True
+    if f.metadata.get("kind") == "geometry" and not value:
+        return True
+    return (f.name == "shape" and value == "rectangle") or (f.name == "edges" and value == "")
+
+
+def toml_value(value):
+    """Plain TOML value of a field (a baseplate shape's ``to_toml``)."""
+    if isinstance(value, tuple) and value and hasattr(value[0], "to_toml"):
+        return [v.to_toml() for v in value]
+    return value.to_toml() if hasattr(value, "to_toml") else value
+
+
 def plain(obj):
+    if hasattr(obj, "to_toml"):   # a general baseplate's shape (diskxval.plate_geometry)
+        return obj.to_toml()
     if isinstance(obj, dict) or isinstance(obj, Mapping):  # dict first: typing.Mapping's check is slow
         return {k: plain(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
@@ -211,6 +245,8 @@ def check_value(section: str, f: dataclasses.Field, value):
     kind = md["kind"]
     if md.get("auto") and value == AUTO:
         return value
+    if kind == "geometry":
+        return parse_geometry(name, f.name, value)
     if kind is bool:
         if not isinstance(value, bool):
             raise CaseError(f"{name} = {value!r}: expected true or false")
@@ -241,6 +277,15 @@ def check_value(section: str, f: dataclasses.Field, value):
     if bad:
         raise CaseError(f"{name} = {value!r}: expected {range_text(md)}")
     return value
+
+
+def parse_geometry(name: str, key: str, value):
+    """A general baseplate's ``outline``, ``holes``, ``regions`` or ``supports`` (:mod:`diskxval.plate_geometry`)."""
+    from . import plate_geometry as pg
+    if key == "outline":
+        return None if value is None else pg.parse_curve(name, value)
+    item = {"holes": pg.parse_curve, "regions": pg.parse_region, "supports": pg.parse_support}[key]
+    return pg.parse_list(name, value, item)
 
 
 def build_section(section: str, cls, data: Mapping):

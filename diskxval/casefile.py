@@ -134,10 +134,18 @@ def _relative_paths(data: dict, folder: Path) -> dict:
     return data
 
 
+#: [baseplate] fields that belong to one plate shape (rectangle: La, Lb, edges; outline: the rest)
+SHAPE_FIELDS = ("La", "Lb", "edges", "outline", "holes", "regions", "supports")
+
+
 def _merge(base: dict, top: dict) -> dict:
     out = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.items() if k not in ("name", "reference")}
     for key, val in top.items():
         if isinstance(val, dict) and isinstance(out.get(key), dict) and key != "reference":
+            if key == "baseplate" and val.get("shape", "rectangle") != out[key].get("shape", "rectangle"):
+                # another plate shape: the base's shape-specific fields (La, Lb, edges; outline, ...) do not apply
+                for name in SHAPE_FIELDS:
+                    out[key].pop(name, None)
             out[key].update(val)
         else:
             out[key] = val

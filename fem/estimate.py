@@ -22,6 +22,8 @@ True
 """
 from __future__ import annotations
 
+from diskxval.plate_geometry import plate_area, require_rectangle
+
 import math
 
 from diskxval.limits import refuse_if_too_big
@@ -73,7 +75,7 @@ def estimate(case, system: str) -> dict:
         if user and user[0] == "base":
             V, T = user[1], user[2]
         else:
-            T = 2.1 * b.La * b.Lb / h**2
+            T = 2.1 * plate_area(b) / h**2
             V = 0.53 * T
         out["base_cells"] = T
         out["dofs"] += _dofs(el, V, T)
@@ -94,6 +96,9 @@ def check_size(case, system: str) -> dict:
     dict
         The estimate (:func:`estimate`).
     """
+    if system in ("base", "full"):
+        require_rectangle(case.baseplate, "the FE model", "meshes the baseplate with gmsh (diskxval.meshes.outline) "
+                          "but solves only the rectangle so far")
     est = estimate(case, system)
     what = (f"fem.mesh_size = {case.fem.mesh_size:g} m ({case.fem.element}, system {system})"
             if not case.fem.mesh else f"fem.mesh = {case.fem.mesh!r}")

@@ -40,6 +40,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from diskxval.band import band_edge_hz, is_auto, top_rpm
+from diskxval.plate_geometry import require_rectangle
 from diskxval.threads import single_threaded_blas
 
 from .cache import LRU
@@ -122,6 +123,9 @@ def choose_sizes(case, system: str, speeds_rpm=None) -> Sizes:
     """
     st = case.reduced
     has_disk, has_base = system in ("disk", "rotor", "full"), system in ("base", "full")
+    if has_base:
+        require_rectangle(case.baseplate, "the reduced model", "holds a Ritz basis on a rectangle only (a modal "
+                          "baseplate from an FE file is issue 23 part 4)")
     auto = tuple(k for k, used in (("diameters", has_disk), ("radial", has_disk), ("plate_modes", has_base))
                  if used and is_auto(getattr(st, k)))
     if not auto:
