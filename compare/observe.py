@@ -184,9 +184,14 @@ def make_grid(case: Case, system: str, nr: int = 12, ntheta: int = 48, nx: int =
         r, t = R.ravel(), T.ravel()
         wd = np.sqrt(disk_density * r * dr * (2 * math.pi / ntheta))
     if has_base:
-        dx, dy = p.La / nx, p.Lb / ny
-        X, Y = np.meshgrid(dx * (np.arange(nx) + 0.5), dy * (np.arange(ny) + 0.5), indexing="ij")
+        from diskxval.plate_geometry import on_plate, plate_box
+        x0, y0, x1, y1 = plate_box(p)
+        dx, dy = (x1 - x0) / nx, (y1 - y0) / ny
+        X, Y = np.meshgrid(x0 + dx * (np.arange(nx) + 0.5), y0 + dy * (np.arange(ny) + 0.5), indexing="ij")
         x, y = X.ravel(), Y.ravel()
+        if p.shape != "rectangle":   # a general plate: the cell midpoints on it (area weights dx dy each)
+            keep = on_plate(p, x, y)
+            x, y = x[keep], y[keep]
         wb = np.full(x.size, math.sqrt((p.rho * p.h if weighting == "mass" else 1.0) * dx * dy))
     if has_spindle:
         hub = case.rotor.hub(d)

@@ -199,14 +199,16 @@ class Modes:
             return _observed_or(out, self.observer.base(x, y), self.vectors)
         if not self.has_part("base"):
             return out
-        La, Lb = self.case.baseplate.La, self.case.baseplate.Lb
-        tol_x, tol_y = EDGE_TOL * La, EDGE_TOL * Lb
-        bad = ~(np.isfinite(x) & np.isfinite(y)) | (x < -tol_x) | (x > La + tol_x) | (y < -tol_y) | (y > Lb + tol_y)
+        from .plate_geometry import on_plate, plate_box
+        p = self.case.baseplate
+        x0, y0, x1, y1 = plate_box(p)
+        bad = ~on_plate(p, x, y, EDGE_TOL * max(x1 - x0, y1 - y0))
         if bad.any():
             k = int(np.flatnonzero(bad)[0])
+            where = (f"finite 0 <= x <= La = {p.La:g} m, 0 <= y <= Lb = {p.Lb:g} m" if p.shape == "rectangle" else
+                     "a point inside baseplate.outline and outside every hole")
             raise ValueError(f"base_w: {int(bad.sum())} point(s) off the baseplate, e.g. (x, y) = "
-                             f"({float(x[k])!r}, {float(y[k])!r}): expected finite 0 <= x <= La = {La:g} m, "
-                             f"0 <= y <= Lb = {Lb:g} m")
+                             f"({float(x[k])!r}, {float(y[k])!r}): expected {where}")
         return _observed_or(out, self.observer.base(x, y), self.vectors)
 
     def spindle_q(self) -> np.ndarray:

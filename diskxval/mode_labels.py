@@ -80,6 +80,8 @@ class ModeLabel:
             t = "rigid-body"
         elif self.part == "baseplate" and self.plate_mn is not None:
             t = f"({self.plate_mn[0]},{self.plate_mn[1]}) {who}"
+        elif self.part == "baseplate":
+            t = who   # no (m, n) (a general plate's shape): "baseplate", told apart by "#k"
         elif self.n == 0:
             t = f"({self.s},{self.n}) {who}"
         else:
@@ -132,9 +134,10 @@ def label_grid(case: Case):
     r = a + (b - a) * np.arange(1, LABEL_NR + 1) / LABEL_NR
     t = 2 * np.pi * np.arange(LABEL_NT) / LABEL_NT
     R, T = np.meshgrid(r, t, indexing="ij")
-    p = case.baseplate
-    x = np.linspace(0, p.La, PLATE_GRID)
-    y = np.linspace(0, p.Lb, PLATE_GRID)
+    from .plate_geometry import plate_box
+    x0, y0, x1, y1 = plate_box(case.baseplate)   # a general plate: its bounding box (points off it are masked)
+    x = np.linspace(x0, x1, PLATE_GRID)
+    y = np.linspace(y0, y1, PLATE_GRID)
     X, Y = np.meshgrid(x, y, indexing="ij")
     return R, T, X, Y
 

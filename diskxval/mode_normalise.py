@@ -46,7 +46,7 @@ def _label_matrices(observer, system: str, case: Case) -> _LabelMaps:
     Both orders compute the same quantities.
     """
     p = case.baseplate
-    key = (system, case.disk.a, case.disk.b, p.La, p.Lb)
+    key = (system, case.disk.a, case.disk.b, p.La, p.Lb, p.outline, p.holes)
     try:
         cached = _LABEL_CACHE.get(observer)
     except TypeError:  # observer not weak-referenceable/hashable: no cache
@@ -60,7 +60,7 @@ def _label_matrices(observer, system: str, case: Case) -> _LabelMaps:
         if isinstance(maps.disk, np.ndarray) and maps.disk.shape[1] <= _DENSE_LIMIT:
             maps.harmonics = disk_harmonics(maps.disk.reshape(LABEL_NR, LABEL_NT, -1)).reshape(LABEL_NR * LABEL_NT, -1)
     if system in ("base", "full"):
-        maps.base = observer.base(X.ravel(), Y.ravel())
+        maps.base = _plate_map(observer, case.baseplate, X.ravel(), Y.ravel())
         maps.base_phase = maps.base[PHASE_POINTS_BASE]
     if system in ("rotor", "full"):
         Ms = observer.spindle()
@@ -74,6 +74,21 @@ def _label_matrices(observer, system: str, case: Case) -> _LabelMaps:
 
 
 _LABEL_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _plate_map(observer, plate, x, y):
+    """The plate's observation on the label grid; a general plate's points off it (its bounding box's corners,
+    holes) observe nothing (rows of zeros, so they carry no sign and no phase)."""
+    if plate.shape == "rectangle":
+        return observer.base(x, y)
+    import scipy.sparse as sp
+    from .plate_geometry import on_plate
+    keep = on_plate(plate, x, y)
+    inside = np.flatnonzero(keep)
+    sub_map = observer.base(x[inside], y[inside])
+    select = sp.csr_matrix((np.ones(inside.size), (inside, np.arange(inside.size))), shape=(x.size, inside.size))
+    out = select @ sub_map
+    return out.tocsr() if sp.issparse(out) else np.asarray(out)
 
 
 def _observe_for_labels(maps: _LabelMaps, vec: np.ndarray, plate_cols):
@@ -153,6 +168,8 @@ def make_modes_many(model: str, system: str, case: Case, speeds_rpm, eigenvalues
     maps = _label_matrices(observer, system, case)
     # plate labels only where the plate carries a visible share (MIX_SECOND): the others never show one
     plate_cols = np.flatnonzero(energy[:, PARTS.index("baseplate")] >= MIX_SECOND)
+    if case.baseplate.shape != "rectangle":   # half-waves (m, n) name rectangle modes: a general plate's read "baseplate"
+        plate_cols = plate_cols[:0]
     # real vectors (a symmetric solve) observed as real: half the work
     c, plate, blocks = _observe_for_labels(maps, vec, plate_cols)
     vec = vec.astype(complex, copy=False)

@@ -326,6 +326,28 @@ def check_plate(plate, joint) -> None:
                             f"baseplate.holes[{i}]")
 
 
+def plate_box(plate) -> tuple:
+    """``(x0, y0, x1, y1)``: the plate's bounding box [m] (``0, 0, La, Lb`` for a rectangle)."""
+    if plate.shape == "rectangle":
+        return 0.0, 0.0, plate.La, plate.Lb
+    out = plate.outline
+    if isinstance(out, Circle):
+        return out.cx - out.r, out.cy - out.r, out.cx + out.r, out.cy + out.r
+    xs, ys = [q[0] for q in out.points], [q[1] for q in out.points]
+    return min(xs), min(ys), max(xs), max(ys)
+
+
+def on_plate(plate, x, y, tol: float = 0.0):
+    """Boolean array: the points ``(x, y)`` lie on the plate (within ``tol`` of it; a rectangle: its box)."""
+    import numpy as np
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if plate.shape == "rectangle":
+        return (x >= -tol) & (x <= plate.La + tol) & (y >= -tol) & (y <= plate.Lb + tol) & np.isfinite(x + y)
+    ok = np.array([np.isfinite(a + b) and (plate.outline.contains((a, b)) or plate.outline.distance((a, b)) <= tol)
+                   and not any(h.contains((a, b), tol) for h in plate.holes) for a, b in zip(x, y)], bool)
+    return ok.reshape(x.shape)
+
+
 def plate_area(plate) -> float:
     """The plate's area [m^2]: ``La Lb`` for a rectangle, else the outline's less its holes'."""
     if plate.shape == "rectangle":

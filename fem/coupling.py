@@ -44,8 +44,9 @@ def layout(system: str, disk, base):
         out["spindle"] = (n, 5)
         n += 5
     if system in ("base", "full"):
-        out["base"] = (n, len(base.free))
-        n += len(base.free)
+        nb = base.n_reduced if base.free is None else len(base.free)   # a general plate: its reduction's columns
+        out["base"] = (n, nb)
+        n += nb
     return out, n
 
 
@@ -63,7 +64,11 @@ def part_maps(system: str, disk, base):
     if "spindle" in lay:
         maps["spindle"] = selection(np.arange(5), 5, lay["spindle"][0], n)
     if "base" in lay:
-        maps["base"] = selection(base.free, base.ndof, lay["base"][0], n)
+        if base.free is None:   # q_base = R q_r (fem.plate_supports): R's columns placed at the plate's offset
+            R = sp.csr_matrix(base.R)
+            maps["base"] = sp.csr_matrix((R.data, R.indices + lay["base"][0], R.indptr), shape=(base.ndof, n))
+        else:
+            maps["base"] = selection(base.free, base.ndof, lay["base"][0], n)
     return maps, n, lay
 
 
@@ -199,6 +204,11 @@ def assemble(system: str, case, disk, base):
             k_terms += [(proj.unit(name, "K_lap"), sc["D"]), (proj.unit(name, "K_twist"), -sc["D"] * (1 - sc["nu"]))]
     C = sp.csr_matrix((n, n))
     inertia = {}
+    if "base" in lay and getattr(base, "springs", None):   # a general plate's point springs (screws on posts)
+        P = maps["base"]
+        S = sp.csr_matrix(P.T @ base.spring_matrix() @ P)
+        k_terms.append((S, 1.0))
+        extra.append(S)
     if "spindle" in lay:
         hub = case.rotor.hub(case.disk)
         r = case.rotor
@@ -212,7 +222,7 @@ def assemble(system: str, case, disk, base):
         B = sp.csr_matrix(L.T @ sp.diags([r.kz, r.kr, r.kr, r.k_theta, r.k_theta]) @ L)
         m_terms.append((H, 1.0))
         k_terms.append((B, 1.0))
-        extra = [H, B]
+        extra += [H, B]
         C = sp.csr_matrix(L.T @ sp.diags([r.cz, r.cr, r.cr, r.ctheta, r.ctheta]) @ L)
         C.eliminate_zeros()
     union = proj.union(extra)

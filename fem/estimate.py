@@ -22,7 +22,7 @@ True
 """
 from __future__ import annotations
 
-from diskxval.plate_geometry import plate_area, require_rectangle
+from diskxval.plate_geometry import plate_area
 
 import math
 
@@ -96,9 +96,6 @@ def check_size(case, system: str) -> dict:
     dict
         The estimate (:func:`estimate`).
     """
-    if system in ("base", "full"):
-        require_rectangle(case.baseplate, "the FE model", "meshes the baseplate with gmsh (diskxval.meshes.outline) "
-                          "but solves only the rectangle so far")
     est = estimate(case, system)
     what = (f"fem.mesh_size = {case.fem.mesh_size:g} m ({case.fem.element}, system {system})"
             if not case.fem.mesh else f"fem.mesh = {case.fem.mesh!r}")

@@ -68,7 +68,7 @@ class FEModel:
         self.maps, self.layout, self.ndof, self.inertia = data["maps"], data["layout"], data["ndof"], data["inertia"]
         self.info = dict(info, ndof=self.ndof)
         self.observer = FemObserver(self)
-        self._floating = base is not None and len(base.fixed) == 0
+        self._floating = base is not None and getattr(base, "floating", len(base.fixed) == 0)
 
     def matrices(self, speed_rpm: float = 0.0):
         """System matrices at a spin speed.
@@ -435,8 +435,13 @@ def _build(case, system, progress, frame, element, info):
         info.update(disk_cells=int(t.shape[1]), disk_dofs=int(disk.ndof))
     if system in ("base", "full"):
         with progress.step("fem: baseplate mesh and matrices"):
-            p, t = base_mesh(case)
-            base = BasePart(MeshTri(p, t), case.baseplate, element)
+            if case.baseplate.shape == "outline":   # gmsh mesh, per-cell properties, supports as a reduction
+                from .outline_part import outline_part
+                base = outline_part(case)
+                t = base.om.t
+            else:
+                p, t = base_mesh(case)
+                base = BasePart(MeshTri(p, t), case.baseplate, element)
         info.update(base_cells=int(t.shape[1]), base_dofs=int(base.ndof))
     info["timings"] = {"assembly_s": time.perf_counter() - t0}
     return FEModel(case, system, disk, base, frame, progress, info)

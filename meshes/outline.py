@@ -63,7 +63,7 @@ class OutlineMesh:
         return float(0.5 * np.abs(e1[0] * e2[1] - e1[1] * e2[0]).sum())
 
 
-def outline_mesh(plate, joint, h: float) -> OutlineMesh:
+def outline_mesh(plate, joint, h: float, curve_refine: float = 1.0) -> OutlineMesh:
     """The gmsh mesh of a general baseplate at element size ``h`` [m] (cached per geometry and size).
 
     Parameters
@@ -74,17 +74,22 @@ def outline_mesh(plate, joint, h: float) -> OutlineMesh:
         The foot patch (resolved by the mesh).
     h : float
         Target element size [m].
+    curve_refine : float
+        Element size on circular outlines and holes: ``h / curve_refine`` (a mesh's straight facets stand for
+        the circle; Argyris's error on a curved edge is nearly all that polygon's, docs/fem.md), growing back to
+        ``h`` over ``2 h``.
 
     Returns
     -------
     OutlineMesh
     """
     key = (plate.outline, plate.holes, tuple(r.shape for r in plate.regions),
-           tuple(s.at for s in plate.supports if s.kind == "point"), joint.xi, joint.zeta, joint.foot, float(h))
-    return _MESHES.get(key, lambda: _mesh(plate, joint, float(h)))
+           tuple(s.at for s in plate.supports if s.kind == "point"), joint.xi, joint.zeta, joint.foot, float(h),
+           float(curve_refine))
+    return _MESHES.get(key, lambda: _mesh(plate, joint, float(h), float(curve_refine)))
 
 
-def _mesh(plate, joint, h) -> OutlineMesh:
+def _mesh(plate, joint, h, curve_refine=1.0) -> OutlineMesh:
     import gmsh
     with _LOCK:
         gmsh.initialize(["-noenv"], readConfigFiles=False)
@@ -93,7 +98,7 @@ def _mesh(plate, joint, h) -> OutlineMesh:
             gmsh.option.setNumber("General.NumThreads", 1)      # deterministic node order
             gmsh.option.setNumber("Mesh.RandomFactor", 1e-9)
             gmsh.model.add("baseplate")
-            p, t = _build(gmsh, plate, joint, h)
+            p, t = _build(gmsh, plate, joint, h, curve_refine)
         finally:
             gmsh.finalize()
     return _classify(plate, joint, p, t, h)
@@ -108,7 +113,7 @@ def _curve(occ, shape):
     return occ.addPlaneSurface([occ.addCurveLoop(lines)])
 
 
-def _build(gmsh, plate, joint, h):
+def _build(gmsh, plate, joint, h, curve_refine=1.0):
     occ = gmsh.model.occ
     surf = _curve(occ, plate.outline)
     if plate.holes:
@@ -133,7 +138,7 @@ def _build(gmsh, plate, joint, h):
         if not _on_plate(plate, (x, y)):
             occ.remove([(dim, tag)], recursive=True)
     occ.synchronize()
-    _size_field(gmsh, h, joint, refine_at)
+    _size_field(gmsh, h, joint, refine_at, _circle_curves(gmsh, plate) if curve_refine > 1 else [], curve_refine)
     gmsh.model.mesh.generate(2)
     tags, xyz, _ = gmsh.model.mesh.getNodes()
     types, _, nodes = gmsh.model.mesh.getElements(2)
@@ -153,8 +158,24 @@ def _build(gmsh, plate, joint, h):
     return p, t
 
 
-def _size_field(gmsh, h, joint, points):
-    """``h`` everywhere, ``h / REFINE`` within ``h`` of the foot and the point supports, growing back over ``2 h``."""
+def _circle_curves(gmsh, plate) -> list:
+    """Tags of the model's curves that lie on a circle of the plate (its outline or a hole)."""
+    from diskxval.plate_geometry import Circle
+    circles = [c for c in (plate.outline, *plate.holes) if isinstance(c, Circle)]
+    out = []
+    for _, tag in gmsh.model.getEntities(1):
+        lo, hi = gmsh.model.getParametrizationBounds(1, tag)
+        xyz = gmsh.model.getValue(1, tag, list(np.linspace(lo[0], hi[0], 5))).reshape(-1, 3)
+        for c in circles:
+            if np.all(np.abs(np.hypot(xyz[:, 0] - c.cx, xyz[:, 1] - c.cy) - c.r) <= 1e-9 * c.r + 1e-12):
+                out.append(tag)
+                break
+    return out
+
+
+def _size_field(gmsh, h, joint, points, curves=(), curve_refine=1.0):
+    """``h`` everywhere, ``h / REFINE`` within ``h`` of the foot and the point supports, growing back over ``2 h``;
+    ``h / curve_refine`` on the circular ``curves``."""
     f = gmsh.model.mesh.field
     centres = [(joint.xi, joint.zeta)] + list(points)
     pts = [gmsh.model.occ.addPoint(x, y, 0.0) for x, y in centres]
@@ -167,6 +188,22 @@ def _size_field(gmsh, h, joint, points):
     f.setNumber(thr, "SizeMax", h)
     f.setNumber(thr, "DistMin", max(h, joint.foot / 2 * math.sqrt(2)))
     f.setNumber(thr, "DistMax", max(h, joint.foot / 2 * math.sqrt(2)) + 2 * h)
+    fields = [thr]
+    if curves:
+        dc = f.add("Distance")
+        f.setNumbers(dc, "CurvesList", list(curves))
+        f.setNumber(dc, "Sampling", 400)
+        tc = f.add("Threshold")
+        f.setNumber(tc, "InField", dc)
+        f.setNumber(tc, "SizeMin", h / curve_refine)
+        f.setNumber(tc, "SizeMax", h)
+        f.setNumber(tc, "DistMin", 0.0)
+        f.setNumber(tc, "DistMax", 2 * h)
+        fields.append(tc)
+    if len(fields) > 1:
+        both = f.add("Min")
+        f.setNumbers(both, "FieldsList", fields)
+        thr = both
     f.setAsBackgroundMesh(thr)
     gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
     gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
@@ -190,7 +227,7 @@ def _classify(plate, joint, p, t, h) -> OutlineMesh:
     def on(shape, seg=None):
         if seg is not None:
             a, b = seg
-            d = [_segment_distances(ends[:, k], a, b) for k in (0, 1)]
+            d = [segment_distances(ends[:, k], a, b) for k in (0, 1)]
         else:
             d = [np.abs(np.hypot(ends[0, k] - shape.cx, ends[1, k] - shape.cy) - shape.r) for k in (0, 1)]
         return bf[(d[0] <= tol) & (d[1] <= tol)]
@@ -222,7 +259,7 @@ def _classify(plate, joint, p, t, h) -> OutlineMesh:
     return OutlineMesh(p, t, region, curves, tuple(points))
 
 
-def _segment_distances(q, a, b) -> np.ndarray:
+def segment_distances(q, a, b) -> np.ndarray:
     """Distances of the points ``q`` (2, n) to the segment ab."""
     a, b = np.asarray(a, float), np.asarray(b, float)
     d = b - a

@@ -123,13 +123,16 @@ def MeshTri_facets(m):
 
 
 def test_models_refuse_what_they_do_not_yet_cover(capsys):
-    # the disk and the rotor do not use the baseplate; base/full name the model and exit 2 (issue 23 in progress)
-    assert main(["modes", "--system", "rotor", "--quiet", *sum((["--set", o] for o in PLATE), [])]) == 0
-    for model in ("reduced", "fem"):
-        capsys.readouterr()
-        assert main(["modes", "--system", "full", "--model", model, *sum((["--set", o] for o in PLATE), [])]) == 2
-        err = capsys.readouterr().err
-        assert "baseplate.shape = 'outline'" in err and "Traceback" not in err
+    # the disk and the rotor do not use the baseplate; the FE model solves the full system on the general plate
+    # (tests/test_fem_outline.py); the reduced model names what it lacks and exits 2 (issue 23 part 4 to come)
+    sets = sum((["--set", o] for o in PLATE), [])
+    assert main(["modes", "--system", "rotor", "--quiet", *sets]) == 0
+    assert main(["modes", "--system", "full", "--model", "fem", "--quiet", "--set", "fem.mesh_size=4e-3", *sets]) == 0
+    out = capsys.readouterr().out
+    assert "baseplate" in out
+    assert main(["modes", "--system", "full", "--model", "reduced", *sets]) == 2
+    err = capsys.readouterr().err
+    assert "baseplate.shape = 'outline'" in err and "Traceback" not in err
     with pytest.raises(CaseError, match="baseplate.shape"):
         from diskxval import reduced
         reduced.build(_case(), "base")
