@@ -147,6 +147,13 @@ class ReducedSettings:
                                      "for the \"auto\" sizes")
     plate_basis: str = case_field("legendre", kind=str, choices=("legendre", "beam"),
                                   doc="baseplate basis: Legendre products + static foot shapes, or beam-function products")
+    plate: str = case_field("ritz", kind=str, choices=("ritz", "modal"),
+                            doc="baseplate model: ritz (plate_basis on the rectangle) or modal (modes from plate_file, "
+                                "component mode synthesis; docs/baseplates.md)")
+    plate_file: str = case_field("", kind=str, doc="modal baseplate file (NetCDF, diskxval.fem.modal_export) for "
+                                 "plate = modal (relative paths: from the case file's folder)")
+    residual: bool = case_field(True, kind=bool, doc="plate = modal: add the left-out modes' residual flexibility "
+                                "at the foot")
     max_dofs: int = case_field(0, 0, None, kind=int, doc="refuse a model above this many DOFs; 0 = from this machine's memory")
 
 

@@ -15,7 +15,7 @@ Rules that keep a derived case honest:
   base's drive recorded in it (``reference.drive``); the case uses it only if
   its own ``disk``, ``rotor``, ``baseplate`` and ``joint`` equal that drive, else
   drops it with one sentence saying so (:mod:`diskxval.case_reference`);
-* ``fem.mesh``, ``measured.test`` and ``measured.geometry`` given as relative paths
+* ``fem.mesh``, ``measured.test``, ``measured.geometry`` and ``reduced.plate_file`` given as relative paths
   are resolved from the folder of the file that gives them (on the command line,
   ``--set fem.mesh=...`` is relative to the working folder).
 
@@ -121,7 +121,7 @@ def _refuse_unknown(data: Mapping) -> None:
 
 
 #: (section, field) holding a file path: relative to the case file that gives it
-PATH_FIELDS = (("fem", "mesh"), ("measured", "test"), ("measured", "geometry"))
+PATH_FIELDS = (("fem", "mesh"), ("measured", "test"), ("measured", "geometry"), ("reduced", "plate_file"))
 
 
 def _relative_paths(data: dict, folder: Path) -> dict:

@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from diskxval.errors import CaseError
+
 from .plate import build_plate
 from .cache import LRU, frozen
 from .disk import build_disk
@@ -26,7 +28,8 @@ from .joint import joint_matrices
 from .spindle import hub_matrices, hub_reaction
 
 
-DISKS = LRU("disk blocks", 64)   #: (disk, diameters, radial) -> DiskBlocks (read-only, shared by models)
+DISKS = LRU("disk blocks", 64)
+MODAL = LRU("modal baseplate files", 8)   #: (file, count, foot, residual) -> ModalPlate   #: (disk, diameters, radial) -> DiskBlocks (read-only, shared by models)
 
 
 @dataclass
@@ -73,7 +76,7 @@ def assemble(case, system: str) -> Assembly:
     has_base = system in ("base", "full")
     st = case.reduced
     db = disk_blocks(case.disk, st.diameters, st.radial) if has_disk else None
-    pb = build_plate(case.baseplate, st.plate_modes, st.plate_basis, case.joint) if has_base else None
+    pb = plate_model(case, st.plate_modes) if has_base else None
     nd = db.nd if db else 0
     ns = 5 if has_spindle else 0
     P = pb.size if pb else 0
@@ -94,6 +97,14 @@ def assemble(case, system: str) -> Assembly:
         K2[sl, sl] += hub_reaction(case.disk)  # potential energy: not in K2_stress (the disk's own membrane part)
         avg = pb.patch_average(case.joint.xi, case.joint.zeta, case.joint.foot) if pb else None
         Kj, Cj = joint_matrices(case.rotor, case.joint, avg)
+        if getattr(pb, "residual", None) is not None and np.any(pb.residual):
+            # the left-out plate modes' static share at the foot, in series with the bearings (reduced/modal_plate.py)
+            from .joint import relative_motion
+            from .modal_plate import residual_stiffness
+            r = case.rotor
+            k = np.array([r.kz, r.kr, r.kr, r.k_theta, r.k_theta])
+            Kj = Kj + residual_stiffness(relative_motion(case.joint, avg), relative_motion(case.joint, np.eye(3))[:, 5:],
+                                         k, pb.residual)
         sj = slice(nd, n)
         K0[sj, sj] += Kj
         C[sj, sj] += Cj
@@ -114,6 +125,20 @@ def assemble(case, system: str) -> Assembly:
         names += list(pb.names)
     groups = _groups(db, nd, n, has_spindle)
     return Assembly(system, M, G1, K0, K2, C, K2s, db, pb, slices, groups, names)
+
+
+def plate_model(case, count):
+    """The baseplate's model: the Ritz basis of ``reduced.plate_basis`` or (``reduced.plate = "modal"``) the
+    file's modes (:mod:`diskxval.reduced.modal_plate`), ``count`` of them."""
+    st = case.reduced
+    if st.plate == "modal":
+        if not st.plate_file:
+            raise CaseError('reduced.plate = "modal": reduced.plate_file is required (a modal baseplate file, '
+                            "written by diskxval.fem.modal_export or another FE program; docs/baseplates.md)")
+        from .modal_plate import read_modal_plate
+        return MODAL.get((st.plate_file, str(count), case.joint, st.residual),
+                         lambda: read_modal_plate(st.plate_file, count, case.joint, st.residual))
+    return build_plate(case.baseplate, count, st.plate_basis, case.joint)
 
 
 def disk_blocks(disk, diameters: int, radial: int):

@@ -47,7 +47,6 @@ from .cache import LRU
 from .disk import quadrature_points, radial_integrals
 from .disk_basis import RadialSet
 from .membrane import stresses
-from .plate import build_plate
 
 FLOOR = 0.01          #: relative changes are taken against max(f, FLOOR x band_hz)
 SAFETY = 0.5          #: a change must be below SAFETY x accuracy (it underestimates the error)
@@ -123,9 +122,9 @@ def choose_sizes(case, system: str, speeds_rpm=None) -> Sizes:
     """
     st = case.reduced
     has_disk, has_base = system in ("disk", "rotor", "full"), system in ("base", "full")
-    if has_base:
-        require_rectangle(case.baseplate, "the reduced model", "holds a Ritz basis on a rectangle only (a modal "
-                          "baseplate from an FE file is issue 23 part 4)")
+    if has_base and st.plate != "modal":
+        require_rectangle(case.baseplate, "the reduced model", 'holds a Ritz basis on a rectangle only: set '
+                          'reduced.plate = "modal" with a reduced.plate_file (docs/baseplates.md)')
     auto = tuple(k for k, used in (("diameters", has_disk), ("radial", has_disk), ("plate_modes", has_base))
                  if used and is_auto(getattr(st, k)))
     if not auto:
@@ -150,18 +149,22 @@ def _choose(case, system, top, auto) -> Sizes:
             N, reasons["diameters"] = _diameters(case.disk, case, top, edge)
         if "radial" in auto:
             S, reasons["radial"] = _radial(case.disk, int(N), omegas, band, tol, floor)
+        cap = plate_cap(case) if "plate_modes" in auto else 900
         if "plate_modes" in auto:
-            P, reasons["plate_modes"] = _plate(case, band, tol, floor)
+            P, reasons["plate_modes"] = _plate(case, band, tol, floor, cap)
         sizes = Sizes(N, S, P, auto, case.compare.band_hz, edge, top, st.accuracy)
         first = sizes
         growable = [k for k in ("radial", "plate_modes") if k in auto]
         for _ in range(MAX_ROUNDS):
-            changes = _system_changes(sizes, case, system, omegas, band, floor, growable)
+            changes = _system_changes(sizes, case, system, omegas, band, floor, growable, cap)
             estimate = sum(changes.values())
             if estimate <= tol or not changes:
                 break
             grow = [k for k, v in changes.items() if v > tol / 2] or [max(changes, key=changes.get)]
-            sizes = dataclasses.replace(sizes, **{k: _richer(k, getattr(sizes, k)) for k in grow})
+            grown = dataclasses.replace(sizes, **{k: _richer(k, getattr(sizes, k), cap) for k in grow})
+            if grown == sizes:
+                break   # at the largest sizes (a modal file's last mode): the estimate says how far off
+            sizes = grown
         for k in ("radial", "plate_modes"):
             if getattr(sizes, k) != getattr(first, k):
                 reasons[k] += f"; grown to {getattr(sizes, k)} by the {system} check"
@@ -171,14 +174,23 @@ def _choose(case, system, top, auto) -> Sizes:
     return dataclasses.replace(sizes, estimate=float(estimate), reasons=reasons)
 
 
-def _richer(key: str, value: int) -> int:
+def _richer(key: str, value: int, cap: int = 900) -> int:
     """The next-richer size of one basis: one more radial function, or the next plate count."""
-    return min(value + 1, 40) if key == "radial" else next_plate_count(value)
+    return min(value + 1, 40) if key == "radial" else next_plate_count(value, cap)
 
 
-def next_plate_count(p: int) -> int:
-    """The next plate count of the sequence (about x 1.25, at least + 8), at most 900."""
-    return min(900, max(p + 8, int(round(1.25 * p))))
+def next_plate_count(p: int, cap: int = 900) -> int:
+    """The next plate count of the sequence (about x 1.25, at least + 8), at most ``cap`` (900; a modal file's
+    mode count)."""
+    return min(cap, max(p + 8, int(round(1.25 * p))))
+
+
+def plate_cap(case) -> int:
+    """The largest plate count: 900, or the modes a modal baseplate file holds."""
+    if case.reduced.plate != "modal" or not case.reduced.plate_file:
+        return 900
+    from .assemble import plate_model
+    return plate_model(case, "auto").size
 
 
 def _rel_change(f, g, floor) -> float:
@@ -259,30 +271,31 @@ def _radial(disk, N, omegas, edge, tol, floor):
 # -- plate functions: the baseplate alone ---------------------------------------------------------------------
 
 def _plate_hz(case, count) -> np.ndarray:
-    pb = build_plate(case.baseplate, count, case.reduced.plate_basis, case.joint)
+    from .assemble import plate_model
+    pb = plate_model(case, count)
     mu = sla.eigh(pb.K, pb.M, eigvals_only=True)
     return np.sqrt(np.clip(mu, 0, None)) / (2 * np.pi)
 
 
-def _plate(case, edge, tol, floor):
+def _plate(case, edge, tol, floor, cap=900):
     """Smallest count of the sequence whose baseplate modes below ``edge`` change by less than ``tol`` next."""
-    P = 16
+    P = min(16, cap)
     f = _plate_hz(case, P)
-    while P < 900:
-        Q = next_plate_count(P)
+    while P < cap:
+        Q = next_plate_count(P, cap)
         g = _plate_hz(case, Q)
         inband = g[g <= edge]
         ch = _rel_change(f[:len(inband)], inband, floor)
-        if ch <= tol:
+        if ch <= tol and len(f) > len(inband):   # P holds every mode below the edge (a modal file's count)
             return P, (f"{P} ({case.reduced.plate_basis}): the baseplate's {len(inband)} modes below {edge:.0f} Hz "
                        f"change by at most {ch:.2g} with {Q}")
         P, f = Q, g
-    return 900, "900: the largest allowed (not converged)"
+    return cap, f"{cap}: the largest allowed (not converged)"
 
 
 # -- the assembled system ---------------------------------------------------------------------------------------
 
-def _system_changes(sizes, case, system, omegas, edge, floor, keys) -> dict:
+def _system_changes(sizes, case, system, omegas, edge, floor, keys, cap=900) -> dict:
     """Per automatic basis in ``keys``: the largest relative change of the system's modes below ``edge`` when
     only that basis grows to its next-richer size (``S + 1``; the next plate count), over ``omegas``."""
     from .assemble import assemble
@@ -298,6 +311,6 @@ def _system_changes(sizes, case, system, omegas, edge, floor, keys) -> dict:
     base = spectra(sizes)
     out = {}
     for k in keys:
-        rich = spectra(dataclasses.replace(sizes, **{k: _richer(k, getattr(sizes, k))}))
+        rich = spectra(dataclasses.replace(sizes, **{k: _richer(k, getattr(sizes, k), cap)}))
         out[k] = max(_rel_change(f, g[g <= edge], floor) for f, g in zip(base, rich))
     return out

@@ -1,0 +1,87 @@
+"""Issue 23 part 4: the reduced model with a modal baseplate (component mode synthesis + residual flexibility).
+
+The modal file comes from the FE (diskxval.fem.modal_export); the reduced model reads it and couples it at the
+foot.  Checked against the independent FE model of the full system: the error falls with the kept mode count
+N, the residual flexibility helps at small N (it restores the left-out modes' static share), and with enough
+modes every pair below 3 kHz is within 0.1 % with MAC >= 0.99.  Bad files: one line, exit 2.
+"""
+from functools import lru_cache
+
+import numpy as np
+import pytest
+
+from diskxval import CaseError, fem, load_case, reduced
+from diskxval.compare.run import compare_modes
+from diskxval.fem.modal_export import write_baseplate_modal
+
+BAND = 3000.0
+
+
+@pytest.fixture(scope="module")
+def plate_file(tmp_path_factory):
+    return write_baseplate_modal(load_case("paper"), tmp_path_factory.mktemp("modal") / "plate.nc", 40, grid=50)
+
+
+@lru_cache(maxsize=None)
+def _fe(rpm):
+    return fem.build(load_case("paper"), "full").solve(rpm)
+
+
+def _worst(plate_file, n, residual, rpm=0.0):
+    case = load_case("paper", ["reduced.plate=modal", f"reduced.plate_file={plate_file}", f"reduced.plate_modes={n}",
+                               f"reduced.residual={'true' if residual else 'false'}"])
+    cmp = compare_modes(reduced.build(case, "full", [rpm]).solve(rpm), _fe(rpm), case)
+    pairs = [p for p in cmp.pairs if max(p.freq_a, p.freq_b) <= BAND]
+    return max(abs(p.error_pct) for p in pairs), min(p.mac for p in pairs), len(pairs)
+
+
+def test_error_falls_with_n_and_the_residual_helps(plate_file):
+    # measured (paper drive, rest): N = 4: 24.5 % without the residual, 1.2 % with it; N = 10: 10.2 % / 0.16 %
+    rows = {(n, r): _worst(plate_file, n, r)[0] for n in (4, 10, 30) for r in (False, True)}
+    assert rows[(4, True)] < 0.2 * rows[(4, False)] and rows[(10, True)] < 0.2 * rows[(10, False)]
+    assert rows[(4, True)] > rows[(10, True)] > rows[(30, True)]
+
+
+@pytest.mark.parametrize("rpm", [0.0, 10000.0])
+def test_modal_baseplate_matches_the_fe_full_system(plate_file, rpm):
+    # issue 23: every mode below 3 kHz paired with MAC >= 0.99 and |df| <= 0.1 % (measured at N = 30 with the
+    # residual: 0.0085 %, MAC 0.9998 at rest)
+    worst, mac, n = _worst(plate_file, 30, True, rpm)
+    assert n >= 15 and worst <= 0.1 and mac >= 0.99, (worst, mac, n)
+
+
+def test_residual_flexibility_in_series_with_the_bearing():
+    # a foot compliance G_ww in series with k_z: the condensed axial stiffness is 1 / (1/k_z + G_ww) exactly
+    from diskxval.reduced.joint import relative_motion
+    from diskxval.reduced.modal_plate import residual_stiffness
+    joint = load_case("paper").joint
+    k = np.array([6.27e6, 7.6e6, 7.6e6, 25.7, 25.7])
+    G = np.diag([2e-7, 0.0, 0.0])
+    Ja = relative_motion(joint, np.zeros((3, 0)))
+    dK = residual_stiffness(Ja, relative_motion(joint, np.eye(3))[:, 5:], k, G)
+    assert k[0] + dK[0, 0] == pytest.approx(1 / (1 / k[0] + 2e-7), rel=1e-12)
+    assert np.allclose(residual_stiffness(Ja, relative_motion(joint, np.eye(3))[:, 5:], k, np.zeros((3, 3))), 0)
+
+
+def test_bad_modal_files_are_one_line(plate_file, tmp_path):
+    import xarray as xr
+    base = ["reduced.plate=modal", "reduced.plate_modes=8"]
+
+    def refused(path, words, extra=()):
+        case = load_case("paper", base + [f"reduced.plate_file={path}", *extra])
+        with pytest.raises(CaseError) as exc:
+            reduced.build(case, "full")
+        for w in words:
+            assert w in str(exc.value), (w, str(exc.value))
+    ds = xr.open_dataset(plate_file, engine="scipy").load()
+    wrong = ds.copy()
+    wrong.attrs["version"] = 99
+    wrong.to_netcdf(tmp_path / "v.nc", engine="scipy")
+    refused(tmp_path / "v.nc", ["version", "expected"])
+    scaled = ds.copy()
+    scaled["modal_mass"] = scaled["modal_mass"] * 1.01
+    scaled.to_netcdf(tmp_path / "m.nc", engine="scipy")
+    refused(tmp_path / "m.nc", ["modal mass", "mass-normalised"])
+    refused(plate_file, ["holds 40 modes"], ["reduced.plate_modes=50"])
+    refused(tmp_path / "none.nc", ["no such file"])
+    refused(plate_file, ["foot_xi", "the case's foot"], ["joint.xi=0.03"])
