@@ -85,3 +85,28 @@ def test_bad_modal_files_are_one_line(plate_file, tmp_path):
     refused(plate_file, ["holds 40 modes"], ["reduced.plate_modes=50"])
     refused(tmp_path / "none.nc", ["no such file"])
     refused(plate_file, ["foot_xi", "the case's foot"], ["joint.xi=0.03"])
+
+
+IRREGULAR = ["baseplate.shape=outline",
+             "baseplate.outline=[[0, 0], [0.074, 0], [0.074, 0.040], [0.060, 0.053], [0, 0.053]]",
+             "baseplate.holes=[{circle = [0.058, 0.030, 0.006]}, {polygon = [[0.005, 0.042], [0.018, 0.042], "
+             "[0.018, 0.049], [0.005, 0.049]]}]",
+             "baseplate.regions=[{circle = [0.0265, 0.0265, 0.012], h = 0.8e-3}]",
+             'baseplate.supports=[{kind = "point", at = [0.004, 0.004]}, {kind = "point", at = [0.070, 0.004]}, '
+             '{kind = "point", at = [0.004, 0.049], kz = 5e6}, {kind = "point", at = [0.056, 0.049], kz = 5e6}, '
+             '{kind = "clamped", on = "edge:0"}]']
+
+
+def test_irregular_plate_cms_matches_the_fe(tmp_path):
+    # a notched outline, two cut-outs, a 0.8 mm boss, two rigid and two sprung screws and one clamped edge: the
+    # reduced model with 30 of the FE plate's modes + residual against the FE full system (measured 0.022 %,
+    # MAC 0.9985 at rest and 0.9987 at 10000 rpm); with 10 modes and no residual it is visibly worse
+    case = load_case("paper", IRREGULAR + ["fem.mesh_size=3e-3"])   # the file and the reference: one FE mesh
+    path = write_baseplate_modal(case, tmp_path / "irregular.nc", 40, grid=80)
+    for rpm in (0.0, 10000.0):
+        fe_modes = fem.build(case, "full").solve(rpm)
+        cm = case.with_overrides(["reduced.plate=modal", f"reduced.plate_file={path}", "reduced.plate_modes=30"])
+        cmp = compare_modes(reduced.build(cm, "full", [rpm]).solve(rpm), fe_modes, cm)
+        pairs = [p for p in cmp.pairs if max(p.freq_a, p.freq_b) <= BAND]
+        assert len(pairs) >= 20
+        assert max(abs(p.error_pct) for p in pairs) <= 0.1 and min(p.mac for p in pairs) >= 0.99
