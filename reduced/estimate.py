@@ -16,6 +16,8 @@ Example
 """
 from __future__ import annotations
 
+import dataclasses
+
 from diskxval.limits import refuse_if_too_big
 
 ARRAYS, BYTES_COMPLEX, BYTES_BASE = 8, 16, 100e6
@@ -36,7 +38,16 @@ def estimate(case, system: str) -> dict:
         ``dofs`` (exact count) and ``memory`` [bytes] (upper estimate).
     """
     from .sizing import choose_sizes
-    st = choose_sizes(case, system).apply(case).reduced   # "auto" sizes: chosen (and cached) first
+    raw = case.reduced
+    modal_later = system in ("base", "full") and case.baseplate.shape != "rectangle" and not raw.plate_file
+    if modal_later:
+        # a general plate whose modal file the application layer writes after this check: the disk sized now,
+        # the plate bounded by its count (or the file size limit, 900): a modal plate is small
+        disk = choose_sizes(case, "rotor" if system == "full" else "disk").apply(case).reduced
+        P = raw.plate_modes if isinstance(raw.plate_modes, int) else 900
+        st = dataclasses.replace(disk, plate_modes=P)
+    else:
+        st = choose_sizes(case, system).apply(case).reduced   # "auto" sizes: chosen (and cached) first
     dofs = 0
     if system in ("disk", "rotor", "full"):
         dofs += st.radial * (2 * st.diameters + 1)
@@ -60,9 +71,8 @@ def check_size(case, system: str) -> dict:
     dict
         The estimate (:func:`estimate`).
     """
-    from .sizing import choose_sizes
     est = estimate(case, system)
-    st = choose_sizes(case, system).apply(case).reduced
+    st = case.reduced
     what = (f"reduced.diameters = {st.diameters}, reduced.radial = {st.radial}, "
             f"reduced.plate_modes = {st.plate_modes} (system {system})")
     refuse_if_too_big("reduced", "reduced.max_dofs", est["dofs"], est["memory"], st.max_dofs, what)

@@ -68,8 +68,12 @@ class ReducedModel:
     def settings(self) -> dict:
         """The settings that define the discretisation (stored in ``Modes.info``)."""
         st = self.case.reduced
-        return dict(diameters=st.diameters, radial=st.radial, plate_modes=st.plate_modes,
-                    plate_basis=st.plate_basis, foot=self.case.joint.foot, edges=self.case.baseplate.edges)
+        out = dict(diameters=st.diameters, radial=st.radial, plate_modes=st.plate_modes,
+                   plate_basis=st.plate_basis, foot=self.case.joint.foot, edges=self.case.baseplate.edges)
+        if st.plate == "modal":   # the report says where the plate's modes came from
+            pb = self.assembly.plate
+            out.update(plate="modal", residual=st.residual, plate_source=getattr(pb, "source", ""))
+        return out
 
     @property
     def sizing(self) -> dict:

@@ -122,17 +122,22 @@ def MeshTri_facets(m):
     return mesh.facets[:, m.curves["outline"]].ravel()
 
 
-def test_models_refuse_what_they_do_not_yet_cover(capsys):
+def test_every_command_route_takes_a_general_plate(capsys):
     # the disk and the rotor do not use the baseplate; the FE model solves the full system on the general plate
-    # (tests/test_fem_outline.py); the reduced model names what it lacks and exits 2 (issue 23 part 4 to come)
-    sets = sum((["--set", o] for o in PLATE), [])
+    # (tests/test_fem_outline.py); through the commands the reduced model gets a modal baseplate written from the
+    # FE's own modes (compare.models.fe_modal_baseplate), and says so in its settings
+    sets = sum((["--set", o] for o in PLATE + ["fem.mesh_size=4e-3"]), [])
     assert main(["modes", "--system", "rotor", "--quiet", *sets]) == 0
-    assert main(["modes", "--system", "full", "--model", "fem", "--quiet", "--set", "fem.mesh_size=4e-3", *sets]) == 0
-    out = capsys.readouterr().out
-    assert "baseplate" in out
-    assert main(["modes", "--system", "full", "--model", "reduced", *sets]) == 2
-    err = capsys.readouterr().err
-    assert "baseplate.shape = 'outline'" in err and "Traceback" not in err
-    with pytest.raises(CaseError, match="baseplate.shape"):
-        from diskxval import reduced
+    assert main(["modes", "--system", "full", "--model", "fem", "--quiet", *sets]) == 0
+    assert "baseplate" in capsys.readouterr().out
+    assert main(["modes", "--system", "full", "--model", "reduced", "--quiet", "--json", *sets]) == 0
+    import json
+    info = json.loads(capsys.readouterr().out)["info"]["settings"]
+    assert info["plate"] == "modal" and info["plate_source"].startswith("diskxval FE")
+
+def test_the_reduced_library_refuses_a_general_plate_without_a_modal_file():
+    # reduced/ reads a modal file but never makes one (it does not import fem/): a Ritz plate on an outline is
+    # refused with one line naming what to set
+    from diskxval import reduced
+    with pytest.raises(CaseError, match='reduced.plate = "modal"'):
         reduced.build(_case(), "base")

@@ -218,8 +218,32 @@ def _merge(parts):
                         p0.info)
 
 
+#: modes a --baseplate-modal file holds without --modes
+BASEPLATE_MODAL_MODES = 40
+
+
+def export_baseplate_modal(case, path, n_modes: int | None, progress: Progress) -> dict:
+    """Write the baseplate's modal model (``diskxval.fem.modal_export``) for the reduced model's CMS."""
+    from diskxval.fem.modal_export import write_baseplate_modal
+    from diskxval.io import check_out_file
+    out = check_out_file(path, "--baseplate-modal", ".nc")
+    n = n_modes or BASEPLATE_MODAL_MODES
+    with progress.step(f"fem base: {n} modes and the foot's static flexibility"):
+        write_baseplate_modal(case, out, n)
+    return {"out": str(out), "modes": n, "format": "diskxval-baseplate-modal"}
+
+
 def cmd_export(args) -> int:
     case = case_from_args(args)
+    if args.baseplate_modal is not None:
+        res = export_baseplate_modal(case, args.baseplate_modal, args.modes, Progress(args.quiet))
+        print(json.dumps(res, indent=2) if args.json else
+              f"wrote {res['out']}: the baseplate's {res['modes']} lowest FE modes, foot averages and static "
+              "flexibility (use with reduced.plate = \"modal\", reduced.plate_file)")
+        return 0
+    missing = [o for o, v in (("--model", args.model), ("--format", args.format), ("--out", args.out)) if v is None]
+    if missing:
+        raise CaseError(f"{', '.join(missing)}: required (or --baseplate-modal FILE for the baseplate's modal model)")
     res = run_export(case, args.model, args.system, args.speed, args.format, args.out, args.points, args.units,
                      args.modes, args.sensors, Progress(args.quiet))
     if res["dropped_points"]:
@@ -246,15 +270,20 @@ def register(sub, common) -> None:
                               "  diskxval export --model fem --system full --format uff --out plan.uff --units mm\n"
                               "  diskxval export --model reduced --system disk --format csv --out disk.csv\n"
                               "  diskxval export --model fem --format uff --out best.uff --sensors 24 --modes 12\n"
+                              "  diskxval export --baseplate-modal plate.nc --modes 40\n"
                               "the file is replaced if it exists; its folder must exist")
     common(p)
-    p.add_argument("--model", required=True, choices=("reduced", "fem"), help="which model's modes are written")
+    p.add_argument("--model", default=None, choices=("reduced", "fem"), help="which model's modes are written "
+                   "(required unless --baseplate-modal)")
     p.add_argument("--speed", type=SPEED, default=0.0, help="spin speed [rpm]")
     p.add_argument("--points", default=None, metavar="FILE",
                    help="points CSV (point,x,y,z[,direction], metres) or a test file; default 24 disk + 12 plate points")
-    p.add_argument("--format", required=True, choices=FORMATS, help="uff (.uff, .unv, .uf) or csv (.csv)")
-    p.add_argument("--out", required=True, metavar="FILE", help="file written (suffix of --format; the folder must "
+    p.add_argument("--format", default=None, choices=FORMATS, help="uff (.uff, .unv, .uf) or csv (.csv)")
+    p.add_argument("--out", default=None, metavar="FILE", help="file written (suffix of --format; the folder must "
                    "exist)")
+    p.add_argument("--baseplate-modal", default=None, metavar="FILE.nc",
+                   help="instead: write the baseplate's modal model from the FE (NetCDF: --modes modes, default 40; "
+                        "docs/baseplates.md) for reduced.plate = \"modal\"")
     p.add_argument("--units", default="m", choices=UNITS, help="length unit written (default m)")
     p.add_argument("--modes", type=POSITIVE_INT, default=None, help="lowest modes written (default fem.n_modes; \"auto\": every mode in compare.band_hz)")
     p.add_argument("--sensors", type=POSITIVE_INT, default=None, metavar="N",
