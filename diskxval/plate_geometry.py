@@ -348,6 +348,12 @@ def on_plate(plate, x, y, tol: float = 0.0):
     return ok.reshape(x.shape)
 
 
+def plate_fingerprint(plate) -> str:
+    """A short hash of every field of a baseplate: a modal file written for one plate is refused for another."""
+    import hashlib
+    return hashlib.sha256(repr(plate).encode()).hexdigest()[:16]
+
+
 def plate_area(plate) -> float:
     """The plate's area [m^2]: ``La Lb`` for a rectangle, else the outline's less its holes'."""
     if plate.shape == "rectangle":

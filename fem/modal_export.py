@@ -58,7 +58,7 @@ def baseplate_modal(case, n_modes: int, grid: int = 60):
     """
     import xarray as xr
     from .model import build
-    from diskxval.plate_geometry import on_plate, plate_box
+    from diskxval.plate_geometry import on_plate, plate_box, plate_fingerprint
     model = build(case, "base")
     if model._floating:
         raise CaseError("baseplate: no supports, so no static flexibility at the foot (rigid-body modes); a modal "
@@ -88,6 +88,7 @@ def baseplate_modal(case, n_modes: int, grid: int = 60):
                 "x": ("x", gx, {"units": "m"}), "y": ("y", gy, {"units": "m"})},
         attrs={"format": FORMAT, "version": VERSION, "source": f"diskxval FE ({case.fem.element}, "
                f"{case.fem.mesh_size * 1e3:g} mm)", "foot_xi": j.xi, "foot_zeta": j.zeta, "foot_side": j.foot,
+               "baseplate": plate_fingerprint(case.baseplate),
                "description": "baseplate alone (its supports, no rotor): modes, foot-patch averages of the "
                               "mass-normalised shapes, static flexibility at the foot (docs/baseplates.md)"})
 

@@ -136,8 +136,8 @@ def plate_model(case, count):
             raise CaseError('reduced.plate = "modal": reduced.plate_file is required (a modal baseplate file, '
                             "written by diskxval.fem.modal_export or another FE program; docs/baseplates.md)")
         from .modal_plate import read_modal_plate
-        return MODAL.get((st.plate_file, str(count), case.joint, st.residual),
-                         lambda: read_modal_plate(st.plate_file, count, case.joint, st.residual))
+        return MODAL.get((st.plate_file, str(count), case.joint, st.residual, case.baseplate),
+                         lambda: read_modal_plate(st.plate_file, count, case.joint, st.residual, plate=case.baseplate))
     return build_plate(case.baseplate, count, st.plate_basis, case.joint)
 
 

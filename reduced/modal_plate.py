@@ -75,7 +75,8 @@ class ModalPlate:
         return f(np.column_stack([np.ravel(x), np.ravel(y)]))
 
 
-def read_modal_plate(path, count, joint, residual: bool = True, name: str = "reduced.plate_file") -> ModalPlate:
+def read_modal_plate(path, count, joint, residual: bool = True, name: str = "reduced.plate_file",
+                     plate=None) -> ModalPlate:
     """Read and check a modal baseplate file; keep its lowest ``count`` modes (``"auto"`` or larger: all).
 
     Raises
@@ -109,6 +110,12 @@ def read_modal_plate(path, count, joint, residual: bool = True, name: str = "red
         if abs(float(ds.attrs.get(key, np.nan)) - val) > FOOT_TOL:
             raise CaseError(f"{name} = {str(path)!r}: written for {key} = {ds.attrs.get(key)!r}, the case has "
                             f"{val!r}; expected the case's foot")
+    written = ds.attrs.get("baseplate")
+    if plate is not None and written is not None:
+        from diskxval.plate_geometry import plate_fingerprint
+        if written != plate_fingerprint(plate):
+            raise CaseError(f"{name} = {str(path)!r}: written for another [baseplate] (fingerprint {written}, the "
+                            f"case's {plate_fingerprint(plate)}); expected the file of this plate (write it again)")
     f = ds["frequency_hz"].values[:n]
     phi = ds["foot_shape"].values[:, :n]
     G = ds["static_flexibility"].values

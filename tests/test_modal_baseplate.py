@@ -110,3 +110,11 @@ def test_irregular_plate_cms_matches_the_fe(tmp_path):
         pairs = [p for p in cmp.pairs if max(p.freq_a, p.freq_b) <= BAND]
         assert len(pairs) >= 20
         assert max(abs(p.error_pct) for p in pairs) <= 0.1 and min(p.mac for p in pairs) >= 0.99
+
+
+def test_a_file_of_another_plate_is_refused(plate_file):
+    # the file records its plate: a thicker plate with the same file would be wrong silently
+    case = load_case("paper", ["reduced.plate=modal", f"reduced.plate_file={plate_file}", "reduced.plate_modes=8",
+                               "baseplate.h=0.5e-3"])
+    with pytest.raises(CaseError, match="another \\[baseplate\\]"):
+        reduced.build(case, "full")

@@ -138,7 +138,9 @@ class AtRest:
     def sizes(self) -> dict:
         """The sizes both models used and, for the automatic ones, why (``Modes.info``)."""
         a, b = self.comparison.modes_a.info, self.comparison.modes_b.info
-        return {"reduced": dict(a.get("sizing") or {}, ndof=a.get("ndof")),
+        st = a.get("settings", {})
+        plate = {k: st[k] for k in ("plate", "plate_source", "residual") if k in st}
+        return {"reduced": dict(a.get("sizing") or {}, ndof=a.get("ndof"), **plate),
                 "fem": dict(b.get("n_modes") or {"value": len(self.comparison.modes_b), "chosen": "fem.n_modes"},
                             ndof=b.get("ndof"))}
 

@@ -35,6 +35,9 @@ def _sizes_row(system, r) -> list:
     why = "; ".join(f"{k}: {v}" for k, v in red.get("reasons", {}).items() if k != "system")
     if fe.get("chosen") == "auto":
         why += ("; " if why else "") + f"FE: {fe['why']}"
+    if red.get("plate") == "modal":   # the comparison then checks coupling and truncation, not the plate model
+        why = (f"baseplate: modal, its modes from {red.get('plate_source') or 'a file'}"
+               f"{' with residual flexibility' if red.get('residual') else ''}; ") + why
     return [system, str(red.get("ndof", "")), ", ".join(parts) or "(as given)",
             fmt_value(est, ".1e") if est is not None else "-", f"{fe['value']}" + (" (auto)" if fe.get("chosen") == "auto"
                                                                                else ""), why or "-"]
@@ -339,7 +342,8 @@ def step_convergence(case, progress, folder, state):
     def exact(lab):
         return annulus_frequency(case.disk, lab.n, lab.s) if lab.part == "disk" else None
     from diskxval.reduced import choose_sizes
-    r = choose_sizes(case, "full").apply(case).reduced   # the sizes the at-rest tables used ("auto": as chosen)
+    from diskxval.compare.models import fe_modal_baseplate
+    r = choose_sizes(fe_modal_baseplate(case, "full"), "full").apply(case).reduced   # as the at-rest tables used
     radial = sorted({s for s in (1, 2, 3, 4, 6) if s < r.radial} | {r.radial})
     plates = sorted({p for p in (4, 8, 16, 32) if p < r.plate_modes} | {r.plate_modes})
     h0 = case.fem.mesh_size

@@ -64,12 +64,17 @@ def settings_text(case, model: str = "both", system: str = "full") -> str:
     """The model settings a table or figure used, in one phrase (``"auto"`` sizes as chosen for ``system``)."""
     from diskxval.band import BAND_MARGIN
     from diskxval.reduced import choose_sizes
-    sizes = choose_sizes(case, system)
-    r, f = sizes.apply(case).reduced, case.fem
+    from diskxval.compare.models import fe_modal_baseplate
+    sized = fe_modal_baseplate(case, system)
+    sizes = choose_sizes(sized, system)
+    r, f = sizes.apply(sized).reduced, case.fem
     auto = lambda k: " (auto)" if k in sizes.chosen else ""
+    plate = (f"a modal baseplate of the FE's own modes{' + residual flexibility' if r.residual else ''}: the "
+             "comparison checks the coupling and the truncation, not the plate model" if r.plate == "modal"
+             else f"{r.plate_basis} basis")
     red = (f"reduced: n = 0..{r.diameters}{auto('diameters')}, {r.radial}{auto('radial')} radial "
            f"function{'s' if r.radial != 1 else ''} per n, {r.plate_modes}{auto('plate_modes')} plate modes "
-           f"({r.plate_basis} basis)")
+           f"({plate})")
     count = (f"every mode to {case.compare.band_hz * (1 + BAND_MARGIN):g} Hz (auto)" if isinstance(f.n_modes, str)
              else f"{f.n_modes} modes")
     fe = f"FE: {f.element}, mesh {mm_text(f.mesh_size)}, {count}"
