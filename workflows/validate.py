@@ -39,7 +39,12 @@ def default_steps(case) -> tuple:
     >>> "paper" in default_steps(load_case("paper")), "paper" in default_steps(load_case("hdd35"))
     (True, False)
     """
-    return tuple(s for s in STEPS if s != "paper" or studies.has_reading(case))
+    return tuple(s for s in STEPS if (s != "paper" or studies.has_reading(case))
+                 and not (s in RECTANGLE_ONLY and case.baseplate.shape != "rectangle"))
+
+
+#: steps written for the rectangle (its centre lines, corners, edges): not yet run on a general baseplate
+RECTANGLE_ONLY = ("thickness", "pivot", "images")
 
 
 def check_steps(case, steps=None) -> tuple:
@@ -56,6 +61,11 @@ def check_steps(case, steps=None) -> tuple:
     if "paper" in steps and not studies.has_reading(case):
         raise CaseError(f"--steps paper: case {case.name!r} carries no reference rows in a Ritz column "
                         "(reference.ritz_columns); there is nothing to read")
+    odd = [s for s in steps if s in RECTANGLE_ONLY and case.baseplate.shape != "rectangle"]
+    if odd:
+        raise CaseError(f"--steps {','.join(odd)}: written for a rectangular baseplate; baseplate.shape = "
+                        f"{case.baseplate.shape!r} runs {', '.join(s for s in STEPS if s not in RECTANGLE_ONLY)} "
+                        "(issue 23, docs/baseplates.md)")
     if case.measured.test and "at_rest" not in steps:
         raise CaseError(f"--steps {','.join(steps)}: a modal test (measured.test = {case.measured.test!r}) is "
                         "correlated in the at_rest step; add at_rest or leave the test out")
@@ -118,10 +128,12 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
     from .validate_measured import load
     test = load(case)  # the case's modal test, if any: read and mapped before any model is built
     report = Report(f"diskxval validation report: case {case.name}",
-                    intro=(f"{case.description} Settings: {settings_text(case)} (edges in the order x=0, y=0, "
-                           "x=La, y=Lb). Every error in this report is (reduced - reference)/reference, the "
+                    intro=(f"{case.description} Settings: {settings_text(case)}. Every error in this report is (reduced - reference)/reference, the "
                            "reference being the FE model unless the column says otherwise: positive = the cheap "
-                           "model over-predicts. Sections that use other settings say so."))
+                           "model over-predicts. Sections that use other settings say so."
+                           + (f" Not run on this general baseplate (written for the rectangle so far): "
+                              f"{', '.join(RECTANGLE_ONLY)} (docs/baseplates.md)." if case.baseplate.shape != "rectangle"
+                              else "")))
     results: dict = {"case": case.to_dict()}
     groups = [[s for s in g if s in steps] for g in GROUPS]
     with OwnedFolder(out, "validate") as owned:  # replaces only its own files, file by file

@@ -343,18 +343,26 @@ def step_convergence(case, progress, folder, state):
         return annulus_frequency(case.disk, lab.n, lab.s) if lab.part == "disk" else None
     from diskxval.reduced import choose_sizes
     from diskxval.compare.models import fe_modal_baseplate
-    r = choose_sizes(fe_modal_baseplate(case, "full"), "full").apply(case).reduced   # as the at-rest tables used
+    sized = fe_modal_baseplate(case, "full")   # a general plate: the FE's modal baseplate, as the at-rest tables used
+    r = choose_sizes(sized, "full").apply(sized).reduced
     radial = sorted({s for s in (1, 2, 3, 4, 6) if s < r.radial} | {r.radial})
     plates = sorted({p for p in (4, 8, 16, 32) if p < r.plate_modes} | {r.plate_modes})
     h0 = case.fem.mesh_size
     elements = [case.fem.element] + [e for e in ("morley", "argyris") if e != case.fem.element][:1]
     other = "beam" if r.plate_basis == "legendre" else "legendre"   # issue 14: both plate bases' curves
     others = (16, 32, 64, 128) if other == "beam" else plates
+    if r.plate == "modal":   # component mode synthesis: kept modes N, with and without the residual flexibility
+        plate_plan = [("full", "reduced", f"reduced.plate_modes {plates} (modal baseplate + residual flexibility)",
+                       [[f"reduced.plate_modes={p}"] for p in plates], 8, None),
+                      ("full", "reduced", f"reduced.plate_modes {plates} (modal baseplate, no residual, for comparison)",
+                       [["reduced.residual=false", f"reduced.plate_modes={p}"] for p in plates], 8, None)]
+    else:
+        plate_plan = [("full", "reduced", f"reduced.plate_modes {plates} ({r.plate_basis} basis)",
+                       [[f"reduced.plate_modes={p}"] for p in plates], 8, None),
+                      ("full", "reduced", f"reduced.plate_modes {list(others)} ({other} basis, for comparison)",
+                       [[f"reduced.plate_basis={other}", f"reduced.plate_modes={p}"] for p in others], 8, None)]
     plan = [("disk", "reduced", f"reduced.radial {radial}", [[f"reduced.radial={s}"] for s in radial], 7, exact),
-            ("full", "reduced", f"reduced.plate_modes {plates} ({r.plate_basis} basis)",
-             [[f"reduced.plate_modes={p}"] for p in plates], 8, None),
-            ("full", "reduced", f"reduced.plate_modes {list(others)} ({other} basis, for comparison)",
-             [[f"reduced.plate_basis={other}", f"reduced.plate_modes={p}"] for p in others], 8, None)]
+            *plate_plan]
     plan += [("disk", "fem", f"fem.mesh_size h0 x (2, 1.41, 1), {e}",
               [[f"fem.element={e}", f"fem.mesh_size={h0 * f!r}"] for f in (2.0, 1.41, 1.0)], 7, exact)
              for e in elements]

@@ -79,7 +79,24 @@ def settings_text(case, model: str = "both", system: str = "full") -> str:
              else f"{f.n_modes} modes")
     fe = f"FE: {f.element}, mesh {mm_text(f.mesh_size)}, {count}"
     parts = {"reduced": [red], "fem": [fe], "both": [red, fe]}[model]
-    return "; ".join(parts) + f"; edges {case.baseplate.edges}, {foot_text(case)}"
+    return "; ".join(parts) + f"; {plate_text(case.baseplate)}, {foot_text(case)}"
+
+
+def plate_text(p) -> str:
+    """The baseplate's supports in words: the rectangle's edge letters, or a general plate's parts.
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> plate_text(load_case("paper").baseplate)
+    'edges CCCC (x=0, y=0, x=La, y=Lb)'
+    """
+    if p.shape == "rectangle":
+        return f"edges {p.edges} (x=0, y=0, x=La, y=Lb)"
+    from diskxval.plate_geometry import plate_area
+    count = lambda n, what: f"{n} {what}{'s' if n != 1 else ''}"
+    return (f"a general baseplate of {plate_area(p) * 1e4:.4g} cm^2 with {count(len(p.holes), 'hole')}, "
+            f"{count(len(p.regions), 'region')} and {count(len(p.supports), 'support')}")
 
 
 def reference_intro(case) -> str:
