@@ -6,7 +6,8 @@ Triangle counts of the generated meshes (``meshes.annulus.standard_annulus``,
 * disk annulus: ``T = 2 A / h^2 + k 2 pi (a + b/2) / h`` (the graded boundary rings add the
   second term; ``k`` = 11.2 Morley, 33.6 Argyris, whose rings are twice as fine),
   ``V = 0.58 T``;
-* baseplate grid: ``T = 2.1 La Lb / h^2``, ``V = 0.53 T``.
+* baseplate grid: ``T = 2.1 La Lb / h^2``, ``V = 0.53 T``; a general plate: its gmsh mesh's own counts
+  (meshed here, cached for the build).
 
 DOFs: Morley one per vertex and edge, Argyris six per vertex and one per edge,
 with ``E = V + T`` (Euler).  Peak memory measured with ``diskxval modes --model fem``
@@ -74,6 +75,13 @@ def estimate(case, system: str) -> dict:
     if system in ("base", "full"):
         if user and user[0] == "base":
             V, T = user[1], user[2]
+        elif b.shape != "rectangle":
+            # a general plate: its gmsh mesh itself (cached for the build; refined at the foot, screws and circles,
+            # which an area formula misses by 3-5x)
+            from diskxval.meshes.outline import outline_mesh
+            from .geometry import BOUNDARY_REFINE
+            om = outline_mesh(b, case.joint, h, curve_refine=BOUNDARY_REFINE[el])
+            V, T = om.p.shape[1], om.t.shape[1]
         else:
             T = 2.1 * plate_area(b) / h**2
             V = 0.53 * T
