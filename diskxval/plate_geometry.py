@@ -24,6 +24,8 @@ from typing import Mapping
 from .errors import CaseError
 
 SUPPORT_KINDS = ("clamped", "simply", "point")
+#: the modal baseplate file (written by diskxval.fem.modal_export, read by diskxval.reduced.modal_plate)
+MODAL_FORMAT, MODAL_VERSION = "diskxval-baseplate-modal", 1
 
 
 @dataclass(frozen=True)
@@ -156,12 +158,19 @@ class Support:
         return out
 
 
+def segment_distances(q, a, b):
+    """Distances of the points ``q`` (2, n) to the segment ab (the mesh's curve classification uses it too)."""
+    import numpy as np
+    q = np.asarray(q, float)
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = b - a
+    s = np.clip(((q[0] - a[0]) * d[0] + (q[1] - a[1]) * d[1]) / max(d @ d, 1e-300), 0.0, 1.0)
+    return np.hypot(q[0] - (a[0] + s * d[0]), q[1] - (a[1] + s * d[1]))
+
+
 def _segment_distance(q, a, b) -> float:
-    ax, ay = a
-    dx, dy = b[0] - ax, b[1] - ay
-    L2 = dx * dx + dy * dy
-    t = 0.0 if L2 == 0 else max(0.0, min(1.0, ((q[0] - ax) * dx + (q[1] - ay) * dy) / L2))
-    return math.dist(q, (ax + t * dx, ay + t * dy))
+    """:func:`segment_distances` of one point."""
+    return float(segment_distances([[q[0]], [q[1]]], a, b)[0])
 
 
 def _orient(a, b, c) -> float:
@@ -303,7 +312,7 @@ def check_plate(plate, joint) -> None:
     for i, sup in enumerate(plate.supports):
         name = f"baseplate.supports[{i}]"
         if sup.kind == "point":
-            if not _on_plate(plate, sup.at):
+            if not point_on_plate(plate, sup.at):
                 raise CaseError(f"{name}.at = {list(sup.at)!r}: not on the plate (outside the outline or in a hole)")
             continue
         what, _, k = sup.on.partition(":")
@@ -316,7 +325,7 @@ def check_plate(plate, joint) -> None:
     half = joint.foot / 2
     corners = [(joint.xi + sx * half, joint.zeta + sy * half) for sx in (-1, 1) for sy in (-1, 1)]
     for q in corners + [(joint.xi, joint.zeta)]:
-        if not _on_plate(plate, q):
+        if not point_on_plate(plate, q):
             raise CaseError(f"joint.xi, joint.zeta = {joint.xi:g}, {joint.zeta:g} (foot {joint.foot:g} m): the foot "
                             "patch is not on the plate (outside the outline or over a hole)")
     foot = Polygon(tuple(corners[k] for k in (0, 2, 3, 1))) if joint.foot > 0 else None
@@ -343,9 +352,15 @@ def on_plate(plate, x, y, tol: float = 0.0):
     x, y = np.asarray(x, float), np.asarray(y, float)
     if plate.shape == "rectangle":
         return (x >= -tol) & (x <= plate.La + tol) & (y >= -tol) & (y <= plate.Lb + tol) & np.isfinite(x + y)
-    ok = np.array([np.isfinite(a + b) and (plate.outline.contains((a, b)) or plate.outline.distance((a, b)) <= tol)
-                   and not any(h.contains((a, b), tol) for h in plate.holes) for a, b in zip(x, y)], bool)
+    ok = np.array([point_on_plate(plate, (a, b), tol) for a, b in zip(x.ravel(), y.ravel())], bool)
     return ok.reshape(x.shape)
+
+
+def point_on_plate(plate, xy, tol: float = 0.0) -> bool:
+    """Whether one point lies on a general plate: inside the outline (or within ``tol`` of it) and in no hole."""
+    a, b = xy
+    return (math.isfinite(a + b) and (plate.outline.contains(xy) or plate.outline.distance(xy) <= tol)
+            and not any(h.contains(xy, tol) for h in plate.holes))
 
 
 def plate_fingerprint(plate) -> str:
@@ -372,6 +387,3 @@ def _within(outer, inner) -> bool:
     """``inner`` inside ``outer`` allowing a shared boundary (a region may reach the plate's edge)."""
     return all(outer.contains(q) or outer.distance(q) <= 1e-9 * outer.size() for q in inner.samples())
 
-
-def _on_plate(plate, xy) -> bool:
-    return plate.outline.contains(xy) and not any(h.contains(xy) for h in plate.holes)

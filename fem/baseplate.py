@@ -73,6 +73,11 @@ class BasePart(PartMatrices):
     def ndof(self) -> int:
         return self.basis.N
 
+    @property
+    def floating(self) -> bool:
+        """No support at all: the plate has rigid-body modes."""
+        return len(self.fixed) == 0
+
     def _edge(self, k: int):
         m, p = self.mesh, self.plate
         tol = 1e-6 * min(p.La, p.Lb)

@@ -31,7 +31,7 @@ import scipy.sparse.linalg as spla
 
 from diskxval.errors import CaseError
 
-FORMAT, VERSION = "diskxval-baseplate-modal", 1
+from diskxval.plate_geometry import MODAL_FORMAT as FORMAT, MODAL_VERSION as VERSION
 FOOT_DOFS = ("w", "w_x", "w_y")
 
 
@@ -60,7 +60,7 @@ def baseplate_modal(case, n_modes: int, grid: int = 60):
     from .model import build
     from diskxval.plate_geometry import on_plate, plate_box, plate_fingerprint
     model = build(case, "base")
-    if model._floating:
+    if model.base.floating:
         raise CaseError("baseplate: no supports, so no static flexibility at the foot (rigid-body modes); a modal "
                         "baseplate needs a supported plate")
     modes = model.solve(0.0, n_modes=n_modes)

@@ -68,7 +68,7 @@ class FEModel:
         self.maps, self.layout, self.ndof, self.inertia = data["maps"], data["layout"], data["ndof"], data["inertia"]
         self.info = dict(info, ndof=self.ndof)
         self.observer = FemObserver(self)
-        self._floating = base is not None and getattr(base, "floating", len(base.fixed) == 0)
+        self._floating = base is not None and base.floating
 
     def matrices(self, speed_rpm: float = 0.0):
         """System matrices at a spin speed.

@@ -100,11 +100,15 @@ class OutlinePart(BasePart):
         if ("reduction", plate.supports) not in memo:
             memo["reduction", plate.supports] = reduction(self.basis, self.mesh, om, plate, element)
         self.R, self.springs, n_constrained = memo["reduction", plate.supports]
-        self.floating = n_constrained == 0 and not self.springs
-        self.fixed = np.zeros(0, dtype=np.int64) if self.floating else np.array([-1])   # BasePart's floating test
+        self._floating = n_constrained == 0 and not self.springs
         self.free = None   # the coupling uses R (not a list of free DOFs)
         self.scale = {"D": 1.0, "nu": 1.0, "rho_h": 1.0}   # the coefficients are inside the units
         self.geometry_key = (self.units.key, plate.supports)
+
+    @property
+    def floating(self) -> bool:
+        """No support and no spring: the plate has rigid-body modes."""
+        return self._floating
 
     @property
     def n_reduced(self) -> int:

@@ -160,34 +160,34 @@ def _facets_on(mesh, om, shape, name, tol):
     if isinstance(shape, Circle):
         d = [np.abs(np.hypot(ends[0, k] - shape.cx, ends[1, k] - shape.cy) - shape.r) for k in (0, 1)]
     else:
-        from diskxval.meshes.outline import segment_distances
+        from diskxval.plate_geometry import segment_distances
         d = [segment_distances(ends[:, k], *shape) for k in (0, 1)]
     return cand[(d[0] <= tol) & (d[1] <= tol)]
 
 
 def _assemble_reduction(N, basis, fixed, blocks) -> sp.csr_matrix:
-    """``R``: identity on the untouched DOFs, 0 columns for the fixed ones, the null-space blocks at nodes."""
-    rows, cols, vals = [], [], []
-    col = 0
-    node_of = {}
-    for node, B in blocks.items():
-        for r in basis.nodal_dofs[:, node]:
-            node_of[int(r)] = node
-    done = set()
-    for dof in range(N):
-        if dof in fixed:
-            continue
-        node = node_of.get(dof)
-        if node is None:
-            rows.append(dof), cols.append(col), vals.append(1.0)
-            col += 1
-        elif node not in done:
-            B = blocks[node]
-            dofs = basis.nodal_dofs[:, node]
-            for j in range(B.shape[1]):
-                for i, r in enumerate(dofs):
-                    if abs(B[i, j]) > 1e-14:
-                        rows.append(int(r)), cols.append(col), vals.append(B[i, j])
-                col += 1
-            done.add(node)
-    return sp.csr_matrix((vals, (rows, cols)), shape=(N, col))
+    """``R``: identity on the untouched DOFs, 0 columns for the fixed ones, the null-space blocks at nodes.
+
+    Columns follow the DOF order: a node's block takes the place of its lowest DOF (vectorised: a plate of 1e6
+    DOFs has that many columns).
+    """
+    width = np.ones(N, dtype=np.int64)
+    width[np.fromiter(fixed, dtype=np.int64, count=len(fixed))] = 0
+    nodes = list(blocks)
+    for node in nodes:
+        dofs = basis.nodal_dofs[:, node]
+        width[dofs] = 0
+        width[dofs.min()] = blocks[node].shape[1]
+    start = np.cumsum(width) - width
+    plain = np.flatnonzero(width == 1)
+    plain = plain[~np.isin(plain, [basis.nodal_dofs[:, n].min() for n in nodes if blocks[n].shape[1] == 1])]
+    rows, cols, vals = [plain], [start[plain]], [np.ones(plain.size)]
+    for node in nodes:
+        B = blocks[node]
+        dofs = basis.nodal_dofs[:, node]
+        i, j = np.nonzero(np.abs(B) > 1e-14)
+        rows.append(dofs[i]), cols.append(start[dofs.min()] + j), vals.append(B[i, j])
+    R = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(N, int(width.sum())))
+    R.sort_indices()
+    return R

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from diskxval.cache import LRU, frozen
+from diskxval.plate_geometry import point_on_plate, segment_distances
 
 REFINE = 3.0     #: element size near the foot patch and the point supports: h / REFINE
 _MESHES = LRU("gmsh baseplate meshes", 8)
@@ -135,7 +136,7 @@ def _build(gmsh, plate, joint, h, curve_refine=1.0):
     # keep only the plate: region or foot parts outside the outline, or over a hole, are removed
     for dim, tag in gmsh.model.getEntities(2):
         x, y, _ = occ.getCenterOfMass(dim, tag)
-        if not _on_plate(plate, (x, y)):
+        if not point_on_plate(plate, (x, y)):
             occ.remove([(dim, tag)], recursive=True)
     occ.synchronize()
     _size_field(gmsh, h, joint, refine_at, _circle_curves(gmsh, plate) if curve_refine > 1 else [], curve_refine)
@@ -211,9 +212,6 @@ def _size_field(gmsh, h, joint, points, curves=(), curve_refine=1.0):
     gmsh.option.setNumber("Mesh.MeshSizeMax", h)
 
 
-def _on_plate(plate, xy) -> bool:
-    return plate.outline.contains(xy) and not any(hole.contains(xy) for hole in plate.holes)
-
 
 def _classify(plate, joint, p, t, h) -> OutlineMesh:
     from skfem import MeshTri
@@ -257,11 +255,3 @@ def _classify(plate, joint, p, t, h) -> OutlineMesh:
     for arr in (p, t, region, *curves.values()):
         frozen(arr)
     return OutlineMesh(p, t, region, curves, tuple(points))
-
-
-def segment_distances(q, a, b) -> np.ndarray:
-    """Distances of the points ``q`` (2, n) to the segment ab."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    d = b - a
-    s = np.clip(((q[0] - a[0]) * d[0] + (q[1] - a[1]) * d[1]) / max(d @ d, 1e-300), 0.0, 1.0)
-    return np.hypot(q[0] - (a[0] + s * d[0]), q[1] - (a[1] + s * d[1]))

@@ -35,7 +35,7 @@ import numpy as np
 
 from diskxval.errors import CaseError
 
-FORMAT, VERSION = "diskxval-baseplate-modal", 1
+from diskxval.plate_geometry import MODAL_FORMAT as FORMAT, MODAL_VERSION as VERSION
 MASS_TOL = 1e-6       #: |phi^T M phi - 1| accepted (mass-normalised shapes)
 FOOT_TOL = 1e-9       #: the file's foot must be the case's (metres)
 

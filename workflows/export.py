@@ -183,7 +183,8 @@ def run_export(case, model: str, system: str, speed: float, fmt: str, out, point
 
 def _default_count(case, modes) -> int:
     """Modes written without ``--modes``: ``fem.n_modes``, or with ``"auto"`` every mode in the band."""
-    if not isinstance(case.fem.n_modes, str):
+    from diskxval.band import is_auto
+    if not is_auto(case.fem.n_modes):
         return case.fem.n_modes
     return max(1, int(np.count_nonzero(np.asarray(modes.frequency_hz) <= case.compare.band_hz)))
 
@@ -192,7 +193,8 @@ def _fewest_modes(case, system: str, model: str, n_modes) -> int:
     """Modes the export writes at least, known before the solve: the reduced model has one per DOF, the FE
     model at least ``fem.n_modes`` (``"auto"``: at least one; the count is checked again after the solve)."""
     from diskxval.reduced.estimate import estimate
-    fe = 1 if isinstance(case.fem.n_modes, str) else case.fem.n_modes
+    from diskxval.band import is_auto
+    fe = 1 if is_auto(case.fem.n_modes) else case.fem.n_modes
     have = estimate(case, system)["dofs"] if model == "reduced" else fe
     return min(have, n_modes or fe)
 

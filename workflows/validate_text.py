@@ -62,7 +62,7 @@ def foot_text(case) -> str:
 
 def settings_text(case, model: str = "both", system: str = "full") -> str:
     """The model settings a table or figure used, in one phrase (``"auto"`` sizes as chosen for ``system``)."""
-    from diskxval.band import BAND_MARGIN
+    from diskxval.band import BAND_MARGIN, is_auto
     from diskxval.reduced import choose_sizes
     from diskxval.compare.models import fe_modal_baseplate
     sized = fe_modal_baseplate(case, system)
@@ -75,7 +75,7 @@ def settings_text(case, model: str = "both", system: str = "full") -> str:
     red = (f"reduced: n = 0..{r.diameters}{auto('diameters')}, {r.radial}{auto('radial')} radial "
            f"function{'s' if r.radial != 1 else ''} per n, {r.plate_modes}{auto('plate_modes')} plate modes "
            f"({plate})")
-    count = (f"every mode to {case.compare.band_hz * (1 + BAND_MARGIN):g} Hz (auto)" if isinstance(f.n_modes, str)
+    count = (f"every mode to {case.compare.band_hz * (1 + BAND_MARGIN):g} Hz (auto)" if is_auto(f.n_modes)
              else f"{f.n_modes} modes")
     fe = f"FE: {f.element}, mesh {mm_text(f.mesh_size)}, {count}"
     parts = {"reduced": [red], "fem": [fe], "both": [red, fe]}[model]

@@ -108,7 +108,8 @@ AUTO_RECORDED = 40
 
 def recorded_modes(case) -> int:
     """Lowest modes recorded per point: ``fem.n_modes``, or :data:`AUTO_RECORDED` when it is ``"auto"``."""
-    return AUTO_RECORDED if isinstance(case.fem.n_modes, str) else case.fem.n_modes
+    from diskxval.band import is_auto
+    return AUTO_RECORDED if is_auto(case.fem.n_modes) else case.fem.n_modes
 
 
 def check_run_args(n_modes, fmax, tol_pct) -> None:
