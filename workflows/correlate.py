@@ -171,7 +171,7 @@ def run_correlate(case, system: str, test_path, geometry=None, weighting: str = 
     solved = {}
     for name in models:
         with progress.step(f"{name} {system}: build and solve at {test.modes.speed_rpm:g} rpm"):
-            solved[name] = build_model(case, system, name, progress).solve(test.modes.speed_rpm)
+            solved[name] = build_model(case, system, name, progress, [test.modes.speed_rpm]).solve(test.modes.speed_rpm)
     return correlate(test, solved, case)
 
 

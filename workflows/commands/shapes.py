@@ -22,7 +22,7 @@ def cmd_shapes(args) -> int:
                                  out / f"{args.system}_pair_{p.a_index:02d}_{p.b_index:02d}.png", view=args.view)
                      for p in cmp.pairs[:args.count]]
     else:
-        modes = build_model(case, args.system, args.model, progress).solve(args.speed)
+        modes = build_model(case, args.system, args.model, progress, [args.speed]).solve(args.speed)
         with progress.step(f"rendering {min(args.count, len(modes))} modes"):
             paths = render_modes(modes, out, indices=range(min(args.count, len(modes))), view=args.view,
                                  prefix=f"{args.system}_")

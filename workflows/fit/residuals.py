@@ -74,7 +74,7 @@ class Problem:
         # "auto" sizes fixed once, at the start values: a basis that changed with the parameters would make the
         # objective (and its finite-difference sensitivities) jump between evaluations
         from diskxval.reduced import choose_sizes
-        case = choose_sizes(case, system).apply(case)
+        case = choose_sizes(case, system, [targets.speed_rpm]).apply(case)   # sized for the targets' speed too
         self.case, self.system, self.model_name, self.params, self.targets = case, system, model, params, targets
         self.weights = np.ones(len(targets)) if weights is None else np.asarray(weights, float)
         if len(self.weights) != len(targets):

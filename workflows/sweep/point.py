@@ -61,15 +61,18 @@ def point_key(case, system: str, speed_rpm: float, fe: bool, n_modes: int, fmax:
     return hashlib.sha256(blob.encode()).hexdigest()[:24]
 
 
-def _built(case, system: str, model: str):
-    """The built model of this case, reused across the speeds of one design point.
+def _built(case, system: str, model: str, speed_rpm: float = 0.0):
+    """The built model of this case, reused across the speeds of one design point (the reduced model's
+    ``"auto"`` sizes cover ``speed_rpm``: one model per sizing range, :func:`diskxval.band.top_rpm`).
 
     A new design point builds anew, but the FE build is mostly reuse: ``fem`` keeps each mesh's
     unit-coefficient matrices, their projection on the system DOFs and each sparsity pattern's ordering
     (fem/units.py, fem/coupling.py, fem/eigen.py), so a point that changes only material, thickness,
     bearing or lever fields scales and adds matrices instead of meshing and assembling (docs/fem.md)."""
+    from diskxval.band import top_rpm
     from diskxval.compare.models import build_model
-    return _CACHE.get((case.to_toml(), system, model), lambda: build_model(case, system, model))
+    return _CACHE.get((case.to_toml(), system, model, top_rpm(case, [speed_rpm])),
+                      lambda: build_model(case, system, model, speeds_rpm=[speed_rpm]))
 
 
 def empty_record(n_modes: int, status: str = "failed", message: str = "") -> dict:
@@ -151,7 +154,7 @@ def _solve(case, system, speed_rpm, fe, n_modes, fmax):
     from diskxval.compare.run import compare_modes
     rec = empty_record(n_modes, "ok")
     t0 = time.perf_counter()
-    red = _built(case, system, "reduced").solve(speed_rpm)
+    red = _built(case, system, "reduced", speed_rpm).solve(speed_rpm)
     rec["seconds_reduced"] = time.perf_counter() - t0
     f = red.frequency_hz
     keep = [i for i in range(min(n_modes, len(f))) if fmax is None or f[i] <= fmax]
@@ -162,7 +165,7 @@ def _solve(case, system, speed_rpm, fe, n_modes, fmax):
     if not fe:
         return rec
     t0 = time.perf_counter()
-    femm = _built(case, system, "fem").solve(speed_rpm)
+    femm = _built(case, system, "fem", speed_rpm).solve(speed_rpm)
     rec["seconds_fem"] = time.perf_counter() - t0
     cmp = compare_modes(red, femm, case)
     band = band_limit(femm, red.info['settings']['diameters'], case.compare.band_hz)
