@@ -2,15 +2,15 @@
 
 Usage::
 
-    python benchmarks/bench_outline.py                    # the irregular plate at 4, 2 and 1 mm, Morley and Argyris
+    python benchmarks/bench_outline.py                    # hdd35-cast's plate at 6, 4 and 2 mm, Morley and Argyris
     python benchmarks/bench_outline.py --sizes 2e-3 1e-3  # other element sizes
     python benchmarks/bench_outline.py --modes 30
 
 Rows: element, element size, DOFs, the guard's DOF estimate (and its ratio to the DOFs built), the gmsh
 mesh time, the FE build time (units, supports, coupling), the solve of the lowest ``--modes`` modes at rest,
 gmsh's share of the total, and the process's peak resident memory after the row (ru_maxrss, so it only
-grows; run one size per process for a clean peak).  The plate is tests/test_modal_baseplate.py's irregular one
-(a notched outline, two cut-outs, a boss, four screws, a clamped edge).
+grows; run one size per process for a clean peak).  The plate is the embedded ``hdd35-cast`` case's
+(docs/cases.md: a 101.6 x 146 mm cast floor with a boss, two cut-outs and six screws on springs).
 """
 from __future__ import annotations
 
@@ -21,21 +21,14 @@ import time
 from diskxval.workflows.process_setup import configure_process
 from diskxval import cache, fem, load_case
 
-IRREGULAR = ["baseplate.shape=outline",
-             "baseplate.outline=[[0, 0], [0.074, 0], [0.074, 0.040], [0.060, 0.053], [0, 0.053]]",
-             "baseplate.holes=[{circle = [0.058, 0.030, 0.006]}, {polygon = [[0.005, 0.042], [0.018, 0.042], "
-             "[0.018, 0.049], [0.005, 0.049]]}]",
-             "baseplate.regions=[{circle = [0.0265, 0.0265, 0.012], h = 0.8e-3}]",
-             'baseplate.supports=[{kind = "point", at = [0.004, 0.004]}, {kind = "point", at = [0.070, 0.004]}, '
-             '{kind = "point", at = [0.004, 0.049], kz = 5e6}, {kind = "point", at = [0.056, 0.049], kz = 5e6}, '
-             '{kind = "clamped", on = "edge:0"}]']
+CASE = "hdd35-cast"   #: the embedded general baseplate (docs/cases.md): boss, two cut-outs, six sprung screws
 
 
 def row(element: str, h: float, n_modes: int) -> dict:
     from diskxval.fem.estimate import estimate
     from diskxval.fem.geometry import BOUNDARY_REFINE
     from diskxval.meshes.outline import outline_mesh
-    case = load_case("paper", IRREGULAR + [f"fem.element={element}", f"fem.mesh_size={h!r}"])
+    case = load_case(CASE, [f"fem.element={element}", f"fem.mesh_size={h!r}"])
     cache.clear()
     t0 = time.perf_counter()
     outline_mesh(case.baseplate, case.joint, h, curve_refine=BOUNDARY_REFINE[element])
@@ -55,7 +48,7 @@ def row(element: str, h: float, n_modes: int) -> dict:
 def main(argv=None):
     configure_process()
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--sizes", type=float, nargs="+", default=[4e-3, 2e-3, 1e-3])
+    p.add_argument("--sizes", type=float, nargs="+", default=[6e-3, 4e-3, 2e-3])
     p.add_argument("--elements", nargs="+", default=["morley", "argyris"])
     p.add_argument("--modes", type=int, default=30)
     args = p.parse_args(argv)
