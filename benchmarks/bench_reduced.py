@@ -7,6 +7,7 @@ Usage::
     python benchmarks/bench_reduced.py --bases    # both plate bases at equal accuracy (runs the FE once)
     python benchmarks/bench_reduced.py --sweep    # cost of one sweep point, caches cold vs warm (issue 11)
     python benchmarks/bench_reduced.py --auto     # the "auto" sizes per plate support and their cost (issue 22)
+    python benchmarks/bench_reduced.py --modal    # the modal baseplate against the Ritz plate at equal DOFs (issue 23)
 
 Rows: ``paper-fit``, ``paper`` (its default Legendre plate basis) and ``paper`` with the beam
 basis at the old default (60 plate modes, 137 DOFs), so the new default's cost is measured
@@ -15,6 +16,10 @@ against the old one on the same machine.
 ``--auto``: for SSSS, SCSC, FCFC, CFFF and CCCC (the paper), system ``full``: the sizes chosen from the
 5 kHz band, the sizing's own time (caches emptied first, as in a fresh process), the build, one solve and a 201-speed Campbell of the modes
 in the band, against the old fixed default of the paper (N = 4, S = 8, P = 40) on the same machine.
+
+``--modal``: the paper drive's full system with its Ritz plate (Legendre, P functions) and with a modal
+baseplate of the same plate (N = P modes of diskxval's FE, with residual flexibility): equal DOFs, the same
+disk and spindle; build and a 201-speed Campbell of the modes in the band, for P = 40, 78 and 120.
 
 ``--bases``: the largest error against the FE (the case's own Argyris 2 mm mesh, one build) over
 the paired modes below 2.6 kHz of the full system at rest, for each basis on a ladder of plate DOFs;
@@ -76,7 +81,10 @@ def main(argv=None):
     p.add_argument("--bases", action="store_true", help="both plate bases at equal accuracy against the FE")
     p.add_argument("--sweep", action="store_true", help="per-point cost of typical sweeps, caches cold vs warm")
     p.add_argument("--auto", action="store_true", help="the automatic sizes per plate support and their cost")
+    p.add_argument("--modal", action="store_true", help="modal baseplate vs Ritz plate at equal DOFs")
     args = p.parse_args(argv)
+    if args.modal:
+        return modal()
     if args.auto:
         return auto()
     if args.bases:
@@ -134,6 +142,32 @@ def auto():
               f"{r['solve']:>6.3f} {r['camp']:>12.2f} {total / ref:>11.2f}")
     print("old: the paper's fixed sizes before issue 22 (CCCC); seconds; the Campbell labels the modes below the")
     print("5 kHz band at the 201 speeds of speeds.campbell; 'total / old' = (sizing + build + campbell) / old's")
+
+
+def modal(counts=(40, 78, 120)):
+    """201-speed Campbell of the paper drive's full system: Ritz plate of P functions vs a modal plate of N = P modes."""
+    import tempfile
+    from pathlib import Path
+    from diskxval.fem.modal_export import write_baseplate_modal
+    fixed = ["reduced.diameters=8", "reduced.radial=8"]
+    base = load_case("paper", fixed)
+    head = (f"{'plate':<7} {'P or N':>6} {'DOFs [group]':>13} {'build':>6} {'201 campbell':>12} {'modal / ritz':>12}")
+    print(head)
+    print("-" * len(head))
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "paper_plate.nc"
+        write_baseplate_modal(base, path, max(counts))
+        for n in counts:
+            rows = {}
+            for kind, extra in (("ritz", []), ("modal", ["reduced.plate=modal", f"reduced.plate_file={path}"])):
+                case = load_case("paper", fixed + [f"reduced.plate_modes={n}"] + extra)
+                rows[kind] = _cost(case)
+            for kind, r in rows.items():
+                ratio = r["camp"] / rows["ritz"]["camp"]
+                print(f"{kind:<7} {n:>6} {r['dofs']:>6} [{r['group']:>4}] {r['build']:>6.2f} {r['camp']:>12.2f} "
+                      f"{ratio:>12.2f}")
+    print("seconds on this machine; the Campbell labels the modes below the 5 kHz band at the 201 speeds of "
+          "speeds.campbell; the modal plate's file is diskxval's FE (Argyris 2 mm), written once")
 
 
 LADDERS = {"legendre": (8, 12, 16, 20, 24, 32, 40, 60), "beam": (60, 100, 150, 200, 300, 400, 600)}

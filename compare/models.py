@@ -56,7 +56,9 @@ def fe_modal_baseplate(case: Case, system: str, progress: Progress = SILENT) -> 
     p = case.baseplate
     if system not in ("base", "full") or p.shape == "rectangle" or case.reduced.plate_file:
         return case
-    key = (p, case.joint, case.fem)
+    # the fingerprint: a mesh file's content too (the same path, edited, is another plate)
+    from diskxval.plate_geometry import plate_fingerprint
+    key = (p, case.joint, case.fem, plate_fingerprint(p))
     if key not in _MODAL_FILES:
         import atexit
         import shutil

@@ -101,6 +101,8 @@ class Case:
         for sec in SECTIONS:
             obj = getattr(self, sec)
             out[sec] = {f.name: toml_value(getattr(obj, f.name)) for f in fields(obj) if not absent_field(f, getattr(obj, f.name))}
+        if self.baseplate.shape == "mesh":   # a free-free mesh plate says so: supports = [] is required, not implied
+            out["baseplate"].setdefault("supports", [])
         out["checks"] = dict(self.checks)
         # a dropped reference is written with its reason; read back, the drives are compared again
         ref = plain(self.reference_other_drive if self.reference_dropped else self.reference)
@@ -150,6 +152,8 @@ def _cross_checks(case: Case) -> None:
         raise CaseError(f"disk.h = {d.h!r}: expected < disk.b - disk.a = {d.b - d.a:g} (thin plate)")
     if p.shape == "outline":
         _outline_checks(p, j)
+    elif p.shape == "mesh":
+        _mesh_checks(p, j)
     else:
         _rectangle_checks(p, j)
     try:  # a radius of 1e135 m passes its own range (> 0) but b^4 overflows: refuse it here, by name
@@ -170,10 +174,40 @@ def _outline_checks(p, j) -> None:
     if p.edges:
         raise CaseError(f"baseplate.edges = {p.edges!r}: a field of shape = \"rectangle\"; with an outline "
                         "give baseplate.supports instead")
+    if p.mesh:
+        raise CaseError(f"baseplate.mesh = {p.mesh!r}: a field of shape = \"mesh\"; shape = \"outline\" is meshed "
+                        "from baseplate.outline")
     check_plate(p, j)
     if p.h >= p.outline.size() / 5:
         raise CaseError(f"baseplate.h = {p.h!r}: expected < the outline's size / 5 = {p.outline.size() / 5:g} "
                         "(thin plate)")
+
+
+def _mesh_checks(p, j) -> None:
+    """A baseplate from a mesh file: no other shape's fields, then the file and its groups
+    (diskxval.plate_geometry.check_mesh_plate)."""
+    from .plate_geometry import check_mesh_plate
+    for key in ("La", "Lb"):
+        if not math.isnan(getattr(p, key)):
+            raise CaseError(f"baseplate.{key} = {getattr(p, key)!r}: a field of shape = \"rectangle\"; "
+                            "shape = \"mesh\" takes its size from baseplate.mesh")
+    if p.edges:
+        raise CaseError(f"baseplate.edges = {p.edges!r}: a field of shape = \"rectangle\"; with a mesh file give "
+                        "baseplate.supports on its groups instead")
+    for key in ("outline", "holes"):
+        if getattr(p, key):
+            raise CaseError(f"baseplate.{key}: a field of shape = \"outline\"; shape = \"mesh\" takes the plate, "
+                            "its holes included, from baseplate.mesh")
+    for i, reg in enumerate(p.regions):
+        if not isinstance(reg.shape, str):
+            raise CaseError(f"baseplate.regions[{i}]: a circle or polygon region belongs to shape = \"outline\"; "
+                            "with shape = \"mesh\" name a group of triangles: { group = NAME, h = ... }")
+    for i, sup in enumerate(p.supports):
+        ref, key = (sup.at, "at") if sup.kind == "point" else (sup.on, "on")
+        if key == "on" and not ref.startswith("group:"):
+            raise CaseError(f"baseplate.supports[{i}].on = {ref!r}: expected \"group:NAME\" with shape = \"mesh\" "
+                            "(a line group or node set of baseplate.mesh; the mesh has no outline edges by number)")
+    check_mesh_plate(p, j)
 
 
 def _rectangle_checks(p, j) -> None:
@@ -186,6 +220,9 @@ def _rectangle_checks(p, j) -> None:
         if getattr(p, key):
             raise CaseError(f"baseplate.{key}: a field of shape = \"outline\"; set baseplate.shape = \"outline\" "
                             "(the rectangle takes La, Lb and edges)")
+    if p.mesh:
+        raise CaseError(f"baseplate.mesh = {p.mesh!r}: a field of shape = \"mesh\"; set baseplate.shape = \"mesh\" "
+                        "(the rectangle takes La, Lb and edges)")
     if not re.fullmatch(r"[SCF]{4}", p.edges):
         raise CaseError(f"baseplate.edges = {p.edges!r}: expected 4 letters from S, C, F "
                         "(order x=0, y=0, x=La, y=Lb)")
@@ -242,6 +279,10 @@ def case_from_dict(data: Mapping, source: str = "<dict>") -> Case:
         if key not in allowed:
             raise CaseError(f"{key}: unknown section; allowed: {', '.join(sorted(allowed))}")
     kwargs = {sec: build_section(sec, cls, data.get(sec, {})) for sec, cls in SECTIONS.items()}
+    if kwargs["baseplate"].shape == "mesh" and "supports" not in data.get("baseplate", {}):
+        # a mesh file's plate has no default supports: a forgotten list would silently be a free-free plate
+        raise CaseError('baseplate.supports: required with shape = "mesh" (supports on the file\'s groups, e.g. '
+                        '[{ kind = "clamped", on = "group:mount" }]; supports = [] for a free-free plate)')
     for key in ("name", "description"):
         if key in data and not isinstance(data[key], str):
             raise CaseError(f"{key} = {data[key]!r}: expected a string")

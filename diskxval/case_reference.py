@@ -26,7 +26,7 @@ Example
 >>> normalise_reference({"conditions": {"baseplate": {"edge": "CCCC"}}})
 Traceback (most recent call last):
 ...
-diskxval.errors.CaseError: reference.conditions.baseplate.edge: unknown field; allowed in [baseplate]: La, Lb, h, rho, E, nu, edges, shape, outline, holes, regions, supports
+diskxval.errors.CaseError: reference.conditions.baseplate.edge: unknown field; allowed in [baseplate]: La, Lb, h, rho, E, nu, edges, shape, outline, holes, regions, supports, mesh
 """
 from __future__ import annotations
 

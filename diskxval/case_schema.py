@@ -96,8 +96,9 @@ class Rotor:
                     Ip=max(self.Ip - disk.polar_inertia, 0.0))
 
 
-#: baseplate shapes: the rectangle of La x Lb with per-edge supports, or a general plate (diskxval.plate_geometry)
-SHAPES = ("rectangle", "outline")
+#: baseplate shapes: the rectangle of La x Lb with per-edge supports, a general plate (diskxval.plate_geometry), or
+#: a user's mesh file with named groups (diskxval.meshes.mesh_file)
+SHAPES = ("rectangle", "outline", "mesh")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -111,7 +112,8 @@ class Baseplate:
     nu: float = case_field(REQUIRED, 0, 0.5, hi_open=True, doc="Poisson's ratio [-]")
     edges: str = case_field("", kind=str, doc="supports S/C/F at x=0, y=0, x=La, y=Lb (rectangle)")
     shape: str = case_field("rectangle", kind=str, choices=SHAPES,
-                            doc="rectangle (La, Lb, edges) or outline (outline, holes, regions, supports)")
+                            doc="rectangle (La, Lb, edges), outline (outline, holes, regions, supports) or mesh "
+                                "(mesh, regions, supports)")
     outline: object = case_field(None, kind="geometry", doc="counter-clockwise polygon [[x, y], ...] [m] or "
                                  "{ circle = [cx, cy, r] } (outline)")
     holes: tuple = case_field((), kind="geometry", doc="free-edged cut-outs: [{ circle = [...] }, "
@@ -119,7 +121,11 @@ class Baseplate:
     regions: tuple = case_field((), kind="geometry", doc="parts of another h, E, rho or nu: [{ circle = [...], "
                                 "h = ... }] (outline)")
     supports: tuple = case_field((), kind="geometry", doc="[{ kind = clamped | simply, on = outline | edge:K | "
-                                 "hole:K }, { kind = point, at = [x, y], kz = ..., ktheta = ... }] (outline)")
+                                 "hole:K }, { kind = point, at = [x, y], kz = ..., ktheta = ... }] (outline); "
+                                 "on/at = group:NAME (mesh)")
+    # kind "path": a string, left out of the TOML while empty (a case without a mesh file reads as before)
+    mesh: str = case_field("", kind="path", doc="triangle mesh file of the plate, any format meshio reads, with named "
+                           "groups (mesh; relative paths: from the case file's folder)")
 
     @property
     def D(self) -> float:
@@ -210,7 +216,8 @@ def absent_field(f, value) -> bool:
         return True
     if f.metadata.get("kind") == "geometry" and not value:
         return True
-    return (f.name == "shape" and value == "rectangle") or (f.name == "edges" and value == "")
+    return (f.name == "shape" and value == "rectangle") or (f.name == "edges" and value == "") or \
+        (f.metadata.get("kind") == "path" and value == "")
 
 
 def toml_value(value):
@@ -258,7 +265,7 @@ def check_value(section: str, f: dataclasses.Field, value):
         if not isinstance(value, bool):
             raise CaseError(f"{name} = {value!r}: expected true or false")
         return value
-    if kind is str:
+    if kind is str or kind == "path":
         if not isinstance(value, str):
             raise CaseError(f"{name} = {value!r}: expected a string")
         if md["choices"] and value not in md["choices"]:

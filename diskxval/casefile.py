@@ -15,8 +15,8 @@ Rules that keep a derived case honest:
   base's drive recorded in it (``reference.drive``); the case uses it only if
   its own ``disk``, ``rotor``, ``baseplate`` and ``joint`` equal that drive, else
   drops it with one sentence saying so (:mod:`diskxval.case_reference`);
-* ``fem.mesh``, ``measured.test``, ``measured.geometry`` and ``reduced.plate_file`` given as relative paths
-  are resolved from the folder of the file that gives them (on the command line,
+* ``fem.mesh``, ``baseplate.mesh``, ``measured.test``, ``measured.geometry`` and ``reduced.plate_file`` given
+  as relative paths are resolved from the folder of the file that gives them (on the command line,
   ``--set fem.mesh=...`` is relative to the working folder).
 
 Example
@@ -121,7 +121,8 @@ def _refuse_unknown(data: Mapping) -> None:
 
 
 #: (section, field) holding a file path: relative to the case file that gives it
-PATH_FIELDS = (("fem", "mesh"), ("measured", "test"), ("measured", "geometry"), ("reduced", "plate_file"))
+PATH_FIELDS = (("fem", "mesh"), ("measured", "test"), ("measured", "geometry"), ("reduced", "plate_file"),
+               ("baseplate", "mesh"))
 
 
 def _relative_paths(data: dict, folder: Path) -> dict:
@@ -134,8 +135,9 @@ def _relative_paths(data: dict, folder: Path) -> dict:
     return data
 
 
-#: [baseplate] fields that belong to one plate shape (rectangle: La, Lb, edges; outline: the rest)
-SHAPE_FIELDS = ("La", "Lb", "edges", "outline", "holes", "regions", "supports")
+#: [baseplate] fields that belong to one plate shape (rectangle: La, Lb, edges; outline: outline, holes, regions,
+#: supports; mesh: mesh, regions, supports, whose regions and supports name the file's groups)
+SHAPE_FIELDS = ("La", "Lb", "edges", "outline", "holes", "regions", "supports", "mesh")
 
 
 def _merge(base: dict, top: dict) -> dict:

@@ -5,6 +5,8 @@
   check found a missing mode): one line with the reason and the numbers.
 
 A failed *check* (models disagree beyond a tolerance) is neither: it is a result, exit 1.
+:class:`SizingRangeWarning` warns of a result whose accuracy nobody checked (a reduced model solved above the
+speed range its automatic sizes were chosen for).
 """
 from __future__ import annotations
 
@@ -26,3 +28,8 @@ class NumericalError(RuntimeError):
 
     def __init__(self, message=""):
         super().__init__(_one_line(message))
+
+
+class SizingRangeWarning(UserWarning):
+    """A reduced model solved above the speed range its automatic sizes were chosen for (their accuracy is known
+    only inside it); build the model for that speed (``reduced.build(case, system, speeds_rpm=[...])``)."""

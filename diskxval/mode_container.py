@@ -206,6 +206,7 @@ class Modes:
         if bad.any():
             k = int(np.flatnonzero(bad)[0])
             where = (f"finite 0 <= x <= La = {p.La:g} m, 0 <= y <= Lb = {p.Lb:g} m" if p.shape == "rectangle" else
+                     "a point on a triangle of baseplate.mesh" if p.shape == "mesh" else
                      "a point inside baseplate.outline and outside every hole")
             raise ValueError(f"base_w: {int(bad.sum())} point(s) off the baseplate, e.g. (x, y) = "
                              f"({float(x[k])!r}, {float(y[k])!r}): expected {where}")

@@ -46,7 +46,7 @@ def _label_matrices(observer, system: str, case: Case) -> _LabelMaps:
     Both orders compute the same quantities.
     """
     p = case.baseplate
-    key = (system, case.disk.a, case.disk.b, p.La, p.Lb, p.outline, p.holes)
+    key = (system, case.disk.a, case.disk.b, p.La, p.Lb, p.outline, p.holes, p.mesh)
     try:
         cached = _LABEL_CACHE.get(observer)
     except TypeError:  # observer not weak-referenceable/hashable: no cache

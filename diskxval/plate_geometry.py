@@ -4,7 +4,10 @@
 circle), free-edged holes, regions of another thickness or material, and supports: whole curves clamped or
 simply supported (the outline, one outline edge, a hole's edge) and points (rigid, or a screw on a spring).
 The shapes here are frozen and hashable (a case is a cache key); each parser names the field, the value and
-what was expected in one line (:class:`diskxval.errors.CaseError`).
+what was expected in one line (:class:`diskxval.errors.CaseError`).  With ``shape = "mesh"`` the plate is a
+mesh file's triangles (:mod:`diskxval.plate_mesh_file`): supports and regions then name the file's groups
+(``on = "group:NAME"``, ``at = "group:NAME"``, ``{ group = NAME, h = ... }``), and the functions below that
+need the plate's extent (box, area, on the plate) read the file.
 
 Example
 -------
@@ -132,6 +135,9 @@ class Region:
     nu: float = float("nan")
 
     def to_toml(self):
+        if isinstance(self.shape, str):   # shape = "mesh": a group of the mesh file
+            return {"group": self.shape, **{k: getattr(self, k) for k in ("h", "E", "rho", "nu")
+                                            if not math.isnan(getattr(self, k))}}
         key = "circle" if isinstance(self.shape, Circle) else "polygon"
         out = {key: self.shape.to_toml()["circle"] if key == "circle" else self.shape.to_toml()}
         out.update({k: getattr(self, k) for k in ("h", "E", "rho", "nu") if not math.isnan(getattr(self, k))})
@@ -140,8 +146,9 @@ class Region:
 
 @dataclass(frozen=True)
 class Support:
-    """A support: ``clamped`` / ``simply`` on a curve (``on``: ``outline``, ``edge:K``, ``hole:K``) or a ``point``
-    at ``at`` (rigid when ``kz`` is NaN, else a spring [N/m], with an optional tilt spring ``ktheta`` [N m/rad])."""
+    """A support: ``clamped`` / ``simply`` on a curve (``on``: ``outline``, ``edge:K``, ``hole:K``; a mesh file's
+    ``group:NAME``) or a ``point`` at ``at`` (``[x, y]``, or a mesh file's ``"group:NAME"``: each of its nodes),
+    rigid when ``kz`` is NaN, else a spring [N/m], with an optional tilt spring ``ktheta`` [N m/rad]."""
     kind: str
     on: str = ""
     at: tuple = ()
@@ -151,7 +158,7 @@ class Support:
     def to_toml(self):
         out = {"kind": self.kind}
         if self.kind == "point":
-            out["at"] = list(self.at)
+            out["at"] = self.at if isinstance(self.at, str) else list(self.at)
             out.update({k: getattr(self, k) for k in ("kz", "ktheta") if not math.isnan(getattr(self, k))})
         else:
             out["on"] = self.on
@@ -241,8 +248,17 @@ def parse_curve(name: str, v):
 def parse_region(name: str, v) -> Region:
     """A thickness/material region: a curve and at least one of ``h, E, rho, nu`` (each in its range)."""
     if not isinstance(v, Mapping):
-        raise CaseError(f"{name} = {v!r}: expected {{ circle = [...] | polygon = [...], h = ..., E = ..., rho = ... }}")
-    shape = parse_curve(name, v)
+        raise CaseError(f"{name} = {v!r}: expected {{ circle = [...] | polygon = [...], h = ..., E = ..., rho = ... }}"
+                        " (with shape = \"mesh\": {{ group = NAME, ... }})")
+    if "group" in v:   # shape = "mesh": a named group of triangles of the file (checked with the file)
+        if set(v) - {"group", "h", "E", "rho", "nu"}:
+            raise CaseError(f"{name}: a group region takes group and h, E, rho, nu only; got "
+                            f"{', '.join(sorted(set(v) - {'h', 'E', 'rho', 'nu'}))}")
+        if not isinstance(v["group"], str) or not v["group"]:
+            raise CaseError(f"{name}.group = {v['group']!r}: expected the name of a group of baseplate.mesh")
+        shape = v["group"]
+    else:
+        shape = parse_curve(name, v)
     vals = {}
     for k in ("h", "E", "rho", "nu"):
         if k in v:
@@ -269,6 +285,11 @@ def parse_support(name: str, v) -> Support:
     if kind == "point":
         if "at" not in v:
             raise CaseError(f"{name}.at: required for a point support ([x, y] in m)")
+        at = v["at"]
+        if isinstance(at, str):   # shape = "mesh": every node of a group (checked with the file)
+            if not (at.startswith("group:") and len(at) > 6):
+                raise CaseError(f"{name}.at = {at!r}: expected [x, y] in m, or \"group:NAME\" (a vertex group of "
+                                "baseplate.mesh)")
         springs = {}
         for k in ("kz", "ktheta"):
             if k in v:
@@ -276,11 +297,12 @@ def parse_support(name: str, v) -> Support:
                 if x <= 0:
                     raise CaseError(f"{name}.{k} = {v[k]!r}: expected > 0 (leave it out for a rigid support)")
                 springs[k] = x
-        return Support("point", at=_point(f"{name}.at", v["at"]), **springs)
+        return Support("point", at=at if isinstance(at, str) else _point(f"{name}.at", at), **springs)
     on = v.get("on", "")
     what, _, k = on.partition(":") if isinstance(on, str) else ("", "", "")
-    if not (on == "outline" or (what in ("edge", "hole") and k.isdigit())):
-        raise CaseError(f"{name}.on = {on!r}: expected \"outline\", \"edge:K\" or \"hole:K\" (K from 0)")
+    if not (on == "outline" or (what in ("edge", "hole") and k.isdigit()) or (what == "group" and k)):
+        raise CaseError(f"{name}.on = {on!r}: expected \"outline\", \"edge:K\" or \"hole:K\" (K from 0), or "
+                        "\"group:NAME\" (a group of baseplate.mesh)")
     return Support(kind, on=on)
 
 
@@ -306,11 +328,19 @@ def check_plate(plate, joint) -> None:
             if hole.crosses(other) or hole.contains_curve(other) or other.contains_curve(hole):
                 raise CaseError(f"baseplate.holes[{i}]: overlaps baseplate.holes[{j}]; expected separate holes")
     for i, reg in enumerate(plate.regions):
-        if not (out.contains_curve(reg.shape) or _within(out, reg.shape)):
+        if not isinstance(reg.shape, str) and not (out.contains_curve(reg.shape) or _within(out, reg.shape)):
             raise CaseError(f"baseplate.regions[{i}]: not inside baseplate.outline")
     n_edges = len(out.points) if isinstance(out, Polygon) else 0
+    for i, reg in enumerate(plate.regions):
+        if isinstance(reg.shape, str):
+            raise CaseError(f"baseplate.regions[{i}].group = {reg.shape!r}: a group of a mesh file; with shape = "
+                            "\"outline\" give { circle = [...] } or { polygon = [...] }")
     for i, sup in enumerate(plate.supports):
         name = f"baseplate.supports[{i}]"
+        ref = sup.at if sup.kind == "point" else sup.on
+        if isinstance(ref, str) and ref.startswith("group:"):
+            raise CaseError(f"{name}.{'at' if sup.kind == 'point' else 'on'} = {ref!r}: a group of a mesh file "
+                            "(shape = \"mesh\"); with shape = \"outline\" use the outline, edge:K, hole:K or [x, y]")
         if sup.kind == "point":
             if not point_on_plate(plate, sup.at):
                 raise CaseError(f"{name}.at = {list(sup.at)!r}: not on the plate (outside the outline or in a hole)")
@@ -335,10 +365,27 @@ def check_plate(plate, joint) -> None:
                             f"baseplate.holes[{i}]")
 
 
+def check_mesh_plate(plate, joint) -> None:
+    """Cross-checks of a ``shape = "mesh"`` baseplate: the file reads as a flat triangle mesh, every group the
+    supports and regions name is in it (of the right kind), the plate is thin, the foot patch lies on the mesh
+    (:func:`diskxval.plate_mesh_file.check_plate_mesh`)."""
+    if not plate.mesh:
+        raise CaseError('baseplate.mesh: required with shape = "mesh" (the path of a triangle mesh file)')
+    from diskxval.plate_mesh_file import check_plate_mesh
+    check_plate_mesh(plate, joint)
+
+
+def _mesh_file(plate):
+    from diskxval.plate_mesh_file import read_mesh_file
+    return read_mesh_file(plate.mesh)
+
+
 def plate_box(plate) -> tuple:
     """``(x0, y0, x1, y1)``: the plate's bounding box [m] (``0, 0, La, Lb`` for a rectangle)."""
     if plate.shape == "rectangle":
         return 0.0, 0.0, plate.La, plate.Lb
+    if plate.shape == "mesh":
+        return _mesh_file(plate).box()
     out = plate.outline
     if isinstance(out, Circle):
         return out.cx - out.r, out.cy - out.r, out.cx + out.r, out.cy + out.r
@@ -352,6 +399,8 @@ def on_plate(plate, x, y, tol: float = 0.0):
     x, y = np.asarray(x, float), np.asarray(y, float)
     if plate.shape == "rectangle":
         return (x >= -tol) & (x <= plate.La + tol) & (y >= -tol) & (y <= plate.Lb + tol) & np.isfinite(x + y)
+    if plate.shape == "mesh":   # in a triangle of the file (within tol of its boundary)
+        return _mesh_file(plate).contains(x, y, tol)
     ok = np.array([point_on_plate(plate, (a, b), tol) for a, b in zip(x.ravel(), y.ravel())], bool)
     return ok.reshape(x.shape)
 
@@ -359,6 +408,8 @@ def on_plate(plate, x, y, tol: float = 0.0):
 def point_on_plate(plate, xy, tol: float = 0.0) -> bool:
     """Whether one point lies on a general plate: inside the outline (or within ``tol`` of it) and in no hole."""
     a, b = xy
+    if plate.shape == "mesh":
+        return bool(_mesh_file(plate).contains([a], [b], tol)[0])
     return (math.isfinite(a + b) and (plate.outline.contains(xy) or plate.outline.distance(xy) <= tol)
             and not any(h.contains(xy, tol) for h in plate.holes))
 
@@ -366,13 +417,21 @@ def point_on_plate(plate, xy, tol: float = 0.0) -> bool:
 def plate_fingerprint(plate) -> str:
     """A short hash of every field of a baseplate: a modal file written for one plate is refused for another."""
     import hashlib
-    return hashlib.sha256(repr(plate).encode()).hexdigest()[:16]
+    text = repr(plate)
+    if plate.shape == "mesh":   # the file's content, not only its path
+        from diskxval.plate_mesh_file import mesh_digest
+        text += mesh_digest(plate)
+    elif text.endswith(", mesh='')"):   # the field came with shape = "mesh": files written before keep their hash
+        text = text[:-len(", mesh='')")] + ")"
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def plate_area(plate) -> float:
     """The plate's area [m^2]: ``La Lb`` for a rectangle, else the outline's less its holes'."""
     if plate.shape == "rectangle":
         return plate.La * plate.Lb
+    if plate.shape == "mesh":
+        return _mesh_file(plate).area()
     return plate.outline.area - sum(h.area for h in plate.holes)
 
 

@@ -133,8 +133,21 @@ class BasePart(PartMatrices):
             rows = [sp.csr_matrix((v.ravel(), (np.zeros(v.size, int), cols.ravel())), shape=(1, self.ndof))
                     for v in (val, dx, dy)]
             return sp.vstack(rows).tocsr()
+        if getattr(self.plate, "shape", "") == "mesh":   # a mesh file need not resolve the patch: clipped cells
+            return self._clipped_foot_operator(joint)
         cells = foot_cells(self.mesh.p, self.mesh.t, joint.xi, joint.zeta, joint.foot)
         sub = Basis(self.mesh, self.elem, intorder=INTORDER[self.element], elements=cells)
         area = float(sub.dx.sum())
         rows = [f.assemble(sub) / area for f in (integral, integral_dx, integral_dy)]
+        return sp.csr_matrix(np.vstack(rows))
+
+    def _clipped_foot_operator(self, joint) -> sp.csr_matrix:
+        """The foot averages integrated over the patch clipped out of each cell (``shape = "mesh"``): exact on any
+        mesh (a degree-6 rule on each clipped piece covers Argyris's quintic ``w``), not only one whose edges
+        include the patch's (:func:`diskxval.meshes.mesh_file.patch_quadrature`)."""
+        from diskxval.meshes.mesh_file import patch_quadrature
+        x, w, cells = patch_quadrature(self.mesh.p, self.mesh.t, joint.xi, joint.zeta, joint.foot)
+        values = self.elem.evaluate(self.mesh, x, cells)            # (nq, nlocal) each: w, w_x, w_y
+        cols = self.basis.element_dofs[:, cells].T.ravel()
+        rows = [np.bincount(cols, weights=(w[:, None] * v).ravel(), minlength=self.ndof) / w.sum() for v in values]
         return sp.csr_matrix(np.vstack(rows))

@@ -10,9 +10,13 @@ Triangle counts of the generated meshes (``meshes.annulus.standard_annulus``,
   (meshed here, cached for the build).
 
 DOFs: Morley one per vertex and edge, Argyris six per vertex and one per edge,
-with ``E = V + T`` (Euler).  Peak memory measured with ``diskxval modes --model fem``
-(Argyris, full system, 21 k and 68 k DOFs: 0.51 and 1.54 GB): about 22 kB per DOF
-over 60 MB; 30 kB per DOF and 150 MB are used for margin.  A mesh file is counted as read.
+with ``E = V + T`` (Euler).  Peak memory (``benchmarks/bench_large.py``: one process per model, 30 modes,
+the hdd35-cast case's plate and drive, 50 k to 1.06 M DOFs) is ``BYTES_BASE + BYTES_PER_DOF[element] DOFs``,
+plus ``SPIN_BYTES_PER_DOF DOFs`` for a system with the disk (the guard covers its spinning solve, the larger),
+plus, for the full system, ``BYTES_PER_FOOT_PAIR n_f^2``: the bearings couple every one of the ``n_f`` DOFs of
+the foot patch to every other (the joint's averages, ``L^T k L``), a dense block the system matrices store and
+the factorisations fill.  Measured estimate / peak: 1.04-1.09 (base), 1.0-1.1 (full, spinning), up to 1.9 (full
+at rest).  A mesh file is counted as read.
 
 Example
 -------
@@ -30,7 +34,10 @@ import math
 from diskxval.limits import refuse_if_too_big
 
 RING_FACTOR = {"morley": 11.2, "argyris": 33.6}
-BYTES_PER_DOF, BYTES_BASE = 30e3, 150e6
+BYTES_PER_DOF = {"morley": 7e3, "argyris": 20e3}   #: measured 5.4-6.6 kB (Morley), 18-18.2 kB (Argyris), base system
+BYTES_BASE = 250e6                                 #: the interpreter with numpy, scipy, scikit-fem, MKL loaded
+BYTES_PER_FOOT_PAIR = 120.0                        #: the dense foot block: stored twice (K, M), factored (108-118 B)
+SPIN_BYTES_PER_DOF = 24e3                          #: a system with the disk, solved spinning: 18-23 kB more per DOF
 
 
 def _dofs(element: str, V: float, T: float) -> float:
@@ -57,7 +64,7 @@ def estimate(case, system: str) -> dict:
     Returns
     -------
     dict
-        ``dofs``, ``memory`` [bytes], ``disk_cells``, ``base_cells``.
+        ``dofs``, ``memory`` [bytes], ``disk_cells``, ``base_cells``; ``foot_dofs`` (system ``full``).
     """
     h, el = case.fem.mesh_size, case.fem.element
     d, b = case.disk, case.baseplate
@@ -80,15 +87,32 @@ def estimate(case, system: str) -> dict:
             # which an area formula misses by 3-5x)
             from diskxval.meshes.outline import outline_mesh
             from .geometry import BOUNDARY_REFINE
-            om = outline_mesh(b, case.joint, h, curve_refine=BOUNDARY_REFINE[el])
+            if b.shape == "mesh":   # a user's mesh file: counted as read
+                from diskxval.meshes.mesh_file import read_mesh_file
+                om = read_mesh_file(b.mesh)
+            else:
+                om = outline_mesh(b, case.joint, h, curve_refine=BOUNDARY_REFINE[el])
             V, T = om.p.shape[1], om.t.shape[1]
+            T_foot = _cells_in_foot(om, case.joint)
         else:
             T = 2.1 * plate_area(b) / h**2
             V = 0.53 * T
+            T_foot = 2.1 * case.joint.foot**2 / h**2
         out["base_cells"] = T
         out["dofs"] += _dofs(el, V, T)
-    out["memory"] = BYTES_BASE + BYTES_PER_DOF * out["dofs"]
+        if system == "full":   # the bearings' dense block over the foot patch's DOFs
+            out["foot_dofs"] = _dofs(el, 0.5 * T_foot, T_foot)
+    spin = SPIN_BYTES_PER_DOF if system != "base" else 0.0   # the guard covers a spinning solve
+    out["memory"] = (BYTES_BASE + (BYTES_PER_DOF[el] + spin) * out["dofs"]
+                     + BYTES_PER_FOOT_PAIR * out.get("foot_dofs", 0.0) ** 2)
     return out
+
+
+def _cells_in_foot(om, joint) -> float:
+    """Cells of a plate mesh whose centroid lies in the square foot patch."""
+    c = om.p[:, om.t].mean(axis=1)
+    a = joint.foot / 2
+    return float(((abs(c[0] - joint.xi) < a) & (abs(c[1] - joint.zeta) < a)).sum())
 
 
 def check_size(case, system: str) -> dict:

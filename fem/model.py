@@ -435,7 +435,7 @@ def _build(case, system, progress, frame, element, info):
         info.update(disk_cells=int(t.shape[1]), disk_dofs=int(disk.ndof))
     if system in ("base", "full"):
         with progress.step("fem: baseplate mesh and matrices"):
-            if case.baseplate.shape == "outline":   # gmsh mesh, per-cell properties, supports as a reduction
+            if case.baseplate.shape != "rectangle":   # gmsh or file mesh, per-cell properties, supports as a reduction
                 from .outline_part import outline_part
                 base = outline_part(case)
                 t = base.om.t

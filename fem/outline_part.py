@@ -57,9 +57,12 @@ class RegionUnits(PlateUnits):
         self._spin, self._prestress, self.memo = None, {}, {}
 
 
-def cell_properties(plate, region) -> dict:
-    """``D``, ``nu``, ``rho_h`` [SI] of each cell from its region index (-1: the plate's own)."""
+def cell_properties(plate, region, thickness=None) -> dict:
+    """``D``, ``nu``, ``rho_h`` [SI] of each cell from its region index (-1: the plate's own; ``thickness``: a mesh
+    file's per-cell ``h`` in place of the plate's, regions still win)."""
     props = {k: np.full(region.shape, getattr(plate, k), float) for k in ("h", "E", "rho", "nu")}
+    if thickness is not None:
+        props["h"] = np.array(thickness, float)
     for k, reg in enumerate(plate.regions):
         sel = region == k
         for name in ("h", "E", "rho", "nu"):
@@ -89,8 +92,8 @@ class OutlinePart(BasePart):
     """
 
     def __init__(self, om, plate, element: str):
-        mesh = MeshTri(om.p, om.t)
-        props = cell_properties(plate, om.region)
+        mesh = om.mesh if getattr(om, "mesh", None) is not None else MeshTri(om.p, om.t)
+        props = cell_properties(plate, om.region, getattr(om, "thickness", None))
         key = (element, array_key(om.p, om.t), array_key(*(props[k] for k in ("D", "nu", "rho_h"))))
         self.units = _UNITS.get(key, lambda: RegionUnits(mesh, element, key, **props))
         self.mesh, self.plate, self.element, self.om = self.units.mesh, plate, element, om
@@ -137,5 +140,9 @@ def outline_part(case, h: float | None = None) -> OutlinePart:
     from diskxval.meshes.outline import outline_mesh
     from .geometry import BOUNDARY_REFINE
     h = case.fem.mesh_size if h is None else h
-    om = outline_mesh(case.baseplate, case.joint, h, curve_refine=BOUNDARY_REFINE[case.fem.element])
+    if case.baseplate.shape == "mesh":   # a user's mesh file: its own triangles, whatever h
+        from diskxval.meshes.mesh_file import read_plate_mesh
+        om = read_plate_mesh(case.baseplate, case.joint)
+    else:
+        om = outline_mesh(case.baseplate, case.joint, h, curve_refine=BOUNDARY_REFINE[case.fem.element])
     return OutlinePart(om, case.baseplate, case.fem.element)

@@ -1,7 +1,8 @@
 """Supports of a general baseplate as constraints on the element DOFs (issue 23, part 3; docs/fem.md).
 
 A support fixes what the boundary condition implies at the mesh's DOFs, on the *exact* curve (the case's
-polygon edge or circle), not on the polygonal mesh boundary:
+polygon edge or circle), not on the polygonal mesh boundary (a mesh file, ``shape = "mesh"``, has no exact
+curve: there the frames come from the group's own facets, :func:`facet_frames`):
 
 * simply supported, ``w = 0`` along the curve: at every node on it ``u = 0``; Argyris also
   ``u_t = t . grad u = 0`` and ``d2w/ds2 = t^T H t + kappa . grad u = 0`` (``kappa = dt/ds``, the curvature
@@ -114,21 +115,20 @@ def reduction(basis, mesh, om, plate, element: str):
     N = basis.N
     rows_at = {}      # node -> list of constraint rows (Argyris) or set of kinds (Morley)
     facets_zero = []
-    tol = 1e-6 * plate.outline.size()
     for sup in plate.supports:
         if sup.kind == "point":
             continue
-        for shape, name in support_curves(plate, sup):
-            facets = _facets_on(mesh, om, shape, name, tol)
+        for facets, frames in _support_frames(mesh, om, plate, sup):
             if sup.kind == "clamped":
                 facets_zero.append(facets)
-            for node in np.unique(mesh.facets[:, facets]):
-                xy = mesh.p[:, node]
-                t, n, kappa = curve_frame(shape, xy)
+            for node, (t, n, kappa) in frames:
                 r = clamped_rows(t, n, kappa) if sup.kind == "clamped" else simply_rows(t, kappa)
                 rows_at.setdefault(int(node), []).append(r)
     springs = []
-    for node, sup in zip(om.points, [s for s in plate.supports if s.kind == "point"]):
+    # a mesh file's point support may name a group of several nodes: each is a support (outline: one node)
+    at_nodes = [(int(node), sup) for nodes, sup in zip(om.points, [s for s in plate.supports if s.kind == "point"])
+                for node in np.atleast_1d(nodes)]
+    for node, sup in at_nodes:
         if np.isnan(sup.kz):
             rows_at.setdefault(int(node), []).append(np.eye(1, NODE_DOFS))
         else:
@@ -150,6 +150,87 @@ def reduction(basis, mesh, om, plate, element: str):
         blocks[node] = vt[rank:].T                        # (6, 6 - rank): the node's allowed DOF combinations
     return _assemble_reduction(N, basis, fixed, blocks), springs, len(fixed) + sum(
         NODE_DOFS - b.shape[1] for b in blocks.values())
+
+
+def _support_frames(mesh, om, plate, sup):
+    """``(facets, [(node, (t, n, kappa)), ...])`` per piece of a curve support: on the exact curve of an outline,
+    on the mesh's own facets of a mesh file's group (:func:`facet_frames`)."""
+    if plate.shape == "mesh":
+        facets = om.curves[sup.on]
+        return [(facets, facet_frames(mesh.p, mesh.facets[:, facets]))]
+    tol = 1e-6 * plate.outline.size()
+    out = []
+    for shape, name in support_curves(plate, sup):
+        facets = _facets_on(mesh, om, shape, name, tol)
+        out.append((facets, [(node, curve_frame(shape, mesh.p[:, node]))
+                             for node in np.unique(mesh.facets[:, facets])]))
+    return out
+
+
+CORNER_DEG = 40.0   #: facets of a mesh-file support turning more than this at a node meet at a corner
+
+
+def facet_frames(p, segs) -> list:
+    """Tangent, normal and curvature vector at each node of a support given only by mesh facets (a mesh file).
+
+    At a node joining two of the facets that turn by at most :data:`CORNER_DEG`, the curve is taken as smooth:
+    the circle through the node and its two neighbours gives the tangent (normal to its radius) and the
+    curvature vector (toward its centre, ``1/r``); straight (collinear) facets give their direction and zero
+    curvature.  Nodes on a circle are exact on that circle, so a mesh's polygon stands for its curve as the
+    exact-curve route does.  At a sharper turn (a corner), an end, or a junction of three or more facets each
+    facet gives its own straight frame (the rows are stacked, as at an outline's corner).
+
+    Parameters
+    ----------
+    p : ndarray, shape (2, npoints)
+    segs : ndarray of int, shape (2, nfacets)
+        The support's facets by their end nodes.
+
+    Returns
+    -------
+    list of (node, (t, n, kappa))
+        One entry per frame, in node order.
+
+    Example
+    -------
+    >>> p = np.array([[np.cos(a) for a in (0, 0.1, 0.2)], [np.sin(a) for a in (0, 0.1, 0.2)]])
+    >>> node, (t, n, kappa) = facet_frames(p, np.array([[0, 1], [1, 2]]))[1]
+    >>> node, np.round(kappa, 12).tolist()
+    (1, [-0.995004165278, -0.099833416647])
+    """
+    ends = {}
+    for a, b in segs.T:
+        ends.setdefault(int(a), []).append(int(b))
+        ends.setdefault(int(b), []).append(int(a))
+    cos_corner = np.cos(np.radians(CORNER_DEG))
+    out = []
+    for node in sorted(ends):
+        x = p[:, node]
+        dirs = [(x - p[:, o]) / np.linalg.norm(x - p[:, o]) for o in ends[node]]   # each facet, toward the node
+        if len(dirs) == 2 and -dirs[0] @ dirs[1] >= cos_corner:
+            u1, u2 = dirs[0], -dirs[1]                # along the curve: into the node, then out of it
+            cross = u1[0] * u2[1] - u1[1] * u2[0]
+            if abs(cross) <= 1e-9:                    # straight (to rounding)
+                t = (u1 + u2) / np.linalg.norm(u1 + u2)
+                out.append((node, (t, np.array([t[1], -t[0]]), np.zeros(2))))
+                continue
+            c = _circumcentre(p[:, ends[node][0]], x, p[:, ends[node][1]])
+            d = x - c
+            r = np.linalg.norm(d)
+            n = d / r
+            out.append((node, (np.array([-n[1], n[0]]), n, -n / r)))
+            continue
+        for u in dirs:
+            out.append((node, (u, np.array([u[1], -u[0]]), np.zeros(2))))
+    return out
+
+
+def _circumcentre(a, b, c):
+    """Centre of the circle through three points (not collinear)."""
+    d = 2 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]))
+    sa, sb, sc = a @ a, b @ b, c @ c
+    return np.array([(sa * (b[1] - c[1]) + sb * (c[1] - a[1]) + sc * (a[1] - b[1])) / d,
+                     (sa * (c[0] - b[0]) + sb * (a[0] - c[0]) + sc * (b[0] - a[0])) / d])
 
 
 def _facets_on(mesh, om, shape, name, tol):

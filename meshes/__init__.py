@@ -3,6 +3,8 @@
 * :mod:`meshes.annulus` -- the disk annulus, boundary nodes on the circles, graded rings;
 * :mod:`meshes.rectangle` -- the baseplate with the foot patch resolved;
 * :mod:`meshes.check` -- read/write any meshio triangle mesh, with one-line errors;
+* :mod:`meshes.outline` -- gmsh meshes of a general baseplate (``shape = "outline"``);
+* :mod:`meshes.mesh_file` -- a baseplate from a user's mesh file and its named groups (``shape = "mesh"``);
 * :mod:`meshes.ladder` -- the paper case's refinement ladder under ``meshes/ladder/``.
 
 Example

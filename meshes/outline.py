@@ -4,8 +4,9 @@ The plate's geometry (:mod:`diskxval.plate_geometry`) is built with gmsh's OpenC
 (polygon or circle) minus its holes, *fragmented* with every region, the square foot patch and each point
 support, so that region boundaries and the foot's edges are mesh edges and every point support is a mesh
 node.  Elements are of size ``h`` (``fem.mesh_size``), refined to ``h / REFINE`` within ``h`` of the foot
-patch and of each point support (a distance field), so the joint's averages and the screws' point loads are
-resolved.  The result is classified geometrically, not by gmsh's entity numbers (which a boolean operation
+patch's edges and of each point support (distance fields), where the joint's load jumps and the screws' point
+loads act.  A large mesh is generated at ``2^k h`` and split ``k`` times uniformly (:func:`split_levels`;
+gmsh places the new boundary nodes on the exact circles), which costs a fraction of generating it at ``h``.  The result is classified geometrically, not by gmsh's entity numbers (which a boolean operation
 renumbers): a boundary facet belongs to outline edge ``K`` or hole ``K`` when both its nodes lie on it, a
 cell to the last region containing its centroid.  Meshes are cached per geometry and size in the process.
 
@@ -21,47 +22,22 @@ Example
 """
 from __future__ import annotations
 
-import math
 import threading
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from diskxval.cache import LRU, frozen
 from diskxval.plate_geometry import point_on_plate, segment_distances
+from diskxval.plate_mesh import OutlineMesh  # noqa: F401  (the result type, importable from here too)
 
 REFINE = 3.0     #: element size near the foot patch and the point supports: h / REFINE
+#: a mesh expected to have more cells than this is generated coarser and split uniformly (gmsh's refine):
+#: gmsh's 2D generation costs ~30 us per cell on one thread, its uniform split ~1 us (benchmarks/bench_outline.py)
+DIRECT_CELLS = 20_000
+CELLS_PER_AREA = 3.0   #: cells of a gmsh mesh of size h: about CELLS_PER_AREA * area / h^2 (measured 2.9-3.0 on hdd35-cast)
+FEATURE_CELLS = 2.0    #: the coarse size stays at most the smallest feature (hole, region, foot) / FEATURE_CELLS
 _MESHES = LRU("gmsh baseplate meshes", 8)
 _LOCK = threading.Lock()   # gmsh keeps one global model per process
-
-
-@dataclass(frozen=True)
-class OutlineMesh:
-    """A baseplate mesh with what the FE model needs to find on it.
-
-    Attributes
-    ----------
-    p : ndarray, shape (2, npoints)
-    t : ndarray, shape (3, ncells)
-    region : ndarray of int, shape (ncells,)
-        Index of the ``baseplate.regions`` entry each cell belongs to (-1: the plate's own properties).
-    curves : dict
-        ``"edge:K"`` / ``"hole:K"`` / ``"outline"`` -> indices of the boundary facets (``skfem`` facet numbering
-        of ``MeshTri(p, t)``) on that curve.
-    points : tuple of int
-        The node of each ``baseplate.supports`` entry of kind ``point`` (in order).
-    """
-    p: np.ndarray
-    t: np.ndarray
-    region: np.ndarray
-    curves: dict = field(default_factory=dict)
-    points: tuple = ()
-
-    def area(self) -> float:
-        """Total area of the cells [m^2]."""
-        e1 = self.p[:, self.t[1]] - self.p[:, self.t[0]]
-        e2 = self.p[:, self.t[2]] - self.p[:, self.t[0]]
-        return float(0.5 * np.abs(e1[0] * e2[1] - e1[1] * e2[0]).sum())
 
 
 def outline_mesh(plate, joint, h: float, curve_refine: float = 1.0) -> OutlineMesh:
@@ -105,6 +81,32 @@ def _mesh(plate, joint, h, curve_refine=1.0) -> OutlineMesh:
     return _classify(plate, joint, p, t, h)
 
 
+def split_levels(plate, joint, h: float) -> int:
+    """How many uniform splits follow the generation: the largest ``k`` with at least :data:`DIRECT_CELLS`
+    cells expected at ``2^k h`` and ``2^k h`` no larger than the smallest feature / :data:`FEATURE_CELLS`.
+
+    Parameters
+    ----------
+    plate : diskxval.case.Baseplate
+    joint : diskxval.case.Joint
+    h : float
+        Target element size [m].
+
+    Returns
+    -------
+    int
+    """
+    from diskxval.plate_geometry import plate_area
+    features = [plate.outline.size(), *(c.size() for c in plate.holes), *(r.shape.size() for r in plate.regions)]
+    if joint.foot > 0:
+        features.append(joint.foot)
+    k = 0
+    while (CELLS_PER_AREA * plate_area(plate) / (2 ** (k + 1) * h) ** 2 >= DIRECT_CELLS
+           and 2 ** (k + 1) * h <= min(features) / FEATURE_CELLS):
+        k += 1
+    return k
+
+
 def _curve(occ, shape):
     from diskxval.plate_geometry import Circle
     if isinstance(shape, Circle):
@@ -139,15 +141,19 @@ def _build(gmsh, plate, joint, h, curve_refine=1.0):
         if not point_on_plate(plate, (x, y)):
             occ.remove([(dim, tag)], recursive=True)
     occ.synchronize()
-    _size_field(gmsh, h, joint, refine_at, _circle_curves(gmsh, plate) if curve_refine > 1 else [], curve_refine)
+    k = split_levels(plate, joint, h)
+    _size_field(gmsh, h * 2**k, joint, refine_at, _circle_curves(gmsh, plate) if curve_refine > 1 else [],
+                curve_refine, _foot_curves(gmsh, joint))
     gmsh.model.mesh.generate(2)
+    for _ in range(k):
+        gmsh.model.mesh.refine()
     tags, xyz, _ = gmsh.model.mesh.getNodes()
     types, _, nodes = gmsh.model.mesh.getElements(2)
     tri = [n for ty, n in zip(types, nodes) if ty == 2]
     index = np.full(int(tags.max()) + 1, -1)
     index[tags.astype(int)] = np.arange(len(tags))
     t = index[np.concatenate(tri).astype(int)].reshape(-1, 3).T
-    used = np.unique(t)
+    used = np.flatnonzero(np.bincount(t.ravel(), minlength=len(tags)))   # the size fields' points are unused
     remap = np.full(len(tags), -1)
     remap[used] = np.arange(len(used))
     p = np.ascontiguousarray(xyz.reshape(-1, 3)[used, :2].T)
@@ -174,22 +180,49 @@ def _circle_curves(gmsh, plate) -> list:
     return out
 
 
-def _size_field(gmsh, h, joint, points, curves=(), curve_refine=1.0):
-    """``h`` everywhere, ``h / REFINE`` within ``h`` of the foot and the point supports, growing back over ``2 h``;
-    ``h / curve_refine`` on the circular ``curves``."""
+def _foot_curves(gmsh, joint) -> list:
+    """Tags of the model's curves on the square foot patch's edges (none for a point foot)."""
+    if joint.foot <= 0:
+        return []
+    a, tol = joint.foot / 2, 1e-9 * joint.foot
+    out = []
+    for _, tag in gmsh.model.getEntities(1):
+        lo, hi = gmsh.model.getParametrizationBounds(1, tag)
+        xyz = gmsh.model.getValue(1, tag, list(np.linspace(lo[0], hi[0], 5))).reshape(-1, 3)
+        dx, dy = np.abs(xyz[:, 0] - joint.xi), np.abs(xyz[:, 1] - joint.zeta)
+        if np.all((np.maximum(dx, dy) <= a + tol) & (np.abs(np.maximum(dx, dy) - a) <= tol)):
+            out.append(tag)
+    return out
+
+
+def _size_field(gmsh, h, joint, points, curves=(), curve_refine=1.0, foot_curves=()):
+    """``h`` everywhere; ``h / REFINE`` within ``h`` of the foot patch's edges (where its load jumps) and of each point
+    support (or of a point foot), growing back over ``2 h``; ``h / curve_refine`` on the circular ``curves``.
+
+    The patch's interior is not refined: the joint's averages are exact on any mesh, the load they spread is smooth
+    inside the patch, and every DOF there enters the bearings' dense coupling block (its size grows as their
+    number squared)."""
     f = gmsh.model.mesh.field
-    centres = [(joint.xi, joint.zeta)] + list(points)
-    pts = [gmsh.model.occ.addPoint(x, y, 0.0) for x, y in centres]
-    gmsh.model.occ.synchronize()
-    dist = f.add("Distance")
-    f.setNumbers(dist, "PointsList", pts)
-    thr = f.add("Threshold")
-    f.setNumber(thr, "InField", dist)
-    f.setNumber(thr, "SizeMin", h / REFINE)
-    f.setNumber(thr, "SizeMax", h)
-    f.setNumber(thr, "DistMin", max(h, joint.foot / 2 * math.sqrt(2)))
-    f.setNumber(thr, "DistMax", max(h, joint.foot / 2 * math.sqrt(2)) + 2 * h)
-    fields = [thr]
+
+    def zone(centres, radius, curve_tags=()):
+        dist = f.add("Distance")
+        if curve_tags:
+            f.setNumbers(dist, "CurvesList", list(curve_tags))
+            f.setNumber(dist, "Sampling", 100)
+        else:
+            pts = [gmsh.model.occ.addPoint(x, y, 0.0) for x, y in centres]
+            gmsh.model.occ.synchronize()
+            f.setNumbers(dist, "PointsList", pts)
+        thr = f.add("Threshold")
+        f.setNumber(thr, "InField", dist)
+        f.setNumber(thr, "SizeMin", h / REFINE)
+        f.setNumber(thr, "SizeMax", h)
+        f.setNumber(thr, "DistMin", radius)
+        f.setNumber(thr, "DistMax", radius + 2 * h)
+        return thr
+    fields = [zone([], h, foot_curves) if foot_curves else zone([(joint.xi, joint.zeta)], h)]
+    if points:
+        fields.append(zone(points, h))
     if curves:
         dc = f.add("Distance")
         f.setNumbers(dc, "CurvesList", list(curves))
@@ -201,16 +234,32 @@ def _size_field(gmsh, h, joint, points, curves=(), curve_refine=1.0):
         f.setNumber(tc, "DistMin", 0.0)
         f.setNumber(tc, "DistMax", 2 * h)
         fields.append(tc)
+    thr = fields[0]
     if len(fields) > 1:
-        both = f.add("Min")
-        f.setNumbers(both, "FieldsList", fields)
-        thr = both
+        thr = f.add("Min")
+        f.setNumbers(thr, "FieldsList", fields)
     f.setAsBackgroundMesh(thr)
     gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
     gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
     gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
     gmsh.option.setNumber("Mesh.MeshSizeMax", h)
 
+
+
+def _inside(shape, x, y):
+    """Boolean array: ``(x, y)`` strictly inside a circle or polygon (the vectorised ``shape.contains``)."""
+    from diskxval.plate_geometry import Circle
+    if isinstance(shape, Circle):
+        return np.hypot(x - shape.cx, y - shape.cy) < shape.r
+    inside = np.zeros(np.shape(x), bool)
+    pts = shape.points
+    for i in range(len(pts)):              # ray casting, one edge at a time over all points
+        (x1, y1), (x2, y2) = pts[i - 1], pts[i]
+        if y1 == y2:
+            continue
+        crosses = ((y1 > y) != (y2 > y)) & (x < x1 + (y - y1) * (x2 - x1) / (y2 - y1))
+        inside ^= crosses
+    return inside
 
 
 def _classify(plate, joint, p, t, h) -> OutlineMesh:
@@ -245,8 +294,7 @@ def _classify(plate, joint, p, t, h) -> OutlineMesh:
     centroid = p[:, t].mean(axis=1)
     region = np.full(t.shape[1], -1)
     for k, reg in enumerate(plate.regions):           # later regions win where they overlap
-        inside = np.array([reg.shape.contains((x, y)) for x, y in centroid.T])
-        region[inside] = k
+        region[_inside(reg.shape, centroid[0], centroid[1])] = k
     points = []
     for s in plate.supports:
         if s.kind == "point":
@@ -254,4 +302,4 @@ def _classify(plate, joint, p, t, h) -> OutlineMesh:
             points.append(int(np.argmin(d)))
     for arr in (p, t, region, *curves.values()):
         frozen(arr)
-    return OutlineMesh(p, t, region, curves, tuple(points))
+    return OutlineMesh(p, t, region, curves, tuple(points), mesh)

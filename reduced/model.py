@@ -51,6 +51,7 @@ class ReducedModel:
     def __init__(self, case, system: str, sizes=None):
         self.system = case.check_system(system)
         self.sizes = sizes if sizes is not None else choose_sizes(case, system)
+        self._warned: set = set()   # speeds above the sized range already warned of
         self.case = self.sizes.apply(case)
         t0 = time.perf_counter()
         with single_threaded_blas():
@@ -126,6 +127,7 @@ class ReducedModel:
 
         ``fmax`` [Hz]: every root up to it, and (where the solver can skip them) not all of those above.
         """
+        self._check_range(speed_rpm)
         omega = self.case.omega(_rpm(speed_rpm))
         with single_threaded_blas():
             if frame == "space":
@@ -133,6 +135,19 @@ class ReducedModel:
             M, C, G, K = self.matrices(speed_rpm, frame)
             a = self.assembly
             return GroupSolver(M, C, G, a.K0, a.K2_stress).solve(omega)
+
+    def _check_range(self, speed_rpm) -> None:
+        """Warn (:class:`diskxval.errors.SizingRangeWarning`, once per speed) of a speed above the range the automatic
+        sizes were chosen for: their accuracy is known only inside it."""
+        top, rpm = self.sizes.top_rpm, abs(_rpm(speed_rpm))
+        if self.sizes.chosen and rpm > top * (1 + 1e-9) + 1e-9 and rpm not in self._warned:
+            import warnings
+            from diskxval.errors import SizingRangeWarning
+            self._warned.add(rpm)
+            warnings.warn(f"speed_rpm = {rpm:g}: above {top:g} rpm, the fastest speed the automatic sizes "
+                          f"({', '.join(self.sizes.chosen)}) were chosen for, so their accuracy is not known there; "
+                          f"build the model for it: reduced.build(case, system, speeds_rpm=[{rpm:g}])",
+                          SizingRangeWarning, stacklevel=3)
 
     def solve(self, speed_rpm: float = 0.0, frame: str = "space", fmax: float | None = None):
         """All modes at one speed (or those up to ``fmax``).
@@ -164,6 +179,7 @@ class ReducedModel:
         ``lambda = 0`` is a root of ``lambda^2 M + lambda (C + G) + K`` iff ``K`` is singular, so a ``mu``
         changing sign is a backward wave standing still: the model's own critical speeds.
         """
+        self._check_range(speed_rpm)
         omega = self.case.omega(_rpm(speed_rpm))
         with single_threaded_blas():
             mu = [np.linalg.eigvalsh(gs.K0 + omega**2 * gs.K2) for gs in self.solver.solvers]  # T^T M T = I

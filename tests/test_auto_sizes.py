@@ -197,3 +197,28 @@ def test_frequencies_without_vectors_are_the_solve_s():
             om = model.case.omega(rpm)
             f = np.sort(np.abs(model.solver.solve(om)[0].imag))
             np.testing.assert_allclose(model.solver.frequencies(om), f, rtol=1e-9, atol=1e-6)
+
+
+def test_solve_above_the_sized_range_warns():
+    # automatic sizes hold 0 .. top rpm only; a faster solve reports an accuracy nobody checked: a warning, once
+    import warnings
+    from diskxval.errors import SizingRangeWarning
+    case = load_case("paper")
+    model = reduced.build(case, "disk", speeds_rpm=[6000.0])
+    top = model.sizes.top_rpm
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SizingRangeWarning)
+        model.solve(top)                                   # the top itself is inside: no warning
+        with pytest.raises(SizingRangeWarning, match="speed_rpm = .*above .* rpm.*speeds_rpm"):
+            model.solve(1.01 * top)
+        with pytest.raises(SizingRangeWarning):
+            model.stiffness_spectrum(-1.02 * top)          # either direction of spin
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        model.solve(1.03 * top)
+        model.solve(1.03 * top)
+    assert sum(issubclass(w.category, SizingRangeWarning) for w in seen) == 1   # once per speed and model
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SizingRangeWarning)
+        fixed = reduced.build(load_case("paper", ["reduced.diameters=4", "reduced.radial=4"]), "disk")
+        assert len(fixed.solve(3 * top).frequency_hz) > 0  # explicit sizes: no sized range to leave

@@ -27,9 +27,10 @@ def _model_critical(model, exact):
 @pytest.mark.parametrize("overrides", DISKS)
 def test_reduced_critical_speeds_match_exact(overrides):
     case = load_case("paper", overrides)
-    model = reduced.build(case, "disk")
+    crit = {n: annulus_critical_speed(case.disk, n) for n in (2, 3)}
+    model = reduced.build(case, "disk", speeds_rpm=[1.001 * max(crit.values())])   # sized up to the bracket's top
     for n in (2, 3):
-        exact = annulus_critical_speed(case.disk, n)
+        exact = crit[n]
         # converged reduced basis (8 radial functions): measured 1.5e-5 (n = 2) and 1.1e-5 (n = 3) for all three
         # disks (the relative error is scale-free: h and E only rescale the speed); 1e-4 is the brief's bound
         assert _model_critical(model, exact) == pytest.approx(exact, rel=1e-4)

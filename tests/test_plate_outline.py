@@ -144,12 +144,14 @@ def test_the_reduced_library_refuses_a_general_plate_without_a_modal_file():
 
 
 def test_validate_leaves_out_the_rectangle_s_steps_on_a_general_plate(capsys):
-    # thickness, pivot and images are written for the rectangle: left out of the default steps with a sentence
-    # in the report's introduction, and refused by name when asked for (one line, exit 2)
-    from diskxval.workflows.validate import RECTANGLE_ONLY, default_steps
+    # pivot is the rectangle's theorem: left out of the default steps with a sentence in the report's
+    # introduction, and refused by name when asked for (one line, exit 2); thickness and images run on an outline
+    from diskxval.workflows.validate import RECTANGLE_ONLY, default_steps, left_out
     case = _case()
     assert not set(default_steps(case)) & set(RECTANGLE_ONLY)
+    assert set(left_out(case)) == set(RECTANGLE_ONLY) == {"pivot"}
+    assert {"images", "thickness"} <= set(default_steps(case))
     assert set(RECTANGLE_ONLY) <= set(default_steps(load_case("paper")))
     assert main(["validate", "--steps", "at_rest,pivot", *sum((["--set", o] for o in PLATE), [])]) == 2
     err = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("diskxval: error")]
-    assert len(err) == 1 and "--steps pivot" in err[0] and "rectangular" in err[0]
+    assert len(err) == 1 and "--steps pivot" in err[0] and "rectangle" in err[0]

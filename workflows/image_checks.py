@@ -11,7 +11,11 @@ values show.  That is exact for ``view="top"`` images, which are unlit.  Every p
   the disk panel on a circle, count sign changes ``2 n``;
 * :func:`plate_values` / :func:`plate_half_waves_from_image` - sample the
   plate panel on a grid, count half-waves along the row and the column
-  through the largest value.
+  through the largest value (the rectangle);
+* :func:`plate_values_at`, :func:`off_plate_coloured`, :func:`sign_agreement` - a general plate, whose
+  label (``baseplate #k``) has no half-wave count: nothing coloured off the plate, and the read-back sign
+  pattern against the model's own field and against the other panel of a pair.  These are
+  :mod:`workflows.image_plate_checks`, whose public names are importable from here too.
 
 Example
 -------
@@ -27,14 +31,21 @@ from typing import Optional
 
 import numpy as np
 
-from .image_fields import view_center
+from diskxval.errors import CaseError
+
+from .image_fields import general_plate, view_center
 from .image_pixels import (DARK_LEVEL, sample_pixels, blank_stats, colours_to_values, dark_pixels, is_blank,
                            panel_geometry, read_png)
+from .image_plate_checks import (EDGE_MARGIN_PX, MIN_SIGN_SAMPLES, OFF_PLATE_MAX, SIGN_AGREEMENT, SIGN_DEAD_BAND,
+                                 general_plate_checks, off_plate_coloured, plate_sample_points, plate_values_at,
+                                 sign_agreement)
 
-__all__ = ["AUTO_RADII", "DARK_LEVEL", "PURE_HARMONIC", "blank_stats", "colours_to_values", "count_sign_changes",
+__all__ = ["AUTO_RADII", "DARK_LEVEL", "EDGE_MARGIN_PX", "MIN_SIGN_SAMPLES", "OFF_PLATE_MAX", "PURE_HARMONIC",
+           "SIGN_AGREEMENT", "SIGN_DEAD_BAND", "blank_stats", "colours_to_values", "count_sign_changes",
            "dark_pixels", "disk_circle_values", "harmonic_share", "is_blank", "nodal_diameters_from_image",
-           "nodal_ray_coverage", "panel_geometry", "plate_corner_dark_pixels", "plate_half_waves_from_image",
-           "plate_values", "read_png", "verify_mode_image"]
+           "nodal_ray_coverage", "off_plate_coloured", "panel_geometry", "plate_corner_dark_pixels",
+           "plate_half_waves_from_image", "plate_sample_points", "plate_values", "plate_values_at", "read_png",
+           "sign_agreement", "verify_mode_image"]
 
 
 def disk_circle_values(path, case, radius: float = 0.8, nsamples: int = 720, max_dist: float = 0.03,
@@ -150,6 +161,13 @@ def nodal_diameters_from_image(path, case, radius: Optional[float] = 0.8, dead_b
     return count_sign_changes(v, dead_band, cyclic=True) // 2
 
 
+def _rectangle_only(case, what: str) -> None:
+    """Refuse a general plate in a check written for the rectangle's edges and half-waves (one line)."""
+    if general_plate(case):
+        raise CaseError(f"baseplate.shape = {case.baseplate.shape!r}: {what} reads a rectangle's plate panel; a "
+                        "general plate is read back by plate_values_at, off_plate_coloured and sign_agreement")
+
+
 def plate_values(path, case, nx: int = 120, ny: Optional[int] = None, inset: float = 0.02,
                  max_dist: float = 0.03, **where) -> tuple:
     """Colour-decoded ``w / max|w|`` of the plate panel of a top view on a grid.
@@ -178,6 +196,7 @@ def plate_values(path, case, nx: int = 120, ny: Optional[int] = None, inset: flo
     -------
     >>> X, Y, V = plate_values("plate21.png", case)    # doctest: +SKIP
     """
+    _rectangle_only(case, "plate_values")
     img = read_png(path)
     where.setdefault("parts", ("base",))
     g = panel_geometry(img.shape, case, "base", **where)
@@ -295,6 +314,7 @@ def plate_corner_dark_pixels(path, case, size: float = 0.06, **where) -> dict:
     >>> plate_corner_dark_pixels("plate.png", case)    # doctest: +SKIP
     {(0.0, 0.0): 0, ...}
     """
+    _rectangle_only(case, "plate_corner_dark_pixels")
     img = read_png(path)
     where.setdefault("parts", ("base",))
     g = panel_geometry(img.shape, case, "base", **where)
@@ -371,6 +391,16 @@ def verify_mode_image(path, modes, i: int, pair: bool = False, column: int = 0, 
         ``mn_image``, ``mn_label``; ``ok`` (not blank and every checked
         count equals its label).
 
+        A general plate's label (``baseplate #k``) has no half-wave count: ``plate_count`` records that it
+        is not checked, and its panel is checked instead for what its pixels can show --
+        ``off_plate_coloured`` (share of samples in its holes and outside its outline that decode to a
+        colour: at most :data:`OFF_PLATE_MAX`), ``plate_sign_agreement`` (the decoded sign pattern against
+        the model's own field at the same points, in the phase that best matches the picture) and, for a
+        pair, ``pair_sign_agreement`` (the left panel's decoded pattern against the right one's), each at
+        least :data:`SIGN_AGREEMENT` over samples above :data:`SIGN_DEAD_BAND` in both (with their counts
+        ``*_samples``; fewer than :data:`MIN_SIGN_SAMPLES`: not checked, the reason in ``*_skipped``).
+        The disk's nodal diameters are checked as on the rectangle.
+
     Example
     -------
     >>> verify_mode_image("m2.png", modes, 2)["ok"]    # doctest: +SKIP
@@ -393,7 +423,11 @@ def verify_mode_image(path, modes, i: int, pair: bool = False, column: int = 0, 
         out["harmonic_share"] = harmonic_share(shapes["disk"], lab.n)
         if out["harmonic_share"] >= PURE_HARMONIC:
             ok &= out["n_image"] == lab.n
-    if peaks.get("base", 0.0) > min_share * top > 0 and lab.plate_mn is not None:
+    if peaks.get("base", 0.0) > min_share * top > 0 and general_plate(modes.case):
+        plate, plate_ok = general_plate_checks(path, modes, i, where, pair)
+        out.update(plate)
+        ok &= plate_ok
+    elif peaks.get("base", 0.0) > min_share * top > 0 and lab.plate_mn is not None:
         out["mn_image"] = plate_half_waves_from_image(path, modes.case, **where)
         out["mn_label"] = tuple(lab.plate_mn)
         ok &= out["mn_image"] == out["mn_label"]

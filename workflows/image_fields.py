@@ -6,6 +6,13 @@ the baseplate's ``(x, y)`` grid, the complex observed displacement of one mode o
 picture with which world extent.  :mod:`workflows.image_checks` reads PNGs back with the same layout
 rules, so both modules share these constants and functions.
 
+A general baseplate (``baseplate.shape = "outline"``, docs/baseplates.md "Images of a general plate") is not
+sampled on a rectangle: its fields live on triangle surfaces of the plate as it is (outline less its holes).
+:func:`plate_draw_mesh` is the geometry's own drawing mesh (gmsh at :func:`plate_draw_size`), on which every
+model is sampled for the phase, the peaks and the read-back; the surface a model is drawn on and where a point
+lies on the plate are :mod:`workflows.image_plate`'s; sizes and the panel's extent come from the plate's bounding
+box (:func:`diskxval.plate_geometry.plate_box`).
+
 Example
 -------
 >>> layout(("disk",), pair=False)[1]
@@ -16,6 +23,8 @@ from __future__ import annotations
 from typing import Optional, Sequence
 
 import numpy as np
+
+from diskxval.plate_geometry import plate_box
 
 # -- fixed drawing parameters shared with the checks ---------------------------------------
 CMAP = "coolwarm"          #: diverging colour map, blue < 0 < red
@@ -55,13 +64,17 @@ def disk_grid(case, nr: int = DISK_NR, nt: int = DISK_NT):
 
 
 def plate_grid(case, nx: int = PLATE_NX):
-    """Rectangular grid on the baseplate ``[0, La] x [0, Lb]``.
+    """Rectangular grid on the baseplate ``[0, La] x [0, Lb]`` (a general plate: on its bounding box).
+
+    A general plate's grid includes points off the plate (outside its outline, in its holes): mask them
+    with :func:`workflows.image_plate.inside_plate`; its fields are drawn on
+    :func:`workflows.image_plate.plate_surface` instead.
 
     Parameters
     ----------
     case : diskxval.Case
     nx : int
-        Points along x; along y in proportion to ``Lb / La`` (at least 3).
+        Points along x; along y in proportion to ``Lb / La`` (the box's sides; at least 3).
 
     Returns
     -------
@@ -76,8 +89,117 @@ def plate_grid(case, nx: int = PLATE_NX):
     11
     """
     p = case.baseplate
+    if general_plate(case):  # the bounding box; its points off the plate are the caller's to mask (inside_plate)
+        x0, y0, x1, y1 = plate_box(p)
+        ny = max(3, int(round(nx * (y1 - y0) / (x1 - x0))))
+        return np.meshgrid(np.linspace(x0, x1, nx), np.linspace(y0, y1, ny), indexing="ij")
     ny = max(3, int(round(nx * p.Lb / p.La)))
     return np.meshgrid(np.linspace(0, p.La, nx), np.linspace(0, p.Lb, ny), indexing="ij")
+
+
+# -- a general plate: its drawing mesh and its field there ----------------------------------------
+PLATE_DRAW_CURVE = 2.0  #: drawing mesh: circles (outline, holes) at half the element size, so they look round
+
+
+def general_plate(case) -> bool:
+    """Whether the case's baseplate is a general plate (``shape != "rectangle"``), drawn on triangle surfaces.
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> general_plate(load_case("paper")), general_plate(load_case("hdd35-cast"))
+    (False, True)
+    """
+    return case.baseplate.shape != "rectangle"
+
+
+def require_drawable(case) -> None:
+    """Refuse (``CaseError``, one line) a baseplate the images cannot draw yet: only the rectangle and an
+    outline plate (``shape = "outline"``) are drawn; a mesh file's plate (``shape = "mesh"``) has no drawing
+    mesh here.
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> require_drawable(load_case("hdd35-cast"))
+    """
+    shape = case.baseplate.shape
+    if shape not in ("rectangle", "outline"):
+        from diskxval.errors import CaseError
+        raise CaseError(f"baseplate.shape = {shape!r}: the mode-shape images draw the rectangle or an outline plate "
+                        "(shape = \"outline\"); systems disk and rotor draw no baseplate")
+
+
+def plate_size(case) -> float:
+    """The larger side of the plate's bounding box [m] (``max(La, Lb)`` for the rectangle): warp and line sizes.
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> plate_size(load_case("paper")), plate_size(load_case("hdd35-cast"))
+    (0.074, 0.146)
+    """
+    x0, y0, x1, y1 = plate_box(case.baseplate)
+    return max(x1 - x0, y1 - y0)
+
+
+def plate_draw_size(case) -> float:
+    """Element size of the drawing mesh [m]: the rectangle's grid step, ``plate_size / (PLATE_NX - 1)``.
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> round(plate_draw_size(load_case("hdd35-cast")) * 1e3, 3)
+    1.973
+    """
+    return plate_size(case) / (PLATE_NX - 1)
+
+
+def plate_draw_mesh(case) -> tuple:
+    """The drawing mesh of a general plate: the outline less its holes, triangulated by gmsh.
+
+    The geometry's own mesh (:func:`diskxval.meshes.outline.outline_mesh` at :func:`plate_draw_size`, circles
+    at a :data:`PLATE_DRAW_CURVE`-th of it; cached per geometry and size), not any model's: every model's field
+    is sampled on its nodes, so a pair's phase, the panels' peaks and the read-back compare like with like.
+
+    Parameters
+    ----------
+    case : diskxval.Case
+        ``baseplate.shape = "outline"``.
+
+    Returns
+    -------
+    xy : ndarray, shape (npoints, 2)
+        Node coordinates [m].
+    tri : ndarray of int, shape (ncells, 3)
+        Triangles (node indices).
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> xy, tri = plate_draw_mesh(load_case("hdd35-cast"))    # doctest: +SKIP
+    """
+    from diskxval.meshes.outline import outline_mesh
+    m = outline_mesh(case.baseplate, case.joint, plate_draw_size(case), curve_refine=PLATE_DRAW_CURVE)
+    return np.ascontiguousarray(m.p.T, float), np.ascontiguousarray(m.t.T, np.int64)
+
+
+def plate_surface_field(modes, i: int, surface: tuple) -> np.ndarray:
+    """Complex ``w`` of mode ``i`` at the nodes of ``surface`` (``(xy, tri, own)``: the drawing mesh, or
+    :func:`workflows.image_plate.plate_surface`), shape (npoints,).
+
+    The model's observer is asked directly, as ``Modes.base_w`` asks it after its geometric check, which is
+    left out because these points are a mesh of the plate itself: on the FE's own (subdivided) mesh the new
+    nodes on a circle's facets lie on the mesh's polygon, a little inside a hole's true circle, where
+    ``base_w`` (checking the case's exact curves) would refuse them though they are the FE field's own domain;
+    on the drawing mesh the check (one polygon test per point in Python) cost 0.13 s per call.
+    """
+    from diskxval.mode_container import apply_matrix
+    xy = surface[0]
+    if not modes.has_part("base"):
+        return np.zeros(len(xy), complex)
+    out = apply_matrix(modes.observer.base(xy[:, 0], xy[:, 1]), modes.vectors[:, [i]])
+    return np.asarray(out, complex)[:, 0]
 
 
 def drawn_parts(modes, other=None) -> tuple:
@@ -118,7 +240,8 @@ def mode_fields(modes, i: int, parts: Optional[Sequence[str]] = None) -> dict:
     -------
     dict
         ``{"disk": W (DISK_NR, DISK_NT) complex, "base": W (nx, ny) complex}``
-        for the parts asked for (a part the system lacks is all zeros).
+        for the parts asked for (a part the system lacks is all zeros).  A general plate's ``"base"`` is
+        ``W`` at the nodes of :func:`plate_draw_mesh`, shape (npoints,), the same points for every model.
 
     Example
     -------
@@ -132,7 +255,10 @@ def mode_fields(modes, i: int, parts: Optional[Sequence[str]] = None) -> dict:
     if "disk" in parts:
         R, T = disk_grid(modes.case)
         out["disk"] = modes.disk_w(R, T)[:, i].reshape(R.shape)
-    if "base" in parts:
+    if "base" in parts and general_plate(modes.case):
+        require_drawable(modes.case)
+        out["base"] = plate_surface_field(modes, i, (*plate_draw_mesh(modes.case), True))
+    elif "base" in parts:
         X, Y = plate_grid(modes.case)
         out["base"] = modes.base_w(X, Y)[:, i].reshape(X.shape)
     return out
@@ -164,9 +290,38 @@ def real_shapes(fields: dict, reference: Optional[dict] = None) -> dict:
     >>> np.round(real_shapes(w)["disk"][0, :3], 3) + 0.0
     array([ 1.,  0., -1.])
     """
+    if not fields:
+        return {}
+    c = real_factor(fields, reference)
+    # the factor carries the sign: -(w rot) and w (-rot) are the same numbers to the bit (negation is exact)
+    return {k: (np.asarray(fields[k], complex) * c).real for k in fields}
+
+
+def real_factor(fields: dict, reference: Optional[dict] = None):
+    """The factor ``c`` that makes a complex mode real: :func:`real_shapes` is ``Re(c w)`` of every field.
+
+    The phase (and sign) rule of :func:`real_shapes`, for fields drawn elsewhere than they were sampled: a
+    general plate's FE panel is drawn on the FE mesh with the ``c`` found on the common drawing-mesh nodes.
+
+    Parameters
+    ----------
+    fields, reference : dict
+        As for :func:`real_shapes`.
+
+    Returns
+    -------
+    complex or float
+        ``|c| = 1``.
+
+    Example
+    -------
+    >>> w = np.array([1j, -2j])
+    >>> np.round((real_factor({"disk": w}) * w).real, 12) + 0.0   # the largest made positive
+    array([-1.,  2.])
+    """
     keys = list(fields)
     if not keys:
-        return {}
+        return 1.0
     v = np.concatenate([np.asarray(fields[k], complex).ravel() for k in keys])
     common = [k for k in keys if reference is not None and k in reference]
     if common:
@@ -174,13 +329,12 @@ def real_shapes(fields: dict, reference: Optional[dict] = None) -> dict:
         vc = np.concatenate([np.asarray(fields[k], complex).ravel() for k in common])
         c = np.sum(ref * vc)
         if abs(c) > 1e-9 * np.linalg.norm(ref) * np.linalg.norm(vc):
-            rot = np.exp(-1j * np.angle(c))
-            return {k: (np.asarray(fields[k], complex) * rot).real for k in keys}
+            return np.exp(-1j * np.angle(c))
     s2 = np.sum(v * v)
     rot = np.exp(-0.5j * np.angle(s2)) if abs(s2) > 1e-9 * np.vdot(v, v).real else 1.0
     re = (v * rot).real
     sign = -1.0 if re.size and re[int(np.argmax(np.abs(re)))] < 0 else 1.0
-    return {k: sign * (np.asarray(fields[k], complex) * rot).real for k in keys}
+    return sign * rot
 
 
 # -- layout ------------------------------------------------------------------------------
@@ -246,11 +400,14 @@ def view_scale(part: str, case, panel_aspect: float) -> float:
     if part == "disk":
         return DISK_VIEW_SCALE * case.disk.b
     p = case.baseplate
+    if general_plate(case):  # the bounding box must fit
+        x0, y0, x1, y1 = plate_box(p)
+        return PLATE_VIEW_SCALE * max((y1 - y0) / 2, (x1 - x0) / 2 / panel_aspect)
     return PLATE_VIEW_SCALE * max(p.Lb / 2, p.La / 2 / panel_aspect)
 
 
 def view_center(part: str, case) -> tuple:
-    """World point at the centre of a panel: disk axis or plate centre [m].
+    """World point at the centre of a panel: disk axis or plate centre (a general plate: its box's) [m].
 
     Example
     -------
@@ -260,4 +417,7 @@ def view_center(part: str, case) -> tuple:
     """
     if part == "disk":
         return (0.0, 0.0)
+    if general_plate(case):
+        x0, y0, x1, y1 = plate_box(case.baseplate)
+        return ((x0 + x1) / 2, (y0 + y1) / 2)
     return (case.baseplate.La / 2, case.baseplate.Lb / 2)

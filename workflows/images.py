@@ -24,6 +24,12 @@ changes nothing in the caller's process: every plotter is created with
 ``off_screen=True``, nothing here changes pyvista's global theme, and no
 environment variable is set on import (see :mod:`workflows.image_backend`).
 
+A general baseplate (``baseplate.shape = "outline"``) is drawn as the plate is, on a triangle surface of its
+outline less its holes, with its foot patch, the disk's outline and its point supports marked; sizes, warp and
+the panel's extent follow the plate's bounding box.  The plate's own part of the drawing (its surfaces, marks
+and the rules of its nodal lines at edges and corners) is :mod:`workflows.image_plate`, whose public names are
+importable from here too.  The rectangle is drawn exactly as before (byte-identical PNGs).
+
 Two views: ``"iso"`` (default, oblique, lit, the warp visible) for people,
 and ``"top"`` (looking down ``-z``, parallel projection, unlit so pixel
 colours are exact colour-map entries) for machine checks in
@@ -48,24 +54,35 @@ from diskxval.io import atomic_path
 
 from .image_backend import ensure_offscreen, offscreen_plotter, rendering_available
 from .image_fields import (CMAP, DISK_NR, DISK_NT, DISK_VIEW_SCALE, N_COLORS, PANEL_PX,
-                           PLATE_NX, PLATE_VIEW_SCALE, disk_grid, drawn_parts, layout, mode_fields,
-                           plate_grid, real_shapes, view_center, view_scale)
+                           PLATE_NX, PLATE_VIEW_SCALE, disk_grid, drawn_parts, general_plate,
+                           layout, mode_fields, plate_grid, plate_size,
+                           plate_surface_field, real_factor, real_shapes, view_center, view_scale)
+from .image_plate import (NODAL_SLOPE, SUPPORT_COLOR, SUPPORT_RADIUS, boundary_distance, flat_at_zero,
+                          general_base, general_plate_marks, in_clamped_corner, inside_plate, on_plate_edge,
+                          plate_surface, plate_triangles, rectangle_marks)
 
 __all__ = ["BACKGROUND", "CMAP", "CORNER_FRACTION", "DISK_NR", "DISK_NT", "DISK_VIEW_SCALE", "ISO_AZIMUTH",
-           "ISO_ELEVATION", "ISO_MARGIN", "N_COLORS", "PANEL_PX", "PLATE_NX", "PLATE_VIEW_SCALE",
-           "PLATE_WARP_FRACTION", "WARP_FRACTION", "disk_grid", "drawn_parts", "ensure_offscreen", "layout",
+           "ISO_ELEVATION", "ISO_MARGIN", "NODAL_SLOPE", "N_COLORS", "PANEL_PX", "PLATE_NX", "PLATE_VIEW_SCALE",
+           "PLATE_WARP_FRACTION", "SUPPORT_COLOR", "SUPPORT_RADIUS", "WARP_FRACTION", "disk_grid", "drawn_parts", "ensure_offscreen", "layout",
            "mode_fields", "nodal_lines", "offscreen_plotter", "plate_grid", "real_shapes", "render_mode",
            "render_modes", "render_pair", "render_pairs", "rendering_available", "view_center", "view_scale"]
 
 WARP_FRACTION = 0.15       #: disk warp: largest |w| drawn as this fraction of b
-PLATE_WARP_FRACTION = 0.10  #: plate warp: largest |w| drawn as this fraction of max(La, Lb)
+PLATE_WARP_FRACTION = 0.10  #: plate warp: largest |w| drawn as this fraction of max(La, Lb) (a general plate: of its box)
 BACKGROUND = "white"
 
 
 # -- drawing -----------------------------------------------------------------------------
-def _surface(part: str, case, w: np.ndarray):
-    """Structured grid with scalar ``w`` (normalised) and warp already applied in z."""
+def _surface(part: str, case, w: np.ndarray, surface=None):
+    """Structured grid with scalar ``w`` (normalised) and warp already applied in z.
+
+    A general plate (``surface``: ``(xy, tri, own)`` of :func:`workflows.image_plate.plate_surface`) is a
+    triangle surface instead (:func:`workflows.image_plate.plate_triangles`), so nothing is drawn outside its
+    outline or in its holes.
+    """
     import pyvista as pv
+    if surface is not None:
+        return plate_triangles(case, w, surface, PLATE_WARP_FRACTION)
     if part == "disk":
         R, T = disk_grid(case)
         X, Y = R * np.cos(T), R * np.sin(T)
@@ -115,31 +132,10 @@ def _on_outline(xy: np.ndarray, part: str, case) -> np.ndarray:
         r = np.hypot(xy[:, 0], xy[:, 1])
         tol = 1e-3 * case.disk.b
         return (np.abs(r - case.disk.a) < tol) | (np.abs(r - case.disk.b) < tol)
-    p = case.baseplate
-    tol = 1e-3 * max(p.La, p.Lb)
-    return ((np.abs(xy[:, 0]) < tol) | (np.abs(xy[:, 0] - p.La) < tol) | (np.abs(xy[:, 1]) < tol)
-            | (np.abs(xy[:, 1] - p.Lb) < tol))
+    return on_plate_edge(xy, case)
 
 
 CORNER_FRACTION = 0.08  #: plate: no nodal lines within this fraction of min(La, Lb) of a clamped-clamped corner
-
-
-def _in_clamped_corner(xy: np.ndarray, case) -> np.ndarray:
-    """Points inside a small box at a corner where two clamped edges meet.
-
-    There ``w`` vanishes to fourth order (``w ~ x^2 y^2``), so its sign is discretisation noise
-    (an FE field of relative size 1e-4 there changes sign) and a contour of it is a stray mark,
-    not a nodal line.
-    """
-    p = case.baseplate
-    e = p.edges.upper()  # supports at x = 0, y = 0, x = La, y = Lb
-    s = CORNER_FRACTION * min(p.La, p.Lb)
-    bad = np.zeros(len(xy), bool)
-    for (ex, x0), (ey, y0) in (((0, 0.0), (1, 0.0)), ((2, p.La), (1, 0.0)), ((2, p.La), (3, p.Lb)),
-                               ((0, 0.0), (3, p.Lb))):
-        if e[ex] == "C" and e[ey] == "C":
-            bad |= (np.abs(xy[:, 0] - x0) < s) & (np.abs(xy[:, 1] - y0) < s)
-    return bad
 
 
 def _keep_cells(lines, keep_fn):
@@ -174,8 +170,8 @@ def nodal_lines(grid, part: str, case):
 
     Parameters
     ----------
-    grid : pyvista.StructuredGrid
-        The panel's surface with point data ``w`` (from the drawing code).
+    grid : pyvista.StructuredGrid or pyvista.PolyData
+        The panel's surface with point data ``w`` (from the drawing code; a general plate's is triangles).
     part : str
         ``"disk"`` or ``"base"``.
     case : diskxval.Case
@@ -184,7 +180,9 @@ def nodal_lines(grid, part: str, case):
     -------
     pyvista.DataSet or None
         Line cells: segments lying on a supported outline are dropped (``w = 0`` there by the
-        supports), and for the plate those inside clamped corners.  The disk grid repeats its
+        supports), and for the plate those inside clamped corners (a general plate: its edges, outline
+        and holes, its convex outline vertices between two clamped edges, and where the field is flat at
+        zero, slope below :data:`NODAL_SLOPE`).  The disk grid repeats its
         seam ``theta = 0 = 2 pi``; it is merged first, so a nodal diameter lying on the seam is
         drawn like any other (a repeated seam splits it into two grid edges whose values round
         to opposite signs, and the contour would miss it).
@@ -194,45 +192,41 @@ def nodal_lines(grid, part: str, case):
     >>> lines = nodal_lines(grid, "disk", case)   # doctest: +SKIP
     """
     src = _periodic(grid) if part == "disk" else grid
+    flat_rule = part == "base" and general_plate(case)
+    if flat_rule:  # the slope of the normalised field, carried to the contour's points by the contour filter
+        src = src.compute_derivative(scalars="w", gradient="w_grad")
     lines = src.contour([0.0], scalars="w")
     if lines.n_cells == 0:
         return None
     xy = np.asarray(lines.points)
     drop = _on_outline(xy, part, case)
     if part == "base":
-        drop = drop | _in_clamped_corner(xy, case)
+        drop = drop | in_clamped_corner(xy, case, CORNER_FRACTION)  # read here: tests set CORNER_FRACTION
+    if flat_rule:
+        drop = drop | flat_at_zero(lines, case)
     return _keep_cells(lines, lambda ids: not np.all(drop[ids]))
 
 
-def _draw_panel(pl, part: str, case, w: np.ndarray, view: str, aspect: float, text: str):
-    """Draw one part into the active subplot; return the surface actor."""
-    import pyvista as pv
-    grid, peak = _surface(part, case, w)
+def _draw_panel(pl, part: str, case, w: np.ndarray, view: str, aspect: float, text: str, surface=None):
+    """Draw one part into the active subplot; return the surface actor (``surface``: a general plate's)."""
+    grid, peak = _surface(part, case, w, surface)
     lit = view != "top"
     actor = pl.add_mesh(grid, scalars="w", cmap=CMAP, n_colors=N_COLORS, clim=(-1.0, 1.0), lighting=lit,
                         show_scalar_bar=False, smooth_shading=lit, interpolate_before_map=True)
-    lift = 0.004 * (case.disk.b if part == "disk" else max(case.baseplate.La, case.baseplate.Lb))
+    if surface is not None:
+        lift = 0.004 * plate_size(case)
+    else:
+        lift = 0.004 * (case.disk.b if part == "disk" else max(case.baseplate.La, case.baseplate.Lb))
     # nodal lines: w = 0, lifted a little so the surface never hides them
     if peak > 0:
         lines = nodal_lines(grid, part, case)
         if lines is not None:
             lines.points = lines.points + np.array([0.0, 0.0, lift])
             pl.add_mesh(lines, color="black", line_width=3, lighting=False, show_scalar_bar=False)
-    if part == "base":  # where the spindle foot and the disk sit: thin grey outlines on the surface
-        from scipy.interpolate import RegularGridInterpolator
-        X, Y = plate_grid(case)
-        zgrid = np.asarray(grid.points[:, 2]).reshape(X.shape, order="F")
-        zsurf = RegularGridInterpolator((X[:, 0], Y[0, :]), zgrid)
-        j, b, h = case.joint, case.disk.b, case.joint.foot / 2
-        p = case.baseplate
-        t = np.linspace(0, 2 * np.pi, 181)
-        outlines = [np.c_[np.clip(j.xi + b * np.cos(t), 0, p.La), np.clip(j.zeta + b * np.sin(t), 0, p.Lb)]]
-        if h > 0:
-            sq = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [-1, -1]], float) * h + [j.xi, j.zeta]
-            outlines.append(np.vstack([np.linspace(sq[k], sq[k + 1], 10) for k in range(4)]))
-        for xy in outlines:
-            pts = np.c_[xy, zsurf(xy) + 0.75 * lift]
-            pl.add_mesh(pv.lines_from_points(pts), color="dimgray", line_width=1, lighting=False)
+    if surface is not None:
+        general_plate_marks(pl, case, grid, surface, lift)
+    elif part == "base":  # where the spindle foot and the disk sit: thin grey outlines on the surface
+        rectangle_marks(pl, case, grid, lift)
     txt = pl.add_text(text, position=(0.012, 0.985), viewport=True, font_size=10, color="black")
     txt.prop.justification_vertical = "top"
     _camera(pl, part, case, view, aspect, np.asarray(grid.points))
@@ -295,6 +289,16 @@ def render_mode(modes, i: int, path, title: Optional[str] = None, view: str = "i
     Path
         ``path``.
 
+    Raises
+    ------
+    CaseError
+        A baseplate the images cannot draw (``baseplate.shape = "mesh"``), for a system with the plate.
+
+    Notes
+    -----
+    A general plate is drawn on the model's own surface (module docstring); its phase and sign are the
+    ones :func:`real_shapes` finds on the common drawing-mesh nodes.
+
     Example
     -------
     >>> render_mode(modes, 0, "out/mode00.png")   # doctest: +SKIP
@@ -303,7 +307,10 @@ def render_mode(modes, i: int, path, title: Optional[str] = None, view: str = "i
     _check_view(view)
     parts = drawn_parts(modes)
     shape, window, panels = layout(parts, pair=False)
-    shapes = real_shapes(mode_fields(modes, i, parts))
+    fields = mode_fields(modes, i, parts)
+    shapes, surfaces = real_shapes(fields), {}
+    if "base" in parts and general_plate(modes.case):
+        shapes["base"], surfaces["base"] = general_base(modes, i, fields)
     rel = _relative_peaks(shapes)
     pl = _plotter(shape, window)
     try:
@@ -313,7 +320,7 @@ def render_mode(modes, i: int, path, title: Optional[str] = None, view: str = "i
             text = _panel_text(modes, i, part, rel[part])
             if title and k == 0:
                 text = title + "\n" + text
-            actor = _draw_panel(pl, part, modes.case, shapes[part], view, aspect, text)
+            actor = _draw_panel(pl, part, modes.case, shapes[part], view, aspect, text, surfaces.get(part))
             if panels[(part, 0)] == (0, shape[1] - 1):
                 bar = actor
         _scalar_bar(pl, shape, bar)
@@ -329,6 +336,8 @@ def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = N
     Both are evaluated on the same grids; ``modes_b``'s phase is chosen to
     match ``modes_a`` (see :func:`real_shapes`) so equal shapes look equal.
     With a baseplate the plotter is ``(2, 2)``: disk in row 0, plate in row 1.
+    A general plate's panels show each model on its own surface (the FE on its mesh, the reduced model on
+    the drawing mesh), the phase matched on the drawing mesh's nodes, where both models are sampled.
 
     Parameters
     ----------
@@ -356,8 +365,15 @@ def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = N
     _check_view(view)
     parts = drawn_parts(modes_a, modes_b)
     shape, window, panels = layout(parts, pair=True)
-    sa = real_shapes(mode_fields(modes_a, i, parts))
-    sb = real_shapes(mode_fields(modes_b, j, parts), reference=sa)
+    fields_a, fields_b = mode_fields(modes_a, i, parts), mode_fields(modes_b, j, parts)
+    sa = real_shapes(fields_a)
+    sb = real_shapes(fields_b, reference=sa)
+    surfaces = ({}, {})
+    if "base" in parts and general_plate(modes_a.case):
+        # each model on its own surface, its phase from the common drawing-mesh nodes (sa before it is replaced)
+        db, surfaces[1]["base"] = general_base(modes_b, j, fields_b, reference=sa)
+        da, surfaces[0]["base"] = general_base(modes_a, i, fields_a)
+        sa, sb = dict(sa, base=da), dict(sb, base=db)
     fa, fb = float(modes_a.frequency_hz[i]), float(modes_b.frequency_hz[j])
     diff = f" ({100 * (fb - fa) / fa:+.2f}%)" if fa > 0 else ""
     lab = modes_a.labels[i].text if modes_a.labels else f"mode {i}"
@@ -372,7 +388,7 @@ def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = N
                 text = _panel_text(m, k, part, rel[part], diff if col == 1 else "")
                 if col == 0 and part == parts[0]:
                     text = head + "\n" + text
-                actor = _draw_panel(pl, part, m.case, s[part], view, aspect, text)
+                actor = _draw_panel(pl, part, m.case, s[part], view, aspect, text, surfaces[col].get(part))
                 if panels[(part, col)] == (0, shape[1] - 1):
                     bar = actor
         _scalar_bar(pl, shape, bar)

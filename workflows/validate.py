@@ -39,12 +39,31 @@ def default_steps(case) -> tuple:
     >>> "paper" in default_steps(load_case("paper")), "paper" in default_steps(load_case("hdd35"))
     (True, False)
     """
-    return tuple(s for s in STEPS if (s != "paper" or studies.has_reading(case))
-                 and not (s in RECTANGLE_ONLY and case.baseplate.shape != "rectangle"))
+    left = left_out(case)
+    return tuple(s for s in STEPS if (s != "paper" or studies.has_reading(case)) and s not in left)
 
 
-#: steps written for the rectangle (its centre lines, corners, edges): not yet run on a general baseplate
-RECTANGLE_ONLY = ("thickness", "pivot", "images")
+#: steps that run only on some baseplate shapes -> (the shapes, why not on the others)
+PLATE_SHAPES = {
+    "thickness": (("rectangle", "outline"), "a mesh file's thickness field is not scaled (it lives in the user's file)"),
+    "pivot": (("rectangle",), "it checks a theorem of the doubly symmetric rectangle (a foot at its centre cannot "
+                              "couple the axial and rocking motions), which a general plate has no counterpart of"),
+    "images": (("rectangle", "outline"), "a plate from a mesh file has no drawing mesh yet"),
+}
+RECTANGLE_ONLY = tuple(s for s, (shapes, _) in PLATE_SHAPES.items() if shapes == ("rectangle",))
+
+
+def left_out(case) -> dict:
+    """The steps this case's baseplate shape does not run -> why (empty for a rectangle).
+
+    Example
+    -------
+    >>> from diskxval.case import load_case
+    >>> sorted(left_out(load_case("hdd35-cast"))), left_out(load_case("paper"))
+    (['pivot'], {})
+    """
+    shape = case.baseplate.shape
+    return {s: why for s, (shapes, why) in PLATE_SHAPES.items() if shape not in shapes}
 
 
 def check_steps(case, steps=None) -> tuple:
@@ -61,11 +80,12 @@ def check_steps(case, steps=None) -> tuple:
     if "paper" in steps and not studies.has_reading(case):
         raise CaseError(f"--steps paper: case {case.name!r} carries no reference rows in a Ritz column "
                         "(reference.ritz_columns); there is nothing to read")
-    odd = [s for s in steps if s in RECTANGLE_ONLY and case.baseplate.shape != "rectangle"]
+    left = left_out(case)
+    odd = [s for s in steps if s in left]
     if odd:
-        raise CaseError(f"--steps {','.join(odd)}: written for a rectangular baseplate; baseplate.shape = "
-                        f"{case.baseplate.shape!r} runs {', '.join(s for s in STEPS if s not in RECTANGLE_ONLY)} "
-                        "(issue 23, docs/baseplates.md)")
+        raise CaseError(f"--steps {','.join(odd)}: not run on baseplate.shape = {case.baseplate.shape!r} "
+                        f"({left[odd[0]]}); this shape runs {', '.join(s for s in STEPS if s not in left)} "
+                        "(docs/baseplates.md)")
     if case.measured.test and "at_rest" not in steps:
         raise CaseError(f"--steps {','.join(steps)}: a modal test (measured.test = {case.measured.test!r}) is "
                         "correlated in the at_rest step; add at_rest or leave the test out")
@@ -131,9 +151,8 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
                     intro=(f"{case.description} Settings: {settings_text(case)}. Every error in this report is (reduced - reference)/reference, the "
                            "reference being the FE model unless the column says otherwise: positive = the cheap "
                            "model over-predicts. Sections that use other settings say so."
-                           + (f" Not run on this general baseplate (written for the rectangle so far): "
-                              f"{', '.join(RECTANGLE_ONLY)} (docs/baseplates.md)." if case.baseplate.shape != "rectangle"
-                              else "")))
+                           + "".join(f" Not run on this baseplate: {s}, since {why} (docs/baseplates.md)."
+                                     for s, why in left_out(case).items())))
     results: dict = {"case": case.to_dict()}
     groups = [[s for s in g if s in steps] for g in GROUPS]
     with OwnedFolder(out, "validate") as owned:  # replaces only its own files, file by file

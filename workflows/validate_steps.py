@@ -13,12 +13,12 @@ from pathlib import Path
 import numpy as np
 
 from diskxval.case import SYSTEMS
-from diskxval.io import atomic_path
 
 from . import studies
 from .report import Check, Section, Table
 from .validate_text import (fmt_value, mm_text, reference_intro, settings_text, signed_text,
                             tolerance)
+from .validate_thickness import step_thickness  # noqa: F401  (the steps are importable from here)
 
 
 def _sizes_row(system, r) -> list:
@@ -235,78 +235,6 @@ def step_campbell(case, progress, folder, state, fem_speeds: int = 11):
     return [sec], results
 
 
-def _plot_thickness(path, red, fe, plan):
-    from .figure_agg import subplots  # no pyplot: the caller's backend and figure list are untouched
-    fig, ax = subplots(figsize=(7, 4.8))
-    # reduced: tracked branches, joined; FE: a few thicknesses far apart, markers only (a line would invent the
-    # curve between them)
-    for sweep, style, colour, name in ((red, "-", "C0", "reduced"), (fe, "none", "C3", "FE")):
-        H = np.array(sweep["thickness_m"]) * 1e3
-        for k, b in enumerate(sweep["branches"]):
-            F = np.array([np.nan if f is None else f for f in b["hz"]])
-            ax.plot(H, F, ls=style, marker="o" if name == "reduced" else "s", ms=3 if name == "reduced" else 6,
-                    mfc="none", color=colour, lw=1,
-                    label=("reduced, tracked branches" if name == "reduced" else "FE, paired with the reduced "
-                           "branches by MAC") if k == 0 else None)
-    for k, f in enumerate(red["rotor_hz"]):
-        ax.axhline(f, ls=":", color="0.4", lw=0.8, label="reduced, rigid base" if k == 0 else None)
-    ax.axvline(plan["h_case"] * 1e3, color="0.6", lw=0.8)
-    ax.set_xscale("log")
-    lo, hi = plan["reduced"][0] * 1e3, plan["reduced"][-1] * 1e3
-    ticks = [t for t in (0.1, 0.2, 0.3, 0.5, 1, 2, 3, 5, 10, 20, 30, 50) if lo * 0.999 <= t <= hi * 1.001]
-    ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
-    ax.minorticks_off()
-    ax.set_xlabel("baseplate thickness [mm] (grey line: the case's)")
-    ax.set_ylabel("frequency [Hz]")
-    ax.set_title("Full system at rest vs baseplate thickness")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
-
-
-def step_thickness(case, progress, folder, state):
-    plan = studies.thickness_plan(case)
-    with progress.step("thickness sweep"):
-        sweep = studies.thickness_sweep(case, plan["reduced"], plan["fem"], progress=progress)
-    red, fe = sweep["reduced"], sweep["fem"]
-    results = {"thickness_sweep": {"plan": plan, **sweep}}
-    _plot_thickness(folder / "thickness_sweep.png", red, fe, plan)
-    sec = Section("Baseplate thickness")
-    k = plan["stiffness_case"]
-    sec.figures.append(("thickness_sweep.png", f"Lowest {len(red['branches'])} branches of the full system vs "
-                        f"baseplate thickness: reduced branches tracked by MAC between neighbouring thicknesses "
-                        f"({len(red['thickness_m'])} incl. the tracker's extra points), FE points paired with the "
-                        f"reduced modes by MAC at {len(fe['thickness_m'])} thicknesses ({settings_text(case)}); "
-                        "dotted: rigid base"))
-    h_r = plan["h_rigid"]
-    ok = plan["ratio"] >= studies.RIGID_RATIO_MIN
-    sec.text = (f"The sweep runs from {mm_text(plan['reduced'][0])} ({studies.THIN_FACTOR:g} x the case's "
-                f"{mm_text(plan['h_case'])}) to {mm_text(h_r)}. At the case's thickness the plate under the foot has axial "
-                f"stiffness {k['axial']:.3g} N/m and tilt stiffness {k['tilt']:.3g} N m/rad (modal sum of the reduced "
-                f"plate), {plan['ratio_case']:.3g} x the rotor's supports (kz = {case.rotor.kz:.3g} N/m, k_theta = "
-                f"{case.rotor.k_theta:.3g} N m/rad, the softer ratio); plate stiffness grows as h^3, so at "
-                f"{mm_text(h_r)} it is {plan['ratio']:.3g} x"
-                + (f" (the target {plan['target_ratio']:g} x would need a plate beyond the thin-plate limit "
-                   f"min(La, Lb)/5 = {mm_text(plan['limit'])}; the sweep stops at 95 % of it)" if plan["capped"] else "")
-                + ". " + (f"That plate is taken as rigid: each rigid-base mode is compared with the full-system mode "
-                          "there whose disk and spindle motion it is (shape match, not labels)." if ok else
-                          f"That is less than {studies.RIGID_RATIO_MIN:g} x, so the plate cannot be called rigid: the "
-                          "rigid-base differences are reported, not checked."))
-    rows = [[r_["label"], fmt_value(r_["rotor_hz"]), fmt_value(r_["full_hz"]), signed_text(r_["error_pct"], 4),
-             fmt_value(f_["full_hz"]), signed_text(f_["error_pct"], 4)] for r_, f_ in zip(red["rigid"], fe["rigid"])]
-    sec.tables.append(Table(["rigid-base mode (reduced)", "rigid base [Hz]", f"reduced at {mm_text(h_r)} [Hz]",
-                             "(full - rigid)/rigid [%]", f"FE at {mm_text(h_r)} [Hz]", "FE (full - rigid)/rigid [%]"],
-                            rows, caption=f"thickest plate vs rigid base; rigid base from each model's rotor system"))
-    if ok:
-        sec.checks += [Check(f"thick plate -> rigid base ({m})", f"largest |full - rotor| / rotor at h_B = {mm_text(h_r)} "
-                             f"({plan['ratio']:.3g} x the supports' stiffness; a missing mode fails)",
-                             studies.rigid_limit_error_pct(s), tolerance(case, "thick_base_pct"), "%")
-                       for m, s in (("reduced", red), ("FE", fe))]
-    return [sec], results
-
-
 def step_pivot(case, progress, folder, state):
     from diskxval.case import parse_speed_range
     top = float(parse_speed_range(case.speeds.campbell, "speeds.campbell", case.speeds.max_rpm)[-1])
@@ -437,6 +365,18 @@ def step_images(case, progress, folder, state):
     sec.text = (f"Each pair ({settings_text(case)}) is drawn twice: an oblique view for people and a plan view that "
                 "the report reads back (colour -> sign of w) to count nodal diameters and plate half-waves, checked "
                 "against the label.")
+    what = "count differs from the label"
+    if case.baseplate.shape != "rectangle":  # a general plate's label has no half-wave count (docs/images.md)
+        from .image_checks import SIGN_AGREEMENT, SIGN_DEAD_BAND
+        sec.text += (" The general baseplate is drawn as it is (its outline less its holes: the reduced model's "
+                     "modal plate on a mesh of the plate, the FE on its own mesh), with the foot patch and the disk's "
+                     "outline in grey and the point supports as green discs (rigid) or rings (springs). Its modes "
+                     "are labelled 'baseplate #k', with no half-wave count to check: the plate's plan view is "
+                     "checked instead for no colour in its holes or outside its outline, and for its read-back "
+                     f"sign pattern agreeing with its model's own field and with the other model's panel (at least "
+                     f"{100 * SIGN_AGREEMENT:.0f} % of the samples above {SIGN_DEAD_BAND:g} of the peak in both); "
+                     "the disk's nodal diameters are counted as on the rectangle.")
+        what = "differs from the label (disk) or from its field and the other panel (plate)"
     sec.checks.append(Check("images show the labelled mode", f"count: {bad} of {len(checked)} images whose read-back "
-                            f"count differs from the label, required {tol:g}", float(bad), tol, "images"))
+                            f"{what}, required {tol:g}", float(bad), tol, "images"))
     return [sec], results

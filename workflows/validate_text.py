@@ -95,6 +95,10 @@ def plate_text(p) -> str:
         return f"edges {p.edges} (x=0, y=0, x=La, y=Lb)"
     from diskxval.plate_geometry import plate_area
     count = lambda n, what: f"{n} {what}{'s' if n != 1 else ''}"
+    if p.shape == "mesh":
+        import os
+        return (f"a baseplate from the mesh file {os.path.basename(p.mesh)} ({plate_area(p) * 1e4:.4g} cm^2) with "
+                f"{count(len(p.regions), 'region')} and {count(len(p.supports), 'support')}")
     return (f"a general baseplate of {plate_area(p) * 1e4:.4g} cm^2 with {count(len(p.holes), 'hole')}, "
             f"{count(len(p.regions), 'region')} and {count(len(p.supports), 'support')}")
 

@@ -11,6 +11,12 @@ def cmd_shapes(args) -> int:
     from diskxval.workflows.images import render_modes, render_pair
     case = case_from_args(args)
     case.omega(args.speed)
+    if case.baseplate.shape == "mesh" and args.system in ("base", "full"):
+        # the images draw a general plate on its gmsh mesh (workflows.image_fields.plate_draw_mesh): a mesh file's
+        # plate has none yet, so refuse before any work rather than fail in the drawing
+        from diskxval import CaseError
+        raise CaseError(f"baseplate.shape = 'mesh': shapes does not draw a plate from a mesh file yet (system "
+                        f"{args.system}); systems disk and rotor draw no baseplate (docs/baseplates.md)")
     out = out_dir(args, case, "shapes")
     check_sizes(case, (args.system,), ("reduced", "fem") if args.model == "both" else (args.model,))
     progress = Progress(args.quiet)
