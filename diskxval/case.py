@@ -164,16 +164,21 @@ def _cross_checks(case: Case) -> None:
     _rest_checks(case)
 
 
-def _outline_checks(p, j) -> None:
-    """A general baseplate: its geometry (diskxval.plate_geometry.check_plate) and no rectangle fields."""
-    from .plate_geometry import check_plate
+def _no_rectangle_fields(p, shape: str, source: str, with_what: str, where: str = "") -> None:
+    """Refuse the rectangle's ``La``, ``Lb``, ``edges`` on another shape (one line naming the field)."""
     for key in ("La", "Lb"):
         if not math.isnan(getattr(p, key)):
             raise CaseError(f"baseplate.{key} = {getattr(p, key)!r}: a field of shape = \"rectangle\"; "
-                            "shape = \"outline\" takes its size from baseplate.outline")
+                            f"shape = \"{shape}\" takes its size from {source}")
     if p.edges:
-        raise CaseError(f"baseplate.edges = {p.edges!r}: a field of shape = \"rectangle\"; with an outline "
-                        "give baseplate.supports instead")
+        raise CaseError(f"baseplate.edges = {p.edges!r}: a field of shape = \"rectangle\"; {with_what} give "
+                        f"baseplate.supports{where} instead")
+
+
+def _outline_checks(p, j) -> None:
+    """A general baseplate: its geometry (diskxval.plate_geometry.check_plate) and no rectangle fields."""
+    from .plate_geometry import check_plate
+    _no_rectangle_fields(p, "outline", "baseplate.outline", "with an outline")
     if p.mesh:
         raise CaseError(f"baseplate.mesh = {p.mesh!r}: a field of shape = \"mesh\"; shape = \"outline\" is meshed "
                         "from baseplate.outline")
@@ -187,13 +192,7 @@ def _mesh_checks(p, j) -> None:
     """A baseplate from a mesh file: no other shape's fields, then the file and its groups
     (diskxval.plate_geometry.check_mesh_plate)."""
     from .plate_geometry import check_mesh_plate
-    for key in ("La", "Lb"):
-        if not math.isnan(getattr(p, key)):
-            raise CaseError(f"baseplate.{key} = {getattr(p, key)!r}: a field of shape = \"rectangle\"; "
-                            "shape = \"mesh\" takes its size from baseplate.mesh")
-    if p.edges:
-        raise CaseError(f"baseplate.edges = {p.edges!r}: a field of shape = \"rectangle\"; with a mesh file give "
-                        "baseplate.supports on its groups instead")
+    _no_rectangle_fields(p, "mesh", "baseplate.mesh", "with a mesh file", " on its groups")
     for key in ("outline", "holes"):
         if getattr(p, key):
             raise CaseError(f"baseplate.{key}: a field of shape = \"outline\"; shape = \"mesh\" takes the plate, "
