@@ -1,0 +1,80 @@
+"""Frequency response functions of either model as labelled arrays (issue 24, part 1).
+
+:func:`frf` builds the model for the case (the reduced one sized for the speed) and returns an
+:class:`xarray.DataArray` with dims ``output``, ``input``, ``frequency`` [Hz], complex, with the kind
+(receptance m/N, mobility m/(N s), accelerance m/(N s^2)), the units, the speed, the model and the damping
+as attributes.  Both models solve directly (``reduced.frf``, ``fem.frf``); neither imports the other.
+
+Example
+-------
+>>> from diskxval import load_case
+>>> H = frf(load_case("paper"), "base", "reduced", 0.0, ["base:0.037,0.026"], ["base:0.03,0.02"], [100.0, 200.0])
+>>> H.dims, H.attrs["units"]
+(('output', 'input', 'frequency'), 'm/N')
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from diskxval.case import Case, CaseError
+from diskxval.progress import SILENT, Progress
+from diskxval.receptance import KINDS, Damping, Station, as_kind, parse_station
+
+from .models import build_model
+
+
+def _stations(items, field: str) -> list:
+    out = [s if isinstance(s, Station) else parse_station(s, field) for s in items]
+    if not out:
+        raise CaseError(f"{field}: give at least one station")
+    return out
+
+
+def frf(case: Case, system: str, model: str, speed_rpm: float, inputs, outputs, freqs_hz,
+        damping: Damping = Damping(), kind: str = "receptance", progress: Progress = SILENT):
+    """FRF matrix of one model: every output station against every input station.
+
+    Parameters
+    ----------
+    case : Case
+    system : str
+        ``"disk"``, ``"base"``, ``"rotor"`` or ``"full"``.
+    model : str
+        ``"reduced"`` or ``"fem"``.
+    speed_rpm : float
+        Spin speed [rpm]; the response is in the space-fixed frame (where a head or a gap sensor sits).
+    inputs, outputs : sequence of str or diskxval.receptance.Station
+        ``disk:r,theta[,z]`` (m, rad), ``base:x,y[,z]`` (m), ``hub:z|x|y|tx|ty``.
+    freqs_hz : sequence of float
+        Frequencies [Hz], >= 0.
+    damping : diskxval.receptance.Damping
+        Rayleigh damping added to the model's own bearing dampers.
+    kind : str
+        ``"receptance"``, ``"mobility"`` or ``"accelerance"``.
+    progress : Progress
+
+    Returns
+    -------
+    xarray.DataArray
+        Complex, dims ``("output", "input", "frequency")``.
+    """
+    import xarray as xr
+    ins, outs = _stations(inputs, "inputs"), _stations(outputs, "outputs")
+    f = np.asarray(freqs_hz, float).ravel()
+    if f.size == 0 or not np.all(np.isfinite(f)) or f.min() < 0:
+        raise CaseError(f"freqs_hz = {freqs_hz!r}: expected one or more finite frequencies >= 0 Hz")
+    if kind not in KINDS:
+        raise CaseError(f"kind = {kind!r}: expected one of {', '.join(KINDS)}")
+    case.omega(speed_rpm)
+    m = build_model(case, system, model, progress, speeds_rpm=[speed_rpm])
+    if model == "reduced":
+        from diskxval.reduced.frf import receptance
+    else:
+        from diskxval.fem.frf import receptance
+    with progress.step(f"{model}: FRF {system} at {speed_rpm:g} rpm, {f.size} frequencies"):
+        H = receptance(m, speed_rpm, ins, outs, f, damping)
+    values = as_kind(H, 2 * np.pi * f, kind)
+    return xr.DataArray(values, dims=("output", "input", "frequency"),
+                        coords={"output": [s.name for s in outs], "input": [s.name for s in ins], "frequency": f},
+                        attrs={"kind": kind, "units": KINDS[kind][1], "model": model, "system": system,
+                               "speed_rpm": float(speed_rpm), "damping": damping.text, "frame": "space-fixed"})

@@ -1,0 +1,61 @@
+"""The FE model's frequency response by direct solution (issue 24): one sparse complex LU per frequency.
+
+``(1 + i w beta) K - w^2 M + i w (C + G + alpha M)`` is complex and, spinning, not symmetric, so each frequency
+takes SciPy's SuperLU on the symmetric fill-reducing ordering, after scaling every DOF by ``|K_ii|^-1/2``: the
+Argyris DOFs (``w``, slopes, curvatures) differ in scale by many orders, and unscaled a threshold pivot leaves
+the ordering (measured on the paper plate, 9297 DOFs: 35 s and 32x the fill unscaled, 0.1 s scaled; backward
+error ~1e-21).  The rows that place a force and read a response are the model's observer's.  The reference
+route: exact up to the mesh.
+
+Example
+-------
+>>> from diskxval import fem, load_case
+>>> from diskxval.receptance import parse_station
+>>> model = fem.build(load_case("paper", ["fem.mesh_size=8e-3"]), "base")
+>>> at = [parse_station("base:0.037,0.026")]
+>>> bool(receptance(model, 0.0, at, at, [0.0])[0, 0, 0].real > 0)
+True
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as sla
+
+from diskxval.receptance import Damping, direct_response, station_rows
+
+
+
+def _scaled_lu(K):
+    """``A -> solve`` with ``A`` scaled by ``d = |diag K|^-1/2`` on both sides (``A^-1 = D (D A D)^-1 D``)."""
+    k = np.abs(K.diagonal())
+    d = 1 / np.sqrt(np.where(k > 0, k, 1.0))
+    D = sp.diags(d)
+
+    def factor(A):
+        lu = sla.splu(sp.csc_matrix(D @ A @ D), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+                      options={"SymmetricMode": True})
+        return lambda B: d[:, None] * lu.solve(np.ascontiguousarray(d[:, None] * B))
+    return factor
+
+
+def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damping = Damping()) -> np.ndarray:
+    """``H[out, in, k]`` [m/N] of an FE model at ``speed_rpm`` and the frequencies ``freqs_hz`` [Hz].
+
+    Parameters
+    ----------
+    model : diskxval.fem.model.FEModel
+    speed_rpm : float
+    inputs, outputs : sequence of diskxval.receptance.Station
+    freqs_hz : sequence of float
+    damping : diskxval.receptance.Damping
+
+    Returns
+    -------
+    ndarray of complex, shape (len(outputs), len(inputs), len(freqs_hz))
+    """
+    M, C, G, K = model.matrices(speed_rpm)
+    B_in = station_rows(model.observer, inputs, model.ndof)
+    B_out = station_rows(model.observer, outputs, model.ndof)
+    return direct_response(M, C, G, K, B_in, B_out, 2 * np.pi * np.asarray(freqs_hz, float), damping,
+                           _scaled_lu(K))

@@ -1,0 +1,50 @@
+"""The reduced model's frequency response by direct solution (issue 24): its dense matrices, one LU per frequency.
+
+The rows that place a force and read a response are the model's observer's, the ones its mode shapes are read
+with; the solve is :func:`diskxval.receptance.direct_response`'s.
+
+Example
+-------
+>>> from diskxval import load_case, reduced
+>>> from diskxval.receptance import parse_station
+>>> model = reduced.build(load_case("paper"), "base")
+>>> H = receptance(model, 0.0, [parse_station("base:0.037,0.026")], [parse_station("base:0.037,0.026")], [0.0])
+>>> H.shape, bool(H[0, 0, 0].real > 0)          # a point's static compliance is positive
+((1, 1, 1), True)
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg as la
+
+from diskxval.receptance import Damping, direct_response, station_rows
+from diskxval.threads import single_threaded_blas
+
+
+def _dense_lu(A):
+    lu = la.lu_factor(A, check_finite=False)
+    return lambda B: la.lu_solve(lu, B, check_finite=False)
+
+
+def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damping = Damping()) -> np.ndarray:
+    """``H[out, in, k]`` [m/N] of a reduced model at ``speed_rpm`` and the frequencies ``freqs_hz`` [Hz].
+
+    Parameters
+    ----------
+    model : diskxval.reduced.ReducedModel
+    speed_rpm : float
+    inputs, outputs : sequence of diskxval.receptance.Station
+    freqs_hz : sequence of float
+    damping : diskxval.receptance.Damping
+        Rayleigh damping added to the model's bearing dampers.
+
+    Returns
+    -------
+    ndarray of complex, shape (len(outputs), len(inputs), len(freqs_hz))
+    """
+    model._check_range(speed_rpm)   # the automatic sizes hold for their speed range only
+    M, C, G, K = model.matrices(speed_rpm)
+    B_in = station_rows(model.observer, inputs, model.ndof)
+    B_out = station_rows(model.observer, outputs, model.ndof)
+    with single_threaded_blas():
+        return direct_response(M, C, G, K, B_in, B_out, 2 * np.pi * np.asarray(freqs_hz, float), damping, _dense_lu)

@@ -1,0 +1,112 @@
+"""Frequency response by direct solution in both models (issue 24, part 1) against an exact plate FRF, an identity
+of spinning systems and each other."""
+import numpy as np
+import pytest
+
+from diskxval import CaseError, fem, load_case, reduced
+from diskxval.compare.frf import frf
+from diskxval.receptance import Damping, direct_response, parse_damping, parse_station, station_rows
+
+DAMP = Damping(alpha=20.0, beta=2e-7)            # zeta = 0.3 % at 518 Hz, 0.25 % at 4 kHz: sharp peaks
+IN, OUT = (0.037, 0.026), (0.021, 0.017)         # two plate points off every symmetry line
+FREQS = np.array([50.0, 400.0, 900.0, 1500.0, 2200.0, 3100.0, 4000.0])   # between resonances, below 5 kHz
+
+
+def navier(plate, f, terms=400):
+    """Exact point receptance of the simply supported rectangle: the Navier double series with the same Rayleigh
+    damping per mode, ``sum phi(o) phi(i) / (rho h a b / 4) / (w_mn^2 - w^2 + i w (alpha + beta w_mn^2))``."""
+    a, b = plate.La, plate.Lb
+    m, n = np.arange(1, terms + 1)[:, None], np.arange(1, terms + 1)[None, :]
+    D = plate.E * plate.h**3 / (12 * (1 - plate.nu**2))
+    wmn = np.pi**2 * ((m / a) ** 2 + (n / b) ** 2) * np.sqrt(D / (plate.rho * plate.h))
+    phi = lambda x, y: np.sin(m * np.pi * x / a) * np.sin(n * np.pi * y / b)  # noqa: E731
+    num = phi(*OUT) * phi(*IN) / (plate.rho * plate.h * a * b / 4)
+    w = 2 * np.pi * np.asarray(f)
+    return np.array([np.sum(num / (wmn**2 - wk**2 + 1j * wk * (DAMP.alpha + DAMP.beta * wmn**2))) for wk in w])
+
+
+@pytest.fixture(scope="module")
+def ssss():
+    case = load_case("paper", ["baseplate.edges=SSSS"])
+    return case, navier(case.baseplate, FREQS)
+
+
+def _plate_frf(case, model):
+    return frf(case, "base", model, 0.0, [f"base:{IN[0]},{IN[1]}"], [f"base:{OUT[0]},{OUT[1]}"], FREQS, DAMP)
+
+
+def test_fe_plate_receptance_is_the_navier_series(ssss):
+    # Argyris 2 mm (the case's mesh): measured 5.5e-8 worst over the seven frequencies; 1e-6 leaves room for the
+    # mesh's frequency error (~1e-7 below 4 kHz) amplified near a resonance (the series' own truncation: 4e-11)
+    case, ref = ssss
+    H = _plate_frf(case, "fem")
+    assert H.dims == ("output", "input", "frequency") and H.attrs["units"] == "m/N"
+    assert np.max(np.abs(H.values[0, 0] / ref - 1)) < 1e-6
+
+
+def test_reduced_plate_receptance_is_the_navier_series_to_its_basis(ssss):
+    # the automatic basis (122 plate functions) is sized for frequencies to 1e-4, not for a point's response:
+    # measured 4.5e-4 below 1 kHz and 5.9e-3 at 2.2-4 kHz (the truncated functions' static share at the two
+    # points); 200 functions: 1.0e-3. Tolerances 1e-3 and 1e-2: a wrong modal mass or input row is off by far more
+    case, ref = ssss
+    err = np.abs(_plate_frf(case, "reduced").values[0, 0] / ref - 1)
+    assert np.max(err[FREQS < 1000]) < 1e-3
+    assert np.max(err) < 1e-2
+
+
+def test_mobility_and_accelerance_are_the_receptance_times_i_omega(ssss):
+    case, _ = ssss
+    H = _plate_frf(case, "reduced").values
+    for kind, p in (("mobility", 1), ("accelerance", 2)):
+        X = frf(case, "base", "reduced", 0.0, [f"base:{IN[0]},{IN[1]}"], [f"base:{OUT[0]},{OUT[1]}"], FREQS, DAMP,
+                kind=kind)
+        assert np.allclose(X.values, H * (2j * np.pi * FREQS) ** p, rtol=1e-13, atol=0)
+
+
+@pytest.mark.parametrize("model", ["reduced", "fem"])
+def test_spinning_frf_is_reciprocal_with_the_spin_reversed(model):
+    # Onsager-Casimir: H(Omega)^T = H(-Omega) (G -> -G, K even in Omega); it holds only if K, M, C are symmetric
+    # and G skew in the model, so it checks the gyroscopic and bearing terms of each, to round-off (1e-9)
+    case = load_case("paper", ["fem.mesh_size=6e-3"])
+    m = reduced.build(case, "full", [5400.0]) if model == "reduced" else fem.build(case, "full")
+    st = [parse_station(s) for s in ("disk:0.02,0.4", "base:0.06,0.045", "hub:tx")]
+    M, C, G, K = m.matrices(5400.0)
+    B = station_rows(m.observer, st, m.ndof)
+    if model == "fem":
+        from diskxval.fem.frf import _scaled_lu
+        factor = _scaled_lu(K)
+    else:
+        factor = lambda A: (lambda X: np.linalg.solve(A, X))  # noqa: E731
+    w = 2 * np.pi * np.array([300.0, 1700.0])
+    fwd = direct_response(M, C, G, K, B, B, w, DAMP, factor)
+    rev = direct_response(M, C, -G, K, B, B, w, DAMP, factor)
+    assert np.max(np.abs(fwd - rev.transpose(1, 0, 2))) <= 1e-9 * np.max(np.abs(fwd))
+    assert np.max(np.abs(fwd - fwd.transpose(1, 0, 2))) > 1e-4 * np.max(np.abs(fwd))   # spinning: not symmetric
+
+
+@pytest.mark.parametrize("rpm", [0.0, 5400.0])
+def test_reduced_and_fe_head_receptance_agree(rpm):
+    # the head-position (disk, r = 0.9 b) receptance to a baseplate force, full system, 20-3000 Hz: measured FRAC
+    # 0.999995 and magnitudes within 0.0024 decades at the case's 2 mm mesh; a coarser 4 mm mesh here shifts the
+    # peaks by its frequency error (~0.1 %): FRAC >= 0.99 is the issue's check, 0.05 decades a small share of a peak
+    case = load_case("paper", ["fem.mesh_size=4e-3"])
+    f = np.linspace(20.0, 3000.0, 40)
+    a, b = (frf(case, "full", model, rpm, ["base:0.06,0.045"], [f"disk:{0.9 * case.disk.b},0"], f,
+                Damping(10.0, 1e-6)).values[0, 0] for model in ("reduced", "fem"))
+    frac = abs(np.vdot(a, b)) ** 2 / (np.vdot(a, a).real * np.vdot(b, b).real)
+    assert frac >= 0.99
+    assert np.median(np.abs(np.log10(np.abs(a) / np.abs(b)))) < 0.05
+
+
+def test_bad_stations_and_damping_are_one_line():
+    for text in ("disk:0.02", "plate:0.01,0.02", "hub:rz", "base:a,b", "disk:-0.01,0"):
+        with pytest.raises(CaseError) as exc:
+            parse_station(text)
+        assert "\n" not in str(exc.value) and text in str(exc.value)
+    with pytest.raises(CaseError, match="rayleigh:alpha,beta"):
+        parse_damping("rayleigh:-1,0")
+    case = load_case("paper")
+    with pytest.raises(CaseError, match="no base"):
+        frf(case, "disk", "reduced", 0.0, ["base:0.01,0.01"], ["disk:0.02,0"], [100.0])
+    with pytest.raises(CaseError, match="freqs_hz"):
+        frf(case, "disk", "reduced", 0.0, ["disk:0.02,0"], ["disk:0.02,0"], [-5.0])
