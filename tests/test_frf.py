@@ -110,3 +110,26 @@ def test_bad_stations_and_damping_are_one_line():
         frf(case, "disk", "reduced", 0.0, ["base:0.01,0.01"], ["disk:0.02,0"], [100.0])
     with pytest.raises(CaseError, match="freqs_hz"):
         frf(case, "disk", "reduced", 0.0, ["disk:0.02,0"], ["disk:0.02,0"], [-5.0])
+
+
+def test_frf_command_writes_its_files_and_the_json_layout(tmp_path, capsys):
+    import json
+    from diskxval.workflows.cli import main
+    args = ["frf", "--system", "base", "--model", "both", "--input", "base:0.037,0.026,z", "--output",
+            "base:0.021,0.017", "--freqs", "100:1500:15", "--damping", "rayleigh:20,2e-7", "--set", "fem.mesh_size=6e-3"]
+    assert main(args + ["--out", str(tmp_path / "a"), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert (data["kind"], data["units"], len(data["frequency_hz"])) == ("receptance", "m/N", 15)
+    pair = data["models"]["fem"][0]
+    assert (pair["input"], pair["output"], len(pair["re"]), len(pair["im"])) == ("base:0.037,0.026,z",
+                                                                                  "base:0.021,0.017,z", 15, 15)
+    # the lowest named peak is the same mode in both models (each named by its own modes)
+    assert data["models"]["reduced"][0]["peaks"][0]["mode"] == data["models"]["fem"][0]["peaks"][0]["mode"]
+    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["frf_base_both.csv", "frf_base_both.nc",
+                                                                   "frf_base_both.png"]
+    # bad input: one line naming the option, exit 2, nothing written
+    for bad in (["--freqs", "5000:100:10"], ["--damping", "modal:0.01"], ["--speed", "-1"]):
+        assert main(args + bad + ["--out", str(tmp_path / "b")]) == 2
+        err = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("diskxval: error")]
+        assert len(err) == 1
+    assert not (tmp_path / "b").exists()

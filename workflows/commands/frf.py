@@ -1,0 +1,52 @@
+"""``diskxval frf``: frequency response functions of one or both models (CSV, NetCDF, a Bode plot, JSON)."""
+from __future__ import annotations
+
+from diskxval.progress import Progress
+
+from ..args import SPEED, case_from_args, check_sizes, json_text, out_dir
+
+
+def cmd_frf(args) -> int:
+    from diskxval.receptance import KINDS, parse_damping, parse_station
+    from diskxval.workflows.frf import parse_freqs, run_frf
+    case = case_from_args(args)
+    case.omega(args.speed)
+    freqs = parse_freqs(args.freqs)
+    damping = parse_damping(args.damping)
+    ins = [parse_station(s, "--input") for s in args.input]
+    outs = [parse_station(s, "--output") for s in args.output]
+    if args.kind not in KINDS:   # argparse's choices: kept in step with the library's kinds
+        raise AssertionError(args.kind)
+    out = out_dir(args, case, "frf")
+    check_sizes(case, (args.system,), ("reduced", "fem") if args.model == "both" else (args.model,))
+    result = run_frf(case, args.system, args.model, args.speed, ins, outs, freqs, damping, args.kind,
+                     Progress(args.quiet))
+    paths = result.save(out, stem=f"frf_{args.system}_{args.model}")
+    if args.json:
+        print(json_text(result.to_dict()))
+    else:
+        print(result.summary())
+        for p in paths:
+            print(f"wrote {p}")
+    return 0
+
+
+def register(sub, common) -> None:
+    """Add ``frf`` to the CLI."""
+    p = sub.add_parser("frf", help="frequency response functions (CSV + NetCDF + Bode plot + JSON)",
+                       description="Frequency response functions of one or both models by direct solution, every "
+                                   "--output against every --input (docs/frf.md). Stations (SI): disk:r,theta[,z] "
+                                   "(m, rad, space-fixed), base:x,y[,z] (m), hub:z|x|y|tx|ty.")
+    common(p)
+    p.add_argument("--model", default="both", choices=("reduced", "fem", "both"), help="which model(s)")
+    p.add_argument("--speed", type=SPEED, default=0.0, help="spin speed [rpm]")
+    p.add_argument("--input", action="append", required=True, help="a force station (repeat for more)")
+    p.add_argument("--output", action="append", required=True, help="a response station (repeat for more)")
+    p.add_argument("--freqs", default="10:5000:500", help="start:stop:count [Hz]")
+    p.add_argument("--damping", default="rayleigh:0,1e-6",
+                   help="rayleigh:alpha,beta [1/s, s], added to the bearing dampers, or none")
+    p.add_argument("--kind", default="receptance", choices=("receptance", "mobility", "accelerance"),
+                   help="what is written")
+    p.add_argument("--out", default=None, help="output folder (default: reports/<case>/frf)")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a summary")
+    p.set_defaults(func=cmd_frf)

@@ -1,0 +1,198 @@
+"""``diskxval frf``'s work: FRFs of one or both models, their peaks named by the modes, CSV, NetCDF, a Bode plot.
+
+:func:`run_frf` returns a frozen :class:`FRFResult` (``to_dict`` is the ``--json`` layout, ``save`` writes the
+files, ``plot`` the figure).  The FRFs are :func:`diskxval.compare.frf.frf`'s; each peak is named by the mode of
+the same model nearest to it in frequency (the model's own modes at the speed).
+
+Example
+-------
+>>> from diskxval import load_case
+>>> r = run_frf(load_case("paper"), "base", "reduced", 0.0, ["base:0.037,0.026"], ["base:0.03,0.02"],
+...             parse_freqs("100:2000:50"))
+>>> sorted(r.to_dict()), r.to_dict()["units"]
+(['damping', 'frequency_hz', 'kind', 'models', 'speed_rpm', 'system', 'units'], 'm/N')
+"""
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from diskxval.errors import CaseError
+from diskxval.io import atomic_path
+from diskxval.progress import SILENT, Progress
+from diskxval.receptance import Damping
+
+PEAK_SHARE = 0.05     #: a local maximum of |H| above this share of the curve's largest is a peak (and is named)
+PEAKS_NAMED = 8       #: at most this many peaks named per curve (the highest)
+
+
+def parse_freqs(text: str, field_name: str = "--freqs") -> np.ndarray:
+    """``start:stop:count`` [Hz] -> the frequencies (linear), ``0 <= start < stop``, ``count >= 2``.
+
+    Example
+    -------
+    >>> parse_freqs("100:500:5").tolist()
+    [100.0, 200.0, 300.0, 400.0, 500.0]
+    """
+    try:
+        lo, hi, n = str(text).split(":")
+        lo, hi, n = float(lo), float(hi), int(n)
+    except ValueError:
+        lo = hi = n = None
+    if lo is None or not (0 <= lo < hi < np.inf) or n < 2:
+        raise CaseError(f"{field_name} = {text!r}: expected start:stop:count [Hz] with 0 <= start < stop and count >= 2")
+    return np.linspace(lo, hi, n)
+
+
+def peaks(f, H, modes) -> list:
+    """The local maxima of ``|H|`` above :data:`PEAK_SHARE` of its largest, highest first, each with the mode of
+    ``modes`` nearest in frequency: ``[{"frequency_hz", "magnitude", "mode"}]``."""
+    a = np.abs(H)
+    if a.size < 3 or not np.isfinite(a).all():
+        return []
+    k = np.flatnonzero((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:]) & (a[1:-1] >= PEAK_SHARE * a.max())) + 1
+    k = k[np.argsort(-a[k], kind="stable")][:PEAKS_NAMED]
+    fm = np.asarray(modes.frequency_hz)
+    out = []
+    for i in sorted(k):
+        j = int(np.argmin(np.abs(fm - f[i]))) if fm.size else -1
+        out.append({"frequency_hz": float(f[i]), "magnitude": float(a[i]),
+                    "mode": modes.labels[j].text if j >= 0 else ""})
+    return out
+
+
+@dataclass(frozen=True)
+class FRFResult:
+    """FRFs of one or both models for every (input, output) pair, with the named peaks.
+
+    Attributes
+    ----------
+    arrays : dict
+        model -> ``xarray.DataArray`` (output, input, frequency), complex.
+    peaks : dict
+        model -> {(output, input): list of peaks (:func:`peaks`)}.
+    """
+    arrays: dict
+    peaks: dict = field(default_factory=dict)
+
+    @property
+    def first(self):
+        return next(iter(self.arrays.values()))
+
+    def to_dict(self) -> dict:
+        """The ``--json`` layout: ``frequency_hz``, ``kind``, ``units``, and per model a list of pairs with ``re``, ``im``
+        and the named ``peaks``."""
+        a = self.first
+        models = {}
+        for m, H in self.arrays.items():
+            models[m] = [{"input": i, "output": o, "re": H.sel(output=o, input=i).values.real.tolist(),
+                          "im": H.sel(output=o, input=i).values.imag.tolist(), "peaks": self.peaks[m][(o, i)]}
+                         for o in H.output.values.tolist() for i in H.input.values.tolist()]
+        return {"frequency_hz": a.frequency.values.tolist(), "kind": a.attrs["kind"], "units": a.attrs["units"],
+                "system": a.attrs["system"], "speed_rpm": a.attrs["speed_rpm"], "damping": a.attrs["damping"],
+                "models": models}
+
+    def summary(self) -> str:
+        """A few lines: the pairs, and each model's named peaks."""
+        lines = []
+        for m, H in self.arrays.items():
+            for (o, i), pk in self.peaks[m].items():
+                named = ", ".join(f"{p['frequency_hz']:.1f} Hz ({p['mode']})" for p in pk[:4]) or "none"
+                lines.append(f"{m}: {o} / {i}: peaks {named}")
+        return "\n".join(lines)
+
+    def plot(self):
+        """A Bode plot per pair (magnitude on a log axis, phase), the models overlaid, peaks named."""
+        from .figure_agg import subplots
+        a = self.first
+        pairs = [(o, i) for o in a.output.values.tolist() for i in a.input.values.tolist()]
+        fig, axes = subplots(2, len(pairs), figsize=(6.5 * len(pairs), 6), squeeze=False, sharex=True)
+        for c, (o, i) in enumerate(pairs):
+            for k, (m, H) in enumerate(self.arrays.items()):
+                h = H.sel(output=o, input=i).values
+                f = H.frequency.values
+                axes[0, c].semilogy(f, np.abs(h), lw=1.2, ls="-" if k == 0 else "--", color=f"C{k}", label=m)
+                axes[1, c].plot(f, np.degrees(np.angle(h)), lw=1, ls="-" if k == 0 else "--", color=f"C{k}")
+                for p in self.peaks[m][(o, i)]:
+                    axes[0, c].annotate(p["mode"], (p["frequency_hz"], p["magnitude"]), fontsize=6, color=f"C{k}",
+                                        rotation=60, xytext=(2, 4 + 10 * k), textcoords="offset points")
+            lo, hi = axes[0, c].get_ylim()
+            axes[0, c].set_ylim(lo, hi * 30)   # headroom for the peaks' names
+            axes[0, c].set_title(f"{o} / {i}", fontsize=9)
+            axes[0, c].set_ylabel(f"|H| [{a.attrs['units']}]")
+            axes[1, c].set_ylabel("phase [deg]")
+            axes[1, c].set_xlabel("frequency [Hz]")
+            axes[0, c].grid(alpha=0.3, which="both")
+            axes[1, c].grid(alpha=0.3)
+            axes[0, c].legend(fontsize=8)
+        fig.suptitle(f"{a.attrs['kind']}, system {a.attrs['system']}, {a.attrs['speed_rpm']:g} rpm; "
+                     f"{a.attrs['damping']}", fontsize=8)
+        fig.tight_layout()
+        return fig
+
+    def save(self, folder, stem: str = "frf") -> list:
+        """``<stem>.csv`` (frequency, then re, im, |H| per model and pair), ``<stem>.nc`` (real and imaginary parts
+        per model: NetCDF has no complex type) and ``<stem>.png``; each written whole or not at all."""
+        import xarray as xr
+        folder = Path(folder)
+        paths = [folder / f"{stem}.csv", folder / f"{stem}.nc", folder / f"{stem}.png"]
+        a = self.first
+        with atomic_path(paths[0]) as tmp, open(tmp, "w", newline="") as fh:
+            w = csv.writer(fh)
+            cols = [(m, o, i) for m, H in self.arrays.items() for o in H.output.values.tolist()
+                    for i in H.input.values.tolist()]
+            w.writerow(["frequency_hz"] + [f"{m} {o} / {i} {part}" for m, o, i in cols for part in ("re", "im", "abs")])
+            for k, fk in enumerate(a.frequency.values):
+                row = [repr(float(fk))]
+                for m, o, i in cols:
+                    v = complex(self.arrays[m].sel(output=o, input=i).values[k])
+                    row += [repr(v.real), repr(v.imag), repr(abs(v))]
+                w.writerow(row)
+        ds = xr.Dataset({f"{m}_{part}": (H.dims, getattr(H.values, part)) for m, H in self.arrays.items()
+                         for part in ("real", "imag")},
+                        coords={d: a.coords[d].values for d in a.dims}, attrs={k: v for k, v in a.attrs.items()
+                                                                               if k != "model"})
+        with atomic_path(paths[1]) as tmp:
+            ds.to_netcdf(tmp, engine="scipy")
+        fig = self.plot()
+        with atomic_path(paths[2]) as tmp:
+            fig.savefig(tmp, dpi=120, format="png")
+        return paths
+
+
+def run_frf(case, system: str, model: str, speed_rpm: float, inputs, outputs, freqs_hz,
+            damping: Damping = Damping(), kind: str = "receptance", progress: Progress = SILENT) -> FRFResult:
+    """FRFs of ``model`` (``"reduced"``, ``"fem"`` or ``"both"``) and their peaks named by each model's modes.
+
+    Parameters
+    ----------
+    case : diskxval.Case
+    system : str
+    model : str
+    speed_rpm : float
+    inputs, outputs : sequence of str
+        Stations (:func:`diskxval.receptance.parse_station`).
+    freqs_hz : sequence of float
+    damping : diskxval.receptance.Damping
+    kind : str
+    progress : Progress
+
+    Returns
+    -------
+    FRFResult
+    """
+    from diskxval.compare.frf import frf
+    from diskxval.compare.models import build_model
+    models = ("reduced", "fem") if model == "both" else (model,)
+    arrays, named = {}, {}
+    for m in models:
+        H = frf(case, system, m, speed_rpm, inputs, outputs, freqs_hz, damping, kind, progress)
+        modes = build_model(case, system, m, progress, [speed_rpm]).solve(speed_rpm)
+        f = H.frequency.values
+        arrays[m] = H
+        named[m] = {(o, i): peaks(f, H.sel(output=o, input=i).values, modes)
+                    for o in H.output.values.tolist() for i in H.input.values.tolist()}
+    return FRFResult(arrays, named)
