@@ -31,7 +31,7 @@ def _stations(items, field: str) -> list:
 
 
 def frf(case: Case, system: str, model: str, speed_rpm: float, inputs, outputs, freqs_hz,
-        damping: Damping = Damping(), kind: str = "receptance", progress: Progress = SILENT):
+        damping: Damping = Damping(), kind: str = "receptance", progress: Progress = SILENT, route: str = "auto"):
     """FRF matrix of one model: every output station against every input station.
 
     Parameters
@@ -52,6 +52,9 @@ def frf(case: Case, system: str, model: str, speed_rpm: float, inputs, outputs, 
     kind : str
         ``"receptance"``, ``"mobility"`` or ``"accelerance"``.
     progress : Progress
+    route : str
+        ``"direct"``, ``"modal"`` (the reduced model: complex-mode superposition over every mode) or ``"auto"``
+        (modal where the damping has a modal ratio, else direct). The FE solves directly.
 
     Returns
     -------
@@ -66,15 +69,23 @@ def frf(case: Case, system: str, model: str, speed_rpm: float, inputs, outputs, 
     if kind not in KINDS:
         raise CaseError(f"kind = {kind!r}: expected one of {', '.join(KINDS)}")
     case.omega(speed_rpm)
+    if route not in ("auto", "direct", "modal"):
+        raise CaseError(f"route = {route!r}: expected auto, direct or modal")
+    route = ("modal" if damping.zeta else "direct") if route == "auto" else route
+    if model == "fem" and route == "modal":
+        raise CaseError(f"damping {damping.text!r} with the FE: its modal route (needed for a modal damping ratio) is "
+                        "not built yet; give Rayleigh damping (rayleigh:alpha,beta) or model = reduced")
     m = build_model(case, system, model, progress, speeds_rpm=[speed_rpm])
-    if model == "reduced":
-        from diskxval.reduced.frf import receptance
-    else:
-        from diskxval.fem.frf import receptance
-    with progress.step(f"{model}: FRF {system} at {speed_rpm:g} rpm, {f.size} frequencies"):
-        H = receptance(m, speed_rpm, ins, outs, f, damping)
+    with progress.step(f"{model}: FRF {system} at {speed_rpm:g} rpm, {f.size} frequencies ({route})"):
+        if model == "reduced":
+            from diskxval.reduced.frf import receptance
+            H = receptance(m, speed_rpm, ins, outs, f, damping, route=route)
+        else:
+            from diskxval.fem.frf import receptance
+            H = receptance(m, speed_rpm, ins, outs, f, damping)
     values = as_kind(H, 2 * np.pi * f, kind)
     return xr.DataArray(values, dims=("output", "input", "frequency"),
                         coords={"output": [s.name for s in outs], "input": [s.name for s in ins], "frequency": f},
                         attrs={"kind": kind, "units": KINDS[kind][1], "model": model, "system": system,
-                               "speed_rpm": float(speed_rpm), "damping": damping.text, "frame": "space-fixed"})
+                               "speed_rpm": float(speed_rpm), "damping": damping.text, "frame": "space-fixed",
+                               "route": route})

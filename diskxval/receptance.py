@@ -98,38 +98,46 @@ def parse_station(text: str, field: str = "--input") -> Station:
 
 @dataclass(frozen=True)
 class Damping:
-    """Damping added to a model's own dampers: Rayleigh ``C_R = alpha M + beta K`` [1/s, s].
+    """Damping added to a model's own dampers: Rayleigh ``C_R = alpha M + beta K`` [1/s, s] and/or a modal
+    damping ratio ``zeta`` added to every mode (the modal route only, :func:`modal_response`).
 
-    A mode of frequency ``w_j`` gets the damping ratio ``zeta_j = alpha / (2 w_j) + beta w_j / 2``.
+    Under Rayleigh damping a mode of frequency ``w_j`` gets ``zeta_j = alpha / (2 w_j) + beta w_j / 2``.
     """
     alpha: float = 0.0
     beta: float = 0.0
+    zeta: float = 0.0
 
     @property
     def text(self) -> str:
         """How the output states it."""
-        return f"rayleigh: alpha = {self.alpha:g} 1/s, beta = {self.beta:g} s (plus the model's bearing dampers)"
+        parts = [f"rayleigh: alpha = {self.alpha:g} 1/s, beta = {self.beta:g} s"] if self.alpha or self.beta else []
+        if self.zeta:
+            parts.append(f"modal: zeta = {self.zeta:g} on every mode")
+        return "; ".join(parts or ["none added"]) + " (plus the model's bearing dampers)"
 
 
 def parse_damping(text: str, field: str = "--damping") -> Damping:
-    """``rayleigh:alpha,beta`` [1/s, s] or ``none``.
+    """``rayleigh:alpha,beta`` [1/s, s], ``modal:zeta`` or ``none``.
 
     Example
     -------
-    >>> parse_damping("rayleigh:0,1e-6")
-    Damping(alpha=0.0, beta=1e-06)
+    >>> parse_damping("rayleigh:0,1e-6"), parse_damping("modal:0.01").zeta
+    (Damping(alpha=0.0, beta=1e-06, zeta=0.0), 0.01)
     """
     if text in ("none", "", None):
         return Damping()
     kind, _, rest = str(text).partition(":")
     try:
-        alpha, beta = (float(v) for v in rest.split(","))
+        values = [float(v) for v in rest.split(",")]
     except ValueError:
-        alpha = beta = float("nan")
-    if kind != "rayleigh" or not (alpha >= 0 and beta >= 0 and math.isfinite(alpha + beta)):
-        raise CaseError(f"{field} = {text!r}: expected rayleigh:alpha,beta with alpha >= 0 [1/s] and beta >= 0 [s], "
-                        "or none")
-    return Damping(alpha, beta)
+        values = []
+    ok = all(math.isfinite(v) and v >= 0 for v in values)
+    if kind == "rayleigh" and len(values) == 2 and ok:
+        return Damping(values[0], values[1])
+    if kind == "modal" and len(values) == 1 and ok and values[0] < 1:
+        return Damping(zeta=values[0])
+    raise CaseError(f"{field} = {text!r}: expected rayleigh:alpha,beta with alpha >= 0 [1/s] and beta >= 0 [s], "
+                    "modal:zeta with 0 <= zeta < 1, or none")
 
 
 def station_rows(observer, stations, ndof: int):
@@ -172,6 +180,9 @@ def direct_response(M, C, G, K, B_in, B_out, omegas, damping: Damping, factor) -
     -------
     ndarray of complex, shape (n_out, n_in, len(omegas))
     """
+    if damping.zeta:
+        raise CaseError(f"damping modal:{damping.zeta:g}: modal damping needs the modes (route = \"modal\"); the direct "
+                        "route takes Rayleigh damping")
     H = np.zeros((B_out.shape[0], B_in.shape[0], len(omegas)), complex)
     D = C + G + damping.alpha * M
     F = np.ascontiguousarray(B_in.T, dtype=complex)
@@ -187,3 +198,69 @@ def as_kind(H: np.ndarray, omegas, kind: str) -> np.ndarray:
     if kind not in KINDS:
         raise CaseError(f"kind = {kind!r}: expected one of {', '.join(KINDS)}")
     return H * (1j * np.asarray(omegas, float)) ** KINDS[kind][0]
+
+
+def modal_response(M, C, G, K, B_in, B_out, omegas, damping: Damping = Damping(), keep_hz: float | None = None,
+                   residual: bool = True) -> np.ndarray:
+    """Receptance by complex-mode superposition (dense matrices: the reduced model's), ``H[out, in, k]``.
+
+    The quadratic ``P(s) = s^2 M + s D + K`` (``D = C + G`` plus the Rayleigh terms), in mass-orthonormal
+    coordinates, is linearised as ``A = [[0, w0 I], [-K~ / w0, -D~]]`` (``w0`` balances the two blocks); with its
+    eigenvectors ``Z`` the resolvent is ``(s - A)^-1 = Z (s - Lambda)^-1 Z^-1`` and ``P(s)^-1`` its
+    displacement-force block (Tisseur & Meerbergen, SIAM Rev. 43, 2001, §3; the rows of ``Z^-1`` are the left
+    vectors, bi-orthogonal even for a repeated root), at ``s = i w``.  Every mode: the direct solution to round-off.  ``keep_hz``: only the roots with
+    ``|Im lambda| <= 2 pi keep_hz``, plus (``residual``) the static share of the rest, ``P(0)^-1`` less the kept
+    modes' value at ``s = 0`` (a frequency-independent correction, MacNeal's residual flexibility).
+    ``damping.zeta`` adds modal damping: each root ``lambda = |lambda| (-zeta_r + i sqrt(1 - zeta_r^2))`` gets
+    ``zeta_r + zeta``, its residue scaled by the ratio of the old to the new damped frequency (exact for a
+    conservative system, where it is the proportional-damping FRF ``phi phi^T / (w_r^2 - w^2 + 2 i zeta w_r w)``).
+
+    Parameters
+    ----------
+    M, C, G, K : ndarray
+    B_in, B_out : ndarray
+    omegas : sequence of float
+        [rad/s].
+    damping : Damping
+        Rayleigh terms added to ``D`` before the eigen-solution; ``zeta`` added to every mode after it.
+    keep_hz : float, optional
+    residual : bool
+
+    Returns
+    -------
+    ndarray of complex, shape (n_out, n_in, len(omegas))
+    """
+    import scipy.linalg as la
+    zeta = damping.zeta
+    n = K.shape[0]
+    D = C + G + damping.alpha * M + damping.beta * K
+    # mass-orthonormal coordinates (M = L L^T, q = L^-T p) and a companion form balanced by w0 (K's mean
+    # eigenvalue): unbalanced, the roots of a 5 kHz band and a 50 kHz top lose 1e-3 to round-off
+    L = np.linalg.cholesky(M)
+    Kt = la.solve_triangular(L, la.solve_triangular(L, K, lower=True).T, lower=True).T
+    Dt = la.solve_triangular(L, la.solve_triangular(L, D, lower=True).T, lower=True).T
+    w0 = np.sqrt(max(np.trace(Kt).real / n, 1e-300))
+    A = np.block([[np.zeros((n, n)), w0 * np.eye(n)], [-Kt / w0, -Dt]])
+    lam, Z = la.eig(A)
+    # residues from Z^-1 (its rows are the left vectors, bi-orthogonal even for a repeated root such as a disk's
+    # cos/sin pair at rest): P(s)^-1 = L^-T [Z (s - Lambda)^-1 Z^-1]_(top right) L^-1 / w0
+    out = (B_out @ la.solve_triangular(L.T, Z[:n], lower=False)) / w0        # (n_out, 2n)
+    Fi = la.solve_triangular(L, B_in.T, lower=True)
+    inp = np.linalg.solve(Z, np.vstack([np.zeros_like(Fi), Fi]))           # (2n, n_in)
+    if zeta > 0:
+        mag = np.abs(lam)
+        z0 = np.clip(-lam.real / np.where(mag > 0, mag, 1), -1, 1)
+        z1 = np.minimum(z0 + zeta, 1 - 1e-12)
+        wd0, wd1 = mag * np.sqrt(1 - z0**2), mag * np.sqrt(1 - z1**2)
+        osc = wd0 > 0
+        scale = np.where(osc, wd0 / np.where(wd1 > 0, wd1, 1), 1.0)
+        lam = np.where(osc, mag * (-z1 + 1j * np.sign(lam.imag) * np.sqrt(1 - z1**2)), lam)
+        inp = inp * scale[:, None]
+    keep = np.ones(lam.size, bool) if keep_hz is None else np.abs(lam.imag) <= 2 * np.pi * keep_hz
+    H = np.zeros((B_out.shape[0], B_in.shape[0], len(omegas)), complex)
+    for k, w in enumerate(omegas):
+        H[:, :, k] = (out[:, keep] / (1j * w - lam[keep])) @ inp[keep]
+    if keep_hz is not None and residual:
+        static = B_out @ np.linalg.solve(K, B_in.T)
+        H += (static - (out[:, keep] / (-lam[keep])) @ inp[keep])[:, :, None]
+    return H

@@ -17,7 +17,9 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as la
 
-from diskxval.receptance import Damping, direct_response, station_rows
+from diskxval.errors import CaseError
+
+from diskxval.receptance import Damping, direct_response, modal_response, station_rows
 from diskxval.threads import single_threaded_blas
 
 
@@ -26,7 +28,8 @@ def _dense_lu(A):
     return lambda B: la.lu_solve(lu, B, check_finite=False)
 
 
-def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damping = Damping()) -> np.ndarray:
+def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damping = Damping(),
+               route: str = "direct", keep_hz: float | None = None, residual: bool = True) -> np.ndarray:
     """``H[out, in, k]`` [m/N] of a reduced model at ``speed_rpm`` and the frequencies ``freqs_hz`` [Hz].
 
     Parameters
@@ -36,7 +39,12 @@ def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damp
     inputs, outputs : sequence of diskxval.receptance.Station
     freqs_hz : sequence of float
     damping : diskxval.receptance.Damping
-        Rayleigh damping added to the model's bearing dampers.
+        Rayleigh damping added to the model's bearing dampers (and, route ``"modal"``, a modal damping ratio).
+    route : str
+        ``"direct"`` (one LU per frequency) or ``"modal"`` (complex-mode superposition,
+        :func:`diskxval.receptance.modal_response`: every mode, or those to ``keep_hz`` plus the ``residual``).
+    keep_hz : float, optional
+    residual : bool
 
     Returns
     -------
@@ -46,5 +54,10 @@ def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damp
     M, C, G, K = model.matrices(speed_rpm)
     B_in = station_rows(model.observer, inputs, model.ndof)
     B_out = station_rows(model.observer, outputs, model.ndof)
+    w = 2 * np.pi * np.asarray(freqs_hz, float)
     with single_threaded_blas():
-        return direct_response(M, C, G, K, B_in, B_out, 2 * np.pi * np.asarray(freqs_hz, float), damping, _dense_lu)
+        if route == "modal":
+            return modal_response(M, C, G, K, B_in, B_out, w, damping, keep_hz, residual)
+        if route != "direct":
+            raise CaseError(f"route = {route!r}: expected direct or modal")
+        return direct_response(M, C, G, K, B_in, B_out, w, damping, _dense_lu)

@@ -128,8 +128,75 @@ def test_frf_command_writes_its_files_and_the_json_layout(tmp_path, capsys):
     assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["frf_base_both.csv", "frf_base_both.nc",
                                                                    "frf_base_both.png"]
     # bad input: one line naming the option, exit 2, nothing written
-    for bad in (["--freqs", "5000:100:10"], ["--damping", "modal:0.01"], ["--speed", "-1"]):
+    for bad in (["--freqs", "5000:100:10"], ["--damping", "modal:0.01"], ["--damping", "viscous:1"], ["--speed", "-1"]):
         assert main(args + bad + ["--out", str(tmp_path / "b")]) == 2
         err = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("diskxval: error")]
         assert len(err) == 1
     assert not (tmp_path / "b").exists()
+
+
+def navier_modal(plate, f, zeta, terms=400):
+    """The Navier series with the modal damping ratio ``zeta`` on every mode (``2 i zeta w_mn w``)."""
+    a, b = plate.La, plate.Lb
+    m, n = np.arange(1, terms + 1)[:, None], np.arange(1, terms + 1)[None, :]
+    D = plate.E * plate.h**3 / (12 * (1 - plate.nu**2))
+    wmn = np.pi**2 * ((m / a) ** 2 + (n / b) ** 2) * np.sqrt(D / (plate.rho * plate.h))
+    phi = lambda x, y: np.sin(m * np.pi * x / a) * np.sin(n * np.pi * y / b)  # noqa: E731
+    num = phi(*OUT) * phi(*IN) / (plate.rho * plate.h * a * b / 4)
+    return np.array([np.sum(num / (wmn**2 - wk**2 + 2j * zeta * wmn * wk)) for wk in 2 * np.pi * np.asarray(f)])
+
+
+@pytest.fixture(scope="module")
+def full_rows():
+    out = {}
+    for rpm in (0.0, 5400.0):
+        m = reduced.build(load_case("paper"), "full", [rpm])
+        st_in, st_out = [parse_station("base:0.06,0.045")], [parse_station("disk:0.0207,0"), parse_station("hub:tx")]
+        out[rpm] = (m.matrices(rpm), station_rows(m.observer, st_in, m.ndof), station_rows(m.observer, st_out, m.ndof))
+    return out
+
+
+@pytest.mark.parametrize("rpm", [0.0, 5400.0])
+def test_modal_route_over_every_mode_is_the_direct_solution(full_rows, rpm):
+    # the complex-mode sum over all 2n roots of the damped gyroscopic system (bearing dampers + Rayleigh) is the
+    # resolvent exactly: measured 1.2e-10 relative (round-off of the eigenvectors); 1e-8 catches a wrong residue
+    from diskxval.receptance import modal_response
+    (M, C, G, K), Bi, Bo = full_rows[rpm]
+    w = 2 * np.pi * np.linspace(20.0, 3000.0, 60)
+    d = Damping(10.0, 1e-6)
+    Hd = direct_response(M, C, G, K, Bi, Bo, w, d, lambda A: (lambda X: np.linalg.solve(A, X)))
+    Hm = modal_response(M, C, G, K, Bi, Bo, w, d)
+    assert np.max(np.abs(Hm - Hd) / np.abs(Hd)) < 1e-8
+
+
+@pytest.mark.parametrize("rpm", [0.0, 5400.0])
+def test_truncated_modes_need_the_residual(full_rows, rpm):
+    # modes to 5 kHz for a 20 Hz - 3 kHz FRF: with the static residual of the rest measured 7.1e-4 (rest) and
+    # 2.1e-3 (5400 rpm) worst, 1.4e-4 / 2.3e-4 below 1 kHz; without it 1.5e-2 everywhere (the plate's local
+    # flexibility at the force lives in its high modes); modes only to 3.3 kHz: 8-12 % near the band's top
+    from diskxval.receptance import modal_response
+    (M, C, G, K), Bi, Bo = full_rows[rpm]
+    f = np.linspace(20.0, 3000.0, 60)
+    w = 2 * np.pi * f
+    d = Damping(10.0, 1e-6)
+    Hd = direct_response(M, C, G, K, Bi, Bo, w, d, lambda A: (lambda X: np.linalg.solve(A, X)))
+    err = lambda **kw: np.abs(modal_response(M, C, G, K, Bi, Bo, w, d, **kw) - Hd) / np.abs(Hd)  # noqa: E731
+    with_r, without = err(keep_hz=5000.0), err(keep_hz=5000.0, residual=False)
+    assert np.max(with_r) < 5e-3 and np.max(with_r[:, :, f < 1000]) < 5e-4
+    assert np.max(without[:, :, f < 1000]) > 10 * np.max(with_r[:, :, f < 1000])   # measured 60-80x
+    assert np.max(err(keep_hz=3300.0)) > 2e-2          # the route's limit: modes must reach well past the band
+
+
+def test_modal_damping_on_the_plate_is_the_navier_series(ssss):
+    # a modal ratio zeta = 1 % on every mode of the SSSS plate (no Rayleigh term): the reduced model's modal route
+    # against the Navier series with 2 i zeta w_mn w; measured as the Rayleigh case (basis-limited, 6e-3 at 4 kHz)
+    case, _ = ssss
+    ref = navier_modal(case.baseplate, FREQS, 0.01)
+    H = frf(case, "base", "reduced", 0.0, [f"base:{IN[0]},{IN[1]}"], [f"base:{OUT[0]},{OUT[1]}"], FREQS,
+            parse_damping("modal:0.01"))
+    assert H.attrs["route"] == "modal" and "zeta = 0.01" in H.attrs["damping"]
+    err = np.abs(H.values[0, 0] / ref - 1)
+    assert np.max(err[FREQS < 1000]) < 1e-3 and np.max(err) < 1e-2
+    with pytest.raises(CaseError, match="modal route"):
+        frf(case, "base", "fem", 0.0, [f"base:{IN[0]},{IN[1]}"], [f"base:{OUT[0]},{OUT[1]}"], FREQS,
+            parse_damping("modal:0.01"))

@@ -164,7 +164,8 @@ class FRFResult:
 
 
 def run_frf(case, system: str, model: str, speed_rpm: float, inputs, outputs, freqs_hz,
-            damping: Damping = Damping(), kind: str = "receptance", progress: Progress = SILENT) -> FRFResult:
+            damping: Damping = Damping(), kind: str = "receptance", progress: Progress = SILENT,
+            route: str = "auto") -> FRFResult:
     """FRFs of ``model`` (``"reduced"``, ``"fem"`` or ``"both"``) and their peaks named by each model's modes.
 
     Parameters
@@ -179,6 +180,8 @@ def run_frf(case, system: str, model: str, speed_rpm: float, inputs, outputs, fr
     damping : diskxval.receptance.Damping
     kind : str
     progress : Progress
+    route : str
+        :func:`diskxval.compare.frf.frf`'s.
 
     Returns
     -------
@@ -189,7 +192,7 @@ def run_frf(case, system: str, model: str, speed_rpm: float, inputs, outputs, fr
     models = ("reduced", "fem") if model == "both" else (model,)
     arrays, named = {}, {}
     for m in models:
-        H = frf(case, system, m, speed_rpm, inputs, outputs, freqs_hz, damping, kind, progress)
+        H = frf(case, system, m, speed_rpm, inputs, outputs, freqs_hz, damping, kind, progress, route)
         modes = build_model(case, system, m, progress, [speed_rpm]).solve(speed_rpm)
         f = H.frequency.values
         arrays[m] = H

@@ -19,8 +19,12 @@ def cmd_frf(args) -> int:
         raise AssertionError(args.kind)
     out = out_dir(args, case, "frf")
     check_sizes(case, (args.system,), ("reduced", "fem") if args.model == "both" else (args.model,))
+    if damping.zeta and args.model != "reduced":
+        from diskxval.errors import CaseError
+        raise CaseError(f"--damping {args.damping}: a modal damping ratio takes the modal route, built for the reduced "
+                        "model only so far; use --model reduced, or Rayleigh damping (rayleigh:alpha,beta)")
     result = run_frf(case, args.system, args.model, args.speed, ins, outs, freqs, damping, args.kind,
-                     Progress(args.quiet))
+                     Progress(args.quiet), args.route)
     paths = result.save(out, stem=f"frf_{args.system}_{args.model}")
     if args.json:
         print(json_text(result.to_dict()))
@@ -44,7 +48,11 @@ def register(sub, common) -> None:
     p.add_argument("--output", action="append", required=True, help="a response station (repeat for more)")
     p.add_argument("--freqs", default="10:5000:500", help="start:stop:count [Hz]")
     p.add_argument("--damping", default="rayleigh:0,1e-6",
-                   help="rayleigh:alpha,beta [1/s, s], added to the bearing dampers, or none")
+                   help="rayleigh:alpha,beta [1/s, s] or modal:zeta (reduced model), added to the bearing dampers, "
+                        "or none")
+    p.add_argument("--route", default="auto", choices=("auto", "direct", "modal"),
+                   help="direct solution, or complex-mode superposition over every mode (reduced model); auto: "
+                        "modal with a modal damping ratio")
     p.add_argument("--kind", default="receptance", choices=("receptance", "mobility", "accelerance"),
                    help="what is written")
     p.add_argument("--out", default=None, help="output folder (default: reports/<case>/frf)")
