@@ -89,3 +89,59 @@ def frf(case: Case, system: str, model: str, speed_rpm: float, inputs, outputs, 
                         attrs={"kind": kind, "units": KINDS[kind][1], "model": model, "system": system,
                                "speed_rpm": float(speed_rpm), "damping": damping.text, "frame": "space-fixed",
                                "route": route})
+
+
+def unbalance(case: Case, system: str, model: str, speeds_rpm, outputs, me: float = 0.0, couple: float = 0.0,
+              damping: Damping = Damping(), progress: Progress = SILENT):
+    """Synchronous response to a hub unbalance over a speed range (run-out at the head, the hub's orbit).
+
+    Parameters
+    ----------
+    case : Case
+    system : str
+        ``"rotor"`` or ``"full"`` (a spindle to carry the unbalance).
+    model : str
+        ``"reduced"`` or ``"fem"``.
+    speeds_rpm : sequence of float
+    outputs : sequence of str or diskxval.receptance.Station
+    me : float
+        Static unbalance [kg m] (mass times its radius).
+    couple : float
+        Couple unbalance [kg m^2] (the disk's principal axis tilted).
+    damping : diskxval.receptance.Damping
+        Rayleigh damping added to the bearing dampers.
+    progress : Progress
+
+    Returns
+    -------
+    xarray.DataArray
+        Complex amplitudes [m] (translations) or [rad] (hub tilts), dims ``("output", "speed_rpm")``, in the
+        space-fixed frame: a point reads ``Re(X e^{i W t})``.
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> X = unbalance(load_case("paper"), "rotor", "reduced", [1000.0, 2000.0], ["hub:x", "hub:y"], me=1e-6)
+    >>> X.dims, bool(abs(X.values[0, 1]) > abs(X.values[0, 0]))     # grows as W^2 far below resonance
+    (('output', 'speed_rpm'), True)
+    """
+    import xarray as xr
+    outs = _stations(outputs, "outputs")
+    s = np.asarray(speeds_rpm, float).ravel()
+    if s.size == 0:
+        raise CaseError("speeds_rpm: give at least one speed")
+    for v in s:
+        case.omega(float(v))
+    if not (me >= 0 and couple >= 0 and me + couple > 0):
+        raise CaseError(f"me = {me!r}, couple = {couple!r}: expected unbalances >= 0 [kg m, kg m^2], not both 0")
+    m = build_model(case, system, model, progress, speeds_rpm=list(s))
+    with progress.step(f"{model}: unbalance response {system}, {s.size} speeds"):
+        if model == "reduced":
+            from diskxval.reduced.frf import unbalance as solve
+        else:
+            from diskxval.fem.frf import unbalance as solve
+        X = solve(m, s, outs, me, damping, couple)
+    return xr.DataArray(X, dims=("output", "speed_rpm"), coords={"output": [o.name for o in outs], "speed_rpm": s},
+                        attrs={"kind": "unbalance response", "units": "m (translations), rad (hub tilts)",
+                               "me_kgm": float(me), "couple_kgm2": float(couple), "model": model, "system": system,
+                               "damping": damping.text, "frame": "space-fixed"})

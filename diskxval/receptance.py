@@ -264,3 +264,49 @@ def modal_response(M, C, G, K, B_in, B_out, omegas, damping: Damping = Damping()
         static = B_out @ np.linalg.solve(K, B_in.T)
         H += (static - (out[:, keep] / (-lam[keep])) @ inp[keep])[:, :, None]
     return H
+
+
+def unbalance_response(matrices, hub, B_out, speeds_rpm, me: float, damping: Damping, factor,
+                       couple: float = 0.0) -> np.ndarray:
+    """Synchronous response to a hub unbalance at each speed, complex amplitudes ``X[out, k]`` [m].
+
+    A static unbalance ``me`` [kg m] (at angle 0 at ``t = 0``) pulls with ``me W^2 (cos W t, sin W t)`` on the hub's
+    ``x``, ``y``; a couple unbalance ``couple`` [kg m^2] (the disk's principal axis tilted, in the same plane)
+    turns with it as ``couple W^2 (cos W t, sin W t)`` on ``theta_x``, ``theta_y``.  In complex amplitudes at
+    ``e^{i W t}``, ``F = W^2 [me (row_x - i row_y) + couple (row_tx - i row_ty)]^T``: a forward-turning load,
+    which excites the forward whirls.  At every speed
+    ``[K(W) - W^2 M + i W (C + G(W))] X = F`` with the matrices at that speed (Genta, *Dynamics of Rotating
+    Systems*, §4.4); the response is read in the space-fixed frame (a head sees ``Re(X e^{i W t})``).
+
+    Parameters
+    ----------
+    matrices : callable
+        ``speed_rpm -> (M, C, G, K)``, a model's.
+    hub : ndarray, shape (5, ndof)
+        The rows of the hub's ``z, x, y, theta_x, theta_y`` (the observer's ``spindle()``).
+    B_out : ndarray, shape (n_out, ndof)
+    speeds_rpm : sequence of float
+    me : float
+        Static unbalance [kg m].
+    damping : Damping
+        Rayleigh terms (no modal ratio: a direct solution).
+    factor : callable
+        As :func:`direct_response`'s.
+    couple : float
+        Couple unbalance [kg m^2].
+
+    Returns
+    -------
+    ndarray of complex, shape (n_out, len(speeds_rpm))
+    """
+    if damping.zeta:
+        raise CaseError(f"damping modal:{damping.zeta:g}: the unbalance response is a direct solution; give Rayleigh "
+                        "damping (rayleigh:alpha,beta)")
+    X = np.zeros((B_out.shape[0], len(speeds_rpm)), complex)
+    for k, rpm in enumerate(speeds_rpm):
+        W = 2 * np.pi * float(rpm) / 60
+        M, C, G, K = matrices(float(rpm))
+        A = (1 + 1j * W * damping.beta) * K - W**2 * M + 1j * W * (C + G + damping.alpha * M)
+        F = W**2 * (me * (hub[1] - 1j * hub[2]) + couple * (hub[3] - 1j * hub[4]))
+        X[:, k] = B_out @ factor(A)(F[:, None].astype(complex))[:, 0]
+    return X

@@ -22,7 +22,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
-from diskxval.receptance import Damping, direct_response, station_rows
+from diskxval.errors import CaseError
+from diskxval.receptance import Damping, direct_response, station_rows, unbalance_response
 
 
 
@@ -59,3 +60,16 @@ def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damp
     B_out = station_rows(model.observer, outputs, model.ndof)
     return direct_response(M, C, G, K, B_in, B_out, 2 * np.pi * np.asarray(freqs_hz, float), damping,
                            _scaled_lu(K))
+
+
+def unbalance(model, speeds_rpm, outputs, me: float, damping: Damping = Damping(), couple: float = 0.0) -> np.ndarray:
+    """Synchronous response [m] of the outputs to a hub unbalance, static ``me`` [kg m] and couple ``couple``
+    [kg m^2], at each speed (complex amplitudes, :func:`diskxval.receptance.unbalance_response`), shape
+    (len(outputs), len(speeds_rpm))."""
+    sp = model.observer.spindle()
+    if sp is None:
+        raise CaseError(f"unbalance: system {model.system!r} has no spindle (systems rotor, full)")
+    B_out = station_rows(model.observer, outputs, model.ndof)
+    hub = sp.toarray()
+    K0 = model.matrices(0.0)[3]
+    return unbalance_response(model.matrices, hub, B_out, speeds_rpm, me, damping, _scaled_lu(K0), couple)

@@ -19,7 +19,8 @@ import scipy.linalg as la
 
 from diskxval.errors import CaseError
 
-from diskxval.receptance import Damping, direct_response, modal_response, station_rows
+from diskxval.receptance import (Damping, direct_response, modal_response, station_rows,
+                                 unbalance_response)
 from diskxval.threads import single_threaded_blas
 
 
@@ -61,3 +62,18 @@ def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damp
         if route != "direct":
             raise CaseError(f"route = {route!r}: expected direct or modal")
         return direct_response(M, C, G, K, B_in, B_out, w, damping, _dense_lu)
+
+
+def unbalance(model, speeds_rpm, outputs, me: float, damping: Damping = Damping(), couple: float = 0.0) -> np.ndarray:
+    """Synchronous response [m] of the outputs to a hub unbalance, static ``me`` [kg m] and couple ``couple``
+    [kg m^2], at each speed (complex amplitudes, :func:`diskxval.receptance.unbalance_response`), shape
+    (len(outputs), len(speeds_rpm))."""
+    for s in speeds_rpm:
+        model._check_range(s)
+    sp = model.observer.spindle()
+    if sp is None:
+        raise CaseError(f"unbalance: system {model.system!r} has no spindle (systems rotor, full)")
+    B_out = station_rows(model.observer, outputs, model.ndof)
+    hub = sp
+    with single_threaded_blas():
+        return unbalance_response(model.matrices, hub, B_out, speeds_rpm, me, damping, _dense_lu, couple)

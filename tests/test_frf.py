@@ -200,3 +200,34 @@ def test_modal_damping_on_the_plate_is_the_navier_series(ssss):
     with pytest.raises(CaseError, match="modal route"):
         frf(case, "base", "fem", 0.0, [f"base:{IN[0]},{IN[1]}"], [f"base:{OUT[0]},{OUT[1]}"], FREQS,
             parse_damping("modal:0.01"))
+
+
+def test_couple_unbalance_peaks_at_the_campbell_1x_critical_speed():
+    # a rotor whose forward rocking whirl meets 1X (It > Ip): a couple unbalance turns with the spin and resonates
+    # there. The critical speed is the Campbell's (eigenvalues + root finding), the peak is the forced response's
+    # (direct solves on a 10 rpm grid): measured 37300 vs 37309 rpm; 0.05 % = the grid and the damping's shift
+    from diskxval.compare.frf import unbalance
+    from diskxval.workflows.campbell import run_campbell
+    case = load_case("paper", ["rotor.It=2e-6", "speeds.max_rpm=45000"])
+    res = run_campbell(case, "rotor", "reduced", np.linspace(0, 40000, 21), n_branches=12)
+    (crit,) = [c.speed_rpm for c in res.critical if c.order == 1]
+    s = np.arange(36800.0, 37800.0, 10.0)
+    X = unbalance(case, "rotor", "reduced", s, ["hub:tx", "hub:ty", "hub:x"], couple=1e-10, damping=Damping(0, 1e-7))
+    tx = np.abs(X.sel(output="hub:tx").values)
+    assert abs(s[np.argmax(tx)] / crit - 1) < 5e-4
+    # an axisymmetric rotor whirls in a forward circle: ty = -i tx exactly; the hub's centre does not move (a couple
+    # on a rotor symmetric about its disk plane excites no translation)
+    assert np.allclose(X.sel(output="hub:ty").values, -1j * X.sel(output="hub:tx").values, rtol=1e-9, atol=0)
+    assert np.max(np.abs(X.sel(output="hub:x").values)) <= 1e-12 * tx.max()
+
+
+@pytest.mark.parametrize("system", ["rotor", "full"])
+def test_reduced_and_fe_unbalance_run_out_agree(system):
+    # static + couple unbalance at 2000, 5400 and 10000 rpm, away from resonances: measured within 2.9e-5 (rotor) and
+    # 1.2e-4 (full) at the 4 mm mesh; 1e-3 is the two models' agreement on the modes that carry it
+    from diskxval.compare.frf import unbalance
+    case = load_case("paper", ["fem.mesh_size=4e-3"])
+    outs = ["hub:x", "hub:tx", "disk:0.0207,0"] + (["base:0.02,0.02"] if system == "full" else [])
+    a, b = (unbalance(case, system, m, [2000.0, 5400.0, 10000.0], outs, me=1e-6, couple=1e-8,
+                      damping=Damping(10.0, 1e-6)).values for m in ("reduced", "fem"))
+    assert np.max(np.abs(b / a - 1)) < 1e-3
