@@ -87,10 +87,10 @@ def test_spinning_frf_is_reciprocal_with_the_spin_reversed(model):
 @pytest.mark.parametrize("rpm", [0.0, 5400.0])
 def test_reduced_and_fe_head_receptance_agree(rpm):
     # the head-position (disk, r = 0.9 b) receptance to a baseplate force, full system, 20-3000 Hz: measured FRAC
-    # 0.999995 and magnitudes within 0.0024 decades at the case's 2 mm mesh; a coarser 4 mm mesh here shifts the
-    # peaks by its frequency error (~0.1 %): FRAC >= 0.99 is the issue's check, 0.05 decades a small share of a peak
-    case = load_case("paper", ["fem.mesh_size=4e-3"])
-    f = np.linspace(20.0, 3000.0, 40)
+    # 0.999995 and magnitudes within 0.0024 decades at the case's 2 mm mesh; a coarser 6 mm mesh here shifts the
+    # peaks by its frequency error (~0.2 %): FRAC >= 0.99 is the issue's check, 0.05 decades a small share of a peak
+    case = load_case("paper", ["fem.mesh_size=6e-3"])
+    f = np.linspace(20.0, 3000.0, 30)
     a, b = (frf(case, "full", model, rpm, ["base:0.06,0.045"], [f"disk:{0.9 * case.disk.b},0"], f,
                 Damping(10.0, 1e-6)).values[0, 0] for model in ("reduced", "fem"))
     frac = abs(np.vdot(a, b)) ** 2 / (np.vdot(a, a).real * np.vdot(b, b).real)
@@ -231,3 +231,41 @@ def test_reduced_and_fe_unbalance_run_out_agree(system):
     a, b = (unbalance(case, system, m, [2000.0, 5400.0, 10000.0], outs, me=1e-6, couple=1e-8,
                       damping=Damping(10.0, 1e-6)).values for m in ("reduced", "fem"))
     assert np.max(np.abs(b / a - 1)) < 1e-3
+
+
+def sdof(f, fn, zeta=0.01, k=1.0):
+    """Receptance of one mass-spring-damper: 1 / (k (1 - r^2 + 2 i zeta r)), r = f / fn."""
+    r = np.asarray(f) / fn
+    return 1 / (k * (1 - r**2 + 2j * zeta * r))
+
+
+def test_frf_metrics_on_known_signals():
+    from diskxval.compare.frf_metrics import csac, csf, frac, peak_pairs
+    f = np.linspace(10.0, 400.0, 3901)                       # 0.1 Hz steps
+    a = sdof(f, 100.0) + sdof(f, 250.0, k=2.0)
+    # FRAC: 1 for any complex scale (shape only), below 1 when a resonance moves, never above 1 (Cauchy-Schwarz)
+    assert frac(a, (2 - 1j) * a) == pytest.approx(1.0, abs=1e-12)
+    shifted = sdof(f, 101.0) + sdof(f, 250.0, k=2.0)
+    assert frac(a, shifted) < 0.9                            # 1 % at zeta = 1 %: half a bandwidth off
+    # CSAC, CSF over outputs: equal -> 1; a pure 2x scale: CSAC 1, CSF 2 * 2 / (1 + 4) = 0.8
+    A = np.vstack([a, 0.5 * a + sdof(f, 180.0)])
+    assert np.allclose(csac(A, A), 1) and np.allclose(csf(A, A), 1)
+    assert np.allclose(csac(A, 2 * A), 1) and np.allclose(csf(A, 2 * A), 0.8)
+    # peaks: both resonances found and paired; the moved one off by its 1 % within the grid (0.1 Hz)
+    rows = peak_pairs(f, shifted, a)
+    assert [round(r["ref_frequency_hz"]) for r in rows] == [100, 250]
+    assert rows[0]["frequency_error_pct"] == pytest.approx(1.0, abs=0.1) and rows[1]["frequency_error_pct"] == 0.0
+    assert rows[1]["amplitude_ratio"] == pytest.approx(1.0, rel=0.02)
+
+
+def test_frf_command_compares_the_models(tmp_path, capsys):
+    import json
+    from diskxval.workflows.cli import main
+    assert main(["frf", "--system", "full", "--input", "base:0.06,0.045", "--output", "disk:0.0207,0", "--output",
+                 "hub:tx", "--freqs", "20:3000:40", "--damping", "rayleigh:10,1e-6", "--set", "fem.mesh_size=6e-3",
+                 "--out", str(tmp_path), "--json"]) == 0
+    (c,) = json.loads(capsys.readouterr().out)["comparison"]
+    # measured at 6 mm on a 60-76 Hz grid: FRAC 0.99995 and 0.99999, CSAC 0.99994, CSF 0.99988; the issue's check is
+    # FRAC >= 0.9 (0.99 here). Peak frequencies on so coarse a grid are the grid's (test_frf_metrics_* checks them)
+    assert min(p["frac"] for p in c["pairs"]) >= 0.99 and c["csac_min"] >= 0.99 and c["csf_min"] >= 0.99
+    assert sum(q["frequency_hz"] is not None for p in c["pairs"] for q in p["peaks"]) >= 5

@@ -82,9 +82,25 @@ class FRFResult:
     def first(self):
         return next(iter(self.arrays.values()))
 
+    def comparison(self) -> list:
+        """With both models: per (output, input) the FRAC and the reference's (FE's) peaks paired with the reduced
+        model's; per input the lowest CSAC and CSF over the frequencies (:mod:`diskxval.compare.frf_metrics`)."""
+        if set(self.arrays) != {"reduced", "fem"}:
+            return []
+        from diskxval.compare.frf_metrics import csac, csf, frac, peak_pairs
+        a, b = self.arrays["reduced"], self.arrays["fem"]
+        f = b.frequency.values
+        out = []
+        for i in b.input.values.tolist():
+            A, B = a.sel(input=i).values, b.sel(input=i).values       # (n_out, n_freq)
+            out.append({"input": i, "csac_min": float(np.nanmin(csac(A, B))), "csf_min": float(np.nanmin(csf(A, B))),
+                        "pairs": [{"output": o, "frac": float(frac(A[k], B[k])), "peaks": peak_pairs(f, A[k], B[k])}
+                                  for k, o in enumerate(b.output.values.tolist())]})
+        return out
+
     def to_dict(self) -> dict:
-        """The ``--json`` layout: ``frequency_hz``, ``kind``, ``units``, and per model a list of pairs with ``re``, ``im``
-        and the named ``peaks``."""
+        """The ``--json`` layout: ``frequency_hz``, ``kind``, ``units``, per model a list of pairs with ``re``, ``im``
+        and the named ``peaks``, and (both models) the ``comparison`` (:meth:`comparison`)."""
         a = self.first
         models = {}
         for m, H in self.arrays.items():
@@ -93,7 +109,7 @@ class FRFResult:
                          for o in H.output.values.tolist() for i in H.input.values.tolist()]
         return {"frequency_hz": a.frequency.values.tolist(), "kind": a.attrs["kind"], "units": a.attrs["units"],
                 "system": a.attrs["system"], "speed_rpm": a.attrs["speed_rpm"], "damping": a.attrs["damping"],
-                "models": models}
+                "models": models, **({"comparison": cmp} if (cmp := self.comparison()) else {})}
 
     def summary(self) -> str:
         """A few lines: the pairs, and each model's named peaks."""
@@ -102,6 +118,14 @@ class FRFResult:
             for (o, i), pk in self.peaks[m].items():
                 named = ", ".join(f"{p['frequency_hz']:.1f} Hz ({p['mode']})" for p in pk[:4]) or "none"
                 lines.append(f"{m}: {o} / {i}: peaks {named}")
+        for c in self.comparison():
+            for p in c["pairs"]:
+                worst = max((abs(q["frequency_error_pct"]) for q in p["peaks"] if q["frequency_hz"] is not None),
+                            default=float("nan"))
+                lines.append(f"reduced vs fem: {p['output']} / {c['input']}: FRAC {p['frac']:.4f}, "
+                             f"{len(p['peaks'])} FE peaks, largest peak-frequency difference {worst:.3f} %")
+            lines.append(f"reduced vs fem: input {c['input']}: lowest CSAC {c['csac_min']:.4f}, lowest CSF "
+                         f"{c['csf_min']:.4f}")
         return "\n".join(lines)
 
     def plot(self):

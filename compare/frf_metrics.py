@@ -1,0 +1,80 @@
+"""How alike two sets of FRFs are (issue 24, part 3): FRAC per output and input, CSAC and CSF per frequency, and
+the peaks paired with their frequency and amplitude differences.
+
+With ``a``, ``b`` the two models' FRFs (``a`` the reduced one, ``b`` the reference):
+
+* FRAC (frequency response assurance criterion; Heylen, Lammens & Sas, *Modal Analysis Theory and Testing*,
+  1997), one per (output, input) over the frequencies: ``|sum a b*|^2 / (sum |a|^2 sum |b|^2)`` — 1 for FRFs of the
+  same shape whatever their scale;
+* CSAC and CSF (cross-signature assurance and scale factors; Dascotte & Strobbe, IMAC 1999), one per frequency
+  over the outputs (a column of the FRF matrix: the deflection shape): ``CSAC = |a^H b|^2 / (a^H a b^H b)``, the
+  shape's likeness, and ``CSF = 2 |a^H b| / (a^H a + b^H b)``, the amplitude's (1 when equal, falling with a scale
+  difference, whatever the shape);
+* peaks: the local maxima of ``|b|`` above a share of its largest, each paired with ``a``'s nearest peak within
+  half the distance to ``b``'s neighbours: the frequency difference and the amplitude ratio.
+
+Example
+-------
+>>> import numpy as np
+>>> a = np.array([[1.0, 2.0 + 1j, 1.0]]); b = 2 * a          # one output, three frequencies; b twice a
+>>> [round(float(x), 12) for x in (frac(a, b)[0], csac(a, b)[0], csf(a, b)[0])]   # same shape; amplitudes 1 : 2
+[1.0, 1.0, 0.8]
+"""
+from __future__ import annotations
+
+import numpy as np
+
+PEAK_SHARE = 0.05   #: a local maximum above this share of the reference's largest |H| is a peak
+
+
+def frac(a, b) -> np.ndarray:
+    """FRAC over the last axis (frequency): shape ``a.shape[:-1]``; 1 = the same shape."""
+    a, b = np.asarray(a), np.asarray(b)
+    num = np.abs(np.sum(a * b.conj(), axis=-1)) ** 2
+    den = np.sum(np.abs(a) ** 2, axis=-1) * np.sum(np.abs(b) ** 2, axis=-1)
+    return np.where(den > 0, num / np.where(den > 0, den, 1), np.nan)
+
+
+def csac(a, b) -> np.ndarray:
+    """CSAC per frequency, over the first axis (outputs) of ``(n_out, n_freq)`` arrays."""
+    a, b = np.asarray(a), np.asarray(b)
+    num = np.abs(np.sum(a.conj() * b, axis=0)) ** 2
+    den = np.sum(np.abs(a) ** 2, axis=0) * np.sum(np.abs(b) ** 2, axis=0)
+    return np.where(den > 0, num / np.where(den > 0, den, 1), np.nan)
+
+
+def csf(a, b) -> np.ndarray:
+    """CSF per frequency, over the first axis (outputs) of ``(n_out, n_freq)`` arrays."""
+    a, b = np.asarray(a), np.asarray(b)
+    num = 2 * np.abs(np.sum(a.conj() * b, axis=0))
+    den = np.sum(np.abs(a) ** 2, axis=0) + np.sum(np.abs(b) ** 2, axis=0)
+    return np.where(den > 0, num / np.where(den > 0, den, 1), np.nan)
+
+
+def _peaks(f, h, share=PEAK_SHARE):
+    m = np.abs(h)
+    k = np.flatnonzero((m[1:-1] > m[:-2]) & (m[1:-1] >= m[2:]) & (m[1:-1] >= share * m.max())) + 1
+    return k
+
+
+def peak_pairs(f, a, b) -> list:
+    """The reference's peaks (``b``) paired with ``a``'s: ``[{"frequency_hz", "ref_frequency_hz",
+    "frequency_error_pct", "amplitude_ratio"}]``; a reference peak without a partner has ``frequency_hz`` None.
+
+    A partner is ``a``'s peak nearest in frequency, within half the distance to the reference's neighbouring peaks.
+    """
+    f = np.asarray(f, float)
+    kb, ka = _peaks(f, b), _peaks(f, a)
+    out = []
+    for j, k in enumerate(kb):
+        lo = (f[k] - f[kb[j - 1]]) / 2 if j > 0 else np.inf
+        hi = (f[kb[j + 1]] - f[k]) / 2 if j + 1 < len(kb) else np.inf
+        cand = [i for i in ka if -lo <= f[i] - f[k] <= hi]
+        row = {"ref_frequency_hz": float(f[k]), "frequency_hz": None, "frequency_error_pct": None,
+               "amplitude_ratio": None}
+        if cand:
+            i = min(cand, key=lambda i: abs(f[i] - f[k]))
+            row.update(frequency_hz=float(f[i]), frequency_error_pct=100 * float(f[i] / f[k] - 1),
+                       amplitude_ratio=float(abs(a[i]) / abs(b[k])))
+        out.append(row)
+    return out
