@@ -269,3 +269,47 @@ def test_frf_command_compares_the_models(tmp_path, capsys):
     # FRAC >= 0.9 (0.99 here). Peak frequencies on so coarse a grid are the grid's (test_frf_metrics_* checks them)
     assert min(p["frac"] for p in c["pairs"]) >= 0.99 and c["csac_min"] >= 0.99 and c["csf_min"] >= 0.99
     assert sum(q["frequency_hz"] is not None for p in c["pairs"] for q in p["peaks"]) >= 5
+
+
+def test_uff58_round_trip_ascii_and_binary(tmp_path):
+    # model FRFs written as datasets 58 and read back: values to round-off (E20.11 complex doubles: measured 4e-12),
+    # frequencies to the format's 6 digits (E13.5: 3.3e-6); the binary 58b form (built here from the ASCII one's
+    # header with little-endian doubles, as a lab's software writes it) reads to the same values
+    from diskxval.measured.frf_uff import read_frf_uff, write_frf_uff
+    case = load_case("paper")
+    f = np.linspace(20.0, 3000.0, 40)
+    H = frf(case, "full", "reduced", 5400.0, ["base:0.06,0.045", "hub:tx"], ["disk:0.0207,0.3", "base:0.02,0.02"], f)
+    path = write_frf_uff(tmp_path / "a.uff", H, origin=(case.joint.xi, case.joint.zeta))
+    back = read_frf_uff(path)
+    assert back.shape == (2, 2, 40) and list(back.input.values) == ["3:3", "4:4"]   # a base node, the hub's theta_x
+    assert np.max(np.abs(back.frequency.values / f - 1)) < 1e-5
+    assert np.max(np.abs(back.values - H.values) / np.abs(H.values)) < 1e-10
+    first = path.read_bytes()
+    assert write_frf_uff(tmp_path / "a.uff", H, origin=(case.joint.xi, case.joint.zeta)).read_bytes() == first
+    # one 58 as 58b: its 11 header lines, then the abscissae and ordinates as raw little-endian doubles
+    import pyuff
+    single = tmp_path / "one.uff"
+    write_frf_uff(single, H.isel(output=[0], input=[0]), origin=(case.joint.xi, case.joint.zeta))
+    text = single.read_text().split("\n")
+    start = next(k for k, line in enumerate(text) if line.strip() == "58") + 1
+    d = H.values[0, 0]
+    raw = np.empty(3 * d.size)                  # uneven abscissa (as written): (x, re, im) per line
+    raw[0::3], raw[1::3], raw[2::3] = f, d.real, d.imag
+    data = raw.astype("<f8").tobytes()
+    head = "    -1\n" + "    58b%6i%6i%12i%12i%6i%6i%12i%12i\n" % (1, 2, 11, len(data), 0, 0, 0, 0)
+    (tmp_path / "b.uff").write_bytes((head + "\n".join(text[start:start + 11]) + "\n").encode() + data + b"\n    -1\n")
+    assert pyuff.UFF(str(tmp_path / "b.uff")).read_sets()["binary"] == 1
+    b = read_frf_uff(tmp_path / "b.uff")
+    assert np.max(np.abs(b.values[0, 0] - d) / np.abs(d)) < 1e-15
+
+
+def test_bad_uff58_files_are_one_line(tmp_path):
+    from pathlib import Path
+    from diskxval.measured.frf_uff import read_frf_uff
+    modal = Path(__file__).resolve().parents[1] / "measured" / "examples" / "synthetic.uff"   # datasets 55: modes
+    (tmp_path / "junk.uff").write_text("    -1\n    58\nnot a dataset\n    -1\n")
+    for path, words in ((tmp_path / "none.uff", "no such file"), (modal, "no dataset 58"),
+                        (tmp_path / "junk.uff", "not a readable UFF")):
+        with pytest.raises(CaseError, match=words) as exc:
+            read_frf_uff(path)
+        assert "\n" not in str(exc.value)

@@ -26,6 +26,11 @@ def cmd_frf(args) -> int:
     result = run_frf(case, args.system, args.model, args.speed, ins, outs, freqs, damping, args.kind,
                      Progress(args.quiet), args.route)
     paths = result.save(out, stem=f"frf_{args.system}_{args.model}")
+    if args.uff:   # UFF 58 per model, for a test lab's software (docs/frf.md)
+        from diskxval.measured.frf_uff import write_frf_uff
+        for m, H in result.arrays.items():
+            paths.append(write_frf_uff(out / f"frf_{args.system}_{m}.uff", H, origin=(case.joint.xi, case.joint.zeta),
+                                       model_name=f"diskxval {case.name} {m}"))
     if args.json:
         print(json_text(result.to_dict()))
     else:
@@ -56,5 +61,6 @@ def register(sub, common) -> None:
     p.add_argument("--kind", default="receptance", choices=("receptance", "mobility", "accelerance"),
                    help="what is written")
     p.add_argument("--out", default=None, help="output folder (default: reports/<case>/frf)")
+    p.add_argument("--uff", action="store_true", help="also write each model's FRFs as UFF datasets 58")
     p.add_argument("--json", action="store_true", help="print JSON instead of a summary")
     p.set_defaults(func=cmd_frf)
