@@ -32,7 +32,7 @@ from diskxval.errors import CaseError
 from diskxval.io import atomic_path
 from diskxval.receptance import HUB_DOFS, parse_station
 
-from .uff import FIXED_DATE, FIXED_TIME, _pyuff
+from .uff import FIXED_DATE, FIXED_TIME, pyuff_module
 from .units import uff_units_record
 
 ORDINATE = {"receptance": 8, "mobility": 11, "accelerance": 12}   #: UFF spec data types of the response
@@ -99,7 +99,7 @@ def write_frf_uff(path, H, origin=(0.0, 0.0), model_name: str = "diskxval") -> P
                          "orddenom_spec_data_type": 13, "z_axis_spec_data_type": 0})
     with atomic_path(path) as tmp:
         os.unlink(tmp)  # pyuff appends to an existing file; let it create its own
-        _pyuff().UFF(str(tmp)).write_sets(sets, mode="overwrite")
+        pyuff_module().UFF(str(tmp)).write_sets(sets, mode="overwrite")
     return Path(path)
 
 
@@ -123,7 +123,7 @@ def read_frf_uff(path):
     if not os.path.isfile(path):
         raise CaseError(f"--test {path!r}: no such file (a UFF file with datasets 58)")
     try:
-        sets = _pyuff().UFF(path).read_sets()
+        sets = pyuff_module().UFF(path).read_sets()
     except Exception as exc:  # noqa: BLE001 -- pyuff raises bare Exceptions for malformed files
         raise CaseError(f"--test {path!r}: not a readable UFF file ({' '.join(str(exc).split())[:120]})") from None
     sets = [sets] if isinstance(sets, dict) else list(sets)

@@ -52,7 +52,7 @@ ANALYSIS = {0: "unknown", 1: "static", 2: "normal mode", 3: "complex eigenvalue 
 FIXED_DATE, FIXED_TIME = "01-Jan-70", "00:00:00"
 
 
-def _pyuff():
+def pyuff_module():
     import pyuff
     return pyuff
 
@@ -93,7 +93,7 @@ def _read_sets(path: str):
         raise CaseError(f"{path}: cannot read ({exc.strerror or exc})") from None
     _check_complete(path, raw)
     try:
-        uff = _pyuff().UFF(path)
+        uff = pyuff_module().UFF(path)
         types = [int(t) for t in uff.get_set_types()]
     except Exception as exc:  # pyuff raises bare Exceptions
         raise CaseError(f"{path}: not a readable UFF file ({exc})") from None
@@ -352,5 +352,5 @@ def write_uff(path, data: MeasuredData, units: str = "m", header: dict | None = 
         sets.append(s)
     with atomic_path(path) as tmp:
         os.unlink(tmp)  # pyuff appends to an existing file; let it create its own
-        _pyuff().UFF(str(tmp)).write_sets(sets, mode="overwrite")
+        pyuff_module().UFF(str(tmp)).write_sets(sets, mode="overwrite")
     return Path(path)
