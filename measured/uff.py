@@ -53,6 +53,7 @@ FIXED_DATE, FIXED_TIME = "01-Jan-70", "00:00:00"
 
 
 def pyuff_module():
+    """The pyuff module, imported on first use (it is slow to import and only UFF files need it)."""
     import pyuff
     return pyuff
 
