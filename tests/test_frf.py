@@ -12,17 +12,18 @@ IN, OUT = (0.037, 0.026), (0.021, 0.017)         # two plate points off every sy
 FREQS = np.array([50.0, 400.0, 900.0, 1500.0, 2200.0, 3100.0, 4000.0])   # between resonances, below 5 kHz
 
 
-def navier(plate, f, terms=400):
-    """Exact point receptance of the simply supported rectangle: the Navier double series with the same Rayleigh
-    damping per mode, ``sum phi(o) phi(i) / (rho h a b / 4) / (w_mn^2 - w^2 + i w (alpha + beta w_mn^2))``."""
+def navier(plate, f, terms=400, zeta=None):
+    """Exact point receptance of the simply supported rectangle: the Navier double series,
+    ``sum phi(o) phi(i) / (rho h a b / 4) / (w_mn^2 - w^2 + i w c_mn)`` with the Rayleigh damping per mode
+    (``c_mn = alpha + beta w_mn^2``) or, given ``zeta``, a modal ratio (``c_mn = 2 zeta w_mn``)."""
     a, b = plate.La, plate.Lb
     m, n = np.arange(1, terms + 1)[:, None], np.arange(1, terms + 1)[None, :]
     D = plate.E * plate.h**3 / (12 * (1 - plate.nu**2))
     wmn = np.pi**2 * ((m / a) ** 2 + (n / b) ** 2) * np.sqrt(D / (plate.rho * plate.h))
     phi = lambda x, y: np.sin(m * np.pi * x / a) * np.sin(n * np.pi * y / b)  # noqa: E731
     num = phi(*OUT) * phi(*IN) / (plate.rho * plate.h * a * b / 4)
-    w = 2 * np.pi * np.asarray(f)
-    return np.array([np.sum(num / (wmn**2 - wk**2 + 1j * wk * (DAMP.alpha + DAMP.beta * wmn**2))) for wk in w])
+    c = DAMP.alpha + DAMP.beta * wmn**2 if zeta is None else 2 * zeta * wmn
+    return np.array([np.sum(num / (wmn**2 - wk**2 + 1j * wk * c)) for wk in 2 * np.pi * np.asarray(f)])
 
 
 @pytest.fixture(scope="module")
@@ -135,17 +136,6 @@ def test_frf_command_writes_its_files_and_the_json_layout(tmp_path, capsys):
     assert not (tmp_path / "b").exists()
 
 
-def navier_modal(plate, f, zeta, terms=400):
-    """The Navier series with the modal damping ratio ``zeta`` on every mode (``2 i zeta w_mn w``)."""
-    a, b = plate.La, plate.Lb
-    m, n = np.arange(1, terms + 1)[:, None], np.arange(1, terms + 1)[None, :]
-    D = plate.E * plate.h**3 / (12 * (1 - plate.nu**2))
-    wmn = np.pi**2 * ((m / a) ** 2 + (n / b) ** 2) * np.sqrt(D / (plate.rho * plate.h))
-    phi = lambda x, y: np.sin(m * np.pi * x / a) * np.sin(n * np.pi * y / b)  # noqa: E731
-    num = phi(*OUT) * phi(*IN) / (plate.rho * plate.h * a * b / 4)
-    return np.array([np.sum(num / (wmn**2 - wk**2 + 2j * zeta * wmn * wk)) for wk in 2 * np.pi * np.asarray(f)])
-
-
 @pytest.fixture(scope="module")
 def full_rows():
     out = {}
@@ -191,7 +181,7 @@ def test_modal_damping_on_the_plate_is_the_navier_series(ssss):
     # a modal ratio zeta = 1 % on every mode of the SSSS plate (no Rayleigh term): the reduced model's modal route
     # against the Navier series with 2 i zeta w_mn w; measured as the Rayleigh case (basis-limited, 6e-3 at 4 kHz)
     case, _ = ssss
-    ref = navier_modal(case.baseplate, FREQS, 0.01)
+    ref = navier(case.baseplate, FREQS, zeta=0.01)
     H = frf(case, "base", "reduced", 0.0, [f"base:{IN[0]},{IN[1]}"], [f"base:{OUT[0]},{OUT[1]}"], FREQS,
             parse_damping("modal:0.01"))
     assert H.attrs["route"] == "modal" and "zeta = 0.01" in H.attrs["damping"]
