@@ -303,3 +303,22 @@ def test_bad_uff58_files_are_one_line(tmp_path):
         with pytest.raises(CaseError, match=words) as exc:
             read_frf_uff(path)
         assert "\n" not in str(exc.value)
+
+
+def test_unbalance_command_marks_the_critical_speed_at_the_peak(tmp_path, capsys):
+    import json
+    from diskxval.workflows.cli import main
+    args = ["unbalance", "--system", "rotor", "--model", "reduced", "--speeds", "30000:40000:101", "--output", "hub:tx",
+            "--me", "0", "--couple", "1e-10", "--set", "rotor.It=2e-6", "--set", "speeds.max_rpm=45000"]
+    assert main(args + ["--out", str(tmp_path / "a"), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    (crit,) = data["critical_rpm"]
+    amp = np.hypot(data["models"]["reduced"][0]["re"], data["models"]["reduced"][0]["im"])
+    # the run-out's peak on a 100 rpm grid lies within one step of the Campbell's 1X critical speed (37309 rpm)
+    assert abs(data["speed_rpm"][int(np.argmax(amp))] - crit) <= 100.0
+    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["unbalance_rotor_reduced.csv",
+                                                                   "unbalance_rotor_reduced.png"]
+    for bad in (["--system", "disk"], ["--me", "0", "--couple", "0"], ["--output", "plate:1"], ["--speeds", "10:5"]):
+        assert main(args + bad + ["--out", str(tmp_path / "b")]) == 2
+        assert len([ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("diskxval: error")]) == 1
+    assert not (tmp_path / "b").exists()

@@ -1,0 +1,52 @@
+"""``diskxval unbalance``: run-out at the head and the hub's orbit over speed for a hub unbalance (CSV, PNG, JSON)."""
+from __future__ import annotations
+
+from diskxval.progress import Progress
+
+from ..args import case_from_args, check_sizes, json_text, out_dir
+
+
+def cmd_unbalance(args) -> int:
+    from diskxval.case import parse_speed_range
+    from diskxval.errors import CaseError
+    from diskxval.receptance import parse_damping, parse_station
+    from diskxval.workflows.unbalance import run_unbalance
+    case = case_from_args(args)
+    speeds = parse_speed_range(args.speeds, "--speeds", case.speeds.max_rpm)
+    for s in args.output:
+        parse_station(s, "--output")
+    damping = parse_damping(args.damping)
+    if not (args.me >= 0 and args.couple >= 0 and args.me + args.couple > 0):
+        raise CaseError(f"--me {args.me:g}, --couple {args.couple:g}: expected unbalances >= 0 [kg m, kg m^2], not "
+                        "both 0")
+    if args.system not in ("rotor", "full"):
+        raise CaseError(f"--system {args.system}: an unbalance needs the spindle (systems rotor, full)")
+    out = out_dir(args, case, "unbalance")
+    check_sizes(case, (args.system,), ("reduced", "fem") if args.model == "both" else (args.model,))
+    result = run_unbalance(case, args.system, args.model, speeds, args.output, args.me, args.couple, damping,
+                           Progress(args.quiet))
+    paths = result.save(out, stem=f"unbalance_{args.system}_{args.model}")
+    if args.json:
+        print(json_text(result.to_dict()))
+    else:
+        print(result.summary())
+        for p in paths:
+            print(f"wrote {p}")
+    return 0
+
+
+def register(sub, common) -> None:
+    """Add ``unbalance`` to the CLI."""
+    p = sub.add_parser("unbalance", help="unbalance response over speed: head run-out, hub orbit (CSV + PNG + JSON)",
+                       description="Synchronous response to a hub unbalance over a speed range, both models by direct "
+                                   "solution, the reduced Campbell's 1X critical speeds marked (docs/frf.md).")
+    common(p)
+    p.add_argument("--model", default="both", choices=("reduced", "fem", "both"), help="which model(s)")
+    p.add_argument("--speeds", default="500:10000:96", help="start:stop:count [rpm]")
+    p.add_argument("--output", action="append", required=True, help="a response station (repeat for more)")
+    p.add_argument("--me", type=float, default=1e-6, help="static unbalance [kg m]")
+    p.add_argument("--couple", type=float, default=0.0, help="couple unbalance [kg m^2]")
+    p.add_argument("--damping", default="rayleigh:0,1e-6", help="rayleigh:alpha,beta [1/s, s] or none")
+    p.add_argument("--out", default=None, help="output folder (default: reports/<case>/unbalance)")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a summary")
+    p.set_defaults(func=cmd_unbalance)
