@@ -68,11 +68,37 @@ class ModalPlate:
         return self.foot
 
     def evaluate_on(self, x, y) -> np.ndarray:
-        """``w`` of each kept mode at points (bilinear in the file's grid; 0 off the plate), (npoints, N)."""
-        from scipy.interpolate import RegularGridInterpolator
-        gx, gy, w = self.grid
-        f = RegularGridInterpolator((gx, gy), np.nan_to_num(w), bounds_error=False, fill_value=0.0)
-        return f(np.column_stack([np.ravel(x), np.ravel(y)]))
+        """``w`` of each kept mode at points (bilinear in the file's grid; 0 outside the grid), (npoints, N).
+
+        The file's grid is NaN off the plate.  A grid node off the plate takes the value of the nearest node on it
+        before interpolating, so a point on the plate within a cell of a free edge or hole reads the plate's own
+        field (taking those nodes as 0 instead faded ``w`` to 0 over that cell: wrong MAC, labels and pictures at
+        every free edge)."""
+        return self._interpolator()(np.column_stack([np.ravel(x), np.ravel(y)]))
+
+    def _interpolator(self):
+        if getattr(self, "_interp", None) is None:
+            from scipy.interpolate import RegularGridInterpolator
+            gx, gy, w = self.grid
+            self._interp = RegularGridInterpolator((gx, gy), filled_grid(w), bounds_error=False, fill_value=0.0)
+        return self._interp
+
+
+def filled_grid(w: np.ndarray) -> np.ndarray:
+    """``w[x, y, mode]`` with every NaN node given the value of the nearest non-NaN node (of mode 0's mask).
+
+    Example
+    -------
+    >>> w = np.array([[1.0, np.nan], [2.0, 3.0]])[:, :, None]
+    >>> filled_grid(w)[:, :, 0].tolist()
+    [[1.0, 1.0], [2.0, 3.0]]
+    """
+    from scipy.ndimage import distance_transform_edt
+    bad = np.isnan(w[:, :, 0])
+    if not bad.any() or bad.all():
+        return np.nan_to_num(w)
+    _, (ix, iy) = distance_transform_edt(bad, return_indices=True)
+    return np.nan_to_num(w[ix, iy, :])
 
 
 def read_modal_plate(path, count, joint, residual: bool = True, name: str = "reduced.plate_file",

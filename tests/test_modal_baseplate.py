@@ -118,3 +118,18 @@ def test_a_file_of_another_plate_is_refused(plate_file):
                                "baseplate.h=0.5e-3"])
     with pytest.raises(CaseError, match="another \\[baseplate\\]"):
         reduced.build(case, "full")
+
+
+def test_the_grid_field_does_not_fade_at_a_free_edge():
+    # the file's grid is NaN off the plate: a point on the plate within a cell of its edge must read the plate's
+    # field. A linear w = 1 + x on a disc: nearest-node filling errs by at most the gradient times a cell's diagonal
+    # (1.4 h: measured 0.020 here); counting the off-plate nodes as 0 erred by up to 1.52 (w faded towards 0)
+    from diskxval.reduced.modal_plate import ModalPlate
+    g = np.linspace(0.0, 1.0, 41)                       # h = 0.025
+    X, Y = np.meshgrid(g, g, indexing="ij")
+    w = np.where(np.hypot(X - 0.5, Y - 0.5) < 0.4, 1 + X, np.nan)[:, :, None]
+    plate = ModalPlate(np.array([100.0]), np.zeros((3, 1)), np.zeros((3, 3)), (g, g, w))
+    t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    x, y = 0.5 + 0.395 * np.cos(t), 0.5 + 0.395 * np.sin(t)   # on the plate, within a cell of its edge
+    err = np.abs(plate.evaluate_on(x, y)[:, 0] - (1 + x))
+    assert err.max() < 1.5 * 0.025

@@ -29,8 +29,7 @@ __all__ = ["EDGE_MARGIN_PX", "MIN_SIGN_SAMPLES", "OFF_PLATE_MAX", "SIGN_AGREEMEN
            "general_plate_checks", "off_plate_coloured", "plate_sample_points", "plate_values_at",
            "sign_agreement"]
 
-EDGE_MARGIN_PX = 3      #: general plate: samples keep this many pixels from its edges (anti-aliased, the reduced
-                        #: model's field fades to 0 within a cell of its file's grid there)
+EDGE_MARGIN_PX = 3      #: general plate: samples keep this many pixels from its edges (anti-aliased there)
 OFF_PLATE_MAX = 0.0     #: largest share of off-plate samples that may decode to a colour (nothing is drawn there)
 SIGN_DEAD_BAND = 0.2    #: sign patterns compare samples with |w / peak| above this in both (noise near nodes)
 SIGN_AGREEMENT = 0.9    #: smallest share of such samples whose signs agree
