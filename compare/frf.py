@@ -31,7 +31,8 @@ def _stations(items, field: str) -> list:
 
 
 def frf(case: Case, system: str, model: str, speed_rpm: float, inputs, outputs, freqs_hz,
-        damping: Damping = Damping(), kind: str = "receptance", progress: Progress = SILENT, route: str = "auto"):
+        damping: Damping = Damping(), kind: str = "receptance", progress: Progress = SILENT, route: str = "auto",
+        built=None):
     """FRF matrix of one model: every output station against every input station.
 
     Parameters
@@ -55,6 +56,9 @@ def frf(case: Case, system: str, model: str, speed_rpm: float, inputs, outputs, 
     route : str
         ``"direct"``, ``"modal"`` (the reduced model: complex-mode superposition over every mode) or ``"auto"``
         (modal where the damping has a modal ratio, else direct). The FE solves directly.
+    built : object, optional
+        ``model`` already built for this case and system (:func:`diskxval.compare.models.build_model`, sized for
+        ``speed_rpm``), for a caller that solves it for other things too; else it is built here.
 
     Returns
     -------
@@ -75,7 +79,7 @@ def frf(case: Case, system: str, model: str, speed_rpm: float, inputs, outputs, 
     if model == "fem" and route == "modal":
         raise CaseError(f"damping {damping.text!r} with the FE: its modal route (needed for a modal damping ratio) is "
                         "not built yet; give Rayleigh damping (rayleigh:alpha,beta) or model = reduced")
-    m = build_model(case, system, model, progress, speeds_rpm=[speed_rpm])
+    m = build_model(case, system, model, progress, speeds_rpm=[speed_rpm]) if built is None else built
     with progress.step(f"{model}: FRF {system} at {speed_rpm:g} rpm, {f.size} frequencies ({route})"):
         if model == "reduced":
             from diskxval.reduced.frf import receptance

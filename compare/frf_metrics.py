@@ -51,10 +51,10 @@ def csf(a, b) -> np.ndarray:
     return np.where(den > 0, num / np.where(den > 0, den, 1), np.nan)
 
 
-def _peaks(f, h, share=PEAK_SHARE):
+def peak_indices(h, share: float = PEAK_SHARE) -> np.ndarray:
+    """Indices of the local maxima of ``|h|`` above ``share`` of its largest (ascending)."""
     m = np.abs(h)
-    k = np.flatnonzero((m[1:-1] > m[:-2]) & (m[1:-1] >= m[2:]) & (m[1:-1] >= share * m.max())) + 1
-    return k
+    return np.flatnonzero((m[1:-1] > m[:-2]) & (m[1:-1] >= m[2:]) & (m[1:-1] >= share * m.max())) + 1
 
 
 def peak_pairs(f, a, b) -> list:
@@ -64,7 +64,7 @@ def peak_pairs(f, a, b) -> list:
     A partner is ``a``'s peak nearest in frequency, within half the distance to the reference's neighbouring peaks.
     """
     f = np.asarray(f, float)
-    kb, ka = _peaks(f, b), _peaks(f, a)
+    kb, ka = peak_indices(b), peak_indices(a)
     out = []
     for j, k in enumerate(kb):
         lo = (f[k] - f[kb[j - 1]]) / 2 if j > 0 else np.inf

@@ -58,6 +58,26 @@ class Polygon:
         """Distance from ``xy`` to the boundary [m]."""
         return min(_segment_distance(xy, self.points[i - 1], self.points[i]) for i in range(len(self.points)))
 
+    def contains_points(self, x, y, tol: float = 0.0):
+        """:meth:`contains` of many points at once (arrays ``x``, ``y`` of one shape): ray casting an edge at a time."""
+        import numpy as np
+        x, y = np.asarray(x, float), np.asarray(y, float)
+        inside = np.zeros(x.shape, bool)
+        p = self.points
+        for i in range(len(p)):
+            (x1, y1), (x2, y2) = p[i - 1], p[i]
+            if y1 != y2:   # a horizontal edge crosses no ray (and would divide by zero)
+                inside ^= ((y1 > y) != (y2 > y)) & (x < x1 + (y - y1) * (x2 - x1) / (y2 - y1))
+        return inside & (self.distance_points(x, y) >= tol) if tol > 0 else inside
+
+    def distance_points(self, x, y):
+        """:meth:`distance` of many points at once."""
+        import numpy as np
+        x, y = np.asarray(x, float), np.asarray(y, float)
+        q = np.vstack([x.ravel(), y.ravel()])
+        d = np.min([segment_distances(q, self.points[i - 1], self.points[i]) for i in range(len(self.points))], axis=0)
+        return d.reshape(x.shape)
+
     def contains_curve(self, other) -> bool:
         """Whether ``other`` (a polygon or circle) lies strictly inside, not touching the boundary."""
         return all(self.contains(q) for q in other.samples()) and not self.crosses(other)
@@ -102,6 +122,16 @@ class Circle:
 
     def distance(self, xy) -> float:
         return abs(math.dist(xy, (self.cx, self.cy)) - self.r)
+
+    def contains_points(self, x, y, tol: float = 0.0):
+        """:meth:`contains` of many points at once."""
+        import numpy as np
+        return np.hypot(np.asarray(x, float) - self.cx, np.asarray(y, float) - self.cy) < self.r - tol
+
+    def distance_points(self, x, y):
+        """:meth:`distance` of many points at once."""
+        import numpy as np
+        return np.abs(np.hypot(np.asarray(x, float) - self.cx, np.asarray(y, float) - self.cy) - self.r)
 
     def contains_curve(self, other) -> bool:
         if isinstance(other, Circle):
@@ -401,8 +431,11 @@ def on_plate(plate, x, y, tol: float = 0.0):
         return (x >= -tol) & (x <= plate.La + tol) & (y >= -tol) & (y <= plate.Lb + tol) & np.isfinite(x + y)
     if plate.shape == "mesh":   # in a triangle of the file (within tol of its boundary)
         return _mesh_file(plate).contains(x, y, tol)
-    ok = np.array([point_on_plate(plate, (a, b), tol) for a, b in zip(x.ravel(), y.ravel())], bool)
-    return ok.reshape(x.shape)
+    out = plate.outline   # point_on_plate, vectorised
+    ok = np.isfinite(x + y) & (out.contains_points(x, y) | (out.distance_points(x, y) <= tol))
+    for hole in plate.holes:
+        ok &= ~hole.contains_points(x, y, tol)
+    return ok
 
 
 def point_on_plate(plate, xy, tol: float = 0.0) -> bool:

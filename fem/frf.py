@@ -25,18 +25,18 @@ import scipy.sparse.linalg as sla
 from diskxval.errors import CaseError
 from diskxval.receptance import Damping, direct_response, station_rows, unbalance_response
 
+from .dofscale import scale_factors, scaled
 
 
 def _scaled_lu(K):
-    """``A -> solve`` with ``A`` scaled by ``d = |diag K|^-1/2`` on both sides (``A^-1 = D (D A D)^-1 D``)."""
-    k = np.abs(K.diagonal())
-    d = 1 / np.sqrt(np.where(k > 0, k, 1.0))
-    D = sp.diags(d)
+    """``A -> solve`` with ``A`` scaled by ``s = |diag K|^-1/2`` on both sides (``A^-1 = S (S A S)^-1 S``), the DOF
+    scaling of every FE solve (:mod:`diskxval.fem.dofscale`)."""
+    s = scale_factors(K)
 
     def factor(A):
-        lu = sla.splu(sp.csc_matrix(D @ A @ D), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+        lu = sla.splu(sp.csc_matrix(scaled(A, s)), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
                       options={"SymmetricMode": True})
-        return lambda B: d[:, None] * lu.solve(np.ascontiguousarray(d[:, None] * B))
+        return lambda B: s[:, None] * lu.solve(np.ascontiguousarray(s[:, None] * B))
     return factor
 
 

@@ -246,22 +246,6 @@ def _size_field(gmsh, h, joint, points, curves=(), curve_refine=1.0, foot_curves
 
 
 
-def _inside(shape, x, y):
-    """Boolean array: ``(x, y)`` strictly inside a circle or polygon (the vectorised ``shape.contains``)."""
-    from diskxval.plate_geometry import Circle
-    if isinstance(shape, Circle):
-        return np.hypot(x - shape.cx, y - shape.cy) < shape.r
-    inside = np.zeros(np.shape(x), bool)
-    pts = shape.points
-    for i in range(len(pts)):              # ray casting, one edge at a time over all points
-        (x1, y1), (x2, y2) = pts[i - 1], pts[i]
-        if y1 == y2:
-            continue
-        crosses = ((y1 > y) != (y2 > y)) & (x < x1 + (y - y1) * (x2 - x1) / (y2 - y1))
-        inside ^= crosses
-    return inside
-
-
 def _classify(plate, joint, p, t, h) -> OutlineMesh:
     from skfem import MeshTri
     from diskxval.plate_geometry import Polygon
@@ -294,7 +278,7 @@ def _classify(plate, joint, p, t, h) -> OutlineMesh:
     centroid = p[:, t].mean(axis=1)
     region = np.full(t.shape[1], -1)
     for k, reg in enumerate(plate.regions):           # later regions win where they overlap
-        region[_inside(reg.shape, centroid[0], centroid[1])] = k
+        region[reg.shape.contains_points(centroid[0], centroid[1])] = k
     points = []
     for s in plate.supports:
         if s.kind == "point":

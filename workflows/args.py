@@ -142,6 +142,17 @@ def json_text(data, timings: bool = False) -> str:
     return json.dumps(data if timings else split_timings(data)[0], indent=2)
 
 
+def print_result(args, result, paths) -> None:
+    """What a command that writes files prints: with ``--json`` the result's JSON alone (``result.to_dict()``),
+    else its ``summary()`` and a ``wrote <path>`` line per file."""
+    if args.json:
+        print(json_text(result.to_dict()))
+        return
+    print(result.summary())
+    for p in paths:
+        print(f"wrote {p}")
+
+
 def check_sizes(case, systems=SYSTEMS, models=("reduced", "fem"), where: str = "") -> None:
     """The size guards of ``models`` for ``systems`` at the case's settings, before any model is built.
 

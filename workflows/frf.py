@@ -25,7 +25,6 @@ from diskxval.io import atomic_path
 from diskxval.progress import SILENT, Progress
 from diskxval.receptance import Damping
 
-PEAK_SHARE = 0.05     #: a local maximum of |H| above this share of the curve's largest is a peak (and is named)
 PEAKS_NAMED = 8       #: at most this many peaks named per curve (the highest)
 
 
@@ -48,12 +47,13 @@ def parse_freqs(text: str, field_name: str = "--freqs") -> np.ndarray:
 
 
 def peaks(f, H, modes) -> list:
-    """The local maxima of ``|H|`` above :data:`PEAK_SHARE` of its largest, highest first, each with the mode of
-    ``modes`` nearest in frequency: ``[{"frequency_hz", "magnitude", "mode"}]``."""
+    """The peaks of ``|H|`` (:func:`diskxval.compare.frf_metrics.peak_indices`), at most :data:`PEAKS_NAMED` of the
+    highest, each with the mode of ``modes`` nearest in frequency: ``[{"frequency_hz", "magnitude", "mode"}]``."""
+    from diskxval.compare.frf_metrics import peak_indices
     a = np.abs(H)
     if a.size < 3 or not np.isfinite(a).all():
         return []
-    k = np.flatnonzero((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:]) & (a[1:-1] >= PEAK_SHARE * a.max())) + 1
+    k = peak_indices(a)
     k = k[np.argsort(-a[k], kind="stable")][:PEAKS_NAMED]
     fm = np.asarray(modes.frequency_hz)
     out = []
@@ -62,6 +62,30 @@ def peaks(f, H, modes) -> list:
         out.append({"frequency_hz": float(f[i]), "magnitude": float(a[i]),
                     "mode": modes.labels[j].text if j >= 0 else ""})
     return out
+
+
+def write_complex_csv(path, axis_name: str, axis, columns: dict) -> None:
+    """A CSV of complex curves, written whole or not at all: the axis, then each column's re, im and |.| (``repr``:
+    every digit, the same bytes for the same numbers).
+
+    Parameters
+    ----------
+    path : str or Path
+    axis_name : str
+        The first column's header, e.g. ``"frequency_hz"``.
+    axis : sequence of float
+    columns : dict
+        Header prefix -> complex values, one per axis value.
+    """
+    names, values = list(columns), [np.asarray(v, complex) for v in columns.values()]
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow([axis_name] + [f"{n} {p}" for n in names for p in ("re", "im", "abs")])
+        for k, x in enumerate(axis):
+            row = [repr(float(x))]
+            for v in values:
+                row += [repr(float(v[k].real)), repr(float(v[k].imag)), repr(float(abs(v[k])))]
+            w.writerow(row)
 
 
 @dataclass(frozen=True)
@@ -164,17 +188,9 @@ class FRFResult:
         folder = Path(folder)
         paths = [folder / f"{stem}.csv", folder / f"{stem}.nc", folder / f"{stem}.png"]
         a = self.first
-        with atomic_path(paths[0]) as tmp, open(tmp, "w", newline="") as fh:
-            w = csv.writer(fh)
-            cols = [(m, o, i) for m, H in self.arrays.items() for o in H.output.values.tolist()
-                    for i in H.input.values.tolist()]
-            w.writerow(["frequency_hz"] + [f"{m} {o} / {i} {part}" for m, o, i in cols for part in ("re", "im", "abs")])
-            for k, fk in enumerate(a.frequency.values):
-                row = [repr(float(fk))]
-                for m, o, i in cols:
-                    v = complex(self.arrays[m].sel(output=o, input=i).values[k])
-                    row += [repr(v.real), repr(v.imag), repr(abs(v))]
-                w.writerow(row)
+        write_complex_csv(paths[0], "frequency_hz", a.frequency.values,
+                          {f"{m} {o} / {i}": H.sel(output=o, input=i).values for m, H in self.arrays.items()
+                           for o in H.output.values.tolist() for i in H.input.values.tolist()})
         ds = xr.Dataset({f"{m}_{part}": (H.dims, getattr(H.values, part)) for m, H in self.arrays.items()
                          for part in ("real", "imag")},
                         coords={d: a.coords[d].values for d in a.dims}, attrs={k: v for k, v in a.attrs.items()
@@ -216,8 +232,9 @@ def run_frf(case, system: str, model: str, speed_rpm: float, inputs, outputs, fr
     models = ("reduced", "fem") if model == "both" else (model,)
     arrays, named = {}, {}
     for m in models:
-        H = frf(case, system, m, speed_rpm, inputs, outputs, freqs_hz, damping, kind, progress, route)
-        modes = build_model(case, system, m, progress, [speed_rpm]).solve(speed_rpm)
+        built = build_model(case, system, m, progress, [speed_rpm])   # once: its FRFs and the modes naming them
+        H = frf(case, system, m, speed_rpm, inputs, outputs, freqs_hz, damping, kind, progress, route, built=built)
+        modes = built.solve(speed_rpm)
         f = H.frequency.values
         arrays[m] = H
         named[m] = {(o, i): peaks(f, H.sel(output=o, input=i).values, modes)

@@ -10,7 +10,6 @@ Example
 """
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -19,6 +18,8 @@ import numpy as np
 from diskxval.io import atomic_path
 from diskxval.progress import SILENT, Progress
 from diskxval.receptance import Damping
+
+from .frf import write_complex_csv
 
 
 @dataclass(frozen=True)
@@ -87,17 +88,9 @@ class UnbalanceResult:
         """``<stem>.csv`` (speed, then re, im, |X| per model and output) and ``<stem>.png``."""
         folder = Path(folder)
         paths = [folder / f"{stem}.csv", folder / f"{stem}.png"]
-        a = self.first
-        cols = [(m, o) for m, X in self.arrays.items() for o in X.output.values.tolist()]
-        with atomic_path(paths[0]) as tmp, open(tmp, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(["speed_rpm"] + [f"{m} {o} {p}" for m, o in cols for p in ("re", "im", "abs")])
-            for k, s in enumerate(a.speed_rpm.values):
-                row = [repr(float(s))]
-                for m, o in cols:
-                    v = complex(self.arrays[m].sel(output=o).values[k])
-                    row += [repr(v.real), repr(v.imag), repr(abs(v))]
-                w.writerow(row)
+        write_complex_csv(paths[0], "speed_rpm", self.first.speed_rpm.values,
+                          {f"{m} {o}": X.sel(output=o).values for m, X in self.arrays.items()
+                           for o in X.output.values.tolist()})
         fig = self.plot()
         with atomic_path(paths[1]) as tmp:
             fig.savefig(tmp, dpi=120, format="png")

@@ -4,7 +4,7 @@ from __future__ import annotations
 from diskxval.case import parse_speed_range
 from diskxval.progress import Progress
 
-from ..args import case_from_args, check_sizes, json_text, out_dir
+from ..args import case_from_args, check_sizes, out_dir, print_result
 
 
 def cmd_campbell(args) -> int:
@@ -17,12 +17,7 @@ def cmd_campbell(args) -> int:
     from diskxval.workflows.campbell import run_campbell  # after the checks: its import alone takes a while
     result = run_campbell(case, args.system, args.model, speeds, progress=Progress(args.quiet))
     paths = result.save(out, stem=f"campbell_{args.system}_{args.model}")
-    if args.json:
-        print(json_text(result.to_dict()))
-    else:
-        print(result.summary())
-        for p in paths:
-            print(f"wrote {p}")
+    print_result(args, result, paths)
     return 0
 
 

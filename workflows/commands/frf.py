@@ -3,11 +3,11 @@ from __future__ import annotations
 
 from diskxval.progress import Progress
 
-from ..args import SPEED, case_from_args, check_sizes, json_text, out_dir
+from ..args import SPEED, case_from_args, check_sizes, out_dir, print_result
 
 
 def cmd_frf(args) -> int:
-    from diskxval.receptance import KINDS, parse_damping, parse_station
+    from diskxval.receptance import parse_damping, parse_station
     from diskxval.workflows.frf import parse_freqs, run_frf
     case = case_from_args(args)
     case.omega(args.speed)
@@ -15,14 +15,12 @@ def cmd_frf(args) -> int:
     damping = parse_damping(args.damping)
     ins = [parse_station(s, "--input") for s in args.input]
     outs = [parse_station(s, "--output") for s in args.output]
-    if args.kind not in KINDS:   # argparse's choices: kept in step with the library's kinds
-        raise AssertionError(args.kind)
-    out = out_dir(args, case, "frf")
-    check_sizes(case, (args.system,), ("reduced", "fem") if args.model == "both" else (args.model,))
-    if damping.zeta and args.model != "reduced":
+    if damping.zeta and args.model != "reduced":   # refused before the reduced model of --model both runs
         from diskxval.errors import CaseError
         raise CaseError(f"--damping {args.damping}: a modal damping ratio takes the modal route, built for the reduced "
                         "model only so far; use --model reduced, or Rayleigh damping (rayleigh:alpha,beta)")
+    out = out_dir(args, case, "frf")
+    check_sizes(case, (args.system,), ("reduced", "fem") if args.model == "both" else (args.model,))
     result = run_frf(case, args.system, args.model, args.speed, ins, outs, freqs, damping, args.kind,
                      Progress(args.quiet), args.route)
     paths = result.save(out, stem=f"frf_{args.system}_{args.model}")
@@ -31,12 +29,7 @@ def cmd_frf(args) -> int:
         for m, H in result.arrays.items():
             paths.append(write_frf_uff(out / f"frf_{args.system}_{m}.uff", H, origin=(case.joint.xi, case.joint.zeta),
                                        model_name=f"diskxval {case.name} {m}"))
-    if args.json:
-        print(json_text(result.to_dict()))
-    else:
-        print(result.summary())
-        for p in paths:
-            print(f"wrote {p}")
+    print_result(args, result, paths)
     return 0
 
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from diskxval.progress import Progress
 
-from ..args import case_from_args, check_sizes, json_text, out_dir
+from ..args import case_from_args, check_sizes, out_dir, print_result
 
 
 def cmd_unbalance(args) -> int:
@@ -26,12 +26,7 @@ def cmd_unbalance(args) -> int:
     result = run_unbalance(case, args.system, args.model, speeds, args.output, args.me, args.couple, damping,
                            Progress(args.quiet))
     paths = result.save(out, stem=f"unbalance_{args.system}_{args.model}")
-    if args.json:
-        print(json_text(result.to_dict()))
-    else:
-        print(result.summary())
-        for p in paths:
-            print(f"wrote {p}")
+    print_result(args, result, paths)
     return 0
 
 
