@@ -57,11 +57,36 @@ def peak_indices(h, share: float = PEAK_SHARE) -> np.ndarray:
     return np.flatnonzero((m[1:-1] > m[:-2]) & (m[1:-1] >= m[2:]) & (m[1:-1] >= share * m.max())) + 1
 
 
+def peak_frequency(f, h, k: int) -> float:
+    """The frequency of the peak of ``|h|`` at grid index ``k``, refined by the parabola through ``log |h|`` at
+    ``k - 1, k, k + 1`` (any spacing): near a lightly damped resonance ``log |H|`` is close to a parabola, so a grid
+    of a few lines per half-power bandwidth places the peak to a small share of its spacing.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> f = np.linspace(90.0, 110.0, 21)                              # 1 Hz lines
+    >>> h = 1 / (101.3**2 - f**2 + 2j * 0.02 * 101.3 * f)             # peak at 101.3 sqrt(1 - 2 zeta^2)
+    >>> k = int(np.argmax(abs(h))); float(f[k]), abs(peak_frequency(f, h, k) - 101.259) < 0.03
+    (101.0, True)
+    """
+    f = np.asarray(f, float)
+    if k <= 0 or k >= len(f) - 1:
+        return float(f[k])
+    y = np.log(np.abs(np.asarray(h)[k - 1:k + 2]))
+    x = f[k - 1:k + 2] - f[k]
+    c2, c1, _ = np.polyfit(x, y, 2)
+    if not c2 < 0:
+        return float(f[k])
+    return float(f[k] + np.clip(-c1 / (2 * c2), x[0], x[2]))
+
+
 def peak_pairs(f, a, b) -> list:
     """The reference's peaks (``b``) paired with ``a``'s: ``[{"frequency_hz", "ref_frequency_hz",
     "frequency_error_pct", "amplitude_ratio"}]``; a reference peak without a partner has ``frequency_hz`` None.
 
-    A partner is ``a``'s peak nearest in frequency, within half the distance to the reference's neighbouring peaks.
+    A partner is ``a``'s peak nearest in frequency, within half the distance to the reference's neighbouring peaks;
+    the frequencies are refined between the grid lines (:func:`peak_frequency`).
     """
     f = np.asarray(f, float)
     kb, ka = peak_indices(b), peak_indices(a)
@@ -70,11 +95,12 @@ def peak_pairs(f, a, b) -> list:
         lo = (f[k] - f[kb[j - 1]]) / 2 if j > 0 else np.inf
         hi = (f[kb[j + 1]] - f[k]) / 2 if j + 1 < len(kb) else np.inf
         cand = [i for i in ka if -lo <= f[i] - f[k] <= hi]
-        row = {"ref_frequency_hz": float(f[k]), "frequency_hz": None, "frequency_error_pct": None,
-               "amplitude_ratio": None}
+        fb = peak_frequency(f, b, k)
+        row = {"ref_frequency_hz": fb, "frequency_hz": None, "frequency_error_pct": None, "amplitude_ratio": None}
         if cand:
             i = min(cand, key=lambda i: abs(f[i] - f[k]))
-            row.update(frequency_hz=float(f[i]), frequency_error_pct=100 * float(f[i] / f[k] - 1),
+            fa = peak_frequency(f, a, i)
+            row.update(frequency_hz=fa, frequency_error_pct=100 * (fa / fb - 1),
                        amplitude_ratio=float(abs(a[i]) / abs(b[k])))
         out.append(row)
     return out

@@ -44,14 +44,14 @@ CASES_DIR = Path(__file__).with_name("cases")
 from .errors import CaseError  # noqa: E402  (re-exported: ``from diskxval.case import CaseError``)
 from .case_reference import normalise_reference, resolve_reference  # noqa: E402
 from .case_schema import (OPTIONAL_SECTIONS, REQUIRED, SECTIONS, Baseplate, CompareSettings, Disk,  # noqa: E402,F401
-                          FemSettings, Joint, MeasuredSettings, ReducedSettings, Rotor, Speeds, build_section,
+                          DampingSettings, FemSettings, Joint, MeasuredSettings, ReducedSettings, Rotor, Speeds, build_section,
                           absent_field, case_field, check_value, is_required, plain, range_text, toml_value, SYSTEMS)
 
 #: names a case's ``[checks]`` table may set: the checks of ``workflows.validate.DEFAULT_CHECKS``
 #: (kept here so diskxval never imports the application layer; a test keeps the two equal)
 CHECK_NAMES = ("at_rest_error_pct", "at_rest_mac", "unpaired", "exact_reduced_pct", "exact_fem_pct",
                "paper_fit_pct", "campbell_error_pct", "thick_base_pct", "pivot_coupling", "fem_order",
-               "image_mismatch", "test_reduced_pct", "test_mac", "test_unpaired")
+               "image_mismatch", "frf_peak_pct", "frf_frac", "test_reduced_pct", "test_mac", "test_unpaired")
 
 
 @dataclass(frozen=True)
@@ -73,6 +73,7 @@ class Case:
     checks: Mapping[str, float] = field(default_factory=dict)
     reference: Mapping[str, Any] = field(default_factory=dict)
     measured: MeasuredSettings = field(default_factory=MeasuredSettings)
+    damping: DampingSettings = field(default_factory=DampingSettings)
     #: why the ``[reference]`` given for another drive was dropped ("" when none was): one sentence
     reference_dropped: str = ""
     #: that dropped reference, unused by compare and validate (a fit to published values may start elsewhere)
@@ -111,6 +112,9 @@ class Case:
         out["reference"] = {"dropped": self.reference_dropped, **ref} if self.reference_dropped else ref
         if self.measured != MeasuredSettings():
             out["measured"] = dataclasses.asdict(self.measured)
+        given = _present(self.damping)
+        if given != _present(DampingSettings()):   # by the fields given (NaN = absent, and NaN != NaN)
+            out["damping"] = given
         return out
 
     def to_toml(self) -> str:
@@ -139,6 +143,11 @@ class Case:
             raise CaseError(f"speed = {speed_rpm!r} rpm: expected 0 <= speed <= {self.speeds.max_rpm:g} rpm "
                             "(speeds.max_rpm)")
         return speed_rpm * 2 * math.pi / 60
+
+
+def _present(section) -> dict:
+    """A section's fields that ``to_dict`` writes."""
+    return {f.name: getattr(section, f.name) for f in fields(section) if not absent_field(f, getattr(section, f.name))}
 
 
 def _cross_checks(case: Case) -> None:
@@ -257,6 +266,9 @@ def _rest_checks(case) -> None:
     if case.fem.mesh_size >= (d.b - d.a):
         raise CaseError(f"fem.mesh_size = {case.fem.mesh_size!r}: expected < disk.b - disk.a = {d.b - d.a:g}")
     parse_speed_range(case.speeds.campbell, field_name="speeds.campbell", max_rpm=case.speeds.max_rpm)
+    if case.speeds.operating > case.speeds.max_rpm:
+        raise CaseError(f"speeds.operating = {case.speeds.operating!r}: expected <= speeds.max_rpm = "
+                        f"{case.speeds.max_rpm:g} rpm")
     for key, val in case.checks.items():
         if key not in CHECK_NAMES:
             near = difflib.get_close_matches(key, CHECK_NAMES, n=1)

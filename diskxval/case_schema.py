@@ -190,6 +190,8 @@ class Speeds:
     campbell: str = case_field("0:10000:201", kind=str, doc="Campbell sweep start:stop:count [rpm]")
     max_rpm: float = case_field(40000.0, 0, None, lo_open=True,
                                 doc="largest speed accepted [rpm]; 40000 covers the paper disk's critical speeds (25200, 26500)")
+    operating: float = case_field(5400.0, 0, None, doc="the drive's operating speed [rpm]: validate's forced response "
+                                  "at speed (its frf step); <= max_rpm")
 
 
 @dataclass(frozen=True)
@@ -203,10 +205,26 @@ class MeasuredSettings:
     weighting: str = case_field("unit", kind=str, choices=("unit", "mass"), doc="sensor weights in the test MAC")
 
 
+@dataclass(frozen=True)
+class DampingSettings:
+    # optional section: written by to_dict only when it differs from the defaults (a case without one is unchanged)
+    zeta: float = case_field(0.01, 0, 1, hi_open=True, doc="modal damping ratio of every mode in a forced response "
+                             "(frf, validate's frf step): 1 %, typical of a drive's structure; 0 = none")
+    disk: float = case_field(math.nan, 0, 1, hi_open=True, doc="modal damping ratio of the disk's modes; "
+                             "nan = zeta")
+    base: float = case_field(math.nan, 0, 1, hi_open=True, doc="of the baseplate's modes; nan = zeta")
+    spindle: float = case_field(math.nan, 0, 1, hi_open=True, doc="of the spindle's (rocking, axial) modes; "
+                                "nan = zeta")
+    disk_modes: str = case_field("", kind=str, doc="per disk mode, \"S/N=ZETA ...\" (S nodal circles, N nodal "
+                                 "diameters), e.g. \"0/0=0.02 0/1=0.015\"; \"\" = none")
+    alpha: float = case_field(0.0, 0, None, doc="Rayleigh mass-proportional damping alpha [1/s]")
+    beta: float = case_field(0.0, 0, None, doc="Rayleigh stiffness-proportional damping beta [s]")
+
+
 SECTIONS = {"disk": Disk, "rotor": Rotor, "baseplate": Baseplate, "joint": Joint,
             "reduced": ReducedSettings, "fem": FemSettings, "compare": CompareSettings, "speeds": Speeds}
 #: sections a case may leave out entirely (absent from ``to_dict`` while at their defaults)
-OPTIONAL_SECTIONS = {"measured": MeasuredSettings}
+OPTIONAL_SECTIONS = {"measured": MeasuredSettings, "damping": DampingSettings}
 
 
 def absent_field(f, value) -> bool:

@@ -33,7 +33,7 @@ import numpy as np
 
 from diskxval.errors import CaseError
 
-PARTS = ("disk", "base", "hub")
+PARTS = ("disk", "base", "hub", "support")
 HUB_DOFS = ("z", "x", "y", "tx", "ty")     #: the spindle's DOFs (translations [m], tilts [rad]), observer order
 KINDS = {"receptance": (0, "m/N"), "mobility": (1, "m/(N s)"), "accelerance": (2, "m/(N s^2)")}
 
@@ -44,7 +44,10 @@ class Station:
 
     ``part`` is ``"disk"`` (``r`` [m], ``theta`` [rad], space-fixed: where a head or a gap sensor sits),
     ``"base"`` (``x``, ``y`` [m] on the baseplate) or ``"hub"`` (one spindle DOF: ``z``, ``x``, ``y``, ``tx``,
-    ``ty``); the plate and disk read ``w`` (the ``z`` direction).
+    ``ty``); the plate and disk read ``w`` (the ``z`` direction).  ``"support"`` (``support:z``, an input only) is base
+    excitation: every support moves in ``z`` together with a unit acceleration [m/s^2], the load on the structure
+    ``-M r`` (``r`` its rigid translation: the models' ``base_motion.influence_load``), the response relative to the
+    supports.
     """
     part: str
     at: tuple = ()
@@ -53,13 +56,13 @@ class Station:
     @property
     def name(self) -> str:
         """The station as written on the command line, e.g. ``disk:0.022,0,z``."""
-        if self.part == "hub":
-            return f"hub:{self.dof}"
+        if self.part in ("hub", "support"):
+            return f"{self.part}:{self.dof}"
         return f"{self.part}:{','.join(f'{v:g}' for v in self.at)},{self.dof}"
 
 
 def parse_station(text: str, field: str = "--input") -> Station:
-    """``disk:r,theta[,z]``, ``base:x,y[,z]`` or ``hub:z|x|y|tx|ty`` (SI: m, rad).
+    """``disk:r,theta[,z]``, ``base:x,y[,z]``, ``hub:z|x|y|tx|ty`` (SI: m, rad) or ``support:z`` (base excitation).
 
     Raises
     ------
@@ -74,10 +77,14 @@ def parse_station(text: str, field: str = "--input") -> Station:
     'hub:tx'
     """
     part, _, rest = str(text).partition(":")
-    bad = (f"{field} = {text!r}: expected disk:r,theta[,z] (m, rad), base:x,y[,z] (m) or hub:DOF with DOF one of "
-           f"{', '.join(HUB_DOFS)}")
+    bad = (f"{field} = {text!r}: expected disk:r,theta[,z] (m, rad), base:x,y[,z] (m), hub:DOF with DOF one of "
+           f"{', '.join(HUB_DOFS)}, or support:z (base excitation, an input)")
     if part not in PARTS or not rest:
         raise CaseError(bad)
+    if part == "support":
+        if rest != "z":
+            raise CaseError(bad)
+        return Station("support", (), "z")
     if part == "hub":
         if rest not in HUB_DOFS:
             raise CaseError(bad)
@@ -99,55 +106,124 @@ def parse_station(text: str, field: str = "--input") -> Station:
 @dataclass(frozen=True)
 class Damping:
     """Damping added to a model's own dampers: Rayleigh ``C_R = alpha M + beta K`` [1/s, s] and/or a modal
-    damping ratio ``zeta`` added to every mode (the modal route only, :func:`modal_response`).
+    damping ratio ``zeta`` added to every mode, or per family (the modal route only, :func:`modal_response`).
 
     Under Rayleigh damping a mode of frequency ``w_j`` gets ``zeta_j = alpha / (2 w_j) + beta w_j / 2``.
+    ``families``: ``(key, zeta)`` pairs overriding ``zeta`` for a family of modes (:mod:`diskxval.mode_family`):
+    ``"disk"``, ``"base"``, ``"spindle"`` or one disk mode ``"disk s,n"`` (``s`` nodal circles, ``n`` diameters).
     """
     alpha: float = 0.0
     beta: float = 0.0
     zeta: float = 0.0
+    families: tuple = ()
+
+    @property
+    def modal(self) -> bool:
+        """A modal damping ratio on some mode (the modal route is needed)."""
+        return bool(self.zeta) or any(z for _, z in self.families)
 
     @property
     def text(self) -> str:
         """How the output states it."""
         parts = [f"rayleigh: alpha = {self.alpha:g} 1/s, beta = {self.beta:g} s"] if self.alpha or self.beta else []
-        if self.zeta:
-            parts.append(f"modal: zeta = {self.zeta:g} on every mode")
+        if self.modal:
+            fam = "".join(f", {k}: {z:g}" for k, z in self.families)
+            parts.append(f"modal: zeta = {self.zeta:g} on every mode{fam}" if fam else
+                         f"modal: zeta = {self.zeta:g} on every mode")
         return "; ".join(parts or ["none added"]) + " (plus the model's bearing dampers)"
 
 
+#: the families a modal damping ratio may be given for (``disk:S/N`` names one disk mode)
+FAMILY_KEYS = ("disk", "base", "spindle")
+
+
+def _family_key(text: str) -> str | None:
+    if text in FAMILY_KEYS:
+        return text
+    head, _, sn = text.partition(":")
+    s, _, n = sn.partition("/")
+    if head == "disk" and s.isdigit() and n.isdigit():
+        return f"disk {int(s)},{int(n)}"
+    return None
+
+
+def parse_families(items, field: str) -> tuple:
+    """``["base=0.02", "disk:0/2=0.005"]`` -> ``(("base", 0.02), ("disk 0,2", 0.005))`` (one-line errors)."""
+    out = []
+    for item in items:
+        key, _, value = str(item).partition("=")
+        name = _family_key(key.strip())
+        try:
+            z = float(value)
+        except ValueError:
+            z = float("nan")
+        if name is None or not (0 <= z < 1):
+            raise CaseError(f"{field}: {item!r}: expected FAMILY=ZETA with FAMILY one of disk, base, spindle or "
+                            "disk:S/N (S nodal circles, N nodal diameters) and 0 <= ZETA < 1")
+        out.append((name, z))
+    return tuple(out)
+
+
 def parse_damping(text: str, field: str = "--damping") -> Damping:
-    """``rayleigh:alpha,beta`` [1/s, s], ``modal:zeta`` or ``none``.
+    """``rayleigh:alpha,beta`` [1/s, s], ``modal:zeta[,FAMILY=zeta...]`` or ``none``.
 
     Example
     -------
     >>> parse_damping("rayleigh:0,1e-6"), parse_damping("modal:0.01").zeta
-    (Damping(alpha=0.0, beta=1e-06, zeta=0.0), 0.01)
+    (Damping(alpha=0.0, beta=1e-06, zeta=0.0, families=()), 0.01)
+    >>> parse_damping("modal:0.01,base=0.03,disk:0/2=0.005").families
+    (('base', 0.03), ('disk 0,2', 0.005))
     """
     if text in ("none", "", None):
         return Damping()
     kind, _, rest = str(text).partition(":")
+    items = rest.split(",")
+    if kind == "modal" and items:
+        fam = parse_families(items[1:], field)
+        items = items[:1]
     try:
-        values = [float(v) for v in rest.split(",")]
+        values = [float(v) for v in items]
     except ValueError:
         values = []
     ok = all(math.isfinite(v) and v >= 0 for v in values)
     if kind == "rayleigh" and len(values) == 2 and ok:
         return Damping(values[0], values[1])
     if kind == "modal" and len(values) == 1 and ok and values[0] < 1:
-        return Damping(zeta=values[0])
+        return Damping(zeta=values[0], families=fam)
     raise CaseError(f"{field} = {text!r}: expected rayleigh:alpha,beta with alpha >= 0 [1/s] and beta >= 0 [s], "
-                    "modal:zeta with 0 <= zeta < 1, or none")
+                    "modal:zeta[,FAMILY=zeta...] with 0 <= zeta < 1 (FAMILY: disk, base, spindle, disk:S/N), or none")
 
 
-def station_rows(observer, stations, ndof: int):
+def damping_of(settings, field: str = "damping") -> Damping:
+    """The case's ``[damping]`` section (:class:`diskxval.case_schema.DampingSettings`) as a :class:`Damping`.
+
+    Example
+    -------
+    >>> from diskxval import load_case
+    >>> d = damping_of(load_case("paper", ["damping.base=0.03", "damping.disk_modes=0/0=0.02"]).damping)
+    >>> d.zeta, d.families
+    (0.01, (('base', 0.03), ('disk 0,0', 0.02)))
+    """
+    fam = tuple((k, float(getattr(settings, k))) for k in FAMILY_KEYS if math.isfinite(getattr(settings, k)))
+    modes = parse_families([f"disk:{item}" for item in settings.disk_modes.split()], f"{field}.disk_modes")
+    return Damping(settings.alpha, settings.beta, settings.zeta, fam + modes)
+
+
+def station_rows(observer, stations, ndof: int, support=None):
     """The rows reading each station from a model's DOFs, shape (len(stations), ndof), dense.
 
     ``observer`` is a model's (``disk(r, theta)``, ``base(x, y)``, ``spindle()``), so the rows are the ones its mode
-    shapes are read with.  A station on a part the system lacks is refused.
+    shapes are read with.  A station on a part the system lacks is refused.  ``support``: a callable giving the
+    base-excitation load ``-M r`` of a unit support acceleration (inputs); without it ``support:z`` is refused (it is
+    no response).
     """
     rows = np.zeros((len(stations), ndof))
     for k, s in enumerate(stations):
+        if s.part == "support":
+            if support is None:
+                raise CaseError(f"station {s.name}: base excitation is an input (--input support:z), not a response")
+            rows[k] = support()
+            continue
         if s.part == "disk":
             r, theta = s.at
             row = observer.disk(np.array([r]), np.array([theta]))
@@ -180,7 +256,7 @@ def direct_response(M, C, G, K, B_in, B_out, omegas, damping: Damping, factor) -
     -------
     ndarray of complex, shape (n_out, n_in, len(omegas))
     """
-    if damping.zeta:
+    if damping.modal:
         raise CaseError(f"damping modal:{damping.zeta:g}: modal damping needs the modes (route = \"modal\"); the direct "
                         "route takes Rayleigh damping")
     H = np.zeros((B_out.shape[0], B_in.shape[0], len(omegas)), complex)
@@ -200,20 +276,78 @@ def as_kind(H: np.ndarray, omegas, kind: str) -> np.ndarray:
     return H * (1j * np.asarray(omegas, float)) ** KINDS[kind][0]
 
 
-def modal_response(M, C, G, K, B_in, B_out, omegas, damping: Damping = Damping(), keep_hz: float | None = None,
-                   residual: bool = True) -> np.ndarray:
-    """Receptance by complex-mode superposition (dense matrices: the reduced model's), ``H[out, in, k]``.
+def modal_decomposition(M, C, G, K, damping: Damping = Damping(), classify=None):
+    """Roots and residue factors of ``P(s) = s^2 M + s D + K`` (dense): ``P(s)^-1 = X diag(1 / (s - lam)) Y``.
 
-    The quadratic ``P(s) = s^2 M + s D + K`` (``D = C + G`` plus the Rayleigh terms), in mass-orthonormal
-    coordinates, is linearised as ``A = [[0, w0 I], [-K~ / w0, -D~]]`` (``w0`` balances the two blocks); with its
-    eigenvectors ``Z`` the resolvent is ``(s - A)^-1 = Z (s - Lambda)^-1 Z^-1`` and ``P(s)^-1`` its
-    displacement-force block (Tisseur & Meerbergen, SIAM Rev. 43, 2001, §3; the rows of ``Z^-1`` are the left
-    vectors, bi-orthogonal even for a repeated root), at ``s = i w``.  Every mode: the direct solution to round-off.  ``keep_hz``: only the roots with
-    ``|Im lambda| <= 2 pi keep_hz``, plus (``residual``) the static share of the rest, ``P(0)^-1`` less the kept
-    modes' value at ``s = 0`` (a frequency-independent correction, MacNeal's residual flexibility).
-    ``damping.zeta`` adds modal damping: each root ``lambda = |lambda| (-zeta_r + i sqrt(1 - zeta_r^2))`` gets
-    ``zeta_r + zeta``, its residue scaled by the ratio of the old to the new damped frequency (exact for a
-    conservative system, where it is the proportional-damping FRF ``phi phi^T / (w_r^2 - w^2 + 2 i zeta w_r w)``).
+    ``D = C + G`` plus the Rayleigh terms.  In mass-orthonormal coordinates (``M = L L^T``) ``P`` is linearised as
+    ``A = [[0, w0 I], [-K~ / w0, -D~]]`` (``w0``, the stiffness's mean eigenvalue, balances the blocks: unbalanced,
+    the roots of a 5 kHz band and a 50 kHz top lose 1e-3 to round-off); with its eigenvectors ``Z``,
+    ``(s - A)^-1 = Z (s - Lambda)^-1 Z^-1``, and ``P(s)^-1`` is its displacement-force block (Tisseur &
+    Meerbergen, SIAM Rev. 43, 2001, §3; the rows of ``Z^-1`` are the left vectors, bi-orthogonal even for a
+    repeated root such as a disk's cos/sin pair at rest).  ``damping.zeta`` adds modal damping to every
+    oscillating root, ``lambda = |lambda| (-zeta_r + i sqrt(1 - zeta_r^2))`` getting ``zeta_r + zeta``, its residue
+    scaled by the ratio of the old to the new damped frequency (exact for a conservative system: the
+    proportional-damping ``phi phi^T / (w_r^2 - w^2 + 2 i zeta w_r w)``).  ``classify``: ``X -> family keys`` of
+    the roots (:func:`diskxval.mode_family.mode_families`), for ``damping.families``.  In the time domain the same factors give
+    ``q = X eta`` with ``eta_r' = lam_r eta_r + Y_r f(t)``.
+
+    Returns
+    -------
+    lam : ndarray, shape (2n,)
+    X : ndarray, shape (n, 2n)
+        Displacement factors (physical coordinates).
+    Y : ndarray, shape (2n, n)
+        Force factors.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> lam, X, Y = modal_decomposition(np.eye(1), np.zeros((1, 1)), np.zeros((1, 1)), np.array([[4.0]]))
+    >>> sorted(np.round(lam.imag, 9).tolist()), round(float(np.real(np.sum(X[0] * Y[:, 0] / -lam))), 12)  # 1/k
+    ([-2.0, 2.0], 0.25)
+    """
+    from diskxval.threads import single_threaded_blas
+    with single_threaded_blas():   # a dense eig of a few hundred: more BLAS threads cost more than they give
+        return _decomposition(M, C, G, K, damping, classify)
+
+
+def _decomposition(M, C, G, K, damping: Damping, classify):
+    import scipy.linalg as la
+    zeta = damping.zeta
+    n = K.shape[0]
+    D = C + G + damping.alpha * M + damping.beta * K
+    L = np.linalg.cholesky(M)
+    Kt = la.solve_triangular(L, la.solve_triangular(L, K, lower=True).T, lower=True).T
+    Dt = la.solve_triangular(L, la.solve_triangular(L, D, lower=True).T, lower=True).T
+    w0 = np.sqrt(max(np.trace(Kt).real / n, 1e-300))
+    A = np.block([[np.zeros((n, n)), w0 * np.eye(n)], [-Kt / w0, -Dt]])
+    lam, Z = la.eig(A)
+    X = la.solve_triangular(L.T, Z[:n], lower=False) / w0                     # (n, 2n)
+    # the force block of Z^-1 times L^-1: Y = Z^-1 [0; L^-1]
+    Linv = la.solve_triangular(L, np.eye(n), lower=True)
+    Y = np.linalg.solve(Z, np.vstack([np.zeros((n, n)), Linv]))              # (2n, n)
+    if damping.families and classify is not None:
+        from diskxval.mode_family import family_zeta
+        zeta = np.array([family_zeta(k, damping.families, damping.zeta) for k in classify(X)])
+    if np.any(np.asarray(zeta) > 0):
+        mag = np.abs(lam)
+        z0 = np.clip(-lam.real / np.where(mag > 0, mag, 1), -1, 1)
+        z1 = np.minimum(z0 + zeta, 1 - 1e-12)
+        wd0, wd1 = mag * np.sqrt(1 - z0**2), mag * np.sqrt(1 - z1**2)
+        osc = wd0 > 0
+        scale = np.where(osc, wd0 / np.where(wd1 > 0, wd1, 1), 1.0)
+        lam = np.where(osc, mag * (-z1 + 1j * np.sign(lam.imag) * np.sqrt(1 - z1**2)), lam)
+        Y = Y * scale[:, None]
+    return lam, X, Y
+
+
+def modal_response(M, C, G, K, B_in, B_out, omegas, damping: Damping = Damping(), keep_hz: float | None = None,
+                   residual: bool = True, classify=None) -> np.ndarray:
+    """Receptance by complex-mode superposition of a dense system, ``H[out, in, k]``: the roots and residue
+    factors of :func:`modal_decomposition` at ``s = i w``.  Every mode: the direct solution to round-off.
+    ``keep_hz``: only the roots with ``|Im lambda| <= 2 pi keep_hz``, plus (``residual``) the static share of the
+    rest, ``P(0)^-1`` less the kept modes' value at ``s = 0`` (a frequency-independent correction, MacNeal's
+    residual flexibility).
 
     Parameters
     ----------
@@ -225,37 +359,15 @@ def modal_response(M, C, G, K, B_in, B_out, omegas, damping: Damping = Damping()
         Rayleigh terms added to ``D`` before the eigen-solution; ``zeta`` added to every mode after it.
     keep_hz : float, optional
     residual : bool
+    classify : callable, optional
+        ``X -> family keys`` (:func:`modal_decomposition`).
 
     Returns
     -------
     ndarray of complex, shape (n_out, n_in, len(omegas))
     """
-    import scipy.linalg as la
-    zeta = damping.zeta
-    n = K.shape[0]
-    D = C + G + damping.alpha * M + damping.beta * K
-    # mass-orthonormal coordinates (M = L L^T, q = L^-T p) and a companion form balanced by w0 (K's mean
-    # eigenvalue): unbalanced, the roots of a 5 kHz band and a 50 kHz top lose 1e-3 to round-off
-    L = np.linalg.cholesky(M)
-    Kt = la.solve_triangular(L, la.solve_triangular(L, K, lower=True).T, lower=True).T
-    Dt = la.solve_triangular(L, la.solve_triangular(L, D, lower=True).T, lower=True).T
-    w0 = np.sqrt(max(np.trace(Kt).real / n, 1e-300))
-    A = np.block([[np.zeros((n, n)), w0 * np.eye(n)], [-Kt / w0, -Dt]])
-    lam, Z = la.eig(A)
-    # residues from Z^-1 (its rows are the left vectors, bi-orthogonal even for a repeated root such as a disk's
-    # cos/sin pair at rest): P(s)^-1 = L^-T [Z (s - Lambda)^-1 Z^-1]_(top right) L^-1 / w0
-    out = (B_out @ la.solve_triangular(L.T, Z[:n], lower=False)) / w0        # (n_out, 2n)
-    Fi = la.solve_triangular(L, B_in.T, lower=True)
-    inp = np.linalg.solve(Z, np.vstack([np.zeros_like(Fi), Fi]))           # (2n, n_in)
-    if zeta > 0:
-        mag = np.abs(lam)
-        z0 = np.clip(-lam.real / np.where(mag > 0, mag, 1), -1, 1)
-        z1 = np.minimum(z0 + zeta, 1 - 1e-12)
-        wd0, wd1 = mag * np.sqrt(1 - z0**2), mag * np.sqrt(1 - z1**2)
-        osc = wd0 > 0
-        scale = np.where(osc, wd0 / np.where(wd1 > 0, wd1, 1), 1.0)
-        lam = np.where(osc, mag * (-z1 + 1j * np.sign(lam.imag) * np.sqrt(1 - z1**2)), lam)
-        inp = inp * scale[:, None]
+    lam, out, inp = modal_decomposition(M, C, G, K, damping, classify)
+    out, inp = B_out @ out, inp @ B_in.T
     keep = np.ones(lam.size, bool) if keep_hz is None else np.abs(lam.imag) <= 2 * np.pi * keep_hz
     H = np.zeros((B_out.shape[0], B_in.shape[0], len(omegas)), complex)
     for k, w in enumerate(omegas):
@@ -299,7 +411,7 @@ def unbalance_response(matrices, hub, B_out, speeds_rpm, me: float, damping: Dam
     -------
     ndarray of complex, shape (n_out, len(speeds_rpm))
     """
-    if damping.zeta:
+    if damping.modal:
         raise CaseError(f"damping modal:{damping.zeta:g}: the unbalance response is a direct solution; give Rayleigh "
                         "damping (rayleigh:alpha,beta)")
     X = np.zeros((B_out.shape[0], len(speeds_rpm)), complex)

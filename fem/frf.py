@@ -1,11 +1,15 @@
-"""The FE model's frequency response by direct solution (issue 24): one sparse complex LU per frequency.
+"""The FE model's frequency response (issue 24): by direct solution, one sparse complex LU per frequency, or by the
+fast modal route on the projected system (:mod:`diskxval.fem.projection`).
 
 ``(1 + i w beta) K - w^2 M + i w (C + G + alpha M)`` is complex and, spinning, not symmetric, so each frequency
 takes SciPy's SuperLU on the symmetric fill-reducing ordering, after scaling every DOF by ``|K_ii|^-1/2``: the
 Argyris DOFs (``w``, slopes, curvatures) differ in scale by many orders, and unscaled a threshold pivot leaves
 the ordering (measured on the paper plate, 9297 DOFs: 35 s and 32x the fill unscaled, 0.1 s scaled; backward
 error ~1e-21).  The rows that place a force and read a response are the model's observer's.  The reference
-route: exact up to the mesh.
+route: exact up to the mesh.  The modal route solves once: the model projected on its rest modes to about twice
+the highest frequency, their spin and damper corrections and the static responses to the inputs, then
+complex-mode superposition of that small system (:func:`diskxval.receptance.modal_response`, every root, a modal
+damping ratio per family where given).
 
 Example
 -------
@@ -23,9 +27,12 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from diskxval.errors import CaseError
-from diskxval.receptance import Damping, direct_response, station_rows, unbalance_response
+from diskxval.mode_family import mode_families, ring_grid
+from diskxval.receptance import Damping, direct_response, modal_response, station_rows, unbalance_response
 
+from .base_motion import influence_load
 from .dofscale import scale_factors, scaled
+from .projection import projected_system
 
 
 def _scaled_lu(K):
@@ -40,7 +47,22 @@ def _scaled_lu(K):
     return factor
 
 
-def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damping = Damping()) -> np.ndarray:
+def classifier(model, Q=None):
+    """``X -> family keys`` of the model's modes (``X`` on the basis ``Q``, or full vectors), for modal damping per
+    family (:func:`diskxval.mode_family.mode_families`)."""
+    rows = grid = None
+    if model.disk is not None:
+        R, T, grid = ring_grid(model.case.disk.a, model.case.disk.b)
+        rows = model.observer.disk(R, T)
+
+    def classify(X):
+        V = X if Q is None else Q @ X
+        return mode_families(V, model.kinetic(V), rows, grid)
+    return classify
+
+
+def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damping = Damping(),
+               route: str = "direct") -> np.ndarray:
     """``H[out, in, k]`` [m/N] of an FE model at ``speed_rpm`` and the frequencies ``freqs_hz`` [Hz].
 
     Parameters
@@ -50,16 +72,24 @@ def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damp
     inputs, outputs : sequence of diskxval.receptance.Station
     freqs_hz : sequence of float
     damping : diskxval.receptance.Damping
+    route : str
+        ``"direct"`` (one sparse LU per frequency) or ``"modal"`` (the projected system's modes).
 
     Returns
     -------
     ndarray of complex, shape (len(outputs), len(inputs), len(freqs_hz))
     """
+    if route not in ("direct", "modal"):
+        raise CaseError(f"route = {route!r}: expected direct or modal")
     M, C, G, K = model.matrices(speed_rpm)
-    B_in = station_rows(model.observer, inputs, model.ndof)
+    B_in = station_rows(model.observer, inputs, model.ndof, support=lambda: -influence_load(model))
     B_out = station_rows(model.observer, outputs, model.ndof)
-    return direct_response(M, C, G, K, B_in, B_out, 2 * np.pi * np.asarray(freqs_hz, float), damping,
-                           _scaled_lu(K))
+    w = 2 * np.pi * np.asarray(freqs_hz, float)
+    if route == "modal":
+        p = projected_system(model, speed_rpm, 2 * float(np.max(freqs_hz)), B_in.T)
+        return modal_response(p.M, p.C, p.G, p.K, p.rows(B_in), p.rows(B_out), w, damping,
+                              classify=classifier(model, p.Q))
+    return direct_response(M, C, G, K, B_in, B_out, w, damping, _scaled_lu(K))
 
 
 def unbalance(model, speeds_rpm, outputs, me: float, damping: Damping = Damping(), couple: float = 0.0) -> np.ndarray:

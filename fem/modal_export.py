@@ -11,7 +11,10 @@ The file holds what the reduced model's joint needs of a baseplate, and nothing 
   the reader subtracts the kept modes' share ``sum phi phi^T / omega^2`` to get the residual flexibility
   (MacNeal's correction of the truncation);
 * ``grid_w`` (x, y, mode): each shape's ``w`` on a grid over the plate's bounding box (NaN off the plate),
-  for plots and the MAC.
+  for plots and the MAC;
+* ``participation`` (mode, optional for a reader): ``phi^T M r``, each shape's participation in a rigid ``z``
+  translation of the supports [sqrt(kg)] (:func:`diskxval.fem.base_motion.influence_load`), for base excitation
+  and shock (its square is the mode's effective mass).
 
 Attributes: ``format = "diskxval-baseplate-modal"``, ``version``, ``source``, the foot, and the FE settings.
 NetCDF through xarray (SciPy's NetCDF-3 writer, no extra library). docs/baseplates.md describes how to write
@@ -70,6 +73,8 @@ def baseplate_modal(case, n_modes: int, grid: int = 60):
     L = (model.base.foot_operator(case.joint) @ model.maps["base"]).toarray()   # (3, n): foot averages
     phi = L @ V
     mm = np.einsum("ij,ij->j", V, M @ V)
+    from .base_motion import influence_load
+    part = V.T @ influence_load(model)
     G = L @ spla.splu(K.tocsc()).solve(np.ascontiguousarray(L.T))
     x0, y0, x1, y1 = plate_box(case.baseplate)
     gx, gy = np.linspace(x0, x1, grid), np.linspace(y0, y1, grid)
@@ -83,7 +88,8 @@ def baseplate_modal(case, n_modes: int, grid: int = 60):
          "foot_shape": (("dof", "mode"), phi, {"units": "1/sqrt(kg), 1/(m sqrt(kg)), 1/(m sqrt(kg))"}),
          "modal_mass": ("mode", mm, {"units": "1 (mass-normalised)"}),
          "static_flexibility": (("dof", "dof_load"), 0.5 * (G + G.T), {"units": "m/N; rad/N; m/(N m); rad/(N m)"}),
-         "grid_w": (("x", "y", "mode"), w.reshape(grid, grid, k), {"units": "1/sqrt(kg)"})},
+         "grid_w": (("x", "y", "mode"), w.reshape(grid, grid, k), {"units": "1/sqrt(kg)"}),
+         "participation": ("mode", part, {"units": "sqrt(kg)"})},
         coords={"mode": np.arange(k), "dof": list(FOOT_DOFS), "dof_load": list(FOOT_DOFS),
                 "x": ("x", gx, {"units": "m"}), "y": ("y", gy, {"units": "m"})},
         attrs={"format": FORMAT, "version": VERSION, "source": f"diskxval FE ({case.fem.element}, "

@@ -1,6 +1,8 @@
 """A modal test as the third ``Modes`` source (model ``"test"``) on its own observation grid.
 
-:func:`load_test` reads a UFF or CSV file, applies the geometry TOML beside it (rigid transform or a fit
+:func:`load_test` reads a UFF or CSV file -- measured modes (UFF dataset 55, the modal CSV), or a hammer test's
+FRFs (UFF dataset 58, the FRF CSV of :mod:`measured.frf_csv`), whose modes it first identifies
+(:mod:`measured.frf_ident`) --, applies the geometry TOML beside it (rigid transform or a fit
 from named points, measurement direction, part heights), maps every point onto the case's parts, drops
 and reports points that land on no part, and returns a :class:`TestSet`: the measured modes as
 :class:`diskxval.modes.Modes` (frequency-sorted; vectors = the sensors' readings [m], unscaled),
@@ -11,13 +13,18 @@ circumferential fit on each ring of disk points (harmonics up to what the ring r
 ``s`` from sign changes of the dominant harmonic across rings, plate half-waves from a least-squares
 fit of ``sin(m pi x / La) sin(n pi y / Lb)``, the part from the mass-weighted squared readings.
 
+An FRF test's points are its roving DOFs (the responses, or the hammer's points of a roving-hammer test), mapped
+like a dataset 55's nodes: the UFF 15 node's coordinates through the geometry TOML, the 58's direction code as the
+DOF's direction.  Its :class:`FRFTest` (``TestSet.frf``) keeps the FRFs, the identification and the fixed DOF
+mapped the same way, for the overlay with the models (:mod:`measured.frf_overlay`).
+
 Example
 -------
 >>> from diskxval import load_case
 >>> from diskxval.measured import SYNTHETIC
 >>> t = load_test(SYNTHETIC, load_case("paper"), "full")
->>> t.modes.model, len(t.modes) > 5, t.grid.size
-('test', True, 36)
+>>> t.modes.model, len(t.modes) > 5, t.grid.size, t.frf is None
+('test', True, 36, True)
 """
 from __future__ import annotations
 
@@ -32,11 +39,38 @@ from diskxval.modes import ModeLabel, Modes
 
 from .csvio import read_csv
 from .data import MeasuredData, id_list
+from .frf_csv import is_frf_csv, read_frf_csv
+from .frf_data import MeasuredFRF
+from .frf_ident import IdentSettings, Identification, identify
+from .frf_uff import read_frf_test, uff_set_types
 from .geometry import Geometry, PointMap, find_geometry, load_geometry, map_points, transform
 from .grid import MeasuredGrid, TestObserver, mass_weights
 from .uff import read_uff
 
 UFF_SUFFIXES = (".uff", ".unv", ".uf")
+
+
+@dataclass(frozen=True)
+class FRFTest:
+    """What a test of FRFs keeps beside its identified modes.
+
+    Attributes
+    ----------
+    measured : MeasuredFRF
+        The FRFs as read (SI, test frame).
+    identification : Identification
+    rows : ndarray of int
+        The row of ``measured.H`` of each DOF of the test's grid (points on no part are left out of both).
+    fixed : MeasuredGrid or None
+        The fixed DOF (the force, or the roving hammer's sensor) as a one-DOF grid in the model frame; None when
+        it is a rotation or lands on no part of the system (no model FRF can then be computed for it).
+    """
+    __test__ = False
+
+    measured: MeasuredFRF = field(repr=False)
+    identification: Identification = field(repr=False)
+    rows: np.ndarray = field(repr=False)
+    fixed: MeasuredGrid | None = field(repr=False)
 
 
 @dataclass(frozen=True)
@@ -58,6 +92,8 @@ class TestSet:
     fit_rms : float
         RMS residual [m] of the named-point fit (0 without a fit).
     geometry : Geometry
+    frf : FRFTest or None
+        A test of FRFs: the FRFs and their identification (None for measured modes).
     """
     __test__ = False
 
@@ -69,6 +105,7 @@ class TestSet:
     off_system: list
     fit_rms: float
     geometry: Geometry = field(repr=False)
+    frf: FRFTest | None = field(default=None, repr=False)
 
     def summary(self) -> dict:
         """File, format, units, counts, dropped points and the mode list (JSON-able)."""
@@ -82,7 +119,8 @@ class TestSet:
                 "modes": [{"index": i, "mode_id": int(self.modes.info["mode_ids"][i]),
                            "frequency_hz": float(self.modes.frequency_hz[i]),
                            "damping_ratio": float(self.modes.damping_ratio[i]), "label": self.modes.labels[i].text}
-                          for i in range(len(self.modes))]}
+                          for i in range(len(self.modes))],
+                **({"identification": self.frf.identification.to_dict()} if self.frf is not None else {})}
 
 
 def read_test(path, geometry: Geometry | None = None) -> MeasuredData:
@@ -96,7 +134,35 @@ def read_test(path, geometry: Geometry | None = None) -> MeasuredData:
     raise CaseError(f"{path}: unknown test file type {suffix!r}; expected {', '.join(UFF_SUFFIXES)} or .csv")
 
 
-def load_test(path, case: Case, system: str, geometry=None, weighting: str = "unit") -> TestSet:
+def read_frf(path, geometry: Geometry | None = None) -> MeasuredFRF | None:
+    """The FRFs of a hammer-test file, or None when the file holds modes (a dataset 55, a modal CSV) or is missing.
+
+    Raises
+    ------
+    CaseError
+        A UFF file with neither modes (55) nor FRFs (58), or a bad FRF file (:func:`measured.frf_uff.read_frf_test`,
+        :func:`measured.frf_csv.read_frf_csv`).
+    """
+    geometry = geometry or Geometry()
+    p = Path(path)
+    if not p.is_file():
+        return None
+    if p.suffix.lower() in UFF_SUFFIXES:
+        types = set(uff_set_types(p))
+        if not types:
+            raise CaseError(f"{path}: no UFF datasets found (expected blocks delimited by '    -1' lines)")
+        if 55 in types:         # modes: read as before (a 58 beside them is refused there, naming it)
+            return None
+        if 58 not in types:
+            raise CaseError(f"{path}: no mode shapes (dataset 55) and no FRFs (dataset 58): nothing to correlate")
+        return read_frf_test(p, geometry.direction)
+    if p.suffix.lower() == ".csv" and is_frf_csv(p):
+        return read_frf_csv(p, geometry.length_unit)
+    return None
+
+
+def load_test(path, case: Case, system: str, geometry=None, weighting: str = "unit",
+              identification: IdentSettings | None = None) -> TestSet:
     """Read a test, map it onto ``case``'s ``system`` and build its ``Modes``.
 
     Parameters
@@ -111,6 +177,8 @@ def load_test(path, case: Case, system: str, geometry=None, weighting: str = "un
         Default: ``<stem>.toml`` beside the file, else identity transform.
     weighting : str
         ``"unit"`` or ``"mass"`` (see :mod:`measured.grid`).
+    identification : IdentSettings, optional
+        How a test of FRFs is identified (band, highest order); default :class:`IdentSettings()`.
 
     Returns
     -------
@@ -119,7 +187,7 @@ def load_test(path, case: Case, system: str, geometry=None, weighting: str = "un
     Raises
     ------
     CaseError
-        Bad file, bad geometry, or no measured point on the system.
+        Bad file, bad geometry, no measured point on the system, or an identification that finds no mode.
     """
     case.check_system(system)
     if weighting not in ("unit", "mass"):
@@ -128,7 +196,9 @@ def load_test(path, case: Case, system: str, geometry=None, weighting: str = "un
         geometry = find_geometry(path)
     elif not isinstance(geometry, Geometry):
         geometry = load_geometry(geometry)
-    data = read_test(path, geometry)
+    frf = read_frf(path, geometry)
+    ident = identify(frf, identification or IdentSettings()) if frf is not None else None
+    data = ident.measured_data() if ident is not None else read_test(path, geometry)
     R, t, rms = transform(case, data.node_ids, data.coords, geometry, str(path))
     pm = map_points(case, system, data.node_ids, data.coords @ R.T + t, geometry)
     measured = np.zeros(len(data.node_ids), bool)
@@ -157,7 +227,20 @@ def load_test(path, case: Case, system: str, geometry=None, weighting: str = "un
             "unmapped_points": unmapped, "off_system_points": off}
     modes = Modes("test", system, geometry.speed_rpm, lam, vec, TestObserver(grid), energy, labels, case,
                   "space", info)
-    return TestSet(data, modes, grid, pm, unmapped, off, rms, geometry)
+    extra = None
+    if ident is not None:
+        extra = FRFTest(frf, ident, keep, fixed_grid(system, frf, pm, R))
+    return TestSet(data, modes, grid, pm, unmapped, off, rms, geometry, extra)
+
+
+def fixed_grid(system: str, frf: MeasuredFRF, pm: PointMap, R) -> MeasuredGrid | None:
+    """The fixed DOF of an FRF test as a one-DOF grid (model frame), or None (a rotation, or on no part)."""
+    n = frf.fixed_node
+    if frf.fixed_dir is None or pm.part[n] == "":
+        return None
+    part = pm.part[[n]]
+    return MeasuredGrid(system, part, pm.r[[n]], pm.theta[[n]], pm.x[[n]], pm.y[[n]],
+                        (np.asarray(frf.fixed_dir, float) @ R.T)[None, :])
 
 
 def _energy(grid: MeasuredGrid, vec, w) -> np.ndarray:

@@ -19,14 +19,28 @@ import scipy.linalg as la
 
 from diskxval.errors import CaseError
 
+from diskxval.mode_family import mode_families, ring_grid
 from diskxval.receptance import (Damping, direct_response, modal_response, station_rows,
                                  unbalance_response)
 from diskxval.threads import single_threaded_blas
+
+from .base_motion import influence_load
 
 
 def _dense_lu(A):
     lu = la.lu_factor(A, check_finite=False)
     return lambda B: la.lu_solve(lu, B, check_finite=False)
+
+
+def classifier(model):
+    """``X -> family keys`` of the model's modes, for modal damping per family
+    (:func:`diskxval.mode_family.mode_families`)."""
+    from .energy import kinetic_shares
+    rows = grid = None
+    if "disk" in model.assembly.slices:
+        R, T, grid = ring_grid(model.case.disk.a, model.case.disk.b)
+        rows = model.observer.disk(R, T)
+    return lambda X: mode_families(X, kinetic_shares(model.assembly, model.case, X), rows, grid)
 
 
 def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damping = Damping(),
@@ -53,12 +67,12 @@ def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damp
     """
     model._check_range(speed_rpm)   # the automatic sizes hold for their speed range only
     M, C, G, K = model.matrices(speed_rpm)
-    B_in = station_rows(model.observer, inputs, model.ndof)
+    B_in = station_rows(model.observer, inputs, model.ndof, support=lambda: -influence_load(model))
     B_out = station_rows(model.observer, outputs, model.ndof)
     w = 2 * np.pi * np.asarray(freqs_hz, float)
     with single_threaded_blas():
         if route == "modal":
-            return modal_response(M, C, G, K, B_in, B_out, w, damping, keep_hz, residual)
+            return modal_response(M, C, G, K, B_in, B_out, w, damping, keep_hz, residual, classifier(model))
         if route != "direct":
             raise CaseError(f"route = {route!r}: expected direct or modal")
         return direct_response(M, C, G, K, B_in, B_out, w, damping, _dense_lu)

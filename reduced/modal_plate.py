@@ -50,6 +50,8 @@ class ModalPlate:
     grid: tuple                     #: (x, y, w[x, y, mode]) for observation
     source: str = ""
     names: list = field(default_factory=list)
+    #: (N,) ``phi^T M r`` per kept mode [sqrt(kg)] (base excitation); None when the file has none
+    participation: np.ndarray | None = None
 
     @property
     def size(self) -> int:
@@ -146,8 +148,9 @@ def read_modal_plate(path, count, joint, residual: bool = True, name: str = "red
     phi = ds["foot_shape"].values[:, :n]
     G = ds["static_flexibility"].values
     res = G - (phi / (2 * np.pi * f) ** 2) @ phi.T if residual else np.zeros((3, 3))
+    part = ds["participation"].values[:n] if "participation" in ds else None
     return ModalPlate(f, phi, 0.5 * (res + res.T), (ds["x"].values, ds["y"].values, ds["grid_w"].values[:, :, :n]),
-                      str(ds.attrs.get("source", "")), [f"mode {k + 1}" for k in range(n)])
+                      str(ds.attrs.get("source", "")), [f"mode {k + 1}" for k in range(n)], part)
 
 
 def residual_stiffness(Ja, Jr, k, G) -> np.ndarray:

@@ -12,7 +12,7 @@ IN, OUT = (0.037, 0.026), (0.021, 0.017)         # two plate points off every sy
 FREQS = np.array([50.0, 400.0, 900.0, 1500.0, 2200.0, 3100.0, 4000.0])   # between resonances, below 5 kHz
 
 
-def navier(plate, f, terms=400, zeta=None):
+def navier(plate, f, terms=400, zeta=None, out=OUT):
     """Exact point receptance of the simply supported rectangle: the Navier double series,
     ``sum phi(o) phi(i) / (rho h a b / 4) / (w_mn^2 - w^2 + i w c_mn)`` with the Rayleigh damping per mode
     (``c_mn = alpha + beta w_mn^2``) or, given ``zeta``, a modal ratio (``c_mn = 2 zeta w_mn``)."""
@@ -21,7 +21,7 @@ def navier(plate, f, terms=400, zeta=None):
     D = plate.E * plate.h**3 / (12 * (1 - plate.nu**2))
     wmn = np.pi**2 * ((m / a) ** 2 + (n / b) ** 2) * np.sqrt(D / (plate.rho * plate.h))
     phi = lambda x, y: np.sin(m * np.pi * x / a) * np.sin(n * np.pi * y / b)  # noqa: E731
-    num = phi(*OUT) * phi(*IN) / (plate.rho * plate.h * a * b / 4)
+    num = phi(*out) * phi(*IN) / (plate.rho * plate.h * a * b / 4)
     c = DAMP.alpha + DAMP.beta * wmn**2 if zeta is None else 2 * zeta * wmn
     return np.array([np.sum(num / (wmn**2 - wk**2 + 1j * wk * c)) for wk in 2 * np.pi * np.asarray(f)])
 
@@ -111,6 +111,17 @@ def test_bad_stations_and_damping_are_one_line():
         frf(case, "disk", "reduced", 0.0, ["base:0.01,0.01"], ["disk:0.02,0"], [100.0])
     with pytest.raises(CaseError, match="freqs_hz"):
         frf(case, "disk", "reduced", 0.0, ["disk:0.02,0"], ["disk:0.02,0"], [-5.0])
+    # above the band edge both models resolve (5 kHz + 10 %), a point off the disk or off the plate, in a hole
+    with pytest.raises(CaseError, match="band edge"):
+        frf(case, "disk", "reduced", 0.0, ["disk:0.02,0"], ["disk:0.02,0"], [5600.0])
+    with pytest.raises(CaseError, match="off the disk"):
+        frf(case, "disk", "reduced", 0.0, ["disk:0.09,0"], ["disk:0.02,0"], [100.0])
+    with pytest.raises(CaseError, match="off the baseplate"):
+        frf(case, "base", "reduced", 0.0, ["base:0.2,0.01"], ["base:0.02,0.01"], [100.0])
+    holed = load_case("paper", ['baseplate.shape="outline"', "baseplate.outline=[[0,0],[0.1,0],[0.1,0.09],[0,0.09]]",
+                                "baseplate.holes=[{circle=[0.08,0.07,0.005]}]"])
+    with pytest.raises(CaseError, match="in a hole"):
+        frf(holed, "base", "reduced", 0.0, ["base:0.08,0.07"], ["base:0.02,0.01"], [100.0])
 
 
 def test_frf_command_writes_its_files_and_the_json_layout(tmp_path, capsys):
@@ -129,7 +140,8 @@ def test_frf_command_writes_its_files_and_the_json_layout(tmp_path, capsys):
     assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["frf_base_both.csv", "frf_base_both.nc",
                                                                    "frf_base_both.png"]
     # bad input: one line naming the option, exit 2, nothing written
-    for bad in (["--freqs", "5000:100:10"], ["--damping", "modal:0.01"], ["--damping", "viscous:1"], ["--speed", "-1"]):
+    for bad in (["--freqs", "5000:100:10"], ["--damping", "modal:-0.01"], ["--damping", "modal:0.01,rotor=0.02"],
+                ["--damping", "viscous:1"], ["--speed", "-1"]):
         assert main(args + bad + ["--out", str(tmp_path / "b")]) == 2
         err = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("diskxval: error")]
         assert len(err) == 1
@@ -187,9 +199,13 @@ def test_modal_damping_on_the_plate_is_the_navier_series(ssss):
     assert H.attrs["route"] == "modal" and "zeta = 0.01" in H.attrs["damping"]
     err = np.abs(H.values[0, 0] / ref - 1)
     assert np.max(err[FREQS < 1000]) < 1e-3 and np.max(err) < 1e-2
-    with pytest.raises(CaseError, match="modal route"):
-        frf(case, "base", "fem", 0.0, [f"base:{IN[0]},{IN[1]}"], [f"base:{OUT[0]},{OUT[1]}"], FREQS,
+    # the FE's modal route (its system projected on the rest modes to 2 x 4 kHz and the input's static response):
+    # measured 9e-9 at 50 Hz rising to 2.2e-4 at 4 kHz, the modes above the basis represented only statically;
+    # 1e-3 is 4x that, and 10x below the issue's 1 %
+    H = frf(case, "base", "fem", 0.0, [f"base:{IN[0]},{IN[1]}"], [f"base:{OUT[0]},{OUT[1]}"], FREQS,
             parse_damping("modal:0.01"))
+    assert H.attrs["route"] == "modal"
+    assert np.max(np.abs(H.values[0, 0] / ref - 1)) < 1e-3
 
 
 def test_couple_unbalance_peaks_at_the_campbell_1x_critical_speed():
@@ -241,10 +257,12 @@ def test_frf_metrics_on_known_signals():
     A = np.vstack([a, 0.5 * a + sdof(f, 180.0)])
     assert np.allclose(csac(A, A), 1) and np.allclose(csf(A, A), 1)
     assert np.allclose(csac(A, 2 * A), 1) and np.allclose(csf(A, 2 * A), 0.8)
-    # peaks: both resonances found and paired; the moved one off by its 1 % within the grid (0.1 Hz)
+    # peaks: both resonances found and paired; the moved one off by its 1 %, refined between the 0.1 Hz lines
+    # (measured 0.99996 %; the unmoved one 2e-4 %: the moved neighbour's tail shifts its peak, a real effect)
     rows = peak_pairs(f, shifted, a)
     assert [round(r["ref_frequency_hz"]) for r in rows] == [100, 250]
-    assert rows[0]["frequency_error_pct"] == pytest.approx(1.0, abs=0.1) and rows[1]["frequency_error_pct"] == 0.0
+    assert rows[0]["frequency_error_pct"] == pytest.approx(1.0, abs=0.005)
+    assert abs(rows[1]["frequency_error_pct"]) < 2e-3
     assert rows[1]["amplitude_ratio"] == pytest.approx(1.0, rel=0.02)
 
 

@@ -58,7 +58,7 @@ EXIT_CODES = ("exit codes: 0 success (all checks pass), 1 a check failed, 2 bad 
 #: one module per command, in the order of ``--help``; each has ``register(subparsers, common)``
 COMMAND_MODULES: tuple = tuple(f"diskxval.workflows.{m}" for m in (
     "commands.case", "commands.modes", "commands.campbell", "commands.compare", "commands.converge",
-    "commands.shapes", "commands.frf", "commands.unbalance", "commands.validate", "sweep.cli", "export", "correlate", "fit.cli"))
+    "commands.shapes", "commands.frf", "commands.unbalance", "commands.shock", "commands.validate", "sweep.cli", "export", "correlate", "fit.cli"))
 
 
 class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):

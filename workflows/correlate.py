@@ -7,6 +7,12 @@ test's speed and paired with the test on its DOFs (:mod:`measured.correlation`).
 ``--json`` prints), ``correlate.md`` (the report section), ``correlate.txt``, ``mac_reduced.png``,
 ``mac_fem.png`` and ``automac_test.png``.
 
+A test of FRFs (UFF datasets 58 or the FRF CSV, docs/measured_forced.md) is first identified (LSCF poles, the stable
+ones chosen automatically, LSFD residues: :mod:`measured.frf_ident`; ``--band``, ``--max-order``) and then
+correlated exactly as measured modes; it adds ``stability.png`` (the stability diagram), ``frf_overlay.png`` (the
+test's and the models' FRFs at the test's DOFs, ``--overlay``), ``frf_overlay.csv`` and, in the JSON, the
+identification (under ``test``) and the overlay's FRAC per DOF, CSAC and CSF (``frf_overlay``).
+
 Example
 -------
 >>> from diskxval.workflows.cli import main
@@ -29,7 +35,7 @@ from diskxval.errors import CaseError
 from diskxval.io import OwnedFolder, atomic_path, atomic_write_text, check_out_dir
 from diskxval.progress import Progress
 
-from .args import case_from_args, check_input, check_sizes
+from .args import case_from_args, check_input, check_sizes, number
 
 MODELS = ("reduced", "fem")
 
@@ -83,10 +89,19 @@ def mac_figures(cor, data: dict, folder, files: dict) -> list:
     return paths
 
 
-def write_outputs(cor, out: Path, rows=None) -> list:
-    """Write JSON, the report section, the text table and the MAC plots; return the paths."""
-    out = Path(out)
+def result_dict(cor, overlay=None) -> dict:
+    """The JSON of the command: the correlation's, and the FRF overlay's summary for a test of FRFs."""
     data = cor.to_dict()
+    if overlay is not None:
+        data["frf_overlay"] = overlay.to_dict()
+    return data
+
+
+def write_outputs(cor, out: Path, rows=None, overlay=None) -> list:
+    """Write JSON, the report section, the text table and the MAC plots (and for a test of FRFs the stability
+    diagram and the overlay); return the paths."""
+    out = Path(out)
+    data = result_dict(cor, overlay)
     rows = model_rows(cor) if rows is None else rows
     models_md = models_table(cor, "md", rows)
     paths = [atomic_write_text(out / "correlate.json", json.dumps(data, indent=2) + "\n"),
@@ -116,8 +131,55 @@ def write_outputs(cor, out: Path, rows=None) -> list:
     lines += [f"- Test AutoMAC: largest off-diagonal {data['automac_max_offdiag']:.3f} (near 1: these sensors "
               "cannot tell two modes apart).", ""]
     lines += [f"![cross-MAC {n}](mac_{n}.png)" for n in cor.comparisons] + ["![test AutoMAC](automac_test.png)", ""]
+    if cor.test.frf is not None:
+        paths += frf_outputs(cor.test.frf.identification, overlay, out)
+        lines += frf_lines(cor.test.frf.identification, overlay)
     paths.insert(1, atomic_write_text(out / "correlate.md", "\n".join(lines)))
     return paths
+
+
+def frf_outputs(ident, overlay, out: Path) -> list:
+    """``stability.png``, and with an overlay ``frf_overlay.png`` and ``frf_overlay.csv`` (frequency, then re, im,
+    |H| of the test and each model per DOF)."""
+    from diskxval.measured.frf_plots import overlay_figure, save_png, stability_figure
+    from .frf import write_complex_csv
+    paths = [save_png(stability_figure(ident), out / "stability.png")]
+    if overlay is not None:
+        paths.append(save_png(overlay_figure(overlay), out / "frf_overlay.png"))
+        cols = {f"test {n}": overlay.measured[k] for k, n in enumerate(overlay.names)}
+        cols.update({f"{m} {n}": H[k] for m, H in overlay.models.items() for k, n in enumerate(overlay.names)})
+        write_complex_csv(out / "frf_overlay.csv", "frequency_hz", overlay.lines_hz, cols)
+        paths.append(out / "frf_overlay.csv")
+    return paths
+
+
+def frf_lines(ident, overlay) -> list:
+    """The report's paragraphs on the identification and the overlay (markdown lines)."""
+    d = ident.to_dict()
+    scale = (f"mass-normalised (driving point {d['driving_point']})" if d["mass_normalised"] else
+             "to a common factor (no driving point)")
+    lines = ["### Identification of the FRFs", "",
+             f"{len(d['modes'])} modes from {d['points']} FRFs ({d['kind']}, fixed DOF {d['fixed_dof']}, roving "
+             f"{d['roving']}): {d['method']}, orders up to {2 * d['max_order']} over {d['band_hz'][0]:g}-"
+             f"{d['band_hz'][1]:g} Hz ({d['lines']} lines); the modes and residual terms rebuild the FRFs with FRAC >= "
+             f"{d['synthesis_frac_min']:.4f}; shapes {scale}.",
+             "", "| mode | frequency [Hz] | damping [%] | stable in orders | from order |", "|---|---|---|---|---|"]
+    lines += [f"| {m['mode_id']} | {m['frequency_hz']:.2f} | {100 * m['damping_ratio']:.3f} | {m['stable_orders']} | "
+              f"{m['first_order']} |" for m in d["modes"]]
+    lines += ["", "![stability diagram](stability.png)", ""]
+    if overlay is None:
+        return lines + ["No FRF overlay (--overlay none, or the fixed DOF lands on no part of the system).", ""]
+    o = overlay.to_dict()
+    names = list(o["models"])
+    lines += ["### Test and model FRFs at the test's DOFs", "",
+              f"{o['kind']} [{o['units']}], {o['lines']} lines in {o['band_hz'][0]:g}-{o['band_hz'][1]:g} Hz; "
+              + "; ".join(f"{m}: {o['models'][m]['damping']}" for m in names) + ".", "",
+              "| DOF | " + " | ".join(f"FRAC {m}" for m in names) + " |", "|---|" + "---|" * len(names)]
+    lines += [f"| {p} | " + " | ".join(f"{o['models'][m]['frac'][p]:.4f}" for m in names) + " |" for p in overlay.names]
+    lines += [""] + [f"- {m}: lowest FRAC {v['frac_min']:.4f}, CSAC lowest {v['csac_min']:.4f} (median "
+                     f"{v['csac_median']:.4f}), CSF lowest {v['csf_min']:.4f} (median {v['csf_median']:.4f})."
+                     for m, v in o["models"].items()]
+    return lines + ["", "![FRF overlay](frf_overlay.png)", ""]
 
 
 def model_rows(cor) -> list:
@@ -157,22 +219,61 @@ def _fmt(v, f):
 
 
 def run_correlate(case, system: str, test_path, geometry=None, weighting: str = "unit", models=MODELS,
-                  progress: Progress | None = None):
-    """Load the test, solve the models at its speed and correlate; returns a :class:`Correlation`."""
+                  progress: Progress | None = None, identification=None, built: dict | None = None):
+    """Load the test (identifying a test of FRFs with ``identification``, :class:`measured.frf_ident.IdentSettings`),
+    solve the models at its speed and correlate; returns a :class:`Correlation`.  ``built``: a dict that receives
+    each built model (for the FRF overlay)."""
     from diskxval.compare.models import build_model
     from diskxval.measured.correlation import correlate
     from diskxval.measured.source import load_test
     progress = progress or Progress(True)
-    test = load_test(test_path, case, system, geometry, weighting)
+    with progress.step(f"test {Path(test_path).name}: read (a test of FRFs: identify)"):
+        test = load_test(test_path, case, system, geometry, weighting, identification)
     try:
         case.omega(test.modes.speed_rpm)
     except CaseError as exc:   # the speed came from the geometry TOML: name it
         raise CaseError(f"{test.geometry.source}: speed_rpm: {exc}") from None
     solved = {}
+    built = {} if built is None else built
     for name in models:
         with progress.step(f"{name} {system}: build and solve at {test.modes.speed_rpm:g} rpm"):
-            solved[name] = build_model(case, system, name, progress, [test.modes.speed_rpm]).solve(test.modes.speed_rpm)
+            built[name] = build_model(case, system, name, progress, [test.modes.speed_rpm])
+            solved[name] = built[name].solve(test.modes.speed_rpm)
     return correlate(test, solved, case)
+
+
+#: ``--overlay`` -> the models whose FRFs are overlaid
+OVERLAY = {"reduced": ("reduced",), "fem": ("fem",), "both": MODELS, "none": ()}
+
+
+def overlay_damping(spec: str, case, test=None):
+    """``--overlay-damping``: ``identified`` (the median of the test's identified damping ratios as a modal ratio on
+    every mode), ``case`` (the case's ``[damping]``) or :func:`diskxval.receptance.parse_damping`'s forms.
+    Without ``test`` only checks the spec (before any work) and returns None for ``identified``."""
+    from diskxval.receptance import Damping, parse_damping
+    if spec == "identified":
+        return None if test is None else Damping(zeta=float(np.median(test.modes.damping_ratio)))
+    if spec == "case":
+        from diskxval.receptance import damping_of
+        return damping_of(case.damping)
+    return parse_damping(spec, "--overlay-damping")
+
+
+def run_frf_overlay(cor, case, built: dict, args, progress: Progress):
+    """The overlay of a test of FRFs with the ``--overlay`` models (None for measured modes, ``--overlay none``, or a
+    fixed DOF on no part of the system, which is said on stderr)."""
+    from diskxval.measured.frf_overlay import run_overlay
+    test = cor.test
+    names = OVERLAY[args.overlay]
+    if test.frf is None or not names:
+        return None
+    if test.frf.fixed is None:
+        print(f"diskxval: warning: {args.test}: the fixed DOF {test.frf.measured.fixed_name} is a rotation or on no "
+              f"part of system {args.system}: no FRF overlay", file=sys.stderr)
+        return None
+    d = overlay_damping(args.overlay_damping, case, test)
+    with progress.step(f"FRF overlay: {', '.join(names)} at {test.grid.size} DOFs"):
+        return run_overlay(case, test, {m: d for m in names}, built, args.overlay_lines)
 
 
 def cmd_correlate(args) -> int:
@@ -180,8 +281,14 @@ def cmd_correlate(args) -> int:
     check_input(args.test, "--test", "a UFF (.uff, .unv, .uf) or CSV modal test")
     check_input(args.geometry, "--geometry", "the test's geometry TOML")
     check_sizes(case, (args.system,), MODELS)
+    from diskxval.measured.frf_ident import IdentSettings, parse_band
+    ident = IdentSettings(parse_band(args.band) if args.band is not None else None, args.max_order)
+    overlay_damping(args.overlay_damping, case)          # a bad spec stops the command before any work
     out = check_out_dir(args.out if args.out is not None else Path("reports") / case.name / "correlate")
-    cor = run_correlate(case, args.system, args.test, args.geometry, args.weighting, progress=Progress(args.quiet))
+    built, progress = {}, Progress(args.quiet)
+    cor = run_correlate(case, args.system, args.test, args.geometry, args.weighting, progress=progress,
+                        identification=ident, built=built)
+    overlay = run_frf_overlay(cor, case, built, args, progress)
     s = cor.test.summary()
     if s["unmapped_points"]:
         print(f"diskxval: warning: {args.test}: points on no part of the case were left out: "
@@ -191,14 +298,16 @@ def cmd_correlate(args) -> int:
               f"{', '.join(map(str, s['off_system_points']))}", file=sys.stderr)
     rows = model_rows(cor)
     with OwnedFolder(out, "correlate") as own:   # replaces only this command's own earlier files
-        write_outputs(cor, own.stage, rows)
+        write_outputs(cor, own.stage, rows, overlay)
         paths = own.publish()
     if args.json:
-        print(json.dumps(cor.to_dict(), indent=2))
+        print(json.dumps(result_dict(cor, overlay), indent=2))
     else:
         print(cor.table("text"))
         print()
         print(models_table(cor, "text", rows))
+        if cor.test.frf is not None:
+            print(frf_summary(cor.test.frf.identification, overlay))
         for name in cor.comparisons:
             for u in cor.model_dict(name)["unpaired"]:
                 print(f"unpaired ({name}, {u['side']} #{u['index']}, {u['frequency_hz']:.1f} Hz {u['label']}): "
@@ -206,6 +315,19 @@ def cmd_correlate(args) -> int:
     for p in paths:
         print(f"wrote {p}", file=sys.stderr if args.json else sys.stdout)
     return 0
+
+
+def frf_summary(ident, overlay) -> str:
+    """A few lines on the identification and the overlay for the terminal."""
+    d = ident.to_dict()
+    lines = [f"identified {len(d['modes'])} modes ({d['method']}, {d['band_hz'][0]:g}-{d['band_hz'][1]:g} Hz, orders "
+             f"to {2 * d['max_order']}): " + ", ".join(f"{m['frequency_hz']:.1f} Hz {100 * m['damping_ratio']:.2f} %"
+                                                     for m in d["modes"])]
+    if overlay is not None:
+        for m, v in overlay.to_dict()["models"].items():
+            lines.append(f"FRF overlay {m}: lowest FRAC {v['frac_min']:.4f}, lowest CSAC {v['csac_min']:.4f} "
+                         f"({v['damping']})")
+    return "\n".join(lines)
 
 
 def register(sub, common) -> None:
@@ -218,12 +340,31 @@ def register(sub, common) -> None:
                        epilog="examples:\n"
                               "  diskxval correlate --test measured/examples/synthetic.uff --system full\n"
                               "  diskxval correlate --test mine.csv --geometry mine_frame.toml --weighting mass --json\n"
+                              "  diskxval correlate --test hammer.uff --system base --band 600:3400 --max-order 40\n"
                               "writes correlate.json, correlate.md, correlate.txt, mac_reduced.png, mac_fem.png and\n"
-                              "  automac_test.png; replaces only its own files of an earlier run")
+                              "  automac_test.png (a test of FRFs also stability.png, frf_overlay.png and\n"
+                              "  frf_overlay.csv); replaces only its own files of an earlier run")
     common(p)
-    p.add_argument("--test", required=True, metavar="FILE", help="UFF (.uff/.unv/.uf) or CSV modal test")
+    p.add_argument("--test", required=True, metavar="FILE",
+                   help="UFF (.uff/.unv/.uf) or CSV test: modes (UFF 55, modal CSV) or FRFs (UFF 58, FRF CSV), "
+                        "which are identified first (docs/measured_forced.md)")
     p.add_argument("--geometry", default=None, metavar="TOML", help="geometry TOML (default <test stem>.toml beside it)")
     p.add_argument("--weighting", default="unit", choices=("unit", "mass"), help="sensor weights in the MAC")
     p.add_argument("--out", default=None, help="output folder (default reports/<case>/correlate)")
     p.add_argument("--json", action="store_true", help="print the JSON result")
+    g = p.add_argument_group("tests of FRFs (identification and overlay)")
+    g.add_argument("--band", default=None, metavar="LO:HI",
+                   help="frequency band [Hz] the modes are identified in (default: the file's lines above 0 Hz); "
+                        "end it between resonances, the residual terms stand for the modes outside")
+    g.add_argument("--max-order", type=number(int, 4, 200), default=40, metavar="N",
+                   help="highest LSCF order: N complex pole pairs, polynomial degree 2N (default %(default)s; at most "
+                        "a quarter of the band's lines)")
+    g.add_argument("--overlay", default="reduced", choices=tuple(OVERLAY),
+                   help="models whose FRFs are overlaid on the test's at its DOFs (default %(default)s; the FE "
+                        "factorises once per line)")
+    g.add_argument("--overlay-damping", default="identified", metavar="SPEC",
+                   help="damping of the overlaid model FRFs: identified (the test's median identified ratio on every "
+                        "mode; default), case, rayleigh:alpha,beta, modal:zeta or none, added to the model's dampers")
+    g.add_argument("--overlay-lines", type=number(int, 2, 100000), default=400, metavar="N",
+                   help="model FRFs on at most N of the band's lines, evenly spread (default %(default)s)")
     p.set_defaults(func=cmd_correlate)

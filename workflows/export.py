@@ -1,10 +1,18 @@
-"""``diskxval export``: a model's modes at test points as UFF 15 + 55 or CSV, for modal-test software.
+"""``diskxval export``: a model's modes at test points as UFF 15 + 55 or CSV, for modal-test software; with
+``--frf`` its FRFs at stations as UFF 58 (or the FRF CSV), what a hammer test of those points would measure.
 
 Points: ``--points FILE`` (a CSV ``point,x,y,z[,direction]`` in metres unless it has a
 ``# length_unit = mm`` line, or a UFF/CSV test file whose geometry TOML places it), else the default
 set of :func:`measured.planning.default_points` (24 disk + 12 plate points).  ``--sensors N`` first picks
 the N best of the candidates (``--points`` or :func:`measured.planning.candidate_points`) for the lowest
 ``--modes`` modes by effective independence and reports their AutoMAC.
+
+``--frf`` (:func:`run_export_frf`): every ``--output`` against every ``--input`` station at ``--freqs``, with
+``--damping``, ``--kind`` and ``--route`` as ``diskxval frf`` takes them (the same parsers:
+:func:`diskxval.receptance.parse_station`, :func:`diskxval.receptance.parse_damping`,
+:func:`workflows.frf.parse_freqs`), written by :func:`measured.frf_uff.write_frf_uff` with the disk and hub nodes
+at the disk's height ``joint.l``, so ``diskxval correlate --test`` reads the file back onto the same stations
+(docs/measured_forced.md).  ``--format csv`` writes the FRF CSV (one ``--input``, or one ``--output``).
 
 Example
 -------
@@ -40,14 +48,14 @@ def read_points(path, case, system):
     """Node ids, model-frame coordinates [m] and directions of a points file (CSV or a test file)."""
     from diskxval.measured.data import parse_direction
     from diskxval.measured.geometry import find_geometry, transform
-    from diskxval.measured.source import UFF_SUFFIXES, read_test
+    from diskxval.measured.source import UFF_SUFFIXES, read_frf, read_test
     from diskxval.measured.units import length_factor
     path = Path(path)
     if not path.is_file():
         raise CaseError(f"--points {path}: no such file")
     if path.suffix.lower() in UFF_SUFFIXES:
         geom = find_geometry(path)
-        data = read_test(path, geom)
+        data = read_frf(path, geom) or read_test(path, geom)      # a test of FRFs or of modes: its nodes
         R, t, _ = transform(case, data.node_ids, data.coords, geom, str(path))
         dirs = np.tile([0.0, 0.0, 1.0], (len(data.node_ids), 1))
         return data.node_ids, data.coords @ R.T + t, dirs
@@ -235,8 +243,97 @@ def export_baseplate_modal(case, path, n_modes: int | None, progress: Progress) 
     return {"out": str(out), "modes": n, "format": "diskxval-baseplate-modal"}
 
 
+#: ``export --frf`` refuses the options of the modes export
+MODE_OPTIONS = (("--points", "points"), ("--sensors", "sensors"), ("--modes", "modes"),
+                ("--baseplate-modal", "baseplate_modal"))
+
+
+def run_export_frf(case, model: str, system: str, speed: float, fmt: str, out, inputs, outputs, freqs: str,
+                   damping: str = "case", kind: str = "receptance", route: str = "auto", units: str = "m",
+                   progress: Progress | None = None) -> dict:
+    """Compute one model's FRFs at stations and write them as UFF 58 or the FRF CSV; returns a JSON-able summary.
+
+    Parameters
+    ----------
+    case : Case
+    model, system : str
+    speed : float
+        Spin speed [rpm].
+    fmt : str
+        ``"uff"`` (datasets 151, 164, 15, 58) or ``"csv"`` (:mod:`measured.frf_csv`: one input or one output).
+    out : path
+    inputs, outputs : sequence of str
+        Stations (:func:`diskxval.receptance.parse_station`).
+    freqs : str
+        ``start:stop:count`` [Hz] (:func:`workflows.frf.parse_freqs`; a start on a multiple of the step, such as
+        0, lets the file be identified: LSCF puts line k at k x step).
+    damping : str
+        ``case``, ``rayleigh:alpha,beta``, ``modal:zeta[,...]`` or ``none`` (as ``diskxval frf``).
+    kind, route : str
+        As :func:`diskxval.compare.frf.frf`.
+    units : str
+        Length unit of the CSV (UFF: SI).
+    progress : Progress, optional
+
+    Returns
+    -------
+    dict
+    """
+    from diskxval.compare.frf import frf
+    from diskxval.compare.models import build_model
+    from diskxval.measured.frf_csv import write_frf_csv
+    from diskxval.measured.frf_uff import station_frf, write_frf_uff
+    from diskxval.receptance import damping_of, parse_damping, parse_station
+    from .frf import parse_freqs
+    progress = progress or Progress(True)
+    case.check_system(system)
+    case.omega(speed)
+    f = parse_freqs(freqs)
+    d = damping_of(case.damping) if damping == "case" else parse_damping(damping)
+    ins = [parse_station(t, "--input") for t in inputs or []]
+    outs = [parse_station(t, "--output") for t in outputs or []]
+    if not ins or not outs:
+        raise CaseError("--frf: give at least one --input and one --output station (disk:r,theta, base:x,y, hub:DOF)")
+    if fmt == "uff" and units != "m":
+        raise CaseError(f"--units {units}: FRFs as UFF are written in SI (m, dataset 164); --units is for --format csv")
+    if fmt == "csv" and len(ins) != 1 and len(outs) != 1:
+        raise CaseError(f"--format csv: {len(ins)} inputs and {len(outs)} outputs; an FRF CSV has one fixed DOF (one "
+                        "--input, or one --output for a roving hammer)")
+    suffixes = {"uff": (".uff", ".unv", ".uf"), "csv": (".csv",)}[fmt]
+    suffix = Path(out).suffix.lower()
+    out = check_out_file(out, "--out", suffix if suffix in suffixes else suffixes[0])
+    check_sizes(case, (system,), (model,))
+    built = build_model(case, system, model, progress, [speed])
+    H = frf(case, system, model, speed, ins, outs, f, d, kind, progress, route, built=built)
+    origin, name = (case.joint.xi, case.joint.zeta), f"diskxval {case.name} {model}"
+    if fmt == "uff":
+        write_frf_uff(out, H, origin=origin, model_name=name, disk_height=case.joint.l)
+    else:
+        write_frf_csv(out, station_frf(H, origin, case.joint.l, name), units,
+                      f"diskxval export --frf: case {case.name}, {model} model, system {system}, {speed:g} rpm, "
+                      f"{d.text}")
+    return {"model": model, "system": system, "speed_rpm": speed, "format": fmt, "frf": True, "kind": kind,
+            "units": H.attrs["units"], "damping": d.text, "inputs": H.input.values.tolist(),
+            "outputs": H.output.values.tolist(), "lines": int(f.size), "band_hz": [float(f[0]), float(f[-1])],
+            "out": str(out)}
+
+
 def cmd_export(args) -> int:
     case = case_from_args(args)
+    if args.frf:
+        given = [o for o, k in MODE_OPTIONS if getattr(args, k) is not None]
+        missing = [o for o, v in (("--model", args.model), ("--out", args.out)) if v is None]
+        if given or missing:
+            raise CaseError(f"--frf: {', '.join(given)} not taken (they are the modes export's)" if given else
+                            f"--frf: {', '.join(missing)} required")
+        res = run_export_frf(case, args.model, args.system, args.speed, args.format or "uff", args.out, args.input,
+                             args.output, args.freqs, args.damping, args.kind, args.route, args.units,
+                             Progress(args.quiet))
+        print(json.dumps(res, indent=2) if args.json else
+              f"wrote {res['out']}: {len(res['outputs'])} x {len(res['inputs'])} {res['kind']} FRFs of the {args.model} "
+              f"model, {res['lines']} lines {res['band_hz'][0]:g}-{res['band_hz'][1]:g} Hz (system {args.system}, "
+              f"{args.speed:g} rpm; {res['damping']})")
+        return 0
     if args.baseplate_modal is not None:
         res = export_baseplate_modal(case, args.baseplate_modal, args.modes, Progress(args.quiet))
         print(json.dumps(res, indent=2) if args.json else
@@ -273,6 +370,8 @@ def register(sub, common) -> None:
                               "  diskxval export --model reduced --system disk --format csv --out disk.csv\n"
                               "  diskxval export --model fem --format uff --out best.uff --sensors 24 --modes 12\n"
                               "  diskxval export --baseplate-modal plate.nc --modes 40\n"
+                              "  diskxval export --frf --model reduced --system base --input base:0.04,0.03 \\\n"
+                              "      --output base:0.01,0.01 --output base:0.03,0.02 --freqs 0:3600:1801 --out hammer.uff\n"
                               "the file is replaced if it exists; its folder must exist")
     common(p)
     p.add_argument("--model", default=None, choices=("reduced", "fem"), help="which model's modes are written "
@@ -292,4 +391,18 @@ def register(sub, common) -> None:
                    help="choose N of the points (default candidates: a denser set than the default points) by "
                         "effective independence for the written modes; N from the modes written to the candidates")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
+    g = p.add_argument_group("--frf: the model's FRFs (UFF 58 or the FRF CSV) instead of its modes")
+    g.add_argument("--frf", action="store_true",
+                   help="write every --output against every --input station (docs/measured_forced.md)")
+    g.add_argument("--input", action="append", default=None, metavar="STATION",
+                   help="a force station, as diskxval frf: disk:r,theta, base:x,y, hub:z|x|y|tx|ty (repeat)")
+    g.add_argument("--output", action="append", default=None, metavar="STATION", help="a response station (repeat)")
+    g.add_argument("--freqs", default="0:5000:1001", help="start:stop:count [Hz] (default %(default)s: a start on a "
+                   "multiple of the step, as a test's analyser gives, lets correlate identify the file)")
+    g.add_argument("--damping", default="case", help="case, rayleigh:alpha,beta, modal:zeta[,FAMILY=zeta...] or none, "
+                   "as diskxval frf (default %(default)s)")
+    g.add_argument("--kind", default="receptance", choices=("receptance", "mobility", "accelerance"),
+                   help="what is written (default %(default)s)")
+    g.add_argument("--route", default="auto", choices=("auto", "direct", "modal"),
+                   help="as diskxval frf (default %(default)s: modal with a modal damping ratio)")
     p.set_defaults(func=cmd_export)

@@ -173,6 +173,9 @@ class FRFResult:
             axes[0, c].set_ylabel(f"|H| [{a.attrs['units']}]")
             axes[1, c].set_ylabel("phase [deg]")
             axes[1, c].set_xlabel("frequency [Hz]")
+            f_all = a.frequency.values
+            if f_all.min() > 0 and f_all.max() / f_all.min() > 20:   # over a decade and more: a log axis
+                axes[1, c].set_xscale("log")
             axes[0, c].grid(alpha=0.3, which="both")
             axes[1, c].grid(alpha=0.3)
             axes[0, c].legend(fontsize=8)
@@ -205,7 +208,7 @@ class FRFResult:
 
 def run_frf(case, system: str, model: str, speed_rpm: float, inputs, outputs, freqs_hz,
             damping: Damping = Damping(), kind: str = "receptance", progress: Progress = SILENT,
-            route: str = "auto") -> FRFResult:
+            route: str = "auto", built=None, response: str = "relative") -> FRFResult:
     """FRFs of ``model`` (``"reduced"``, ``"fem"`` or ``"both"``) and their peaks named by each model's modes.
 
     Parameters
@@ -222,6 +225,11 @@ def run_frf(case, system: str, model: str, speed_rpm: float, inputs, outputs, fr
     progress : Progress
     route : str
         :func:`diskxval.compare.frf.frf`'s.
+    built : dict, optional
+        ``model -> built model`` (:func:`diskxval.compare.models.build_model`, sized for ``speed_rpm``) for a caller
+        that solves the models at several speeds; the others are built here.
+    response : str
+        Base excitation's response, relative or absolute (:func:`diskxval.compare.frf.frf`).
 
     Returns
     -------
@@ -232,9 +240,10 @@ def run_frf(case, system: str, model: str, speed_rpm: float, inputs, outputs, fr
     models = ("reduced", "fem") if model == "both" else (model,)
     arrays, named = {}, {}
     for m in models:
-        built = build_model(case, system, m, progress, [speed_rpm])   # once: its FRFs and the modes naming them
-        H = frf(case, system, m, speed_rpm, inputs, outputs, freqs_hz, damping, kind, progress, route, built=built)
-        modes = built.solve(speed_rpm)
+        b = (built or {}).get(m) or build_model(case, system, m, progress, [speed_rpm])   # once: FRFs and modes
+        H = frf(case, system, m, speed_rpm, inputs, outputs, freqs_hz, damping, kind, progress, route, built=b,
+                response=response)
+        modes = b.solve(speed_rpm)
         f = H.frequency.values
         arrays[m] = H
         named[m] = {(o, i): peaks(f, H.sel(output=o, input=i).values, modes)

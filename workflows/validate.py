@@ -3,7 +3,8 @@
 Steps (each timed, progress on stderr): the four systems at rest with both
 models, with findings about the case's reference values (:mod:`workflows.findings`);
 the reading of the reference's Ritz column (only for a case that carries one); a
-Campbell sweep of the full system with both models; the baseplate-thickness sweep
+Campbell sweep of the full system with both models; the head's receptance to a baseplate
+force at rest and at the operating speed, reduced vs FE (:mod:`workflows.validate_frf`); the baseplate-thickness sweep
 (range and rigid point from the case); the pivot position (a check only for
 doubly symmetric supports); convergence studies; mode-shape images.  Output (``index.html``,
 ``report.md``, ``results.json``, ``timings.json``, figures) is staged, then each
@@ -28,6 +29,7 @@ from .report import Report
 from .validate_steps import (campbell_agreement, step_at_rest, step_campbell, step_convergence,  # noqa: F401
                              step_images, step_paper_reading, step_pivot, step_thickness)
 from .validate_text import DEFAULT_CHECKS, foot_text, settings_text, tolerance  # noqa: F401
+from .validate_frf import step_frf
 
 
 def default_steps(case) -> tuple:
@@ -93,12 +95,12 @@ def check_steps(case, steps=None) -> tuple:
 
 
 # ----------------------------------------------------------------------------- entry point
-STEPS = {"at_rest": step_at_rest, "paper": step_paper_reading, "campbell": step_campbell,
+STEPS = {"at_rest": step_at_rest, "paper": step_paper_reading, "campbell": step_campbell, "frf": step_frf,
          "thickness": step_thickness, "pivot": step_pivot, "convergence": step_convergence, "images": step_images}
 #: with --jobs 2 the second group runs in a worker process; images need the at-rest pairs of their own group.
-#: Balanced by the steps' measured times (paper, jobs 1: at_rest+images+paper ~44 s, thickness ~17 s,
+#: Balanced by the steps' measured times (paper, jobs 1: at_rest+images+paper ~44 s, thickness ~17 s, frf ~13 s,
 #: campbell+pivot+convergence ~65 s)
-GROUPS = (("at_rest", "images", "paper", "thickness"), ("campbell", "pivot", "convergence"))
+GROUPS = (("at_rest", "images", "paper", "thickness", "frf"), ("campbell", "pivot", "convergence"))
 
 
 def run_steps(case: Case, steps, folder, quiet: bool = False, test=None) -> dict:

@@ -21,6 +21,8 @@ DEFAULT_CHECKS = {
     "pivot_coupling": 1e-6,        # min(axial, rocking) energy share with a centre foot
     "fem_order": 0.5,              # |observed Morley order - 2|
     "image_mismatch": 0,           # images whose read-back nodal count differs from the label (a count)
+    "frf_peak_pct": 1.0,           # head receptance: reduced vs FE peak frequencies in band, %
+    "frf_frac": 0.1,               # head receptance: 1 - FRAC of reduced vs FE over the band
     # only with a modal test (--test, [measured] test): the reduced model judged against the measurement
     "test_reduced_pct": 5.0,       # |reduced - test| / test over the paired test modes in band, %
     "test_mac": 0.1,               # 1 - smallest MAC of a test-reduced pair on the test DOFs

@@ -7,28 +7,24 @@ from ..args import SPEED, case_from_args, check_sizes, out_dir, print_result
 
 
 def cmd_frf(args) -> int:
-    from diskxval.receptance import parse_damping, parse_station
+    from diskxval.receptance import damping_of, parse_damping, parse_station
     from diskxval.workflows.frf import parse_freqs, run_frf
     case = case_from_args(args)
     case.omega(args.speed)
     freqs = parse_freqs(args.freqs)
-    damping = parse_damping(args.damping)
+    damping = damping_of(case.damping) if args.damping == "case" else parse_damping(args.damping)
     ins = [parse_station(s, "--input") for s in args.input]
     outs = [parse_station(s, "--output") for s in args.output]
-    if damping.zeta and args.model != "reduced":   # refused before the reduced model of --model both runs
-        from diskxval.errors import CaseError
-        raise CaseError(f"--damping {args.damping}: a modal damping ratio takes the modal route, built for the reduced "
-                        "model only so far; use --model reduced, or Rayleigh damping (rayleigh:alpha,beta)")
     out = out_dir(args, case, "frf")
     check_sizes(case, (args.system,), ("reduced", "fem") if args.model == "both" else (args.model,))
     result = run_frf(case, args.system, args.model, args.speed, ins, outs, freqs, damping, args.kind,
-                     Progress(args.quiet), args.route)
+                     Progress(args.quiet), args.route, response=args.response)
     paths = result.save(out, stem=f"frf_{args.system}_{args.model}")
-    if args.uff:   # UFF 58 per model, for a test lab's software (docs/frf.md)
+    if args.uff:   # UFF 58 per model, for a test lab's software (docs/forced.md)
         from diskxval.measured.frf_uff import write_frf_uff
         for m, H in result.arrays.items():
             paths.append(write_frf_uff(out / f"frf_{args.system}_{m}.uff", H, origin=(case.joint.xi, case.joint.zeta),
-                                       model_name=f"diskxval {case.name} {m}"))
+                                       disk_height=case.joint.l, model_name=f"diskxval {case.name} {m}"))
     print_result(args, result, paths)
     return 0
 
@@ -36,21 +32,28 @@ def cmd_frf(args) -> int:
 def register(sub, common) -> None:
     """Add ``frf`` to the CLI."""
     p = sub.add_parser("frf", help="frequency response functions (CSV + NetCDF + Bode plot + JSON)",
-                       description="Frequency response functions of one or both models by direct solution, every "
-                                   "--output against every --input (docs/frf.md). Stations (SI): disk:r,theta[,z] "
-                                   "(m, rad, space-fixed), base:x,y[,z] (m), hub:z|x|y|tx|ty.")
+                       description="Frequency response functions of one or both models, every "
+                                   "--output against every --input (docs/forced.md). Stations (SI): disk:r,theta[,z] "
+                                   "(m, rad, space-fixed), base:x,y[,z] (m), hub:z|x|y|tx|ty; an input support:z is base excitation "
+                                   "(every support moving in z, per unit acceleration).")
     common(p)
     p.add_argument("--model", default="both", choices=("reduced", "fem", "both"), help="which model(s)")
     p.add_argument("--speed", type=SPEED, default=0.0, help="spin speed [rpm]")
     p.add_argument("--input", action="append", required=True, help="a force station (repeat for more)")
     p.add_argument("--output", action="append", required=True, help="a response station (repeat for more)")
     p.add_argument("--freqs", default="10:5000:500", help="start:stop:count [Hz]")
-    p.add_argument("--damping", default="rayleigh:0,1e-6",
-                   help="rayleigh:alpha,beta [1/s, s] or modal:zeta (reduced model), added to the bearing dampers, "
-                        "or none")
+    p.add_argument("--damping", default="case",
+                   help="case (the case's [damping]: modal 1 %% on every mode unless it says otherwise), "
+                        "rayleigh:alpha,beta [1/s, s], modal:zeta[,FAMILY=zeta...] (FAMILY: disk, base, spindle, "
+                        "disk:S/N), or none; added to the bearing dampers (default: %(default)s)")
     p.add_argument("--route", default="auto", choices=("auto", "direct", "modal"),
-                   help="direct solution, or complex-mode superposition over every mode (reduced model); auto: "
-                        "modal with a modal damping ratio")
+                   help="direct solution (one factorisation per frequency), or complex-mode superposition (the "
+                        "reduced model's every mode; the FE's projected system); auto: modal with a modal damping "
+                        "ratio, else direct (default: %(default)s)")
+    p.add_argument("--response", default="relative", choices=("relative", "absolute"),
+                   help="with --input support:z (base excitation: the supports move in z, per m/s^2): the response "
+                        "relative to the supports or absolute (as accelerance: the transmissibility) "
+                        "(default: %(default)s)")
     p.add_argument("--kind", default="receptance", choices=("receptance", "mobility", "accelerance"),
                    help="what is written")
     p.add_argument("--out", default=None, help="output folder (default: reports/<case>/frf)")

@@ -34,7 +34,7 @@ def register(sub, common) -> None:
     """Add ``unbalance`` to the CLI."""
     p = sub.add_parser("unbalance", help="unbalance response over speed: head run-out, hub orbit (CSV + PNG + JSON)",
                        description="Synchronous response to a hub unbalance over a speed range, both models by direct "
-                                   "solution, the reduced Campbell's 1X critical speeds marked (docs/frf.md).")
+                                   "solution, the reduced Campbell's 1X critical speeds marked (docs/forced.md).")
     common(p)
     p.add_argument("--model", default="both", choices=("reduced", "fem", "both"), help="which model(s)")
     p.add_argument("--speeds", default="500:10000:96", help="start:stop:count [rpm]")
