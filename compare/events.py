@@ -197,7 +197,9 @@ def find_crossings(S, freq, mac_step, shapes, labels, mac_min, verified, tie_tol
     probe = PairProbe(data, S, sgn * freq, shapes) if data is not None else None
     for i in range(nb):
         for j in range(i + 1, nb):
-            d = freq[i] - freq[j]
+            # signed: a backward wave reflected through 0 Hz (sign -1) meets another branch's |f| without meeting
+            # its eigenvalue (-i w vs +i w): no crossing, though the |f| curves cross
+            d = sgn[i] * freq[i] - sgn[j] * freq[j]
             # a tie at a sample (a degenerate pair, or a crossing landing on a sample) is bridged over
             d = np.where(np.abs(d) <= tie_tol * 0.5 * np.abs(freq[i] + freq[j]), 0.0, d)
             nz = np.flatnonzero(np.isfinite(d) & (d != 0))
@@ -293,7 +295,9 @@ def find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_fac
     probe = PairProbe(data, S, freq, shapes) if data is not None else None
     for i in range(nb):
         for j in range(i + 1, nb):
-            d = freq[i] - freq[j]
+            # signed: a backward wave reflected through 0 Hz (sign -1) meets another branch's |f| without meeting
+            # its eigenvalue (-i w vs +i w): no crossing, though the |f| curves cross
+            d = sgn[i] * freq[i] - sgn[j] * freq[j]
             g = np.abs(d) / (0.5 * np.abs(freq[i] + freq[j]))
             for k in _minima(g, d, veer_tol, probe is not None):
                 lo_f, hi_f = sorted((freq[i, k], freq[j, k]))

@@ -169,14 +169,46 @@ def is_real(A) -> bool:
     return not np.iscomplexobj(A.data if sp.issparse(A) else A)
 
 
+def realified(H) -> sp.csr_matrix:
+    """The real symmetric ``[[A, -B], [B, A]]`` of a Hermitian ``H = A + i B`` (``A`` symmetric, ``B`` skew).
+
+    With ``x = u + i v``, ``H x = (A u - B v) + i (B u + A v)``: the real form acts on ``[u; v]`` as ``H`` on ``x``,
+    and each eigenvalue of ``H`` is an eigenvalue of it twice (``[u; v]`` and ``[-v; u]``), so its inertia is twice
+    ``H``'s.  That lets the gyroscopic spectrum count ``K - w^2 M + i w G`` use PARDISO's real symmetric LDL^T like
+    every other count (mtype -2; a complex Hermitian mtype would need its own wrapper).
+    """
+    H = sp.csr_matrix(H)
+    A, B = H.real, H.imag
+    return sp.bmat([[A, -B], [B, A]], format="csr")
+
+
+def _halved(n: int) -> int:
+    if n % 2:
+        raise NumericalError(f"inertia count: the real form of a Hermitian matrix has an odd count {n}")
+    return n // 2
+
+
+def _complex_solve(solve, n: int):
+    """A solve of ``H`` from one of its real form: ``[u; v] = R^-1 [Re b; Im b]``, ``x = u + i v``."""
+    def out(b):
+        b = np.asarray(b)
+        y = solve(np.concatenate([b.real, b.imag], axis=0))
+        return y[:n] + 1j * y[n:]
+    return out
+
+
 def symmetric_factor(A, backend: str | None = None):
     """``(negative eigenvalue count, solve)`` of a sparse symmetric/Hermitian matrix.
 
-    See :func:`diskxval.fem.spectrum.inertia` for the count (PARDISO's, else SuperLU's without pivoting)."""
-    if factor_backend(backend) == "pardiso" and is_real(A):
-        f = pardiso_module().SymmetricFactor(A)
+    See :func:`diskxval.fem.spectrum.inertia` for the count (PARDISO's — a Hermitian matrix through its real form,
+    :func:`realified` — else SuperLU's without pivoting)."""
+    if factor_backend(backend) == "pardiso":
+        real = is_real(A)
+        f = pardiso_module().SymmetricFactor(A if real else realified(A))
         try:
-            return f.negatives, f.solve
+            if real:
+                return f.negatives, f.solve
+            return _halved(f.negatives), _complex_solve(f.solve, A.shape[0])
         except NumericalError:  # perturbed pivots: PARDISO's inertia is no proof, count with SuperLU below
             f.close()
     try:

@@ -221,7 +221,7 @@ def load_test(path, case: Case, system: str, geometry=None, weighting: str = "un
     omega = 2 * np.pi * f
     lam = -zeta * omega / np.sqrt(1 - zeta**2) + 1j * omega   # Im = damped frequency, -Re/|lambda| = zeta
     energy = _energy(grid, vec, mass_weights(case, part))
-    labels = estimate_labels(case, grid, vec, energy, lam)
+    labels = estimate_labels(case, grid, vec, energy, lam, geometry.speed_rpm)
     info = {"source": str(path), "mode_ids": [int(m) for m in data.mode_ids[order]],
             "units": data.info.get("units"), "format": data.info.get("format"), "dofs": int(grid.size),
             "unmapped_points": unmapped, "off_system_points": off}
@@ -284,8 +284,14 @@ def _disk_harmonics(grid: MeasuredGrid, vec):
     return out
 
 
-def estimate_labels(case: Case, grid: MeasuredGrid, vec, energy, lam) -> tuple:
-    """Labels (n, s, whirl, part, plate_mn) read off the test points (see the module docstring)."""
+def estimate_labels(case: Case, grid: MeasuredGrid, vec, energy, lam, speed_rpm: float = 0.0) -> tuple:
+    """Labels (n, s, whirl, part, plate_mn) read off the test points (see the module docstring).
+
+    A test at speed gets the models' reflected-wave rule (:func:`diskxval.mode_labels.label_modes`): a disk wave
+    (the disk carrying :data:`~diskxval.mode_labels.MIX_DOMINANT` of the energy) reading forward below
+    ``n Omega / 2 pi`` is a backward wave past its critical speed, whirl ``backward (reflected)``.
+    """
+    from diskxval.mode_labels import MIX_DOMINANT, REFLECTED
     from diskxval.modes import PARTS
     m = vec.shape[1]
     n = np.zeros(m, int)
@@ -310,9 +316,14 @@ def estimate_labels(case: Case, grid: MeasuredGrid, vec, energy, lam) -> tuple:
             if n[j] > 0 and abs(rho) > 0.3 and np.any(np.abs(vec[:, j].imag) > 1e-6 * np.abs(vec[:, j]).max()):
                 whirl[j] = "forward" if rho > 0 else "backward"
     plate = _plate_waves(case, grid, vec)
+    spin_hz = float(speed_rpm) / 60.0
+    share = np.asarray(energy, float) / np.maximum(np.sum(energy, axis=1, keepdims=True), 1e-300)
     labels = []
     for j in range(m):
         part = PARTS[int(np.argmax(energy[j]))]
+        if (whirl[j] == "forward" and n[j] > 0 and share[j, 0] >= MIX_DOMINANT
+                and abs(lam[j].imag) / (2 * np.pi) < n[j] * spin_hz):
+            whirl[j] = REFLECTED       # its rotating-frame frequency f - n Omega / 2 pi is negative
         labels.append(ModeLabel(int(n[j]), int(s[j]), whirl[j], part, plate[j]))
     return tuple(labels)
 

@@ -317,3 +317,22 @@ def test_close_is_idempotent_and_final():
 def test_docstring_examples():
     res = doctest.testmod(P, optionflags=doctest.ELLIPSIS)
     assert res.attempted > 0 and res.failed == 0  # every example runs and gives what it shows
+
+
+def test_hermitian_inertia_through_the_real_form():
+    # the gyroscopic spectrum count factorises K - w^2 M + i w G (Hermitian): PARDISO through its real form
+    # [[A, -B], [B, A]] (each eigenvalue twice) must give the dense count, as SuperLU does, and its solve H x = b
+    import scipy.sparse as sp
+    from diskxval.fem.factorization import symmetric_factor
+    rng = np.random.default_rng(1)
+    n = 300
+    A = sp.random(n, n, density=0.02, random_state=1)
+    A = A + A.T + sp.diags(3 * rng.normal(size=n))
+    B = sp.random(n, n, density=0.02, random_state=2)
+    H = (A + 1j * (B - B.T)).tocsr()
+    exact = int(np.sum(np.linalg.eigvalsh(H.toarray()) < 0))
+    b = rng.normal(size=(n, 2)) + 1j * rng.normal(size=(n, 2))
+    for backend in ("pardiso", "superlu"):
+        neg, solve = symmetric_factor(H, backend)
+        assert neg == exact
+        assert np.max(np.abs(H @ solve(b) - b)) < 1e-9 * np.max(np.abs(b))

@@ -165,3 +165,36 @@ def test_reduced_driving_point_receptance_converges_slowly_with_the_plate_basis(
     order = -np.polyfit(np.log(P), np.log(err), 1)[0]
     assert 0.6 < order < 1.3, (err, order)
     assert err[0] > 1e-2
+
+
+def test_fe_receptance_converges_with_the_mesh():
+    # the Morley plate's transfer receptance (SSSS, direct route) against the Navier series on 8, 5.7, 4 mm meshes:
+    # below the first resonance (50, 400 Hz) the error falls as h^1.7-1.9 (measured 0.051 -> 0.016 and
+    # 0.17 -> 0.048; the element's w converges as h^2); asserted: a fitted order in 1.4-2.6 at both. (Near a
+    # resonance the 0.3 % damping turns the frequency error into large, non-monotone amplitude errors.)
+    from diskxval.compare.frf import frf
+    from test_frf import DAMP, IN, OUT, navier
+    f = np.array([50.0, 400.0])
+    hs = np.array([8e-3, 5.657e-3, 4e-3])
+    errs = []
+    for h in hs:
+        case = load_case("paper", ["baseplate.edges=SSSS", "fem.element=morley", f"fem.mesh_size={h}"])
+        H = frf(case, "base", "fem", 0.0, [f"base:{IN[0]},{IN[1]}"], [f"base:{OUT[0]},{OUT[1]}"], f, DAMP)
+        errs.append(np.abs(H.values[0, 0] / navier(case.baseplate, f) - 1))
+    orders = np.polyfit(np.log(hs), np.log(np.array(errs)), 1)[0]
+    assert np.all((1.4 < orders) & (orders < 2.6)), orders
+
+
+def test_modal_routes_are_reciprocal_at_rest(full_fem):
+    # at rest H_jk = H_kj (Maxwell-Betti). By direct solution it holds by construction (symmetric matrices, the same
+    # rows in and out); the modal routes reach it through complex eigenvectors and the projected basis (whose
+    # static vectors belong to the inputs only), so it checks their left/right vector algebra: measured 5e-16 (FE)
+    # and 2.6e-14 (reduced) of the largest entry; 1e-8 allows round-off of the 2n-companion eigen-solution
+    from diskxval.fem.frf import receptance as fem_receptance
+    from diskxval.reduced.frf import receptance as red_receptance
+    st = [parse_station(s) for s in ("disk:0.02,0.4", "base:0.06,0.045", "hub:tx")]
+    d = Damping(zeta=0.01)
+    H1 = fem_receptance(full_fem, 0.0, st, st, FREQS[::6], d, route="modal")
+    H2 = red_receptance(reduced.build(CASE, "full"), 0.0, st, st, FREQS[::6], d, route="modal")
+    for H in (H1, H2):
+        assert np.max(np.abs(H - H.transpose(1, 0, 2))) <= 1e-8 * np.max(np.abs(H))
