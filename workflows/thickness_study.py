@@ -180,9 +180,10 @@ def thickness_sweep(case: Case, thicknesses, fem_thicknesses=(), n_modes: int = 
     one FE solve in all); with springs the file the FE writes for each plate
     (:func:`diskxval.compare.models.fe_modal_baseplate`, keyed by the plate): one FE solve of the baseplate
     (60 modes) per thickness the tracker visits, its probes at crossings and ambiguous steps included, shared by
-    the FE point at the same thickness.  The tracker does not place veerings and crossings by extra solves on a
-    general plate (``refine_veering=False``): the study reports their count only, and the branches are the same;
-    on hdd35-cast (Argyris 6 mm) that is 19 FE baseplate solves and 71 s for the step instead of 90 and 274 s.
+    the FE point at the same thickness.  The tracker does not place veerings and crossings by extra solves
+    (``refine_veering=False``): the study reports their count only, and the branches and counts are the same (paper,
+    hdd35: branches within 2.5e-5, counts equal); on hdd35-cast (Argyris 6 mm) that is 19 FE baseplate solves and
+    71 s for the step instead of 90 and 274 s.  The reduced sizes are chosen once, at the thinnest plate.
     No case field scales the regions, so the FE points go through the sweep engine one scaled case at a time
     (one point each; with ``workers`` > 0 one cluster per point: keep 0).
 
@@ -214,7 +215,16 @@ def thickness_sweep(case: Case, thicknesses, fem_thicknesses=(), n_modes: int = 
     from diskxval.compare.tracking import track
     hs = np.asarray(sorted(thicknesses), float)
     general = case.baseplate.shape != "rectangle"
-    at = thickness_cases(case, list(hs) + [float(h) for h in fem_thicknesses], progress)
+    plain_at = thickness_cases(case, list(hs) + [float(h) for h in fem_thicknesses], progress)
+    # a rectangle's reduced sizes chosen once, at the thinnest plate (the most plate modes in the band: the
+    # richest basis), for every thickness: an "auto" size would be chosen again at each of the tracker's ~45 solves
+    # (15 s of the step on the paper drive), for a plate that only gets stiffer. (A general plate's reduced plate
+    # is its modal file, made when the model is built: sized there.)
+    from diskxval.reduced.sizing import choose_sizes
+    sizes = None if general else choose_sizes(plain_at(float(hs[0])), "full")
+
+    def at(h):
+        return plain_at(h) if sizes is None else sizes.apply(plain_at(h))
     solved = {}
 
     def solve(u):
@@ -222,11 +232,10 @@ def thickness_sweep(case: Case, thicknesses, fem_thicknesses=(), n_modes: int = 
         solved[h] = build_model(at(h), "full", "reduced", progress).solve(0.0)
         return solved[h]
     with progress.step(f"reduced: full system at {len(hs)} thicknesses"):
-        # a general plate's events are not placed by extra solves (refine_veering): the study reports only their
-        # count, which the branches give, and with springs each solve costs an FE solve (19 instead of 90 on
-        # hdd35-cast); the rectangle keeps its settings
-        tr = track(np.log(hs / hs[0]), solve, case, n_branches=n_modes,
-                   **({"refine_veering": False} if general else {}))
+        # events are not placed by extra solves (refine_veering): the study reports only their count, which the
+        # branches give, and on a general plate with springs each solve costs an FE solve (19 instead of 90 on
+        # hdd35-cast)
+        tr = track(np.log(hs / hs[0]), solve, case, n_branches=n_modes, refine_veering=False)
     h_red = hs[0] * np.exp(tr.speeds)
     k_case = int(np.argmin(np.abs(np.log(h_red / case.baseplate.h))))
     labels = [tr.labels[b][k_case] or tr.labels[b][0] for b in range(tr.n_branches)]
@@ -248,7 +257,7 @@ def thickness_sweep(case: Case, thicknesses, fem_thicknesses=(), n_modes: int = 
             if general:  # no case field scales the regions: one engine call per scaled case, its one point at rest
                 recs = [r for h in fe_h for r in sweep_records(at(h), {"speed": [0.0]}, {}, workers, scheduler, progress)]
             else:
-                recs = sweep_records(case, {"baseplate.h": fe_h}, {}, workers, scheduler, progress)
+                recs = sweep_records(sizes.apply(case), {"baseplate.h": fe_h}, {}, workers, scheduler, progress)  # rectangle
         for q, (h, rec) in enumerate(zip(fe_h, recs)):
             k = int(np.argmin(np.abs(h_red - h)))  # the tracked reduced solve at this thickness (same value)
             for b in range(tr.n_branches):

@@ -199,7 +199,8 @@ def step_campbell(case, progress, folder, state, fem_speeds: int = 11):
         red = run_campbell(case, "full", "reduced", speeds, progress=progress)
     fspeeds = np.linspace(speeds[0], speeds[-1], fem_speeds)
     with progress.step("campbell: FE"):
-        fe = run_campbell(case, "full", "fem", fspeeds, fmax=red.fmax, progress=progress)
+        # the FE's 11 speeds check the reduced branches; its events are read off them (no extra certified solves)
+        fe = run_campbell(case, "full", "fem", fspeeds, fmax=red.fmax, progress=progress, refine_events=False)
     both = red.merged(fe)  # keeps both models' critical speeds, instability zones and end modes
     both.plot(folder / "campbell_full.png")
     (folder / "campbell_full.csv").write_text(both.csv())
@@ -217,7 +218,8 @@ def step_campbell(case, progress, folder, state, fem_speeds: int = 11):
     vtext = ("No veering was found in this range." if not veer else
              "Veerings found (two branches approach and exchange character): "
              + "; ".join(f"{m} {' / '.join(v.labels_before)} near {v.speed_rpm:.0f} rpm, least gap {v.gap_hz:.2f} Hz "
-                         f"at {v.freq_hz:.1f} Hz" for m, v in veer) + ".")
+                         f"at {v.freq_hz:.1f} Hz" for m, v in veer) + " (the reduced model's events are placed by "
+             "extra solves, the FE's read off its speeds: a check of the branches, not of the event speeds).")
     sec.text = (f"The reduced model is solved at {speeds_text(tr, len(speeds))} "
                 f"({len(tr.speeds)} in all), the FE model at {speeds_text(tf, fem_speeds)} ({len(tf.speeds)} in all); "
                 "branches are followed by MAC between neighbouring speeds and paired between the models by MAC at "
