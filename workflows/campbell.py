@@ -266,7 +266,7 @@ def exact_disk_reference(case: Case, speeds_rpm, modes_ns, orders=(0,)) -> dict:
 
 def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequence[int] | None = None,
                  n_branches: int | None = None, fmax: float | None = None,
-                 progress: Progress = SILENT) -> Campbell:
+                 progress: Progress = SILENT, refine_events: bool = True) -> Campbell:
     """Sweep ``model`` (``"reduced"``, ``"fem"`` or ``"both"``) over ``speeds_rpm`` and track branches.
 
     Parameters
@@ -283,6 +283,11 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
         Branches to follow (default: modes below ``fmax``).
     fmax : float, optional
         Upper frequency of interest [Hz] (default: 1.3 x the 10th frequency at the first speed).
+    progress : Progress
+    refine_events : bool
+        Place crossings and veerings by extra solves, independent of the grid (the tracker's default); False reads
+        them off the samples (validate's FE sweep, whose 11 speeds only check the reduced model's branches: each
+        extra FE solve costs a certified spectrum).
 
     Returns
     -------
@@ -314,7 +319,7 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
                 if rpm not in cache:
                     cache[rpm] = m.solve(rpm, **kw)
                 return cache[rpm]
-            tr = track(speeds_rpm, solve, case, n_branches=nb)
+            tr = track(speeds_rpm, solve, case, n_branches=nb, refine_veering=refine_events)
             tracked.append(tr)
             ends.append(solve(float(tr.speeds[-1])))
         with progress.step(f"campbell {name} {system}: critical speeds and stability"):
