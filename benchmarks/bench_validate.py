@@ -1,4 +1,7 @@
-"""Wall time of ``diskxval validate`` on the paper case, step by step (target: under 3 minutes).
+"""Wall time of ``diskxval validate`` on the paper case, step by step, against issue 25's targets.
+
+Targets (a quiet 2-core machine): <= 45 s with ``--jobs 1`` and <= 30 s with ``--jobs 2``; before issue 25 the
+paper case took 59-65 s and 41 s (with fewer steps: no frf, no animations).
 
 Run: ``python benchmarks/bench_validate.py [--jobs N] [--case NAME] [--steps A,B]``; prints one row per step: wall
 seconds and, with ``--jobs 1``, CPU seconds of this process (what a step costs, less sensitive to the
@@ -69,7 +72,8 @@ def main():
         if step != "total":
             print(f"{step:<14} {secs:>9.1f} {cpu[step] if step in cpu else float('nan'):>9.1f}")
     print(f"{'sum of steps':<14} {sum(v for k, v in report.timings.items() if k != 'total'):>9.1f}")
-    print(f"{'wall':<14} {wall:>9.1f}   (target 180 s)")
+    target, before = {1: (45, "59-65"), 2: (30, "41")}.get(args.jobs, (None, "-"))
+    print(f"{'wall':<14} {wall:>9.1f}   (target <= {target} s with --jobs {args.jobs}; before issue 25: {before} s)")
     cpu = sum(getattr(resource.getrusage(who), f) for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)
               for f in ("ru_utime", "ru_stime"))
     print(f"{'CPU (all procs)':<14} {cpu:>9.1f}   (less sensitive to other load than wall time)")

@@ -181,14 +181,13 @@ def plot_campbell(tr, path, other=None, fmax: float | None = None, title: str | 
         ax.plot(s, f, ".", color="k", ms=2.5)
     if len(exact):
         handles.append(Line2D([], [], color="k", marker=".", ls="none", label="exact"))
-    for rpm, f, text in critical:  # vertical text: critical speeds a few hundred rpm apart do not overlap
+    for rpm, f, text in critical:
         ax.plot([rpm], [f], "D", color="crimson", ms=5)
-        ax.annotate(text, (rpm, f), fontsize=6, color="crimson", xytext=(0, 5), textcoords="offset points",
-                    rotation=90, ha="center", va="bottom")
     if fmax is not None:
         ax.set_ylim(0, fmax)
     ax.set_xlim(tr.speeds[0], tr.speeds[-1])
     _write_labels(fig, ax, tr if branch_labels else None, fmax, order_ends)
+    _critical_labels(fig, ax, critical)
     used = {p for t in (tr, other) if t is not None for b in range(t.n_branches) for p in t.branch_part(b)}
     handles += [Line2D([], [], color=c, label=p) for p, c in PART_COLORS.items() if p in used]
     ax.legend(handles=handles, fontsize=7, loc="upper left")
@@ -230,6 +229,28 @@ def _draw_branches(ax, axd, t, ls, alpha):
                 ax.plot(t.speeds[sl], t.freq[b, sl], ls, color=colour, lw=1.3, alpha=alpha)
                 axd.plot(t.speeds[sl], _decay(t)[b, sl], ls, color=colour, lw=1.0, alpha=alpha)
                 k0 = k
+
+
+def _critical_labels(fig, ax, critical) -> None:
+    """Vertical critical-speed labels, spread along the speed axis so that none overlaps another.
+
+    Critical speeds a few hundred rpm apart (a cos/sin pair split by the mesh, two families meeting 0 Hz
+    close together) printed their labels on top of each other; each label now stands at least a label
+    height from the next, joined to its diamond by a leader line where it had to move.
+    """
+    if not critical:
+        return
+    lo, hi = ax.get_xlim()
+    width_pt = ax.get_window_extent().width * 72.0 / fig.dpi
+    gap = LABEL_SPACING * LABEL_FONT * (hi - lo) / max(width_pt, 1.0)
+    xs = spread_labels([rpm for rpm, _, _ in critical], lo + 0.5 * gap, hi - 0.5 * gap, gap)
+    y0, y1 = ax.get_ylim()
+    height_pt = ax.get_window_extent().height * 72.0 / fig.dpi
+    lift = 8.0 * (y1 - y0) / max(height_pt, 1.0)   # 8 pt above the diamond
+    for (rpm, f, text), x in zip(critical, xs):
+        ax.annotate(text, xy=(rpm, f), xytext=(x, f + lift), textcoords="data", fontsize=LABEL_FONT,
+                    color="crimson", rotation=90, ha="center", va="bottom", annotation_clip=False,
+                    arrowprops=dict(arrowstyle="-", lw=0.4, color="crimson") if abs(x - rpm) > 0.3 * gap else None)
 
 
 def _write_labels(fig, ax, tr, fmax, extra=()):

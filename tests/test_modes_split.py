@@ -32,8 +32,9 @@ def _imported_from_modes() -> set:
 
 def test_every_name_importers_use_is_still_in_diskxval_modes():
     names = _imported_from_modes()
-    # the grep of the split: the public five plus what fem, compare, workflows and tests take from it
-    assert {"Modes", "ModeLabel", "make_modes", "make_modes_many", "PARTS", "mass_normalise", "label_fields",
+    # the grep of the split: the public names plus what fem, compare, workflows and tests take from it (the package's
+    # own re-exports, Modes ... make_modes_many, are now loaded by name on first use: the facade test below)
+    assert {"Modes", "ModeLabel", "make_modes", "PARTS", "mass_normalise", "label_fields",
             "reflected_text", "disk_harmonics", "REFLECTED", "unique_labels", "UnsupportedPlateWarning",
             "PHASE_POINTS_DISK", "label_grid"} <= names
     missing = [n for n in sorted(names) if not hasattr(modes, n)]

@@ -17,14 +17,13 @@ argparse.ArgumentTypeError: '3': expected an integer >= 1 and <= 2
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
 
 from diskxval.case import SYSTEMS, embedded_cases, load_case
 from diskxval.errors import CaseError
-from diskxval.io import check_out_dir, remove_stale, split_timings
+from diskxval.io import check_out_dir, remove_stale
 
 
 def number(kind, lo, hi=None, *, lo_open=False):
@@ -130,27 +129,43 @@ def check_input(path, option: str, what: str):
     return file
 
 
+def default_out(args, case, command: str):
+    """``--out`` as typed (``check_out_dir`` judges the text: ``""`` is no folder, not ``"."``), or the command's
+    own folder ``reports/<case>/<command>``; not checked here."""
+    return args.out if args.out is not None else Path("reports") / case.name / command
+
+
 def out_dir(args, case, command: str) -> Path:
     """``--out`` or ``reports/<case>/<command>``, checked before any work; stale temporaries removed."""
-    out = check_out_dir(args.out if args.out is not None else Path("reports") / case.name / command)
+    out = check_out_dir(default_out(args, case, command))
     remove_stale(out)
     return out
 
 
-def json_text(data, timings: bool = False) -> str:
-    """JSON text; wall-clock times left out unless asked for (identical inputs, identical bytes)."""
-    return json.dumps(data if timings else split_timings(data)[0], indent=2)
+def print_wrote(args, paths) -> None:
+    """A ``wrote <path>`` line per file: on stdout, or with ``--json`` on stderr (stdout holds the JSON alone),
+    where ``--quiet`` silences them."""
+    json_mode = getattr(args, "json", False)
+    if json_mode and getattr(args, "quiet", False):
+        return
+    for p in paths:
+        print(f"wrote {p}", file=sys.stderr if json_mode else sys.stdout)
 
 
 def print_result(args, result, paths) -> None:
-    """What a command that writes files prints: with ``--json`` the result's JSON alone (``result.to_dict()``),
-    else its ``summary()`` and a ``wrote <path>`` line per file."""
-    if args.json:
-        print(json_text(result.to_dict()))
-        return
-    print(result.summary())
-    for p in paths:
-        print(f"wrote {p}")
+    """What a command prints: with ``--json`` the result's JSON alone (``result.to_json()``, the text the Python
+    API returns), else its ``summary()``; then :func:`print_wrote` of the files."""
+    if getattr(args, "json", False):
+        timings = getattr(args, "timings", False)
+        if hasattr(result, "to_json"):
+            sys.stdout.write(result.to_json(timings))
+        else:   # a result with to_dict() only: the same text to_json() would give
+            from .notebook import json_text
+            sys.stdout.write(json_text(result.to_dict(), timings) + "\n")
+        sys.stdout.flush()
+    else:
+        print(result.summary())
+    print_wrote(args, paths)
 
 
 def check_sizes(case, systems=SYSTEMS, models=("reduced", "fem"), where: str = "") -> None:

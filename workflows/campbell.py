@@ -43,7 +43,9 @@ from diskxval.compare.critical import (CriticalSpeed, InstabilityZone, critical_
                                        find_instabilities, pair_critical_speeds, parse_ns)
 from diskxval.compare.run import model_sizes
 from diskxval.compare.models import build_model
-from diskxval.compare.tracking import Tracked, track
+from diskxval.compare.tracking import track
+
+from .notebook import ResultMixin, fmt, mark, page, png_figure, png_img, table
 
 __all__ = ["Campbell", "CriticalSpeed", "InstabilityZone", "run_campbell", "exact_disk_reference"]
 
@@ -53,8 +55,8 @@ REL_FLOOR = 0.05
 
 
 @dataclass(frozen=True)
-class Campbell:
-    """Tracked branches of one or two models over one speed range."""
+class Campbell(ResultMixin):
+    """Tracked branches of one or two models over one speed range (``to_json``: ``campbell --json``)."""
     case_name: str
     system: str
     tracked: tuple            #: one Tracked per model
@@ -67,6 +69,9 @@ class Campbell:
     exact: Optional[dict] = None                 #: system disk: exact critical speeds and curves
     #: critical speeds in range of nodal diameters a model's basis lacks (exact clamped-annulus estimates)
     critical_outside_basis: tuple = ()
+    #: the check's tolerance on branch agreement [%] the notebook view marks (validate's campbell_error_pct);
+    #: not a result: kept out of the JSON and of equality
+    tolerance_pct: Optional[float] = field(default=None, repr=False, compare=False)
 
     def merged(self, other: "Campbell") -> "Campbell":
         """One result of two sweeps of the same case and system (e.g. reduced here, FE at fewer speeds).
@@ -159,9 +164,17 @@ class Campbell:
                         w.writerow([tr.model, b, tr.labels[b][0], f"{rpm:.6g}", f"{f:.6f}", tr.labels[b][k], parts[k]])
         return buf.getvalue()
 
-    def plot(self, path) -> Path:
-        """PNG: branches (first model solid, second dashed) beside decay rates; orders, events, critical
-        speeds, instability zones and (system disk) the exact curves."""
+    def plot(self, path=None):
+        """The Campbell diagram: branches (first model solid, second dashed) beside decay rates; orders, events,
+        critical speeds, instability zones and (system disk) the exact curves.
+
+        Parameters
+        ----------
+        path : str or Path, optional
+            Write the PNG there (atomically) and return the path; without it, return a matplotlib Figure.
+        """
+        if path is None:   # the drawing writes a file (compare.campbell_plot): the figure shows that picture
+            return png_figure(self.png())
         other = self.tracked[1] if len(self.tracked) > 1 else None
         crit = [(c.speed_rpm, c.frequency_hz, f"{c.model[0]} ({c.s},{c.n}) {c.order}X {c.speed_rpm:.0f}")
                 for c in self.critical]
@@ -171,6 +184,48 @@ class Campbell:
         return self.tracked[0].plot(path, other=other, fmax=self.fmax, orders=self.orders,
                                     title=f"Campbell diagram: {self.case_name}, system {self.system}",
                                     critical=crit, branch_labels=True, zones=zones, exact=exact)
+
+    def png(self) -> bytes:
+        """The diagram's PNG bytes (what :meth:`save` writes)."""
+        import tempfile
+        with tempfile.TemporaryDirectory(prefix="diskxval-campbell-") as tmp:
+            return Path(self.plot(Path(tmp) / "campbell.png")).read_bytes()
+
+    def to_xarray(self):
+        """The branches as an ``xarray.Dataset``: per model ``frequency_hz_<model>`` (signed: a backward wave past
+        its critical speed is negative) and ``growth_per_s_<model>`` over (``branch_<model>``, ``speed_rpm_<model>``),
+        each branch's label at the first speed as a coordinate."""
+        import xarray as xr
+        data = {}
+        for tr in self.tracked:
+            b, s = f"branch_{tr.model}", f"speed_rpm_{tr.model}"
+            coords = {b: np.arange(tr.n_branches), s: np.asarray(tr.speeds, float),
+                      f"label_{tr.model}": (b, [lab[0] for lab in tr.labels])}
+            data[f"frequency_hz_{tr.model}"] = xr.DataArray(tr.signed_freq, dims=(b, s), coords=coords)
+            data[f"growth_per_s_{tr.model}"] = xr.DataArray(-tr.decay_rate, dims=(b, s), coords=coords)
+        return xr.Dataset(data, attrs={"case": self.case_name, "system": self.system})
+
+    def html(self) -> str:
+        """The notebook view: the diagram (inline PNG), the critical speeds, the branch agreement."""
+        rows = [[c.model, f"({c.s},{c.n})", c.label, f"{c.order}X", fmt(c.speed_rpm, ".1f"),
+                 fmt(c.frequency_hz, ".1f")] for c in self.critical]
+        parts = [png_img(self.png(), "Campbell diagram"),
+                 table(["model", "(s,n)", "label", "order", "speed [rpm]", "frequency [Hz]"], rows,
+                       caption="critical speeds" if rows else "no critical speed in range", text_columns=(0, 2))]
+        for tr in self.tracked:   # the branches: where each starts and ends
+            parts.append(table(["branch", "label", f"{tr.speeds[0]:g} rpm [Hz]", f"{tr.speeds[-1]:g} rpm [Hz]"],
+                               [[b, tr.labels[b][0], fmt(tr.signed_freq[b, 0], ".1f"), fmt(tr.signed_freq[b, -1], ".1f")]
+                                for b in range(tr.n_branches)], caption=f"{tr.model}: {tr.n_branches} branches",
+                               text_columns=(1,)))
+        agreement = self.branch_errors_pct()
+        if agreement:
+            tol = self.tolerance_pct
+            parts.append(table(["branch", "largest difference [%]"],
+                               [[e["label"], fmt(e["max_error_pct"], ".3f")] for e in agreement],
+                               [["", mark(e["max_error_pct"], tol)] for e in agreement],
+                               caption=f"{self.tracked[1].model} vs {self.tracked[0].model}, paired by MAC"
+                                       + (f" (green: <= {tol:g} %)" if tol is not None else "")))
+        return page(f"Campbell: {self.case_name}, system {self.system}", *parts)
 
     def save(self, folder, stem: str = "campbell") -> list:
         """Write ``<stem>.csv``, ``<stem>.png`` and ``<stem>.json`` into ``folder`` (each atomically)."""

@@ -14,12 +14,14 @@ from __future__ import annotations
 import argparse
 import functools
 import importlib
+import re
 import signal
 import sys
 import threading
+import warnings
 
-from diskxval.memory import keep_freed_memory
-from diskxval.threads import prefer_sequential_mkl
+# Only the standard library above: the console script imports this module before main() can catch a Ctrl-C, so
+# everything else (NumPy, the case, the commands) is imported inside main(), once its handlers are in place.
 
 
 class _Interrupted(KeyboardInterrupt):
@@ -39,17 +41,9 @@ def _on_sigterm(signum, frame):
     raise _Terminated
 
 
-if __name__ == "__main__":  # python -m diskxval.workflows.cli: a Ctrl-C during the imports below is handled too
+if __name__ == "__main__":  # python -m diskxval.workflows.cli: a Ctrl-C before main() is handled too
     signal.signal(signal.SIGINT, _on_sigint)
     signal.signal(signal.SIGTERM, _on_sigterm)
-try:
-    from diskxval.errors import CaseError, NumericalError
-    from diskxval.workflows.args import common
-except (KeyboardInterrupt, _Terminated) as _exc:  # pragma: no cover - timing dependent
-    if __name__ != "__main__":
-        raise
-    print(f"diskxval: {'terminated' if isinstance(_exc, _Terminated) else 'interrupted'}", file=sys.stderr)
-    raise SystemExit(143 if isinstance(_exc, _Terminated) else 130) from None
 
 EXIT_CODES = ("exit codes: 0 success (all checks pass), 1 a check failed, 2 bad input (one line naming the field,\n"
               "  its value and the allowed range; nothing written), 3 numerical failure (one line), 130 interrupted\n"
@@ -58,7 +52,7 @@ EXIT_CODES = ("exit codes: 0 success (all checks pass), 1 a check failed, 2 bad 
 #: one module per command, in the order of ``--help``; each has ``register(subparsers, common)``
 COMMAND_MODULES: tuple = tuple(f"diskxval.workflows.{m}" for m in (
     "commands.case", "commands.modes", "commands.campbell", "commands.compare", "commands.converge",
-    "commands.shapes", "commands.frf", "commands.unbalance", "commands.shock", "commands.validate", "sweep.cli", "export", "correlate", "fit.cli"))
+    "commands.shapes", "commands.animate", "commands.frf", "commands.unbalance", "commands.shock", "commands.validate", "sweep.cli", "export", "correlate", "fit.cli"))
 
 
 class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
@@ -96,6 +90,10 @@ def build_parser() -> argparse.ArgumentParser:
                             "  diskxval case --case paper > mine.toml   # start a case of your own\n"
                             "outputs: each writing command has its own folder reports/<case>/<command>/ (--out to\n"
                             "  change it); it replaces only files it wrote itself")
+    from diskxval import version
+    from diskxval.workflows.args import common
+    parser.add_argument("--version", action="version", version=f"diskxval {version()}",
+                        help="print the installed version (package metadata) and exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMAND_MODULES:
         importlib.import_module(name).register(sub, common)
@@ -109,18 +107,76 @@ def _parser() -> argparse.ArgumentParser:  # built once per process (main may be
 
 def main(argv=None) -> int:
     """Run one command; returns the exit code of :data:`EXIT_CODES`."""
-    keep_freed_memory()  # many models built and solved: reuse freed arrays instead of faulting in new pages
-    prefer_sequential_mkl()  # MKL's threading layer: process-wide, so only here, in our own process
     previous = None
     if threading.current_thread() is threading.main_thread():  # handlers only where Python allows them
         previous = (signal.signal(signal.SIGINT, _on_sigint), signal.signal(signal.SIGTERM, _on_sigterm))
     try:
-        args = _parser().parse_args(argv)
-        return args.func(args)
+        return _run(sys.argv[1:] if argv is None else list(argv))
     except _Terminated:
         print("diskxval: terminated", file=sys.stderr)
         return 143
-    except SystemExit as exc:  # argparse: --help (0) or a usage error (2, already one line)
+    except KeyboardInterrupt:   # also during the imports: one line, whenever it comes
+        print("diskxval: interrupted", file=sys.stderr)
+        return 130
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous[0])
+            signal.signal(signal.SIGTERM, previous[1])
+
+
+#: a value that starts with "-" and a digit (``--speeds -1000:1000:5``, ``--speed -5e3``): argparse would read it
+#: as an option and say "expected one argument" instead of the option's own range error
+_NEGATIVE = re.compile(r"^-\.?\d")
+
+
+def with_negative_values(argv: list) -> list:
+    """``["--speeds", "-1000:1000:5"]`` -> ``["--speeds=-1000:1000:5"]``, so the option's own check judges it.
+
+    Example
+    -------
+    >>> with_negative_values(["campbell", "--speeds", "-1000:1000:5", "--quiet"])
+    ['campbell', '--speeds=-1000:1000:5', '--quiet']
+    """
+    out, i = [], 0
+    while i < len(argv):
+        a = argv[i]
+        if a.startswith("--") and "=" not in a and i + 1 < len(argv) and _NEGATIVE.match(argv[i + 1]):
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
+def _warning_printer():
+    """``warnings.showwarning`` for a command: a Python warning as one ``diskxval: warning: ...`` line (no file
+    path, no source line), each text once (the same warning from several models or solves is one line)."""
+    seen = set()
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        text = " ".join(str(message).split())
+        if text not in seen:
+            seen.add(text)
+            print(f"diskxval: warning: {text}", file=sys.stderr)
+    return show
+
+
+def _run(argv: list) -> int:
+    """Parse and run, mapping the library's errors to one line and an exit code."""
+    from diskxval.errors import CaseError, NumericalError
+    from diskxval.workflows.process_setup import configure_process
+    # many models built and solved: freed arrays reused; MKL's threading layer (process-wide: only here)
+    configure_process()
+    try:
+        args = _parser().parse_args(with_negative_values(argv))
+        with warnings.catch_warnings():   # restored after: main() may run inside a caller's process
+            if getattr(args, "quiet", False):
+                warnings.simplefilter("ignore")
+            else:
+                warnings.showwarning = _warning_printer()
+            return args.func(args)
+    except SystemExit as exc:  # argparse: --help, --version (0) or a usage error (2, already one line)
         return exc.code if isinstance(exc.code, int) else 2
     except CaseError as exc:
         print(f"diskxval: error: {' '.join(str(exc).split())}", file=sys.stderr)
@@ -132,19 +188,12 @@ def main(argv=None) -> int:
         print("diskxval: numerical failure: out of memory (lower the model size: fem.mesh_size, reduced.*)",
               file=sys.stderr)
         return 3
-    except KeyboardInterrupt:
-        print("diskxval: interrupted", file=sys.stderr)
-        return 130
     except BrokenPipeError:  # e.g. piped into head
         return 0
     except OSError as exc:  # writing an output failed after the checks (disk full, removed folder, ...)
         where = f" {exc.filename}" if exc.filename else ""
         print(f"diskxval: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGINT, previous[0])
-            signal.signal(signal.SIGTERM, previous[1])
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import math
+import textwrap
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Optional, Sequence
@@ -31,6 +32,8 @@ from scipy.optimize import brentq
 
 from diskxval.io import atomic_path, atomic_write_text
 from diskxval.progress import SILENT, Progress
+
+TITLE_CHARS = 58  #: a figure title's longest line: 10 pt text over the 6.4 in figure, with a margin
 
 
 def observed_order(h: Sequence[float], f: Sequence[float]) -> float:
@@ -195,6 +198,21 @@ class Convergence:
         drawn = [(k + (f" x{len(v)}" if len(v) > 1 else ""), v) for k, v in groups.items()]
         return drawn, sorted(set(undrawn))
 
+    def title(self) -> str:
+        """The figure's title; a long one on two lines, the parameter whole on the second.
+
+        A long parameter ("fem.mesh_size h0 x (2, 1.41, 1), argyris") ran off both edges of the figure.
+
+        Example
+        -------
+        >>> Convergence("fem", "disk", "fem.mesh_size h0 x (2, 1.41, 1), argyris", (), (), (), 2).title().splitlines()
+        ['fem disk: convergence over', 'fem.mesh_size h0 x (2, 1.41, 1), argyris']
+        """
+        head = f"{self.model} {self.system}: convergence over"
+        if len(head) + 1 + len(self.parameter) <= TITLE_CHARS:
+            return f"{head} {self.parameter}"
+        return head + "\n" + textwrap.fill(self.parameter, TITLE_CHARS)
+
     def figure(self, against: str = "dofs"):
         """The convergence figure (matplotlib ``Figure``) that :meth:`plot` saves.
 
@@ -215,7 +233,7 @@ class Convergence:
                 ax.loglog(x[ok], err[ok], "o-", ms=3, color=f"C{k % 10}", label=label if j == 0 else None)
         ax.set_xlabel("degrees of freedom" if against == "dofs" else "wall time [s]")
         ax.set_ylabel("relative frequency error")
-        ax.set_title(f"{self.model} {self.system}: convergence over {self.parameter}")
+        ax.set_title(self.title(), fontsize=10)
         ticks = []
         for v in np.sort(x[np.isfinite(x) & (x > 0)]):
             if not ticks or v / ticks[-1] > 1.15:
@@ -238,6 +256,35 @@ class Convergence:
         fig = self.figure(against)  # a pyplot-free figure: freed with its last reference, nothing to close
         with atomic_path(path) as tmp:
             fig.savefig(tmp, dpi=120)
+
+    def write_figures(self, folder, stem: str, timings: bool = False) -> list:
+        """``<stem>_dofs.png`` and, only with ``timings``, ``<stem>_seconds.png`` in ``folder``.
+
+        The error against wall time is opt-in: its x axis is a measurement, so that PNG differs from run
+        to run while every other output of the same inputs is byte-identical.
+
+        Parameters
+        ----------
+        folder : str or Path
+        stem : str
+        timings : bool
+            Also the figure against seconds (``diskxval converge --timings``).
+
+        Returns
+        -------
+        list of Path
+
+        Example
+        -------
+        >>> [p.name for p in study.write_figures("out", "disk_reduced_0")]   # doctest: +SKIP
+        ['disk_reduced_0_dofs.png']
+        """
+        from pathlib import Path
+        out = []
+        for against in ("dofs", "seconds") if timings else ("dofs",):
+            out.append(Path(folder) / f"{stem}_{against}.png")
+            self.plot(out[-1], against=against)
+        return out
 
 
 def mode_keys(modes) -> list:

@@ -26,7 +26,8 @@ Example
 from __future__ import annotations
 
 import json
-import sys
+import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +37,7 @@ from diskxval.io import OwnedFolder, atomic_path, atomic_write_text, check_out_d
 from diskxval.progress import Progress
 
 from .args import case_from_args, check_input, check_sizes, number
+from .notebook import ResultMixin
 
 MODELS = ("reduced", "fem")
 
@@ -259,61 +261,142 @@ def overlay_damping(spec: str, case, test=None):
     return parse_damping(spec, "--overlay-damping")
 
 
-def run_frf_overlay(cor, case, built: dict, args, progress: Progress):
-    """The overlay of a test of FRFs with the ``--overlay`` models (None for measured modes, ``--overlay none``, or a
-    fixed DOF on no part of the system, which is said on stderr)."""
+def run_frf_overlay(cor, case, built: dict, overlay: str, spec: str, lines: int, progress: Progress):
+    """The overlay of a test of FRFs with the ``overlay`` models (``--overlay``), damped by ``spec``
+    (``--overlay-damping``) on at most ``lines`` lines; None for measured modes, ``none``, or a fixed DOF on no part
+    of the system (which is said as a warning)."""
     from diskxval.measured.frf_overlay import run_overlay
     test = cor.test
-    names = OVERLAY[args.overlay]
+    names = OVERLAY[overlay]
     if test.frf is None or not names:
         return None
     if test.frf.fixed is None:
-        print(f"diskxval: warning: {args.test}: the fixed DOF {test.frf.measured.fixed_name} is a rotation or on no "
-              f"part of system {args.system}: no FRF overlay", file=sys.stderr)
+        warnings.warn(f"{test.data.source}: the fixed DOF {test.frf.measured.fixed_name} is a rotation or on no part of "
+                      f"system {test.modes.system}: no FRF overlay", CorrelateWarning, stacklevel=2)
         return None
-    d = overlay_damping(args.overlay_damping, case, test)
+    d = overlay_damping(spec, case, test)
     with progress.step(f"FRF overlay: {', '.join(names)} at {test.grid.size} DOFs"):
-        return run_overlay(case, test, {m: d for m in names}, built, args.overlay_lines)
+        return run_overlay(case, test, {m: d for m in names}, built, lines)
+
+
+class CorrelateWarning(UserWarning):
+    """Test points left out, or no FRF overlay: the correlation ran, on less than the file holds."""
+
+
+def correlate_test(case, system: str, test, geometry=None, weighting: str = "unit", band=None, max_order: int = 40,
+                   overlay: str = "reduced", overlay_spec: str = "identified", overlay_lines: int = 400,
+                   progress: Progress | None = None) -> "CorrelateResult":
+    """``correlate``'s work: check the inputs, read (and identify) the test, solve both models, correlate, overlay.
+
+    Parameters
+    ----------
+    case : Case
+    system : str
+    test : str or Path
+    geometry, weighting, band, max_order, overlay, overlay_spec, overlay_lines
+        ``--geometry``, ``--weighting``, ``--band``, ``--max-order``, ``--overlay``, ``--overlay-damping``,
+        ``--overlay-lines``.
+    progress : Progress, optional
+
+    Returns
+    -------
+    CorrelateResult
+    """
+    from diskxval.measured.frf_ident import IdentSettings, parse_band
+    from .validate_text import tolerance
+    check_input(test, "--test", "a UFF (.uff, .unv, .uf) or CSV modal test")
+    check_input(geometry, "--geometry", "the test's geometry TOML")
+    case.check_system(system)
+    if overlay not in OVERLAY:
+        raise CaseError(f"--overlay {overlay!r}: expected one of {', '.join(OVERLAY)}")
+    check_sizes(case, (system,), MODELS)
+    ident = IdentSettings(parse_band(band) if band is not None else None, max_order)
+    overlay_damping(overlay_spec, case)          # a bad spec stops the command before any work
+    built, progress = {}, progress or Progress(True)
+    cor = run_correlate(case, system, test, geometry, weighting, progress=progress, identification=ident,
+                        built=built)
+    frf = run_frf_overlay(cor, case, built, overlay, overlay_spec, overlay_lines, progress)
+    s = cor.test.summary()
+    if s["unmapped_points"]:
+        warnings.warn(f"{test}: points on no part of the case were left out: "
+                      f"{', '.join(map(str, s['unmapped_points']))}", CorrelateWarning, stacklevel=2)
+    if s["off_system_points"]:
+        warnings.warn(f"{test}: points on parts outside system {system} were left out: "
+                      f"{', '.join(map(str, s['off_system_points']))}", CorrelateWarning, stacklevel=2)
+    return CorrelateResult(cor, frf, tuple(model_rows(cor)),
+                           (tolerance(case, "test_reduced_pct"), tolerance(case, "test_mac")))
+
+
+@dataclass(frozen=True)
+class CorrelateResult(ResultMixin):
+    """``dx.correlate``: the :class:`~diskxval.measured.correlation.Correlation`, the FRF overlay (a test of FRFs),
+    the reduced-vs-FE rows with the test's column, and validate's ``(test_reduced_pct, test_mac)`` tolerances."""
+    correlation: object = field(repr=False)
+    overlay: object = field(default=None, repr=False)
+    rows: tuple = field(default=(), repr=False)
+    tolerances: tuple = (None, None)
+
+    def to_dict(self) -> dict:
+        return result_dict(self.correlation, self.overlay)
+
+    def to_json(self, timings: bool = False) -> str:
+        return json.dumps(self.to_dict(), indent=2) + "\n"
+
+    def summary(self) -> str:
+        """What ``diskxval correlate`` prints: the test-analysis table, the models' table, the unpaired modes."""
+        cor = self.correlation
+        lines = [cor.table("text"), "", models_table(cor, "text", list(self.rows))]
+        if cor.test.frf is not None:
+            lines.append(frf_summary(cor.test.frf.identification, self.overlay))
+        lines += [f"unpaired ({name}, {u['side']} #{u['index']}, {u['frequency_hz']:.1f} Hz {u['label']}): "
+                  f"{u['reason']}" for name in cor.comparisons for u in cor.model_dict(name)["unpaired"]]
+        return "\n".join(lines)
+
+    def pairs(self, model: str) -> list:
+        """The test's modes paired with one model's (``test_hz`` against ``model_hz``)."""
+        return self.correlation.model_dict(model)["pairs"]
+
+    def to_dataframe(self):
+        """One row per test-model pair, for every model."""
+        import pandas as pd
+        return pd.DataFrame([{"model": m, **p} for m in self.correlation.comparisons for p in self.pairs(m)])
+
+    def plot(self):
+        """The cross-MAC of the test against each model on the test DOFs (the figures ``save`` writes)."""
+        from .figure_agg import subplots
+        cor, data = self.correlation, self.to_dict()
+        fig, axes = subplots(1, len(cor.comparisons), figsize=(5 * len(cor.comparisons), 4), squeeze=False)
+        for ax, (name, cmp) in zip(axes[0], cor.comparisons.items()):
+            im = ax.imshow(cmp.mac[:, data[name]["cross_mac_model_index"]], vmin=0, vmax=1, cmap="viridis")
+            ax.set(title=f"cross-MAC test vs {name}", xlabel=f"{name} mode", ylabel="test mode")
+            fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04)
+        fig.tight_layout()
+        return fig
+
+    def save(self, folder) -> list:
+        """``correlate.json``, ``.md``, ``.txt`` and the MAC plots (a test of FRFs: the stability diagram and the
+        overlay), replacing only this command's own files of an earlier run in ``folder``."""
+        with OwnedFolder(folder, "correlate") as own:
+            write_outputs(self.correlation, own.stage, list(self.rows), self.overlay)
+            return own.publish()
+
+    def html(self) -> str:
+        from .notebook import page, pairs_table
+        err, mac = self.tolerances
+        tables = [pairs_table([{"label": p["model_label"], "f_a": p["test_hz"], "f_b": p["model_hz"],
+                                "error_pct": p["error_pct"], "mac": p["mac"], "note": f"test {p['test_mode_id']}"}
+                               for p in self.pairs(name)], ("test", name), err, mac, caption=f"test vs {name}")
+                  for name in self.correlation.comparisons]
+        return page(f"test-analysis correlation: {Path(self.to_dict()['test']['file']).name}", *tables)
 
 
 def cmd_correlate(args) -> int:
+    from .args import default_out, print_result
     case = case_from_args(args)
-    check_input(args.test, "--test", "a UFF (.uff, .unv, .uf) or CSV modal test")
-    check_input(args.geometry, "--geometry", "the test's geometry TOML")
-    check_sizes(case, (args.system,), MODELS)
-    from diskxval.measured.frf_ident import IdentSettings, parse_band
-    ident = IdentSettings(parse_band(args.band) if args.band is not None else None, args.max_order)
-    overlay_damping(args.overlay_damping, case)          # a bad spec stops the command before any work
-    out = check_out_dir(args.out if args.out is not None else Path("reports") / case.name / "correlate")
-    built, progress = {}, Progress(args.quiet)
-    cor = run_correlate(case, args.system, args.test, args.geometry, args.weighting, progress=progress,
-                        identification=ident, built=built)
-    overlay = run_frf_overlay(cor, case, built, args, progress)
-    s = cor.test.summary()
-    if s["unmapped_points"]:
-        print(f"diskxval: warning: {args.test}: points on no part of the case were left out: "
-              f"{', '.join(map(str, s['unmapped_points']))}", file=sys.stderr)
-    if s["off_system_points"]:
-        print(f"diskxval: warning: {args.test}: points on parts outside system {args.system} were left out: "
-              f"{', '.join(map(str, s['off_system_points']))}", file=sys.stderr)
-    rows = model_rows(cor)
-    with OwnedFolder(out, "correlate") as own:   # replaces only this command's own earlier files
-        write_outputs(cor, own.stage, rows, overlay)
-        paths = own.publish()
-    if args.json:
-        print(json.dumps(result_dict(cor, overlay), indent=2))
-    else:
-        print(cor.table("text"))
-        print()
-        print(models_table(cor, "text", rows))
-        if cor.test.frf is not None:
-            print(frf_summary(cor.test.frf.identification, overlay))
-        for name in cor.comparisons:
-            for u in cor.model_dict(name)["unpaired"]:
-                print(f"unpaired ({name}, {u['side']} #{u['index']}, {u['frequency_hz']:.1f} Hz {u['label']}): "
-                      f"{u['reason']}")
-    for p in paths:
-        print(f"wrote {p}", file=sys.stderr if args.json else sys.stdout)
+    out = check_out_dir(default_out(args, case, "correlate"))
+    result = correlate_test(case, args.system, args.test, args.geometry, args.weighting, args.band, args.max_order,
+                            args.overlay, args.overlay_damping, args.overlay_lines, Progress(args.quiet))
+    print_result(args, result, result.save(out))
     return 0
 
 

@@ -329,16 +329,14 @@ def cmd_export(args) -> int:
         res = run_export_frf(case, args.model, args.system, args.speed, args.format or "uff", args.out, args.input,
                              args.output, args.freqs, args.damping, args.kind, args.route, args.units,
                              Progress(args.quiet))
-        print(json.dumps(res, indent=2) if args.json else
-              f"wrote {res['out']}: {len(res['outputs'])} x {len(res['inputs'])} {res['kind']} FRFs of the {args.model} "
-              f"model, {res['lines']} lines {res['band_hz'][0]:g}-{res['band_hz'][1]:g} Hz (system {args.system}, "
-              f"{args.speed:g} rpm; {res['damping']})")
+        _print(args, res, f"wrote {res['out']}: {len(res['outputs'])} x {len(res['inputs'])} {res['kind']} FRFs of "
+                          f"the {args.model} model, {res['lines']} lines {res['band_hz'][0]:g}-{res['band_hz'][1]:g} Hz "
+                          f"(system {args.system}, {args.speed:g} rpm; {res['damping']})")
         return 0
     if args.baseplate_modal is not None:
         res = export_baseplate_modal(case, args.baseplate_modal, args.modes, Progress(args.quiet))
-        print(json.dumps(res, indent=2) if args.json else
-              f"wrote {res['out']}: the baseplate's {res['modes']} lowest FE modes, foot averages and static "
-              "flexibility (use with reduced.plate = \"modal\", reduced.plate_file)")
+        _print(args, res, f"wrote {res['out']}: the baseplate's {res['modes']} lowest FE modes, foot averages and "
+                          "static flexibility (use with reduced.plate = \"modal\", reduced.plate_file)")
         return 0
     missing = [o for o, v in (("--model", args.model), ("--format", args.format), ("--out", args.out)) if v is None]
     if missing:
@@ -348,15 +346,23 @@ def cmd_export(args) -> int:
     if res["dropped_points"]:
         print(f"diskxval: warning: points on no part of system {args.system} were left out: "
               f"{', '.join(map(str, res['dropped_points']))}", file=sys.stderr)
-    if args.json:
-        print(json.dumps(res, indent=2))
-    else:
-        print(f"wrote {res['out']}: {res['points']} points, {res['modes']} {args.model} modes "
-              f"(system {args.system}, {args.speed:g} rpm, {args.units})")
-        if "sensors" in res:
-            print(f"effective-independence sensors ({len(res['sensors'])}): {', '.join(map(str, res['sensors']))}; "
+    _print(args, res, f"wrote {res['out']}: {res['points']} points, {res['modes']} {args.model} modes "
+                      f"(system {args.system}, {args.speed:g} rpm, {args.units})")
+    if not args.json and "sensors" in res:
+        print(f"effective-independence sensors ({len(res['sensors'])}): {', '.join(map(str, res['sensors']))}; "
                   f"AutoMAC max off-diagonal {res['automac_max_offdiag']:.3f}")
     return 0
+
+
+def _print(args, res: dict, line: str) -> None:
+    """The summary ``line`` (which names the file written), or with ``--json`` the JSON alone on stdout and the
+    file's ``wrote`` line on stderr (silenced by ``--quiet``)."""
+    from .args import print_wrote
+    if args.json:
+        print(json.dumps(res, indent=2))
+        print_wrote(args, [res["out"]])
+    else:
+        print(line)
 
 
 def register(sub, common) -> None:

@@ -25,6 +25,8 @@ from diskxval.io import atomic_path
 from diskxval.progress import SILENT, Progress
 from diskxval.receptance import Damping
 
+from .notebook import ResultMixin, figure_img, fmt, mark, page, pairs_table, table
+
 PEAKS_NAMED = 8       #: at most this many peaks named per curve (the highest)
 
 
@@ -89,8 +91,8 @@ def write_complex_csv(path, axis_name: str, axis, columns: dict) -> None:
 
 
 @dataclass(frozen=True)
-class FRFResult:
-    """FRFs of one or both models for every (input, output) pair, with the named peaks.
+class FRFResult(ResultMixin):
+    """FRFs of one or both models for every (input, output) pair, with the named peaks (``to_json``: ``frf --json``).
 
     Attributes
     ----------
@@ -98,9 +100,13 @@ class FRFResult:
         model -> ``xarray.DataArray`` (output, input, frequency), complex.
     peaks : dict
         model -> {(output, input): list of peaks (:func:`peaks`)}.
+    tolerances : dict
+        ``frf_peak_pct`` and ``frf_frac`` of validate's checks, which the notebook view marks (not a result: kept
+        out of the JSON and of equality).
     """
     arrays: dict
     peaks: dict = field(default_factory=dict)
+    tolerances: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def first(self):
@@ -183,6 +189,45 @@ class FRFResult:
                      f"{a.attrs['damping']}", fontsize=8)
         fig.tight_layout()
         return fig
+
+    def to_xarray(self):
+        """The FRFs as one ``xarray.Dataset``: a complex variable per model over (output, input, frequency)."""
+        import xarray as xr
+        return xr.Dataset(dict(self.arrays), attrs={k: v for k, v in self.first.attrs.items() if k != "model"})
+
+    def html(self) -> str:
+        """The notebook view: the reduced model's peaks paired with the FE's (frequency difference against
+        ``frf_peak_pct``), the FRAC per pair (against ``1 - frf_frac``), the Bode plot."""
+        a = self.first
+        tol_pk, tol_frac = self.tolerances.get("frf_peak_pct"), self.tolerances.get("frf_frac")
+        parts = []
+        for c in self.comparison():
+            for p in c["pairs"]:
+                rows = [{"label": f"peak {k + 1}", "f_a": q["frequency_hz"], "f_b": q["ref_frequency_hz"],
+                         "error_pct": q["frequency_error_pct"], "mac": None,
+                         "note": "" if q["amplitude_ratio"] is None else f"amplitude ratio {q['amplitude_ratio']:.3f}"}
+                        for k, q in enumerate(p["peaks"])]
+                parts.append(pairs_table(rows, ("reduced", "fem"), tol_pk, None,
+                                         caption=f"{p['output']} / {c['input']}: FRAC {p['frac']:.4f}"))
+            floor = None if tol_frac is None else 1 - tol_frac
+            parts.append(table(["input", "lowest FRAC", "lowest CSAC", "lowest CSF"],
+                               [[c["input"], fmt(min(p["frac"] for p in c["pairs"]), ".4f"), fmt(c["csac_min"], ".4f"),
+                                 fmt(c["csf_min"], ".4f")]],
+                               [["", mark(min(p["frac"] for p in c["pairs"]), floor, worse_above=False), "", ""]]))
+        if not parts:   # one model: its named peaks
+            parts = [table(["model", "output / input", "peak [Hz]", "mode"],
+                           [[m, f"{o} / {i}", fmt(q["frequency_hz"], ".1f"), q["mode"]]
+                            for m, pk in self.peaks.items() for (o, i), qs in pk.items() for q in qs],
+                           text_columns=(0, 1, 3))]
+        parts.append(figure_img(self.plot(), "Bode plot"))
+        return page(f"FRF ({a.attrs['kind']}): system {a.attrs['system']}, {a.attrs['speed_rpm']:g} rpm", *parts)
+
+    def save_uff(self, folder, case, stem: str = "frf") -> list:
+        """Each model's FRFs as UFF datasets 58 (``<stem>_<model>.uff``), for a test lab's software (docs/forced.md)."""
+        from diskxval.measured.frf_uff import write_frf_uff
+        return [write_frf_uff(Path(folder) / f"{stem}_{m}.uff", H, origin=(case.joint.xi, case.joint.zeta),
+                              disk_height=case.joint.l, model_name=f"diskxval {case.name} {m}")
+                for m, H in self.arrays.items()]
 
     def save(self, folder, stem: str = "frf") -> list:
         """``<stem>.csv`` (frequency, then re, im, |H| per model and pair), ``<stem>.nc`` (real and imaginary parts

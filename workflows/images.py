@@ -4,7 +4,9 @@ One mode is drawn as a warped, coloured surface: the disk on a structured
 polar grid ``(r, theta)`` and, when the system has one, the baseplate on an
 ``(x, y)`` grid.  The colour is the *real* shape after the complex mode has
 been rotated to maximise its real part, divided by its largest absolute value
-in that panel (so every panel spans the diverging colour map ``-1 .. +1``);
+in that panel (so every panel spans the diverging colour map ``-1 .. +1``), except
+that a part moving less than :data:`FLAT_SHARE` of the mode's largest is round-off and
+drawn flat and grey (the colour map's 0), like a part that does not move at all;
 nodal lines (the contour ``w = 0``) are drawn as black lines.  Panels are laid
 out in one ``pyvista.Plotter``:
 
@@ -61,12 +63,18 @@ from .image_plate import (NODAL_SLOPE, SUPPORT_COLOR, SUPPORT_RADIUS, boundary_d
                           general_base, general_plate_marks, in_clamped_corner, inside_plate, on_plate_edge,
                           plate_surface, plate_triangles, rectangle_marks)
 
-__all__ = ["BACKGROUND", "CMAP", "CORNER_FRACTION", "DISK_NR", "DISK_NT", "DISK_VIEW_SCALE", "ISO_AZIMUTH",
-           "ISO_ELEVATION", "ISO_MARGIN", "NODAL_SLOPE", "N_COLORS", "PANEL_PX", "PLATE_NX", "PLATE_VIEW_SCALE",
+__all__ = ["BACKGROUND", "CMAP", "CORNER_FRACTION", "DISK_NR", "DISK_NT", "DISK_VIEW_SCALE", "FLAT_SHARE",
+           "ISO_AZIMUTH", "ISO_ELEVATION", "ISO_MARGIN", "NODAL_SLOPE", "N_COLORS", "PANEL_PX", "PLATE_NX", "PLATE_VIEW_SCALE",
            "PLATE_WARP_FRACTION", "SUPPORT_COLOR", "SUPPORT_RADIUS", "WARP_FRACTION", "disk_grid", "drawn_parts", "ensure_offscreen", "layout",
-           "mode_fields", "nodal_lines", "offscreen_plotter", "plate_grid", "real_shapes", "render_mode",
-           "render_modes", "render_pair", "render_pairs", "rendering_available", "view_center", "view_scale"]
+           "flat_parts", "mode_fields", "nodal_lines", "offscreen_plotter", "plate_grid", "real_shapes", "render_mode",
+           "render_modes", "render_pair", "render_pairs", "rendering_available", "view_center", "view_scale",
+           "plate_surface_field", "real_factor", "boundary_distance", "inside_plate", "plate_surface"]  # re-exported
 
+#: a part whose peak is below this share of the mode's largest is drawn flat and grey (``w = 0``, the colour
+#: map's centre), as the reduced model's exactly still plate is: scaled to its own peak, round-off (the FE's
+#: plate under a disk-only mode, ~1e-6 from the mesh's asymmetry) would fill the colour map like a real shape.
+#: Motion this small is invisible at the mode's scale; real coupling starts near 1e-2 (paper case).
+FLAT_SHARE = 1e-3
 WARP_FRACTION = 0.15       #: disk warp: largest |w| drawn as this fraction of b
 PLATE_WARP_FRACTION = 0.10  #: plate warp: largest |w| drawn as this fraction of max(La, Lb) (a general plate: of its box)
 BACKGROUND = "white"
@@ -237,8 +245,32 @@ def _panel_text(modes, i: int, part: str, rel: float, extra: str = "") -> str:
     lab = modes.labels[i].text if modes.labels else f"mode {i}"
     name = "disk" if part == "disk" else "baseplate"
     number = modes.info.get("mode_numbers", {}).get(i, i)  # a re-combined mode keeps its source's number
-    return (f"{modes.model} #{number}: {modes.frequency_hz[i]:.2f} Hz{extra}   {lab}\n"
-            f"{name}, peak {100 * rel:.0f}% of the mode's largest")
+    peak = (f"peak below {100 * FLAT_SHARE:g}% of the mode's largest: drawn grey" if rel < FLAT_SHARE
+            else f"peak {100 * rel:.0f}% of the mode's largest")
+    return f"{modes.model} #{number}: {modes.frequency_hz[i]:.2f} Hz{extra}   {lab}\n{name}, {peak}"
+
+
+def flat_parts(shapes: dict, rel: dict) -> dict:
+    """``shapes`` with every part below :data:`FLAT_SHARE` of the mode's largest set to zero (drawn grey).
+
+    Parameters
+    ----------
+    shapes : dict
+        ``{part: real field}`` of one mode.
+    rel : dict
+        ``{part: peak / the mode's largest peak}``.
+
+    Returns
+    -------
+    dict
+
+    Example
+    -------
+    >>> s = flat_parts({"disk": np.ones(3), "base": np.full(3, 1e-7)}, {"disk": 1.0, "base": 1e-7})
+    >>> s["base"].tolist(), s["disk"].tolist()
+    ([0.0, 0.0, 0.0], [1.0, 1.0, 1.0])
+    """
+    return {k: (np.zeros_like(v) if rel.get(k, 1.0) < FLAT_SHARE else v) for k, v in shapes.items()}
 
 
 def _relative_peaks(shapes: dict) -> dict:
@@ -312,6 +344,7 @@ def render_mode(modes, i: int, path, title: Optional[str] = None, view: str = "i
     if "base" in parts and general_plate(modes.case):
         shapes["base"], surfaces["base"] = general_base(modes, i, fields)
     rel = _relative_peaks(shapes)
+    shapes = flat_parts(shapes, rel)
     pl = _plotter(shape, window)
     try:
         aspect = (window[0] / shape[1]) / (window[1] / shape[0])
@@ -383,6 +416,7 @@ def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = N
         aspect = (window[0] / shape[1]) / (window[1] / shape[0])
         for col, (m, k, s) in enumerate(((modes_a, i, sa), (modes_b, j, sb))):
             rel = _relative_peaks(s)
+            s = flat_parts(s, rel)
             for part in parts:
                 pl.subplot(*panels[(part, col)])
                 text = _panel_text(m, k, part, rel[part], diff if col == 1 else "")

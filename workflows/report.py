@@ -1,6 +1,9 @@
 """The validation report document: sections, tables, figures, checks -> index.html, report.md, results.json.
 
-This module only *renders*; :mod:`workflows.validate` decides what goes in.
+This module only *renders*; :mod:`workflows.validate` decides what goes in.  A figure that has an
+interactive form (the Campbell diagram, drawn from its result in ``results``) is a plotly figure in
+``index.html`` (:mod:`workflows.report_interactive`: plotly.js once, from the report folder, fixed div ids) and its PNG in
+``report.md``; every other image in the HTML is a link to its full-size file.
 Everything is written into a staging folder whose files are then renamed one by
 one into the output folder (:class:`diskxval.io.OwnedFolder`), so an interrupted
 run leaves the previous report intact and a user's own files are never touched.
@@ -15,6 +18,24 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from diskxval.io import atomic_write_text, jsonable, split_timings
+
+from .report_interactive import has_interactive, interactive_figure, plotly_script, write_plotly_js
+
+#: the page's style.  Cells wrap anywhere (a long token never widens a table past the page), but a header
+#: breaks only between words: with ``anywhere`` its narrowest width is one letter, so a table squeezed by a
+#: long column printed "resul t" and "toleranc e".  Images are shown at most 560 px wide, each a link to its
+#: full-size file (the Campbell labels are readable only there); an interactive figure takes the full width.
+CSS = ("body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}"
+       "table{border-collapse:collapse;margin:1em 0;font-size:90%;max-width:100%}td,th{border:1px solid #bbb;"
+       "padding:3px 7px;text-align:right;overflow-wrap:anywhere}"
+       "th{background:#eee;overflow-wrap:normal;word-break:normal;hyphens:none}"
+       "caption{text-align:left;font-style:italic}"
+       ".PASS{color:#070;font-weight:bold}.FAIL{color:#b00;font-weight:bold}"
+       "figure{display:inline-block;margin:0.5em;vertical-align:top;max-width:calc(100% - 1em)}"
+       "figure.interactive{display:block;width:calc(100% - 1em)}"
+       "img{max-width:min(560px,100%);height:auto;border:1px solid #ddd}"
+       "figcaption{font-size:85%;max-width:560px}figure.interactive figcaption{max-width:none}"
+       "nav li{margin:0.15em 0}")
 
 
 @dataclass(frozen=True)
@@ -116,21 +137,15 @@ class Report:
         Laid out for a page of any width down to ~800 px: tables and figures never exceed the text
         width (long cells wrap, images scale down), so nothing overflows sideways.
         """
-        css = ("body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}"
-               "table{border-collapse:collapse;margin:1em 0;font-size:90%;max-width:100%}td,th{border:1px solid #bbb;"
-               "padding:3px 7px;text-align:right;overflow-wrap:anywhere}th{background:#eee}"
-               "caption{text-align:left;font-style:italic}"
-               ".PASS{color:#070;font-weight:bold}.FAIL{color:#b00;font-weight:bold}"
-               "figure{display:inline-block;margin:0.5em;vertical-align:top;max-width:calc(100% - 1em)}"
-               "img{max-width:min(560px,100%);height:auto;border:1px solid #ddd}"
-               "figcaption{font-size:85%;max-width:560px}nav li{margin:0.15em 0}")
         verdict = "PASS" if self.passed else "FAIL"
         ids = _anchors(["Checks"] + [s.title for s in self.sections] + (["Timings"] if self.timings else []))
         toc = "".join(f"<li><a href='#{a}'>{html.escape(t)}</a></li>" for t, a in ids)
+        live = any(has_interactive(p, self.results) for s in self.sections for p, _ in s.figures)
         parts = [f"<!doctype html><html lang='en'><head><meta charset='utf-8'>"
                  "<meta name='viewport' content='width=device-width, initial-scale=1'>"
                  f"<title>{html.escape(self.title)}</title>"
-                 f"<style>{css}</style></head><body><h1>{html.escape(self.title)}</h1>",
+                 f"<style>{CSS}</style>{plotly_script() if live else ''}</head>"
+                 f"<body><h1>{html.escape(self.title)}</h1>",
                  f"<p class='{verdict}'>Overall: {verdict} ({sum(c.passed for c in self.checks)}/"
                  f"{len(self.checks)} checks pass)</p>", _paras(self.intro),
                  f"<nav><h2>Contents</h2><ul>{toc}</ul></nav>",
@@ -139,8 +154,7 @@ class Report:
         for s, (_, a) in zip(self.sections, ids[1:]):
             parts.append(f"<h2 id='{a}'>{html.escape(s.title)}</h2>{_paras(s.text)}")
             parts += [t.html() for t in s.tables]
-            parts += [f"<figure><img src='{html.escape(p)}' alt='{html.escape(c)}'><figcaption>{html.escape(c)}"
-                      "</figcaption></figure>" for p, c in s.figures]
+            parts += [figure_html(p, c, self.results) for p, c in s.figures]
         if self.timings:
             parts.append(f"<h2 id='{ids[-1][1]}'>Timings</h2>" + Table(["step", "seconds"],
                                                     [[k, f"{v:.2f}"] for k, v in self.timings.items()]).html())
@@ -180,7 +194,42 @@ class Report:
         texts = {"index.html": timeless.html(), "report.md": timeless.markdown(),
                  "results.json": json.dumps(data, indent=2) + "\n",
                  "timings.json": json.dumps(jsonable(timings), indent=2) + "\n"}
-        return [atomic_write_text(folder / name, text) for name, text in texts.items()]
+        paths = [atomic_write_text(folder / name, text) for name, text in texts.items()]
+        if any(has_interactive(p, self.results) for sec in self.sections for p, _ in sec.figures):
+            paths.append(write_plotly_js(folder))   # the interactive figures' library, beside the page
+        return paths
+
+
+def figure_html(path: str, caption: str, results: dict) -> str:
+    """One report figure in HTML: the interactive figure where there is one, else the image as a link to itself.
+
+    Parameters
+    ----------
+    path : str
+        The figure's file, relative to the report folder.
+    caption : str
+    results : dict
+        The report's results, from which :func:`workflows.report_interactive.interactive_figure` draws.
+
+    Returns
+    -------
+    str
+        A ``<figure>``; the PNG stays linked from an interactive one (report.md shows the PNG).
+
+    Example
+    -------
+    >>> figure_html("a.png", "A", {})
+    "<figure><a href='a.png' title='full size'><img src='a.png' alt='A'></a><figcaption>A</figcaption></figure>"
+    """
+    p, c = html.escape(path), html.escape(caption)
+    div_id = "plotly-" + _anchors([Path(path).with_suffix("").as_posix()])[0][1]  # fixed: the page's bytes
+    live = interactive_figure(path, results, div_id)
+    if live is None:
+        return (f"<figure><a href='{p}' title='full size'><img src='{p}' alt='{c}'></a>"
+                f"<figcaption>{c}</figcaption></figure>")
+    return (f"<figure class='interactive'>{live}<figcaption>{c}. Interactive: a point's hover gives its label, "
+            "whirl, MAC and error; a legend entry hides or shows its trace (double-click: only that one). "
+            f"<a href='{p}'>The static figure</a>.</figcaption></figure>")
 
 
 def _anchors(titles) -> list:

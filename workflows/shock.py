@@ -29,6 +29,8 @@ from diskxval.progress import SILENT, Progress
 from diskxval.receptance import Damping
 from diskxval.shock import G, SAMPLES_PER_PERIOD
 
+from .notebook import ResultMixin, figure_img, page, pairs_table
+
 SRS_Q = 10.0            #: quality factor of the input's SRS (5 % damping, the usual)
 SRS_POINTS = 97         #: log-spaced SRS frequencies (1/10 octave over the three decades from 10 Hz)
 DT_PER_PERIOD = 2 * SAMPLES_PER_PERIOD   #: the default step samples the highest kept mode this often
@@ -51,8 +53,8 @@ def srs_frequencies(fmax_hz: float) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class ShockResult:
-    """Shock time histories of one or both models and the input's SRS.
+class ShockResult(ResultMixin):
+    """Shock time histories of one or both models and the input's SRS (``to_json``: ``shock --json``).
 
     Attributes
     ----------
@@ -64,6 +66,9 @@ class ShockResult:
     arrays: dict
     srs_hz: np.ndarray = field(default_factory=lambda: np.zeros(0))
     srs: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: the tolerance [%] the notebook view marks the peak differences against (validate's at_rest_error_pct);
+    #: not a result: kept out of the JSON and of equality
+    tolerance_pct: float | None = field(default=None, repr=False, compare=False)
 
     @property
     def first(self):
@@ -144,6 +149,35 @@ class ShockResult:
                      f"{a.attrs['damping']}; modes to {a.attrs['fmax_hz']:g} Hz", fontsize=8)
         fig.tight_layout()
         return fig
+
+    def to_xarray(self):
+        """The responses as one ``xarray.Dataset``: ``w_<model>`` over (output, time), the input's acceleration,
+        and the SRS over ``srs_frequency_hz``."""
+        import xarray as xr
+        a = self.first
+        data = {f"w_{m}": xr.DataArray(w.values, dims=w.dims, coords={d: w.coords[d].values for d in w.dims})
+                for m, w in self.arrays.items()}
+        data["input_accel_m_s2"] = xr.DataArray(a.input_accel.values, dims=("time",), coords={"time": a.time.values})
+        data["srs_m_s2"] = xr.DataArray(self.srs, dims=("srs_frequency_hz",), coords={"srs_frequency_hz": self.srs_hz})
+        return xr.Dataset(data, attrs={k: a.attrs[k] for k in ("system", "speed_rpm", "amplitude_g", "duration_s",
+                                                               "damping", "fmax_hz", "units")})
+
+    def html(self) -> str:
+        """The notebook view: each output's peak per model (the reduced model's against the FE's, the difference
+        marked against ``tolerance_pct``) and the figure."""
+        names = list(self.arrays)
+        rows = []
+        for k, o in enumerate(self.first.output.values.tolist()):
+            peak = {m: w.attrs["peak_m"][k] for m, w in self.arrays.items()}
+            a, b = peak[names[0]], peak[names[-1]]
+            rows.append({"label": o, "f_a": a, "f_b": b if len(names) == 2 else None, "mac": None,
+                         "error_pct": 100 * (a - b) / abs(b) if len(names) == 2 and b else None})
+        table_html = pairs_table(rows, (names[0], names[-1]), self.tolerance_pct, None,
+                                 caption="peak relative deflection", unit="m", spec=".4g",
+                                 first="output")
+        a = self.first
+        return page(f"half-sine shock {a.attrs['amplitude_g']:g} g, {1e3 * a.attrs['duration_s']:g} ms: system "
+                    f"{a.attrs['system']}", table_html, figure_img(self.plot(), "shock response"))
 
     def csv_text(self) -> str:
         """Time, input acceleration, then ``w`` per model and output (``repr``: every digit, reproducible bytes)."""

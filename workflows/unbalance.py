@@ -20,12 +20,13 @@ from diskxval.progress import SILENT, Progress
 from diskxval.receptance import Damping
 
 from .frf import write_complex_csv
+from .notebook import ResultMixin, figure_img, fmt, page, table
 
 
 @dataclass(frozen=True)
-class UnbalanceResult:
+class UnbalanceResult(ResultMixin):
     """Complex synchronous amplitudes per model (``xarray.DataArray`` (output, speed_rpm)) and the 1X critical
-    speeds [rpm] of the reduced model's Campbell diagram over the same range."""
+    speeds [rpm] of the reduced model's Campbell diagram over the same range (``to_json``: ``unbalance --json``)."""
     arrays: dict
     critical_rpm: list = field(default_factory=list)
 
@@ -83,6 +84,32 @@ class UnbalanceResult:
                      f"{a.attrs['couple_kgm2']:g} kg m^2; {a.attrs['damping']}", fontsize=8)
         fig.tight_layout()
         return fig
+
+    def to_xarray(self):
+        """The amplitudes as one ``xarray.Dataset``: a complex variable per model over (output, speed_rpm)."""
+        import xarray as xr
+        a = self.first
+        return xr.Dataset(dict(self.arrays), attrs={**{k: v for k, v in a.attrs.items() if k != "model"},
+                                                    "critical_rpm": [float(c) for c in self.critical_rpm]})
+
+    def html(self) -> str:
+        """The notebook view: each model's largest amplitude per output (the models side by side, with their
+        difference), the 1X critical speeds and the plot."""
+        names = list(self.arrays)
+        rows = []
+        for o in self.first.output.values.tolist():
+            peak = {m: np.abs(X.sel(output=o).values) for m, X in self.arrays.items()}
+            at = {m: float(X.speed_rpm.values[int(np.argmax(peak[m]))]) for m, X in self.arrays.items()}
+            row = [o] + [f"{peak[m].max():.4g} at {at[m]:.0f} rpm" for m in names]
+            if len(names) == 2:
+                a, b = (peak[m].max() for m in names)
+                row.append(fmt(100 * (a - b) / b if b else None, "+.3f"))
+            rows.append(row)
+        head = ["output"] + [f"{m} largest" for m in names] + (["difference [%]"] if len(names) == 2 else [])
+        crit = ", ".join(f"{c:.0f}" for c in self.critical_rpm) or "none in the range"
+        return page(f"unbalance response, system {self.first.attrs['system']}",
+                    table(head, rows, caption=f"1X critical speeds (reduced Campbell): {crit} rpm",
+                          text_columns=(0, 1, 2)), figure_img(self.plot(), "unbalance response"))
 
     def save(self, folder, stem: str = "unbalance") -> list:
         """``<stem>.csv`` (speed, then re, im, |X| per model and output) and ``<stem>.png``."""

@@ -29,6 +29,7 @@ from .report import Report
 from .validate_steps import (campbell_agreement, step_at_rest, step_campbell, step_convergence,  # noqa: F401
                              step_images, step_paper_reading, step_pivot, step_thickness)
 from .validate_text import DEFAULT_CHECKS, foot_text, settings_text, tolerance  # noqa: F401
+from .validate_animations import step_animations
 from .validate_frf import step_frf
 
 
@@ -51,6 +52,7 @@ PLATE_SHAPES = {
     "pivot": (("rectangle",), "it checks a theorem of the doubly symmetric rectangle (a foot at its centre cannot "
                               "couple the axial and rocking motions), which a general plate has no counterpart of"),
     "images": (("rectangle", "outline"), "a plate from a mesh file has no drawing mesh yet"),
+    "animations": (("rectangle", "outline"), "a plate from a mesh file has no drawing mesh yet"),
 }
 RECTANGLE_ONLY = tuple(s for s, (shapes, _) in PLATE_SHAPES.items() if shapes == ("rectangle",))
 
@@ -96,27 +98,30 @@ def check_steps(case, steps=None) -> tuple:
 
 # ----------------------------------------------------------------------------- entry point
 STEPS = {"at_rest": step_at_rest, "paper": step_paper_reading, "campbell": step_campbell, "frf": step_frf,
-         "thickness": step_thickness, "pivot": step_pivot, "convergence": step_convergence, "images": step_images}
+         "thickness": step_thickness, "pivot": step_pivot, "convergence": step_convergence, "images": step_images,
+         "animations": step_animations}
 #: with --jobs 2 the second group runs in a worker process; images need the at-rest pairs of their own group.
 #: Balanced by the steps' measured times (paper, jobs 1: at_rest+images+paper ~44 s, thickness ~17 s, frf ~13 s,
 #: campbell+pivot+convergence ~65 s)
-GROUPS = (("at_rest", "images", "paper", "thickness", "frf"), ("campbell", "pivot", "convergence"))
+GROUPS = (("at_rest", "images", "paper", "thickness", "frf"), ("campbell", "pivot", "convergence", "animations"))
 
 
-def run_steps(case: Case, steps, folder, quiet: bool = False, test=None) -> dict:
+def run_steps(case: Case, steps, folder, quiet: bool = False, test=None, bars: bool | None = None) -> dict:
     """Run ``steps`` in order in this process; returns ``{step: (sections, results, seconds)}``.
 
-    ``test``: a modal test (:func:`workflows.validate_measured.load`) for the at-rest step.
+    ``test``: a modal test (:func:`workflows.validate_measured.load`) for the at-rest step.  Progress: one bar over
+    the steps on a terminal (``bars``: :class:`~diskxval.progress.Progress`'s), else a line as each starts and ends.
     """
-    progress = Progress(quiet)
+    progress = Progress(quiet, bars=bars)
     state: dict = {} if test is None else {"test": test}
     out = {}
-    for step in steps:
-        t0 = time.perf_counter()
-        progress.say(f"step {step} ...")
-        sections, results = STEPS[step](case, progress, Path(folder), state)
-        out[step] = (sections, results, time.perf_counter() - t0)
-        progress.say(f"step {step}: {out[step][2]:.1f} s")
+    with progress.bar(len(steps), "validate", unit="step") as bar:
+        for step in steps:
+            t0 = time.perf_counter()
+            bar.show(f"step {step} ...")
+            sections, results = STEPS[step](case, progress, Path(folder), state)
+            out[step] = (sections, results, time.perf_counter() - t0)
+            bar.update(f"step {step}: {out[step][2]:.1f} s")
     return out
 
 
@@ -164,7 +169,8 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
         done: dict = {}
         if jobs >= 2 and all(groups):
             with ProcessPoolExecutor(max_workers=1) as pool:
-                fut = pool.submit(run_steps, case, groups[1], folder, progress.quiet)
+                # the second process writes lines: one bar per terminal (this process's)
+                fut = pool.submit(run_steps, case, groups[1], folder, progress.quiet, None, False)
                 done.update(run_steps(case, groups[0], folder, progress.quiet, test))
                 done.update(fut.result())
         else:

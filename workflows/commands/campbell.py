@@ -1,23 +1,17 @@
 """``diskxval campbell``: a Campbell diagram over a speed range (CSV, PNG and JSON)."""
 from __future__ import annotations
 
-from diskxval.case import parse_speed_range
 from diskxval.progress import Progress
 
-from ..args import case_from_args, check_sizes, out_dir, print_result
+from ..args import case_from_args, out_dir, print_result
 
 
 def cmd_campbell(args) -> int:
+    from ..api import campbell
     case = case_from_args(args)
-    # "" is a value the user typed, not an absent option: parse_speed_range refuses it (never the default)
-    speeds = parse_speed_range(case.speeds.campbell if args.speeds is None else args.speeds,
-                               max_rpm=case.speeds.max_rpm)
-    out = out_dir(args, case, "campbell")
-    check_sizes(case, (args.system,), ("reduced", "fem") if args.model == "both" else (args.model,))
-    from diskxval.workflows.campbell import run_campbell  # after the checks: its import alone takes a while
-    result = run_campbell(case, args.system, args.model, speeds, progress=Progress(args.quiet))
-    paths = result.save(out, stem=f"campbell_{args.system}_{args.model}")
-    print_result(args, result, paths)
+    out = out_dir(args, case, "campbell")    # before any work
+    result = campbell(case, args.system, args.model, args.speeds, progress=Progress(args.quiet))
+    print_result(args, result, result.save(out, stem=f"campbell_{args.system}_{args.model}"))
     return 0
 
 

@@ -1,24 +1,17 @@
 """``diskxval compare``: pair reduced and FE modes by MAC and tabulate the frequency errors."""
 from __future__ import annotations
 
+import sys
+
 from diskxval.progress import Progress
 
-from ..args import SPEED, case_from_args, check_sizes, json_text
+from ..args import SPEED, case_from_args
 
 
 def cmd_compare(args) -> int:
-    from diskxval.compare.models import compare_both
-    case = case_from_args(args)
-    case.omega(args.speed)
-    check_sizes(case, (args.system,))
-    cmp, _ = compare_both(case, args.system, args.speed, Progress(args.quiet))
-    if args.json:
-        out = cmp.to_dict()
-        if case.reference_dropped:  # why the table has no reference column
-            out["reference_dropped"] = case.reference_dropped
-        print(json_text(out))
-    else:
-        print(cmp.table(fmt=args.format))
+    from ..api import compare
+    result = compare(case_from_args(args), args.system, args.speed, progress=Progress(args.quiet))
+    sys.stdout.write(result.to_json() if args.json else result.summary(args.format) + "\n")
     return 0
 
 

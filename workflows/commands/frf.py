@@ -3,28 +3,22 @@ from __future__ import annotations
 
 from diskxval.progress import Progress
 
-from ..args import SPEED, case_from_args, check_sizes, out_dir, print_result
+from ..args import SPEED, case_from_args, out_dir, print_result
 
 
 def cmd_frf(args) -> int:
-    from diskxval.receptance import damping_of, parse_damping, parse_station
-    from diskxval.workflows.frf import parse_freqs, run_frf
+    from ..api import frf
     case = case_from_args(args)
-    case.omega(args.speed)
-    freqs = parse_freqs(args.freqs)
-    damping = damping_of(case.damping) if args.damping == "case" else parse_damping(args.damping)
-    ins = [parse_station(s, "--input") for s in args.input]
-    outs = [parse_station(s, "--output") for s in args.output]
+    if args.damping != "case":   # a bad --damping is refused before the output folder is chosen
+        from diskxval.receptance import parse_damping
+        parse_damping(args.damping)
     out = out_dir(args, case, "frf")
-    check_sizes(case, (args.system,), ("reduced", "fem") if args.model == "both" else (args.model,))
-    result = run_frf(case, args.system, args.model, args.speed, ins, outs, freqs, damping, args.kind,
-                     Progress(args.quiet), args.route, response=args.response)
+    result = frf(case, args.system, args.model, args.speed, inputs=args.input, outputs=args.output, freqs=args.freqs,
+                 damping=args.damping, route=args.route, response=args.response, kind=args.kind,
+                 progress=Progress(args.quiet))
     paths = result.save(out, stem=f"frf_{args.system}_{args.model}")
     if args.uff:   # UFF 58 per model, for a test lab's software (docs/forced.md)
-        from diskxval.measured.frf_uff import write_frf_uff
-        for m, H in result.arrays.items():
-            paths.append(write_frf_uff(out / f"frf_{args.system}_{m}.uff", H, origin=(case.joint.xi, case.joint.zeta),
-                                       disk_height=case.joint.l, model_name=f"diskxval {case.name} {m}"))
+        paths += result.save_uff(out, case, stem=f"frf_{args.system}")
     print_result(args, result, paths)
     return 0
 

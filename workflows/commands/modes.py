@@ -1,60 +1,19 @@
 """``diskxval modes``: natural frequencies and labelled modes of one model at one speed (``--vtu``: FE shapes)."""
 from __future__ import annotations
 
-import sys
-
-from diskxval.errors import CaseError
-from diskxval.io import check_out_file, remove_stale
 from diskxval.progress import Progress
 
-from ..sizes_text import size_lines
-from ..args import POSITIVE, POSITIVE_INT, SPEED, case_from_args, check_sizes, json_text
+from ..args import POSITIVE, POSITIVE_INT, SPEED, case_from_args, print_result
+from ..results import DEFAULT_BAND_HZ, default_band_hz, model_notes
 
-#: ``modes`` lists this band by default [Hz] when the case sets no ``compare.band_hz``
-DEFAULT_BAND_HZ = 10000.0
-
-
-def default_band_hz(case) -> float:
-    """The band ``modes`` lists by default: the case's band of interest, else 10 kHz."""
-    return case.compare.band_hz if case.compare.band_hz > 0 else DEFAULT_BAND_HZ
-
-
-def model_notes(modes, fmax: float, default: bool) -> list:
-    """Plain-words notes under a mode table: the band cut, the sizes used (and why), what the basis cannot show."""
-    notes = [f"note: modes listed up to {fmax:g} Hz" + (" (default band; --fmax to change)" if default else "")]
-    notes += size_lines(modes.info, modes.model, modes.system, why=True)
-    if modes.model == "reduced" and modes.system != "base":
-        st = modes.info["settings"]
-        d = st["diameters"]
-        notes.append(f"note: the reduced disk basis holds n = 0..{d} nodal diameters with {st['radial']} "
-                     f"radial functions each: disk modes with n > {d} are not represented (reduced.diameters)")
-    return notes
+__all__ = ["cmd_modes", "register", "DEFAULT_BAND_HZ", "default_band_hz", "model_notes"]
 
 
 def cmd_modes(args) -> int:
-    from diskxval.compare.models import build_model
-    case = case_from_args(args)
-    case.omega(args.speed)
-    if args.vtu is not None:
-        if args.model != "fem":
-            raise CaseError(f"--vtu {args.vtu}: mode shapes are exported from the FE mesh; use --model fem")
-        remove_stale(check_out_file(args.vtu, "--vtu", ".vtu").parent)
-    check_sizes(case, (args.system,), (args.model,))
-    progress = Progress(args.quiet)
-    with progress.step(f"{args.model} {args.system}: build"):
-        model = build_model(case, args.system, args.model, progress, [args.speed])
-    with progress.step(f"{args.model} {args.system}: solve"):
-        modes = model.solve(args.speed)
-    if args.json:
-        print(json_text(modes.to_dict(), args.timings))
-    else:
-        fmax = args.fmax if args.fmax is not None else default_band_hz(case)
-        print(modes.table(fmax=fmax, count=args.count))
-        for line in model_notes(modes, fmax, args.fmax is None):
-            print(line)
-    if args.vtu:
-        from diskxval.fem.export import write_vtu
-        print(f"wrote {write_vtu(modes, args.vtu)}", file=sys.stderr if args.json else sys.stdout)
+    from ..api import modes
+    result = modes(case_from_args(args), args.system, args.model, args.speed, fmax=args.fmax, count=args.count,
+                   vtu=args.vtu, progress=Progress(args.quiet))
+    print_result(args, result, [result.vtu] if result.vtu else [])
     return 0
 
 

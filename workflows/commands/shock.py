@@ -4,39 +4,17 @@ from __future__ import annotations
 
 from diskxval.progress import Progress
 
-from ..args import POSITIVE, POSITIVE_INT, SPEED, case_from_args, check_sizes, out_dir, print_result
-
-PARTS = {"disk": ("disk",), "base": ("base",), "rotor": ("disk", "hub"), "full": ("disk", "base", "hub")}
+from ..args import POSITIVE, POSITIVE_INT, SPEED, case_from_args, out_dir, print_result
 
 
 def cmd_shock(args) -> int:
-    from diskxval.compare.shock import check_damping, check_run
-    from diskxval.errors import CaseError
-    from diskxval.receptance import parse_damping, parse_station
-    from diskxval.shock import check_time_step, half_sine
-    from diskxval.workflows.shock import default_dt, run_shock
+    from ..api import shock
     case = case_from_args(args)
-    case.omega(args.speed)
-    half_sine(0.0, args.amplitude, args.duration)               # amplitude and duration > 0, one line each
-    outs = [parse_station(s, "--output") for s in args.output]
-    for s in outs:
-        if s.part not in PARTS[args.system]:
-            raise CaseError(f"--output {s.name}: system {args.system} has no {s.part} (its parts: "
-                            f"{', '.join(PARTS[args.system])})")
-    damping = parse_damping(args.damping)
-    check_damping(case, args.system, damping)
-    dt = default_dt(args.fmax, args.duration) if args.dt is None else args.dt
-    check_time_step(dt, args.fmax, args.duration)
-    if args.t_end <= args.duration:
-        raise CaseError(f"--t-end {args.t_end:g}: expected a record longer than the pulse (--duration {args.duration:g} s)")
-    for model in (("reduced", "fem") if args.model == "both" else (args.model,)):
-        check_run(case, args.system, model, args.t_end, dt)
     out = out_dir(args, case, "shock")
-    check_sizes(case, (args.system,), ("reduced", "fem") if args.model == "both" else (args.model,))
-    result = run_shock(case, args.system, args.model, args.speed, outs, args.amplitude, args.duration, args.t_end, dt,
-                       damping, args.fmax, args.n_modes, not args.no_residual, Progress(args.quiet))
-    paths = result.save(out, stem=f"shock_{args.system}_{args.model}")
-    print_result(args, result, paths)
+    result = shock(case, args.system, args.model, args.speed, outputs=args.output, amplitude_g=args.amplitude,
+                   duration_s=args.duration, damping=args.damping, fmax=args.fmax, n_modes=args.n_modes,
+                   residual=not args.no_residual, t_end_s=args.t_end, dt_s=args.dt, progress=Progress(args.quiet))
+    print_result(args, result, result.save(out, stem=f"shock_{args.system}_{args.model}"))
     return 0
 
 

@@ -3,30 +3,16 @@ from __future__ import annotations
 
 from diskxval.progress import Progress
 
-from ..args import case_from_args, check_sizes, out_dir, print_result
+from ..args import case_from_args, out_dir, print_result
 
 
 def cmd_unbalance(args) -> int:
-    from diskxval.case import parse_speed_range
-    from diskxval.errors import CaseError
-    from diskxval.receptance import parse_damping, parse_station
-    from diskxval.workflows.unbalance import run_unbalance
+    from ..api import unbalance
     case = case_from_args(args)
-    speeds = parse_speed_range(args.speeds, "--speeds", case.speeds.max_rpm)
-    for s in args.output:
-        parse_station(s, "--output")
-    damping = parse_damping(args.damping)
-    if not (args.me >= 0 and args.couple >= 0 and args.me + args.couple > 0):
-        raise CaseError(f"--me {args.me:g}, --couple {args.couple:g}: expected unbalances >= 0 [kg m, kg m^2], not "
-                        "both 0")
-    if args.system not in ("rotor", "full"):
-        raise CaseError(f"--system {args.system}: an unbalance needs the spindle (systems rotor, full)")
     out = out_dir(args, case, "unbalance")
-    check_sizes(case, (args.system,), ("reduced", "fem") if args.model == "both" else (args.model,))
-    result = run_unbalance(case, args.system, args.model, speeds, args.output, args.me, args.couple, damping,
-                           Progress(args.quiet))
-    paths = result.save(out, stem=f"unbalance_{args.system}_{args.model}")
-    print_result(args, result, paths)
+    result = unbalance(case, args.system, args.model, args.speeds, outputs=args.output, me=args.me,
+                       couple=args.couple, damping=args.damping, progress=Progress(args.quiet))
+    print_result(args, result, result.save(out, stem=f"unbalance_{args.system}_{args.model}"))
     return 0
 
 

@@ -2,47 +2,20 @@
 from __future__ import annotations
 
 from diskxval.case import SYSTEMS
-from diskxval.errors import CaseError
 from diskxval.progress import Progress
 
-from ..args import JOBS, case_from_args, case_options, check_input, check_sizes, out_dir
-
-
-def parse_steps(text):
-    """``--steps`` as a tuple of known step names (None: all).
-
-    Example
-    -------
-    >>> parse_steps("at_rest, images")
-    ('at_rest', 'images')
-    """
-    from diskxval.workflows.validate import STEPS
-    if text is None:
-        return None
-    steps = tuple(s.strip() for s in text.split(","))
-    bad = [s for s in steps if s not in STEPS]
-    if bad or not steps:
-        raise CaseError(f"--steps {text!r}: expected a comma-separated subset of {', '.join(STEPS)}")
-    return steps
+from ..args import JOBS, case_from_args, case_options, default_out, print_result
 
 
 def cmd_validate(args) -> int:
-    from diskxval.workflows.validate import check_steps, run_validate
-    from diskxval.workflows.validate_measured import with_test
-    check_input(args.test, "--test", "a UFF (.uff, .unv, .uf) or CSV modal test")   # "" is not "no test"
-    case = with_test(case_from_args(args), args.test, args.test_system)  # --test: the case's [measured] test
-    steps = parse_steps(args.steps)
-    check_steps(case, steps)
-    check_sizes(case)
-    out = out_dir(args, case, "validate")
-    kwargs = {"steps": steps} if steps else {}
-    report = run_validate(case, out, progress=Progress(args.quiet), jobs=args.jobs, **kwargs)
-    failed = [c for c in report.checks if not c.passed]
-    print(f"{'PASS' if report.passed else 'FAIL'}: {len(report.checks) - len(failed)}/{len(report.checks)} checks "
-          f"pass; report in {out}/index.html")
-    for c in failed:
-        print(f"  FAIL {c.name}: {c.value:.4g} > {c.tolerance:.4g} {c.unit}")
-    return 0 if report.passed else 1
+    from ..api import validate
+    from ..args import check_input
+    check_input(args.test, "--test", "a UFF (.uff, .unv, .uf) or CSV modal test")   # before the case is read
+    case = case_from_args(args)
+    result = validate(case, default_out(args, case, "validate"), jobs=args.jobs, steps=args.steps, test=args.test,
+                      test_system=args.test_system, progress=Progress(args.quiet))
+    print_result(args, result, [])
+    return 0 if result.passed else 1
 
 
 def register(sub, common) -> None:
@@ -66,4 +39,6 @@ def register(sub, common) -> None:
                    "its section and checks (default: the case's measured.test; docs/measured.md)")
     p.add_argument("--test-system", default=None, choices=SYSTEMS, help="system the test measured "
                    "(default: the case's measured.system, full)")
+    p.add_argument("--json", action="store_true", help="print the verdict and every check as JSON instead of a "
+                   "summary")
     p.set_defaults(func=cmd_validate)

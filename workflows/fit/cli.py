@@ -18,7 +18,7 @@ fit reduced disk to paper analytical: 7 pairs, ...
 from __future__ import annotations
 
 import json
-import sys
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from diskxval.errors import CaseError
@@ -26,6 +26,7 @@ from diskxval.io import OwnedFolder, atomic_write_text, check_out_dir
 from diskxval.progress import Progress
 from diskxval.workflows.args import (POSITIVE, POSITIVE_INT, SPEED, case_from_args, check_input,
                                     check_sizes)
+from diskxval.workflows.notebook import ResultMixin
 from diskxval.workflows.sweep.engine import check_dask_args
 
 from .params import parse_params
@@ -92,12 +93,22 @@ def run_fit(case, system: str, model: str, params: str, to: str, bounds=None, we
     from .solve import fit
     from .targets import load_targets
     progress = progress or Progress(True)
+    case.check_system(system)
+    if model not in ("reduced", "fem"):
+        raise CaseError(f"--model {model!r}: expected reduced or fem")
+    plist = parse_params(params, case, bounds)          # bad parameters: refused before any model is built
+    _check_target(to)
+    check_input(geometry, "--geometry", "the test's geometry TOML")
+    if bounds is not None and not bounds.strip():   # "" is not "no bounds": that is leaving it out
+        raise CaseError(f"--bounds {bounds!r}: expected KEY=LO:HI,... (leave the option out for the defaults)")
+    _weights(weights)                                 # their count is checked once the targets are known
     check_dask_args(workers, scheduler)
-    plist = parse_params(params, case, bounds)
+    fe = fe_check or to == "fem" or model == "fem"
+    check_sizes(case, (system,), ("reduced", "fem") if fe else ("reduced",))
     with progress.step(f"targets {to}"):
         targets = load_targets(to, case, system, geometry, progress)
-    prob = Problem(case, system, model, plist, targets, _weights(weights, len(targets)), mac_weight, progress)
-    with progress.step(f"fit {len(plist)} parameters to {len(prob.fit_set)} targets, {starts} starts"):
+    with progress.bar(starts, "fit", "start") as bar:   # solve.fit says one line per finished start
+        prob = Problem(case, system, model, plist, targets, _weights(weights, len(targets)), mac_weight, bar.ticker())
         res = fit(prob, starts, threshold, workers, scheduler)
     form = None
     if fe_check:
@@ -106,35 +117,71 @@ def run_fit(case, system: str, model: str, params: str, to: str, bounds=None, we
     return report.to_dict(prob, res, form)
 
 
+@dataclass(frozen=True)
+class FitOutcome(ResultMixin):
+    """``dx.fit``: the fit's JSON-able result (``data``, what ``fit.json`` holds) with the API's interface."""
+    data: dict = field(repr=False)
+
+    def to_dict(self) -> dict:
+        return self.data
+
+    def to_json(self, timings: bool = False) -> str:
+        return json.dumps(self.data, indent=2) + "\n"
+
+    def summary(self) -> str:
+        from . import report
+        return "\n".join(report.summary_lines(self.data))
+
+    def to_dataframe(self):
+        """One row per parameter: start, fitted value, standard error, 95 % interval, bounds."""
+        import pandas as pd
+        return pd.DataFrame([{"param": k, "start": p["start"], "value": p["value"], "stderr": p["stderr"],
+                              "ci95_lo": None if p["ci95"] is None else p["ci95"][0],
+                              "ci95_hi": None if p["ci95"] is None else p["ci95"][1],
+                              "bound_lo": p["bounds"][0], "bound_hi": p["bounds"][1]}
+                             for k, p in self.data["params"].items()])
+
+    def save(self, folder) -> list:
+        """``fit.json``, ``fit.md``, ``sensitivity.png`` and ``fit.png``, replacing only this command's own files."""
+        from . import report
+        with OwnedFolder(folder, "fit") as own:
+            atomic_write_text(own.stage / "fit.json", self.to_json())
+            atomic_write_text(own.stage / "fit.md", report.markdown(self.data))
+            report.plots(self.data, own.stage)
+            return own.publish()
+
+    def plot(self):
+        """The targets' errors before and after the fit (``fit.png``)."""
+        import tempfile
+        from diskxval.workflows.notebook import png_figure
+        from . import report
+        with tempfile.TemporaryDirectory(prefix="diskxval-fit-") as tmp:   # the report draws into files
+            return png_figure(report.plots(self.data, Path(tmp))[1].read_bytes())
+
+    def html(self) -> str:
+        from diskxval.workflows.notebook import fmt, page, pairs_table, table
+        d = self.data
+        tol = (d["model_form"] or {}).get("tolerance_pct")
+        rows = [{"label": t["label"], "f_a": t["fit_hz"], "f_b": t["target_hz"], "error_pct": t["error_pct"],
+                 "mac": t["mac"], "note": f"start {fmt(t['error_start_pct'], '+.3f')} %" + ("" if t["fitted"] else
+                                                                                          ", not fitted")}
+                for t in d["targets"]]
+        params = table(["parameter", "start", "fitted", "stderr", "95 % interval"],
+                       [[k, fmt(p["start"], ".5g"), fmt(p["value"], ".6g"), fmt(p["stderr"], ".3g"),
+                         "-" if p["ci95"] is None else f"{p['ci95'][0]:.5g} .. {p['ci95'][1]:.5g}"]
+                        for k, p in d["params"].items()])
+        return page(self.summary().splitlines()[0], params,
+                    pairs_table(rows, (d["model"], "target"), tol, None, caption="targets at the fitted values"))
+
+
 def cmd_fit(args) -> int:
-    from . import report
+    from diskxval.workflows.args import default_out, print_result
     case = case_from_args(args)
-    if args.model not in ("reduced", "fem"):
-        raise CaseError(f"--model {args.model!r}: expected reduced or fem")
-    parse_params(args.params, case, args.bounds)          # bad parameters: exit 2 before any model is built
-    _check_target(args.to)
-    check_input(args.geometry, "--geometry", "the test's geometry TOML")
-    if args.bounds is not None and not args.bounds.strip():   # "" is not "no bounds": that is leaving it out
-        raise CaseError(f"--bounds {args.bounds!r}: expected KEY=LO:HI,... (leave the option out for the defaults)")
-    _weights(args.weights)                                 # their count is checked once the targets are known
-    check_dask_args(args.workers, args.scheduler)
-    fe = not args.no_fe_check or args.to == "fem" or args.model == "fem"
-    check_sizes(case, (args.system,), ("reduced", "fem") if fe else ("reduced",))
-    out = check_out_dir(args.out if args.out is not None else Path("reports") / case.name / "fit")
-    d = run_fit(case, args.system, args.model, args.params, args.to, args.bounds, args.weights, args.mac_weight,
-                args.starts, args.sv_threshold, not args.no_fe_check, args.geometry, Progress(args.quiet),
-                args.workers, args.scheduler)
-    with OwnedFolder(out, "fit") as own:
-        atomic_write_text(own.stage / "fit.json", json.dumps(d, indent=2) + "\n")
-        atomic_write_text(own.stage / "fit.md", report.markdown(d))
-        report.plots(d, own.stage)
-        paths = own.publish()
-    if args.json:
-        print(json.dumps(d, indent=2))
-    else:
-        print("\n".join(report.summary_lines(d)))
-    for p in paths:
-        print(f"wrote {p}", file=sys.stderr if args.json else sys.stdout)
+    out = check_out_dir(default_out(args, case, "fit"))
+    result = FitOutcome(run_fit(case, args.system, args.model, args.params, args.to, args.bounds, args.weights,
+                                args.mac_weight, args.starts, args.sv_threshold, not args.no_fe_check, args.geometry,
+                                Progress(args.quiet), args.workers, args.scheduler))
+    print_result(args, result, result.save(out))
     return 0
 
 

@@ -11,11 +11,8 @@ Example
 """
 from __future__ import annotations
 
-import json
 import sys
-from pathlib import Path
 
-from diskxval.case import CaseError
 from diskxval.errors import NumericalError
 
 
@@ -65,63 +62,27 @@ def register(sub, common) -> None:
     p.set_defaults(func=cmd_sweep)
 
 
-def _definition(args, section):
-    from .definition import SweepDefinition, from_section
-    from .embedded import embedded_sweep
-    if args.embedded and args.param:
-        raise CaseError("--embedded and --param: give one of them")
-    if args.embedded:
-        d, system = embedded_sweep(args.embedded, fe=args.fe or "all")
-        return d, system
-    if args.param:
-        base = SweepDefinition
-        return base.from_specs(args.param, fe=args.fe or "all", samples=16 if args.samples is None else args.samples,
-                               seed=0 if args.seed is None else args.seed,
-                               speed_rpm=0.0 if args.speed is None else args.speed), None
-    if section is not None:
-        d = from_section(section, fe=args.fe)
-        if args.samples is not None or args.seed is not None or args.speed is not None:
-            d = SweepDefinition(d.params, d.fe, args.samples or d.samples, d.seed if args.seed is None else args.seed,
-                                d.speed_rpm if args.speed is None else args.speed)
-        return d, None
-    raise CaseError("sweep: no parameter; give --param KEY=SPEC, --embedded NAME, or a [sweep] section in the "
-                    "case file")
-
-
-def _sweep_section(case_arg):
-    """The ``[sweep]`` table of the case file (with its ``base`` chain), or None."""
-    from diskxval.casefile import find_case, read_case_file
-    return read_case_file(find_case(case_arg)).get("sweep")
-
-
 def cmd_sweep(args) -> int:
     from diskxval.io import check_out_dir
-    from diskxval.workflows.args import case_from_args as _case, out_dir as _out_dir
-    from .engine import run_sweep
+    from diskxval.progress import Progress
+    from diskxval.workflows.api import sweep
+    from diskxval.workflows.args import case_from_args, default_out, print_result
     if args.out is not None:
         check_out_dir(args.out)  # an existing file, or an unwritable place: refused before anything loads
-    case = _case(args)
-    definition, system = _definition(args, _sweep_section(args.case))
-    system = args.system  # every embedded sweep is of the full system, the default
-    out = _out_dir(args, case, "sweep")
-    zstore = out / "sweep.zarr"
-    if zstore.exists() and not (zstore / "zarr.json").exists():
-        raise CaseError(f"--out = {str(out)!r}: holds a sweep.zarr that is not a diskxval sweep store; "
-                        "choose another --out")
+    case = case_from_args(args)
+    out = check_out_dir(default_out(args, case, "sweep"))
     try:
-        res = run_sweep(case, definition, system, out=out, n_modes=args.modes, fmax=args.fmax,
-                        workers=args.workers, scheduler=args.scheduler, skip_invalid=args.skip_invalid,
-                        tol_pct=args.tol, netcdf=args.netcdf, quiet=args.quiet, recompute=args.recompute,
-                        max_points=args.max_points)
+        # the case as given (a name or a path): its file's [sweep] table is read there
+        res = sweep(args.case, args.system, args.param, embedded=args.embedded, fe=args.fe, samples=args.samples,
+                    seed=args.seed, speed_rpm=args.speed, modes=args.modes, fmax=args.fmax, tol_pct=args.tol,
+                    workers=args.workers, scheduler=args.scheduler, skip_invalid=args.skip_invalid,
+                    netcdf=args.netcdf, recompute=args.recompute, max_points=args.max_points, out=out,
+                    overrides=_overrides(args), progress=Progress(args.quiet))
     except KeyboardInterrupt:
-        print(f"diskxval: interrupted; finished points are kept in {zstore} (run again to resume)", file=sys.stderr)
+        print(f"diskxval: interrupted; finished points are kept in {out / 'sweep.zarr'} (run again to resume)",
+              file=sys.stderr)
         return 130
-    paths = res.save(out) + res.plot(out)
-    if args.json:
-        print(json.dumps(res.to_dict(), indent=2, allow_nan=False))
-    else:
-        print(res.summary())
-        print(f"wrote {zstore}, " + ", ".join(str(p) for p in paths))
+    print_result(args, res, [out / "sweep.zarr"] + res.save(out))
     if res.unfinished():  # not a result: the sweep is incomplete until a run solves them
         raise NumericalError(f"{len(res.unfinished())} of the {len(res.points)} points not finished (not the "
                              f"points' own failure; traceback in {out / 'sweep.log'}): run the same command "
@@ -129,3 +90,10 @@ def cmd_sweep(args) -> int:
     if res.points and len(res.failed()) == len(res.points):
         raise NumericalError(f"every one of the {len(res.points)} points failed; first: {res.failed()[0][1]}")
     return 0
+
+
+def _overrides(args) -> list:
+    """``--set`` and ``--max-dofs`` as overrides (the case is loaded once more by the API, from its name)."""
+    extra = [] if getattr(args, "max_dofs", None) is None else [f"fem.max_dofs={args.max_dofs}",
+                                                               f"reduced.max_dofs={args.max_dofs}"]
+    return list(args.overrides) + extra

@@ -100,14 +100,60 @@ def dask_client(stack, workers, scheduler):
     env = {k: v for k, v in dask.config.get("distributed.nanny.pre-spawn-environ").items()
            if not k.endswith("_NUM_THREADS") and k != "MALLOC_TRIM_THRESHOLD_"}
     stack.enter_context(dask.config.set({"distributed.nanny.pre-spawn-environ": env}))
-    # loopback only, any free port for its status page (8787 may be taken by another cluster)
-    cluster = stack.enter_context(LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                               host="127.0.0.1", dashboard_address="127.0.0.1:0",
-                                               silence_logs=logging.ERROR))
+    # entered first, so left last: the comm-closed and shutdown messages of closing the cluster and the client
+    # (after a sweep, or a Ctrl-C during one) are Dask's housekeeping, not the user's business; a task's own
+    # failure comes back as its record (workflows.sweep.point.attempt), a lost worker as a retry record
+    stack.enter_context(quiet_dask_logs())
+    with workers_ignore_sigint():
+        # loopback only, any free port for its status page (8787 may be taken by another cluster)
+        cluster = stack.enter_context(LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                                   host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                                   silence_logs=logging.CRITICAL))
     client = stack.enter_context(Client(cluster))
     from .worker_setup import ProcessSetup
     client.register_plugin(ProcessSetup())  # our own worker processes: the CLI's process-wide settings
     return client
+
+
+#: the loggers whose messages a closing cluster floods stderr with (Dask's, its event loop's)
+NOISY_LOGGERS = ("distributed", "tornado", "asyncio")
+
+
+@contextmanager
+def quiet_dask_logs(level: int = logging.CRITICAL + 1):
+    """Silence :data:`NOISY_LOGGERS` (their levels and their handlers'), restoring both after."""
+    saved = []
+    for name in NOISY_LOGGERS:
+        lg = logging.getLogger(name)
+        saved.append((lg, lg.level, [(h, h.level) for h in lg.handlers]))
+        lg.setLevel(level)
+        for h in lg.handlers:
+            h.setLevel(level)
+    try:
+        yield
+    finally:
+        for lg, old, handlers in saved:
+            lg.setLevel(old)
+            for h, hl in handlers:
+                h.setLevel(hl)
+
+
+@contextmanager
+def workers_ignore_sigint():
+    """Start worker processes with SIGINT ignored (an ignored signal stays ignored in a child; a handled one does
+    not): a Ctrl-C at the terminal reaches the whole process group, and each worker then printed its own
+    KeyboardInterrupt traceback before this process's one line.  This process stops them when it handles the
+    Ctrl-C; a Ctrl-C during the cluster's start is ignored (seconds), the next one is handled."""
+    import signal
+    import threading
+    if threading.current_thread() is not threading.main_thread():   # only there may a handler be changed
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 def solve_batch(items, system: str, n_modes: int, fmax):

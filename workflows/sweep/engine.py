@@ -32,6 +32,7 @@ from pathlib import Path
 
 import diskxval
 from diskxval.errors import CaseError, NumericalError
+from diskxval.progress import Progress
 
 from . import store
 from .adaptive import pick_extra
@@ -48,16 +49,24 @@ MAX_MODES = 500  #: most modes a point records (``--modes``); a study wanting ev
 
 
 class Eta:
-    """``[diskxval] sweep: 12/40 points (1 failed), 3.1 points/s, ETA 9 s`` on stderr, at most once a second."""
+    """A sweep pass's progress on stderr: a tqdm bar on a terminal (points, rate, ETA, failures); elsewhere
+    ``[diskxval] sweep: 12/40 points (1 failed), 3.1 points/s, ETA 9 s`` at most once a second."""
 
-    def __init__(self, total: int, quiet: bool = False, stream=None):
+    def __init__(self, total: int, quiet: bool = False, stream=None, desc: str = "sweep"):
         self.total, self.quiet, self.stream = total, quiet, stream or sys.stderr
         self.done = self.failed = 0
         self.t0 = self._last = time.perf_counter()
+        self.bar = None
+        progress = Progress(quiet, self.stream)
+        if not quiet and progress.tty:
+            self.bar = progress.bar(total, desc, unit="point")
 
     def tick(self, failed: bool) -> None:
         self.done += 1
         self.failed += failed
+        if self.bar is not None:
+            self.bar.update(f"{self.failed} failed" if self.failed else None)
+            return
         now = time.perf_counter()
         if self.quiet or (now - self._last < 1.0 and self.done < self.total):
             return
@@ -66,6 +75,10 @@ class Eta:
         eta = (self.total - self.done) / rate if rate > 0 else math.inf
         print(f"[diskxval] sweep: {self.done}/{self.total} points ({self.failed} failed), {rate:.2f} points/s, "
               f"ETA {_hms(eta)}", file=self.stream, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
 
 def _hms(s: float) -> str:
@@ -227,8 +240,11 @@ class SweepRun:
 
     def submit(self, execute, todo, refined: bool = False) -> None:
         """Solve ``todo`` (one pass) and collect each point as it finishes."""
-        eta = Eta(len(todo), self.quiet)
-        execute(todo, lambda p, key, rec, force=False: self.collect(p, key, rec, eta, force, refined))
+        eta = Eta(len(todo), self.quiet, desc="sweep (adaptive FE)" if refined else "sweep")
+        try:
+            execute(todo, lambda p, key, rec, force=False: self.collect(p, key, rec, eta, force, refined))
+        finally:
+            eta.close()
 
     def collect(self, p, key, rec, eta, force: bool = False, refined: bool = False) -> None:
         """One finished point: a final record is stored; a ``"retry"`` one is logged and reported, not stored."""

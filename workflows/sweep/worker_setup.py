@@ -16,5 +16,11 @@ class ProcessSetup(WorkerPlugin):
     name = "diskxval-process-setup"
 
     def setup(self, worker):
+        import signal
+        import threading
         from diskxval.workflows.process_setup import configure_process
         configure_process()
+        # a worker restarted after the cluster's start did not inherit an ignored SIGINT: a Ctrl-C at the terminal
+        # is this diskxval process's to handle (it stops the workers), not a traceback per worker
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.SIG_IGN)

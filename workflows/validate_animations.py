@@ -1,0 +1,32 @@
+"""validate's ``animations`` step: the travelling waves of the lowest forward/backward disk pair at the operating
+speed, reduced and FE side by side, as GIFs in the report (issue 25, part 3).
+
+The frames are made and checked by :func:`workflows.animate.report_animations`: the pattern of a wave with ``n``
+nodal diameters must turn by ``+360/n`` degrees per period with the spin (forward) or ``-360/n`` against it
+(backward), measured on the rendered fields; a reversed direction fails the check.
+"""
+from __future__ import annotations
+
+from .report import Check, Section
+
+#: frames per period in the report's GIFs: the issue's minimum, so the step stays a few seconds per wave
+REPORT_FRAMES = 24
+
+
+def step_animations(case, progress, folder, state):
+    from .animate import report_animations
+    rpm = float(case.speeds.operating)
+    rep = report_animations(case, folder, rpm, progress, frames=REPORT_FRAMES, readback=False)
+    sec = Section(f"Travelling waves at the operating speed ({rpm:g} rpm, space-fixed frame)")
+    sec.figures += list(rep["figures"])
+    sec.checks += [Check(c["name"], c["description"], float(c["value"]), float(c["tolerance"]), c.get("unit", ""))
+                   for c in rep["checks"]]
+    sec.text = (rep["note"] or
+                "The lowest forward and backward disk waves (n >= 1) of the full system, reduced (left) and FE "
+                f"(right), paired by MAC, one period in {REPORT_FRAMES} frames: w = Re(phi e^(i w t)) with each "
+                "complex mode's own phase. The check measures, on the fields drawn, how far the pattern's n-th "
+                "angular harmonic turns per period: +360/n degrees with the spin for a forward wave, -360/n against "
+                "it for a backward one (docs/images.md, Animations).")
+    results = {"animations": {"speed_rpm": rpm, "modes": rep["modes"], "note": rep["note"],
+                              "measurements": rep["measurements"], "figures": [p for p, _ in rep["figures"]]}}
+    return [sec], results
