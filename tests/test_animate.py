@@ -195,3 +195,15 @@ def test_cli_refuses_an_existing_file_as_out(tmp_path, capsys):
     f.write_text("mine")
     assert main(["animate", "--mode", "0", "--out", str(f), "--quiet"]) == 2
     assert "--out" in capsys.readouterr().err and f.read_text() == "mine"
+
+
+def test_a_smaller_window_scales_the_frames():
+    # render_frames(scale=...): the window relative to the still images' layout, even sides kept for ffmpeg; a
+    # disk-only reduced mode (fast), 24 frames at 1 and 0.5: the frames' sides halve, the pattern still moves
+    from diskxval import reduced
+    modes = reduced.build(load_case("paper"), "disk", [5400.0]).solve(5400.0)
+    col = an.animated_mode(modes, 2)
+    full, half = (render_frames([col], 24, scale=s) for s in (1.0, 0.5))
+    H, W = full[0].shape[:2]
+    assert half[0].shape[:2] == (2 * round(H / 4), 2 * round(W / 4)) and half[0].shape[0] % 2 == 0
+    assert np.abs(half[0].astype(int) - half[6]).mean() > 0.5

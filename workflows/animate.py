@@ -213,7 +213,7 @@ def _column_info(m: AnimatedMode) -> dict:
 
 def animate_columns(columns, stem, frames: int = DEFAULT_FRAMES, fps: float = DEFAULT_FPS,
                     periods: int = DEFAULT_PERIODS, view: str = "iso", formats=FORMATS, head: str = "",
-                    progress=SILENT) -> tuple:
+                    progress=SILENT, scale: float = 1.0) -> tuple:
     """Render the columns' frames, write ``<stem>.gif`` / ``<stem>.mp4`` and check the frames.
 
     Parameters
@@ -225,6 +225,8 @@ def animate_columns(columns, stem, frames: int = DEFAULT_FRAMES, fps: float = DE
     frames, fps, periods, view, formats, head
         See :func:`animate_mode`; ``head`` is the top-left panel's first line.
     progress : Progress
+    scale : float
+        Window size relative to the still images' layout (a report's GIFs: smaller, faster).
 
     Returns
     -------
@@ -237,7 +239,7 @@ def animate_columns(columns, stem, frames: int = DEFAULT_FRAMES, fps: float = DE
     check_options(frames, fps, periods, formats, view)
     stem = Path(stem)
     with progress.step(f"rendering {frames} frames ({view})"):
-        images = render_frames(columns, frames, view=view, head=head)
+        images = render_frames(columns, frames, view=view, head=head, scale=scale)
     paths = []
     with progress.step("writing " + " and ".join(formats)):
         if "gif" in formats:
@@ -365,7 +367,7 @@ def _report_checks(measured: list, freqs: dict) -> list:
 
 def report_animations(case, folder, speed_rpm: float, progress=SILENT, system: str = "full",
                       frames: int = DEFAULT_FRAMES, fps: float = DEFAULT_FPS, subfolder: str = "animations",
-                      readback: bool = True, comparison=None) -> dict:
+                      readback: bool = True, comparison=None, scale: float = 1.0) -> dict:
     """The validate report's travelling waves: GIFs of the lowest forward/backward disk pair (n >= 1), both models.
 
     Parameters
@@ -383,6 +385,8 @@ def report_animations(case, folder, speed_rpm: float, progress=SILENT, system: s
         Also render the disks' top view (in memory, not published) and measure the turn from decoded pixels.
     comparison : compare.run.Comparison, optional
         Reduced vs FE of ``system`` at ``speed_rpm`` if already solved (else solved here).
+    scale : float
+        The GIFs' window size relative to the still images' (:func:`animate_columns`).
 
     Returns
     -------
@@ -419,7 +423,7 @@ def report_animations(case, folder, speed_rpm: float, progress=SILENT, system: s
         name = f"{subfolder}/{animation_name(system, k, speed_rpm)}"
         with progress.step(f"animation: {left.label.text}"):
             paths, checks, _ = animate_columns([left, right], folder / name, frames, fps, 1, "iso", ("gif",),
-                                               _head([left, right], p.mac, system, speed_rpm))
+                                               _head([left, right], p.mac, system, speed_rpm), scale=scale)
             if readback:  # the disks' plan view, unlit: its colours read back to w, like the still images' check
                 disks = [dataclasses.replace(m, parts=("disk",)) for m in (left, right)]
                 top = render_frames(disks, frames, view="top")

@@ -223,7 +223,7 @@ def panel_text(mode, part: str, rel: float, extra: str = "") -> str:
             f"{name}, peak {100 * rel:.0f}% of the mode's largest{whirl}")
 
 
-def render_frames(columns, frames: int, view: str = "iso", head: str = "", progress=None) -> list:
+def render_frames(columns, frames: int, view: str = "iso", head: str = "", progress=None, scale: float = 1.0) -> list:
     """Render the frames of one period of one mode: one model, or a pair side by side.
 
     Parameters
@@ -254,6 +254,8 @@ def render_frames(columns, frames: int, view: str = "iso", head: str = "", progr
     parts = columns[0].parts
     pair = len(columns) == 2
     shape, window, where = layout(parts, pair=pair)
+    # a smaller window for a report (software GL renders in time ~ pixels); even sides for ffmpeg's blocks
+    window = tuple(max(2, 2 * int(round(v * scale / 2))) for v in window)
     aspect = (window[0] / shape[1]) / (window[1] / shape[0])
     pl = offscreen_plotter(shape=shape, window_size=list(window), border=False, lighting="light kit")
     try:

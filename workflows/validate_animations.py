@@ -11,12 +11,15 @@ from .report import Check, Section
 
 #: frames per period in the report's GIFs: the issue's minimum, so the step stays a few seconds per wave
 REPORT_FRAMES = 24
+#: the GIFs' window relative to the still images' (1200 x 1000 for a pair). The panels' texts have fixed font sizes
+#: made for that window: at 0.5 (a quarter of the pixels to render and store) they overlap, so the report keeps 1
+REPORT_SCALE = 1.0
 
 
 def step_animations(case, progress, folder, state):
     from .animate import report_animations
     rpm = float(case.speeds.operating)
-    rep = report_animations(case, folder, rpm, progress, frames=REPORT_FRAMES, readback=False)
+    rep = report_animations(case, folder, rpm, progress, frames=REPORT_FRAMES, readback=False, scale=REPORT_SCALE)
     sec = Section(f"Travelling waves at the operating speed ({rpm:g} rpm, space-fixed frame)")
     sec.figures += list(rep["figures"])
     sec.checks += [Check(c["name"], c["description"], float(c["value"]), float(c["tolerance"]), c.get("unit", ""))
