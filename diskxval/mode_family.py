@@ -86,3 +86,19 @@ def family_zeta(key: str, families, default: float) -> float:
     if key in table:
         return float(table[key])
     return float(table.get(key.split(" ")[0], default))
+
+
+def classifier(observer, disk, kinetic, has_disk: bool, Q=None):
+    """``X -> family keys`` of a model's modes, for modal damping per family: :func:`mode_families` with the model's
+    kinetic shares (``kinetic(V)``) and its observer's disk rows on :func:`ring_grid`; ``X`` on the basis ``Q``
+    (a projected system's) or full vectors.  The one builder both models' FRF and shock routes use."""
+    rows = grid = None
+    if has_disk:
+        R, T, grid = ring_grid(disk.a, disk.b)
+        rows = observer.disk(R, T)
+
+    def classify(X):
+        V = X if Q is None else Q @ X
+        return mode_families(V, kinetic(V), rows, grid)
+    return classify
+

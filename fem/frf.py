@@ -27,7 +27,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from diskxval.errors import CaseError
-from diskxval.mode_family import mode_families, ring_grid
+from diskxval.mode_family import classifier as family_classifier
 from diskxval.receptance import Damping, direct_response, modal_response, station_rows, unbalance_response
 
 from .base_motion import influence_load
@@ -49,16 +49,8 @@ def _scaled_lu(K):
 
 def classifier(model, Q=None):
     """``X -> family keys`` of the model's modes (``X`` on the basis ``Q``, or full vectors), for modal damping per
-    family (:func:`diskxval.mode_family.mode_families`)."""
-    rows = grid = None
-    if model.disk is not None:
-        R, T, grid = ring_grid(model.case.disk.a, model.case.disk.b)
-        rows = model.observer.disk(R, T)
-
-    def classify(X):
-        V = X if Q is None else Q @ X
-        return mode_families(V, model.kinetic(V), rows, grid)
-    return classify
+    family (:func:`diskxval.mode_family.classifier`)."""
+    return family_classifier(model.observer, model.case.disk, model.kinetic, model.disk is not None, Q)
 
 
 def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damping = Damping(),

@@ -19,7 +19,7 @@ import scipy.linalg as la
 
 from diskxval.errors import CaseError
 
-from diskxval.mode_family import mode_families, ring_grid
+from diskxval.mode_family import classifier as family_classifier
 from diskxval.receptance import (Damping, direct_response, modal_response, station_rows,
                                  unbalance_response)
 from diskxval.threads import single_threaded_blas
@@ -34,13 +34,10 @@ def _dense_lu(A):
 
 def classifier(model):
     """``X -> family keys`` of the model's modes, for modal damping per family
-    (:func:`diskxval.mode_family.mode_families`)."""
+    (:func:`diskxval.mode_family.classifier`)."""
     from .energy import kinetic_shares
-    rows = grid = None
-    if "disk" in model.assembly.slices:
-        R, T, grid = ring_grid(model.case.disk.a, model.case.disk.b)
-        rows = model.observer.disk(R, T)
-    return lambda X: mode_families(X, kinetic_shares(model.assembly, model.case, X), rows, grid)
+    return family_classifier(model.observer, model.case.disk, lambda V: kinetic_shares(model.assembly, model.case, V),
+                             "disk" in model.assembly.slices)
 
 
 def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damping = Damping(),

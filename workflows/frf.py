@@ -66,6 +66,18 @@ def peaks(f, H, modes) -> list:
     return out
 
 
+def dress_bode(column, title: str, ylabel: str, xlabel: str) -> None:
+    """Title, labels, grids and legend of one Bode column (magnitude above, phase below): the FRF and the
+    unbalance plots alike."""
+    column[0].set_title(title, fontsize=9)
+    column[0].set_ylabel(ylabel)
+    column[1].set_ylabel("phase [deg]")
+    column[1].set_xlabel(xlabel)
+    column[0].grid(alpha=0.3, which="both")
+    column[1].grid(alpha=0.3)
+    column[0].legend(fontsize=8)
+
+
 def write_complex_csv(path, axis_name: str, axis, columns: dict) -> None:
     """A CSV of complex curves, written whole or not at all: the axis, then each column's re, im and |.| (``repr``:
     every digit, the same bytes for the same numbers).
@@ -175,16 +187,10 @@ class FRFResult(ResultMixin):
                                         rotation=60, xytext=(2, 4 + 10 * k), textcoords="offset points")
             lo, hi = axes[0, c].get_ylim()
             axes[0, c].set_ylim(lo, hi * 30)   # headroom for the peaks' names
-            axes[0, c].set_title(f"{o} / {i}", fontsize=9)
-            axes[0, c].set_ylabel(f"|H| [{a.attrs['units']}]")
-            axes[1, c].set_ylabel("phase [deg]")
-            axes[1, c].set_xlabel("frequency [Hz]")
             f_all = a.frequency.values
             if f_all.min() > 0 and f_all.max() / f_all.min() > 20:   # over a decade and more: a log axis
                 axes[1, c].set_xscale("log")
-            axes[0, c].grid(alpha=0.3, which="both")
-            axes[1, c].grid(alpha=0.3)
-            axes[0, c].legend(fontsize=8)
+            dress_bode(axes[:, c], f"{o} / {i}", f"|H| [{a.attrs['units']}]", "frequency [Hz]")
         fig.suptitle(f"{a.attrs['kind']}, system {a.attrs['system']}, {a.attrs['speed_rpm']:g} rpm; "
                      f"{a.attrs['damping']}", fontsize=8)
         fig.tight_layout()

@@ -19,7 +19,7 @@ from diskxval.io import atomic_path
 from diskxval.progress import SILENT, Progress
 from diskxval.receptance import Damping
 
-from .frf import write_complex_csv
+from .frf import dress_bode, write_complex_csv
 from .notebook import ResultMixin, figure_img, fmt, page, table
 
 
@@ -73,13 +73,7 @@ class UnbalanceResult(ResultMixin):
                 for r in (0, 1):
                     axes[r, c].axvline(cr, color="0.5", ls=":", lw=0.9, label="1X critical speed" if r == j == 0 else None)
             unit = "rad" if o.startswith("hub:t") else "m"
-            axes[0, c].set_title(o, fontsize=9)
-            axes[0, c].set_ylabel(f"amplitude [{unit}]")
-            axes[1, c].set_ylabel("phase [deg]")
-            axes[1, c].set_xlabel("speed [rpm]")
-            axes[0, c].grid(alpha=0.3, which="both")
-            axes[1, c].grid(alpha=0.3)
-            axes[0, c].legend(fontsize=8)
+            dress_bode(axes[:, c], o, f"amplitude [{unit}]", "speed [rpm]")
         fig.suptitle(f"unbalance response, system {a.attrs['system']}: me = {a.attrs['me_kgm']:g} kg m, couple = "
                      f"{a.attrs['couple_kgm2']:g} kg m^2; {a.attrs['damping']}", fontsize=8)
         fig.tight_layout()
