@@ -27,15 +27,15 @@ def test_committed_notebooks_are_the_generated_stripped_ones(tmp_path, monkeypat
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_notebook_runs(name, capsys):
+def test_notebook_runs(name, record_property):
     # every cell runs without an error (the cells hold their own asserts on the numbers); its time is printed
     import nbformat
     from nbclient import NotebookClient
     nb = nbformat.read(str(EXAMPLES / name), as_version=4)
     t0 = time.perf_counter()
     NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(EXAMPLES)}}).execute()
-    with capsys.disabled():
-        print(f"\n{name}: executed in {time.perf_counter() - t0:.1f} s")
+    # printed in the suite's summary (tests/conftest.py), also when the test ran in an xdist worker
+    record_property("notebook_seconds", round(time.perf_counter() - t0, 1))
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
     assert not errors
     shown = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "execute_result"]
