@@ -13,8 +13,6 @@ the colour map, warp sizes, nodal lines (:func:`workflows.images.nodal_lines`) a
 * a frame only moves points and values of the meshes already in the scene (nodal lines and plate marks are
   redrawn), with rendering suppressed until the frame is complete: one render per frame.
 
-Cost here (2 shared cores, llvmpipe): ~0.25-0.3 s per 1200 x 1000 2 x 2 iso frame.
-
 Example
 -------
 >>> frames = render_frames([left, right], 36)          # doctest: +SKIP
@@ -165,12 +163,14 @@ class _Panel:
         c = self.camera
         cam = self.pl.camera  # the active subplot's (update selects it)
         d = 10 * c["scale"]
-        cam.parallel_projection = True
-        cam.focal_point = tuple(c["focal"])
-        cam.position = tuple(c["focal"] + d * c["direction"])
-        cam.up = c["up"]
-        cam.parallel_scale = c["scale"]
-        cam.clipping_range = (d - 3 * c["scale"], d + 3 * c["scale"])
+        # VTK's own setters: pyvista's position setter also resets the clipping range from every actor's bounds
+        # (a third of a frame's update here), which the explicit range below replaces anyway
+        cam.SetParallelProjection(True)
+        cam.SetFocalPoint(*c["focal"])
+        cam.SetPosition(*(c["focal"] + d * c["direction"]))
+        cam.SetViewUp(*c["up"])
+        cam.SetParallelScale(c["scale"])
+        cam.SetClippingRange(d - 3 * c["scale"], d + 3 * c["scale"])
 
     def update(self, k: int) -> None:
         """Move the meshes to frame ``k`` and redraw its nodal lines and marks (rendering is suppressed)."""
@@ -259,6 +259,9 @@ def render_frames(columns, frames: int, view: str = "iso", head: str = "", progr
     aspect = (window[0] / shape[1]) / (window[1] / shape[0])
     pl = offscreen_plotter(shape=shape, window_size=list(window), border=False, lighting="light kit")
     try:
+        # no multisampling: it is 40 % of a frame's render in software GL, and a GIF's palette (256 colours per
+        # frame) blurs the edges it would smooth; the stills keep it
+        pl.disable_anti_aliasing(all_renderers=True)
         pl.set_background(BACKGROUND, all_renderers=True)
         panels = []
         for col, mode in enumerate(columns):
@@ -319,10 +322,16 @@ def write_gif(path, frames, fps: float) -> Path:
     >>> iio.imread(write_gif(Path(tempfile.mkdtemp()) / "a.gif", f, 20.0)).shape[0]
     2
     """
-    import imageio.v3 as iio
+    from PIL import Image
     path = Path(path)
+    # each frame's own 256 colours by pillow's fast octree (no dithering: the same frames give the same bytes):
+    # 1.4 levels of 255 from the rendered frame on the lit iso view, where pillow's default median cut per frame
+    # is 0.3 but costs 8x the time and gives a 2x larger file (one paper pair, 24 frames)
+    images = [Image.fromarray(np.asarray(f, np.uint8)).quantize(256, method=Image.Quantize.FASTOCTREE,
+                                                                 dither=Image.Dither.NONE) for f in frames]
     with atomic_path(path) as tmp:
-        iio.imwrite(tmp, np.stack(frames), extension=".gif", plugin="pillow", duration=1000.0 / float(fps), loop=0)
+        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=1000.0 / float(fps),
+                       loop=0)
     return path
 
 

@@ -13,10 +13,13 @@ Example
 """
 from __future__ import annotations
 
+import os
 from functools import lru_cache
 from typing import Optional, Sequence
 
 import numpy as np
+
+from diskxval.cache import LRU
 
 from .image_fields import CMAP, N_COLORS, layout, view_scale
 
@@ -37,13 +40,25 @@ def read_png(path) -> np.ndarray:
     >>> read_png("mode.png").shape    # doctest: +SKIP
     (600, 800, 3)
     """
+    st = os.stat(path)
+    return _PNGS.get((os.path.abspath(path), st.st_ino, st.st_mtime_ns, st.st_size), lambda: _decode_png(path))
+
+
+#: the last few decoded images: a still's checks read its file several times (blank, colours, nodal counts); the
+#: key holds the file's inode, modification time and size, so a rewritten file is decoded afresh
+_PNGS = LRU("decoded PNG images", 4)
+
+
+def _decode_png(path) -> np.ndarray:
     import matplotlib.image as mpimg
     img = np.asarray(mpimg.imread(str(path)), float)
     if img.ndim == 2:
         img = np.repeat(img[:, :, None], 3, axis=2)
     if img.max() > 1.0:  # 8-bit integers read by a non-PNG path
         img = img / 255.0
-    return img[:, :, :3]
+    img = np.ascontiguousarray(img[:, :, :3])
+    img.flags.writeable = False  # shared by the callers of read_png
+    return img
 
 
 def blank_stats(path, tol: float = 0.05) -> dict:
@@ -71,8 +86,7 @@ def blank_stats(path, tol: float = 0.05) -> dict:
     img = read_png(path)
     q = np.round(img.reshape(-1, 3) * 255).astype(np.int32)
     key = (q[:, 0] << 16) | (q[:, 1] << 8) | q[:, 2]
-    vals, counts = np.unique(key, return_counts=True)
-    bg_key = int(vals[np.argmax(counts)])
+    bg_key = int(np.argmax(np.bincount(key)))  # the most common colour (a count per 24-bit colour: no sort)
     bg = np.array([(bg_key >> 16) & 255, (bg_key >> 8) & 255, bg_key & 255]) / 255.0
     diff = np.abs(img.reshape(-1, 3) - bg).max(axis=1) > tol
     chroma = (img.max(axis=2) - img.min(axis=2)).ravel() > tol
