@@ -1,7 +1,17 @@
-"""Build either model by name: the one place that imports both ``reduced`` and ``fem``."""
+"""Build either model by name: the one place that imports both ``reduced`` and ``fem``.
+
+Inside a :func:`shared_models` block (``diskxval validate`` runs its steps in one), a model asked for twice -- the
+same case, system, kind and, for the reduced model, sizing speed -- is built once, and its solves at the same
+arguments are made once: the studies of one report (at rest, Campbell, forced response, pivot, animations) solve
+one drive. Each solve's result depends on its arguments alone (the FE's rest basis is sized by the request and
+the case, :meth:`diskxval.fem.model.FEModel.basis_size`), so sharing changes the time, not the numbers.
+"""
 from __future__ import annotations
 
+import threading
 import time
+from collections import OrderedDict
+from contextlib import contextmanager
 
 from diskxval.case import Case, CaseError
 from diskxval.progress import SILENT, Progress
@@ -32,13 +42,106 @@ def build_model(case: Case, system: str, model: str, progress: Progress = SILENT
         A model with ``solve(speed_rpm)`` returning :class:`diskxval.Modes`.
     """
     case.check_system(system)
+    if model not in MODELS:
+        raise CaseError(f"model = {model!r}: expected one of {', '.join(MODELS)}")
+    scope = getattr(_SCOPE, "models", None)
+    if scope is None:
+        return _build(case, system, model, progress, speeds_rpm)
+    from diskxval.band import top_rpm
+    text = case.to_toml()
+    # the drive's own models are kept; a study's variants of it (a thickness, a foot, a mesh) only the last few
+    shared, size = (scope, SHARED_MODELS) if text == _SCOPE.case else (_SCOPE.variants, SHARED_VARIANTS)
+    key = (text, system, model, top_rpm(case, speeds_rpm) if model == "reduced" else None)
+    if key in shared:
+        shared.move_to_end(key)
+        built = shared[key]
+        built.rebind(progress)
+        return built
+    built = shared[key] = SharedModel(_build(case, system, model, progress, speeds_rpm))
+    while len(shared) > size:
+        shared.popitem(last=False)
+    return built
+
+
+def _build(case, system, model, progress, speeds_rpm):
     if model == "reduced":
         from diskxval import reduced
         return reduced.build(fe_modal_baseplate(case, system, progress), system, speeds_rpm)
-    if model == "fem":
-        from diskxval import fem
-        return fem.build(case, system, progress=progress)
-    raise CaseError(f"model = {model!r}: expected one of {', '.join(MODELS)}")
+    from diskxval import fem
+    return fem.build(case, system, progress=progress)
+
+
+#: models kept by a shared_models block (least recently used dropped): the drive's four systems in both models, the
+#: reduced ones sized for a few top speeds
+SHARED_MODELS = 12
+#: models of other cases kept (a study solving a variant again: the thickness study's thickest plate, for shapes)
+SHARED_VARIANTS = 2
+#: solves kept per shared model (their vectors are the memory: a few MB each for the paper drive's full system)
+SHARED_SOLVES = 4
+_SCOPE = threading.local()  # per thread: Dask's worker threads and a library caller's other threads build their own
+
+
+@contextmanager
+def shared_models(case: Case):
+    """Inside the block, :func:`build_model` gives the model already built for the same case, system, kind and
+    sizing speed, and remembers its last few solves: every model of ``case``, the last :data:`SHARED_VARIANTS` of
+    other cases (a study's variants of the drive).  On leaving, every kept model is let go.  A nested block shares
+    the outer one's.
+
+    Parameters
+    ----------
+    case : Case
+        The drive whose models are shared (its every field: :meth:`Case.to_toml`).
+
+    Example
+    -------
+    >>> from diskxval.case import load_case
+    >>> case = load_case("paper")
+    >>> with shared_models(case):
+    ...     a = build_model(case, "disk", "reduced")
+    ...     same = build_model(case, "disk", "reduced") is a and a.solve(0.0) is a.solve(0.0)
+    ...     thin = case.with_overrides(["disk.h=0.0012"])
+    ...     other = build_model(thin, "disk", "reduced") is a
+    ...     again = build_model(thin, "disk", "reduced") is build_model(thin, "disk", "reduced")
+    >>> same, other, again, build_model(case, "disk", "reduced") is a
+    (True, False, True, False)
+    """
+    outer = getattr(_SCOPE, "models", None)
+    if outer is None:
+        _SCOPE.models, _SCOPE.variants, _SCOPE.case = OrderedDict(), OrderedDict(), case.to_toml()
+    try:
+        yield
+    finally:
+        if outer is None:
+            _SCOPE.models = _SCOPE.variants = _SCOPE.case = None
+
+
+class SharedModel:
+    """A built model whose solves are remembered (the last :data:`SHARED_SOLVES`); every other attribute is the
+    model's own."""
+
+    def __init__(self, model):
+        self._model = model
+        self._solves: OrderedDict = OrderedDict()
+
+    def __getattr__(self, name):
+        return getattr(self._model, name)
+
+    def rebind(self, progress: Progress) -> None:
+        """Report the model's long steps to ``progress`` (the study that asks for it now)."""
+        if hasattr(self._model, "progress"):
+            self._model.progress = progress
+
+    def solve(self, speed_rpm: float = 0.0, *args, **kwargs):
+        """The model's ``solve``, made once per distinct arguments."""
+        key = (float(speed_rpm), args, tuple(sorted(kwargs.items())))
+        if key in self._solves:
+            self._solves.move_to_end(key)
+            return self._solves[key]
+        modes = self._solves[key] = self._model.solve(speed_rpm, *args, **kwargs)
+        while len(self._solves) > SHARED_SOLVES:
+            self._solves.popitem(last=False)
+        return modes
 
 
 #: modes of the FE's modal baseplate file written for a general plate without ``reduced.plate_file``

@@ -61,7 +61,7 @@ class FEModel:
             data = coupling.assemble(system, case, disk, base)
         self._M, self._C, self._K0 = data["M"], data["C"], data["K0"]
         self._spin = None  # (G1, K2), assembled on the first speed > 0
-        self._basis = None  # (n, RestBasis) for spinning solves
+        self._bases = {}  # basis size -> RestBasis, for spinning solves (:meth:`rest_basis`)
         # inertia of K(Omega) by t = Omega^2 (counts made), Ritz estimates of the critical t
         self._negatives, self._t_crit = {}, None
         self._band_count = {}
@@ -97,13 +97,47 @@ class FEModel:
         return self._M, self._C, (om * G1).tocsr(), (self._K0 + om**2 * K2).tocsr()
 
     def rest_basis(self, n_req: int):
-        """The cached :class:`fem.eigen.RestBasis` for at least ``n_req`` modes."""
-        if self._basis is None or self._basis[0] < n_req:
+        """The cached :class:`fem.eigen.RestBasis` for ``n_req`` modes, of :meth:`basis_size` ``(n_req)``.
+
+        The size depends on ``n_req`` and the case alone, never on what this model solved before: a solve's result
+        is the same whether the model is fresh or shared by several studies (a Campbell window, a single speed, a
+        forced response), in whatever order they ran.
+        """
+        size = self.basis_size(n_req)
+        if size not in self._bases:
             self.matrices(1.0)  # make sure the spin terms exist
             G1, K2 = self._spin
             with self.progress.step(f"fem: rest-mode basis {self.system} ({self.ndof} DOFs)"):
-                self._basis = (n_req, eigen.RestBasis(self._M, self._C, self._K0, K2, G1, n_req))
-        return self._basis[1]
+                basis = eigen.RestBasis(self._M, self._C, self._K0, K2, G1, size)
+            while len(self._bases) >= 2:  # a larger request (a forced response's band, a retry) adds one
+                self._bases.pop(next(iter(self._bases)))
+            self._bases[size] = basis
+        return self._bases[size]
+
+    def basis_size(self, n_req: int) -> int:
+        """Modes the rest basis of a spinning solve asking for ``n_req`` is built for: at least what the default
+        solve at speed asks for (every mode to the band edge, :meth:`solve`), so that the solves of one model below
+        the band share one basis.
+
+        Example
+        -------
+        >>> fem.build(case, "full").basis_size(1)   # doctest: +SKIP
+        60
+        """
+        if is_auto(self.case.fem.n_modes):
+            n = self._first_count(self.band_count(), spinning=True)
+        else:
+            n = int(self.case.fem.n_modes)
+        return max(int(n_req), self._requested(n))
+
+    def _first_count(self, count: int, spinning: bool) -> int:
+        # the band's first try: its Sturm count at rest plus the first mode above the edge, plus an eighth at speed
+        # (the gyroscopic split brings backward waves down across the edge)
+        return min(count + 1 + (max(2, count // 8) if spinning else 0), self.ndof - 3)
+
+    def _requested(self, n_modes: int) -> int:
+        # modes computed for n_modes reported: a half more as guards of the spectrum count (fem.lanczos)
+        return min(n_modes + max(6, n_modes // 2), self.ndof - 2)
 
     def solve(self, speed_rpm: float = 0.0, n_modes: int | None = None, method: str = "auto",
               fmax: float | None = None):
@@ -162,7 +196,7 @@ class FEModel:
         """
         edge = band_edge_hz(self.case) if fmax is None else float(fmax)
         count = self.band_count(edge)
-        n = min(count + 1 + (max(2, count // 8) if speed_rpm else 0), self.ndof - 3)
+        n = self._first_count(count, bool(speed_rpm))
         while True:
             modes = self._solve_count(speed_rpm, n, method)
             top = float(np.max(modes.frequency_hz)) if len(modes.frequency_hz) else 0.0
@@ -182,7 +216,7 @@ class FEModel:
         if method not in ("auto", "projection", "direct"):
             raise CaseError(f"method = {method!r}: expected auto, projection or direct")
         M, C, G, K = self.matrices(speed_rpm)
-        n_req = min(n_modes + max(6, n_modes // 2), self.ndof - 2)
+        n_req = self._requested(n_modes)
         t0 = time.perf_counter()
         with self.progress.step(f"fem: eigen {self.system} ({self.ndof} DOFs, {speed_rpm:g} rpm)"), \
                 single_threaded_blas():
@@ -290,11 +324,12 @@ class FEModel:
     def _probe_above(self, t: float):
         """The next probe above ``t``: 98 % of the next Ritz critical ``Omega^2``, else ``speeds.max_rpm``
         (None without a rest basis, or when nothing lies above ``t``)."""
-        if self._basis is None:
+        if not self._bases:
             return None
         if self._t_crit is None:
             import scipy.linalg as la
-            rb = self._basis[1]
+            # any basis: the estimates only place the probes, the counts made there are exact
+            rb = next(iter(self._bases.values()))
             nu = la.eigh(rb.K2r, rb.K0r, eigvals_only=True)
             self._t_crit = np.sort(-1.0 / nu[nu < 0])
         above = [0.98 * c for c in self._t_crit if 0.98 * c > t] + [self.case.omega(self.case.speeds.max_rpm) ** 2]

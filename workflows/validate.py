@@ -112,10 +112,12 @@ def run_steps(case: Case, steps, folder, quiet: bool = False, test=None, bars: b
     ``test``: a modal test (:func:`workflows.validate_measured.load`) for the at-rest step.  Progress: one bar over
     the steps on a terminal (``bars``: :class:`~diskxval.progress.Progress`'s), else a line as each starts and ends.
     """
+    from diskxval.compare.models import shared_models
     progress = Progress(quiet, bars=bars)
     state: dict = {} if test is None else {"test": test}
     out = {}
-    with progress.bar(len(steps), "validate", unit="step") as bar:
+    # the steps solve one drive: a model and a solve asked for again are the ones made before (same numbers)
+    with progress.bar(len(steps), "validate", unit="step") as bar, shared_models(case):
         for step in steps:
             t0 = time.perf_counter()
             bar.show(f"step {step} ...")

@@ -1,0 +1,69 @@
+"""validate's steps share one drive's models (compare.models.shared_models): sharing changes the time, not the
+numbers. The FE's rest basis is sized by the request and the case alone (FEModel.basis_size), so a spinning solve
+gives the same bits on a fresh model and on one that solved other speeds and windows before."""
+import threading
+
+import numpy as np
+import pytest
+
+from diskxval import fem
+from diskxval.case import load_case
+from diskxval.compare.models import SharedModel, build_model, compare_both, shared_models
+
+#: a coarse Morley mesh: the property is exact equality, which any mesh shows
+COARSE = ["fem.element=morley", "fem.mesh_size=6e-3"]
+
+
+@pytest.fixture(scope="module")
+def case():
+    return load_case("paper", COARSE)
+
+
+def test_a_spinning_solve_does_not_depend_on_what_the_model_solved_before(case):
+    # a Campbell window (fmax below the band) asks for fewer modes than the default solve at speed; with a basis
+    # kept at "at least the largest request so far", the window's result would depend on whether the default
+    # solve came first. Exact equality: the same basis gives the same dense eigenproblem, bit for bit.
+    fresh = fem.build(case, "full")
+    first = fresh.solve(3000.0, fmax=1500.0)
+    used = fem.build(case, "full")
+    used.solve(5400.0)                      # the default band first: the larger basis exists already
+    used.solve(0.0)
+    again = used.solve(3000.0, fmax=1500.0)
+    assert np.array_equal(first.frequency_hz, again.frequency_hz)
+    assert np.array_equal(first.vectors, again.vectors)
+    assert fresh.basis_size(1) == used.basis_size(1) > 10   # one size for every request below the band's own
+
+
+def test_models_and_solves_are_shared_inside_the_block_only(case):
+    with shared_models(case):
+        a = build_model(case, "rotor", "fem")
+        assert isinstance(a, SharedModel) and build_model(case, "rotor", "fem") is a
+        assert a.solve(0.0) is a.solve(0.0) and a.solve(0.0) is not a.solve(100.0)
+        with shared_models(load_case("hdd35")):   # nested: the outer block's drive and models
+            assert build_model(case, "rotor", "fem") is a
+        seen = []
+        t = threading.Thread(target=lambda: seen.append(build_model(case, "rotor", "fem")))
+        t.start()
+        t.join()
+        assert seen[0] is not a and not isinstance(seen[0], SharedModel)  # other threads build their own
+    assert not isinstance(build_model(case, "rotor", "fem"), SharedModel)
+
+
+def test_variants_of_the_drive_keep_only_the_last_few(case):
+    thick = [case.with_overrides([f"baseplate.h={h}"]) for h in (0.003, 0.004, 0.005)]
+    with shared_models(case):
+        first = build_model(thick[0], "base", "reduced")
+        assert build_model(thick[0], "base", "reduced") is first     # the thickness study's thickest plate again
+        for c in thick[1:]:
+            build_model(c, "base", "reduced")
+        assert build_model(thick[0], "base", "reduced") is not first  # two later variants pushed it out
+
+
+def test_shared_comparison_is_the_fresh_one(case):
+    fresh, _ = compare_both(case, "full", 5400.0)
+    with shared_models(case):
+        compare_both(case, "full", 0.0)
+        shared, _ = compare_both(case, "full", 5400.0)
+    for x, y in ((fresh.modes_a, shared.modes_a), (fresh.modes_b, shared.modes_b)):
+        assert np.array_equal(x.frequency_hz, y.frequency_hz) and np.array_equal(x.vectors, y.vectors)
+    assert [(p.a_index, p.b_index, p.mac) for p in fresh.pairs] == [(p.a_index, p.b_index, p.mac) for p in shared.pairs]
