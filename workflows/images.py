@@ -279,8 +279,10 @@ def _relative_peaks(shapes: dict) -> dict:
     return {k: (p / top if top > 0 else 0.0) for k, p in peaks.items()}
 
 
-def _plotter(shape, window):
+def _plotter(shape, window, antialias: bool = True):
     pl = offscreen_plotter(shape=shape, window_size=list(window), border=False, lighting="light kit")
+    if not antialias:
+        pl.disable_anti_aliasing(all_renderers=True)
     pl.set_background(BACKGROUND, all_renderers=True)
     return pl
 
@@ -363,7 +365,7 @@ def render_mode(modes, i: int, path, title: Optional[str] = None, view: str = "i
 
 
 def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = None,
-                view: str = "iso") -> Path:
+                view: str = "iso", antialias: bool = True) -> Path:
     """Draw mode ``i`` of ``modes_a`` (left) beside mode ``j`` of ``modes_b`` (right).
 
     Both are evaluated on the same grids; ``modes_b``'s phase is chosen to
@@ -385,6 +387,8 @@ def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = N
         (``"<label>: f_a Hz vs f_b Hz (+d %)"``).
     view : str
         ``"iso"`` or ``"top"``.
+    antialias : bool
+        Multisampled edges; ``False`` for a picture only read back (edge colours are rejected there anyway).
 
     Returns
     -------
@@ -411,7 +415,7 @@ def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = N
     diff = f" ({100 * (fb - fa) / fa:+.2f}%)" if fa > 0 else ""
     lab = modes_a.labels[i].text if modes_a.labels else f"mode {i}"
     head = title if title else f"{lab}: {fa:.2f} Hz vs {fb:.2f} Hz{diff}"
-    pl = _plotter(shape, window)
+    pl = _plotter(shape, window, antialias)
     try:
         aspect = (window[0] / shape[1]) / (window[1] / shape[0])
         for col, (m, k, s) in enumerate(((modes_a, i, sa), (modes_b, j, sb))):

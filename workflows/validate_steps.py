@@ -357,7 +357,7 @@ def step_images(case, progress, folder, state):
                                     f"MAC {p.mac:.3f}"))
                 # the plan view is only read back, not published: it lives in a scratch folder
                 top = scratch / f"check_{system}_{p.a_index:02d}_{p.b_index:02d}.png"
-                render_pair(cmp.modes_a, p.a_index, fe, 0, top, view="top")
+                render_pair(cmp.modes_a, p.a_index, fe, 0, top, view="top", antialias=False)
                 v = verify_mode_image(top, cmp.modes_a, p.a_index, pair=True, column=0, other=fe)
                 checked.append({"system": system, "image": name, "label": lab,
                                 **{k: (list(x) if isinstance(x, tuple) else x) for k, x in v.items()}})
