@@ -106,12 +106,19 @@ STEPS = {"at_rest": step_at_rest, "paper": step_paper_reading, "campbell": step_
 GROUPS = (("at_rest", "images", "paper", "thickness", "frf"), ("campbell", "pivot", "convergence", "animations"))
 
 
-def run_steps(case: Case, steps, folder, quiet: bool = False, test=None, bars: bool | None = None) -> dict:
+def run_steps(case: Case, steps, folder, quiet: bool = False, test=None, bars: bool | None = None,
+              one_thread: bool = False) -> dict:
     """Run ``steps`` in order in this process; returns ``{step: (sections, results, seconds)}``.
 
     ``test``: a modal test (:func:`workflows.validate_measured.load`) for the at-rest step.  Progress: one bar over
     the steps on a terminal (``bars``: :class:`~diskxval.progress.Progress`'s), else a line as each starts and ends.
+    ``one_thread``: BLAS on one thread throughout (two processes of ``--jobs 2`` on two cores: threads of one
+    process would only wait for the other's).
     """
+    if one_thread:
+        from diskxval.threads import single_threaded_blas
+        with single_threaded_blas():
+            return run_steps(case, steps, folder, quiet, test, bars)
     from diskxval.compare.models import shared_models
     progress = Progress(quiet, bars=bars)
     state: dict = {} if test is None else {"test": test}
@@ -172,8 +179,8 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
         if jobs >= 2 and all(groups):
             with ProcessPoolExecutor(max_workers=1) as pool:
                 # the second process writes lines: one bar per terminal (this process's)
-                fut = pool.submit(run_steps, case, groups[1], folder, progress.quiet, None, False)
-                done.update(run_steps(case, groups[0], folder, progress.quiet, test))
+                fut = pool.submit(run_steps, case, groups[1], folder, progress.quiet, None, False, True)
+                done.update(run_steps(case, groups[0], folder, progress.quiet, test, one_thread=True))
                 done.update(fut.result())
         else:
             done.update(run_steps(case, [s for s in STEPS if s in steps], folder, progress.quiet, test))
