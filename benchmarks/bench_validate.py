@@ -1,7 +1,8 @@
 """Wall time of ``diskxval validate`` on the paper case, step by step, against issue 25's targets.
 
 Targets (a quiet 2-core machine): <= 45 s with ``--jobs 1`` and <= 30 s with ``--jobs 2``; before issue 25 the
-paper case took 59-65 s and 41 s (with fewer steps: no frf, no animations).
+paper case took 59-65 s and 41 s (with fewer steps: no frf, no animations). The measured tables, with the old tree
+run on the same machine: docs/validate.md, Benchmark.
 
 Run: ``python benchmarks/bench_validate.py [--jobs N] [--case NAME] [--steps A,B]``; prints one row per step: wall
 seconds and, with ``--jobs 1``, CPU seconds of this process (what a step costs, less sensitive to the

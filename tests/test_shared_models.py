@@ -67,3 +67,14 @@ def test_shared_comparison_is_the_fresh_one(case):
     for x, y in ((fresh.modes_a, shared.modes_a), (fresh.modes_b, shared.modes_b)):
         assert np.array_equal(x.frequency_hz, y.frequency_hz) and np.array_equal(x.vectors, y.vectors)
     assert [(p.a_index, p.b_index, p.mac) for p in fresh.pairs] == [(p.a_index, p.b_index, p.mac) for p in shared.pairs]
+
+
+def test_validate_gives_the_same_bytes_with_one_or_two_processes(tmp_path):
+    # with --jobs 1 the Campbell step reuses the at-rest step's FE model and its rest solve; with --jobs 2 it runs
+    # in another process and builds its own: results.json must not tell them apart (timings are kept apart; both
+    # run BLAS on one thread, else the sums' order alone changes the last digits)
+    from diskxval.workflows.validate import run_validate
+    case = load_case("paper", ["fem.element=morley", "fem.mesh_size=8e-3", "speeds.campbell=0:8000:5"])
+    for jobs in (1, 2):
+        run_validate(case, tmp_path / f"jobs{jobs}", jobs=jobs, steps=("at_rest", "campbell"))
+    assert (tmp_path / "jobs1" / "results.json").read_bytes() == (tmp_path / "jobs2" / "results.json").read_bytes()

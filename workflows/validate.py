@@ -112,8 +112,9 @@ def run_steps(case: Case, steps, folder, quiet: bool = False, test=None, bars: b
 
     ``test``: a modal test (:func:`workflows.validate_measured.load`) for the at-rest step.  Progress: one bar over
     the steps on a terminal (``bars``: :class:`~diskxval.progress.Progress`'s), else a line as each starts and ends.
-    ``one_thread``: BLAS on one thread throughout (two processes of ``--jobs 2`` on two cores: threads of one
-    process would only wait for the other's).
+    ``one_thread``: BLAS on one thread throughout, as :func:`run_validate` runs it: the results do not depend on
+    the machine's core count or on ``--jobs`` (a threaded BLAS sums in another order), and the two processes of
+    ``--jobs 2`` do not wait for each other's threads.
     """
     if one_thread:
         from diskxval.threads import single_threaded_blas
@@ -183,7 +184,7 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
                 done.update(run_steps(case, groups[0], folder, progress.quiet, test, one_thread=True))
                 done.update(fut.result())
         else:
-            done.update(run_steps(case, [s for s in STEPS if s in steps], folder, progress.quiet, test))
+            done.update(run_steps(case, [s for s in STEPS if s in steps], folder, progress.quiet, test, one_thread=True))
         for step in STEPS:
             if step in done:
                 sections, res, secs = done[step]
