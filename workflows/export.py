@@ -147,9 +147,7 @@ def run_export(case, model: str, system: str, speed: float, fmt: str, out, point
         raise CaseError(f"--format {fmt!r}: expected one of {', '.join(FORMATS)}")
     if n_modes is not None and n_modes < 1:
         raise CaseError(f"--modes {n_modes}: expected >= 1")
-    suffixes = {"uff": (".uff", ".unv", ".uf"), "csv": (".csv",)}[fmt]
-    suffix = Path(out).suffix.lower()
-    out = check_out_file(out, "--out", suffix if suffix in suffixes else suffixes[0])  # an earlier export: replaced
+    out = _out_file(out, fmt)  # an earlier export: replaced
     check_sizes(case, (system,), (model,))
     if points is not None:
         ids, xyz, dirs = read_points(points, case, system)
@@ -187,6 +185,13 @@ def run_export(case, model: str, system: str, speed: float, fmt: str, out, point
                                                   f"system {system}, {speed:g} rpm")
     result["out"] = str(out)
     return result
+
+
+def _out_file(out, fmt: str) -> Path:
+    """``--out`` checked (:func:`check_out_file`), its suffix one of the format's or the format's first added."""
+    suffixes = {"uff": (".uff", ".unv", ".uf"), "csv": (".csv",)}[fmt]
+    suffix = Path(out).suffix.lower()
+    return check_out_file(out, "--out", suffix if suffix in suffixes else suffixes[0])
 
 
 def _default_count(case, modes) -> int:
@@ -299,9 +304,7 @@ def run_export_frf(case, model: str, system: str, speed: float, fmt: str, out, i
     if fmt == "csv" and len(ins) != 1 and len(outs) != 1:
         raise CaseError(f"--format csv: {len(ins)} inputs and {len(outs)} outputs; an FRF CSV has one fixed DOF (one "
                         "--input, or one --output for a roving hammer)")
-    suffixes = {"uff": (".uff", ".unv", ".uf"), "csv": (".csv",)}[fmt]
-    suffix = Path(out).suffix.lower()
-    out = check_out_file(out, "--out", suffix if suffix in suffixes else suffixes[0])
+    out = _out_file(out, fmt)
     check_sizes(case, (system,), (model,))
     built = build_model(case, system, model, progress, [speed])
     H = frf(case, system, model, speed, ins, outs, f, d, kind, progress, route, built=built)
