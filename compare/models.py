@@ -116,6 +116,11 @@ def shared_models(case: Case):
             _SCOPE.models = _SCOPE.variants = _SCOPE.case = None
 
 
+def sharing() -> bool:
+    """Whether this thread is inside a :func:`shared_models` block (a cache of its own would keep what it lets go)."""
+    return getattr(_SCOPE, "models", None) is not None
+
+
 class SharedModel:
     """A built model whose solves are remembered (the last :data:`SHARED_SOLVES`); every other attribute is the
     model's own."""

@@ -49,6 +49,18 @@ def test_models_and_solves_are_shared_inside_the_block_only(case):
     assert not isinstance(build_model(case, "rotor", "fem"), SharedModel)
 
 
+def test_a_sweep_point_inside_the_block_keeps_no_model_past_it(case):
+    # the sweep engine's own per-process cache of built models would hold the block's models (and their solves)
+    # after the block ends; inside a block the block keeps them
+    from diskxval.workflows.sweep import point
+    point._CACHE.clear()
+    with shared_models(case):
+        m = point._built(case, "disk", "reduced")
+        assert isinstance(m, SharedModel) and point._built(case, "disk", "reduced") is m
+    assert len(point._CACHE) == 0
+    assert point._built(case, "disk", "reduced") is point._built(case, "disk", "reduced")  # outside: its own cache
+
+
 def test_variants_of_the_drive_keep_only_the_last_few(case):
     thick = [case.with_overrides([f"baseplate.h={h}"]) for h in (0.003, 0.004, 0.005)]
     with shared_models(case):

@@ -101,31 +101,26 @@ STEPS = {"at_rest": step_at_rest, "paper": step_paper_reading, "campbell": step_
          "thickness": step_thickness, "pivot": step_pivot, "convergence": step_convergence, "images": step_images,
          "animations": step_animations}
 #: with --jobs 2 the second group runs in a worker process; images need the at-rest pairs of their own group.
-#: Balanced by the steps' measured times (paper, jobs 1: at_rest+images+paper ~44 s, thickness ~17 s, frf ~13 s,
-#: campbell+pivot+convergence ~65 s)
+#: Balanced by the steps' measured times (docs/validate.md, Benchmark: paper, --jobs 2, 42 s against 46 s)
 GROUPS = (("at_rest", "images", "paper", "thickness", "frf"), ("campbell", "pivot", "convergence", "animations"))
 
 
-def run_steps(case: Case, steps, folder, quiet: bool = False, test=None, bars: bool | None = None,
-              one_thread: bool = False) -> dict:
+def run_steps(case: Case, steps, folder, quiet: bool = False, test=None, bars: bool | None = None) -> dict:
     """Run ``steps`` in order in this process; returns ``{step: (sections, results, seconds)}``.
 
     ``test``: a modal test (:func:`workflows.validate_measured.load`) for the at-rest step.  Progress: one bar over
     the steps on a terminal (``bars``: :class:`~diskxval.progress.Progress`'s), else a line as each starts and ends.
-    ``one_thread``: BLAS on one thread throughout, as :func:`run_validate` runs it: the results do not depend on
-    the machine's core count or on ``--jobs`` (a threaded BLAS sums in another order), and the two processes of
-    ``--jobs 2`` do not wait for each other's threads.
+    BLAS runs on one thread throughout: the results do not depend on the machine's core count or on ``--jobs``
+    (a threaded BLAS sums in another order), and the two processes of ``--jobs 2`` do not wait for each other's
+    threads.
     """
-    if one_thread:
-        from diskxval.threads import single_threaded_blas
-        with single_threaded_blas():
-            return run_steps(case, steps, folder, quiet, test, bars)
     from diskxval.compare.models import shared_models
+    from diskxval.threads import single_threaded_blas
     progress = Progress(quiet, bars=bars)
     state: dict = {} if test is None else {"test": test}
     out = {}
     # the steps solve one drive: a model and a solve asked for again are the ones made before (same numbers)
-    with progress.bar(len(steps), "validate", unit="step") as bar, shared_models(case):
+    with progress.bar(len(steps), "validate", unit="step") as bar, shared_models(case), single_threaded_blas():
         for step in steps:
             t0 = time.perf_counter()
             bar.show(f"step {step} ...")
@@ -180,11 +175,11 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
         if jobs >= 2 and all(groups):
             with ProcessPoolExecutor(max_workers=1) as pool:
                 # the second process writes lines: one bar per terminal (this process's)
-                fut = pool.submit(run_steps, case, groups[1], folder, progress.quiet, None, False, True)
-                done.update(run_steps(case, groups[0], folder, progress.quiet, test, one_thread=True))
+                fut = pool.submit(run_steps, case, groups[1], folder, progress.quiet, None, False)
+                done.update(run_steps(case, groups[0], folder, progress.quiet, test))
                 done.update(fut.result())
         else:
-            done.update(run_steps(case, [s for s in STEPS if s in steps], folder, progress.quiet, test, one_thread=True))
+            done.update(run_steps(case, [s for s in STEPS if s in steps], folder, progress.quiet, test))
         for step in STEPS:
             if step in done:
                 sections, res, secs = done[step]

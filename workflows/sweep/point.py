@@ -68,9 +68,13 @@ def _built(case, system: str, model: str, speed_rpm: float = 0.0):
     A new design point builds anew, but the FE build is mostly reuse: ``fem`` keeps each mesh's
     unit-coefficient matrices, their projection on the system DOFs and each sparsity pattern's ordering
     (fem/units.py, fem/coupling.py, fem/eigen.py), so a point that changes only material, thickness,
-    bearing or lever fields scales and adds matrices instead of meshing and assembling (docs/fem.md)."""
+    bearing or lever fields scales and adds matrices instead of meshing and assembling (docs/fem.md).
+    Inside a :func:`diskxval.compare.models.shared_models` block (validate's steps) that block keeps the models,
+    and lets them go when it ends."""
     from diskxval.band import top_rpm
-    from diskxval.compare.models import build_model
+    from diskxval.compare.models import build_model, sharing
+    if sharing():
+        return build_model(case, system, model, speeds_rpm=[speed_rpm])
     return _CACHE.get((case.to_toml(), system, model, top_rpm(case, [speed_rpm])),
                       lambda: build_model(case, system, model, speeds_rpm=[speed_rpm]))
 
