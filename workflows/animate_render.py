@@ -259,8 +259,8 @@ def render_frames(columns, frames: int, view: str = "iso", head: str = "", progr
     aspect = (window[0] / shape[1]) / (window[1] / shape[0])
     pl = offscreen_plotter(shape=shape, window_size=list(window), border=False, lighting="light kit")
     try:
-        # no multisampling: it is 40 % of a frame's render in software GL, and a GIF's palette (256 colours per
-        # frame) blurs the edges it would smooth; the stills keep it
+        # no multisampling: a third of the frames' time in software GL (24 paper frames: 4.3 -> 2.8 s), and a GIF's
+        # palette (256 colours per frame) blurs the edges it would smooth; the stills keep it
         pl.disable_anti_aliasing(all_renderers=True)
         pl.set_background(BACKGROUND, all_renderers=True)
         panels = []
