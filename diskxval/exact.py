@@ -82,6 +82,17 @@ def annulus_roots(n: int, count: int, a: float, b: float, nu: float) -> tuple:
     return tuple(roots)
 
 
+ROOTS_PER_SCAN = 8  #: roots of one cached scan: a table asking for s = 0..7 of each n scans each n once
+
+
+def _root(disk, n: int, s: int) -> float:
+    """Root ``k b`` of mode (s, n). The scan's roots come in order and do not depend on how many are asked for
+    (the same grid, chunk by chunk), so rounding the count up changes no root; it only makes the cached scan
+    of ``n`` serve every ``s`` below the next multiple of :data:`ROOTS_PER_SCAN`."""
+    count = ROOTS_PER_SCAN * (int(s) // ROOTS_PER_SCAN + 1)
+    return annulus_roots(int(n), count, disk.a, disk.b, disk.nu)[int(s)]
+
+
 def annulus_frequency(disk, n: int, s: int) -> float:
     """Natural frequency [Hz] of the clamped-free annulus, ``n`` diameters, ``s`` circles.
 
@@ -97,15 +108,13 @@ def annulus_frequency(disk, n: int, s: int) -> float:
     float
         Frequency in Hz (Omega = 0).
     """
-    kb = annulus_roots(int(n), max(int(s) + 1, 4), disk.a, disk.b, disk.nu)[s]  # one cached scan serves s < 4
-    k = kb / disk.b
+    k = _root(disk, n, s) / disk.b
     return k**2 * math.sqrt(disk.D / (disk.rho * disk.h)) / (2 * math.pi)
 
 
 def annulus_mode(disk, n: int, s: int):
     """Exact radial shape ``R(r)`` (a callable, max |R| = 1 on [a, b]) of mode (s, n)."""
-    kb = annulus_roots(int(n), int(s) + 1, disk.a, disk.b, disk.nu)[s]
-    k = kb / disk.b
+    k = _root(disk, n, s) / disk.b
     mat = _boundary_matrix(n, k, disk.a, disk.b, disk.nu)
     scale = np.abs(mat).max(axis=0)
     _, _, vt = np.linalg.svd(mat / scale)

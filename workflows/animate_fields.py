@@ -142,7 +142,7 @@ def animated_mode(modes, i: int, parts=None, reference: Optional[dict] = None) -
     surface = None
     if "disk" in parts:
         R, T = hub_grid(modes.case)
-        drawn["hub"] = modes.disk_w(R, T)[:, int(i)].reshape(R.shape) * c
+        drawn["hub"] = modes.select([int(i)]).disk_w(R, T)[:, 0].reshape(R.shape) * c
     if "base" in parts and general_plate(modes.case):
         from .image_plate import plate_surface
         surface = plate_surface(modes)  # the FE on its own mesh, any other model on the drawing mesh

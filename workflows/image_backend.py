@@ -22,6 +22,7 @@ from __future__ import annotations
 import os
 import threading
 from contextlib import contextmanager
+from pathlib import Path
 
 WINDOW_VARIABLE = "VTK_DEFAULT_OPENGL_WINDOW"
 EGL_WINDOW = "vtkEGLRenderWindow"
@@ -111,3 +112,15 @@ def rendering_available(timeout: float = 120.0) -> tuple:
         tail = " | ".join(dict.fromkeys(line.strip() for line in err[-3:]))
         return False, f"off-screen render probe failed (exit {res.returncode}): {tail}"
     return True, res.stdout.strip().splitlines()[-1] if res.stdout.strip() else "unknown"
+
+
+def save_png(pl, path, read_back: bool = False) -> Path:
+    """The plotter's render window to a PNG, written atomically: PIL's default zlib level (as pyvista's
+    ``screenshot(file)``: the same bytes), or level 1 for a picture only read back (the same pixels, larger)."""
+    from diskxval.io import atomic_path
+    from PIL import Image
+    path = Path(path)
+    img = pl.screenshot(None, transparent_background=False, return_img=True)
+    with atomic_path(path) as tmp:
+        Image.fromarray(img).save(tmp, format="PNG", **({"compress_level": 1} if read_back else {}))
+    return path

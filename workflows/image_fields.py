@@ -251,16 +251,17 @@ def mode_fields(modes, i: int, parts: Optional[Sequence[str]] = None) -> dict:
     if modes.case is None:
         raise ValueError(f"{modes.model} modes have no case: images need its geometry (make_modes sets it)")
     parts = drawn_parts(modes) if parts is None else tuple(parts)
+    one = modes.select([i])  # the observer applied to this mode's vector alone, not to every mode's
     out = {}
     if "disk" in parts:
         R, T = disk_grid(modes.case)
-        out["disk"] = modes.disk_w(R, T)[:, i].reshape(R.shape)
+        out["disk"] = one.disk_w(R, T)[:, 0].reshape(R.shape)
     if "base" in parts and general_plate(modes.case):
         require_drawable(modes.case)
         out["base"] = plate_surface_field(modes, i, (*plate_draw_mesh(modes.case), True))
     elif "base" in parts:
         X, Y = plate_grid(modes.case)
-        out["base"] = modes.base_w(X, Y)[:, i].reshape(X.shape)
+        out["base"] = one.base_w(X, Y)[:, 0].reshape(X.shape)
     return out
 
 

@@ -84,12 +84,18 @@ def blank_stats(path, tol: float = 0.05) -> dict:
     0.41
     """
     img = read_png(path)
-    q = np.round(img.reshape(-1, 3) * 255).astype(np.int32)
+    flat = img.reshape(-1, 3)
+    r, g, b = flat[:, 0], flat[:, 1], flat[:, 2]
+    q = np.round(flat * 255).astype(np.int32)
     key = (q[:, 0] << 16) | (q[:, 1] << 8) | q[:, 2]
-    bg_key = int(np.argmax(np.bincount(key)))  # the most common colour (a count per 24-bit colour: no sort)
+    # the most common colour (the smallest of tied ones, as an argmax over a count per colour would give); a sort
+    # of the few distinct colours, not a count array over all 2^24 of them
+    colours, counts = np.unique(key, return_counts=True)
+    bg_key = int(colours[np.argmax(counts)])
     bg = np.array([(bg_key >> 16) & 255, (bg_key >> 8) & 255, bg_key & 255]) / 255.0
-    diff = np.abs(img.reshape(-1, 3) - bg).max(axis=1) > tol
-    chroma = (img.max(axis=2) - img.min(axis=2)).ravel() > tol
+    # channel maxima by elementwise maximum: the same values as a reduction over the channel axis, without its cost
+    diff = np.maximum(np.maximum(np.abs(r - bg[0]), np.abs(g - bg[1])), np.abs(b - bg[2])) > tol
+    chroma = (np.maximum(np.maximum(r, g), b) - np.minimum(np.minimum(r, g), b)) > tol
     return {"background": tuple(float(c) for c in bg), "fraction": float(diff.mean()),
             "std": float(img.std()), "coloured": float(chroma.mean())}
 

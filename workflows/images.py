@@ -52,9 +52,8 @@ from typing import Optional
 
 import numpy as np
 
-from diskxval.io import atomic_path
 
-from .image_backend import ensure_offscreen, offscreen_plotter, rendering_available
+from .image_backend import ensure_offscreen, offscreen_plotter, rendering_available, save_png as _save
 from .image_fields import (CMAP, DISK_NR, DISK_NT, DISK_VIEW_SCALE, N_COLORS, PANEL_PX,
                            PLATE_NX, PLATE_VIEW_SCALE, disk_grid, drawn_parts, general_plate,
                            layout, mode_fields, plate_grid, plate_size,
@@ -295,13 +294,6 @@ def _scalar_bar(pl, shape, actor) -> None:
                       label_font_size=11, mapper=actor.mapper)
 
 
-def _save(pl, path) -> Path:
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        pl.screenshot(str(tmp), transparent_background=False)
-    return path
-
-
 def render_mode(modes, i: int, path, title: Optional[str] = None, view: str = "iso") -> Path:
     """Draw mode ``i`` of one model to a PNG.
 
@@ -388,7 +380,7 @@ def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = N
     view : str
         ``"iso"`` or ``"top"``.
     antialias : bool
-        Multisampled edges; ``False`` for a picture only read back (edge colours are rejected there anyway).
+        ``False`` for a picture only read back: no multisampling (edge colours are rejected there anyway), fast zlib.
 
     Returns
     -------
@@ -430,7 +422,7 @@ def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = N
                 if panels[(part, col)] == (0, shape[1] - 1):
                     bar = actor
         _scalar_bar(pl, shape, bar)
-        return _save(pl, path)
+        return _save(pl, path, read_back=not antialias)
     finally:
         pl.close()
 
