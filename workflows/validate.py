@@ -101,8 +101,9 @@ STEPS = {"at_rest": step_at_rest, "paper": step_paper_reading, "campbell": step_
          "thickness": step_thickness, "pivot": step_pivot, "convergence": step_convergence, "images": step_images,
          "animations": step_animations}
 #: with --jobs 2 the second group runs in a worker process; images need the at-rest pairs of their own group.
-#: Balanced by the steps' measured times (docs/validate.md, Benchmark: paper, --jobs 2, 42 s against 46 s)
-GROUPS = (("at_rest", "images", "paper", "thickness", "frf"), ("campbell", "pivot", "convergence", "animations"))
+#: Balanced by the steps' measured times (docs/validate.md, Benchmark); convergence's finest disk rung is at_rest's
+#: own disk model, shared within the group
+GROUPS = (("at_rest", "images", "paper", "thickness", "frf", "convergence"), ("campbell", "pivot", "animations"))
 
 
 def run_steps(case: Case, steps, folder, quiet: bool = False, test=None, bars: bool | None = None) -> dict:
