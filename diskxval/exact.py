@@ -359,13 +359,13 @@ def annulus_critical_speed(disk, n: int, s: int = 0, method: str = "galerkin", m
     if n == 0:
         return None
     g = lambda rpm: spinning_annulus_frequency(disk, n, s, rpm, "backward", method)
-    lo, glo = 0.0, g(0.0)
+    lo = 0.0
     hi = 60 * spinning_annulus_frequency(disk, n, s, 0.0) / n   # the unstiffened estimate: g(hi) < g(0)
     while hi <= max_rpm:
         ghi = g(hi)
         if ghi < 0:
             return brentq(g, lo, hi, xtol=1e-10, rtol=1e-13)
-        lo, glo, hi = hi, ghi, 1.5 * hi
+        lo, hi = hi, 1.5 * hi
     return None
 
 
