@@ -186,30 +186,12 @@ def realified(H) -> sp.csr_matrix:
     >>> realified(sp.csr_matrix([[2.0, 1j], [-1j, 3.0]])).toarray().tolist()
     [[2.0, 0.0, 0.0, -1.0], [0.0, 2.0, 1.0, 0.0], [0.0, 1.0, 3.0, 0.0], [-1.0, 0.0, 0.0, 3.0]]
     """
-    H = sp.csr_matrix(H, dtype=complex, copy=True)
-    H.sum_duplicates()  # sorted, no duplicates: so is the real form built from it
-    n = H.shape[0]
-    a, b = H.data.real, H.data.imag
-    cols = np.empty(2 * H.nnz, np.int64)
-    cols[0::2], cols[1::2] = 2 * H.indices, 2 * H.indices + 1
-    lens = np.diff(H.indptr)
-    starts = H.indptr[:-1]
-    # rows 2j and 2j+1 both take row j's columns, doubled: [A, -B] pairs, then [B, A] pairs
-    top, bottom = np.empty(2 * H.nnz), np.empty(2 * H.nnz)
-    top[0::2], top[1::2] = a, -b
-    bottom[0::2], bottom[1::2] = b, a
-    row_of = np.repeat(np.arange(n), 2 * lens)
-    pos_in_row = np.arange(2 * H.nnz) - np.repeat(2 * starts, 2 * lens)
-    indptr = np.zeros(2 * n + 1, np.int64)
-    indptr[1::2] = 2 * lens
-    indptr[2::2] = 2 * lens
-    indptr = np.cumsum(indptr)
-    data, indices = np.empty(4 * H.nnz), np.empty(4 * H.nnz, np.int64)
-    first = indptr[2 * row_of] + pos_in_row       # where each doubled entry goes in row 2j
-    second = indptr[2 * row_of + 1] + pos_in_row  # and in row 2j+1
-    data[first], data[second] = top, bottom
-    indices[first], indices[second] = cols, cols
-    return sp.csr_matrix((data, indices, indptr), shape=(2 * n, 2 * n))
+    H = sp.coo_matrix(H)
+    r, c, a, b = H.row, H.col, H.data.real, H.data.imag
+    rows = np.concatenate([2 * r, 2 * r, 2 * r + 1, 2 * r + 1])
+    cols = np.concatenate([2 * c, 2 * c + 1, 2 * c, 2 * c + 1])
+    # through COO: duplicates summed, explicit zeros kept, so the pattern is H's whatever its values (one analysis)
+    return sp.csr_matrix((np.concatenate([a, -b, b, a]), (rows, cols)), shape=(2 * H.shape[0],) * 2)
 
 
 def _halved(n: int) -> int:

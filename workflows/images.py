@@ -52,8 +52,7 @@ from typing import Optional
 
 import numpy as np
 
-
-from .image_backend import ensure_offscreen, offscreen_plotter, rendering_available, save_png as _save
+from .image_backend import ensure_offscreen, offscreen_plotter, rendering_available, save_png
 from .image_fields import (CMAP, DISK_NR, DISK_NT, DISK_VIEW_SCALE, N_COLORS, PANEL_PX,
                            PLATE_NX, PLATE_VIEW_SCALE, disk_grid, drawn_parts, general_plate,
                            layout, mode_fields, plate_grid, plate_size,
@@ -351,7 +350,7 @@ def render_mode(modes, i: int, path, title: Optional[str] = None, view: str = "i
             if panels[(part, 0)] == (0, shape[1] - 1):
                 bar = actor
         _scalar_bar(pl, shape, bar)
-        return _save(pl, path)
+        return save_png(pl, path)
     finally:
         pl.close()
 
@@ -422,7 +421,7 @@ def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = N
                 if panels[(part, col)] == (0, shape[1] - 1):
                     bar = actor
         _scalar_bar(pl, shape, bar)
-        return _save(pl, path, read_back=not antialias)
+        return save_png(pl, path, read_back=not antialias)
     finally:
         pl.close()
 
