@@ -85,9 +85,11 @@ class _Tracker:
     the branch), so frequency continuity decides where MAC alone cannot.
     """
 
-    def __init__(self, solve_fn, grid, p: dict):
+    def __init__(self, solve_fn, grid, p: dict, probe_fn=None):
         self.solve_fn, self.grid, self.p = solve_fn, grid, p
+        self.probe_fn = probe_fn or solve_fn
         self.cache: dict = {}
+        self.probes: dict = {}  # speed -> _Step of modes only compared (a crossing's check), never recorded
         self.ambiguous: list = []
         self.refined: list = []
         self.verified: dict = {}
@@ -96,11 +98,23 @@ class _Tracker:
     def data(self, s: float, modes: Modes | None = None) -> _Step:
         s = float(s)
         if s not in self.cache:
-            m = modes if modes is not None else self.solve_fn(s)
-            self.cache[s] = _Step(m.frequency_hz.copy(), normalise_columns(self.grid.observe(m)),
-                                  tuple(l.text for l in m.labels), np.asarray(m.energy, float).copy(),
-                                  np.asarray(m.eigenvalues, complex).real.copy())
+            self.cache[s] = self._step_of(modes if modes is not None else self.solve_fn(s))
         return self.cache[s]
+
+    def probe(self, s: float) -> _Step:
+        """The modes at ``s`` for a comparison only (:meth:`check_swaps`): the chain's own if it has them, else
+        ``probe_fn``'s (the FE's without its spectrum count: a probe that missed a mode shows mixed shapes, which
+        splits the step, and the split solves ``s`` again with ``solve_fn``)."""
+        s = float(s)
+        if s in self.cache:
+            return self.cache[s]
+        if s not in self.probes:
+            self.probes[s] = self._step_of(self.probe_fn(s))
+        return self.probes[s]
+
+    def _step_of(self, m: Modes) -> _Step:
+        return _Step(m.frequency_hz.copy(), normalise_columns(self.grid.observe(m)), tuple(l.text for l in m.labels),
+                     np.asarray(m.energy, float).copy(), np.asarray(m.eigenvalues, complex).real.copy())
 
     # -- the chain -------------------------------------------------------------------
     def start(self, s0: float, first: Modes, n_branches: int | None, cluster_tol: float):
@@ -233,10 +247,10 @@ class _Tracker:
             key = (int(b1), int(b2), round(sx, 9))
             if not s0 < sx < s1 or key in self.verified:
                 continue
-            dx = self.data(sx)
+            dx = self.probe(sx)
             pair = shapes0[:, [b1, b2]]
-            dx.obs = _rotate_degenerate(dx.obs, dx.freq, np.arange(len(dx.freq)), pair, tol)
-            Mx = np.maximum(mac_matrix(pair, dx.obs), mac_matrix(pair, dx.obs.conj()))
+            obs = _rotate_degenerate(dx.obs, dx.freq, np.arange(len(dx.freq)), pair, tol)
+            Mx = np.maximum(mac_matrix(pair, obs), mac_matrix(pair, obs.conj()))
             r, c = linear_sum_assignment(1 - Mx)
             self.verified[key] = float(Mx[r, c].min())
             if Mx[r, c].min() < self.p["mac_min"]:
@@ -284,7 +298,8 @@ class _Tracker:
 def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: int | None = None,
           grid: ObservationGrid | None = None, mac_min: float = 0.8, margin: float = 0.3, max_refine: int = 4,
           degenerate_tol: float = 1e-3, mac_lost: float = 0.3, veer_tol: float = 0.1, exchange_min: float = 0.5,
-          zone_factor: float = 3.0, refine_veering: bool = True, verify_crossings: bool = True) -> Tracked:
+          zone_factor: float = 3.0, refine_veering: bool = True, verify_crossings: bool = True,
+          probe_fn: Callable[[float], Modes] | None = None) -> Tracked:
     """Track modes across speed.
 
     Parameters
@@ -333,6 +348,10 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
         Check each crossing with one solve at the interpolated crossing speed
         (a narrow veering skipped by a coarse step looks like a crossing); if
         the shapes there are mixed, split the step at that speed.
+    probe_fn : callable ``speed_rpm -> Modes``, optional
+        The model at a crossing's check, whose modes are compared and never recorded (default ``solve_fn``): the
+        FE's solve without its spectrum count (``certify=False``), a step split there solving again with
+        ``solve_fn``.
 
     Returns
     -------
@@ -356,19 +375,20 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
     settings = {"mac_min": mac_min, "margin": margin, "max_refine": max_refine, "degenerate_tol": degenerate_tol,
                 "mac_lost": mac_lost, "veer_tol": veer_tol, "exchange_min": exchange_min,
                 "zone_factor": zone_factor, "verify_crossings": verify_crossings}
-    tk = _Tracker(solve_fn, grid, settings)
+    tk = _Tracker(solve_fn, grid, settings, probe_fn)
     tk.start(float(speeds[0]), first, n_branches, case.compare.cluster_tol)
     tk.run(speeds)
     S, freq, idx, sign, mac_step, energy, growth, labels = tk.branches()
     shapes = tk.rec_shape  # list over speeds of (nobs, nb)
-    n_track = len(tk.cache)
+    n_track = len(tk.cache) + len(set(tk.probes) - set(tk.cache))  # a probe re-solved by a split counts once
     data = tk.data if refine_veering else None
     crossings = find_crossings(S, freq, mac_step, shapes, labels, mac_min, tk.verified, degenerate_tol, data,
                                sign=sign)
     veer, appr = find_veerings(S, freq, idx, shapes, labels, veer_tol, exchange_min, zone_factor, data,
                                sign=sign, tie_tol=degenerate_tol, axisymmetric=first.system in AXISYMMETRIC)
     # solves: what following the branches took; event_solves: the extra ones that place the events
-    settings = dict(settings, grid=grid.to_dict(), solves=n_track, event_solves=len(tk.cache) - n_track,
+    settings = dict(settings, grid=grid.to_dict(), solves=n_track,
+                    event_solves=len(tk.cache) + len(set(tk.probes) - set(tk.cache)) - n_track,
                     f_scale_hz=tk.f_scale)
     return Tracked(first.model, first.system, S, freq, idx, mac_step, tuple(tuple(l) for l in labels), energy,
                    tuple(veer), tuple(appr), tuple(crossings), tuple(tk.ambiguous), tuple(sorted(tk.refined)),

@@ -22,6 +22,9 @@ from .case_schema import AUTO
 
 #: the band edge lies this far above ``compare.band_hz`` (relative)
 BAND_MARGIN = 0.1
+#: a modal forced response holds the modes to this multiple of its top frequency (fem.frf: the modes above the top
+#: still add their stiffness; the static corrections carry the rest)
+FORCED_RESPONSE_SPAN = 2.0
 
 
 def band_edge_hz(case) -> float:

@@ -26,6 +26,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
+from diskxval.band import FORCED_RESPONSE_SPAN
 from diskxval.errors import CaseError
 from diskxval.mode_family import classifier as family_classifier
 from diskxval.receptance import Damping, direct_response, modal_response, station_rows, unbalance_response
@@ -78,7 +79,7 @@ def receptance(model, speed_rpm: float, inputs, outputs, freqs_hz, damping: Damp
     B_out = station_rows(model.observer, outputs, model.ndof)
     w = 2 * np.pi * np.asarray(freqs_hz, float)
     if route == "modal":
-        p = projected_system(model, speed_rpm, 2 * float(np.max(freqs_hz)), B_in.T)
+        p = projected_system(model, speed_rpm, FORCED_RESPONSE_SPAN * float(np.max(freqs_hz)), B_in.T)
         return modal_response(p.M, p.C, p.G, p.K, p.rows(B_in), p.rows(B_out), w, damping,
                               classify=classifier(model, p.Q))
     return direct_response(M, C, G, K, B_in, B_out, w, damping, _scaled_lu(K))

@@ -21,7 +21,7 @@ from skfem import MeshTri
 from diskxval import CaseError, make_modes
 from diskxval.errors import NumericalError
 from diskxval.modes import mass_normalise
-from diskxval.band import band_edge_hz, is_auto
+from diskxval.band import FORCED_RESPONSE_SPAN, band_edge_hz, is_auto
 from diskxval.progress import SILENT, Progress
 
 from . import coupling, eigen
@@ -116,19 +116,23 @@ class FEModel:
 
     def basis_size(self, n_req: int) -> int:
         """Modes the rest basis of a spinning solve asking for ``n_req`` is built for: at least what the default
-        solve at speed asks for (every mode to the band edge, :meth:`solve`), so that the solves of one model below
-        the band share one basis.
+        solve at speed asks for (every mode to the band edge, :meth:`solve`) and what a forced response to the band
+        asks for (every mode to :data:`~diskxval.band.FORCED_RESPONSE_SPAN` x the band, :mod:`fem.frf`), so that
+        the solves of one model below the band and its forced response to the band share one basis.
 
         Example
         -------
         >>> fem.build(case, "full").basis_size(1)   # doctest: +SKIP
         60
         """
+        forced = 0
         if is_auto(self.case.fem.n_modes):
             n = self._first_count(self.band_count(), spinning=True)
+            # one more basis would cost a second Lanczos run of twice its modes (validate: 3 s of the FRF step)
+            forced = min(self.band_count(FORCED_RESPONSE_SPAN * self.case.compare.band_hz) + 1, self.ndof - 3)
         else:
             n = int(self.case.fem.n_modes)
-        return max(int(n_req), self._requested(n))
+        return max(int(n_req), self._requested(n), forced)
 
     def _first_count(self, count: int, spinning: bool) -> int:
         # the band's first try: its Sturm count at rest plus the first mode above the edge, plus an eighth at speed
@@ -140,7 +144,7 @@ class FEModel:
         return min(n_modes + max(6, n_modes // 2), self.ndof - 2)
 
     def solve(self, speed_rpm: float = 0.0, n_modes: int | None = None, method: str = "auto",
-              fmax: float | None = None):
+              fmax: float | None = None, certify: bool = True):
         """Lowest modes at a spin speed.
 
         Parameters
@@ -159,6 +163,10 @@ class FEModel:
         fmax : float, optional
             With ``fem.n_modes = "auto"``: every mode to this frequency [Hz] instead of the band edge (a
             Campbell diagram's window); an explicit ``n_modes`` ignores it.
+        certify : bool
+            ``False`` skips the spectrum count that proves no mode below the highest reported one is missing
+            (``info["certified"]`` says so): for a probe whose modes are only compared, never reported (the
+            Campbell tracker's check of a crossing, :func:`diskxval.compare.tracking.track`).
 
         Returns
         -------
@@ -170,9 +178,9 @@ class FEModel:
         >>> modes = fem.build(case, "rotor").solve(5000.0)   # doctest: +SKIP
         """
         if n_modes is None and is_auto(self.case.fem.n_modes):
-            return self._solve_band(speed_rpm, method, fmax)
+            return self._solve_band(speed_rpm, method, fmax, certify)
         n_modes = self.case.fem.n_modes if n_modes is None else n_modes
-        return self._solve_count(speed_rpm, n_modes, method)
+        return self._solve_count(speed_rpm, n_modes, method, certify)
 
     def band_count(self, edge_hz: float | None = None) -> int:
         """Modes below ``edge_hz`` at rest: the Sturm count of ``K0 - (2 pi f_edge)^2 M`` (cached per edge).
@@ -187,7 +195,7 @@ class FEModel:
             self._band_count[edge] = eigen.inertia(eigen.shifted(Ks, Ms, (2 * np.pi * edge) ** 2))
         return self._band_count[edge]
 
-    def _solve_band(self, speed_rpm, method, fmax=None):
+    def _solve_band(self, speed_rpm, method, fmax=None, certify=True):
         """``fem.n_modes = "auto"``: every mode to the band edge (or ``fmax``) and the first above it.
 
         At rest the Sturm count is exact; at speed the gyroscopic splitting moves modes across the edge (backward
@@ -198,7 +206,7 @@ class FEModel:
         count = self.band_count(edge)
         n = self._first_count(count, bool(speed_rpm))
         while True:
-            modes = self._solve_count(speed_rpm, n, method)
+            modes = self._solve_count(speed_rpm, n, method, certify)
             top = float(np.max(modes.frequency_hz)) if len(modes.frequency_hz) else 0.0
             if top >= edge or n >= self.ndof - 3:
                 break
@@ -209,7 +217,7 @@ class FEModel:
                    f"{len(modes.frequency_hz)} computed at {speed_rpm:g} rpm, the highest {top:.0f} Hz"}
         return modes
 
-    def _solve_count(self, speed_rpm, n_modes, method):
+    def _solve_count(self, speed_rpm, n_modes, method, certify=True):
         if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or not (
                 1 <= n_modes <= self.ndof - 3):
             raise CaseError(f"n_modes = {n_modes!r}: expected an integer 1 <= n_modes <= {self.ndof - 3} (ndof - 3)")
@@ -227,7 +235,7 @@ class FEModel:
                 if m > accurate:  # a cluster reaches into the guards: solve again with all kept modes accurate
                     accurate = min(m, n_req)
                     continue
-                certified = self._certify(M, G, K, conservative, m, speed_rpm)
+                certified = self._certify(M, G, K, conservative, m, speed_rpm) if certify else m
                 if certified >= m or n_req >= self.ndof - 2:
                     break
                 n_req = min(2 * n_req, self.ndof - 2)
@@ -242,6 +250,7 @@ class FEModel:
         lam = lam[:m]
         # wall-clock times only under "timings" (diskxval.io.split_timings keeps them out of results)
         info = dict(self.info, timings=dict(self.info.get("timings", {}), eigen_s=t_eig), n_requested=n_req,
+                    certified=bool(certify),
                     solver="symmetric" if G.nnz == 0 and C.nnz == 0 else ("direct" if method == "direct" else
                                                                            "projection"))
         return make_modes("fem", self.system, self.case, speed_rpm, lam, V, self.observer, shares,

@@ -72,6 +72,23 @@ def test_narrow_veering_is_not_taken_for_a_crossing(case):
     assert tr.ambiguous and all(a.speed_from <= V_RPM + 90 and a.speed_to >= V_RPM - 90 for a in tr.ambiguous)
 
 
+def test_a_crossing_check_probes_without_recording_and_a_split_solves_again(case):
+    # the would-be crossing of the narrow veering (c = 0.5 Hz) is checked at one speed, by probe_fn; its mixed shapes
+    # split the step there, and the split solves that speed again with solve_fn: every recorded speed comes from
+    # solve_fn, the same branches as without a probe (the FE's probe skips its spectrum count, campbell.py)
+    solved, probed = [], []
+    sol = lambda s: solved.append(s) or two_dof_modes(case, s, coupling=0.5)
+    tr = track(SPEEDS, sol, probe_fn=lambda s: probed.append(s) or two_dof_modes(case, s, coupling=0.5))
+    ref = track(SPEEDS, lambda s: two_dof_modes(case, s, coupling=0.5))
+    assert probed and set(tr.speeds) <= set(solved) and set(probed) & set(tr.speeds)
+    assert np.array_equal(tr.speeds, ref.speeds) and np.array_equal(tr.freq, ref.freq)
+    # a clean crossing's check passes: its probe speed is never recorded, never solved by solve_fn
+    solved, probed = [], []
+    tr = track(SPEEDS, lambda s: solved.append(s) or two_dof_modes(case, s, coupling=0.0, same_symmetry=False),
+               probe_fn=lambda s: probed.append(s) or two_dof_modes(case, s, coupling=0.0, same_symmetry=False))
+    assert probed == [pytest.approx(V_RPM)] and V_RPM not in solved and len(tr.crossings) == 1
+
+
 def test_travelling_waves_from_rest_and_their_crossings(case):
     speeds = np.arange(0, 12001, 1000.0)
     tr = track(speeds, lambda s: annulus_modes(case, s, angle=0.3))

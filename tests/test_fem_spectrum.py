@@ -50,6 +50,20 @@ def test_gyroscopic_count_past_critical_speeds(disk_model):
         eigen.check_gyroscopic_count(M, G, K, np.delete(lam, 3), np.delete(V, 3, axis=1), 10)
 
 
+def test_a_probe_skips_only_the_count(disk_model, monkeypatch):
+    # certify=False (the Campbell tracker's check of a crossing) gives the certified solve's modes, bit for bit,
+    # without calling the spectrum count; info says which it was
+    certified = disk_model.solve(12000.0, n_modes=8)
+    calls = []
+    monkeypatch.setattr(eigen, "check_gyroscopic_count", lambda *a, **k: calls.append(1) or 0)
+    probe = disk_model.solve(12000.0, n_modes=8, certify=False)
+    assert not calls and probe.info["certified"] is False and certified.info["certified"] is True
+    assert np.array_equal(probe.frequency_hz, certified.frequency_hz) and np.array_equal(probe.vectors,
+                                                                                         certified.vectors)
+    with pytest.raises(NumericalError, match="could be certified"):    # the count still runs by default
+        disk_model.solve(12500.0, n_modes=8)
+
+
 def test_zero_frequency_mode_listed_once_at_the_exact_critical_speed(disk_model):
     j = disk_model.stiffness_inertia(24000.0)
     crit = brentq(lambda s: disk_model.stiffness_eigenvalue(s, j), 24000.0, 26000.0, xtol=1e-9)

@@ -196,6 +196,28 @@ def test_iso_pair_not_blank_and_deterministic(backend, tmp_path):
     assert np.array_equal(ic.read_png(p1), ic.read_png(p2))  # bit-identical pixels
 
 
+def test_pooled_window_draws_the_pictures_of_new_windows(backend, tmp_path):
+    """validate lends one window per layout (plotter_pool): every picture drawn into a window that drew another one
+    before (other parts, texts, colour bar, camera) is the same PNG, byte for byte, as from a new window; a clear
+    that forgot the colour bar or a stale screenshot (no render) would differ."""
+    red = synthetic("full", ns=(1, 2), plate=((2, 1),))
+    fem = synthetic("full", ns=(1, 2), plate=((2, 1),), travelling=True, model="fem", fscale=1.01)
+    disk_r, disk_f = synthetic("disk", ns=(2, 3)), synthetic("disk", ns=(2, 3), model="fem", fscale=1.02)
+    jobs = [(red, 0, fem, 0), (disk_r, 0, disk_f, 0), (red, 2, fem, 2), (disk_r, 1, disk_f, 1), (red, 1, fem, 1)]
+    views = (("iso", True), ("top", False))
+    for k, (a, i, b, j) in enumerate(jobs):
+        for view, aa in views:
+            images.render_pair(a, i, b, j, tmp_path / f"new_{k}_{view}.png", view=view, antialias=aa)
+    with images.plotter_pool() as pool:
+        for k, (a, i, b, j) in enumerate(jobs):
+            for view, aa in views:
+                images.render_pair(a, i, b, j, tmp_path / f"lent_{k}_{view}.png", view=view, antialias=aa)
+        assert len(pool) == 4  # two layouts (disk pair, full pair) x multisampled or not: four windows drew ten
+    for k in range(len(jobs)):
+        for view, _ in views:
+            assert (tmp_path / f"lent_{k}_{view}.png").read_bytes() == (tmp_path / f"new_{k}_{view}.png").read_bytes()
+
+
 def test_verify_picks_a_circle_off_the_nodal_circle(backend, tmp_path):
     modes = synthetic("disk", ns=(2,), nodal_circle=0.8)  # nodal circle right on the default 0.8 b
     assert (modes.labels[0].s, modes.labels[0].n) == (1, 2)

@@ -380,7 +380,9 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
                 if rpm not in cache:
                     cache[rpm] = m.solve(rpm, **kw)
                 return cache[rpm]
-            tr = track(speeds_rpm, solve, case, n_branches=nb, refine_veering=refine_events)
+            # a crossing's check only compares two shapes: the FE's solve there skips its spectrum count
+            probe = (lambda rpm, m=m, kw=kw: m.solve(rpm, certify=False, **kw)) if name == "fem" else None
+            tr = track(speeds_rpm, solve, case, n_branches=nb, refine_veering=refine_events, probe_fn=probe)
             tracked.append(tr)
             ends.append(solve(float(tr.speeds[-1])))
         with progress.step(f"campbell {name} {system}: critical speeds and stability"):

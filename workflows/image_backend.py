@@ -19,6 +19,7 @@ True
 """
 from __future__ import annotations
 
+import contextvars
 import os
 import threading
 from contextlib import contextmanager
@@ -63,6 +64,80 @@ def offscreen_plotter(**kwargs):
     import pyvista as pv
     with ensure_offscreen():
         return pv.Plotter(off_screen=True, **kwargs)
+
+
+_POOL: contextvars.ContextVar = contextvars.ContextVar("diskxval_plotter_pool", default=None)
+
+
+@contextmanager
+def plotter_pool():
+    """Inside the block, :func:`drawing_plotter` lends one window per layout again and again instead of a new one.
+
+    A new window compiles its shaders and fits its buffers on its first render: in software GL that first
+    render costs several times a later one (docs/images.md).  The windows are closed on leaving.
+
+    Example
+    -------
+    >>> with plotter_pool():        # doctest: +SKIP
+    ...     render_pairs(red, fem, [(0, 0), (1, 1)], "out")
+    """
+    pool: dict = {}
+    token = _POOL.set(pool)
+    try:
+        yield pool
+    finally:
+        _POOL.reset(token)
+        for pl in pool.values():
+            pl.close()
+
+
+def clear_plotter(pl) -> None:
+    """Every actor, text and colour bar off every panel of ``pl``, its window, lights and cameras kept: the
+    next picture drawn into it is the picture a new window would give (tests/test_images.py compares them)."""
+    for ren in pl.renderers:
+        ren.clear_actors()  # pyvista's bookkeeping of named actors too
+        ren.RemoveAllViewProps()
+    pl.scalar_bars.clear()
+
+
+@contextmanager
+def drawing_plotter(tag: str = "", **kwargs):
+    """A ``pyvista.Plotter(off_screen=True, **kwargs)`` to draw one picture in: the pool's (cleared) window of
+    these arguments and ``tag`` (what the caller changes in a new window, e.g. its multisampling) inside
+    :func:`plotter_pool`, else a new one, closed after the block.
+
+    Drawing does not render (pyvista would render once per added actor into a window that rendered before);
+    call :func:`save_png` or ``render_now`` for the picture.
+
+    Yields
+    ------
+    pyvista.Plotter
+    """
+    pool = _POOL.get()
+    key = repr((tag, sorted(kwargs.items())))
+    pl = pool.pop(key, None) if pool is not None else None
+    if pl is None:
+        pl = offscreen_plotter(**kwargs)
+    else:
+        clear_plotter(pl)
+    pl.suppress_rendering = True
+    try:
+        yield pl
+    except BaseException:
+        pl.close()
+        raise
+    pl.suppress_rendering = False
+    if pool is None:
+        pl.close()
+    else:
+        pool[key] = pl
+
+
+def render_now(pl) -> None:
+    """Render ``pl``'s scene: a window that rendered before does not on a screenshot (pyvista renders only a first
+    time there); a new one renders on its screenshot (pyvista fits the cameras not set, once, then)."""
+    pl.suppress_rendering = False
+    pl.render()
 
 
 _PROBE = """
@@ -120,6 +195,7 @@ def save_png(pl, path, read_back: bool = False) -> Path:
     from diskxval.io import atomic_path
     from PIL import Image
     path = Path(path)
+    render_now(pl)
     img = pl.screenshot(None, transparent_background=False, return_img=True)
     with atomic_path(path) as tmp:
         Image.fromarray(img).save(tmp, format="PNG", **({"compress_level": 1} if read_back else {}))

@@ -48,11 +48,13 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from contextlib import contextmanager
 from typing import Optional
 
 import numpy as np
 
-from .image_backend import ensure_offscreen, offscreen_plotter, rendering_available, save_png
+from .image_backend import (drawing_plotter, ensure_offscreen, offscreen_plotter, plotter_pool,  # noqa: F401
+                            rendering_available, save_png)
 from .image_fields import (CMAP, DISK_NR, DISK_NT, DISK_VIEW_SCALE, N_COLORS, PANEL_PX,
                            PLATE_NX, PLATE_VIEW_SCALE, disk_grid, drawn_parts, general_plate,
                            layout, mode_fields, plate_grid, plate_size,
@@ -277,12 +279,15 @@ def _relative_peaks(shapes: dict) -> dict:
     return {k: (p / top if top > 0 else 0.0) for k, p in peaks.items()}
 
 
+@contextmanager
 def _plotter(shape, window, antialias: bool = True):
-    pl = offscreen_plotter(shape=shape, window_size=list(window), border=False, lighting="light kit")
-    if not antialias:
-        pl.disable_anti_aliasing(all_renderers=True)
-    pl.set_background(BACKGROUND, all_renderers=True)
-    return pl
+    # the window of this layout lent by plotter_pool (validate's images), else a new one
+    with drawing_plotter(tag="antialiased" if antialias else "aliased", shape=tuple(shape),
+                         window_size=list(window), border=False, lighting="light kit") as pl:
+        if not antialias:
+            pl.disable_anti_aliasing(all_renderers=True)
+        pl.set_background(BACKGROUND, all_renderers=True)
+        yield pl
 
 
 def _scalar_bar(pl, shape, actor) -> None:
@@ -338,8 +343,7 @@ def render_mode(modes, i: int, path, title: Optional[str] = None, view: str = "i
         shapes["base"], surfaces["base"] = general_base(modes, i, fields)
     rel = _relative_peaks(shapes)
     shapes = flat_parts(shapes, rel)
-    pl = _plotter(shape, window)
-    try:
+    with _plotter(shape, window) as pl:
         aspect = (window[0] / shape[1]) / (window[1] / shape[0])
         for k, part in enumerate(parts):
             pl.subplot(*panels[(part, 0)])
@@ -351,8 +355,6 @@ def render_mode(modes, i: int, path, title: Optional[str] = None, view: str = "i
                 bar = actor
         _scalar_bar(pl, shape, bar)
         return save_png(pl, path)
-    finally:
-        pl.close()
 
 
 def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = None,
@@ -406,8 +408,7 @@ def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = N
     diff = f" ({100 * (fb - fa) / fa:+.2f}%)" if fa > 0 else ""
     lab = modes_a.labels[i].text if modes_a.labels else f"mode {i}"
     head = title if title else f"{lab}: {fa:.2f} Hz vs {fb:.2f} Hz{diff}"
-    pl = _plotter(shape, window, antialias)
-    try:
+    with _plotter(shape, window, antialias) as pl:
         aspect = (window[0] / shape[1]) / (window[1] / shape[0])
         for col, (m, k, s) in enumerate(((modes_a, i, sa), (modes_b, j, sb))):
             rel = _relative_peaks(s)
@@ -422,8 +423,6 @@ def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = N
                     bar = actor
         _scalar_bar(pl, shape, bar)
         return save_png(pl, path, read_back=not antialias)
-    finally:
-        pl.close()
 
 
 def render_modes(modes, outdir, indices=None, view: str = "iso", prefix: str = "") -> list:
@@ -453,8 +452,9 @@ def render_modes(modes, outdir, indices=None, view: str = "iso", prefix: str = "
     """
     outdir = Path(outdir)
     idx = range(len(modes)) if indices is None else indices
-    return [render_mode(modes, int(i), outdir / f"{prefix}{modes.model}_mode{int(i):02d}.png", view=view)
-            for i in idx]
+    with plotter_pool():
+        return [render_mode(modes, int(i), outdir / f"{prefix}{modes.model}_mode{int(i):02d}.png", view=view)
+                for i in idx]
 
 
 def render_pairs(modes_a, modes_b, pairs, outdir, view: str = "iso", prefix: str = "") -> list:
@@ -482,8 +482,9 @@ def render_pairs(modes_a, modes_b, pairs, outdir, view: str = "iso", prefix: str
     [PosixPath('out/pair_00_00.png'), PosixPath('out/pair_01_02.png')]
     """
     outdir = Path(outdir)
-    return [render_pair(modes_a, int(i), modes_b, int(j),
-                        outdir / f"{prefix}pair_{int(i):02d}_{int(j):02d}.png", view=view) for i, j in pairs]
+    with plotter_pool():
+        return [render_pair(modes_a, int(i), modes_b, int(j),
+                            outdir / f"{prefix}pair_{int(i):02d}_{int(j):02d}.png", view=view) for i, j in pairs]
 
 
 def _check_view(view: str) -> None:
