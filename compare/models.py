@@ -8,6 +8,7 @@ the case, :meth:`diskxval.fem.model.FEModel.basis_size`), so sharing changes the
 """
 from __future__ import annotations
 
+import dataclasses
 import threading
 import time
 from collections import OrderedDict
@@ -48,19 +49,40 @@ def build_model(case: Case, system: str, model: str, progress: Progress = SILENT
     if scope is None:
         return _build(case, system, model, progress, speeds_rpm)
     from diskxval.band import top_rpm
-    text = case.to_toml()
+    text = model_text(case, model)
     # the drive's own models are kept; a study's variants of it (a thickness, a foot, a mesh) only the last few
-    shared, size = (scope, SHARED_MODELS) if text == _SCOPE.case else (_SCOPE.variants, SHARED_VARIANTS)
+    drive = _SCOPE.case if model == "reduced" else _SCOPE.fe_case
+    shared, size = (scope, SHARED_MODELS) if text == drive else (_SCOPE.variants, SHARED_VARIANTS)
     key = (text, system, model, top_rpm(case, speeds_rpm) if model == "reduced" else None)
     if key in shared:
         shared.move_to_end(key)
         built = shared[key]
         built.rebind(progress)
-        return built
+        # an FE model serves every case of its model_text; a reduced one is keyed by the whole case (its model's
+        # case may be the asking case with a modal baseplate file added, fe_modal_baseplate: kept as it is)
+        return built.for_case(case) if model == "fem" else built
     built = shared[key] = SharedModel(_build(case, system, model, progress, speeds_rpm))
     while len(shared) > size:
         shared.popitem(last=False)
     return built
+
+
+def model_text(case: Case, model: str) -> str:
+    """What a model of ``case`` is built from, as text: the whole case for the reduced model, the case less its
+    ``[reduced]`` settings for the FE (which never reads them: the thickness study's nominal plate, sized once for
+    the sweep, is the drive's FE model).
+
+    Example
+    -------
+    >>> from diskxval.case import load_case
+    >>> a, b = load_case("paper"), load_case("paper", ["reduced.radial=4"])
+    >>> model_text(a, "fem") == model_text(b, "fem"), model_text(a, "reduced") == model_text(b, "reduced")
+    (True, False)
+    """
+    if model == "reduced":
+        return case.to_toml()
+    import tomli_w
+    return tomli_w.dumps({k: v for k, v in case.to_dict().items() if k != "reduced"})
 
 
 def _build(case, system, model, progress, speeds_rpm):
@@ -108,12 +130,13 @@ def shared_models(case: Case):
     """
     outer = getattr(_SCOPE, "models", None)
     if outer is None:
-        _SCOPE.models, _SCOPE.variants, _SCOPE.case = OrderedDict(), OrderedDict(), case.to_toml()
+        _SCOPE.models, _SCOPE.variants = OrderedDict(), OrderedDict()
+        _SCOPE.case, _SCOPE.fe_case = model_text(case, "reduced"), model_text(case, "fem")
     try:
         yield
     finally:
         if outer is None:
-            _SCOPE.models = _SCOPE.variants = _SCOPE.case = None
+            _SCOPE.models = _SCOPE.variants = _SCOPE.case = _SCOPE.fe_case = None
 
 
 def sharing() -> bool:
@@ -125,12 +148,25 @@ class SharedModel:
     """A built model whose solves are remembered (the last :data:`SHARED_SOLVES`); every other attribute is the
     model's own."""
 
-    def __init__(self, model):
+    def __init__(self, model, case: Case | None = None, solves: OrderedDict | None = None):
         self._model = model
-        self._solves: OrderedDict = OrderedDict()
+        self._case = case   # the asking case, when it differs from the model's in fields the model never reads
+        self._solves: OrderedDict = OrderedDict() if solves is None else solves
 
     def __getattr__(self, name):
         return getattr(self._model, name)
+
+    @property
+    def case(self) -> Case:
+        """The case this model was asked for."""
+        return self._case if self._case is not None else self._model.case
+
+    def for_case(self, case: Case) -> "SharedModel":
+        """This model, its solves shared, as the model of ``case`` (which :func:`model_text` makes the same model):
+        its modes carry ``case``."""
+        if case == self._model.case:
+            return self if self._case is None else SharedModel(self._model, None, self._solves)
+        return SharedModel(self._model, case, self._solves)
 
     def rebind(self, progress: Progress) -> None:
         """Report the model's long steps to ``progress`` (the study that asks for it now)."""
@@ -142,11 +178,12 @@ class SharedModel:
         key = (float(speed_rpm), args, tuple(sorted(kwargs.items())))
         if key in self._solves:
             self._solves.move_to_end(key)
-            return self._solves[key]
-        modes = self._solves[key] = self._model.solve(speed_rpm, *args, **kwargs)
-        while len(self._solves) > SHARED_SOLVES:
-            self._solves.popitem(last=False)
-        return modes
+            modes = self._solves[key]
+        else:
+            modes = self._solves[key] = self._model.solve(speed_rpm, *args, **kwargs)
+            while len(self._solves) > SHARED_SOLVES:
+                self._solves.popitem(last=False)
+        return modes if self._case is None else dataclasses.replace(modes, case=self._case)
 
 
 #: modes of the FE's modal baseplate file written for a general plate without ``reduced.plate_file``

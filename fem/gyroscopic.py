@@ -110,6 +110,57 @@ def upper_half(lam, Y, tol: float = 1e-8, damped: bool = True):
     return lam[order], Y[:, order]
 
 
+def conservative_roots(K: np.ndarray, G: np.ndarray, k: int):
+    """The ``k`` lowest roots ``lambda = i w`` (``w > 0``) and displacement vectors of ``(lambda^2 I + lambda G + K) y
+    = 0`` for a positive definite ``K`` and a skew ``G`` (a conservative gyroscopic system on an M-orthonormal basis,
+    below its first critical speed), by a Hermitian eigen-solve; None when ``K`` is not positive definite (past a
+    critical speed, a free structure) or a root lies at zero: the caller's general solve then.
+
+    With ``K = L L^T`` the state ``z = (L^T y, lambda y)`` obeys ``lambda z = S z``, ``S = [[0, L^T], [-L, -G]]``,
+    which is real and skew (``G^T = -G``): ``-i S`` is Hermitian, its eigenvalues are the ``w`` (in ``+-`` pairs,
+    none zero) and its eigenvectors orthonormal (Meirovitch, *Computational Methods in Structural Dynamics*, 1980,
+    sec. 5.8).  ``|L^T y| = |lambda y|`` (equal strain and kinetic energy), so ``y = z_2 / lambda`` keeps the
+    eigenvector's accuracy.  A LAPACK Hermitian solve of the wanted roots alone takes half the time of the general
+    real one of the first-order form and is backward stable for these roots.
+
+    Example
+    -------
+    >>> w, y = conservative_roots(np.diag([4.0, 9.0]), np.zeros((2, 2)), 2)
+    >>> w.imag.round(12).tolist()
+    [2.0, 3.0]
+    """
+    import scipy.linalg as la
+    try:
+        L = np.linalg.cholesky(K)
+    except np.linalg.LinAlgError:
+        return None
+    q = K.shape[0]
+    k = min(int(k), q)
+    S = np.block([[np.zeros((q, q)), L.T], [-L, -G]])
+    w, Z = la.eigh(-1j * S, subset_by_index=[q, q + k - 1], driver="evx")
+    # a root this close to zero (relative to |S| >= the largest root) is upper_half's collapsed pair: not ours
+    if not len(w) or w[0] <= 1e-8 * np.linalg.norm(S):
+        return None
+    lam = 1j * w
+    return lam, Z[q:] / lam
+
+
+def real_times_complex(Q: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """``Q @ Y`` for a real ``Q`` (``n x q``) and a complex ``Y``: two real products.  NumPy's own would first copy
+    ``Q`` to complex (the FE's full system: 90 MB per spinning solve, most of the projection's time there).
+
+    Example
+    -------
+    >>> Q = np.arange(6.0).reshape(3, 2); Y = np.array([[1 + 2j], [3 - 1j]])
+    >>> bool(np.allclose(real_times_complex(Q, Y), Q @ Y))
+    True
+    """
+    out = np.empty((Q.shape[0], Y.shape[1]), complex)
+    out.real = Q @ np.ascontiguousarray(Y.real)
+    out.imag = Q @ np.ascontiguousarray(Y.imag)
+    return out
+
+
 class RestBasis:
     """Rayleigh-Ritz basis for the spinning system, built once at rest.
 
@@ -167,8 +218,12 @@ class RestBasis:
         import scipy.linalg as la
         q = self.size
         Kr = self.K0r + omega**2 * self.K2r
+        if not (damped and np.any(self.Cr)):
+            roots = conservative_roots(Kr, omega * self.G1r, k)
+            if roots is not None:
+                return roots[0], real_times_complex(self.Q, roots[1])
         Dr = (self.Cr if damped else 0.0) + omega * self.G1r
         A = np.block([[np.zeros((q, q)), np.eye(q)], [-Kr, -Dr]])
         lam, Y = la.eig(A)
         lam, Y = upper_half(lam, Y[:q], damped=damped and bool(np.any(self.Cr)))
-        return lam[:k], self.Q @ Y[:, :k]
+        return lam[:k], real_times_complex(self.Q, Y[:, :k])

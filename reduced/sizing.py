@@ -54,6 +54,9 @@ SCAN_RADIAL = 10      #: radial functions of the nodal-diameter scan (converged 
 SCAN_SPEEDS = 65      #: speeds of the nodal-diameter scan over 0 .. top
 MAX_ROUNDS = 6        #: growth rounds of the assembled-system check
 SIZES = LRU("reduced auto sizes", 64)
+#: the clamped disk's own scans (nodal diameters, radial functions): the same for every plate, foot and rotor a sweep
+#: or a study varies, so a thickness sweep scans its disk once instead of once per point
+DISK_SCANS = LRU("reduced auto disk scans", 32)
 
 
 @dataclass(frozen=True)
@@ -145,10 +148,12 @@ def _choose(case, system, top, auto) -> Sizes:
     reasons = {}
     with single_threaded_blas():
         N, S, P = st.diameters, st.radial, st.plate_modes
-        if "diameters" in auto:
-            N, reasons["diameters"] = _diameters(case.disk, case, top, edge)
+        if "diameters" in auto:  # case.omega is rpm -> rad/s, validated above (omegas): the disk, top and edge decide
+            N, reasons["diameters"] = DISK_SCANS.get(("diameters", case.disk, top, edge),
+                                                     lambda: _diameters(case.disk, case, top, edge))
         if "radial" in auto:
-            S, reasons["radial"] = _radial(case.disk, int(N), omegas, band, tol, floor)
+            S, reasons["radial"] = DISK_SCANS.get(("radial", case.disk, int(N), tuple(omegas), band, tol, floor),
+                                                  lambda: _radial(case.disk, int(N), omegas, band, tol, floor))
         cap = plate_cap(case) if "plate_modes" in auto else 900
         if "plate_modes" in auto:
             P, reasons["plate_modes"] = _plate(case, band, tol, floor, cap)

@@ -20,6 +20,29 @@ def test_projection_matches_the_direct_gyroscopic_solve():
         assert proj.frequency_hz == pytest.approx(direct.frequency_hz, rel=2e-6)
 
 
+def test_conservative_roots_are_the_first_order_solve_s():
+    # the Hermitian route of a conservative spinning solve (K > 0, G skew) against the general real eigen-solve of the
+    # first-order form it replaces, on a random system: the same roots to round-off (1e-12 of the largest: LAPACK's
+    # backward errors, measured 1e-14) and the same displacement shapes (MAC 1 - 1e-10 for separated roots)
+    from diskxval.fem.gyroscopic import conservative_roots, upper_half
+    rng = np.random.default_rng(3)
+    q = 40
+    X = rng.standard_normal((q, q))
+    K = X @ X.T + 0.5 * np.eye(q)
+    B = rng.standard_normal((q, q))
+    G = 2.0 * (B - B.T)
+    lam, Y = conservative_roots(K, G, 10)
+    ref, R = upper_half(*la.eig(np.block([[np.zeros((q, q)), np.eye(q)], [-K, -G]])), damped=False)
+    scale = np.abs(ref).max()
+    assert np.max(np.abs(lam - ref[:10])) < 1e-12 * scale and np.all(lam.real == 0)
+    R = R[:q, :10]
+    mac = np.abs(np.sum(Y.conj() * R, axis=0)) ** 2 / (np.sum(np.abs(Y) ** 2, axis=0) * np.sum(np.abs(R) ** 2, axis=0))
+    assert mac.min() > 1 - 1e-10
+    assert conservative_roots(K - 2 * np.abs(np.linalg.eigvalsh(K)).min() * np.eye(q) - np.eye(q), G, 10) is None
+    Z = np.diag(np.r_[0.0, np.ones(q - 1)])   # a zero root (a free structure): the general solve's business
+    assert conservative_roots(Z + 1e-30 * np.eye(q), np.zeros((q, q)), 3) is None
+
+
 def test_direct_solve_matches_a_dense_solve():
     model = fem.build(CASE.with_overrides(["fem.mesh_size=10e-3"]), "rotor")
     M, C, G, K = model.matrices(8000.0)

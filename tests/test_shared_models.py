@@ -71,6 +71,24 @@ def test_variants_of_the_drive_keep_only_the_last_few(case):
         assert build_model(thick[0], "base", "reduced") is not first  # two later variants pushed it out
 
 
+def test_an_fe_model_serves_cases_that_differ_in_reduced_settings_only(case):
+    # the thickness study sizes its reduced model once (other [reduced] settings) for the drive's own plate: the FE
+    # never reads [reduced], so that case gets the drive's FE model and solve, its modes carrying the asking case
+    sized = case.with_overrides(["reduced.radial=4", "reduced.plate_modes=20"])
+    with shared_models(case):
+        a = build_model(case, "base", "fem")
+        rest = a.solve(0.0)
+        b = build_model(sized, "base", "fem")
+        again = b.solve(0.0)
+        assert b.case == sized and again.case == sized and rest.case == case
+        assert again.vectors is rest.vectors                          # the same solve, not a second one
+        assert build_model(sized, "base", "reduced") is not build_model(case, "base", "reduced")
+        other = build_model(case.with_overrides(["fem.mesh_size=5e-3"]), "base", "fem")
+        assert other._model is not a._model                           # an FE setting is another model
+    fresh = fem.build(sized, "base").solve(0.0)
+    assert np.array_equal(fresh.frequency_hz, again.frequency_hz) and np.array_equal(fresh.vectors, again.vectors)
+
+
 def test_shared_comparison_is_the_fresh_one(case):
     fresh, _ = compare_both(case, "full", 5400.0)
     with shared_models(case):

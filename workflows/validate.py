@@ -101,9 +101,10 @@ STEPS = {"at_rest": step_at_rest, "paper": step_paper_reading, "campbell": step_
          "thickness": step_thickness, "pivot": step_pivot, "convergence": step_convergence, "images": step_images,
          "animations": step_animations}
 #: with --jobs 2 the second group runs in a worker process; images need the at-rest pairs of their own group.
-#: Balanced by the steps' measured times (docs/validate.md, Benchmark); convergence's finest disk rung is at_rest's
-#: disk model, which it would share in at_rest's group, but since the Campbell step got faster it balances better here
-GROUPS = (("at_rest", "images", "paper", "thickness", "frf"), ("campbell", "pivot", "animations", "convergence"))
+#: Balanced by the steps' measured times (docs/validate.md, Benchmark): the forced response shares the Campbell
+#: step's rest basis of the full system (built once in a group, 3-4 s), the animations build their own beside the
+#: at-rest group; convergence's finest disk rung would share at_rest's disk model, but balances better here
+GROUPS = (("at_rest", "images", "paper", "thickness", "animations"), ("campbell", "frf", "pivot", "convergence"))
 
 
 def run_steps(case: Case, steps, folder, quiet: bool = False, test=None, bars: bool | None = None) -> dict:
