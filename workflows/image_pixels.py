@@ -61,6 +61,26 @@ def _decode_png(path) -> np.ndarray:
     return img
 
 
+def most_common(key: np.ndarray) -> int:
+    """The most common value of ``key`` (the smallest of tied ones, as an argmax over a count per value would give).
+
+    A rendered picture is mostly background: the most common value of every 16th pixel is the answer when it fills
+    more than half of the whole (a majority is the unique most common value, so nothing else need be counted);
+    else a sort of the few distinct values, not a count array over all 2^24 colours.
+
+    Example
+    -------
+    >>> most_common(np.array([5, 3, 3, 5, 7])), most_common(np.array([2, 9, 9, 9]))
+    (3, 9)
+    """
+    colours, counts = np.unique(key[::16], return_counts=True)
+    guess = colours[np.argmax(counts)]
+    if 2 * np.count_nonzero(key == guess) > key.size:
+        return int(guess)
+    colours, counts = np.unique(key, return_counts=True)
+    return int(colours[np.argmax(counts)])
+
+
 def blank_stats(path, tol: float = 0.05) -> dict:
     """Background colour and how much of the image differs from it.
 
@@ -84,19 +104,18 @@ def blank_stats(path, tol: float = 0.05) -> dict:
     0.41
     """
     img = read_png(path)
-    flat = img.reshape(-1, 3)
-    r, g, b = flat[:, 0], flat[:, 1], flat[:, 2]
-    q = np.round(flat * 255).astype(np.int32)
-    key = (q[:, 0] << 16) | (q[:, 1] << 8) | q[:, 2]
-    # the most common colour (the smallest of tied ones, as an argmax over a count per colour would give); a sort
-    # of the few distinct colours, not a count array over all 2^24 of them
-    colours, counts = np.unique(key, return_counts=True)
-    bg_key = int(colours[np.argmax(counts)])
-    bg = np.array([(bg_key >> 16) & 255, (bg_key >> 8) & 255, bg_key & 255]) / 255.0
+    # the PNG's own 8-bit values (read_png's floats are k / 255): integer arithmetic from here, a third of the
+    # floating-point time; a difference of k levels is k / 255 on 0..1, never within 1e-3 of 0.05 (12.75 levels)
+    q = (img.reshape(-1, 3) * 255 + 0.5).astype(np.int16)
+    r, g, b = q[:, 0], q[:, 1], q[:, 2]
+    key = (r.astype(np.int32) << 16) | (g.astype(np.int32) << 8) | b
+    bg_key = most_common(key)
+    bq = ((bg_key >> 16) & 255, (bg_key >> 8) & 255, bg_key & 255)
+    lim = tol * 255
     # channel maxima by elementwise maximum: the same values as a reduction over the channel axis, without its cost
-    diff = np.maximum(np.maximum(np.abs(r - bg[0]), np.abs(g - bg[1])), np.abs(b - bg[2])) > tol
-    chroma = (np.maximum(np.maximum(r, g), b) - np.minimum(np.minimum(r, g), b)) > tol
-    return {"background": tuple(float(c) for c in bg), "fraction": float(diff.mean()),
+    diff = np.maximum(np.maximum(np.abs(r - bq[0]), np.abs(g - bq[1])), np.abs(b - bq[2])) > lim
+    chroma = (np.maximum(np.maximum(r, g), b) - np.minimum(np.minimum(r, g), b)) > lim
+    return {"background": tuple(c / 255.0 for c in bq), "fraction": float(diff.mean()),
             "std": float(img.std()), "coloured": float(chroma.mean())}
 
 
