@@ -19,7 +19,9 @@ from scipy.spatial import cKDTree
 
 from diskxval.cache import array_key, memo
 
-KEEP_POINTS = 5000  #: point sets up to this size have their observation maps kept per layout (label grids)
+KEEP_POINTS = 8192  #: point sets up to this size have their observation maps kept per layout: label grids, and
+#: the images' disk grid (32 x 181 = 5792 points), drawn for every picture and frame of one model (85 maps, 0.9 s
+#: of validate's images and animations, made once per layout instead)
 
 
 def locate(mesh, x: np.ndarray, k: int = 10) -> np.ndarray:
