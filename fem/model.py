@@ -122,8 +122,11 @@ class FEModel:
 
         Example
         -------
+        The paper drive: 65 (its forced response's 64 modes below twice the band, plus one), more than the 60 of
+        the band's own solve at speed.
+
         >>> fem.build(case, "full").basis_size(1)   # doctest: +SKIP
-        60
+        65
         """
         forced = 0
         if is_auto(self.case.fem.n_modes):
