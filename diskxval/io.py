@@ -314,10 +314,22 @@ class OwnedFolder:
 
     def __enter__(self) -> "OwnedFolder":
         missing = [p for p in (self.folder, *self.folder.parents) if not p.exists()]
-        self.folder.mkdir(parents=True, exist_ok=True)
         self._created = missing  # deepest first: removed again if the run fails before publishing
-        remove_stale(self.folder)
-        self.stage = Path(tempfile.mkdtemp(dir=self.folder, prefix=_tmp_prefix(self.manifest.stem[1:])))
+        prefix, before = _tmp_prefix(self.manifest.stem[1:]), None
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            remove_stale(self.folder)
+            before = {p.name for p in self.folder.iterdir() if p.name.startswith(prefix)}
+            self.stage = Path(tempfile.mkdtemp(dir=self.folder, prefix=prefix))
+        except BaseException:
+            # an interrupt (Ctrl-C, SIGTERM) can land here, where no __exit__ follows: after mkdtemp made the staging
+            # folder but before it was kept, say; this process's new staging folders and the folders made go too
+            if before is not None and self.folder.is_dir():
+                for entry in self.folder.iterdir():
+                    if entry.name.startswith(prefix) and entry.name not in before:
+                        shutil.rmtree(entry, ignore_errors=True)
+            self.__exit__(BaseException)
+            raise
         return self
 
     def __exit__(self, exc_type, *exc) -> None:

@@ -50,6 +50,30 @@ def test_interrupted_run_keeps_the_previous_files(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == [".diskxval-t.json", "a.txt"]  # staging removed
 
 
+def test_an_interrupt_while_the_staging_folder_is_made_leaves_no_trace(tmp_path, monkeypatch):
+    # a SIGTERM polled into a busy run once landed right after mkdtemp made the staging folder, inside __enter__,
+    # where no __exit__ follows: the folder it had made stayed (tests/test_cli_contract.py's SIGTERM test, 1 in ~4
+    # full runs under load). Here the interrupt comes exactly there; a user's own folder keeps its files
+    import tempfile
+    real = tempfile.mkdtemp
+
+    def made_then_interrupted(*a, **k):
+        real(*a, **k)
+        raise KeyboardInterrupt
+    monkeypatch.setattr(tempfile, "mkdtemp", made_then_interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        with OwnedFolder(tmp_path / "new" / "out", "t"):
+            pass
+    assert os.listdir(tmp_path) == []
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "keep.txt").write_text("user")
+    with pytest.raises(KeyboardInterrupt):
+        with OwnedFolder(mine, "t"):
+            pass
+    assert os.listdir(mine) == ["keep.txt"]
+
+
 def test_leftovers_of_killed_runs_are_removed(tmp_path):
     dead, live = _dead_pid(), os.getppid()
     stale_dir = tmp_path / f".diskxval-validate.diskxval-tmp.{dead}.abc"
