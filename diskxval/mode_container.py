@@ -52,8 +52,12 @@ def apply_matrix(mat, vectors):
     if mat is None:
         return None
     if isinstance(mat, np.ndarray) and not np.iscomplexobj(mat) and np.iscomplexobj(vectors):
-        # real map, complex vectors: two real products are ~2x cheaper than promoting the map to complex
-        return mat @ vectors.real + 1j * (mat @ vectors.imag)
+        # real map, complex vectors: two real products, written into the result's parts, are ~2-4x cheaper than
+        # promoting the map to complex (the FE's projected modes Q Y: a 90 MB copy of Q on the paper drive)
+        out = np.empty((mat.shape[0],) + vectors.shape[1:], complex)
+        out.real = mat @ np.ascontiguousarray(vectors.real)
+        out.imag = mat @ np.ascontiguousarray(vectors.imag)
+        return out
     return sparse_product(mat, vectors)
 
 

@@ -18,6 +18,7 @@ import numpy as np
 import scipy.sparse.linalg as sla
 
 from diskxval.fem.dofscale import scaling_matrix
+from diskxval.mode_container import apply_matrix
 from diskxval.fem.factorization import factorize
 from diskxval.fem.lanczos import SEED  # also the Arnoldi start vectors' (determinism)
 from diskxval.fem.symmetric import solve_symmetric
@@ -145,22 +146,6 @@ def conservative_roots(K: np.ndarray, G: np.ndarray, k: int):
     return lam, Z[q:] / lam
 
 
-def real_times_complex(Q: np.ndarray, Y: np.ndarray) -> np.ndarray:
-    """``Q @ Y`` for a real ``Q`` (``n x q``) and a complex ``Y``: two real products.  NumPy's own would first copy
-    ``Q`` to complex (the FE's full system: 90 MB per spinning solve, most of the projection's time there).
-
-    Example
-    -------
-    >>> Q = np.arange(6.0).reshape(3, 2); Y = np.array([[1 + 2j], [3 - 1j]])
-    >>> bool(np.allclose(real_times_complex(Q, Y), Q @ Y))
-    True
-    """
-    out = np.empty((Q.shape[0], Y.shape[1]), complex)
-    out.real = Q @ np.ascontiguousarray(Y.real)
-    out.imag = Q @ np.ascontiguousarray(Y.imag)
-    return out
-
-
 class RestBasis:
     """Rayleigh-Ritz basis for the spinning system, built once at rest.
 
@@ -221,9 +206,9 @@ class RestBasis:
         if not (damped and np.any(self.Cr)):
             roots = conservative_roots(Kr, omega * self.G1r, k)
             if roots is not None:
-                return roots[0], real_times_complex(self.Q, roots[1])
+                return roots[0], apply_matrix(self.Q, roots[1])
         Dr = (self.Cr if damped else 0.0) + omega * self.G1r
         A = np.block([[np.zeros((q, q)), np.eye(q)], [-Kr, -Dr]])
         lam, Y = la.eig(A)
         lam, Y = upper_half(lam, Y[:q], damped=damped and bool(np.any(self.Cr)))
-        return lam[:k], real_times_complex(self.Q, Y[:, :k])
+        return lam[:k], apply_matrix(self.Q, Y[:, :k])
