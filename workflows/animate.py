@@ -177,7 +177,7 @@ def solve_columns(case, system: str, speed_rpm: float, mode: int, model: str = "
     CaseError
         An unknown system or model, a mode number out of range, a reduced mode without an FE partner.
     """
-    from diskxval.compare.models import build_model, compare_both
+    from diskxval.compare.models import build_model, compare_both, shared_models
     case.check_system(system)
     if model not in ("reduced", "fem", "both"):
         raise CaseError(f"--model {model!r}: expected reduced, fem or both")
@@ -185,10 +185,12 @@ def solve_columns(case, system: str, speed_rpm: float, mode: int, model: str = "
         modes = build_model(case, system, model, progress, [speed_rpm]).solve(speed_rpm)
         _mode_range(mode, modes, f"the {model} model")
         return [animated_mode(modes, int(mode))], None
-    # the reduced model's modes are cheap: a mode number out of their range is refused before the FE is solved
-    _mode_range(mode, build_model(case, system, "reduced", progress, [speed_rpm]).solve(speed_rpm),
-                "the reduced model, paired by MAC with the FE")
-    cmp, _ = compare_both(case, system, speed_rpm, progress)
+    # the reduced model's modes are cheap: a mode number out of their range is refused before the FE is solved;
+    # in one shared_models block the comparison's reduced solve is that one, not a second build and solve
+    with shared_models(case):
+        _mode_range(mode, build_model(case, system, "reduced", progress, [speed_rpm]).solve(speed_rpm),
+                    "the reduced model, paired by MAC with the FE")
+        cmp, _ = compare_both(case, system, speed_rpm, progress)
     pair = next((p for p in cmp.pairs if p.a_index == int(mode)), None)
     if pair is None:
         raise CaseError(f"--mode {mode}: reduced mode {mode} has no FE partner by MAC (paired: "
