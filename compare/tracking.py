@@ -380,7 +380,7 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
     tk.run(speeds)
     S, freq, idx, sign, mac_step, energy, growth, labels = tk.branches()
     shapes = tk.rec_shape  # list over speeds of (nobs, nb)
-    n_track = len(tk.cache) + len(set(tk.probes) - set(tk.cache))  # a probe re-solved by a split counts once
+    n_track = len(tk.cache.keys() | tk.probes.keys())  # a probe re-solved by a split counts once
     data = tk.data if refine_veering else None
     crossings = find_crossings(S, freq, mac_step, shapes, labels, mac_min, tk.verified, degenerate_tol, data,
                                sign=sign)
@@ -388,7 +388,7 @@ def track(speeds, solve_fn: Callable[[float], Modes], case=None, *, n_branches: 
                                sign=sign, tie_tol=degenerate_tol, axisymmetric=first.system in AXISYMMETRIC)
     # solves: what following the branches took; event_solves: the extra ones that place the events
     settings = dict(settings, grid=grid.to_dict(), solves=n_track,
-                    event_solves=len(tk.cache) + len(set(tk.probes) - set(tk.cache)) - n_track,
+                    event_solves=len(tk.cache.keys() | tk.probes.keys()) - n_track,
                     f_scale_hz=tk.f_scale)
     return Tracked(first.model, first.system, S, freq, idx, mac_step, tuple(tuple(l) for l in labels), energy,
                    tuple(veer), tuple(appr), tuple(crossings), tuple(tk.ambiguous), tuple(sorted(tk.refined)),
