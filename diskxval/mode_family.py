@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .mode_container import apply_matrix
+
 #: kinetic-share columns (the models' ``kinetic``: disk, rocking, axial, baseplate) -> family
 SHARE_FAMILY = ("disk", "spindle", "spindle", "base")
 FAMILIES = ("disk", "base", "spindle")
@@ -98,7 +100,7 @@ def classifier(observer, disk, kinetic, has_disk: bool, Q=None):
         rows = observer.disk(R, T)
 
     def classify(X):
-        V = X if Q is None else Q @ X
+        V = X if Q is None else apply_matrix(Q, X)  # a real basis times complex modes: no complex copy of Q
         return mode_families(V, kinetic(V), rows, grid)
     return classify
 
