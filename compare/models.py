@@ -8,6 +8,7 @@ the case, :meth:`diskxval.fem.model.FEModel.basis_size`), so sharing changes the
 """
 from __future__ import annotations
 
+import contextvars
 import dataclasses
 import threading
 import time
@@ -45,25 +46,27 @@ def build_model(case: Case, system: str, model: str, progress: Progress = SILENT
     case.check_system(system)
     if model not in MODELS:
         raise CaseError(f"model = {model!r}: expected one of {', '.join(MODELS)}")
-    scope = getattr(_SCOPE, "models", None)
+    scope = _SCOPE.get()
     if scope is None:
         return _build(case, system, model, progress, speeds_rpm)
     from diskxval.band import top_rpm
     text = model_text(case, model)
     # the drive's own models are kept; a study's variants of it (a thickness, a foot, a mesh) only the last few
-    drive = _SCOPE.case if model == "reduced" else _SCOPE.fe_case
-    shared, size = (scope, SHARED_MODELS) if text == drive else (_SCOPE.variants, SHARED_VARIANTS)
+    drive = scope.case if model == "reduced" else scope.fe_case
+    shared, size = (scope.models, SHARED_MODELS) if text == drive else (scope.variants, SHARED_VARIANTS)
     key = (text, system, model, top_rpm(case, speeds_rpm) if model == "reduced" else None)
-    if key in shared:
-        shared.move_to_end(key)
-        built = shared[key]
-        built.rebind(progress)
-        # an FE model serves every case of its model_text; a reduced one is keyed by the whole case (its model's
-        # case may be the asking case with a modal baseplate file added, fe_modal_baseplate: kept as it is)
-        return built.for_case(case) if model == "fem" else built
-    built = shared[key] = SharedModel(_build(case, system, model, progress, speeds_rpm))
-    while len(shared) > size:
-        shared.popitem(last=False)
+    # one build at a time: tasks of a study on two threads (diskxval.solve_pool) asking for one model share it
+    with scope.lock:
+        if key in shared:
+            shared.move_to_end(key)
+            built = shared[key]
+            built.rebind(progress)
+            # an FE model serves every case of its model_text; a reduced one is keyed by the whole case (its model's
+            # case may be the asking case with a modal baseplate file added, fe_modal_baseplate: kept as it is)
+            return built.for_case(case) if model == "fem" else built
+        built = shared[key] = SharedModel(_build(case, system, model, progress, speeds_rpm), lock=scope.lock)
+        while len(shared) > size:
+            shared.popitem(last=False)
     return built
 
 
@@ -100,7 +103,18 @@ SHARED_MODELS = 12
 SHARED_VARIANTS = 2
 #: solves kept per shared model (their vectors are the memory: a few MB each for the paper drive's full system)
 SHARED_SOLVES = 4
-_SCOPE = threading.local()  # per thread: Dask's worker threads and a library caller's other threads build their own
+#: the open block's models, per context: a Dask worker's threads and a library caller's other threads build their own;
+#: the tasks of :func:`diskxval.solve_pool.ordered_map` run in a copy of their caller's context, so share its block
+_SCOPE: contextvars.ContextVar = contextvars.ContextVar("diskxval_shared_models", default=None)
+
+
+class _Scope:
+    """The models of one :func:`shared_models` block and the lock that guards them."""
+
+    def __init__(self, case: Case):
+        self.models, self.variants = OrderedDict(), OrderedDict()
+        self.case, self.fe_case = model_text(case, "reduced"), model_text(case, "fem")
+        self.lock = threading.RLock()
 
 
 @contextmanager
@@ -128,30 +142,30 @@ def shared_models(case: Case):
     >>> same, other, again, build_model(case, "disk", "reduced") is a
     (True, False, True, False)
     """
-    outer = getattr(_SCOPE, "models", None)
-    if outer is None:
-        _SCOPE.models, _SCOPE.variants = OrderedDict(), OrderedDict()
-        _SCOPE.case, _SCOPE.fe_case = model_text(case, "reduced"), model_text(case, "fem")
+    if _SCOPE.get() is not None:
+        yield
+        return
+    token = _SCOPE.set(_Scope(case))
     try:
         yield
     finally:
-        if outer is None:
-            _SCOPE.models = _SCOPE.variants = _SCOPE.case = _SCOPE.fe_case = None
+        _SCOPE.reset(token)
 
 
 def sharing() -> bool:
     """Whether this thread is inside a :func:`shared_models` block (a cache of its own would keep what it lets go)."""
-    return getattr(_SCOPE, "models", None) is not None
+    return _SCOPE.get() is not None
 
 
 class SharedModel:
     """A built model whose solves are remembered (the last :data:`SHARED_SOLVES`); every other attribute is the
     model's own."""
 
-    def __init__(self, model, case: Case | None = None, solves: OrderedDict | None = None):
+    def __init__(self, model, case: Case | None = None, solves: OrderedDict | None = None, lock=None):
         self._model = model
         self._case = case   # the asking case, when it differs from the model's in fields the model never reads
         self._solves: OrderedDict = OrderedDict() if solves is None else solves
+        self._lock = lock if lock is not None else threading.RLock()   # the remembered solves' (tasks on threads)
 
     def __getattr__(self, name):
         return getattr(self._model, name)
@@ -165,8 +179,8 @@ class SharedModel:
         """This model, its solves shared, as the model of ``case`` (which :func:`model_text` makes the same model):
         its modes carry ``case``."""
         if case == self._model.case:
-            return self if self._case is None else SharedModel(self._model, None, self._solves)
-        return SharedModel(self._model, case, self._solves)
+            return self if self._case is None else SharedModel(self._model, None, self._solves, self._lock)
+        return SharedModel(self._model, case, self._solves, self._lock)
 
     def rebind(self, progress: Progress) -> None:
         """Report the model's long steps to ``progress`` (the study that asks for it now)."""
@@ -176,19 +190,23 @@ class SharedModel:
     def solve(self, speed_rpm: float = 0.0, *args, **kwargs):
         """The model's ``solve``, made once per distinct arguments."""
         key = (float(speed_rpm), args, tuple(sorted(kwargs.items())))
-        if key in self._solves:
-            self._solves.move_to_end(key)
-            modes = self._solves[key]
-        else:
-            modes = self._solves[key] = self._model.solve(speed_rpm, *args, **kwargs)
-            while len(self._solves) > SHARED_SOLVES:
-                self._solves.popitem(last=False)
+        with self._lock:
+            modes = self._solves.get(key)
+            if modes is not None:
+                self._solves.move_to_end(key)
+        if modes is None:  # solved outside the lock: two threads asking at once solve twice, to the same bits
+            modes = self._model.solve(speed_rpm, *args, **kwargs)
+            with self._lock:
+                self._solves[key] = modes
+                while len(self._solves) > SHARED_SOLVES:
+                    self._solves.popitem(last=False)
         return modes if self._case is None else dataclasses.replace(modes, case=self._case)
 
 
 #: modes of the FE's modal baseplate file written for a general plate without ``reduced.plate_file``
 AUTO_MODAL_MODES = 60
 _MODAL_FILES = {}   #: (baseplate, joint, fem settings) -> path, in a folder of this process removed at exit
+_MODAL_LOCK = threading.Lock()
 
 
 def fe_modal_baseplate(case: Case, system: str, progress: Progress = SILENT) -> Case:
@@ -204,17 +222,19 @@ def fe_modal_baseplate(case: Case, system: str, progress: Progress = SILENT) -> 
     # the fingerprint: a mesh file's content too (the same path, edited, is another plate)
     from diskxval.plate_geometry import plate_fingerprint
     key = (p, case.joint, case.fem, plate_fingerprint(p))
-    if key not in _MODAL_FILES:
-        import atexit
-        import shutil
-        import tempfile
-        from diskxval.fem.modal_export import write_baseplate_modal
-        folder = tempfile.mkdtemp(prefix="diskxval-modal-")
-        atexit.register(shutil.rmtree, folder, True)
-        path = f"{folder}/baseplate.nc"
-        with progress.step(f"fem: the baseplate's {AUTO_MODAL_MODES} modes for the reduced model's modal baseplate"):
-            write_baseplate_modal(case, path, AUTO_MODAL_MODES)
-        _MODAL_FILES[key] = path
+    with _MODAL_LOCK:  # once, also when the base and full systems are built on two threads (diskxval.solve_pool)
+        if key not in _MODAL_FILES:
+            import atexit
+            import shutil
+            import tempfile
+            from diskxval.fem.modal_export import write_baseplate_modal
+            folder = tempfile.mkdtemp(prefix="diskxval-modal-")
+            atexit.register(shutil.rmtree, folder, True)
+            path = f"{folder}/baseplate.nc"
+            with progress.step(f"fem: the baseplate's {AUTO_MODAL_MODES} modes for the reduced model's modal "
+                               "baseplate"):
+                write_baseplate_modal(case, path, AUTO_MODAL_MODES)
+            _MODAL_FILES[key] = path
     return case.with_overrides(["reduced.plate=modal", f"reduced.plate_file={_MODAL_FILES[key]}"])
 
 

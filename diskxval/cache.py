@@ -3,8 +3,8 @@
 Sweeps build one model per point, but most sweep parameters leave the expensive, geometry-only data
 alone; ``reduced`` (plate bases, 1-D families, disk blocks: ``reduced.cache``) and ``fem`` (unit
 matrices per mesh, projections per layout, SuperLU orderings per pattern) keep it in :class:`LRU` caches.
-A changed field is a different key: a miss.  :func:`disabled` builds everything afresh in this thread
-(what the tests compare cached results with); :func:`clear` empties every cache.
+A changed field is a different key: a miss.  :func:`disabled` builds everything afresh in this thread and
+its :mod:`diskxval.solve_pool` tasks (what the tests compare cached results with); :func:`clear` empties every cache.
 
 Example
 -------
@@ -15,6 +15,7 @@ Example
 """
 from __future__ import annotations
 
+import contextvars
 import hashlib
 import threading
 from collections import OrderedDict
@@ -23,7 +24,9 @@ from contextlib import contextmanager
 import numpy as np
 
 _ALL: list = []
-_STATE = threading.local()   # per thread: a test or benchmark disabling caches does not disturb others
+#: per context: a test or benchmark disabling caches does not disturb other threads; the tasks of
+#: diskxval.solve_pool.ordered_map run in a copy of their caller's context, so inside its block too
+_OFF: contextvars.ContextVar = contextvars.ContextVar("diskxval_caches_off", default=False)
 
 
 class LRU:
@@ -58,7 +61,7 @@ class LRU:
         -------
         object
         """
-        if getattr(_STATE, "off", False):
+        if _OFF.get():
             return make()
         with self._lock:
             if key in self._data:
@@ -96,13 +99,12 @@ def stats() -> dict:
 
 @contextmanager
 def disabled():
-    """Inside the block (this thread) every cache is bypassed: each value is built afresh, nothing stored."""
-    old = getattr(_STATE, "off", False)
-    _STATE.off = True
+    """Inside the block (this thread and its solve_pool tasks) every cache is bypassed: each value is built afresh, nothing stored."""
+    token = _OFF.set(True)
     try:
         yield
     finally:
-        _STATE.off = old
+        _OFF.reset(token)
 
 
 def array_key(*arrays) -> str:
@@ -139,7 +141,7 @@ def memo(store: dict, key, make, size: int = 16):
 
     For evaluations of a cached basis on point sets (the labelling grid of every point).
     """
-    if getattr(_STATE, "off", False):
+    if _OFF.get():
         return make()
     out = store.get(key)
     if out is None:

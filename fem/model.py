@@ -11,6 +11,7 @@ Example
 """
 from __future__ import annotations
 
+import threading
 import time
 
 import numpy as np
@@ -65,6 +66,7 @@ class FEModel:
         # inertia of K(Omega) by t = Omega^2 (counts made), Ritz estimates of the critical t
         self._negatives, self._t_crit = {}, None
         self._band_count = {}
+        self._lock = threading.RLock()  # the lazy parts above, built once with solves on two threads (solve_pool)
         self.maps, self.layout, self.ndof, self.inertia = data["maps"], data["layout"], data["ndof"], data["inertia"]
         self.info = dict(info, ndof=self.ndof)
         self.observer = FemObserver(self)
@@ -90,9 +92,10 @@ class FEModel:
         om = self.case.omega(speed_rpm)
         if om == 0.0:  # no explicit zeros: solve() tests G.nnz to pick the symmetric solver
             return self._M, self._C, sp.csr_matrix(self._M.shape), self._K0
-        if self._spin is None:
-            with self.progress.step("fem: spin terms and plane-stress solve"):
-                self._spin = coupling.spin_terms(self.system, self.case, self.disk, self.base, self.frame)
+        with self._lock:
+            if self._spin is None:
+                with self.progress.step("fem: spin terms and plane-stress solve"):
+                    self._spin = coupling.spin_terms(self.system, self.case, self.disk, self.base, self.frame)
         G1, K2 = self._spin
         return self._M, self._C, (om * G1).tocsr(), (self._K0 + om**2 * K2).tocsr()
 
@@ -104,15 +107,16 @@ class FEModel:
         forced response), in whatever order they ran.
         """
         size = self.basis_size(n_req)
-        if size not in self._bases:
-            self.matrices(1.0)  # make sure the spin terms exist
-            G1, K2 = self._spin
-            with self.progress.step(f"fem: rest-mode basis {self.system} ({self.ndof} DOFs)"):
-                basis = eigen.RestBasis(self._M, self._C, self._K0, K2, G1, size)
-            while len(self._bases) >= 2:  # a larger request (a forced response's band, a retry) adds one
-                self._bases.pop(next(iter(self._bases)))
-            self._bases[size] = basis
-        return self._bases[size]
+        with self._lock:
+            if size not in self._bases:
+                self.matrices(1.0)  # make sure the spin terms exist
+                G1, K2 = self._spin
+                with self.progress.step(f"fem: rest-mode basis {self.system} ({self.ndof} DOFs)"):
+                    basis = eigen.RestBasis(self._M, self._C, self._K0, K2, G1, size)
+                while len(self._bases) >= 2:  # a larger request (a forced response's band, a retry) adds one
+                    self._bases.pop(next(iter(self._bases)))
+                self._bases[size] = basis
+            return self._bases[size]
 
     def basis_size(self, n_req: int) -> int:
         """Modes the rest basis of a spinning solve asking for ``n_req`` is built for: at least what the default
@@ -193,10 +197,11 @@ class FEModel:
         zeros included), whatever the solver would find.
         """
         edge = band_edge_hz(self.case) if edge_hz is None else float(edge_hz)
-        if edge not in self._band_count:
-            _, Ks, Ms = eigen.scaled_pencil(self._K0, self._M)
-            self._band_count[edge] = eigen.inertia(eigen.shifted(Ks, Ms, (2 * np.pi * edge) ** 2))
-        return self._band_count[edge]
+        with self._lock:
+            if edge not in self._band_count:
+                _, Ks, Ms = eigen.scaled_pencil(self._K0, self._M)
+                self._band_count[edge] = eigen.inertia(eigen.shifted(Ks, Ms, (2 * np.pi * edge) ** 2))
+            return self._band_count[edge]
 
     def _solve_band(self, speed_rpm, method, fmax=None, certify=True):
         """``fem.n_modes = "auto"``: every mode to the band edge (or ``fmax``) and the first above it.
@@ -312,21 +317,22 @@ class FEModel:
         whichever factorisations give them: no result depends on the order of the solves.
         """
         t = self.case.omega(speed_rpm) ** 2
-        if self._floating:  # K0 singular: no monotone count to lean on
+        with self._lock:  # the counts made so far are read and added to by each solve (two threads: one at a time)
+            if self._floating:  # K0 singular: no monotone count to lean on
+                return self._factor_negatives(t)
+            known = sorted(self._negatives.items())
+            lo = max((kv for kv in known if kv[0] <= t), default=(0.0, 0))  # K(0) = K0 > 0
+            hi = min((kv for kv in known if kv[0] >= t), default=None)
+            if lo[0] == t or (hi is not None and hi[1] == lo[1]):
+                return lo[1]
+            probe = self._probe_above(t)
+            if probe is not None and (hi is None or probe < hi[0]):
+                try:
+                    if self._factor_negatives(probe) == lo[1]:
+                        return lo[1]
+                except NumericalError:  # K singular at the probe itself (a critical speed): no proof, count at t
+                    pass
             return self._factor_negatives(t)
-        known = sorted(self._negatives.items())
-        lo = max((kv for kv in known if kv[0] <= t), default=(0.0, 0))  # K(0) = K0 > 0
-        hi = min((kv for kv in known if kv[0] >= t), default=None)
-        if lo[0] == t or (hi is not None and hi[1] == lo[1]):
-            return lo[1]
-        probe = self._probe_above(t)
-        if probe is not None and (hi is None or probe < hi[0]):
-            try:
-                if self._factor_negatives(probe) == lo[1]:
-                    return lo[1]
-            except NumericalError:  # K singular at the probe itself (a critical speed): no proof, count at t
-                pass
-        return self._factor_negatives(t)
 
     def _factor_negatives(self, t: float) -> int:
         if t not in self._negatives:

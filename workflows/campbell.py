@@ -38,6 +38,7 @@ import numpy as np
 from diskxval.case import Case, CaseError
 from diskxval.io import atomic_write_text
 from diskxval.progress import SILENT, Progress
+from diskxval.solve_pool import ordered_map
 
 from diskxval.compare.critical import (CriticalSpeed, InstabilityZone, critical_outside_basis, find_critical_speeds,
                                        find_instabilities, pair_critical_speeds, parse_ns)
@@ -325,6 +326,12 @@ def exact_disk_reference(case: Case, speeds_rpm, modes_ns, orders=(0,)) -> dict:
     return {"critical_speeds": crit, "curves": curves, "method": "Rayleigh-Ritz, checked by shooting (diskxval.exact)"}
 
 
+def default_fmax(first) -> float:
+    """A Campbell diagram's default window [Hz]: 1.3 x the 10th frequency of ``first`` (the modes at the first
+    speed; the last one when there are fewer)."""
+    return 1.3 * float(first.frequency_hz[min(9, len(first) - 1)])
+
+
 def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequence[int] | None = None,
                  n_branches: int | None = None, fmax: float | None = None,
                  progress: Progress = SILENT, refine_events: bool = True) -> Campbell:
@@ -359,38 +366,17 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
     names = ("reduced", "fem") if model == "both" else (model,)
     if model not in ("reduced", "fem", "both"):
         raise CaseError(f"model = {model!r}: expected reduced, fem or both")
-    tracked, ends, crit, zones, outside, nmax = [], [], [], [], [], 0
-    for name in names:
-        m = build_model(case, system, name, progress, speeds_rpm)
-        first = m.solve(float(speeds_rpm[0]))
-        if fmax is None:
-            fmax = 1.3 * float(first.frequency_hz[min(9, len(first) - 1)])
-        nb = n_branches or int(np.count_nonzero(first.frequency_hz <= fmax))
-        nmax = max([nmax] + [lab.n for lab in first.labels[:nb]])
-        with progress.step(f"campbell {name} {system}: {len(speeds_rpm)} speeds"):
-            cache = {}
-            # ask for modes well above fmax (branches rising out of the window must find their continuation)
-            kw = {"fmax": 2.0 * fmax}   # the FE's "auto" count covers it too (an explicit fem.n_modes wins)
-            if hasattr(m, "campbell"):
-                cache.update({float(s): r for s, r in zip(speeds_rpm, m.campbell(list(map(float, speeds_rpm)), **kw))})
-            else:
-                cache[float(speeds_rpm[0])] = first
-
-            def solve(rpm, m=m, cache=cache, kw=kw):
-                if rpm not in cache:
-                    cache[rpm] = m.solve(rpm, **kw)
-                return cache[rpm]
-            # a crossing's check only compares two shapes: the FE's solve there skips its spectrum count
-            probe = (lambda rpm, m=m, kw=kw: m.solve(rpm, certify=False, **kw)) if name == "fem" else None
-            tr = track(speeds_rpm, solve, case, n_branches=nb, refine_veering=refine_events, probe_fn=probe)
-            tracked.append(tr)
-            ends.append(solve(float(tr.speeds[-1])))
-        with progress.step(f"campbell {name} {system}: critical speeds and stability"):
-            crit += find_critical_speeds(tr, solve, m)
-            zones += find_instabilities(tr, solve)
-        if name == "reduced":  # the FE holds every n its mesh resolves; the reduced basis stops at n_basis
-            outside += critical_outside_basis(case.disk, float(speeds_rpm[0]), float(speeds_rpm[-1]),
-                                              _basis_diameters(m, case), system, name)
+    built = {}
+    if fmax is None:  # the first model's window, for both (the reduced model's first solve: milliseconds)
+        m = build_model(case, system, names[0], progress, speeds_rpm)
+        built[names[0]] = (m, m.solve(float(speeds_rpm[0])))
+        fmax = default_fmax(built[names[0]][1])
+    # each model's sweep is independent of the other's: side by side where validate lends a core (diskxval.solve_pool)
+    parts = list(ordered_map(lambda name: _track_model(case, system, name, speeds_rpm, fmax, n_branches, progress,
+                                                       refine_events, built.get(name)), names))
+    tracked, ends = [p[0] for p in parts], [p[1] for p in parts]
+    crit, zones, outside = (sum((list(p[k]) for p in parts), []) for k in (2, 3, 4))
+    nmax = max(p[5] for p in parts)
     if orders is None:
         orders = tuple(range(1, nmax + 2))
     exact = None
@@ -399,6 +385,47 @@ def run_campbell(case: Case, system: str, model: str, speeds_rpm, orders: Sequen
         exact = exact_disk_reference(case, speeds_rpm, [f for f in fams if f[0] is not None])
     return Campbell(case.name, system, tuple(tracked), tuple(orders), tuple(crit), fmax, end=tuple(ends),
                     instabilities=tuple(zones), exact=exact, critical_outside_basis=tuple(outside))
+
+
+def _track_model(case: Case, system: str, name: str, speeds_rpm, fmax: float, n_branches, progress, refine_events,
+                 built=None):
+    """One model's branches over the speeds: ``(tracked, modes at the last speed, critical speeds, instability
+    zones, critical speeds outside its basis, largest n tracked)``; ``built``: the model and its first solve, if
+    made already."""
+    if built is None:
+        m = build_model(case, system, name, progress, speeds_rpm)
+        built = (m, m.solve(float(speeds_rpm[0])))
+    m, first = built
+    nb = n_branches or int(np.count_nonzero(first.frequency_hz <= fmax))
+    nmax = max([0] + [lab.n for lab in first.labels[:nb]])
+    with progress.step(f"campbell {name} {system}: {len(speeds_rpm)} speeds"):
+        cache = {}
+        # ask for modes well above fmax (branches rising out of the window must find their continuation)
+        kw = {"fmax": 2.0 * fmax}   # the FE's "auto" count covers it too (an explicit fem.n_modes wins)
+        if hasattr(m, "campbell"):
+            cache.update({float(s): r for s, r in zip(speeds_rpm, m.campbell(list(map(float, speeds_rpm)), **kw))})
+        else:
+            cache[float(speeds_rpm[0])] = first
+            # the FE's grid speeds are independent solves the tracker asks for one by one: made beforehand, on
+            # the spare core where validate lends one (diskxval.solve_pool; the same bits either way)
+            grid = [float(s) for s in speeds_rpm[1:]]
+            cache.update(zip(grid, ordered_map(lambda rpm: m.solve(rpm, **kw), grid)))
+
+        def solve(rpm):
+            if rpm not in cache:
+                cache[rpm] = m.solve(rpm, **kw)
+            return cache[rpm]
+        # a crossing's check only compares two shapes: the FE's solve there skips its spectrum count
+        probe = (lambda rpm: m.solve(rpm, certify=False, **kw)) if name == "fem" else None
+        tr = track(speeds_rpm, solve, case, n_branches=nb, refine_veering=refine_events, probe_fn=probe)
+        end = solve(float(tr.speeds[-1]))
+    with progress.step(f"campbell {name} {system}: critical speeds and stability"):
+        crit, zones = find_critical_speeds(tr, solve, m), find_instabilities(tr, solve)
+    outside = []
+    if name == "reduced":  # the FE holds every n its mesh resolves; the reduced basis stops at n_basis
+        outside = critical_outside_basis(case.disk, float(speeds_rpm[0]), float(speeds_rpm[-1]),
+                                         _basis_diameters(m, case), system, name)
+    return tr, end, crit, zones, outside, nmax
 
 
 def _basis_diameters(model, case: Case) -> int:

@@ -25,6 +25,7 @@ from diskxval.progress import SILENT, Progress
 
 from . import studies
 from .report import Report
+from .sweep.cluster import default_workers
 
 from .validate_steps import (campbell_agreement, step_at_rest, step_campbell, step_convergence,  # noqa: F401
                              step_images, step_paper_reading, step_pivot, step_thickness)
@@ -107,22 +108,26 @@ STEPS = {"at_rest": step_at_rest, "paper": step_paper_reading, "campbell": step_
 GROUPS = (("at_rest", "images", "paper", "thickness", "animations"), ("campbell", "frf", "pivot", "convergence"))
 
 
-def run_steps(case: Case, steps, folder, quiet: bool = False, test=None, bars: bool | None = None) -> dict:
+def run_steps(case: Case, steps, folder, quiet: bool = False, test=None, bars: bool | None = None,
+              threads: int = 1) -> dict:
     """Run ``steps`` in order in this process; returns ``{step: (sections, results, seconds)}``.
 
     ``test``: a modal test (:func:`workflows.validate_measured.load`) for the at-rest step.  Progress: one bar over
     the steps on a terminal (``bars``: :class:`~diskxval.progress.Progress`'s), else a line as each starts and ends.
     BLAS runs on one thread throughout: the results do not depend on the machine's core count or on ``--jobs``
     (a threaded BLAS sums in another order), and the two processes of ``--jobs 2`` do not wait for each other's
-    threads.
+    threads.  ``threads``: a step's independent solves (a Campbell diagram's grid speeds, a study's design points)
+    run on up to that many threads (:mod:`diskxval.solve_pool`: the same bits as one after another).
     """
+    from diskxval.solve_pool import solve_threads
     from diskxval.compare.models import shared_models
     from diskxval.threads import single_threaded_blas
     progress = Progress(quiet, bars=bars)
     state: dict = {} if test is None else {"test": test}
     out = {}
     # the steps solve one drive: a model and a solve asked for again are the ones made before (same numbers)
-    with progress.bar(len(steps), "validate", unit="step") as bar, shared_models(case), single_threaded_blas():
+    with progress.bar(len(steps), "validate", unit="step") as bar, shared_models(case), single_threaded_blas(), \
+            solve_threads(threads):
         for step in steps:
             t0 = time.perf_counter()
             bar.show(f"step {step} ...")
@@ -175,13 +180,15 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
         t_all = time.perf_counter()
         done: dict = {}
         if jobs >= 2 and all(groups):
+            threads = max(1, default_workers() // 2)  # the cores, shared by the two processes
             with ProcessPoolExecutor(max_workers=1) as pool:
                 # the second process writes lines: one bar per terminal (this process's)
-                fut = pool.submit(run_steps, case, groups[1], folder, progress.quiet, None, False)
-                done.update(run_steps(case, groups[0], folder, progress.quiet, test))
+                fut = pool.submit(run_steps, case, groups[1], folder, progress.quiet, None, False, threads)
+                done.update(run_steps(case, groups[0], folder, progress.quiet, test, threads=threads))
                 done.update(fut.result())
-        else:
-            done.update(run_steps(case, [s for s in STEPS if s in steps], folder, progress.quiet, test))
+        else:  # one process: its steps' independent solves on every core it may use
+            done.update(run_steps(case, [s for s in STEPS if s in steps], folder, progress.quiet, test,
+                                  threads=default_workers()))
         for step in STEPS:
             if step in done:
                 sections, res, secs = done[step]

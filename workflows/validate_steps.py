@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from diskxval.case import SYSTEMS
+from diskxval.solve_pool import ordered_map
 
 from . import studies
 from .report import Check, Section, Table
@@ -62,9 +63,11 @@ def step_at_rest(case, progress, folder, state):
     tested = None
     out = state.setdefault("at_rest", {})
     found, sizes_rows = [], []
-    for system in SYSTEMS:
+    def solved(system):
         with progress.step(f"at rest: {system}"):
-            r = studies.at_rest(case, system, progress)
+            return studies.at_rest(case, system, progress)
+    # the systems are independent solves: on the spare core where validate lends one (diskxval.solve_pool)
+    for system, r in zip(SYSTEMS, ordered_map(solved, SYSTEMS)):
         out[system] = r
         results["at_rest"][system] = r.to_dict()
         rows = r.comparison.rows(r.exact)
@@ -191,16 +194,22 @@ def campbell_agreement(both) -> dict:
 
 
 def step_campbell(case, progress, folder, state, fem_speeds: int = 11):
-    from .campbell import run_campbell
+    from diskxval.compare.models import build_model
+    from .campbell import default_fmax, run_campbell
     from diskxval.case import parse_speed_range
     speeds = parse_speed_range(case.speeds.campbell, "speeds.campbell", case.speeds.max_rpm)
     sec = Section("Campbell diagram of the full system: reduced (solid) and FE (dashed)")
-    with progress.step("campbell: reduced"):
-        red = run_campbell(case, "full", "reduced", speeds, progress=progress)
+    fmax = default_fmax(build_model(case, "full", "reduced", progress, speeds).solve(float(speeds[0])))
     fspeeds = np.linspace(speeds[0], speeds[-1], fem_speeds)
-    with progress.step("campbell: FE"):
-        # the FE's 11 speeds check the reduced branches; its events are read off them (no extra certified solves)
-        fe = run_campbell(case, "full", "fem", fspeeds, fmax=red.fmax, progress=progress, refine_events=False)
+
+    def sweep(model):
+        with progress.step(f"campbell: {model}"):
+            if model == "reduced":
+                return run_campbell(case, "full", "reduced", speeds, fmax=fmax, progress=progress)
+            # the FE's 11 speeds check the reduced branches; its events are read off them (no extra certified solves)
+            return run_campbell(case, "full", "fem", fspeeds, fmax=fmax, progress=progress, refine_events=False)
+    # the two sweeps are independent: side by side where validate lends a core (diskxval.solve_pool)
+    red, fe = ordered_map(sweep, ("reduced", "fem"))
     both = red.merged(fe)  # keeps both models' critical speeds, instability zones and end modes
     both.plot(folder / "campbell_full.png")
     (folder / "campbell_full.csv").write_text(both.csv())
@@ -296,11 +305,11 @@ def step_convergence(case, progress, folder, state):
     plan += [("disk", "fem", f"fem.mesh_size h0 x (2, 1.41, 1), {e}",
               [[f"fem.element={e}", f"fem.mesh_size={h0 * f!r}"] for f in (2.0, 1.41, 1.0)], 7, exact)
              for e in elements]
-    studies_ = []
-    for system, model, param, ladder, n, ex in plan:
+    def ladder_study(item):
+        system, model, param, ladder, n, ex = item
         with progress.step(f"convergence: {model} {system} over {param}"):
-            studies_.append(run_convergence(case, system, model, ladder, n_track=n, exact=ex, parameter=param,
-                                            progress=progress))
+            return run_convergence(case, system, model, ladder, n_track=n, exact=ex, parameter=param, progress=progress)
+    studies_ = list(ordered_map(ladder_study, plan))  # independent ladders: on a spare core (diskxval.solve_pool)
     results = {"convergence": [s.to_dict() for s in studies_]}
     for k, s in enumerate(studies_):
         name = f"convergence_{k}_{s.model}_{s.system}.png"

@@ -31,6 +31,7 @@ import traceback
 from contextlib import ExitStack, contextmanager
 
 from diskxval.errors import CaseError
+from diskxval.solve_pool import ordered_map
 
 from .definition import SPEED_DIM
 from .fingerprint import model_fingerprint, short
@@ -64,8 +65,10 @@ def executor(workers, scheduler, system, n_modes, fmax):
     """
     if workers == 0 and scheduler is None:
         def serial(todo, finished):
-            for p, c, key in todo:
-                finished(p, key, attempt(c, system, p.speed_rpm, p.fe, n_modes, fmax), force=True)
+            # in this process: on the spare core where validate lends one (diskxval.solve_pool), in order either way
+            records = ordered_map(lambda t: attempt(t[1], system, t[0].speed_rpm, t[0].fe, n_modes, fmax), todo)
+            for (p, c, key), record in zip(todo, records):
+                finished(p, key, record, force=True)
         yield serial
         return
     with ExitStack() as stack:

@@ -1,0 +1,106 @@
+"""Independent solves of one study on the process's spare core: threads, for numerics that release the GIL.
+
+An FE solve spends most of its time in PARDISO, LAPACK and BLAS calls, which release Python's GIL: two
+solves at different speeds on two threads take 0.62x the time of one after the other (the paper drive's
+full system, 8 speeds on the 2-core machine of docs/validate.md, Benchmark, session 14), with the same bits.
+``diskxval validate --jobs 1`` runs its steps one after another in one process, and lends the second core to
+the independent solves inside a step -- a Campbell diagram's grid speeds, a study's design points -- through
+:func:`ordered_map`; with ``--jobs 2`` each of its two processes keeps to one thread.
+
+Why the numbers cannot depend on the threads:
+
+* every task runs BLAS, LAPACK and PARDISO on one thread (:func:`diskxval.threads.single_threaded_blas`), so
+  each sum is made in one order whatever runs beside it;
+* a task's result depends on its arguments alone: the caches it reads are keyed on exactly what their values
+  depend on (:mod:`diskxval.cache`), a model's lazily built parts (the FE's rest basis and counts) are built
+  under the model's lock and sized by the case alone, and the spectrum counts are exact integers;
+* results come back in the order of the inputs, and a task's failure is raised there, in that order.
+
+Each task runs in a copy of the caller's :mod:`contextvars` context: a ``shared_models`` block
+(:func:`diskxval.compare.models.shared_models`) or a disabled cache (:func:`diskxval.cache.disabled`) holds inside
+the tasks as it does around the call.  The default is one thread (a library caller's process is left as it was):
+:func:`solve_threads` sets the count for a block.
+
+Example
+-------
+>>> with solve_threads(2):
+...     list(ordered_map(lambda x: x * x, [1, 2, 3]))
+[1, 4, 9]
+"""
+from __future__ import annotations
+
+import contextvars
+from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
+from typing import Callable, Iterable, Iterator
+
+_STATE = {"threads": 1}
+
+
+def threads() -> int:
+    """Threads :func:`ordered_map` uses: the :func:`solve_threads` count (also inside a task: a Campbell sweep's
+    two models side by side, the FE's grid speeds inside its own, briefly three threads on two cores)."""
+    return _STATE["threads"]
+
+
+@contextmanager
+def solve_threads(n: int):
+    """Inside the block, :func:`ordered_map` runs up to ``n`` tasks at a time (restored after).
+
+    Parameters
+    ----------
+    n : int
+        Threads, >= 1: the cores this process may use, less those of the other processes of the same run.
+    """
+    if int(n) < 1:
+        raise ValueError(f"threads = {n!r}: expected >= 1")
+    old = _STATE["threads"]
+    _STATE["threads"] = int(n)
+    try:
+        yield
+    finally:
+        _STATE["threads"] = old
+
+
+def _task(fn: Callable, context: contextvars.Context):
+    def run(item):
+        from diskxval.threads import single_threaded_blas
+        with single_threaded_blas():
+            return context.copy().run(fn, item)
+    return run
+
+
+def ordered_map(fn: Callable, items: Iterable) -> Iterator:
+    """``map(fn, items)`` on up to :func:`threads` threads: results yielded in the order of ``items``.
+
+    Parameters
+    ----------
+    fn : callable
+        One argument; independent of the other items' calls (it may read shared, locked state).
+    items : iterable
+
+    Yields
+    ------
+    object
+        ``fn(item)``, in the order of ``items``; the first failure, in that order, is raised when its turn comes
+        (the tasks not started are cancelled, the running ones finish first).
+
+    Example
+    -------
+    >>> list(ordered_map(str, range(3)))
+    ['0', '1', '2']
+    """
+    items = list(items)
+    n = min(threads(), len(items))
+    if n <= 1:
+        yield from map(fn, items)
+        return
+    pool = ThreadPoolExecutor(n, thread_name_prefix="diskxval-solve")
+    try:
+        run = _task(fn, contextvars.copy_context())
+        futures = [pool.submit(run, item) for item in items]
+        for fut in futures:
+            yield fut.result()
+    finally:
+        # a failure or an interrupt: no new task starts; the running ones finish (they hold no lock of the caller's)
+        pool.shutdown(wait=True, cancel_futures=True)
