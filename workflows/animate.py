@@ -34,6 +34,7 @@ from .animate_checks import (PIXEL_TOL_DEG, TURN_TOL_DEG, expected_turn_deg, mea
 from .animate_fields import (DEFAULT_FPS, DEFAULT_FRAMES, MAX_FPS, MIN_FRAMES, AnimatedMode, animated_mode, frame0,
                              frame_stack, panel_peaks)
 from .animate_render import render_frames, write_gif, write_mp4
+from .png_writer import write_later
 
 __all__ = ["DEFAULT_FPS", "DEFAULT_FRAMES", "DEFAULT_PERIODS", "FORMATS", "MAX_FPS", "MIN_FRAMES", "PIXEL_TOL_DEG",
            "TURN_TOL_DEG", "AnimatedMode", "Animation", "animate_columns", "animate_mode", "animated_mode",
@@ -247,7 +248,8 @@ def animate_columns(columns, stem, frames: int = DEFAULT_FRAMES, fps: float = DE
     paths = []
     with progress.step("writing " + " and ".join(formats)):
         if "gif" in formats:
-            paths.append(write_gif(stem.with_name(stem.name + ".gif"), images, fps))
+            # on the writer thread inside png_writer.background_writes (validate's animations), else now
+            paths.append(write_later(stem.with_name(stem.name + ".gif"), write_gif, images, fps))
         if "mp4" in formats:
             paths.append(write_mp4(stem.with_name(stem.name + ".mp4"), images, fps, periods))
     checks = []

@@ -192,11 +192,8 @@ def rendering_available(timeout: float = 120.0) -> tuple:
 def save_png(pl, path, read_back: bool = False) -> Path:
     """The plotter's render window to a PNG, written atomically: PIL's default zlib level (as pyvista's
     ``screenshot(file)``: the same bytes), or level 1 for a picture only read back (the same pixels, larger)."""
-    from diskxval.io import atomic_path
-    from PIL import Image
-    path = Path(path)
+    from .png_writer import write_png
     render_now(pl)
     img = pl.screenshot(None, transparent_background=False, return_img=True)
-    with atomic_path(path) as tmp:
-        Image.fromarray(img).save(tmp, format="PNG", **({"compress_level": 1} if read_back else {}))
-    return path
+    # on the writer thread inside png_writer.background_writes, else here
+    return write_png(path, img, 1 if read_back else None)

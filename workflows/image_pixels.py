@@ -40,8 +40,24 @@ def read_png(path) -> np.ndarray:
     >>> read_png("mode.png").shape    # doctest: +SKIP
     (600, 800, 3)
     """
+    from .png_writer import written
+    written(path)  # a picture still on the writer thread (png_writer.background_writes): its file first
+    return _PNGS.get(_file_key(path), lambda: _decode_png(path))
+
+
+def _file_key(path) -> tuple:
     st = os.stat(path)
-    return _PNGS.get((os.path.abspath(path), st.st_ino, st.st_mtime_ns, st.st_size), lambda: _decode_png(path))
+    return os.path.abspath(path), st.st_ino, st.st_mtime_ns, st.st_size
+
+
+def remember_png(path, img: np.ndarray) -> None:
+    """Keep the pixels just written to ``path`` (``uint8`` RGB) as :func:`read_png` would decode them from it
+    (matplotlib's 8-bit PNG reading: ``v / 255`` in float32), so a read-back does not decode the file."""
+    if img.dtype != np.uint8 or img.ndim != 3 or img.shape[2] != 3:
+        return
+    pixels = np.divide(img, 255, dtype=np.float32).astype(float)
+    pixels.flags.writeable = False
+    _PNGS.get(_file_key(path), lambda: pixels)
 
 
 #: the last few decoded images: a still's checks read its file several times (blank, colours, nodal counts); the

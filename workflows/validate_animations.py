@@ -18,8 +18,11 @@ REPORT_SCALE = 1.0
 
 def step_animations(case, progress, folder, state):
     from .animate import report_animations
+    from .png_writer import background_writes
     rpm = float(case.speeds.operating)
-    rep = report_animations(case, folder, rpm, progress, frames=REPORT_FRAMES, readback=False, scale=REPORT_SCALE)
+    with background_writes():  # the first wave's GIF is encoded while the second's frames render (the same bytes)
+        rep = report_animations(case, folder, rpm, progress, frames=REPORT_FRAMES, readback=False,
+                                scale=REPORT_SCALE)
     sec = Section(f"Travelling waves at the operating speed ({rpm:g} rpm, space-fixed frame)")
     sec.figures += list(rep["figures"])
     sec.checks += [Check(c["name"], c["description"], float(c["value"]), float(c["tolerance"]), c.get("unit", ""))

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from diskxval.solve_pool import ordered_map
+
 from .report import Check, Section, Table
 from .validate_text import settings_text, signed_text, tolerance
 
@@ -73,9 +75,12 @@ def step_frf(case, progress, folder, state):
     speeds = (0.0, float(case.speeds.operating))
     # built once for both speeds: the FE's rest-mode basis serves both projections
     built = {m: build_model(case, "full", m, progress, list(speeds)) for m in ("reduced", "fem")}
-    for rpm in speeds:
+
+    def response(rpm):
         with progress.step(f"frf: full system at {rpm:g} rpm, {f.size} lines, both models"):
-            res = run_frf(case, "full", "both", rpm, [force], [head], f, damping, progress=progress, built=built)
+            return run_frf(case, "full", "both", rpm, [force], [head], f, damping, progress=progress, built=built)
+    # the two speeds are independent: side by side where validate lends a core (diskxval.solve_pool)
+    for rpm, res in zip(speeds, ordered_map(response, speeds)):
         cmp = res.comparison()
         pair = cmp[0]["pairs"][0]
         fe_peaks = res.peaks["fem"][(res.first.output.values[0], res.first.input.values[0])]

@@ -347,13 +347,15 @@ def step_convergence(case, progress, folder, state):
 def step_images(case, progress, folder, state):
     from .image_checks import verify_mode_image
     from .images import plotter_pool, render_pair
+    from .png_writer import background_writes
     sec = Section("Mode shapes: reduced (left) and FE (right)")
     if "at_rest" not in state:  # images draw the pairs found at rest
         step_at_rest(case, progress, folder, state)
     at_rest = state["at_rest"]
     checked = []
     # one window per layout for all the pictures: a new one's first render costs several times a later one's
-    with tempfile.TemporaryDirectory() as scratch, progress.step("images"), plotter_pool():
+    # and each PNG encoded on a writer thread while the next picture is drawn (png_writer; the same bytes)
+    with tempfile.TemporaryDirectory() as scratch, progress.step("images"), plotter_pool(), background_writes():
         scratch = Path(scratch)
         for system, limit in (("disk", 7), ("base", 4), ("full", 8)):
             r = at_rest[system]
