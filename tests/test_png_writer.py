@@ -51,3 +51,15 @@ def test_a_failed_write_is_raised_where_it_is_waited_for(tmp_path):
         write_later(tmp_path / "c.png", broken)
         with pytest.raises(OSError, match="disk full: c.png"):
             written(tmp_path / "c.png")
+
+
+def test_a_picture_still_queued_is_read_back_from_its_pixels_without_waiting(tmp_path):
+    gate = threading.Event()
+    img = _picture(4)
+    with background_writes():
+        write_later(tmp_path / "busy.png", lambda path: gate.wait(5.0))   # holds the writer thread
+        write_png(tmp_path / "a.png", img, 1)
+        early = image_pixels.read_png(tmp_path / "a.png")                  # not written yet: no file to wait for
+        assert not (tmp_path / "a.png").exists()
+        gate.set()
+    assert np.array_equal(early, image_pixels._decode_png(tmp_path / "a.png"))

@@ -40,8 +40,11 @@ def read_png(path) -> np.ndarray:
     >>> read_png("mode.png").shape    # doctest: +SKIP
     (600, 800, 3)
     """
-    from .png_writer import written
-    written(path)  # a picture still on the writer thread (png_writer.background_writes): its file first
+    from .png_writer import pending_image, written
+    img = pending_image(path)   # a picture still with png_writer's writer: its pixels, not its file
+    if img is not None and img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3:
+        return _PNGS.get(("pending", os.path.abspath(path), id(img)), lambda: decoded_pixels(img))
+    written(path)
     return _PNGS.get(_file_key(path), lambda: _decode_png(path))
 
 
@@ -50,14 +53,12 @@ def _file_key(path) -> tuple:
     return os.path.abspath(path), st.st_ino, st.st_mtime_ns, st.st_size
 
 
-def remember_png(path, img: np.ndarray) -> None:
-    """Keep the pixels just written to ``path`` (``uint8`` RGB) as :func:`read_png` would decode them from it
-    (matplotlib's 8-bit PNG reading: ``v / 255`` in float32), so a read-back does not decode the file."""
-    if img.dtype != np.uint8 or img.ndim != 3 or img.shape[2] != 3:
-        return
+def decoded_pixels(img: np.ndarray) -> np.ndarray:
+    """``uint8`` RGB pixels as :func:`read_png` decodes them from a PNG file: ``v / 255`` in float32, as float
+    (matplotlib's 8-bit PNG reading), read-only."""
     pixels = np.divide(img, 255, dtype=np.float32).astype(float)
     pixels.flags.writeable = False
-    _PNGS.get(_file_key(path), lambda: pixels)
+    return pixels
 
 
 #: the last few decoded images: a still's checks read its file several times (blank, colours, nodal counts); the

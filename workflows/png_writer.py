@@ -5,8 +5,9 @@ zlib's compression and pillow's GIF quantising and encoding release Python's GIL
 the next picture.  Inside :func:`background_writes`,
 :func:`write_png` hands the pixels to one writer thread and returns; the block ends when every file is written
 (and raises the first failure).  A picture read back inside the block (:func:`workflows.image_pixels.read_png`)
-waits for its own file first (:func:`written`), and is not decoded again: the writer leaves the pixels it wrote in
-the decoded-image cache, under the written file's identity, as the decoder would have made them.
+is neither waited for nor decoded: until the next picture is queued, the read-back takes the pixels handed to the
+writer (:func:`pending_image`), as matplotlib's PNG reader would decode them from the file; later, it waits for the
+file (:func:`written`) and decodes it.
 
 The files are the same bytes as those written in the caller's thread (one encoder call on the same pixels), each
 written atomically.
@@ -30,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-#: the open block's (writer thread, {absolute path: pending write}), per context
+#: the open block's (writer thread, {absolute path: (pending write, its PNG's pixels or None)}), per context
 _WRITER: contextvars.ContextVar = contextvars.ContextVar("diskxval_png_writer", default=None)
 
 
@@ -45,7 +46,7 @@ def background_writes():
     token = _WRITER.set((pool, pending))
     try:
         yield
-        for fut in list(pending.values()):
+        for fut, _ in list(pending.values()):
             fut.result()
     finally:
         _WRITER.reset(token)
@@ -68,7 +69,8 @@ def write_png(path, img: np.ndarray, compress_level: int | None = None) -> Path:
     Path
     """
     # a copy: a renderer's image may be a view of a buffer it fills again for the next picture
-    return write_later(path, _write, np.array(img, copy=True), compress_level)
+    img = np.array(img, copy=True)
+    return _later(path, img, _write, img, compress_level)
 
 
 def write_later(path, write, *args) -> Path:
@@ -80,34 +82,45 @@ def write_later(path, write, *args) -> Path:
     Path
         ``path``.
     """
+    return _later(path, None, write, *args)
+
+
+def _later(path, img, write, *args) -> Path:
     path = Path(path)
     writer = _WRITER.get()
     if writer is None:
         write(path, *args)
         return path
     pool, pending = writer
+    for key in [k for k, (fut, _) in pending.items() if fut.done()]:  # finished ones: their failures raised here
+        pending.pop(key)[0].result()
     key = os.path.abspath(path)
     if key in pending:  # the same file again: after the first write, in order
-        pending.pop(key).result()
-    pending[key] = pool.submit(write, path, *args)
+        pending.pop(key)[0].result()
+    pending[key] = (pool.submit(write, path, *args), img)
     return path
 
 
+def pending_image(path):
+    """The pixels (``uint8``) of a :func:`write_png` of ``path`` not yet collected (the last one queued, or one still
+    on the writer thread), else None: a read-back need not wait for the file."""
+    writer = _WRITER.get()
+    entry = None if writer is None else writer[1].get(os.path.abspath(path))
+    return None if entry is None else entry[1]
+
+
 def written(path) -> None:
-    """Wait for a pending :func:`write_png` of ``path`` (nothing to wait for outside a block); its failure is
-    raised here."""
+    """Wait for a pending write of ``path`` (nothing to wait for outside a block); its failure is raised here."""
     writer = _WRITER.get()
     if writer is not None:
-        fut = writer[1].pop(os.path.abspath(path), None)
-        if fut is not None:
-            fut.result()
+        entry = writer[1].pop(os.path.abspath(path), None)
+        if entry is not None:
+            entry[0].result()
 
 
 def _write(path: Path, img: np.ndarray, compress_level) -> None:
     from PIL import Image
     from diskxval.io import atomic_path
-    from .image_pixels import remember_png
     with atomic_path(path) as tmp:
         Image.fromarray(img).save(tmp, format="PNG", **({} if compress_level is None else
                                                         {"compress_level": compress_level}))
-    remember_png(path, img)

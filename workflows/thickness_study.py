@@ -10,6 +10,7 @@ import numpy as np
 
 from diskxval.case import Case, CaseError
 from diskxval.progress import SILENT, Progress
+from diskxval.solve_pool import ordered_map
 
 from diskxval.compare.models import build_model
 from diskxval.workflows.sweep.definition import SweepDefinition
@@ -231,11 +232,25 @@ def thickness_sweep(case: Case, thicknesses, fem_thicknesses=(), n_modes: int = 
         h = float(hs[0] * math.exp(u))
         solved[h] = build_model(at(h), "full", "reduced", progress).solve(0.0)
         return solved[h]
-    with progress.step(f"reduced: full system at {len(hs)} thicknesses"):
-        # events are not placed by extra solves (refine_veering): the study reports only their count, which the
-        # branches give, and on a general plate with springs each solve costs an FE solve (19 instead of 90 on
-        # hdd35-cast)
-        tr = track(np.log(hs / hs[0]), solve, case, n_branches=n_modes, refine_veering=False)
+
+    def reduced_branches():
+        with progress.step(f"reduced: full system at {len(hs)} thicknesses"):
+            # events are not placed by extra solves (refine_veering): the study reports only their count, which the
+            # branches give, and on a general plate with springs each solve costs an FE solve (19 instead of 90 on
+            # hdd35-cast)
+            return track(np.log(hs / hs[0]), solve, case, n_branches=n_modes, refine_veering=False)
+    fe_h = sorted(float(h) for h in fem_thicknesses)
+
+    def fe_records():  # the FE points through the sweep engine: one solve_point each, every reduced mode recorded
+        if not fe_h:
+            return []
+        with progress.step(f"FE full at {len(fe_h)} thicknesses (sweep engine, {_where(workers, scheduler)})"):
+            if general:  # no case field scales the regions: one engine call per scaled case, its one point at rest
+                return [r for h in fe_h for r in sweep_records(at(h), {"speed": [0.0]}, {}, workers, scheduler,
+                                                                 progress)]
+            return sweep_records(sizes.apply(case), {"baseplate.h": fe_h}, {}, workers, scheduler, progress)
+    # the reduced tracker and the FE points are independent: side by side where validate lends a core (solve_pool)
+    tr, recs = ordered_map(lambda job: job(), (reduced_branches, fe_records))
     h_red = hs[0] * np.exp(tr.speeds)
     k_case = int(np.argmin(np.abs(np.log(h_red / case.baseplate.h))))
     labels = [tr.labels[b][k_case] or tr.labels[b][0] for b in range(tr.n_branches)]
@@ -250,19 +265,12 @@ def thickness_sweep(case: Case, thicknesses, fem_thicknesses=(), n_modes: int = 
     if general:  # the factor on every thickness, and the FE solves the modal baseplates cost (one per thickness)
         red.update(factor=[float(h / case.baseplate.h) for h in h_red], thicknesses_visited=len(solved),
                    fe_baseplate_solves=len(solved) if has_springs(case.baseplate) else 1)
-    fe_h = sorted(float(h) for h in fem_thicknesses)
     fe_hz = [[None] * len(fe_h) for _ in range(tr.n_branches)]
-    if fe_h:  # the FE points through the sweep engine: one solve_point each, every reduced mode recorded
-        with progress.step(f"FE full at {len(fe_h)} thicknesses (sweep engine, {_where(workers, scheduler)})"):
-            if general:  # no case field scales the regions: one engine call per scaled case, its one point at rest
-                recs = [r for h in fe_h for r in sweep_records(at(h), {"speed": [0.0]}, {}, workers, scheduler, progress)]
-            else:
-                recs = sweep_records(sizes.apply(case), {"baseplate.h": fe_h}, {}, workers, scheduler, progress)  # rectangle
-        for q, (h, rec) in enumerate(zip(fe_h, recs)):
-            k = int(np.argmin(np.abs(h_red - h)))  # the tracked reduced solve at this thickness (same value)
-            for b in range(tr.n_branches):
-                i = int(tr.mode_index[b, k])  # the record's slot i is reduced mode i (its modes in order)
-                fe_hz[b][q] = float(rec["pair_fem_hz"][i]) if 0 <= i < len(rec["paired"]) and rec["paired"][i] else None
+    for q, (h, rec) in enumerate(zip(fe_h, recs)):
+        k = int(np.argmin(np.abs(h_red - h)))  # the tracked reduced solve at this thickness (same value)
+        for b in range(tr.n_branches):
+            i = int(tr.mode_index[b, k])  # the record's slot i is reduced mode i (its modes in order)
+            fe_hz[b][q] = float(rec["pair_fem_hz"][i]) if 0 <= i < len(rec["paired"]) and rec["paired"][i] else None
     fem = {"model": "fem", "thickness_m": fe_h, "branches": [{"label": labels[b], "hz": fe_hz[b]}
                                                            for b in range(tr.n_branches)]}
     if fe_h:  # the rigid-base limit compares shapes, which a record does not carry: one solve here

@@ -29,11 +29,12 @@ def register(sub, common) -> None:
     case_options(p)
     p.add_argument("--out", default=None, help="output folder (default: reports/<case>/validate)")
     p.add_argument("--jobs", type=JOBS, default=1,
-                   help="1, or 2: the campbell, pivot and convergence steps run in a second process "
-                   "beside at_rest, images, paper and thickness (whole steps in parallel; each step stays serial)")
-    p.add_argument("--steps", default=None, help="comma-separated subset of: at_rest, paper, campbell, "
-                   "thickness, pivot, convergence, images (default: every step that applies to the case; "
-                   "paper only for a case whose reference has Ritz rows)")
+                   help="1: the steps one after another in this process, each step's independent solves on every "
+                   "core it may use (threads; the same numbers); 2: the campbell, frf, pivot and convergence steps "
+                   "run in a second process beside at_rest, images, paper, thickness and animations")
+    p.add_argument("--steps", default=None, help="comma-separated subset of: at_rest, paper, campbell, frf, "
+                   "thickness, pivot, convergence, images, animations (default: every step that applies to the "
+                   "case; paper only for a case whose reference has Ritz rows)")
     p.add_argument("--test", default=None, metavar="FILE", help="modal test (UFF or CSV, geometry TOML beside it) "
                    "correlated with both models at rest: fills the experiment column of its system's table, adds "
                    "its section and checks (default: the case's measured.test; docs/measured.md)")
