@@ -149,8 +149,10 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
         ``results.json`` and the report so identical inputs give identical bytes).
     progress : Progress
     jobs : int
-        1: everything in this process; 2: the Campbell/thickness/pivot/convergence group runs in a
-        second process alongside the at-rest/images/paper group.
+        1: every step in this process, one after another, each step's independent solves on the cores this
+        process may use (:mod:`diskxval.solve_pool`: threads, the same bits); 2: the
+        Campbell/frf/pivot/convergence group runs in a second process alongside the
+        at-rest/images/paper/thickness/animations group, each process on its share of the cores.
     steps : sequence of str, optional
         Which studies to run, from ``STEPS``; default :func:`default_steps` (every step that applies
         to the case: ``paper`` only for a case with Ritz reference rows).
