@@ -30,7 +30,9 @@ Example
 from __future__ import annotations
 
 import contextvars
-from concurrent.futures import ThreadPoolExecutor
+import threading
+from collections import deque
+from concurrent.futures import Future
 from contextlib import contextmanager
 from typing import Callable, Iterable, Iterator
 
@@ -83,7 +85,9 @@ def ordered_map(fn: Callable, items: Iterable) -> Iterator:
     ------
     object
         ``fn(item)``, in the order of ``items``; the first failure, in that order, is raised when its turn comes
-        (the tasks not started are cancelled, the running ones finish first).
+        (no task starts after it; the running ones finish first).  An interrupt (Ctrl-C, SIGTERM: not an
+        ``Exception``) leaves at once: no task starts after it, and the running ones are left to the process's exit
+        (daemon threads: a whole Campbell sweep may be running in one), whose cleanup does not wait for them.
 
     Example
     -------
@@ -95,12 +99,32 @@ def ordered_map(fn: Callable, items: Iterable) -> Iterator:
     if n <= 1:
         yield from map(fn, items)
         return
-    pool = ThreadPoolExecutor(n, thread_name_prefix="diskxval-solve")
+    run = _task(fn, contextvars.copy_context())
+    futures = [Future() for _ in items]
+    todo = deque(zip(futures, items))
+    stop = threading.Event()
+
+    def worker():
+        while not stop.is_set():
+            try:
+                fut, item = todo.popleft()   # deque.popleft is atomic: each item is taken once
+            except IndexError:
+                return
+            if fut.set_running_or_notify_cancel():
+                try:
+                    fut.set_result(run(item))
+                except BaseException as exc:  # the caller raises it in its turn
+                    fut.set_exception(exc)
+    pool = [threading.Thread(target=worker, name=f"diskxval-solve-{k}", daemon=True) for k in range(n)]
+    for t in pool:
+        t.start()
     try:
-        run = _task(fn, contextvars.copy_context())
-        futures = [pool.submit(run, item) for item in items]
         for fut in futures:
             yield fut.result()
+    except Exception:
+        stop.set()
+        for t in pool:   # a failure: the running tasks finish before the caller handles it (no solve left behind)
+            t.join()
+        raise
     finally:
-        # a failure or an interrupt: no new task starts; the running ones finish (they hold no lock of the caller's)
-        pool.shutdown(wait=True, cancel_futures=True)
+        stop.set()

@@ -98,3 +98,45 @@ def test_a_campbell_sweep_with_two_threads_equals_one_thread(case):
             return run_campbell(case, "rotor", "both", speeds, n_branches=4)
     one, two = sweep(1), sweep(2)
     assert one.to_json() == two.to_json()
+
+
+class _Interrupt(BaseException):
+    """What the CLI raises on Ctrl-C and SIGTERM: not an Exception."""
+
+
+def test_an_interrupt_leaves_at_once_and_a_failure_waits_for_the_running_tasks():
+    import signal
+    release, finished = threading.Event(), threading.Event()
+
+    def long_task(k):
+        if k == 0:
+            release.wait(10.0)
+            finished.set()
+        return k
+
+    def interrupt(signum, frame):
+        raise _Interrupt
+    previous = signal.signal(signal.SIGALRM, interrupt)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.1)
+        with solve_threads(2), pytest.raises(_Interrupt):
+            list(ordered_map(long_task, range(2)))
+        # left while task 0 still runs: an interrupted validate exits at once (its daemon thread is abandoned)
+        assert not finished.is_set()
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+        release.set()
+    finished.wait(10.0)
+
+    # an ordinary failure (the first item's): the other running task has finished by the time the caller sees it
+    done = threading.Event()
+
+    def failing(k):
+        if k == 0:
+            raise ValueError("bad point")
+        time.sleep(0.2)
+        done.set()
+    with solve_threads(2), pytest.raises(ValueError, match="bad point"):
+        list(ordered_map(failing, [0, 1]))
+    assert done.is_set()
