@@ -64,7 +64,7 @@ def build_model(case: Case, system: str, model: str, progress: Progress = SILENT
             # an FE model serves every case of its model_text; a reduced one is keyed by the whole case (its model's
             # case may be the asking case with a modal baseplate file added, fe_modal_baseplate: kept as it is)
             return built.for_case(case) if model == "fem" else built
-        built = shared[key] = SharedModel(_build(case, system, model, progress, speeds_rpm), lock=scope.lock)
+        built = shared[key] = SharedModel(_build(case, system, model, progress, speeds_rpm))
         while len(shared) > size:
             shared.popitem(last=False)
     return built
@@ -165,7 +165,7 @@ class SharedModel:
         self._model = model
         self._case = case   # the asking case, when it differs from the model's in fields the model never reads
         self._solves: OrderedDict = OrderedDict() if solves is None else solves
-        self._lock = lock if lock is not None else threading.RLock()   # the remembered solves' (tasks on threads)
+        self._lock = lock if lock is not None else threading.Lock()   # its remembered solves' (tasks on threads)
 
     def __getattr__(self, name):
         return getattr(self._model, name)

@@ -99,7 +99,8 @@ def stats() -> dict:
 
 @contextmanager
 def disabled():
-    """Inside the block (this thread and its solve_pool tasks) every cache is bypassed: each value is built afresh, nothing stored."""
+    """Inside the block (this thread and its solve_pool tasks) every cache is bypassed: each value is built afresh,
+    nothing stored."""
     token = _OFF.set(True)
     try:
         yield

@@ -63,3 +63,13 @@ def test_a_picture_still_queued_is_read_back_from_its_pixels_without_waiting(tmp
         assert not (tmp_path / "a.png").exists()
         gate.set()
     assert np.array_equal(early, image_pixels._decode_png(tmp_path / "a.png"))
+
+
+def test_the_same_path_written_again_in_a_block_reads_back_the_new_picture(tmp_path):
+    with background_writes():
+        for seed in range(6):   # each write's pixels, never an earlier picture of the same file
+            img = _picture(10 + seed)
+            write_png(tmp_path / "again.png", img, 1)
+            assert np.array_equal(image_pixels.read_png(tmp_path / "again.png"),
+                                  image_pixels.decoded_pixels(img))
+    assert np.array_equal(image_pixels._decode_png(tmp_path / "again.png"), image_pixels.decoded_pixels(img))

@@ -43,7 +43,8 @@ def read_png(path) -> np.ndarray:
     from .png_writer import pending_image, written
     img = pending_image(path)   # a picture still with png_writer's writer: its pixels, not its file
     if img is not None and img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3:
-        return _PNGS.get(("pending", os.path.abspath(path), id(img)), lambda: decoded_pixels(img))
+        # the entry keeps img alive, so no later image of the same path can take over its id
+        return _PNGS.get(("pending", os.path.abspath(path), id(img)), lambda: (img, decoded_pixels(img)))[1]
     written(path)
     return _PNGS.get(_file_key(path), lambda: _decode_png(path))
 
