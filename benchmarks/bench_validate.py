@@ -5,9 +5,10 @@ paper case took 59-65 s and 41 s (with fewer steps: no frf, no animations). The 
 run on the same machine: docs/validate.md, Benchmark.
 
 Run: ``python benchmarks/bench_validate.py [--jobs N] [--case NAME] [--steps A,B]``; prints one row per step: wall
-seconds and, with ``--jobs 1``, CPU seconds of this process (what a step costs, less sensitive to the
-machine's other load; a step that used Dask workers would not count theirs -- validate's use none with
-``--jobs 1``).
+seconds and, with ``--jobs 1``, the CPU seconds of the thread that ran the step (what a step costs, less sensitive
+to the machine's other load and to the step on the other lane; the threads a step starts -- software GL's
+renderers, the PNG writer, solve threads on a machine with more cores -- are not counted there, but in the CPU
+of all processes below).
 """
 import argparse
 import os
@@ -36,15 +37,16 @@ def machine() -> str:
 
 
 def count_step_cpu(cpu: dict) -> None:
-    """Wrap each validate step to add its CPU seconds (this process) to ``cpu``: on a loaded machine the
-    wall time of a step mostly measures the other jobs, its CPU time what the step costs."""
+    """Wrap each validate step to add the CPU seconds of the thread running it to ``cpu``: on a loaded machine
+    the wall time of a step mostly measures the other jobs (and the step on the other lane), its CPU time what
+    the step costs."""
     for name, step in list(validate.STEPS.items()):
         def timed(*args, _step=step, _name=name, **kwargs):
-            t0 = time.process_time()
+            t0 = time.thread_time()
             try:
                 return _step(*args, **kwargs)
             finally:
-                cpu[_name] = cpu.get(_name, 0.0) + time.process_time() - t0
+                cpu[_name] = cpu.get(_name, 0.0) + time.thread_time() - t0
         validate.STEPS[name] = timed
 
 

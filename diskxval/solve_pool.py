@@ -1,11 +1,12 @@
-"""Independent solves of one study on the process's spare core: threads, for numerics that release the GIL.
+"""Independent work of one run on the process's other cores: threads, for numerics that release the GIL.
 
 An FE solve spends most of its time in PARDISO, LAPACK and BLAS calls, which release Python's GIL: two
 solves at different speeds on two threads take 0.62x the time of one after the other (the paper drive's
 full system, 8 speeds on the 2-core machine of docs/validate.md, Benchmark, session 14), with the same bits.
-``diskxval validate --jobs 1`` runs its steps one after another in one process, and lends the second core to
-the independent solves inside a step -- a Campbell diagram's grid speeds, a study's design points -- through
-:func:`ordered_map`; with ``--jobs 2`` each of its two processes keeps to one thread.
+``diskxval validate --jobs 1`` runs its steps on two lanes of one process (:func:`run_in_lanes`: a free lane takes
+the next step whose needs have finished), and on a machine with more cores lends each lane's share to the
+independent solves inside a step -- a Campbell diagram's grid speeds, a study's design points -- through
+:func:`ordered_map`; with ``--jobs 2`` each of its two processes keeps to one thread on a 2-core machine.
 
 Why the numbers cannot depend on the threads:
 
@@ -36,13 +37,15 @@ from concurrent.futures import Future
 from contextlib import contextmanager
 from typing import Callable, Iterable, Iterator
 
-_STATE = {"threads": 1}
+#: a context variable: each lane of :func:`run_in_lanes` and each task of :func:`ordered_map` (a copy of its
+#: caller's context) keeps its own count
+_THREADS: contextvars.ContextVar = contextvars.ContextVar("diskxval_solve_threads", default=1)
 
 
 def threads() -> int:
     """Threads :func:`ordered_map` uses: the :func:`solve_threads` count (also inside a task: a Campbell sweep's
     two models side by side, the FE's grid speeds inside its own, briefly three threads on two cores)."""
-    return _STATE["threads"]
+    return _THREADS.get()
 
 
 @contextmanager
@@ -56,12 +59,11 @@ def solve_threads(n: int):
     """
     if int(n) < 1:
         raise ValueError(f"threads = {n!r}: expected >= 1")
-    old = _STATE["threads"]
-    _STATE["threads"] = int(n)
+    token = _THREADS.set(int(n))
     try:
         yield
     finally:
-        _STATE["threads"] = old
+        _THREADS.reset(token)
 
 
 def _task(fn: Callable, context: contextvars.Context):
@@ -128,3 +130,89 @@ def ordered_map(fn: Callable, items: Iterable) -> Iterator:
         raise
     finally:
         stop.set()
+
+
+def run_in_lanes(names, fn: Callable, needs: dict | None = None) -> dict:
+    """``{name: fn(name)}`` for each of ``names``, on up to :func:`threads` lanes (threads), each name once and
+    only after every name it ``needs`` (of those in ``names``) has finished.
+
+    A free lane takes the first name, in the order of ``names``, whose needs are met: ``names`` is a priority
+    list, and a name waits while its needs run on the other lane.  Built on :func:`ordered_map` (one task per
+    lane): the same context, BLAS setting and interrupt behaviour.  Whatever finishes first, the result holds
+    each name's value: a ``fn`` whose value depends on its name alone gives the same dict on any number of lanes.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Each runs once; the order is the priority.
+    fn : callable
+        ``fn(name)``; may read what a name it needs left behind (the lanes' hand-over is under one lock).
+    needs : dict, optional
+        ``{name: names it needs}``; a need not in ``names`` counts as met.
+
+    Returns
+    -------
+    dict
+        ``{name: fn(name)}`` in the order of ``names``.
+
+    Raises
+    ------
+    Exception
+        The first failure in the order of ``names``: no name starts after a failure, the running ones finish.
+        An interrupt leaves at once, as in :func:`ordered_map`; the lanes start no name after it.
+
+    Example
+    -------
+    >>> with solve_threads(2):
+    ...     run_in_lanes(["b", "a"], str.upper, needs={"b": ["a"]})
+    {'b': 'B', 'a': 'A'}
+    """
+    names = list(names)
+    needs = {n: [d for d in (needs or {}).get(n, ()) if d in names] for n in names}
+    pending, done, failed, running = list(names), {}, {}, set()
+    left = []   # the caller has gone (an interrupt): the lanes take no more names
+    turn = threading.Condition()
+
+    def take():
+        with turn:
+            while not failed and not left and pending:
+                ready = next((n for n in pending if all(d in done for d in needs[n])), None)
+                if ready is not None:
+                    pending.remove(ready)
+                    running.add(ready)
+                    return ready
+                if not running:
+                    raise ValueError(f"run_in_lanes: {', '.join(pending)} need each other (a cycle)")
+                turn.wait()   # the names left wait for one running on the other lane
+            return None
+
+    def lane(_):
+        while (name := take()) is not None:
+            try:
+                value = fn(name)
+            except BaseException as exc:   # an interrupt too: the other lane must not wait for this name
+                with turn:
+                    failed[name] = exc
+                    running.discard(name)
+                    turn.notify_all()
+                raise
+            with turn:
+                done[name] = value
+                running.discard(name)
+                turn.notify_all()
+
+    try:
+        for _ in ordered_map(lane, range(min(threads(), len(names)))):
+            pass
+    except Exception as exc:
+        if not failed:   # not a name's failure (a cycle in needs)
+            raise
+        del exc          # a name's: raised below in the order of names, every lane finished (ordered_map waits)
+    finally:
+        with turn:       # after an interrupt the lanes finish the names they run and start no other
+            left.append(True)
+            turn.notify_all()
+    for name in names:
+        if name in failed:
+            raise failed[name]
+    return {name: done[name] for name in names}

@@ -186,6 +186,27 @@ class RestBasis:
         self.K0r, self.K2r = (self._reduce(X) for X in (K0, K2))
         self.G1r, self.Cr = (self.Q.T @ (X @ self.Q) for X in (G1, C))
 
+    #: the arrays a basis is made of: what :meth:`shared` keeps on file
+    FIELDS = ("w2", "Q", "K0r", "K2r", "G1r", "Cr")
+
+    @classmethod
+    def shared(cls, M, C, K0, K2, G1, k: int, backend: str | None = None) -> "RestBasis":
+        """``RestBasis(M, C, K0, K2, G1, k)``, or the same arrays another process of this run built
+        (:func:`diskxval.run_files.fetch`: keyed on the matrices' bytes, ``k`` and the solvers chosen)."""
+        from diskxval.fem.factorization import factor_backend
+        from diskxval.fem.symmetric import eigensolver_name
+        from diskxval.run_files import fetch
+        key = [a for X in (M, C, K0, K2, G1) for a in (np.asarray(X.shape), X.indptr, X.indices, X.data)]
+        key += [int(k), factor_backend(backend), eigensolver_name(None)]
+
+        def build():
+            rb = cls(M, C, K0, K2, G1, k, backend)
+            return {name: getattr(rb, name) for name in cls.FIELDS}
+        rb = cls.__new__(cls)
+        for name, value in fetch("rest-basis", key, build).items():
+            setattr(rb, name, value)
+        return rb
+
     def _reduce(self, X):
         R = self.Q.T @ (X @ self.Q)
         return 0.5 * (R + R.T)

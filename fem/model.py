@@ -112,7 +112,7 @@ class FEModel:
                 self.matrices(1.0)  # make sure the spin terms exist
                 G1, K2 = self._spin
                 with self.progress.step(f"fem: rest-mode basis {self.system} ({self.ndof} DOFs)"):
-                    basis = eigen.RestBasis(self._M, self._C, self._K0, K2, G1, size)
+                    basis = eigen.RestBasis.shared(self._M, self._C, self._K0, K2, G1, size)
                 while len(self._bases) >= 2:  # a larger request (a forced response's band, a retry) adds one
                     self._bases.pop(next(iter(self._bases)))
                 self._bases[size] = basis

@@ -69,7 +69,9 @@ def outline_mesh(plate, joint, h: float, curve_refine: float = 1.0) -> OutlineMe
 def _mesh(plate, joint, h, curve_refine=1.0) -> OutlineMesh:
     import gmsh
     with _LOCK:
-        gmsh.initialize(["-noenv"], readConfigFiles=False)
+        # not interruptible: gmsh would set SIGINT to its default (Ctrl-C killing the process with no clean-up), which
+        # also only works on the main thread (validate runs its steps on two lanes)
+        gmsh.initialize(["-noenv"], readConfigFiles=False, interruptible=False)
         try:
             gmsh.option.setNumber("General.Terminal", 0)
             gmsh.option.setNumber("General.NumThreads", 1)      # deterministic node order

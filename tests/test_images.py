@@ -363,3 +363,18 @@ def test_harmonic_share_weighs_a_heave_tilt_mix():
     W = np.outer(np.linspace(0.2, 1, 5), 1 + np.cos(th))
     assert abs(harmonic_share(W, 1) - 1 / 3) < 1e-12 and abs(harmonic_share(W, 0) - 2 / 3) < 1e-12
     assert harmonic_share(W, 1) < PURE_HARMONIC <= harmonic_share(np.outer(np.ones(3), np.sin(3 * th)), 3)
+
+
+def test_kept_segments_of_a_contour_and_of_a_polyline_alike():
+    # the vectorised path (a contour's two-point segments) keeps exactly the cells the per-cell loop keeps:
+    # a cell goes only when every one of its points is dropped
+    import pyvista as pv
+    pts = np.c_[np.arange(6.0), np.zeros(6), np.zeros(6)]
+    drop = np.array([True, True, False, True, True, False])
+    segments = pv.PolyData(pts, lines=np.array([2, 0, 1, 2, 1, 2, 2, 3, 4, 2, 4, 5]))
+    kept = images._keep_cells(segments, drop)   # (0,1) and (3,4) go, (1,2) and (4,5) stay
+    assert kept.n_cells == 2 and sorted(np.asarray(kept.points)[:, 0].tolist()) == [1.0, 2.0, 4.0, 5.0]
+    mixed = pv.PolyData(pts, lines=np.array([3, 0, 1, 2, 2, 3, 4, 2, 4, 5]))
+    kept = images._keep_cells(mixed, drop)   # the per-cell loop: a three-point polyline is not a segment
+    assert kept.n_cells == 2 and sorted(np.asarray(kept.points)[:, 0].tolist()) == [0.0, 1.0, 2.0, 4.0, 5.0]
+    assert images._keep_cells(segments, np.ones(6, bool)) is None

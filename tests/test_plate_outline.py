@@ -107,6 +107,30 @@ def test_mesh_is_deterministic_and_cached():
     assert b is not a and np.array_equal(a.p, b.p) and np.array_equal(a.t, b.t)
 
 
+def test_a_mesh_made_off_the_main_thread_equals_one_made_on_it():
+    # validate --jobs 1 runs its steps on two lanes (threads): gmsh must not touch the signal handlers there (Python
+    # allows that on the main thread only), and the mesh is the same
+    import signal
+    import threading
+    from diskxval import cache
+    case = _case()
+    handler, out = signal.getsignal(signal.SIGINT), {}
+
+    def make():
+        try:
+            with cache.disabled():
+                out["mesh"] = outline_mesh(case.baseplate, case.joint, 3e-3)
+        except BaseException as exc:   # noqa: BLE001 -- reported by the assertion below
+            out["error"] = exc
+    t = threading.Thread(target=make)
+    t.start()
+    t.join()
+    assert "error" not in out, out.get("error")
+    a = outline_mesh(case.baseplate, case.joint, 3e-3)
+    assert np.array_equal(a.p, out["mesh"].p) and np.array_equal(a.t, out["mesh"].t)
+    assert signal.getsignal(signal.SIGINT) is handler   # Ctrl-C still reaches diskxval's own handler
+
+
 def test_circular_outline_mesh():
     case = load_case("paper", ["baseplate.shape=outline", "baseplate.outline={circle = [0.03, 0.03, 0.04]}",
                                'baseplate.supports=[{kind = "clamped", on = "outline"}]'])

@@ -15,7 +15,7 @@ import pytest
 from diskxval import cache, fem
 from diskxval.case import load_case
 from diskxval.compare.models import SharedModel, build_model, sharing, shared_models
-from diskxval.solve_pool import ordered_map, solve_threads, threads
+from diskxval.solve_pool import ordered_map, run_in_lanes, solve_threads, threads
 
 #: a coarse Morley mesh: the property is exact equality, which any mesh shows
 COARSE = ["fem.element=morley", "fem.mesh_size=6e-3"]
@@ -140,3 +140,91 @@ def test_an_interrupt_leaves_at_once_and_a_failure_waits_for_the_running_tasks()
     with solve_threads(2), pytest.raises(ValueError, match="bad point"):
         list(ordered_map(failing, [0, 1]))
     assert done.is_set()
+
+
+# -- run_in_lanes: validate --jobs 1's steps on two lanes -------------------------------------------------------------
+
+def _timed(log, seconds):
+    """A task recording (name, start, end, thread) that sleeps ``seconds[name]``."""
+    def run(name):
+        t0 = time.perf_counter()
+        time.sleep(seconds.get(name, 0.0))
+        log.append((name, t0, time.perf_counter(), threading.get_ident()))
+        return name.upper()
+    return run
+
+
+def test_lanes_run_each_name_once_after_its_needs_first_free_lane_takes_the_first_ready():
+    # "long" occupies one lane; "a" then "b" (needing "a") then "c" go to the other in priority order: a need that
+    # is still running holds its dependant back, and a later name that is ready goes first
+    log = []
+    seconds = {"long": 0.3, "a": 0.1, "b": 0.02, "c": 0.02}
+    with solve_threads(2):
+        out = run_in_lanes(["long", "b", "a", "c"], _timed(log, seconds), needs={"b": ["a"], "c": ["zzz"]})
+    assert out == {"long": "LONG", "b": "B", "a": "A", "c": "C"}   # in the order of the names, whatever ran first
+    assert sorted(n for n, *_ in log) == ["a", "b", "c", "long"]  # each once; a need not among the names is met
+    at = {n: (t0, t1, tid) for n, t0, t1, tid in log}
+    assert at["b"][0] >= at["a"][1]                                   # b started after a had finished
+    assert at["a"][0] < at["long"][1] and at["a"][2] != at["long"][2]  # a ran beside long, on the other lane
+    assert len({tid for *_, tid in log}) == 2
+
+
+def test_one_lane_runs_in_priority_order_with_needs_and_a_cycle_is_an_error():
+    log = []
+    with solve_threads(1):
+        run_in_lanes(["b", "a", "c"], _timed(log, {}), needs={"b": ["a"]})
+    assert [n for n, *_ in log] == ["a", "b", "c"]   # b waits for a; on one lane nothing runs beside it
+    assert {tid for *_, tid in log} == {threading.get_ident()}
+    for n in (1, 2):
+        with solve_threads(n), pytest.raises(ValueError, match="need each other"):
+            run_in_lanes(["x", "y"], str, needs={"x": ["y"], "y": ["x"]})
+
+
+def test_lanes_raise_the_first_failure_in_name_order_and_start_nothing_after_one():
+    started = []
+
+    def task(name):
+        started.append(name)
+        if name in ("first", "second"):
+            time.sleep(0.1 if name == "first" else 0.0)   # "second" fails first in time, "first" first in order
+            raise ValueError(name)
+        return name
+    with solve_threads(2), pytest.raises(ValueError, match="^first$"):
+        run_in_lanes(["first", "second", "later"], task)
+    assert "later" not in started   # both lanes had failed by the time it could start
+
+
+def test_each_lane_keeps_its_own_thread_count():
+    # solve_threads is a context variable: a lane's step setting its count does not change the other lane's
+    def task(n):
+        with solve_threads(n):
+            time.sleep(0.05)
+            return threads()
+    with solve_threads(2):
+        assert run_in_lanes([1, 3], task) == {1: 1, 3: 3}
+        assert threads() == 2
+
+
+def test_after_an_interrupt_the_lanes_start_no_other_name():
+    import signal
+    started, release = [], threading.Event()
+
+    def task(name):
+        started.append(name)
+        if name == "a":
+            release.wait(10.0)
+        return name
+
+    def interrupt(signum, frame):
+        raise _Interrupt
+    previous = signal.signal(signal.SIGALRM, interrupt)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.1)
+        with solve_threads(2), pytest.raises(_Interrupt):
+            run_in_lanes(["a", "b", "c", "d"], task, needs={"b": ["a"], "c": ["a"], "d": ["a"]})
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+        release.set()
+    time.sleep(0.2)   # the lane running "a" has finished it by now
+    assert started == ["a"]   # b, c and d were waiting for a: none started after the caller had left

@@ -146,13 +146,16 @@ def _on_outline(xy: np.ndarray, part: str, case) -> np.ndarray:
 CORNER_FRACTION = 0.08  #: plate: no nodal lines within this fraction of min(La, Lb) of a clamped-clamped corner
 
 
-def _keep_cells(lines, keep_fn):
-    """The line cells of ``lines`` whose point ids satisfy ``keep_fn``, or None if none do."""
+def _keep_cells(lines, drop):
+    """The line cells of ``lines`` not all of whose points are ``drop``ped, or None if there are none."""
     conn = np.asarray(lines.lines)
+    if conn.size and conn.size % 3 == 0 and np.all(conn[::3] == 2):  # a contour's segments: one row per cell
+        keep = np.flatnonzero(~np.all(drop[conn.reshape(-1, 3)[:, 1:]], axis=1))
+        return lines.extract_cells(keep) if len(keep) else None
     keep, k, cell = [], 0, 0
     while k < conn.size:
         npts = int(conn[k])
-        if keep_fn(conn[k + 1:k + 1 + npts]):
+        if not np.all(drop[conn[k + 1:k + 1 + npts]]):
             keep.append(cell)
         k += npts + 1
         cell += 1
@@ -212,7 +215,7 @@ def nodal_lines(grid, part: str, case):
         drop = drop | in_clamped_corner(xy, case, CORNER_FRACTION)  # read here: tests set CORNER_FRACTION
     if flat_rule:
         drop = drop | flat_at_zero(lines, case)
-    return _keep_cells(lines, lambda ids: not np.all(drop[ids]))
+    return _keep_cells(lines, drop)
 
 
 def _draw_panel(pl, part: str, case, w: np.ndarray, view: str, aspect: float, text: str, surface=None):

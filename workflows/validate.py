@@ -17,11 +17,13 @@ from __future__ import annotations
 
 import time
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import nullcontext
 from pathlib import Path
 
 from diskxval.case import Case
 from diskxval.io import OwnedFolder
 from diskxval.progress import SILENT, Progress
+from diskxval.run_files import run_files
 
 from . import studies
 from .report import Report
@@ -102,39 +104,55 @@ STEPS = {"at_rest": step_at_rest, "paper": step_paper_reading, "campbell": step_
          "thickness": step_thickness, "pivot": step_pivot, "convergence": step_convergence, "images": step_images,
          "animations": step_animations}
 #: with --jobs 2 the second group runs in a worker process; images need the at-rest pairs of their own group.
-#: Balanced by the steps' measured times (docs/validate.md, Benchmark): the forced response shares the Campbell
-#: step's rest basis of the full system (built once in a group, 3-4 s), the animations build their own beside the
-#: at-rest group; convergence's finest disk rung would share at_rest's disk model, but balances better here
-GROUPS = (("at_rest", "images", "paper", "thickness", "animations"), ("campbell", "frf", "pivot", "convergence"))
+#: Balanced by the steps' measured times (docs/validate.md, Benchmark): the Campbell step's process builds the full
+#: system's rest basis (3-4 s) that its forced response and pivot share and that the animations, last in the other
+#: process, read from the run's scratch file (:mod:`diskxval.run_files`); convergence's finest disk rung shares
+#: at_rest's disk model
+GROUPS = (("at_rest", "images", "paper", "thickness", "convergence", "animations"), ("campbell", "frf", "pivot"))
+
+
+#: with --jobs 1 on two cores the steps run on two lanes (threads) of one process: a free lane takes the first step
+#: of this list whose needs have finished.  Longest first, so that the last to finish is short (docs/validate.md,
+#: Benchmark); the two steps that render with VTK never overlap (animations wait for images), and the Campbell step
+#: builds the full system's rest basis that the forced response and the animations then share
+LANE_ORDER = ("campbell", "at_rest", "images", "animations", "pivot", "thickness", "frf", "convergence", "paper")
+NEEDS = {"images": ("at_rest",), "paper": ("at_rest",), "animations": ("images",)}
 
 
 def run_steps(case: Case, steps, folder, quiet: bool = False, test=None, bars: bool | None = None,
-              threads: int = 1) -> dict:
-    """Run ``steps`` in order in this process; returns ``{step: (sections, results, seconds)}``.
+              threads: int = 1, lanes: int = 1, files=None) -> dict:
+    """Run ``steps`` in this process; returns ``{step: (sections, results, seconds)}`` in the order of ``steps``.
 
     ``test``: a modal test (:func:`workflows.validate_measured.load`) for the at-rest step.  Progress: one bar over
     the steps on a terminal (``bars``: :class:`~diskxval.progress.Progress`'s), else a line as each starts and ends.
     BLAS runs on one thread throughout: the results do not depend on the machine's core count or on ``--jobs``
     (a threaded BLAS sums in another order), and the two processes of ``--jobs 2`` do not wait for each other's
     threads.  ``threads``: a step's independent solves (a Campbell diagram's grid speeds, a study's design points)
-    run on up to that many threads (:mod:`diskxval.solve_pool`: the same bits as one after another).
+    run on up to that many threads (:mod:`diskxval.solve_pool`: the same bits as one after another).  ``lanes``: 1,
+    the steps one after another; 2, on two threads in :data:`LANE_ORDER`, each after the steps it :data:`NEEDS`
+    (:func:`diskxval.solve_pool.run_in_lanes`): every step's numbers are those it gives alone.  ``files``: the
+    run's scratch folder of :func:`diskxval.run_files.run_files` (another process's), read and added to.
     """
-    from diskxval.solve_pool import solve_threads
+    from diskxval.solve_pool import run_in_lanes, solve_threads
     from diskxval.compare.models import shared_models
     from diskxval.threads import single_threaded_blas
     progress = Progress(quiet, bars=bars)
     state: dict = {} if test is None else {"test": test}
-    out = {}
+    order = [s for s in LANE_ORDER if s in steps] if lanes > 1 else list(steps)
+
     # the steps solve one drive: a model and a solve asked for again are the ones made before (same numbers)
     with progress.bar(len(steps), "validate", unit="step") as bar, shared_models(case), single_threaded_blas(), \
-            solve_threads(threads):
-        for step in steps:
+            (run_files(files) if files is not None else nullcontext()):
+        def run(step):
             t0 = time.perf_counter()
             bar.show(f"step {step} ...")
-            sections, results = STEPS[step](case, progress, Path(folder), state)
-            out[step] = (sections, results, time.perf_counter() - t0)
-            bar.update(f"step {step}: {out[step][2]:.1f} s")
-    return out
+            with solve_threads(threads):
+                sections, results = STEPS[step](case, progress, Path(folder), state)
+            bar.update(f"step {step}: {time.perf_counter() - t0:.1f} s")
+            return sections, results, time.perf_counter() - t0
+        with solve_threads(max(1, lanes)):
+            out = run_in_lanes(order, run, NEEDS)
+    return {step: out[step] for step in steps}
 
 
 def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, steps=None) -> Report:
@@ -149,10 +167,11 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
         ``results.json`` and the report so identical inputs give identical bytes).
     progress : Progress
     jobs : int
-        1: every step in this process, one after another, each step's independent solves on the cores this
-        process may use (:mod:`diskxval.solve_pool`: threads, the same bits); 2: the
-        Campbell/frf/pivot/convergence group runs in a second process alongside the
-        at-rest/images/paper/thickness/animations group, each process on its share of the cores.
+        1: every step in this process, on two lanes (threads) sharing its models (:data:`LANE_ORDER`,
+        :data:`NEEDS`; one lane on a 1-core machine), each lane's independent solves on its share of the cores
+        (:mod:`diskxval.solve_pool`: the same bits); 2: the Campbell/frf/pivot group runs in a second process
+        alongside the at-rest/images/paper/thickness/convergence/animations group, each process on its share of
+        the cores, the full system's rest basis passed through the run's scratch file (:mod:`diskxval.run_files`).
     steps : sequence of str, optional
         Which studies to run, from ``STEPS``; default :func:`default_steps` (every step that applies
         to the case: ``paper`` only for a case with Ritz reference rows).
@@ -183,14 +202,16 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
         done: dict = {}
         if jobs >= 2 and all(groups):
             threads = max(1, default_workers() // 2)  # the cores, shared by the two processes
-            with ProcessPoolExecutor(max_workers=1) as pool:
-                # the second process writes lines: one bar per terminal (this process's)
-                fut = pool.submit(run_steps, case, groups[1], folder, progress.quiet, None, False, threads)
-                done.update(run_steps(case, groups[0], folder, progress.quiet, test, threads=threads))
+            with run_files() as files, ProcessPoolExecutor(max_workers=1) as pool:
+                # the second process writes lines: one bar per terminal (this process's); the rest basis the
+                # Campbell step builds there is read back here (diskxval.run_files: the same bits)
+                fut = pool.submit(run_steps, case, groups[1], folder, progress.quiet, None, False, threads, 1, files)
+                done.update(run_steps(case, groups[0], folder, progress.quiet, test, threads=threads, files=files))
                 done.update(fut.result())
-        else:  # one process: its steps' independent solves on every core it may use
+        else:  # one process: its steps on two lanes (threads), each lane's independent solves on its share of cores
+            lanes = min(2, default_workers())
             done.update(run_steps(case, [s for s in STEPS if s in steps], folder, progress.quiet, test,
-                                  threads=default_workers()))
+                                  threads=max(1, default_workers() // lanes), lanes=lanes))
         for step in STEPS:
             if step in done:
                 sections, res, secs = done[step]

@@ -29,10 +29,9 @@ def register(sub, common) -> None:
     case_options(p)
     p.add_argument("--out", default=None, help="output folder (default: reports/<case>/validate)")
     p.add_argument("--jobs", type=JOBS, default=1,
-                   help="1, or 2. 1: the steps one after another in this process, each step's independent solves "
-                   "on every core it may use (threads; the same numbers); 2: the campbell, frf, pivot and "
-                   "convergence steps run in a second process beside at_rest, images, paper, thickness and "
-                   "animations")
+                   help="1, or 2. 1: the steps on two threads of this process, sharing its models (the same "
+                   "numbers); 2: the campbell, frf and pivot steps run in a second process beside at_rest, images, "
+                   "paper, thickness, convergence and animations")
     p.add_argument("--steps", default=None, help="comma-separated subset of: at_rest, paper, campbell, frf, "
                    "thickness, pivot, convergence, images, animations (default: every step that applies to the "
                    "case; paper only for a case whose reference has Ritz rows)")
