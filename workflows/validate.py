@@ -16,7 +16,6 @@ and an interrupted run keeps the old report.  Exit code: 0 all checks pass,
 from __future__ import annotations
 
 import time
-from concurrent.futures import ProcessPoolExecutor
 from contextlib import nullcontext
 from pathlib import Path
 
@@ -24,6 +23,7 @@ from diskxval.case import Case
 from diskxval.io import OwnedFolder
 from diskxval.progress import SILENT, Progress
 from diskxval.run_files import run_files
+from diskxval.side_process import side_process
 
 from . import studies
 from .report import Report
@@ -202,12 +202,12 @@ def run_validate(case: Case, out, progress: Progress = SILENT, jobs: int = 1, st
         done: dict = {}
         if jobs >= 2 and all(groups):
             threads = max(1, default_workers() // 2)  # the cores, shared by the two processes
-            with run_files() as files, ProcessPoolExecutor(max_workers=1) as pool:
-                # the second process writes lines: one bar per terminal (this process's); the rest basis the
-                # Campbell step builds there is read back here (diskxval.run_files: the same bits)
-                fut = pool.submit(run_steps, case, groups[1], folder, progress.quiet, None, False, threads, 1, files)
+            # the second process writes lines: one bar per terminal (this process's); the rest basis the Campbell
+            # step builds there is read back here (diskxval.run_files: the same bits); an interrupt stops it
+            with run_files() as files, side_process(run_steps, case, groups[1], folder, progress.quiet, None, False,
+                                                    threads, 1, files) as second:
                 done.update(run_steps(case, groups[0], folder, progress.quiet, test, threads=threads, files=files))
-                done.update(fut.result())
+                done.update(second())
         else:  # one process: its steps on two lanes (threads), each lane's independent solves on its share of cores
             lanes = min(2, default_workers())
             done.update(run_steps(case, [s for s in STEPS if s in steps], folder, progress.quiet, test,
