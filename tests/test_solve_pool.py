@@ -6,6 +6,7 @@ not depend on what ran beside it: the FE model's lazily built parts (spin terms,
 once under its lock, every cache is keyed on what its value depends on, and BLAS runs on one thread per task.
 Exact equality throughout: a thread that changed an order of summation would show as a bit.
 """
+import contextlib
 import threading
 import time
 
@@ -104,8 +105,23 @@ class _Interrupt(BaseException):
     """What the CLI raises on Ctrl-C and SIGTERM: not an Exception."""
 
 
-def test_an_interrupt_leaves_at_once_and_a_failure_waits_for_the_running_tasks():
+@contextlib.contextmanager
+def _interrupt_after(seconds: float):
+    """Inside the block an :class:`_Interrupt` arrives on the main thread after ``seconds`` (as Ctrl-C would)."""
     import signal
+
+    def interrupt(signum, frame):
+        raise _Interrupt
+    previous = signal.signal(signal.SIGALRM, interrupt)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, seconds)
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def test_an_interrupt_leaves_at_once_and_a_failure_waits_for_the_running_tasks():
     release, finished = threading.Event(), threading.Event()
 
     def long_task(k):
@@ -114,18 +130,12 @@ def test_an_interrupt_leaves_at_once_and_a_failure_waits_for_the_running_tasks()
             finished.set()
         return k
 
-    def interrupt(signum, frame):
-        raise _Interrupt
-    previous = signal.signal(signal.SIGALRM, interrupt)
     try:
-        signal.setitimer(signal.ITIMER_REAL, 0.1)
-        with solve_threads(2), pytest.raises(_Interrupt):
+        with _interrupt_after(0.1), solve_threads(2), pytest.raises(_Interrupt):
             list(ordered_map(long_task, range(2)))
         # left while task 0 still runs: an interrupted validate exits at once (its daemon thread is abandoned)
         assert not finished.is_set()
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
         release.set()
     finished.wait(10.0)
 
@@ -206,7 +216,6 @@ def test_each_lane_keeps_its_own_thread_count():
 
 
 def test_after_an_interrupt_the_lanes_start_no_other_name():
-    import signal
     started, release = [], threading.Event()
 
     def task(name):
@@ -215,16 +224,10 @@ def test_after_an_interrupt_the_lanes_start_no_other_name():
             release.wait(10.0)
         return name
 
-    def interrupt(signum, frame):
-        raise _Interrupt
-    previous = signal.signal(signal.SIGALRM, interrupt)
     try:
-        signal.setitimer(signal.ITIMER_REAL, 0.1)
-        with solve_threads(2), pytest.raises(_Interrupt):
+        with _interrupt_after(0.1), solve_threads(2), pytest.raises(_Interrupt):
             run_in_lanes(["a", "b", "c", "d"], task, needs={"b": ["a"], "c": ["a"], "d": ["a"]})
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
         release.set()
     time.sleep(0.2)   # the lane running "a" has finished it by now
     assert started == ["a"]   # b, c and d were waiting for a: none started after the caller had left

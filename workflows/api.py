@@ -330,7 +330,7 @@ def validate(case="paper", out=None, *, jobs=1, steps=None, test=None, test_syst
         The report's folder (default ``reports/<case>/validate``); files of an earlier run there are replaced,
         a user's own files left alone.
     jobs : int
-        1 (one process; a step's independent solves on threads), or 2 (two groups of steps in two processes).
+        1 (one process; its steps on two threads, sharing its models), or 2 (two groups of steps in two processes).
     steps : str or sequence of str, optional
         A subset of the steps (default: every step that applies to the case).
     test, test_system : optional
