@@ -102,16 +102,16 @@ class FEModel:
     def rest_basis(self, n_req: int):
         """The cached :class:`fem.eigen.RestBasis` for ``n_req`` modes, of :meth:`basis_size` ``(n_req)``.
 
-        The size depends on ``n_req`` and the case alone, never on what this model solved before: a solve's result
-        is the same whether the model is fresh or shared by several studies (a Campbell window, a single speed, a
-        forced response), in whatever order they ran.
-        """
+        The size depends on ``n_req`` and the case alone, never on what this model solved before, and BLAS runs on
+        one thread: a solve's result is the same whether the model is fresh or shared by several studies (a Campbell
+        window, a single speed, a forced response), in whatever order they ran."""
         size = self.basis_size(n_req)
         with self._lock:
             if size not in self._bases:
                 self.matrices(1.0)  # make sure the spin terms exist
                 G1, K2 = self._spin
-                with self.progress.step(f"fem: rest-mode basis {self.system} ({self.ndof} DOFs)"):
+                with self.progress.step(f"fem: rest-mode basis {self.system} ({self.ndof} DOFs)"), \
+                        single_threaded_blas():  # the bits of a basis a solve builds, whoever asks first
                     basis = eigen.RestBasis.shared(self._M, self._C, self._K0, K2, G1, size)
                 while len(self._bases) >= 2:  # a larger request (a forced response's band, a retry) adds one
                     self._bases.pop(next(iter(self._bases)))

@@ -77,3 +77,14 @@ def test_a_different_matrix_is_a_different_basis():
         b = RestBasis.shared(M, Z, (2.0 * K).tocsr(), Z, Z, 1)
     assert a.solve(0.0, 1)[0].imag.tolist() == pytest.approx([2.0])          # sqrt(4)
     assert b.solve(0.0, 1)[0].imag.tolist() == pytest.approx([np.sqrt(8.0)])  # not the first file's
+
+
+def test_a_basis_asked_for_before_any_solve_gives_the_solves_of_a_fresh_model():
+    # found while writing the test above: a forced response asks for the rest basis before any solve, outside the
+    # solve's one-thread BLAS block; a basis built with a threaded BLAS moved the later solves by 1e-10 (measured)
+    case = load_case("paper", ["fem.element=morley", "fem.mesh_size=8e-3"])
+    early = fem.build(case, "full")
+    early.rest_basis(early.basis_size(1))   # no block around it: the caller's BLAS threads
+    spun = early.solve(5400.0)
+    ref = fem.build(case, "full").solve(5400.0)
+    assert np.array_equal(spun.frequency_hz, ref.frequency_hz) and np.array_equal(spun.vectors, ref.vectors)
