@@ -28,7 +28,7 @@ from __future__ import annotations
 import contextvars
 import os
 import tempfile
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
 import numpy as np
@@ -53,17 +53,10 @@ def run_files(folder=None):
     Path
         The folder (pass it to the run's other processes).
     """
-    if folder is not None:
-        token = _FOLDER.set(Path(folder))
+    with nullcontext(folder) if folder is not None else tempfile.TemporaryDirectory(prefix="diskxval-run-") as where:
+        token = _FOLDER.set(Path(where))
         try:
-            yield Path(folder)
-        finally:
-            _FOLDER.reset(token)
-        return
-    with tempfile.TemporaryDirectory(prefix="diskxval-run-") as tmp:
-        token = _FOLDER.set(Path(tmp))
-        try:
-            yield Path(tmp)
+            yield Path(where)
         finally:
             _FOLDER.reset(token)
 

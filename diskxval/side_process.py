@@ -16,6 +16,7 @@ Example
 from __future__ import annotations
 
 import multiprocessing
+import pickle
 from contextlib import contextmanager
 
 
@@ -25,13 +26,13 @@ def _child(conn, fn, args) -> None:
     except BaseException as exc:   # an interrupt too: the parent raises it in its own turn
         out = ("error", exc)
     try:
-        try:
-            conn.send(out)
-        except (BrokenPipeError, EOFError, ConnectionError):
-            pass   # the parent has gone (it was interrupted and stopped this process): nobody to tell
-        except Exception as exc:   # an exception that cannot be pickled: its text instead
-            conn.send(("error", RuntimeError(f"{type(out[1]).__name__}: {out[1]} (in the second process; {exc})")))
-    except (BrokenPipeError, EOFError, ConnectionError):
+        payload = pickle.dumps(out)
+    except Exception as exc:   # an exception (or value) that cannot be pickled: its text instead
+        payload = pickle.dumps(("error", RuntimeError(f"{type(out[1]).__name__}: {out[1]} (in the second process; "
+                                                      f"{exc})")))
+    try:
+        conn.send_bytes(payload)
+    except OSError:   # the parent has gone (it was interrupted and stopped this process): nobody to tell
         pass
     finally:
         conn.close()
@@ -67,7 +68,7 @@ def side_process(fn, *args):
 
     def result():
         try:
-            status, value = recv.recv()
+            status, value = pickle.loads(recv.recv_bytes())
         except EOFError:
             proc.join()
             raise RuntimeError(f"the second process ended without a result (exit code {proc.exitcode})") from None

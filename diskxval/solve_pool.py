@@ -170,12 +170,12 @@ def run_in_lanes(names, fn: Callable, needs: dict | None = None) -> dict:
     names = list(names)
     needs = {n: [d for d in (needs or {}).get(n, ()) if d in names] for n in names}
     pending, done, failed, running = list(names), {}, {}, set()
-    left = []   # the caller has gone (an interrupt): the lanes take no more names
+    left = threading.Event()   # the caller has gone (an interrupt): the lanes take no more names
     turn = threading.Condition()
 
     def take():
         with turn:
-            while not failed and not left and pending:
+            while not failed and not left.is_set() and pending:
                 ready = next((n for n in pending if all(d in done for d in needs[n])), None)
                 if ready is not None:
                     pending.remove(ready)
@@ -204,13 +204,12 @@ def run_in_lanes(names, fn: Callable, needs: dict | None = None) -> dict:
     try:
         for _ in ordered_map(lane, range(min(threads(), len(names)))):
             pass
-    except Exception as exc:
-        if not failed:   # not a name's failure (a cycle in needs)
-            raise
-        del exc          # a name's: raised below in the order of names, every lane finished (ordered_map waits)
+    except Exception:
+        if not failed:   # not a name's failure (a cycle in needs); a name's is raised below, in the order of names,
+            raise        # every lane finished (ordered_map waits for them)
     finally:
         with turn:       # after an interrupt the lanes finish the names they run and start no other
-            left.append(True)
+            left.set()
             turn.notify_all()
     for name in names:
         if name in failed:

@@ -27,6 +27,10 @@ def _dies():
     os._exit(7)
 
 
+def _unpicklable():
+    return lambda: None   # a lambda cannot be pickled back to the parent
+
+
 def test_the_value_comes_from_another_process():
     with side_process(_square, 12) as result:
         value, pid = result()
@@ -40,6 +44,11 @@ def test_its_failure_is_raised_here_with_its_type_and_text():
 
 def test_a_child_that_dies_without_a_result_is_an_error_naming_its_exit_code():
     with side_process(_dies) as result, pytest.raises(RuntimeError, match="exit code 7"):
+        result()
+
+
+def test_a_value_that_cannot_be_sent_back_is_an_error_naming_it():
+    with side_process(_unpicklable) as result, pytest.raises(RuntimeError, match="in the second process"):
         result()
 
 

@@ -116,3 +116,14 @@ def test_second_drive_is_case_driven(hdd):
     data = json.loads((out / "results.json").read_text())["results"]
     assert data["findings"] == [] and data["pivot"]["doubly_symmetric"] is False
     assert not re.search(r"(?<![\d.])-0\.0+(?![\d])", md)
+
+
+def test_every_step_has_one_place_in_the_lanes_and_in_the_two_process_groups():
+    # a step missing from LANE_ORDER or GROUPS would not run with --jobs 1 (a lane order is sorted by it) or --jobs 2;
+    # a step that needs another's state (images, paper: at_rest's pairs) must share that step's process group
+    steps = list(validate.STEPS)
+    assert sorted(validate.LANE_ORDER) == sorted(steps)
+    assert sorted(s for g in validate.GROUPS for s in g) == sorted(steps)
+    for step, needs in validate.NEEDS.items():
+        for need in needs:
+            assert need in steps and any(step in g and need in g for g in validate.GROUPS), (step, need)

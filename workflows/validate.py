@@ -138,7 +138,7 @@ def run_steps(case: Case, steps, folder, quiet: bool = False, test=None, bars: b
     from diskxval.threads import single_threaded_blas
     progress = Progress(quiet, bars=bars)
     state: dict = {} if test is None else {"test": test}
-    order = [s for s in LANE_ORDER if s in steps] if lanes > 1 else list(steps)
+    order = sorted(steps, key=LANE_ORDER.index) if lanes > 1 else list(steps)
 
     # the steps solve one drive: a model and a solve asked for again are the ones made before (same numbers)
     with progress.bar(len(steps), "validate", unit="step") as bar, shared_models(case), single_threaded_blas(), \
@@ -148,8 +148,9 @@ def run_steps(case: Case, steps, folder, quiet: bool = False, test=None, bars: b
             bar.show(f"step {step} ...")
             with solve_threads(threads):
                 sections, results = STEPS[step](case, progress, Path(folder), state)
-            bar.update(f"step {step}: {time.perf_counter() - t0:.1f} s")
-            return sections, results, time.perf_counter() - t0
+            seconds = time.perf_counter() - t0
+            bar.update(f"step {step}: {seconds:.1f} s")
+            return sections, results, seconds
         with solve_threads(max(1, lanes)):
             out = run_in_lanes(order, run, NEEDS)
     return {step: out[step] for step in steps}
