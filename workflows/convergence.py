@@ -32,8 +32,12 @@ from scipy.optimize import brentq
 
 from diskxval.io import atomic_path, atomic_write_text
 from diskxval.progress import SILENT, Progress
+from .figure_agg import tight_layout
 
 TITLE_CHARS = 58  #: a figure title's longest line: 10 pt text over the 6.4 in figure, with a margin
+#: the figures' dots per inch, made and saved at: laid out where the PNG draws them (text extents and the log
+#: axes' tick labels measured once, not once at 100 dpi and again at the PNG's 120)
+FIGURE_DPI = 120
 
 
 def observed_order(h: Sequence[float], f: Sequence[float]) -> float:
@@ -226,7 +230,7 @@ class Convergence:
         from .figure_agg import subplots  # no pyplot: the caller's backend and figure list are untouched
         x = np.asarray(self.dofs if against == "dofs" else self.seconds, float)
         drawn, undrawn = self.curves()
-        fig, ax = subplots(figsize=(6.4, 4.6))
+        fig, ax = subplots(figsize=(6.4, 4.6), dpi=FIGURE_DPI)
         for k, (label, errs) in enumerate(drawn):
             for j, err in enumerate(errs):
                 ok = np.isfinite(err)
@@ -248,14 +252,14 @@ class Convergence:
         if undrawn:
             fig.text(0.01, 0.01, "not drawn (error zero to round-off or no reference): " + ", ".join(undrawn),
                      fontsize=6, va="bottom", wrap=True)
-        fig.tight_layout(rect=(0, 0.04 if undrawn else 0, 1, 1))
+        tight_layout(fig, rect=(0, 0.04 if undrawn else 0, 1, 1))
         return fig
 
     def plot(self, path, against: str = "dofs") -> None:
         """Save :meth:`figure` to ``path`` (PNG, written atomically)."""
         fig = self.figure(against)  # a pyplot-free figure: freed with its last reference, nothing to close
         with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=120)
+            fig.savefig(tmp, dpi=FIGURE_DPI)
 
     def write_figures(self, folder, stem: str, timings: bool = False) -> list:
         """``<stem>_dofs.png`` and, only with ``timings``, ``<stem>_seconds.png`` in ``folder``.

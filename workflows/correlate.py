@@ -38,6 +38,7 @@ from diskxval.progress import Progress
 
 from .args import case_from_args, check_input, check_sizes, number
 from .notebook import ResultMixin
+from .figure_agg import tight_layout
 
 MODELS = ("reduced", "fem")
 
@@ -57,7 +58,7 @@ def _plot_mac(mac, f_rows, f_cols, title, xlabel, ylabel, path) -> Path:
     ax.set_ylabel(ylabel, fontsize=8)
     ax.set_title(title, fontsize=8)
     fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04)
-    fig.tight_layout()
+    tight_layout(fig)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, metadata={"Software": None})
     return Path(path)
@@ -370,7 +371,7 @@ class CorrelateResult(ResultMixin):
             im = ax.imshow(cmp.mac[:, data[name]["cross_mac_model_index"]], vmin=0, vmax=1, cmap="viridis")
             ax.set(title=f"cross-MAC test vs {name}", xlabel=f"{name} mode", ylabel="test mode")
             fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04)
-        fig.tight_layout()
+        tight_layout(fig)
         return fig
 
     def save(self, folder) -> list:

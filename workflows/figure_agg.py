@@ -37,3 +37,27 @@ def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, dpi=None, **kwargs
     fig = Figure(figsize=figsize, dpi=dpi)
     FigureCanvasAgg(fig)  # draws, measures text (tight_layout) and saves PNG as the Agg backend does
     return fig, fig.subplots(nrows, ncols, **kwargs)
+
+
+def tight_layout(fig, **kwargs) -> None:
+    """``fig.tight_layout(**kwargs)``'s subplot parameters, and no layout engine left on the figure.
+
+    ``Figure.tight_layout`` leaves a placeholder layout engine behind, and ``savefig`` draws a figure that has one
+    twice (the first time only to lay it out, which the fixed parameters make a repetition): matplotlib's
+    :class:`~matplotlib.layout_engine.TightLayoutEngine` run once gives the same parameters, so the same pixels
+    from one draw (the convergence figures: 0.33 s less for five, docs/validate.md, Benchmark).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    **kwargs
+        ``pad``, ``h_pad``, ``w_pad``, ``rect``, as :meth:`matplotlib.figure.Figure.tight_layout`.
+
+    Example
+    -------
+    >>> fig, ax = subplots(figsize=(2, 1), dpi=50)
+    >>> tight_layout(fig, rect=(0, 0.1, 1, 1)); fig.get_layout_engine() is None
+    True
+    """
+    from matplotlib.layout_engine import TightLayoutEngine
+    TightLayoutEngine(**kwargs).execute(fig)

@@ -26,6 +26,7 @@ from diskxval.progress import SILENT, Progress
 from diskxval.receptance import Damping
 
 from .notebook import ResultMixin, figure_img, fmt, mark, page, pairs_table, table
+from .figure_agg import tight_layout
 
 PEAKS_NAMED = 8       #: at most this many peaks named per curve (the highest)
 
@@ -193,7 +194,7 @@ class FRFResult(ResultMixin):
             dress_bode(axes[:, c], f"{o} / {i}", f"|H| [{a.attrs['units']}]", "frequency [Hz]")
         fig.suptitle(f"{a.attrs['kind']}, system {a.attrs['system']}, {a.attrs['speed_rpm']:g} rpm; "
                      f"{a.attrs['damping']}", fontsize=8)
-        fig.tight_layout()
+        tight_layout(fig)
         return fig
 
     def to_xarray(self):

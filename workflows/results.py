@@ -25,6 +25,7 @@ from diskxval.io import atomic_write_text
 
 from .notebook import ResultMixin, fmt, mark, page, pairs_table, paragraph, table
 from .sizes_text import size_lines
+from .figure_agg import tight_layout
 
 #: ``modes`` lists this band by default [Hz] when the case sets no ``compare.band_hz``
 DEFAULT_BAND_HZ = 10000.0
@@ -98,7 +99,7 @@ class ModesResult(Delegate, ResultMixin):
                title=f"{self.modes.model} {self.modes.system}, {self.modes.speed_rpm:g} rpm")
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
-        fig.tight_layout()
+        tight_layout(fig)
         return fig
 
     def save(self, folder, stem: str | None = None) -> list:
@@ -158,7 +159,7 @@ class CompareResult(Delegate, ResultMixin):
             a.axhline(-self.error_tol_pct, color="0.5", ls=":")
         a.set_ylabel("(reduced - fem) / fem [%]")
         b.set(xlabel="fem frequency [Hz]", ylabel="1 - MAC")
-        fig.tight_layout()
+        tight_layout(fig)
         return fig
 
     def save(self, folder, stem: str | None = None) -> list:
@@ -266,7 +267,7 @@ class SweepOutcome(Delegate, ResultMixin):
         ax.axhline(self.result.tol_pct, color="0.5", ls=":")
         ax.set(xlabel=key, ylabel="largest |error| [%]", title=f"sweep {self.result.case.name} {self.result.system}")
         ax.grid(alpha=0.3)
-        fig.tight_layout()
+        tight_layout(fig)
         return fig
 
     def html(self) -> str:
@@ -320,7 +321,7 @@ class ValidateResult(Delegate, ResultMixin):
         ax.axvline(1.0, color="k", lw=0.8)
         ax.set_yticks(range(len(checks)), [c.name for c in checks], fontsize=6)
         ax.set_xlabel("value / tolerance")
-        fig.tight_layout()
+        tight_layout(fig)
         return fig
 
     def save(self, folder) -> list:

@@ -30,6 +30,7 @@ from diskxval.receptance import Damping
 from diskxval.shock import G, SAMPLES_PER_PERIOD
 
 from .notebook import ResultMixin, figure_img, page, pairs_table
+from .figure_agg import tight_layout
 
 SRS_Q = 10.0            #: quality factor of the input's SRS (5 % damping, the usual)
 SRS_POINTS = 97         #: log-spaced SRS frequencies (1/10 octave over the three decades from 10 Hz)
@@ -147,7 +148,7 @@ class ShockResult(ResultMixin):
             x.grid(alpha=0.3, which="both")
         fig.suptitle(f"half-sine shock, system {a.attrs['system']}, {a.attrs['speed_rpm']:g} rpm; "
                      f"{a.attrs['damping']}; modes to {a.attrs['fmax_hz']:g} Hz", fontsize=8)
-        fig.tight_layout()
+        tight_layout(fig)
         return fig
 
     def to_xarray(self):

@@ -21,6 +21,7 @@ from diskxval.receptance import Damping
 
 from .frf import dress_bode, write_complex_csv
 from .notebook import ResultMixin, figure_img, fmt, page, table
+from .figure_agg import tight_layout
 
 
 @dataclass(frozen=True)
@@ -76,7 +77,7 @@ class UnbalanceResult(ResultMixin):
             dress_bode(axes[:, c], o, f"amplitude [{unit}]", "speed [rpm]")
         fig.suptitle(f"unbalance response, system {a.attrs['system']}: me = {a.attrs['me_kgm']:g} kg m, couple = "
                      f"{a.attrs['couple_kgm2']:g} kg m^2; {a.attrs['damping']}", fontsize=8)
-        fig.tight_layout()
+        tight_layout(fig)
         return fig
 
     def to_xarray(self):

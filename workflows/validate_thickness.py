@@ -12,6 +12,7 @@ from diskxval.io import atomic_path
 from . import studies
 from .report import Check, Section, Table
 from .validate_text import fmt_value, mm_text, settings_text, signed_text, tolerance
+from .figure_agg import tight_layout
 
 
 def _plot_thickness(path, red, fe, plan):
@@ -41,7 +42,7 @@ def _plot_thickness(path, red, fe, plan):
     ax.set_title("Full system at rest vs baseplate thickness")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
-    fig.tight_layout()
+    tight_layout(fig)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=120)
 

@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from diskxval.io import atomic_path, jsonable
+from ..figure_agg import tight_layout
 
 
 def model_form(prob, values, tol_pct: float) -> dict:
@@ -193,7 +194,7 @@ def summary_lines(d: dict) -> list:
 
 
 def _save(fig, path) -> Path:
-    fig.tight_layout()
+    tight_layout(fig)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, metadata={"Software": None})
     return Path(path)

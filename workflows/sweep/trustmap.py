@@ -30,6 +30,7 @@ from diskxval.io import atomic_path, atomic_write_text
 from .trustmap_axes import (MAX_SLICES, axis_label, axis_spec, axis_values, cell_edges, declutter_ticks, fe_axes,
                             is_log_spaced, lowest_of_family, no_offset, slice_2d)
 from .trustmap_interactive import trust_html
+from ..figure_agg import tight_layout
 
 
 def _g(v: float) -> str:
@@ -224,7 +225,7 @@ def _plot_1d(subplots, res, fams):
     no_offset(ax1, ax2)  # a MAC of 0.99998 reads as itself, not as "+0.9999" and 1e-5 steps
     ax1.legend(fontsize=8)
     ax1.set_title(f"trust map: {res.case.name}, system {res.system}")
-    fig.tight_layout()
+    tight_layout(fig)
     declutter_ticks(fig)
     return fig
 
@@ -279,7 +280,7 @@ def _plot_2d(subplots, res, fams, s3):
             _grid_axes(ax, d, (yv, logx), (xv, logy))
     extra = f", {d.dims[2]} = {_g(axis_values(res, 2)[s3])}" if len(d.dims) > 2 else ""
     fig.suptitle(f"trust map: {res.case.name}, system {res.system}{extra}")
-    fig.tight_layout()
+    tight_layout(fig)
     declutter_ticks(fig)
     return fig
 
@@ -312,7 +313,7 @@ def _plot_sampled(subplots, res, fams):
         ax.set_ylabel("worst |error| [%]")
         no_offset(ax)
     axes[0][0].legend(fontsize=8)
-    fig.tight_layout()
+    tight_layout(fig)
     declutter_ticks(fig)
     return fig
 
