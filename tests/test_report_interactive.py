@@ -103,6 +103,25 @@ def test_the_page_embeds_plotly_once_inline_with_fixed_ids_and_the_same_bytes(tm
     assert (tmp_path / "plotly.min.js").read_text() == get_plotlyjs()   # the library the page loads, offline
 
 
+def test_an_interactive_figure_drawn_by_its_step_is_the_page_s_and_is_not_drawn_again(monkeypatch):
+    from diskxval.workflows import report as rep
+    results = {"campbell": campbell_result()}
+    page = _report(results).html()
+    r = _report(results)
+    live = rep.live_figures(r.sections[0].figures, results)   # what validate does as the step ends
+    assert list(live) == ["campbell_full.png"]                  # the PNG of a mode has no interactive form
+    r.sections[0].live.update(live)
+
+    def drawn_again(path, *args):
+        if path in live:
+            raise AssertionError("the interactive figure was drawn again while writing the page")
+        return ri.interactive_figure(path, *args)
+    monkeypatch.setattr(rep, "interactive_figure", drawn_again)
+    assert r.html() == page   # the same bytes, the figure not drawn a second time
+    with pytest.raises(AssertionError, match="drawn again"):
+        _report(results).html()   # a section without it draws it as the page is written
+
+
 def test_a_page_without_an_interactive_figure_carries_no_plotly():
     page = _report({}).html()   # no Campbell result: the PNG as an image, no 4.8 MB script
     assert "plotly-graph-div" not in page and len(page) < 20000

@@ -85,6 +85,9 @@ class Section:
     tables: list = field(default_factory=list)
     figures: list = field(default_factory=list)   #: (relative path, caption)
     checks: list = field(default_factory=list)
+    #: ``{figure path: HTML}``: interactive figures drawn where the step ran (:func:`live_figures`), so that
+    #: writing the report does not draw them after every step has finished; a figure not here is drawn then
+    live: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -154,7 +157,7 @@ class Report:
         for s, (_, a) in zip(self.sections, ids[1:]):
             parts.append(f"<h2 id='{a}'>{html.escape(s.title)}</h2>{_paras(s.text)}")
             parts += [t.html() for t in s.tables]
-            parts += [figure_html(p, c, self.results) for p, c in s.figures]
+            parts += [figure_html(p, c, self.results, s.live.get(p)) for p, c in s.figures]
         if self.timings:
             parts.append(f"<h2 id='{ids[-1][1]}'>Timings</h2>" + Table(["step", "seconds"],
                                                     [[k, f"{v:.2f}"] for k, v in self.timings.items()]).html())
@@ -200,7 +203,7 @@ class Report:
         return paths
 
 
-def figure_html(path: str, caption: str, results: dict) -> str:
+def figure_html(path: str, caption: str, results: dict, live: str | None = None) -> str:
     """One report figure in HTML: the interactive figure where there is one, else the image as a link to itself.
 
     Parameters
@@ -210,6 +213,8 @@ def figure_html(path: str, caption: str, results: dict) -> str:
     caption : str
     results : dict
         The report's results, from which :func:`workflows.report_interactive.interactive_figure` draws.
+    live : str, optional
+        The interactive figure already drawn (:func:`live_figures`); else drawn here from ``results``.
 
     Returns
     -------
@@ -222,14 +227,52 @@ def figure_html(path: str, caption: str, results: dict) -> str:
     "<figure><a href='a.png' title='full size'><img src='a.png' alt='A'></a><figcaption>A</figcaption></figure>"
     """
     p, c = html.escape(path), html.escape(caption)
-    div_id = "plotly-" + _anchors([Path(path).with_suffix("").as_posix()])[0][1]  # fixed: the page's bytes
-    live = interactive_figure(path, results, div_id)
+    if live is None:
+        live = interactive_figure(path, results, figure_div_id(path))
     if live is None:
         return (f"<figure><a href='{p}' title='full size'><img src='{p}' alt='{c}'></a>"
                 f"<figcaption>{c}</figcaption></figure>")
     return (f"<figure class='interactive'>{live}<figcaption>{c}. Interactive: a point's hover gives its label, "
             "whirl, MAC and error; a legend entry hides or shows its trace (double-click: only that one). "
             f"<a href='{p}'>The static figure</a>.</figcaption></figure>")
+
+
+def figure_div_id(path: str) -> str:
+    """The ``<div>`` id of the interactive figure of ``path``: fixed, so that the page's bytes are.
+
+    Example
+    -------
+    >>> figure_div_id("campbell_full.png")
+    'plotly-campbell-full'
+    """
+    return "plotly-" + _anchors([Path(path).with_suffix("").as_posix()])[0][1]
+
+
+def live_figures(figures, results: dict) -> dict:
+    """``{path: HTML}`` of the interactive ones among ``figures``, drawn from a step's ``results``.
+
+    validate calls it as each step ends, where the step ran (a lane, the second process): the Campbell diagram's
+    plotly figure then costs nothing after the last step (docs/validate.md, Benchmark).  The same HTML as
+    :func:`figure_html` draws from the report's results, which hold the step's.
+
+    Parameters
+    ----------
+    figures : sequence of (str, str)
+        A section's ``(path, caption)``.
+    results : dict
+        The step's results (``{"campbell": ...}``).
+
+    Returns
+    -------
+    dict
+
+    Example
+    -------
+    >>> live_figures([("a.png", "A")], {})
+    {}
+    """
+    drawn = {p: interactive_figure(p, results, figure_div_id(p)) for p, _ in figures}
+    return {p: html for p, html in drawn.items() if html is not None}
 
 
 def _anchors(titles) -> list:

@@ -26,7 +26,7 @@ from diskxval.run_files import run_files
 from diskxval.side_process import side_process
 
 from . import studies
-from .report import Report
+from .report import Report, live_figures
 from .sweep.cluster import default_workers
 
 from .validate_steps import (campbell_agreement, step_at_rest, step_campbell, step_convergence,  # noqa: F401
@@ -148,6 +148,8 @@ def run_steps(case: Case, steps, folder, quiet: bool = False, test=None, bars: b
             bar.show(f"step {step} ...")
             with solve_threads(threads):
                 sections, results = STEPS[step](case, progress, Path(folder), state)
+                for sec in sections:  # its interactive figures drawn here, beside the other lane or process
+                    sec.live.update(live_figures(sec.figures, results))
             seconds = time.perf_counter() - t0
             bar.update(f"step {step}: {seconds:.1f} s")
             return sections, results, seconds
