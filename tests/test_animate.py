@@ -199,7 +199,8 @@ def test_cli_refuses_an_existing_file_as_out(tmp_path, capsys):
 
 def test_a_smaller_window_scales_the_frames():
     # render_frames(scale=...): the window relative to the still images' layout, even sides kept for ffmpeg; a
-    # disk-only reduced mode (fast), 24 frames at 1 and 0.5: the frames' sides halve, the pattern still moves
+    # disk-only reduced mode (fast), 24 frames at 1 and 0.5: the frames' sides halve, the pattern still moves,
+    # and the texts halve with them
     from diskxval import reduced
     modes = reduced.build(load_case("paper"), "disk", [5400.0]).solve(5400.0)
     col = an.animated_mode(modes, 2)
@@ -207,6 +208,16 @@ def test_a_smaller_window_scales_the_frames():
     H, W = full[0].shape[:2]
     assert half[0].shape[:2] == (2 * round(H / 4), 2 * round(W / 4)) and half[0].shape[0] % 2 == 0
     assert np.abs(half[0].astype(int) - half[6]).mean() > 0.5
+
+    def text_box(frame):  # the panel text's dark pixels, top left (the drawing starts lower)
+        h, w = frame.shape[:2]
+        dark = frame[: int(0.2 * h), : int(0.6 * w)].max(axis=2) < 80
+        rows, cols = np.flatnonzero(dark.any(axis=1)), np.flatnonzero(dark.any(axis=0))
+        return rows.max() - rows.min(), cols.max() - cols.min()
+    # the texts shrink with the window (10 px -> 5 px fonts), so a smaller window is the same picture, not one
+    # whose texts overlap: measured 0.49 and 0.51; 0.05 allows the glyphs' hinting at whole-pixel sizes
+    (h1, w1), (h2, w2) = text_box(full[0]), text_box(half[0])
+    assert abs(h2 / h1 - 0.5) < 0.05 and abs(w2 / w1 - 0.5) < 0.05, (h1, w1, h2, w2)
 
 
 def test_a_mode_out_of_range_is_refused_before_the_fe_is_built(tmp_path, capsys, monkeypatch):

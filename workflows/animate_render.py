@@ -46,6 +46,12 @@ def _warp_size(part: str, case) -> float:
     return WARP_FRACTION * case.disk.b if part == "disk" else PLATE_WARP_FRACTION * plate_size(case)
 
 
+def _px(size: float, scale: float) -> int:
+    """A font size or line width [px] made for the stills' window, in a window ``scale`` times its size: the
+    frame then looks as the full-size one shown at that scale (texts do not overlap in a smaller window)."""
+    return max(1, int(round(size * scale)))
+
+
 def _empty_line():
     import pyvista as pv
     # one segment of zero length: a line mesh that shows nothing (pyvista refuses to add an empty mesh, and the
@@ -56,7 +62,8 @@ def _empty_line():
 class _Panel:
     """One part of one model in its subplot: meshes built once, their points and values moved per frame."""
 
-    def __init__(self, pl, rc, part: str, mode, frames: int, peak: float, view: str, aspect: float, text: str):
+    def __init__(self, pl, rc, part: str, mode, frames: int, peak: float, view: str, aspect: float, text: str,
+                 px: float = 1.0):
         import pyvista as pv
         self.pl, self.rc, self.part, self.mode, self.view = pl, rc, part, mode, view
         self.case = mode.modes.case
@@ -64,6 +71,7 @@ class _Panel:
         self.scale = 1.0 / peak if peak > 0 else 0.0       # w -> w / peak of the animation
         self.size = _warp_size(part, self.case)
         self.transient = []                                # actors redrawn every frame
+        self.px = px                                       # the window's scale: fonts and line widths follow it
         pl.subplot(*rc)
         lit = view != "top"
         style = dict(scalars="w", cmap=CMAP, n_colors=N_COLORS, clim=(-1.0, 1.0), lighting=lit,
@@ -84,13 +92,14 @@ class _Panel:
         self.spindle = None
         if part == "disk" and mode.modes.has_part("spindle"):
             self.spindle = pv.Line((0, 0, 0), (0, 0, 1))
-            pl.add_mesh(self.spindle, color="dimgray", line_width=6, lighting=False, reset_camera=False)
+            pl.add_mesh(self.spindle, color="dimgray", line_width=_px(6, px), lighting=False, reset_camera=False)
         if part == "disk":
             self._spin_arrow()
         self.lines = {key: _empty_line() for key in self.meshes}
         for line in self.lines.values():
-            pl.add_mesh(line, color="black", line_width=3, lighting=False, show_scalar_bar=False, reset_camera=False)
-        txt = pl.add_text(text, position=(0.012, 0.985), viewport=True, font_size=10, color="black")
+            pl.add_mesh(line, color="black", line_width=_px(3, px), lighting=False, show_scalar_bar=False,
+                        reset_camera=False)
+        txt = pl.add_text(text, position=(0.012, 0.985), viewport=True, font_size=_px(10, px), color="black")
         txt.prop.justification_vertical = "top"
         self.camera = self._fit_camera(frames, aspect)
 
@@ -133,7 +142,8 @@ class _Panel:
         t = np.radians(np.linspace(-60.0, -20.0, 30))  # in front of the iso camera (azimuth -65 degrees)
         r = SPIN_ARROW_RADIUS * b
         pts = np.c_[r * np.cos(t), r * np.sin(t), np.zeros_like(t)]
-        self.pl.add_mesh(pv.lines_from_points(pts), color="gray", line_width=3, lighting=False, reset_camera=False)
+        self.pl.add_mesh(pv.lines_from_points(pts), color="gray", line_width=_px(3, self.px), lighting=False,
+                         reset_camera=False)
         tip = np.array([-math.sin(t[-1]), math.cos(t[-1]), 0.0])  # +theta direction at the arc's end
         cone = pv.Cone(center=pts[-1] + 0.04 * b * tip, direction=tip, height=0.08 * b, radius=0.03 * b,
                        resolution=12)
@@ -237,11 +247,14 @@ def render_frames(columns, frames: int, view: str = "iso", head: str = "", progr
     head : str
         First line of the top-left panel (the pair's label, frequencies and MAC).
     progress : diskxval.progress.Progress, optional
+    scale : float
+        The window relative to :func:`workflows.image_fields.layout`'s (even sides, for ffmpeg); the fonts and
+        line widths follow, so a smaller window gives the same picture at a lower resolution.
 
     Returns
     -------
     list of ndarray
-        ``(height, width, 3)`` ``uint8`` frames, window size of :func:`workflows.image_fields.layout`.
+        ``(height, width, 3)`` ``uint8`` frames, window size of :func:`workflows.image_fields.layout` times ``scale``.
 
     Example
     -------
@@ -276,14 +289,16 @@ def render_frames(columns, frames: int, view: str = "iso", head: str = "", progr
                 text = panel_text(mode, part, rel[part], extra)
                 if col == 0 and part == parts[0] and head:
                     text = head + "\n" + text
-                panels.append(_Panel(pl, where[(part, col)], part, mode, frames, peaks[part], view, aspect, text))
+                panels.append(_Panel(pl, where[(part, col)], part, mode, frames, peaks[part], view, aspect, text,
+                                     scale))
         bar = next(p for p in panels if p.rc == (0, shape[1] - 1))
         pl.subplot(0, shape[1] - 1)
         pl.add_scalar_bar(title="w / peak", n_labels=3, fmt="%.0f", vertical=True, position_x=0.93, position_y=0.3,
-                          width=0.03, height=0.4, color="black", title_font_size=11, label_font_size=11,
+                          width=0.03, height=0.4, color="black", title_font_size=_px(11, scale),
+                          label_font_size=_px(11, scale),
                           mapper=bar.actor.mapper)
         pl.subplot(*where[(parts[-1], 0)])  # bottom left: the clock
-        clock = pl.add_text("", position=(0.012, 0.015), viewport=True, font_size=10, color="black")
+        clock = pl.add_text("", position=(0.012, 0.015), viewport=True, font_size=_px(10, scale), color="black")
         pl.screenshot(return_img=True)  # the window's first render (pyvista fits cameras there); ours follow
         out = []
         for k in range(frames):

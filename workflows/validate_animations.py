@@ -11,9 +11,11 @@ from .report import Check, Section
 
 #: frames per period in the report's GIFs: the issue's minimum, so the step stays a few seconds per wave
 REPORT_FRAMES = 24
-#: the GIFs' window relative to the still images' (1200 x 1000 for a pair). The panels' texts have fixed font sizes
-#: made for that window: at 0.5 (a quarter of the pixels to render and store) they overlap, so the report keeps 1
-REPORT_SCALE = 1.0
+#: the GIFs' window relative to the still images' (1200 x 1000 for a pair): 900 x 750, still 1.6 times the
+#: report's 560 px display width; the fonts and line widths shrink with the window (animate_render._px), so shown
+#: in the report the frames look as the full-size ones. Software GL renders, and the GIF is quantised and encoded,
+#: in time ~ pixels: the step's CPU 7.5-8.8 -> 6.6-7.8 s on the paper drive (docs/validate.md, Benchmark)
+REPORT_SCALE = 0.75
 
 
 def step_animations(case, progress, folder, state):
