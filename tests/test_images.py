@@ -245,6 +245,22 @@ def test_verify_pair_and_plate(backend, tmp_path):
     assert ic.verify_mode_image(p, fem, 1, pair=True, column=1, other=red)["ok"] is False
 
 
+def test_a_plan_view_kept_in_memory_reads_back_as_its_file(backend, tmp_path):
+    # validate's plan views are only read back: render_pair(path=None) returns the pixels, never a file, and the
+    # checks read them exactly as they read the PNG (lossless: the same floats, the same verdict)
+    from diskxval.workflows.image_pixels import read_png
+    red = synthetic("full", ns=(3,), plate=((2, 1),))
+    fem = synthetic("full", ns=(3,), plate=((2, 1),), travelling=True, model="fem")
+    path = images.render_pair(red, 0, fem, 0, tmp_path / "pair0.png", view="top", antialias=False)
+    pixels = images.render_pair(red, 0, fem, 0, None, view="top", antialias=False)
+    assert pixels.dtype == np.uint8 and pixels.shape[2] == 3 and list(tmp_path.iterdir()) == [path]
+    assert np.array_equal(read_png(pixels), read_png(path))
+    assert ic.verify_mode_image(pixels, fem, 0, pair=True, column=1, other=red) == \
+        ic.verify_mode_image(path, fem, 0, pair=True, column=1, other=red)
+    with pytest.raises(ValueError, match="uint8"):
+        read_png(pixels.astype(float))
+
+
 def test_uniform_and_text_only_images_are_blank(tmp_path):
     import matplotlib.image as mpimg
     white = np.ones((60, 80, 3))

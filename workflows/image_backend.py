@@ -189,11 +189,17 @@ def rendering_available(timeout: float = 120.0) -> tuple:
     return True, res.stdout.strip().splitlines()[-1] if res.stdout.strip() else "unknown"
 
 
+def picture(pl):
+    """The plotter's render window as ``uint8`` RGB pixels ``(height, width, 3)``, rendered now (a copy)."""
+    import numpy as np
+    render_now(pl)
+    img = pl.screenshot(None, transparent_background=False, return_img=True)
+    return np.array(img[..., :3], dtype=np.uint8, copy=True)
+
+
 def save_png(pl, path, read_back: bool = False) -> Path:
     """The plotter's render window to a PNG, written atomically: PIL's default zlib level (as pyvista's
     ``screenshot(file)``: the same bytes), or level 1 for a picture only read back (the same pixels, larger)."""
     from .png_writer import write_png
-    render_now(pl)
-    img = pl.screenshot(None, transparent_background=False, return_img=True)
     # on the writer thread inside png_writer.background_writes, else here
-    return write_png(path, img, 1 if read_back else None)
+    return write_png(path, picture(pl), 1 if read_back else None)

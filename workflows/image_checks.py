@@ -366,9 +366,9 @@ def verify_mode_image(path, modes, i: int, pair: bool = False, column: int = 0, 
 
     Parameters
     ----------
-    path : str or Path
+    path : str, Path or ndarray
         PNG from :func:`workflows.images.render_mode` or ``render_pair``
-        (``view="top"``).
+        (``view="top"``), or the pixels ``render_pair(..., path=None)`` returns.
     modes : diskxval.Modes
         The model drawn in ``column``.
     i : int

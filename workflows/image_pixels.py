@@ -29,7 +29,9 @@ def read_png(path) -> np.ndarray:
 
     Parameters
     ----------
-    path : str or Path
+    path : str, Path or ndarray
+        A PNG file, or a picture's ``uint8`` pixels ``(height, width, 3)`` kept in memory (a read-back view that is
+        never published: :func:`workflows.images.render_pair` with ``path=None``), decoded as its PNG would be.
 
     Returns
     -------
@@ -41,6 +43,11 @@ def read_png(path) -> np.ndarray:
     (600, 800, 3)
     """
     from .png_writer import pending_image, written
+    if isinstance(path, np.ndarray):
+        if path.dtype != np.uint8 or path.ndim != 3 or path.shape[2] != 3:
+            raise ValueError(f"pixels {path.dtype} {path.shape}: expected uint8 (height, width, 3)")
+        # the entry keeps the array alive, so no later array can take over its id
+        return _PNGS.get(("pixels", id(path)), lambda: (path, decoded_pixels(path)))[1]
     img = pending_image(path)   # a picture still with png_writer's writer: its pixels, not its file
     if img is not None and img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3:
         # the entry keeps img alive, so no later image of the same path can take over its id

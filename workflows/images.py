@@ -54,7 +54,7 @@ from typing import Optional
 import numpy as np
 
 from .image_backend import (drawing_plotter, ensure_offscreen, offscreen_plotter, plotter_pool,  # noqa: F401
-                            rendering_available, save_png)
+                            picture, rendering_available, save_png)
 from .image_fields import (CMAP, DISK_NR, DISK_NT, DISK_VIEW_SCALE, N_COLORS, PANEL_PX,
                            PLATE_NX, PLATE_VIEW_SCALE, disk_grid, drawn_parts, general_plate,
                            layout, mode_fields, plate_grid, plate_size,
@@ -376,8 +376,9 @@ def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = N
         Conventionally reduced (left) and FE (right).
     i, j : int
         Mode indices in ``modes_a`` and ``modes_b``.
-    path : str or Path
-        Output ``.png``, written atomically.
+    path : str, Path or None
+        Output ``.png``, written atomically; None: no file, the picture's pixels returned (a view only read back,
+        :func:`workflows.image_checks.verify_mode_image` takes them as it takes a file).
     title : str, optional
         Replaces the default first line of the left panel
         (``"<label>: f_a Hz vs f_b Hz (+d %)"``).
@@ -388,7 +389,8 @@ def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = N
 
     Returns
     -------
-    Path
+    Path or ndarray
+        The file; with ``path=None`` the ``uint8`` pixels ``(height, width, 3)``.
 
     Example
     -------
@@ -425,7 +427,7 @@ def render_pair(modes_a, i: int, modes_b, j: int, path, title: Optional[str] = N
                 if panels[(part, col)] == (0, shape[1] - 1):
                     bar = actor
         _scalar_bar(pl, shape, bar)
-        return save_png(pl, path, read_back=not antialias)
+        return picture(pl) if path is None else save_png(pl, path, read_back=not antialias)
 
 
 def render_modes(modes, outdir, indices=None, view: str = "iso", prefix: str = "") -> list:

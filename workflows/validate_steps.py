@@ -7,7 +7,6 @@ lists them in report order and :func:`diskxval.workflows.validate.run_steps` run
 from __future__ import annotations
 
 import math
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -355,8 +354,7 @@ def step_images(case, progress, folder, state):
     checked = []
     # one window per layout for all the pictures: a new one's first render costs several times a later one's
     # and each PNG encoded on a writer thread while the next picture is drawn (png_writer; the same bytes)
-    with tempfile.TemporaryDirectory() as scratch, progress.step("images"), plotter_pool(), background_writes():
-        scratch = Path(scratch)
+    with progress.step("images"), plotter_pool(), background_writes():
         for system, limit in (("disk", 7), ("base", 4), ("full", 8)):
             r = at_rest[system]
             cmp = r.comparison
@@ -367,9 +365,8 @@ def step_images(case, progress, folder, state):
                 lab = cmp.modes_a.labels[p.a_index].text
                 sec.figures.append((name, f"{system}: {lab}, reduced {p.freq_a:.1f} Hz, FE {p.freq_b:.1f} Hz, "
                                     f"MAC {p.mac:.3f}"))
-                # the plan view is only read back, not published: it lives in a scratch folder
-                top = scratch / f"check_{system}_{p.a_index:02d}_{p.b_index:02d}.png"
-                render_pair(cmp.modes_a, p.a_index, fe, 0, top, view="top", antialias=False)
+                # the plan view is only read back, not published: its pixels, never a file (no PNG encoded)
+                top = render_pair(cmp.modes_a, p.a_index, fe, 0, None, view="top", antialias=False)
                 v = verify_mode_image(top, cmp.modes_a, p.a_index, pair=True, column=0, other=fe)
                 checked.append({"system": system, "image": name, "label": lab,
                                 **{k: (list(x) if isinstance(x, tuple) else x) for k, x in v.items()}})
