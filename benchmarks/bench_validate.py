@@ -10,9 +10,8 @@ to the machine's other load and to the step on the other lane; the threads a ste
 renderers, the PNG writer, solve threads on a machine with more cores -- are not counted there, but in the CPU
 of all processes below).
 
-Compare trees installed the same way, as a user's ``pip install .`` installs them: a wheel, its bytecode compiled.
-An editable tree in an environment with ``PYTHONDONTWRITEBYTECODE=1`` (this project's development VMs) compiles
-every module it imports at each run, about 1-2 s of each process's CPU here (docs/validate.md, Benchmark, session 16).
+Compare trees installed the same way (session 16 ran both as wheels, as ``pip install .`` installs them; an
+editable tree imported validate's modules within 0.1 s of CPU of the same tree's wheel).
 """
 import argparse
 import os
