@@ -63,7 +63,7 @@ class _Panel:
     """One part of one model in its subplot: meshes built once, their points and values moved per frame."""
 
     def __init__(self, pl, rc, part: str, mode, frames: int, peak: float, view: str, aspect: float, text: str,
-                 px: float = 1.0):
+                 window_scale: float = 1.0):
         import pyvista as pv
         self.pl, self.rc, self.part, self.mode, self.view = pl, rc, part, mode, view
         self.case = mode.modes.case
@@ -71,7 +71,7 @@ class _Panel:
         self.scale = 1.0 / peak if peak > 0 else 0.0       # w -> w / peak of the animation
         self.size = _warp_size(part, self.case)
         self.transient = []                                # actors redrawn every frame
-        self.px = px                                       # the window's scale: fonts and line widths follow it
+        self.window_scale = window_scale                   # fonts and line widths follow the window's size
         pl.subplot(*rc)
         lit = view != "top"
         style = dict(scalars="w", cmap=CMAP, n_colors=N_COLORS, clim=(-1.0, 1.0), lighting=lit,
@@ -92,14 +92,14 @@ class _Panel:
         self.spindle = None
         if part == "disk" and mode.modes.has_part("spindle"):
             self.spindle = pv.Line((0, 0, 0), (0, 0, 1))
-            pl.add_mesh(self.spindle, color="dimgray", line_width=_px(6, px), lighting=False, reset_camera=False)
+            pl.add_mesh(self.spindle, color="dimgray", line_width=_px(6, window_scale), lighting=False, reset_camera=False)
         if part == "disk":
             self._spin_arrow()
         self.lines = {key: _empty_line() for key in self.meshes}
         for line in self.lines.values():
-            pl.add_mesh(line, color="black", line_width=_px(3, px), lighting=False, show_scalar_bar=False,
+            pl.add_mesh(line, color="black", line_width=_px(3, window_scale), lighting=False, show_scalar_bar=False,
                         reset_camera=False)
-        txt = pl.add_text(text, position=(0.012, 0.985), viewport=True, font_size=_px(10, px), color="black")
+        txt = pl.add_text(text, position=(0.012, 0.985), viewport=True, font_size=_px(10, window_scale), color="black")
         txt.prop.justification_vertical = "top"
         self.camera = self._fit_camera(frames, aspect)
 
@@ -142,7 +142,7 @@ class _Panel:
         t = np.radians(np.linspace(-60.0, -20.0, 30))  # in front of the iso camera (azimuth -65 degrees)
         r = SPIN_ARROW_RADIUS * b
         pts = np.c_[r * np.cos(t), r * np.sin(t), np.zeros_like(t)]
-        self.pl.add_mesh(pv.lines_from_points(pts), color="gray", line_width=_px(3, self.px), lighting=False,
+        self.pl.add_mesh(pv.lines_from_points(pts), color="gray", line_width=_px(3, self.window_scale), lighting=False,
                          reset_camera=False)
         tip = np.array([-math.sin(t[-1]), math.cos(t[-1]), 0.0])  # +theta direction at the arc's end
         cone = pv.Cone(center=pts[-1] + 0.04 * b * tip, direction=tip, height=0.08 * b, radius=0.03 * b,

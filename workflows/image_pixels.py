@@ -44,16 +44,21 @@ def read_png(path) -> np.ndarray:
     """
     from .png_writer import pending_image, written
     if isinstance(path, np.ndarray):
-        if path.dtype != np.uint8 or path.ndim != 3 or path.shape[2] != 3:
+        if not _rgb8(path):
             raise ValueError(f"pixels {path.dtype} {path.shape}: expected uint8 (height, width, 3)")
-        # the entry keeps the array alive, so no later array can take over its id
-        return _PNGS.get(("pixels", id(path)), lambda: (path, decoded_pixels(path)))[1]
-    img = pending_image(path)   # a picture still with png_writer's writer: its pixels, not its file
-    if img is not None and img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3:
-        # the entry keeps img alive, so no later image of the same path can take over its id
-        return _PNGS.get(("pending", os.path.abspath(path), id(img)), lambda: (img, decoded_pixels(img)))[1]
+        img, key = path, ("pixels", id(path))
+    else:   # a picture still with png_writer's writer: its pixels, not its file
+        img = pending_image(path)
+        key = ("pending", os.path.abspath(path), id(img))
+    if img is not None and _rgb8(img):
+        # the entry keeps img alive, so no later image can take over its id
+        return _PNGS.get(key, lambda: (img, decoded_pixels(img)))[1]
     written(path)
     return _PNGS.get(_file_key(path), lambda: _decode_png(path))
+
+
+def _rgb8(img: np.ndarray) -> bool:
+    return img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3
 
 
 def _file_key(path) -> tuple:
